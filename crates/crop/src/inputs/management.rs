@@ -1,0 +1,104 @@
+//! Crop management: dates, population, fertilizer, initial soil conditions.
+
+use cropcrl_weather::Date;
+use serde::{Deserialize, Serialize};
+
+/// One fertilizer application.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FertilizerEvent {
+    /// Day of application.
+    pub date: Date,
+    /// Amount of N, kg N/ha.
+    pub n_kg_ha: f64,
+    /// DSSAT material code (FMCD), e.g. `FE004` anhydrous ammonia, `FE005` urea, `FE001` ammonium nitrate.
+    pub material: String,
+    /// Placement depth, cm.
+    pub depth_cm: f64,
+}
+
+/// Initial soil water and mineral N of one layer (the FileX `@C ICBL SH2O SNH4 SNO3` table).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct InitialLayer {
+    /// ICBL: layer bottom depth, cm.
+    pub bottom_cm: f64,
+    /// SH2O: volumetric water, cm3/cm3.
+    pub sw: f64,
+    /// SNH4: ammonium, g N/Mg soil (ppm).
+    pub nh4_ppm: f64,
+    /// SNO3: nitrate, g N/Mg soil (ppm).
+    pub no3_ppm: f64,
+}
+
+/// Everything the farmer decides, plus the initial state of the field.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Management {
+    /// Simulation start; initial conditions hold on this day.
+    pub start_date: Date,
+    pub plant_date: Date,
+    /// Plants per m2 at emergence (PPOE).
+    pub population_pl_m2: f64,
+    /// Row spacing, cm.
+    pub row_spacing_cm: f64,
+    /// Sowing depth, cm.
+    pub sowing_depth_cm: f64,
+    /// Scheduled fertilizer (more can be given day by day through `Simulation::step`).
+    pub fertilizer: Vec<FertilizerEvent>,
+    pub initial_layers: Vec<InitialLayer>,
+    /// Initial root residue, kg/ha (ICRT).
+    pub initial_root_residue_kg_ha: f64,
+}
+
+/// Anhydrous ammonia, as in the reference runs.
+pub const DEFAULT_FERT_MATERIAL: &str = "FE004";
+/// Depth of the reference runs' fertilizer placement, cm.
+pub const DEFAULT_FERT_DEPTH_CM: f64 = 20.0;
+
+impl Management {
+    /// The set-up of the DSSAT reference grid for `year` (IUAF9901.MZX treatment 1 with
+    /// start on DOY 115, planting on DOY 147, 76 cm rows, 4 cm deep), no fertilizer.
+    pub fn ames_reference(year: i32, population_pl_m2: f64) -> Management {
+        let day = |doy| Date::new(year, doy).expect("valid day of year");
+        Management {
+            start_date: day(115),
+            plant_date: day(147),
+            population_pl_m2,
+            row_spacing_cm: 76.0,
+            sowing_depth_cm: 4.0,
+            fertilizer: Vec::new(),
+            initial_layers: iuaf9901_initial_layers(),
+            initial_root_residue_kg_ha: 200.0,
+        }
+    }
+
+    /// Add an application `dap` days after planting (0 = at planting).
+    pub fn with_fertilizer_at_dap(mut self, dap: i64, n_kg_ha: f64) -> Management {
+        self.fertilizer.push(FertilizerEvent {
+            date: self.plant_date.add_days(dap),
+            n_kg_ha,
+            material: DEFAULT_FERT_MATERIAL.into(),
+            depth_cm: DEFAULT_FERT_DEPTH_CM,
+        });
+        self
+    }
+}
+
+/// The initial profile of IUAF9901.MZX (`*INITIAL CONDITIONS`, level 1).
+pub fn iuaf9901_initial_layers() -> Vec<InitialLayer> {
+    [
+        (15.0, 0.189, 0.0, 1.0),
+        (20.0, 0.189, 0.0, 0.5),
+        (50.0, 0.228, 0.0, 0.0),
+        (71.0, 0.31, 0.0, 0.0),
+        (100.0, 0.32, 0.0, 0.0),
+        (126.0, 0.28, 0.0, 0.0),
+        (151.0, 0.28, 0.0, 0.0),
+    ]
+    .into_iter()
+    .map(|(bottom_cm, sw, nh4_ppm, no3_ppm)| InitialLayer {
+        bottom_cm,
+        sw,
+        nh4_ppm,
+        no3_ppm,
+    })
+    .collect()
+}

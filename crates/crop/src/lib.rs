@@ -1,0 +1,20 @@
+//! cropcrl's maize/soil simulator, after DSSAT CERES-Maize.
+//!
+//! It knows nothing of reinforcement learning: build a [`Simulation`] from a [`SimConfig`]
+//! (site, soil, cultivar, management) and a weather series, then [`Simulation::step`] one day
+//! at a time, or run a whole season with [`run_season`].
+//!
+//! Layout (one process per file, driven by `simulation.rs` like a PCSE engine):
+//! - `inputs/`: soil profiles (`.SOL`), cultivars (`.CUL`/`.ECO`), management, FileX.
+//! - plant: `phenology`, `leaf_area`, `growth`, `grain`, `plant_nitrogen`, `roots`.
+//! - soil: `soil_layers`, `soil_water`, `evapotranspiration`, `soil_temperature`, `soil_nitrogen`.
+
+pub mod inputs;
+pub mod simulation;
+
+pub use inputs::cultivar::{Cultivar, Ecotype};
+pub use inputs::management::{FertilizerEvent, InitialLayer, Management};
+pub use inputs::soil_profile::{SoilLayerInput, SoilProfile};
+pub use simulation::{
+    run_season, DailyState, SeasonResult, SeasonStatus, SimConfig, SimError, Simulation, MAX_LAYERS,
+};

@@ -1,0 +1,5 @@
+//! One module per subcommand.
+
+pub mod season;
+pub mod validate;
+pub mod weather;

@@ -1,0 +1,49 @@
+//! `cropcrl`: continual reinforcement learning for maize nitrogen management.
+//!
+//! Each subcommand lives in `commands/<name>.rs`; this file only parses and dispatches.
+
+mod commands;
+mod output;
+
+use clap::{Parser, Subcommand};
+use std::process::ExitCode;
+
+/// cropcrl: a fast maize/soil simulator (after DSSAT CERES-Maize), stochastic weather, and
+/// continual reinforcement learning of nitrogen fertilization policies.
+///
+/// Everything runs on embedded defaults (Ames, Iowa; Clarion loam ISUV950008; cultivar
+/// IB1052 "DK 611"; WGEN parameters fitted to Ames 1980-1999). Give real DSSAT files with
+/// the options of each command.
+#[derive(Parser)]
+#[command(name = "cropcrl", version, about, long_about, propagate_version = true)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Daily weather: summarise, fit WGEN, generate seasons, apply climate scenarios.
+    #[command(subcommand)]
+    Weather(commands::weather::WeatherCommand),
+    /// Simulate one maize season (or a batch of them) and print the season summary.
+    Season(commands::season::SeasonArgs),
+    /// Run every row of a DSSAT reference grid and report the errors of our simulator.
+    Validate(commands::validate::ValidateArgs),
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Weather(cmd) => commands::weather::run(cmd),
+        Command::Season(args) => commands::season::run(args),
+        Command::Validate(args) => commands::validate::run(args),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}

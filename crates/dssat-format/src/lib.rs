@@ -1,0 +1,14 @@
+//! Shared machinery for DSSAT's text file formats (`.WTH`, `.SOL`, `.CUL`, `.ECO`, `.SPE`, FileX).
+//!
+//! DSSAT files are line oriented: `*` starts a section, `@` starts a header line naming the
+//! columns of the lines that follow, `!` starts a comment. This crate knows that grammar and
+//! nothing of weather, soils or crops: domain crates build their records on top of it.
+//!
+//! Every error carries the file, the 1-based line number and the field name, so a user can
+//! go straight to the bad value.
+
+mod error;
+mod table;
+
+pub use error::{FormatError, Location};
+pub use table::{is_missing, HeaderLine, Line, MISSING};

@@ -1,0 +1,12 @@
+//! Daily weather for cropcrl.
+//!
+//! - [`WeatherSeries`]: a contiguous, ordered run of [`DailyWeather`] records at a [`Site`].
+//! - `wth`: read and write DSSAT `.WTH` files, with located errors and explicit repair.
+//! - `wgen`: the WGEN stochastic generator (Richardson 1981; Richardson & Wright 1984).
+//! - `scenario`: climate scenarios (`t+2,p-35`) applied to a series or to the generator.
+
+pub mod date;
+pub mod series;
+
+pub use date::Date;
+pub use series::{DailyWeather, Site, WeatherSeries};
