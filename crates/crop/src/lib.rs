@@ -11,6 +11,7 @@
 
 pub mod inputs;
 pub mod simulation;
+pub mod soil_layers;
 
 pub use inputs::cultivar::{Cultivar, Ecotype};
 pub use inputs::management::{FertilizerEvent, InitialLayer, Management};

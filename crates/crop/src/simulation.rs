@@ -192,7 +192,10 @@ pub enum SimError {
 
 impl Simulation {
     /// Build a simulation; the state is that of the start date, before its weather.
-    pub fn new(config: Arc<SimConfig>, weather: Arc<WeatherSeries>) -> Result<Simulation, SimError> {
+    pub fn new(
+        config: Arc<SimConfig>,
+        weather: Arc<WeatherSeries>,
+    ) -> Result<Simulation, SimError> {
         let _ = (&config, &weather);
         todo!("engine helper")
     }
@@ -224,7 +227,10 @@ impl Simulation {
 }
 
 /// Run a season to its end (maturity, death, or end of weather), with no extra fertilizer.
-pub fn run_season(config: Arc<SimConfig>, weather: Arc<WeatherSeries>) -> Result<SeasonResult, SimError> {
+pub fn run_season(
+    config: Arc<SimConfig>,
+    weather: Arc<WeatherSeries>,
+) -> Result<SeasonResult, SimError> {
     let mut sim = Simulation::new(config, weather)?;
     while !sim.is_done() {
         sim.step(0.0);

@@ -152,7 +152,10 @@ mod tests {
         assert_eq!(d.to_string(), "1999-05-27");
         assert_eq!(Date::parse_iso("2000-12-31").unwrap().doy, 366);
         assert!(Date::from_ymd(1999, 2, 29).is_none());
-        assert_eq!(Date::new(1999, 365).unwrap().succ(), Date::new(2000, 1).unwrap());
+        assert_eq!(
+            Date::new(1999, 365).unwrap().succ(),
+            Date::new(2000, 1).unwrap()
+        );
         let a = Date::new(1999, 115).unwrap();
         let b = Date::new(1999, 147).unwrap();
         assert_eq!(a.days_until(b), 32);
