@@ -9,9 +9,28 @@
 //! - plant: `phenology`, `leaf_area`, `growth`, `grain`, `plant_nitrogen`, `roots`.
 //! - soil: `soil_layers`, `soil_water`, `evapotranspiration`, `soil_temperature`, `soil_nitrogen`.
 
+pub mod co2;
+pub mod denitrification;
+pub mod evapotranspiration;
+pub mod fertilizer;
+pub mod grain;
+pub mod growth;
 pub mod inputs;
+pub mod leaf_area;
+pub mod n_uptake;
+pub mod nitrate_transport;
+pub mod nitrification;
+pub mod organic_matter;
+pub mod phenology;
+pub mod plant;
+pub mod plant_nitrogen;
+pub mod root_water_uptake;
+pub mod roots;
 pub mod simulation;
 pub mod soil_layers;
+pub mod soil_nitrogen;
+pub mod soil_temperature;
+pub mod soil_water;
 
 pub use inputs::cultivar::{Cultivar, Ecotype};
 pub use inputs::management::{FertilizerEvent, InitialLayer, Management};

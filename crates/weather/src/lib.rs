@@ -6,7 +6,13 @@
 //! - `scenario`: climate scenarios (`t+2,p-35`) applied to a series or to the generator.
 
 pub mod date;
+pub mod defects;
+pub mod monthly;
+pub mod repair;
+pub mod scenario;
 pub mod series;
+pub mod wgen;
+pub mod wth;
 
 pub use date::Date;
 pub use series::{DailyWeather, Site, WeatherSeries};

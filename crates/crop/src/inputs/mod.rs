@@ -1,5 +1,9 @@
 //! Simulation inputs and their DSSAT file formats.
 
+pub mod cul_eco;
 pub mod cultivar;
+pub mod filex;
 pub mod management;
 pub mod soil_profile;
+pub mod sol;
+pub mod species;

@@ -1,0 +1,1 @@
+//! Atmospheric CO2 by year (Mauna Loa annual means) and its effect on growth.

@@ -1,0 +1,1 @@
+//! Denitrification of nitrate.

@@ -1,0 +1,1 @@
+//! Priestley-Taylor potential ET, two-stage soil evaporation, transpiration.

@@ -1,0 +1,1 @@
+//! Biomass production (RUE, light interception, CO2, stresses) and partitioning to organs.

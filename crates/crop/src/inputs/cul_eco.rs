@@ -1,0 +1,1 @@
+//! Reading and writing DSSAT .CUL cultivar and .ECO ecotype files.

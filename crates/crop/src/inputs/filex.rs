@@ -1,0 +1,1 @@
+//! Reading a DSSAT FileX (.MZX) experiment into Management values per treatment.

@@ -1,0 +1,1 @@
+//! Reading and writing DSSAT .SOL soil profile files.

@@ -1,0 +1,1 @@
+//! CERES-Maize species parameters (MZCER048.SPE): typed, with embedded defaults.

@@ -1,0 +1,1 @@
+//! CERES-Maize leaf area expansion and senescence (LAI).

@@ -1,0 +1,1 @@
+//! Plant N uptake from soil nitrate and ammonium per layer.

@@ -1,0 +1,1 @@
+//! Nitrate movement with water flow; leaching out of the profile bottom.

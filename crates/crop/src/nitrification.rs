@@ -1,0 +1,1 @@
+//! Nitrification of ammonium to nitrate.

@@ -1,0 +1,1 @@
+//! Soil organic matter and fresh residue decomposition: mineralization/immobilization.

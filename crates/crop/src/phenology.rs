@@ -1,0 +1,1 @@
+//! CERES-Maize phenology: thermal time, ISTAGE stages, photoperiod, leaf tips (VSTAGE).

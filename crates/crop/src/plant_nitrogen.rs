@@ -1,0 +1,1 @@
+//! Plant N concentrations, demand and N stress (NSTRES).

@@ -1,0 +1,1 @@
+//! Root water uptake per layer and the water stress factors SWFAC/TURFAC.

@@ -1,0 +1,1 @@
+//! Root depth growth and root length density per layer.

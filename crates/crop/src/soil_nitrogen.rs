@@ -1,0 +1,1 @@
+//! Soil mineral N component: state, daily driver, mass accounting.

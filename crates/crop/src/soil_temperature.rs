@@ -1,0 +1,1 @@
+//! Soil temperature per layer (DSSAT/EPIC-style damping from TAV/AMP).

@@ -1,0 +1,1 @@
+//! Ritchie-type soil water balance: SCS runoff, infiltration, drainage, upward flow.
