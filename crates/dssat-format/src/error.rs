@@ -53,6 +53,8 @@ pub enum FormatError {
         field: String,
         value: String,
     },
+    #[error("{at}: field {field} is blank (no value under its header)")]
+    Blank { at: Location, field: String },
     #[error("{at}: field {field}: {message}")]
     Invalid {
         at: Location,
@@ -73,6 +75,7 @@ impl FormatError {
             | FormatError::Truncated { at, .. }
             | FormatError::MissingColumn { at, .. }
             | FormatError::MissingValue { at, .. }
+            | FormatError::Blank { at, .. }
             | FormatError::Invalid { at, .. }
             | FormatError::Structure { at, .. } => Some(at),
             FormatError::Io { .. } => None,

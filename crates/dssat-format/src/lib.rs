@@ -7,8 +7,10 @@
 //! Every error carries the file, the 1-based line number and the field name, so a user can
 //! go straight to the bad value.
 
+mod columns;
 mod error;
 mod table;
 
+pub use columns::{exact_decimals, format_exact, Column, ColumnLayout};
 pub use error::{FormatError, Location};
 pub use table::{is_missing, HeaderLine, Line, MISSING};

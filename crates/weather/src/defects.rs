@@ -1,1 +1,320 @@
-//! defects
+//! Defects of real `.WTH` files, each located (file, line, field or day).
+//!
+//! [`inspect_file`] lists everything odd in a file, whether it stops reading or not:
+//!
+//! | defect | stops [`crate::wth::read_file`] by default? |
+//! |---|---|
+//! | blank required field (SRAD TMAX TMIN RAIN) | yes |
+//! | required value `-99` | yes |
+//! | duplicate day | yes |
+//! | day out of order | yes |
+//! | gap (days absent) | yes |
+//! | commented-out record (`!99276 ...`) | no (a comment) |
+//! | note after the last column (`NOTE: TMIN ACTUALLY -1.9`) | no (ignored, as DSSAT does) |
+//! | site value `-99` (TAV, AMP, ...) | no (`Site` field is `None`) |
+//! | series starts after Jan 1 / ends before Dec 31 | no (a short file is valid) |
+//!
+//! The ones that stop reading are repaired, on request, by [`crate::repair`].
+
+use crate::wth::{self, RawValue, RawWeatherFile, DAILY_FIELDS, REQUIRED_FIELDS};
+use crate::Date;
+use dssat_format::{FormatError, Location};
+use std::collections::HashMap;
+use std::fmt;
+use std::path::Path;
+
+/// A located defect.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Defect {
+    /// File and line (line 0: the file as a whole).
+    pub at: Location,
+    pub kind: DefectKind,
+}
+
+/// What is wrong.
+#[derive(Debug, Clone, PartialEq)]
+pub enum DefectKind {
+    /// Nothing under the column of a required field.
+    BlankField { date: Date, field: &'static str },
+    /// A required field is `-99`.
+    MissingValue { date: Date, field: &'static str },
+    /// The day was already given, on `first_line`.
+    DuplicateDay { date: Date, first_line: usize },
+    /// The day comes after a later day.
+    OutOfOrder { date: Date, after: Date },
+    /// Days `first..=last` have no record (located at the record after the gap).
+    Gap { first: Date, last: Date },
+    /// A comment holding a record; `replaced` when an active record has the same day.
+    CommentedOutRecord { date: Date, replaced: bool },
+    /// Text to the right of the last column, ignored.
+    TrailingNote { date: Date, text: String },
+    /// A site field (TAV, AMP, REFHT, WNDHT, CO2) is `-99`.
+    SiteValueMissing { field: &'static str },
+    /// The first record is after January 1.
+    StartsAfterJan1 { first: Date },
+    /// The last record is before December 31.
+    EndsBeforeDec31 { last: Date },
+}
+
+impl DefectKind {
+    /// True for defects that make [`crate::wth::read_file`] fail unless asked to repair.
+    pub fn blocks_reading(&self) -> bool {
+        matches!(
+            self,
+            DefectKind::BlankField { .. }
+                | DefectKind::MissingValue { .. }
+                | DefectKind::DuplicateDay { .. }
+                | DefectKind::OutOfOrder { .. }
+                | DefectKind::Gap { .. }
+        )
+    }
+
+    /// A short stable name (`blank_field`, `gap`, ...), for tables and JSON.
+    pub fn code(&self) -> &'static str {
+        match self {
+            DefectKind::BlankField { .. } => "blank_field",
+            DefectKind::MissingValue { .. } => "missing_value",
+            DefectKind::DuplicateDay { .. } => "duplicate_day",
+            DefectKind::OutOfOrder { .. } => "out_of_order",
+            DefectKind::Gap { .. } => "gap",
+            DefectKind::CommentedOutRecord { .. } => "commented_out_record",
+            DefectKind::TrailingNote { .. } => "trailing_note",
+            DefectKind::SiteValueMissing { .. } => "site_value_missing",
+            DefectKind::StartsAfterJan1 { .. } => "starts_after_jan1",
+            DefectKind::EndsBeforeDec31 { .. } => "ends_before_dec31",
+        }
+    }
+}
+
+/// `1997 DOY 200 (1997-07-19)`.
+pub fn describe_day(date: Date) -> String {
+    format!("{} DOY {} ({date})", date.year, date.doy)
+}
+
+impl fmt::Display for DefectKind {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            DefectKind::BlankField { date, field } => {
+                write!(f, "field {field} is blank on {}", describe_day(*date))
+            }
+            DefectKind::MissingValue { date, field } => {
+                write!(
+                    f,
+                    "field {field} is -99 (missing) on {}",
+                    describe_day(*date)
+                )
+            }
+            DefectKind::DuplicateDay { date, first_line } => write!(
+                f,
+                "duplicate day {}: already on line {first_line} (DSSAT keeps the first)",
+                describe_day(*date)
+            ),
+            DefectKind::OutOfOrder { date, after } => write!(
+                f,
+                "day {} out of order: comes after {}",
+                describe_day(*date),
+                describe_day(*after)
+            ),
+            DefectKind::Gap { first, last } if first == last => {
+                write!(f, "gap: no record for {}", describe_day(*first))
+            }
+            DefectKind::Gap { first, last } => write!(
+                f,
+                "gap: no records for {} days, {} to {}",
+                first.days_until(*last) + 1,
+                describe_day(*first),
+                describe_day(*last)
+            ),
+            DefectKind::CommentedOutRecord { date, replaced } => write!(
+                f,
+                "commented-out record for {}{}",
+                describe_day(*date),
+                if *replaced {
+                    " (an active record for that day follows or precedes it)"
+                } else {
+                    " (no active record for that day)"
+                }
+            ),
+            DefectKind::TrailingNote { date, text } => write!(
+                f,
+                "note after the last column on {}, ignored: {text:?}",
+                describe_day(*date)
+            ),
+            DefectKind::SiteValueMissing { field } => {
+                write!(f, "site field {field} is -99 (missing)")
+            }
+            DefectKind::StartsAfterJan1 { first } => {
+                write!(
+                    f,
+                    "series starts on {}, after January 1",
+                    describe_day(*first)
+                )
+            }
+            DefectKind::EndsBeforeDec31 { last } => write!(
+                f,
+                "series ends on {}, before December 31",
+                describe_day(*last)
+            ),
+        }
+    }
+}
+
+impl fmt::Display for Defect {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}: {}", self.at, self.kind)
+    }
+}
+
+impl Defect {
+    /// The located error [`crate::wth::read_file`] returns for this defect.
+    pub fn to_error(&self) -> FormatError {
+        let at = self.at.clone();
+        let hint = "; read with MissingPolicy::Fill (CLI: --fill-missing) to repair it";
+        match &self.kind {
+            DefectKind::BlankField { field, .. } => FormatError::Blank {
+                at,
+                field: (*field).into(),
+            },
+            DefectKind::MissingValue { field, .. } => FormatError::MissingValue {
+                at,
+                field: (*field).into(),
+                value: "-99".into(),
+            },
+            DefectKind::SiteValueMissing { field } => FormatError::MissingValue {
+                at,
+                field: (*field).into(),
+                value: "-99".into(),
+            },
+            other => FormatError::Invalid {
+                at,
+                field: "DATE".into(),
+                message: format!("{other}{hint}"),
+            },
+        }
+    }
+}
+
+/// Read `path` and list all its defects, in the order of the file.
+/// Errors only when the file cannot be read at all (see [`crate::wth::scan_str`]).
+pub fn inspect_file(path: &Path) -> Result<Vec<Defect>, FormatError> {
+    let text = FormatError::read_file(path)?;
+    inspect_str(&text, path)
+}
+
+/// [`inspect_file`] on text; `file` names it.
+pub fn inspect_str(text: &str, file: &Path) -> Result<Vec<Defect>, FormatError> {
+    Ok(find(&wth::scan_str(text, file)?))
+}
+
+/// All defects of a scanned file, sorted by line.
+pub fn find(raw: &RawWeatherFile) -> Vec<Defect> {
+    let at = |line| Location::new(&raw.file, line);
+    let mut out = Vec::new();
+    for field in &raw.site_missing {
+        out.push(Defect {
+            at: at(raw.site_line),
+            kind: DefectKind::SiteValueMissing { field },
+        });
+    }
+    let mut first_line: HashMap<Date, usize> = HashMap::new();
+    let mut latest: Option<Date> = None;
+    for r in &raw.records {
+        if let Some(text) = &r.note {
+            out.push(Defect {
+                at: at(r.line),
+                kind: DefectKind::TrailingNote {
+                    date: r.date,
+                    text: text.clone(),
+                },
+            });
+        }
+        for (k, v) in r.values.iter().take(REQUIRED_FIELDS).enumerate() {
+            let field = DAILY_FIELDS[k];
+            let kind = match v {
+                RawValue::Blank => DefectKind::BlankField {
+                    date: r.date,
+                    field,
+                },
+                RawValue::Missing => DefectKind::MissingValue {
+                    date: r.date,
+                    field,
+                },
+                RawValue::Value(_) => continue,
+            };
+            out.push(Defect {
+                at: at(r.line),
+                kind,
+            });
+        }
+        if let Some(&first) = first_line.get(&r.date) {
+            out.push(Defect {
+                at: at(r.line),
+                kind: DefectKind::DuplicateDay {
+                    date: r.date,
+                    first_line: first,
+                },
+            });
+            continue;
+        }
+        first_line.insert(r.date, r.line);
+        match latest {
+            Some(after) if r.date < after => out.push(Defect {
+                at: at(r.line),
+                kind: DefectKind::OutOfOrder {
+                    date: r.date,
+                    after,
+                },
+            }),
+            _ => latest = Some(r.date),
+        }
+    }
+    out.extend(gaps(raw, &first_line));
+    for c in &raw.commented {
+        out.push(Defect {
+            at: at(c.line),
+            kind: DefectKind::CommentedOutRecord {
+                date: c.date,
+                replaced: first_line.contains_key(&c.date),
+            },
+        });
+    }
+    out.extend(coverage(raw));
+    out.sort_by_key(|d| d.at.line);
+    out
+}
+
+/// Holes in the set of days present, located at the first record after each hole.
+fn gaps(raw: &RawWeatherFile, first_line: &HashMap<Date, usize>) -> Vec<Defect> {
+    let mut days: Vec<(Date, usize)> = first_line.iter().map(|(d, l)| (*d, *l)).collect();
+    days.sort();
+    days.windows(2)
+        .filter(|w| w[0].0.succ() != w[1].0)
+        .map(|w| Defect {
+            at: Location::new(&raw.file, w[1].1),
+            kind: DefectKind::Gap {
+                first: w[0].0.succ(),
+                last: w[1].0.add_days(-1),
+            },
+        })
+        .collect()
+}
+
+/// Start after January 1 / end before December 31.
+fn coverage(raw: &RawWeatherFile) -> Vec<Defect> {
+    let mut out = Vec::new();
+    let first = raw.records.iter().min_by_key(|r| r.date);
+    let last = raw.records.iter().max_by_key(|r| r.date);
+    if let Some(r) = first.filter(|r| r.date.doy != 1) {
+        out.push(Defect {
+            at: Location::new(&raw.file, r.line),
+            kind: DefectKind::StartsAfterJan1 { first: r.date },
+        });
+    }
+    if let Some(r) = last.filter(|r| r.date.succ().doy != 1) {
+        out.push(Defect {
+            at: Location::new(&raw.file, r.line),
+            kind: DefectKind::EndsBeforeDec31 { last: r.date },
+        });
+    }
+    out
+}
