@@ -45,9 +45,9 @@ fn run_fallow(wth: &str, csv: &str, last_doy: u16) -> Fallow {
             "weather of DOY {}",
             day.date.doy
         );
-        for l in 0..11 {
+        for (l, s) in sq.iter_mut().enumerate() {
             let d = water.sw[l] - num(row, &format!("sw{}", l + 1));
-            sq[l] += d * d;
+            *s += d * d;
         }
         let dt = water.total_mm(&layers) - num(row, "sw_total_mm");
         sq_total += dt * dt;

@@ -14,9 +14,9 @@ fn initial_sw_matches_dssat_das0_row_to_3_decimals() {
     let rows = read_daily("daily_1999_pop7.5_N000_at_plant.csv");
     let das0 = &rows[0];
     assert_eq!(das0["das"], "0");
-    for l in 0..11 {
+    for (l, &value) in sw.iter().enumerate().take(11) {
         let want = num(das0, &format!("sw{}", l + 1));
-        let got = (sw[l] * 1000.0).round() / 1000.0;
+        let got = (value * 1000.0).round() / 1000.0;
         assert!(
             (got - want).abs() < 1e-9,
             "layer {}: got {got}, DSSAT {want}",

@@ -145,10 +145,10 @@ pub fn num(row: &HashMap<String, String>, col: &str) -> f64 {
 /// Root length density for a synthetic crop: `rlv0` at the surface, falling with depth.
 pub fn synthetic_rlv(layers: &SoilLayers, rlv0: f64, depth_cm: f64) -> [f64; MAX_LAYERS] {
     let mut rlv = [0.0; MAX_LAYERS];
-    for l in 0..layers.n {
+    for (l, r) in rlv.iter_mut().enumerate().take(layers.n) {
         let mid = 0.5 * (layers.top_cm[l] + layers.bottom_cm[l]);
         if mid < depth_cm {
-            rlv[l] = rlv0 * (1.0 - mid / depth_cm);
+            *r = rlv0 * (1.0 - mid / depth_cm);
         }
     }
     rlv
