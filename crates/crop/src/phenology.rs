@@ -1,1 +1,326 @@
-//! CERES-Maize phenology: thermal time, ISTAGE stages, photoperiod, leaf tips (VSTAGE).
+//! CERES-Maize phenology (DSSAT 4.8 `MZ_PHENOL`): daily thermal time and the ISTAGE sequence.
+//!
+//! Stages (DSSAT's ISTAGE numbers): 7 before planting, 8 planting to germination, 9 germination
+//! to emergence, 1 emergence to end of juvenile phase, 2 to tassel initiation, 3 to silking,
+//! 4 to beginning of effective grain filling, 5 effective grain filling, 6 to maturity.
+
+use crate::inputs::cultivar::{Cultivar, Ecotype};
+
+/// ISTAGE value once the crop is mature (DSSAT uses 10 so nothing is re-initialised).
+pub const MATURE: u8 = 10;
+
+/// Day length and civil-twilight day length, h (DSSAT `DAYLEN` and `TWILIGHT`).
+pub fn day_lengths_h(lat_deg: f64, doy: u16) -> (f64, f64) {
+    let rad = std::f64::consts::PI / 180.0;
+    // Solar declination, degrees (DSSAT's cosine approximation).
+    let dec = -23.45 * (2.0 * std::f64::consts::PI * (doy as f64 + 10.0) / 365.0).cos();
+    let soc = ((rad * dec).tan() * (rad * lat_deg).tan()).clamp(-1.0, 1.0);
+    let dayl = 12.0 + 24.0 * soc.asin() / std::f64::consts::PI;
+    // Twilight: sun 6 degrees below the horizon.
+    let c1 = (rad * lat_deg).sin() * (rad * dec).sin();
+    let c2 = (rad * lat_deg).cos() * (rad * dec).cos();
+    let cos_h = (((-6.0 * rad).sin() - c1) / c2).clamp(-1.0, 1.0);
+    let twilen = 24.0 / std::f64::consts::PI * cos_h.acos();
+    (dayl, twilen)
+}
+
+/// Daily thermal time, °C·d (MZ_PHENOL, J.T. Ritchie / CIMMYT 1998-99 method).
+///
+/// `dopt_c` is TOPT before silking and ROPT after. Before leaf 10 the growing point is near the
+/// soil surface, so a soil-like temperature weighted by day length is used; later, when TMIN is
+/// below TBASE or TMAX above DOPT, 24 sinusoidal hourly temperatures are truncated to
+/// [TBASE, DOPT]; otherwise the plain daily mean above TBASE.
+pub fn thermal_time(
+    tmax_c: f64,
+    tmin_c: f64,
+    srad_mj_m2: f64,
+    dayl_h: f64,
+    leaf_no: u32,
+    tbase_c: f64,
+    dopt_c: f64,
+) -> f64 {
+    let dtt = if tmax_c < tbase_c {
+        0.0
+    } else if tmin_c > dopt_c {
+        dopt_c - tbase_c
+    } else if leaf_no <= 10 {
+        // Near-surface temperature: day part weighted by radiation, night part fixed weights.
+        let acoef = 0.01061 * srad_mj_m2 + 0.5902;
+        let mut t_day = acoef * tmax_c + (1.0 - acoef) * tmin_c;
+        let t_night = (0.36354 * tmax_c + 0.63646 * tmin_c).max(tbase_c);
+        if t_day < tbase_c {
+            0.0
+        } else {
+            t_day = t_day.min(dopt_c);
+            let t_mean = t_day * (dayl_h / 24.0) + t_night * ((24.0 - dayl_h) / 24.0);
+            let d = if t_mean < tbase_c {
+                (tbase_c + t_day) / 2.0 - tbase_c
+            } else {
+                (t_night + t_day) / 2.0 - tbase_c
+            };
+            d.min(dopt_c - tbase_c)
+        }
+    } else if tmin_c < tbase_c || tmax_c > dopt_c {
+        #[allow(clippy::approx_constant)]
+        const DSSAT_PI: f64 = 3.14;
+        // 24 hourly temperatures on a sine between TMIN and TMAX (DSSAT writes pi as 3.14).
+        let mean = (tmax_c + tmin_c) / 2.0;
+        let half = (tmax_c - tmin_c) / 2.0;
+        (1..=24)
+            .map(|i| {
+                let th = (mean + half * (DSSAT_PI / 12.0 * i as f64).sin()).clamp(tbase_c, dopt_c);
+                (th - tbase_c) / 24.0
+            })
+            .sum()
+    } else {
+        (tmax_c + tmin_c) / 2.0 - tbase_c
+    };
+    dtt.max(0.0)
+}
+
+/// Weather and crop inputs phenology needs for one day.
+#[derive(Debug, Clone, Copy)]
+pub struct PhenologyInput {
+    pub tmax_c: f64,
+    pub tmin_c: f64,
+    pub srad_mj_m2: f64,
+    pub dayl_h: f64,
+    pub twilen_h: f64,
+    /// Leaf number (LEAFNO) of the previous day.
+    pub leaf_no: u32,
+    /// Soil water and lower limit of the seed layer and the one below, cm3/cm3.
+    pub seed_sw: [f64; 2],
+    pub seed_ll: [f64; 2],
+}
+
+/// Phenological state (fixed size, `Copy`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Phenology {
+    pub istage: u8,
+    /// Thermal time of the day, °C·d.
+    pub dtt: f64,
+    /// Thermal time in the current stage (SUMDTT), °C·d.
+    pub sumdtt: f64,
+    /// Thermal time since planting, °C·d.
+    pub sumdtt_total: f64,
+    /// Germination-to-emergence requirement P9, °C·d.
+    pub p9: f64,
+    /// Tassel initiation to silking requirement P3, °C·d.
+    pub p3: f64,
+    /// Final leaf number TLNO.
+    pub tlno: f64,
+    /// Photoperiod induction sum SIND.
+    pub sind: f64,
+    /// Non-integer growth stage XSTAGE (drives N concentrations).
+    pub xstage: f64,
+    /// Days spent in stage 4 (IDURP) and days since sowing in stage 8 (NDAS).
+    pub days_in_stage4: u32,
+    pub days_no_germination: u32,
+    /// Stage completed today (STGDOY index), if any.
+    pub completed_today: Option<u8>,
+    /// Days after planting at which each stage (index = ISTAGE 1..9) was completed.
+    pub completed_dap: [Option<i32>; 10],
+}
+
+impl Phenology {
+    pub fn new() -> Phenology {
+        Phenology {
+            istage: 7,
+            dtt: 0.0,
+            sumdtt: 0.0,
+            sumdtt_total: 0.0,
+            p9: 0.0,
+            p3: 0.0,
+            tlno: 0.0,
+            sind: 0.0,
+            xstage: 0.1,
+            days_in_stage4: 0,
+            days_no_germination: 0,
+            completed_today: None,
+            completed_dap: [None; 10],
+        }
+    }
+
+    pub fn is_mature(&self) -> bool {
+        self.istage == MATURE
+    }
+
+    fn complete(&mut self, stage: u8, dap: i32, next: u8) {
+        self.completed_today = Some(stage);
+        self.completed_dap[stage as usize % 10] = Some(dap);
+        self.istage = next;
+    }
+
+    /// One day of development (call from the planting day on). `dap` is days after planting.
+    pub fn update(
+        &mut self,
+        input: &PhenologyInput,
+        cultivar: &Cultivar,
+        ecotype: &Ecotype,
+        sowing_depth_cm: f64,
+        dap: i32,
+    ) {
+        self.completed_today = None;
+        if self.is_mature() {
+            self.dtt = 0.0;
+            return;
+        }
+        // Development optimum: TOPT before silking, ROPT after.
+        let dopt = if self.istage > 3 && self.istage <= 6 {
+            ecotype.ropt_c
+        } else {
+            ecotype.topt_c
+        };
+        self.dtt = thermal_time(
+            input.tmax_c,
+            input.tmin_c,
+            input.srad_mj_m2,
+            input.dayl_h,
+            input.leaf_no,
+            ecotype.tbase_c,
+            dopt,
+        );
+        self.sumdtt += self.dtt;
+        self.sumdtt_total += self.dtt;
+        match self.istage {
+            7 => {
+                // Sowing.
+                self.complete(7, dap, 8);
+                self.sumdtt = 0.0;
+            }
+            8 => {
+                // Germination needs available water in the seed layer.
+                if input.seed_sw[0] <= input.seed_ll[0] {
+                    let swsd = (input.seed_sw[0] - input.seed_ll[0]) * 0.65
+                        + (input.seed_sw[1] - input.seed_ll[1]) * 0.35;
+                    self.days_no_germination += 1;
+                    if swsd < 0.02 {
+                        return;
+                    }
+                }
+                self.complete(8, dap, 9);
+                self.sumdtt = 0.0;
+                // Germination to emergence: 45 °C·d plus GDDE per cm of sowing depth.
+                self.p9 = 45.0 + ecotype.gdde * sowing_depth_cm;
+            }
+            9 => {
+                if self.sumdtt < self.p9 {
+                    return;
+                }
+                self.complete(9, dap, 1);
+                self.sumdtt -= self.p9;
+                self.tlno = 30.0;
+            }
+            1 => {
+                self.xstage = self.sumdtt / cultivar.p1;
+                if self.sumdtt < cultivar.p1 {
+                    return;
+                }
+                self.complete(1, dap, 2);
+                self.sind = 0.0;
+            }
+            2 => {
+                self.xstage = 1.0 + 0.5 * self.sind;
+                // Floral induction: one day per DJTI, slowed by P2 per hour above P20.
+                let rate = if input.twilen_h > ecotype.p20_h {
+                    1.0 / (ecotype.djti_d + cultivar.p2 * (input.twilen_h - ecotype.p20_h))
+                } else {
+                    1.0 / ecotype.djti_d
+                };
+                self.sind += rate;
+                if self.sind < 1.0 {
+                    return;
+                }
+                self.complete(2, dap, 3);
+                // Final leaf number from thermal time to tassel initiation (CIMMYT 1999).
+                self.tlno = self.sumdtt / (cultivar.phint * 0.5) + 5.0;
+                self.p3 = (self.tlno + 0.5) * cultivar.phint - self.sumdtt;
+                self.sumdtt = 0.0;
+            }
+            3 => {
+                self.xstage = 1.5 + 3.0 * self.sumdtt / self.p3;
+                if self.sumdtt < self.p3 {
+                    return;
+                }
+                self.complete(3, dap, 4);
+                self.sumdtt -= self.p3;
+                self.days_in_stage4 = 0;
+            }
+            4 => {
+                self.days_in_stage4 += 1;
+                self.xstage = 4.5 + 5.5 * self.sumdtt / (cultivar.p5 * 0.95);
+                if self.sumdtt < ecotype.dsgft {
+                    return;
+                }
+                // Kernel number is set by the plant on this transition (grain.rs).
+                self.complete(4, dap, 5);
+            }
+            5 => {
+                self.xstage = 4.5 + 5.5 * self.sumdtt / cultivar.p5;
+                // End of effective grain filling at 95 % of P5.
+                if self.sumdtt < cultivar.p5 * 0.95 {
+                    return;
+                }
+                self.complete(5, dap, 6);
+            }
+            6 => {
+                if self.dtt < 2.0 {
+                    self.sumdtt = cultivar.p5;
+                }
+                if self.sumdtt < cultivar.p5 {
+                    return;
+                }
+                self.complete(6, dap, MATURE);
+            }
+            _ => {}
+        }
+    }
+
+    /// DSSAT's early-maturity rules (slowed grain filling, no assimilation): jump to the end of P5.
+    pub fn force_end_of_grain_fill(&mut self, cultivar: &Cultivar) {
+        self.sumdtt = cultivar.p5;
+    }
+
+    /// Crop failure (cold, drought): the crop is finished today.
+    pub fn terminate(&mut self, dap: i32) {
+        self.completed_today = Some(6);
+        self.completed_dap[6] = Some(dap);
+        self.istage = MATURE;
+    }
+}
+
+impl Default for Phenology {
+    fn default() -> Self {
+        Phenology::new()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn thermal_time_plain_mean_when_within_range() {
+        // After leaf 10, temperatures inside [TBASE, TOPT]: mean - TBASE.
+        let d = thermal_time(30.0, 16.0, 20.0, 14.0, 12, 8.0, 34.0);
+        assert!((d - 15.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn thermal_time_hourly_truncation_and_extremes() {
+        assert_eq!(thermal_time(7.0, 0.0, 20.0, 14.0, 12, 8.0, 34.0), 0.0);
+        assert!((thermal_time(40.0, 35.0, 20.0, 14.0, 12, 8.0, 34.0) - 26.0).abs() < 1e-12);
+        // Cool night: hourly method gives more than (mean - TBASE) because hours below TBASE count as 0.
+        let d = thermal_time(20.0, 2.0, 20.0, 14.0, 12, 8.0, 34.0);
+        assert!(d > 11.0 - 8.0 && d < 20.0 - 8.0, "{d}");
+    }
+
+    #[test]
+    fn day_length_at_ames() {
+        let (dayl, twilen) = day_lengths_h(42.0, 172);
+        assert!((dayl - 15.1).abs() < 0.2, "{dayl}");
+        assert!(twilen > dayl + 0.5 && twilen < dayl + 1.5, "{twilen}");
+        let (d_eq, _) = day_lengths_h(42.0, 80);
+        assert!((d_eq - 12.0).abs() < 0.3);
+    }
+}

@@ -1,1 +1,208 @@
-//! Root depth growth and root length density per layer.
+//! CERES-Maize root depth and root length density (DSSAT 4.8 `MZ_ROOTGR`).
+
+use crate::simulation::MAX_LAYERS;
+use crate::soil_layers::SoilLayers;
+
+/// Root system state: depth and RLV per computational layer.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Roots {
+    /// Rooting depth RTDEP, cm.
+    pub depth_cm: f64,
+    /// Root length density RLV, cm root / cm3 soil.
+    pub rlv_cm_cm3: [f64; MAX_LAYERS],
+}
+
+/// Soil state the roots respond to.
+pub struct RootSoil<'a> {
+    pub layers: &'a SoilLayers,
+    pub sw: &'a [f64; MAX_LAYERS],
+    /// Mineral N (NO3 + NH4) per layer, ppm.
+    pub mineral_n_ppm: &'a [f64; MAX_LAYERS],
+}
+
+impl Roots {
+    pub fn new() -> Roots {
+        Roots {
+            depth_cm: 0.0,
+            rlv_cm_cm3: [0.0; MAX_LAYERS],
+        }
+    }
+
+    /// Emergence: 0.2 cm root per plant spread evenly in each layer down to RTDEP.
+    pub fn initialize_at_emergence(&mut self, layers: &SoilLayers, plants_m2: f64) {
+        self.rlv_cm_cm3 = [0.0; MAX_LAYERS];
+        let mut cumdep = 0.0;
+        for l in 0..layers.n {
+            let dlayr = layers.thickness_cm[l];
+            cumdep += dlayr;
+            self.rlv_cm_cm3[l] = 0.20 * plants_m2 / dlayr;
+            if cumdep > self.depth_cm || l == layers.n - 1 {
+                self.rlv_cm_cm3[l] *= 1.0 - (cumdep - self.depth_cm) / dlayr;
+                self.rlv_cm_cm3[l] = self.rlv_cm_cm3[l].max(0.0);
+                break;
+            }
+        }
+    }
+
+    /// One day of root growth. `root_growth_g` is GRORT (g/plant/day), `rlwr` 1e4 cm/g.
+    #[allow(clippy::too_many_arguments)]
+    pub fn grow(
+        &mut self,
+        soil: &RootSoil,
+        root_growth_g: f64,
+        rlwr: f64,
+        plants_m2: f64,
+        dtt: f64,
+        swfac: f64,
+        istage: u8,
+        pormin: f64,
+    ) {
+        if root_growth_g <= 0.0001 {
+            return;
+        }
+        let layers = soil.layers;
+        // New root length, cm root / cm2 ground.
+        let rl_new = root_growth_g * rlwr * plants_m2;
+        let mut rldf = [0.0; MAX_LAYERS];
+        let mut cumdep = 0.0;
+        let mut last = 0;
+        let mut swdf = 1.0;
+        let mut l = 0;
+        while cumdep < self.depth_cm && l < layers.n {
+            cumdep += layers.thickness_cm[l];
+            let esw = layers.dul[l] - layers.ll[l];
+            // Dry-soil factor: roots slow below 25 % of extractable water.
+            swdf = if soil.sw[l] - layers.ll[l] < 0.25 * esw {
+                (4.0 * (soil.sw[l] - layers.ll[l]) / esw).max(0.0)
+            } else {
+                1.0
+            };
+            // Mineral N factor (Jones & Kiniry 1986, min 0.01).
+            let rnfac = (1.0 - 1.17 * (-0.15 * soil.mineral_n_ppm[l]).exp()).max(0.01);
+            rldf[l] = swdf.min(rnfac) * layers.srgf[l] * layers.thickness_cm[l];
+            last = l;
+            l += 1;
+        }
+        // Waterlogging in the deepest rooted layer reduces survival (WDB 2003).
+        let air = layers.sat[last] - soil.sw[last];
+        let swexf = if air < pormin {
+            (air / pormin).min(1.0)
+        } else {
+            1.0
+        };
+        let survival = (1.0 - 0.1 * (1.0 - swexf)).min(1.0);
+        // Root front advance, 0.2 cm per °C·d, slowed by drought.
+        self.depth_cm += dtt * 0.2 * (swfac * 2.0).min(swdf);
+        self.depth_cm = self.depth_cm.min(layers.depth_cm());
+        let th = layers.thickness_cm[last];
+        rldf[last] *= 1.0 - (cumdep - self.depth_cm) / th;
+        let total: f64 = rldf[..=last].iter().sum();
+        if total >= rl_new * 0.00001 {
+            let rnlf = rl_new / total;
+            for (l, (rlv_l, df)) in self
+                .rlv_cm_cm3
+                .iter_mut()
+                .zip(rldf)
+                .enumerate()
+                .take(last + 1)
+            {
+                let mut rlv = *rlv_l + df * rnlf / layers.thickness_cm[l];
+                if istage >= 4 {
+                    rlv -= 0.005 * *rlv_l;
+                }
+                rlv *= survival;
+                // DSSAT rounds RLV down to 0.001.
+                rlv = (rlv * 1000.0).trunc() / 1000.0;
+                *rlv_l = rlv.clamp(0.0, 10.0);
+            }
+        }
+    }
+}
+
+impl Default for Roots {
+    fn default() -> Self {
+        Roots::new()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::inputs::soil_profile::{SoilLayerInput, SoilProfile};
+
+    fn layers() -> SoilLayers {
+        let layer = |bottom_cm| SoilLayerInput {
+            bottom_cm,
+            ll: 0.1,
+            dul: 0.3,
+            sat: 0.45,
+            srgf: 1.0,
+            ksat_cm_h: None,
+            bulk_density_g_cm3: 1.3,
+            org_carbon_pct: 1.0,
+            clay_pct: None,
+            silt_pct: None,
+            coarse_pct: None,
+            total_n_pct: None,
+            ph_water: None,
+            ph_buffer: None,
+            cec_cmol_kg: None,
+        };
+        let p = SoilProfile {
+            id: "T".into(),
+            description: String::new(),
+            albedo: 0.13,
+            slu1_mm: 6.0,
+            drainage_rate: 0.5,
+            runoff_curve: 70.0,
+            mineralization_factor: 1.0,
+            fertility_factor: 1.0,
+            lat_deg: None,
+            layers: vec![layer(30.0), layer(60.0), layer(100.0)],
+        };
+        SoilLayers::from_profile(&p).unwrap()
+    }
+
+    #[test]
+    fn new_root_length_is_conserved_and_depth_advances() {
+        let layers = layers();
+        let mut r = Roots::new();
+        r.depth_cm = 10.0;
+        r.initialize_at_emergence(&layers, 7.5);
+        let sw = [0.3; MAX_LAYERS];
+        let n = [20.0; MAX_LAYERS];
+        let soil = RootSoil {
+            layers: &layers,
+            sw: &sw,
+            mineral_n_ppm: &n,
+        };
+        let before: f64 = (0..layers.n)
+            .map(|l| r.rlv_cm_cm3[l] * layers.thickness_cm[l])
+            .sum();
+        r.grow(&soil, 1.0, 0.98, 7.5, 15.0, 1.0, 2, 0.05);
+        let after: f64 = (0..layers.n)
+            .map(|l| r.rlv_cm_cm3[l] * layers.thickness_cm[l])
+            .sum();
+        assert!((r.depth_cm - 13.0).abs() < 1e-9);
+        // 1 g/plant * 0.98 * 7.5 = 7.35 cm/cm2, less rounding per layer.
+        assert!((after - before - 7.35).abs() < 0.05, "{}", after - before);
+        assert!(r.rlv_cm_cm3[3] == 0.0);
+    }
+
+    #[test]
+    fn dry_soil_stops_root_front() {
+        let layers = layers();
+        let mut r = Roots::new();
+        r.depth_cm = 10.0;
+        r.initialize_at_emergence(&layers, 7.5);
+        let sw = [0.1; MAX_LAYERS];
+        let n = [20.0; MAX_LAYERS];
+        let soil = RootSoil {
+            layers: &layers,
+            sw: &sw,
+            mineral_n_ppm: &n,
+        };
+        r.grow(&soil, 1.0, 0.98, 7.5, 15.0, 1.0, 2, 0.05);
+        assert!((r.depth_cm - 10.0).abs() < 1e-9);
+    }
+}

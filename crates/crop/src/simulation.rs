@@ -4,10 +4,20 @@
 //! OWNER: plant/engine helper. The public API below is a contract used by the CLI, the RL
 //! environment and the validation harness: extend it, do not break it.
 
+use crate::co2::mauna_loa_ppm;
+use crate::evapotranspiration::Canopy;
 use crate::inputs::cultivar::{Cultivar, Ecotype};
-use crate::inputs::management::Management;
+use crate::inputs::management::{Management, DEFAULT_FERT_DEPTH_CM, DEFAULT_FERT_MATERIAL};
 use crate::inputs::soil_profile::SoilProfile;
-use cropcrl_weather::{Date, Site, WeatherSeries};
+use crate::inputs::species::Species;
+use crate::phenology::{day_lengths_h, PhenologyInput};
+use crate::plant::{CropFailure, CropParams, Plant, PlantDay};
+use crate::roots::RootSoil;
+use crate::soil_layers::SoilLayers;
+use crate::soil_nitrogen::SoilNitrogen;
+use crate::soil_temperature::SoilTemperature;
+use crate::soil_water::{initial_layer_values, SoilSurface, SoilWater};
+use cropcrl_weather::{DailyWeather, Date, Site, WeatherSeries};
 use serde::{Deserialize, Serialize};
 use std::sync::Arc;
 
@@ -172,11 +182,54 @@ pub struct SeasonResult {
     pub last_date: Date,
 }
 
+/// Longest season simulated, days after the simulation start; reaching it gives `Truncated`.
+pub const MAX_SEASON_DAYS: i64 = 300;
+
+/// DSSAT's defaults for the soil temperature routine when the weather file gives -99 TAV/AMP.
+const DEFAULT_TAV_C: f64 = 20.0;
+const DEFAULT_AMP_C: f64 = 5.0;
+
+/// Everything that does not change during a run (shared between clones).
+#[derive(Debug)]
+struct Setup {
+    config: SimConfig,
+    species: Species,
+    layers: SoilLayers,
+    surface: SoilSurface,
+    co2_ppm: f64,
+    tav_c: f64,
+    amp_c: f64,
+    lat_deg: f64,
+    /// Layer holding the seed and the one below (germination water check).
+    seed_layers: [usize; 2],
+}
+
+/// Running totals that are not part of a component.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+struct Totals {
+    rain_mm: f64,
+    et_mm: f64,
+    runoff_mm: f64,
+    drain_mm: f64,
+    leached_kg_ha: f64,
+    denit_kg_ha: f64,
+    fert_kg_ha: f64,
+}
+
 /// A running simulation: a plain value (clone it to branch a rollout), `Send`, no I/O.
 #[derive(Debug, Clone)]
 pub struct Simulation {
-    _config: Arc<SimConfig>,
-    _weather: Arc<WeatherSeries>,
+    setup: Arc<Setup>,
+    weather: Arc<WeatherSeries>,
+    /// The next day to simulate.
+    next_date: Date,
+    water: SoilWater,
+    temperature: SoilTemperature,
+    nitrogen: SoilNitrogen,
+    plant: Plant,
+    totals: Totals,
+    status: SeasonStatus,
+    state: DailyState,
 }
 
 /// Why a simulation cannot be built.
@@ -196,33 +249,492 @@ impl Simulation {
         config: Arc<SimConfig>,
         weather: Arc<WeatherSeries>,
     ) -> Result<Simulation, SimError> {
-        let _ = (&config, &weather);
-        todo!("engine helper")
+        let m = &config.management;
+        validate(&config)?;
+        let start = m.start_date;
+        if weather.get(start).is_none() {
+            return Err(SimError::WeatherStartsLate {
+                weather_start: weather.first_date(),
+                start,
+            });
+        }
+        if weather.last_date() < m.plant_date {
+            return Err(SimError::WeatherEndsEarly {
+                weather_end: weather.last_date(),
+                plant: m.plant_date,
+            });
+        }
+        let layers = SoilLayers::from_profile(&config.soil).map_err(|message| {
+            SimError::InvalidParameter {
+                name: "soil".into(),
+                message,
+            }
+        })?;
+        let surface = SoilSurface::from_profile(&config.soil);
+        let (sw0, _, _) = initial_layer_values(&layers, &m.initial_layers);
+        let site = &weather.site;
+        let tav_c = site.tav_c.unwrap_or(DEFAULT_TAV_C);
+        let amp_c = site.amp_c.unwrap_or(DEFAULT_AMP_C);
+        let lat_deg = site.lat_deg;
+        let seed = layers.layer_at(m.sowing_depth_cm);
+        let seed_layers = [seed, (seed + 1).min(layers.n - 1)];
+        let water = SoilWater::new(&layers, &sw0);
+        let temperature = SoilTemperature::new(&layers, tav_c, amp_c, lat_deg, start.doy);
+        let nitrogen = SoilNitrogen::new(&layers, &m.initial_layers, m.initial_root_residue_kg_ha);
+        let co2_ppm = config.co2_ppm.unwrap_or_else(|| mauna_loa_ppm(start.year));
+        let state = initial_state(start, m.plant_date, &layers, &water, &nitrogen);
+        let setup = Setup {
+            config: (*config).clone(),
+            species: Species::mzcer048(),
+            layers,
+            surface,
+            co2_ppm,
+            tav_c,
+            amp_c,
+            lat_deg,
+            seed_layers,
+        };
+        Ok(Simulation {
+            setup: Arc::new(setup),
+            weather,
+            next_date: start,
+            water,
+            temperature,
+            nitrogen,
+            plant: Plant::new(),
+            totals: Totals::default(),
+            status: SeasonStatus::Running,
+            state,
+        })
     }
 
     /// Simulate one day, with `extra_n_kg_ha` of fertilizer applied that day on top of the
     /// scheduled events (default material and depth). Returns the new state.
     pub fn step(&mut self, extra_n_kg_ha: f64) -> &DailyState {
-        let _ = extra_n_kg_ha;
-        todo!("engine helper")
+        if self.status != SeasonStatus::Running {
+            return &self.state;
+        }
+        let date = self.next_date;
+        let Some(weather) = self.weather.get(date).copied() else {
+            self.status = SeasonStatus::WeatherEnded;
+            return &self.state;
+        };
+        let setup = Arc::clone(&self.setup);
+        let layers = &setup.layers;
+        let m = &setup.config.management;
+        let dap = m.plant_date.days_until(date) as i32;
+
+        // Fertilizer of the day (scheduled + the agent's), placed before the day's water flow.
+        let mut fert_today = 0.0;
+        for ev in m
+            .fertilizer
+            .iter()
+            .filter(|e| e.date == date && e.n_kg_ha > 0.0)
+        {
+            self.nitrogen
+                .apply_fertilizer(layers, ev.n_kg_ha, &ev.material, ev.depth_cm);
+            fert_today += ev.n_kg_ha;
+        }
+        if extra_n_kg_ha > 0.0 && extra_n_kg_ha.is_finite() {
+            self.nitrogen.apply_fertilizer(
+                layers,
+                extra_n_kg_ha,
+                DEFAULT_FERT_MATERIAL,
+                DEFAULT_FERT_DEPTH_CM,
+            );
+            fert_today += extra_n_kg_ha;
+        }
+        self.totals.fert_kg_ha += fert_today;
+
+        // Soil temperature, then water: infiltration/runoff/drainage, then ET and root uptake.
+        self.temperature.update(
+            layers,
+            &self.water.sw,
+            &weather,
+            setup.surface.albedo,
+            setup.tav_c,
+            setup.amp_c,
+            setup.lat_deg,
+        );
+        let sw_before = self.water.sw;
+        let fluxes = self.water.infiltrate_and_drain(
+            layers,
+            &setup.surface,
+            weather.rain_mm,
+            self.plant.lai,
+        );
+        let canopy = Canopy::new(self.plant.lai, setup.config.ecotype.kcan, setup.co2_ppm);
+        let et = self.water.evapotranspire(
+            layers,
+            &setup.surface,
+            &weather,
+            &canopy,
+            &self.plant.roots.rlv_cm_cm3,
+        );
+
+        // The plant, from the planting day on.
+        if dap >= 0 {
+            self.plant_day(&setup, &weather, dap, et.swfac, et.turfac);
+        }
+
+        // Soil N transformations and nitrate transport with the day's water fluxes.
+        let nday = self.nitrogen.daily(
+            layers,
+            &sw_before,
+            &self.water.sw,
+            &self.temperature.st_c,
+            &fluxes,
+            &et.flux_up_mm,
+        );
+
+        let t = &mut self.totals;
+        t.rain_mm += weather.rain_mm;
+        t.et_mm += et.es_mm + et.ep_mm;
+        t.runoff_mm += fluxes.runoff_mm;
+        t.drain_mm += fluxes.drainage_mm;
+        t.leached_kg_ha += nday.leached_kg_ha;
+        t.denit_kg_ha += nday.denitrified_kg_ha;
+
+        self.fill_state(&weather, dap, &fluxes, &et, &nday);
+        self.next_date = date.succ();
+        self.status = self.status_after_day();
+        &self.state
+    }
+
+    /// Phenology, growth, N uptake and roots of one day.
+    fn plant_day(&mut self, setup: &Setup, w: &DailyWeather, dap: i32, swfac: f64, turfac: f64) {
+        let cfg = &setup.config;
+        let m = &cfg.management;
+        let layers = &setup.layers;
+        let params = CropParams {
+            cultivar: &cfg.cultivar,
+            ecotype: &cfg.ecotype,
+            species: &setup.species,
+        };
+        if dap == 0 {
+            self.plant.plants_m2 = m.population_pl_m2;
+        }
+        let (dayl_h, twilen_h) = day_lengths_h(setup.lat_deg, w.date.doy);
+        let [s0, s1] = setup.seed_layers;
+        let input = PhenologyInput {
+            tmax_c: w.tmax_c,
+            tmin_c: w.tmin_c,
+            srad_mj_m2: w.srad_mj_m2,
+            dayl_h,
+            twilen_h,
+            leaf_no: self.plant.leaf_no,
+            seed_sw: [self.water.sw[s0], self.water.sw[s1]],
+            seed_ll: [layers.ll[s0], layers.ll[s1]],
+        };
+        self.plant.develop(&input, &params, m.sowing_depth_cm, dap);
+        let day = PlantDay {
+            tmax_c: w.tmax_c,
+            tmin_c: w.tmin_c,
+            srad_mj_m2: w.srad_mj_m2,
+            co2_ppm: setup.co2_ppm,
+            swfac,
+            turfac,
+            row_spacing_cm: m.row_spacing_cm,
+            slpf: cfg.soil.fertility_factor,
+            dap,
+        };
+        let growth = self.plant.grow(&day, &params, layers, &self.water.sw);
+        if growth.grew {
+            let uptake = if growth.demand_kg_ha > 0.0 {
+                self.nitrogen
+                    .uptake(
+                        layers,
+                        &self.water.sw,
+                        &self.plant.roots.rlv_cm_cm3,
+                        growth.demand_kg_ha,
+                    )
+                    .total_kg_ha
+            } else {
+                0.0
+            };
+            self.plant.take_up_n(&growth, uptake);
+        }
+        self.grow_roots(setup, dap);
+    }
+
+    /// Root depth before emergence, RLV at emergence, then daily root growth (MZ_ROOTGR).
+    fn grow_roots(&mut self, setup: &Setup, _dap: i32) {
+        let layers = &setup.layers;
+        let m = &setup.config.management;
+        let plant = &mut self.plant;
+        let ph = plant.phenology;
+        match ph.istage {
+            7 | 8 => plant.roots.depth_cm = m.sowing_depth_cm,
+            9 => plant.roots.depth_cm += 0.15 * ph.dtt,
+            _ => {}
+        }
+        if ph.completed_today == Some(9) {
+            plant.roots.initialize_at_emergence(layers, plant.plants_m2);
+        }
+        if plant.phenology.completed_dap[9].is_none() {
+            return;
+        }
+        let mut ppm = [0.0; MAX_LAYERS];
+        for (l, v) in ppm.iter_mut().enumerate().take(layers.n) {
+            let k = layers.kg_ha_per_ppm(l);
+            if k > 0.0 {
+                *v = (self.nitrogen.no3_kg_ha[l] + self.nitrogen.nh4_kg_ha[l]) / k;
+            }
+        }
+        let soil = RootSoil {
+            layers,
+            sw: &self.water.sw,
+            mineral_n_ppm: &ppm,
+        };
+        let istage = plant.phenology.istage;
+        plant.roots.grow(
+            &soil,
+            plant.root_growth_g,
+            setup.species.rlwr,
+            plant.plants_m2,
+            plant.phenology.dtt,
+            plant.swfac,
+            istage,
+            setup.species.pormin,
+        );
+    }
+
+    fn status_after_day(&self) -> SeasonStatus {
+        let plant = &self.plant;
+        if plant.phenology.is_mature() {
+            return match plant.failure {
+                Some(CropFailure::Cold) => SeasonStatus::KilledByCold,
+                // DSSAT also reports a maturity date for a drought failure (CropStatus 33).
+                Some(CropFailure::Drought) | None => SeasonStatus::Matured,
+            };
+        }
+        let m = &self.setup.config.management;
+        if m.start_date.days_until(self.next_date) >= MAX_SEASON_DAYS {
+            return SeasonStatus::Truncated;
+        }
+        if self.weather.get(self.next_date).is_none() {
+            return SeasonStatus::WeatherEnded;
+        }
+        SeasonStatus::Running
+    }
+
+    fn fill_state(
+        &mut self,
+        w: &DailyWeather,
+        dap: i32,
+        fluxes: &crate::soil_water::WaterFluxes,
+        et: &crate::evapotranspiration::EtDay,
+        nday: &crate::soil_nitrogen::NitrogenDay,
+    ) {
+        let p = &self.plant;
+        let planted = dap >= 0;
+        let s = &mut self.state;
+        let t = &self.totals;
+        s.date = w.date;
+        s.dap = dap;
+        s.istage = p.phenology.istage.min(6);
+        s.dtt = p.phenology.dtt;
+        s.sumdtt_total = p.phenology.sumdtt_total;
+        s.vstage = p.leaf_no as f64;
+        s.xlai = p.lai;
+        s.pltpop = p.plants_m2;
+        s.topwt = p.tops_kg_ha();
+        s.grnwt = p.grain_kg_ha();
+        s.rtdep = if planted { p.roots.depth_cm } else { 0.0 };
+        s.pcngrn = p.grain_n_pct();
+        s.swfac = p.swfac;
+        s.turfac = p.turfac;
+        s.nstres = if p.is_growing() {
+            p.nfactors.nstres
+        } else {
+            1.0
+        };
+        s.rain = w.rain_mm;
+        s.srad = w.srad_mj_m2;
+        s.tmax = w.tmax_c;
+        s.tmin = w.tmin_c;
+        s.ep = et.ep_mm;
+        s.es = et.es_mm;
+        s.eop = et.eo_mm;
+        s.runoff = fluxes.runoff_mm;
+        s.drain = fluxes.drainage_mm;
+        s.sw = self.water.sw;
+        s.no3 = self.nitrogen.no3_kg_ha;
+        s.nh4 = self.nitrogen.nh4_kg_ha;
+        s.cumsumfert = t.fert_kg_ha;
+        s.tleachd = nday.leached_kg_ha;
+        s.cleach = t.leached_kg_ha;
+        s.tnoxd = nday.denitrified_kg_ha;
+        s.trnu = p.n_uptake_today_kg_ha;
+        s.wtnup = p.n_uptake_cum_kg_ha;
+        s.cum_rain = t.rain_mm;
+        s.cum_et = t.et_mm;
+        s.cum_runoff = t.runoff_mm;
+        s.cum_drain = t.drain_mm;
+        s.cum_denit = t.denit_kg_ha;
     }
 
     /// The current daily state.
     pub fn state(&self) -> &DailyState {
-        todo!("engine helper")
+        &self.state
     }
 
     pub fn status(&self) -> SeasonStatus {
-        todo!("engine helper")
+        self.status
     }
 
     pub fn is_done(&self) -> bool {
         self.status() != SeasonStatus::Running
     }
 
+    /// The plant (for diagnostics and tests).
+    pub fn plant(&self) -> &Plant {
+        &self.plant
+    }
+
     /// Season summary so far (final once `is_done`).
     pub fn result(&self) -> SeasonResult {
-        todo!("engine helper")
+        let p = &self.plant;
+        let done = &p.phenology.completed_dap;
+        let t = &self.totals;
+        SeasonResult {
+            status: self.status,
+            yield_kg_ha: p.grain_kg_ha(),
+            tops_kg_ha: p.tops_kg_ha(),
+            anthesis_dap: done[3],
+            maturity_dap: if p.phenology.is_mature() {
+                done[6]
+            } else {
+                None
+            },
+            emergence_dap: done[9],
+            n_uptake_kg_ha: p.n_uptake_cum_kg_ha,
+            n_leached_kg_ha: t.leached_kg_ha,
+            lai_max: p.lai_max,
+            rain_mm: t.rain_mm,
+            et_mm: t.et_mm,
+            drainage_mm: t.drain_mm,
+            runoff_mm: t.runoff_mm,
+            kernels_m2: p.kernels_m2(),
+            kernel_wt_g: p.kernel_wt_g(),
+            tops_n_kg_ha: p.tops_n_kg_ha(),
+            grain_n_kg_ha: p.grain_n_kg_ha(),
+            n_applied_kg_ha: t.fert_kg_ha,
+            last_date: self.state.date,
+        }
+    }
+}
+
+/// Reject parameters the model cannot run with.
+fn validate(config: &SimConfig) -> Result<(), SimError> {
+    let bad = |name: &str, message: String| {
+        Err(SimError::InvalidParameter {
+            name: name.into(),
+            message,
+        })
+    };
+    let positive = |v: f64| v > 0.0 && v.is_finite();
+    let m = &config.management;
+    if !(m.population_pl_m2 > 0.0 && m.population_pl_m2 <= 100.0) {
+        return bad(
+            "population_pl_m2",
+            format!("{} is not in (0, 100]", m.population_pl_m2),
+        );
+    }
+    if !(m.sowing_depth_cm > 0.0 && m.sowing_depth_cm < 30.0) {
+        return bad(
+            "sowing_depth_cm",
+            format!("{} is not in (0, 30)", m.sowing_depth_cm),
+        );
+    }
+    if !positive(m.row_spacing_cm) {
+        return bad(
+            "row_spacing_cm",
+            format!("{} must be > 0", m.row_spacing_cm),
+        );
+    }
+    if m.plant_date < m.start_date {
+        return bad(
+            "plant_date",
+            format!(
+                "planting {} is before the start {}",
+                m.plant_date, m.start_date
+            ),
+        );
+    }
+    let c = &config.cultivar;
+    for (name, v) in [
+        ("P1", c.p1),
+        ("P5", c.p5),
+        ("G2", c.g2),
+        ("G3", c.g3),
+        ("PHINT", c.phint),
+    ] {
+        if !positive(v) {
+            return bad(name, format!("{v} must be > 0"));
+        }
+    }
+    let e = &config.ecotype;
+    if !positive(e.djti_d) || !positive(e.topt_c - e.tbase_c) || !positive(e.ropt_c - e.tbase_c) {
+        return bad(
+            "ecotype",
+            "needs DJTI > 0 and TOPT, ROPT above TBASE".into(),
+        );
+    }
+    Ok(())
+}
+
+fn initial_state(
+    start: Date,
+    plant_date: Date,
+    layers: &SoilLayers,
+    water: &SoilWater,
+    nitrogen: &SoilNitrogen,
+) -> DailyState {
+    let mut ds = [0.0; MAX_LAYERS];
+    ds[..layers.n].copy_from_slice(&layers.bottom_cm[..layers.n]);
+    DailyState {
+        date: start,
+        dap: plant_date.days_until(start) as i32,
+        istage: 7,
+        dtt: 0.0,
+        sumdtt_total: 0.0,
+        vstage: 0.0,
+        xlai: 0.0,
+        pltpop: 0.0,
+        topwt: 0.0,
+        grnwt: 0.0,
+        rtdep: 0.0,
+        pcngrn: 0.0,
+        swfac: 1.0,
+        turfac: 1.0,
+        nstres: 1.0,
+        rain: 0.0,
+        srad: 0.0,
+        tmax: 0.0,
+        tmin: 0.0,
+        ep: 0.0,
+        es: 0.0,
+        eop: 0.0,
+        runoff: 0.0,
+        drain: 0.0,
+        nlayr: layers.n as u8,
+        ds,
+        sw: water.sw,
+        no3: nitrogen.no3_kg_ha,
+        nh4: nitrogen.nh4_kg_ha,
+        wtdep: layers.depth_cm(),
+        cumsumfert: 0.0,
+        tleachd: 0.0,
+        cleach: 0.0,
+        tnoxd: 0.0,
+        trnu: 0.0,
+        wtnup: 0.0,
+        cum_rain: 0.0,
+        cum_et: 0.0,
+        cum_runoff: 0.0,
+        cum_drain: 0.0,
+        cum_denit: 0.0,
     }
 }
 
