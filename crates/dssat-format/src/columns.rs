@@ -177,6 +177,20 @@ impl ColumnLayout {
         Ok(out)
     }
 
+    /// The text between the previous column's header end and this column's header end,
+    /// trimmed; `None` when blank. For lines whose other columns hold free text with spaces
+    /// (the `.SOL` `@SITE COUNTRY LAT LONG SCS FAMILY` line).
+    pub fn right_aligned_slice<'a>(&self, line: &'a str, index: usize) -> Option<&'a str> {
+        let start = if index == 0 {
+            0
+        } else {
+            self.columns[index - 1].end
+        };
+        let end = self.columns[index].end.min(line.len());
+        let (start, end) = (floor_char(line, start.min(end)), floor_char(line, end));
+        Some(line[start..end].trim()).filter(|t| !t.is_empty())
+    }
+
     /// A left-aligned text column that may contain spaces (`VRNAME`, `ECONAME`): the text from
     /// the column's header start to the next column's header start, trimmed.
     /// Returns the text and the byte offset where the following columns begin.
@@ -280,6 +294,18 @@ mod tests {
             data[rest..].split_whitespace().collect::<Vec<_>>(),
             [".", "IB0001", "260.0"]
         );
+    }
+
+    #[test]
+    fn right_aligned_slice_reads_numbers_among_free_text() {
+        let h = ColumnLayout::parse(line(
+            2,
+            "@SITE        COUNTRY          LAT     LONG SCS FAMILY",
+        ));
+        let data = " -99         -99            42.000     -99  TYPIC HAPLUDOLL, FINE-LOAMY";
+        assert_eq!(h.right_aligned_slice(data, 2), Some("42.000"));
+        assert_eq!(h.right_aligned_slice(data, 3), Some("-99"));
+        assert_eq!(h.right_aligned_slice(" x", 3), None);
     }
 
     #[test]

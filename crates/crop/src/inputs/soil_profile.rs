@@ -60,3 +60,59 @@ pub struct SoilProfile {
     pub lat_deg: Option<f64>,
     pub layers: Vec<SoilLayerInput>,
 }
+
+impl SoilProfile {
+    /// ISUV950008, the Clarion loam (Typic Hapludoll) of the Ames experiments, as in the
+    /// shared `ISUV950008.SOL` (a test checks the two are equal): 10 layers to 152 cm.
+    pub fn isuv950008() -> SoilProfile {
+        // (SLB cm, SLLL, SDUL, SSAT, SRGF, SBDM g/cm3, SLOC %, SLCL %, SLHW)
+        const LAYERS: [[f64; 9]; 10] = [
+            [5.0, 0.110, 0.300, 0.361, 1.000, 1.45, 2.03, 21.0, 6.4],
+            [18.0, 0.110, 0.300, 0.361, 1.000, 1.45, 2.03, 21.0, 6.4],
+            [31.0, 0.110, 0.300, 0.361, 1.000, 1.45, 2.03, 21.0, 6.4],
+            [46.0, 0.110, 0.300, 0.361, 1.000, 1.45, 2.03, 27.0, 6.4],
+            [56.0, 0.129, 0.310, 0.371, 1.000, 1.60, 0.44, 27.0, 6.7],
+            [66.0, 0.129, 0.310, 0.371, 1.000, 1.60, 0.44, 27.0, 6.7],
+            [91.0, 0.129, 0.310, 0.371, 0.500, 1.60, 0.44, 27.0, 6.7],
+            [111.0, 0.107, 0.229, 0.369, 0.500, 1.60, 0.15, 17.0, 7.9],
+            [132.0, 0.107, 0.229, 0.369, 0.500, 1.60, 0.15, 17.0, 7.9],
+            [152.0, 0.107, 0.229, 0.369, 0.500, 1.60, 0.15, 17.0, 7.9],
+        ];
+        let layers = LAYERS
+            .iter()
+            .map(
+                |&[bottom_cm, ll, dul, sat, srgf, bulk_density_g_cm3, org_carbon_pct, clay, ph]| {
+                    SoilLayerInput {
+                        bottom_cm,
+                        ll,
+                        dul,
+                        sat,
+                        srgf,
+                        ksat_cm_h: Some(3.30),
+                        bulk_density_g_cm3,
+                        org_carbon_pct,
+                        clay_pct: Some(clay),
+                        silt_pct: None,
+                        coarse_pct: None,
+                        total_n_pct: None,
+                        ph_water: Some(ph),
+                        ph_buffer: None,
+                        cec_cmol_kg: None,
+                    }
+                },
+            )
+            .collect();
+        SoilProfile {
+            id: "ISUV950008".into(),
+            description: "AEES, AMES  -99     152 CLARION LOAM".into(),
+            albedo: 0.09,
+            slu1_mm: 9.8,
+            drainage_rate: 0.40,
+            runoff_curve: 84.0,
+            mineralization_factor: 0.50,
+            fertility_factor: 1.00,
+            lat_deg: Some(42.0),
+            layers,
+        }
+    }
+}

@@ -1,0 +1,136 @@
+//! `.CUL` / `.ECO` reading and writing: the shared MZCER048 files, embedded defaults, errors.
+
+use cropcrl_crop::inputs::cul_eco::{
+    parse_cultivars, parse_ecotypes, read_cultivar, read_ecotype, write_cultivars, write_ecotypes,
+};
+use cropcrl_crop::{Cultivar, Ecotype};
+use std::path::{Path, PathBuf};
+
+fn genotype(ext: &str) -> Option<PathBuf> {
+    let p = PathBuf::from(format!(
+        "{}/../../../shared/data/dssat/Genotype/MZCER048.{ext}",
+        env!("CARGO_MANIFEST_DIR")
+    ));
+    p.is_file().then_some(p).or_else(|| {
+        eprintln!("shared genotype files not found: skipped");
+        None
+    })
+}
+
+#[test]
+fn shared_ib1052_and_ib0001_equal_the_embedded_defaults() {
+    let (Some(cul), Some(eco)) = (genotype("CUL"), genotype("ECO")) else {
+        return;
+    };
+    assert_eq!(read_cultivar(&cul, "IB1052").unwrap(), Cultivar::ib1052());
+    assert_eq!(read_ecotype(&eco, "IB0001").unwrap(), Ecotype::ib0001());
+}
+
+#[test]
+fn whole_shared_files_parse_and_round_trip() {
+    let (Some(cul), Some(eco)) = (genotype("CUL"), genotype("ECO")) else {
+        return;
+    };
+    let cultivars = parse_cultivars(&std::fs::read_to_string(&cul).unwrap(), &cul).unwrap();
+    // 155+ active lines (commented ones skipped), names with spaces kept.
+    assert!(cultivars.len() > 150, "{}", cultivars.len());
+    let gl = cultivars.iter().find(|c| c.id == "IB0093").unwrap();
+    assert_eq!(gl.name, "GL 582 MOD KBS");
+    assert_eq!(gl.g3, 8.6);
+    let exc = cultivars.iter().find(|c| c.id == "IB0174").unwrap();
+    assert_eq!(exc.g2, 1170.0); // written "1170."
+                                // A name longer than its 16-character column runs on.
+    let gf = cultivars.iter().find(|c| c.id == "GF0001").unwrap();
+    assert_eq!(
+        (gf.name.as_str(), gf.ecotype_id.as_str(), gf.p1),
+        ("Base Garst808-wh403", "IB0001", 250.0)
+    );
+    let back = parse_cultivars(&write_cultivars(&cultivars), Path::new("W.CUL")).unwrap();
+    assert_eq!(back, cultivars);
+
+    let ecotypes = parse_ecotypes(&std::fs::read_to_string(&eco).unwrap(), &eco).unwrap();
+    assert_eq!(
+        ecotypes.iter().map(|e| e.id.as_str()).collect::<Vec<_>>(),
+        ["IB0001", "IB0002", "IB0003", "IB0004", "DFAULT"]
+    );
+    assert_eq!(ecotypes[3].name, "+5% RUE MIDWEST1");
+    assert_eq!(ecotypes[1].rue_g_mj, 4.5);
+    let back = parse_ecotypes(&write_ecotypes(&ecotypes), Path::new("W.ECO")).unwrap();
+    assert_eq!(back, ecotypes);
+}
+
+#[test]
+fn writer_reproduces_the_dssat_cultivar_line() {
+    let text = write_cultivars(&[Cultivar::ib1052()]);
+    assert!(
+        text.contains(
+            "@VAR#  VRNAME.......... EXPNO   ECO#    P1    P2    P5    G2    G3 PHINT\n\
+         IB1052 DK 611               . IB0001 260.0 0.100 800.0 980.0  5.70 48.00\n"
+        ),
+        "{text}"
+    );
+}
+
+#[test]
+fn long_names_and_extra_decimals_round_trip() {
+    let mut c = Cultivar::ib1052();
+    c.name = "A VERY LONG CULTIVAR NAME".into();
+    c.p2 = 0.12345;
+    let back = parse_cultivars(&write_cultivars(&[c.clone()]), Path::new("W.CUL")).unwrap();
+    assert_eq!(back, vec![c]);
+    let mut e = Ecotype::ib0001();
+    e.name = "X".into();
+    e.kcan = 0.855;
+    let back = parse_ecotypes(&write_ecotypes(&[e.clone()]), Path::new("W.ECO")).unwrap();
+    assert_eq!(back, vec![e]);
+}
+
+const CUL: &str = "*MAIZE CULTIVAR COEFFICIENTS\n@VAR#  VRNAME.......... EXPNO   ECO#    P1    P2    P5    G2    G3 PHINT\n";
+
+#[test]
+fn errors_are_located() {
+    let t = format!("{CUL}IB1052 DK 611               . IB0001 260.0 0.100 800.0 980.0  5.70\n");
+    let e = parse_cultivars(&t, Path::new("T.CUL")).unwrap_err();
+    assert_eq!(
+        e.to_string(),
+        "T.CUL:3: field PHINT is missing (line too short: 9 of 10 fields)"
+    );
+    let t =
+        format!("{CUL}IB1052 DK 611               . IB0001 260.0 0.100 800.0 abc    5.70 48.00\n");
+    let e = parse_cultivars(&t, Path::new("T.CUL")).unwrap_err();
+    assert_eq!(
+        e.to_string(),
+        "T.CUL:3: field G2: cannot read \"abc\" as a number"
+    );
+    let t =
+        format!("{CUL}IB1052 DK 611               . IB0001 260.0 0.100   -99 980.0  5.70 48.00\n");
+    let e = parse_cultivars(&t, Path::new("T.CUL")).unwrap_err();
+    assert_eq!(
+        e.to_string(),
+        "T.CUL:3: field P5: value -99 is missing (-99)"
+    );
+    let t = CUL.replace(" PHINT", "");
+    let e = parse_cultivars(&t, Path::new("T.CUL")).unwrap_err();
+    assert_eq!(
+        e.to_string(),
+        "T.CUL:2: required column PHINT is not in the header"
+    );
+    let dir = std::env::temp_dir().join(format!("formats_cul_{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let f = dir.join("T.CUL");
+    std::fs::write(&f, write_cultivars(&[Cultivar::ib1052()])).unwrap();
+    let e = read_cultivar(&f, "XX9999").unwrap_err();
+    std::fs::remove_dir_all(&dir).ok();
+    assert!(
+        e.to_string()
+            .ends_with("T.CUL: no cultivar \"XX9999\" (the file has 1 of them)"),
+        "{e}"
+    );
+}
+
+#[test]
+fn ecotype_without_tsen_cday_gets_dssat_defaults() {
+    let t = "@ECO#  ECONAME.........  TBASE  TOPT ROPT   P2O  DJTI  GDDE  DSGFT  RUE   KCAN\nIB0001 GENERIC MIDWEST1    8.0 34.0  34.0  12.5   4.0   6.0   170.  4.2   0.85\n";
+    let e = &parse_ecotypes(t, Path::new("O.ECO")).unwrap()[0];
+    assert_eq!(e, &Ecotype::ib0001());
+}
