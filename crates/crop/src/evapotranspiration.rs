@@ -7,7 +7,9 @@
 use crate::root_water_uptake::{extract_water, potential_uptake, water_stress, RootParams};
 use crate::simulation::MAX_LAYERS;
 use crate::soil_layers::SoilLayers;
-use crate::soil_water::{SoilSurface, SoilWater, AIR_DRY_FRACTION_OF_LL};
+use crate::soil_water::{
+    unsaturated_flow, EvaporationMethod, SoilSurface, SoilWater, AIR_DRY_FRACTION_OF_LL,
+};
 use cropcrl_weather::DailyWeather;
 
 /// What the soil water balance needs to know of the crop canopy.
@@ -86,6 +88,7 @@ impl SoilWater {
         if !self.drained_today {
             self.sw_start = self.sw;
             self.drain_delta = [0.0; MAX_LAYERS];
+            self.winf_mm = 0.0;
         }
         self.drained_today = false;
         let n = layers.n;
@@ -111,11 +114,7 @@ impl SoilWater {
 
         // PSE with KSEVAP = KEP: EOS = EO exp(-KEP LAI).
         let eos_mm = (eo_mm * (-kep * lai).exp()).max(0.0);
-        let es_layer_mm = if eos_mm > 1e-6 {
-            suleiman_ritchie_evaporation(layers, &sw0, &self.drain_delta, eos_mm)
-        } else {
-            [0.0; MAX_LAYERS]
-        };
+        let (es_layer_mm, upflow_delta, upflow_mm) = self.soil_evaporation(layers, surface, eos_mm);
         let es_mm: f64 = es_layer_mm[..n].iter().sum();
 
         let eop_mm = if lai > 1e-6 {
@@ -134,7 +133,8 @@ impl SoilWater {
         let mut available = [0.0; MAX_LAYERS];
         for l in 0..n {
             let dl_mm = layers.thickness_cm[l] * 10.0;
-            available[l] = (sw0[l] + self.drain_delta[l] - es_layer_mm[l] / dl_mm).max(0.0);
+            available[l] =
+                (sw0[l] + self.drain_delta[l] + upflow_delta[l] - es_layer_mm[l] / dl_mm).max(0.0);
         }
         let uptake_mm = extract_water(layers, &sw0, &available, &potential, ep_demand_mm);
         let ep_mm: f64 = uptake_mm[..n].iter().sum();
@@ -142,21 +142,14 @@ impl SoilWater {
         // Integration (WATBAL INTEGR): start-of-day water + drainage + evaporation + uptake.
         for l in 0..n {
             let dl_mm = layers.thickness_cm[l] * 10.0;
-            self.sw[l] =
-                sw0[l] + self.drain_delta[l] - es_layer_mm[l] / dl_mm - uptake_mm[l] / dl_mm;
+            self.sw[l] = sw0[l] + self.drain_delta[l] + upflow_delta[l]
+                - es_layer_mm[l] / dl_mm
+                - uptake_mm[l] / dl_mm;
         }
         self.drain_delta = [0.0; MAX_LAYERS];
         self.sw_start = self.sw;
 
-        // Water drawn up through each boundary by evaporation of the layers below it.
-        let mut flux_up_mm = [0.0; MAX_LAYERS];
-        let mut below = 0.0;
-        for l in (0..n).rev() {
-            flux_up_mm[l] = below;
-            below += es_layer_mm[l];
-        }
-
-        self.track_evaporation_stages(surface, es_mm, eos_mm);
+        let flux_up_mm = upflow_mm;
         self.es_cum_mm += es_mm;
         self.ep_cum_mm += ep_mm;
         let (swfac, turfac) = water_stress(trwup_mm, eop_mm, params.rwuep1);
@@ -175,28 +168,170 @@ impl SoilWater {
         }
     }
 
-    /// Ritchie's two-stage bookkeeping of the evaporation that happened (SOILEV terms):
-    /// stage 1 until SLU1 mm have evaporated since wetting, then stage 2 days counted.
-    /// A day on which the soil meets the full potential rate counts as stage 1.
-    fn track_evaporation_stages(&mut self, surface: &SoilSurface, es_mm: f64, eos_mm: f64) {
+    /// Soil evaporation per layer (mm), the change from upward flow (cm3/cm3) and the upward
+    /// flux into each layer from the one below (mm), by the chosen method.
+    fn soil_evaporation(
+        &mut self,
+        layers: &SoilLayers,
+        surface: &SoilSurface,
+        eos_mm: f64,
+    ) -> ([f64; MAX_LAYERS], [f64; MAX_LAYERS], [f64; MAX_LAYERS]) {
+        let n = layers.n;
+        let sw0 = self.sw_start;
+        if !self.stages_initialized {
+            self.initialize_stages(layers, surface);
+        }
+        match self.evaporation_method {
+            EvaporationMethod::SuleimanRitchie => {
+                let es = if eos_mm > 1e-6 {
+                    suleiman_ritchie_evaporation(layers, &sw0, &self.drain_delta, eos_mm)
+                } else {
+                    [0.0; MAX_LAYERS]
+                };
+                let total: f64 = es[..n].iter().sum();
+                self.record_stages(surface, total, eos_mm);
+                // Water drawn up through each boundary by evaporation of the layers below it.
+                let mut flux_up = [0.0; MAX_LAYERS];
+                let mut below = 0.0;
+                for l in (0..n).rev() {
+                    flux_up[l] = below;
+                    below += es[l];
+                }
+                (es, [0.0; MAX_LAYERS], flux_up)
+            }
+            EvaporationMethod::RitchieTwoStage => {
+                let mut after_drain = [0.0; MAX_LAYERS];
+                for l in 0..n {
+                    after_drain[l] = (sw0[l] + self.drain_delta[l]).max(0.0);
+                }
+                let (delta, flux_up) = unsaturated_flow(layers, &sw0, &after_drain);
+                let avail1 = (sw0[0] + self.drain_delta[0] + delta[0]).max(0.0);
+                let mut es = [0.0; MAX_LAYERS];
+                if eos_mm > 1e-6 {
+                    es[0] = self.ritchie_two_stage_mm(layers, surface, eos_mm, avail1);
+                }
+                (es, delta, flux_up)
+            }
+        }
+    }
+
+    /// SOILEV seasonal initialization: stages from the initial deficit of the top layer.
+    fn initialize_stages(&mut self, layers: &SoilLayers, surface: &SoilSurface) {
+        self.stages_initialized = true;
+        let u = surface.slu1_mm;
+        let sw1 = self.sw_start[0];
+        let relative = ((sw1 - layers.ll[0]) / (layers.dul[0] - layers.ll[0])).max(0.0);
+        let deficit_mm = (layers.dul[0] - sw1) * layers.thickness_cm[0] * 10.0;
+        (self.stage1_cum_mm, self.stage2_cum_mm, self.stage2_days) = if relative >= 1.0 {
+            (0.0, 0.0, 0.0)
+        } else if deficit_mm <= u {
+            (deficit_mm, 0.0, 0.0)
+        } else {
+            let s2 = deficit_mm - u;
+            (u, s2, (s2 / 3.5).powi(2))
+        };
+    }
+
+    /// Ritchie's two-stage soil evaporation, mm (DSSAT SOILEV/ESUP, Ritchie 1972): stage 1 at
+    /// the potential rate until SLU1 (U) mm have evaporated since wetting, then stage 2 with
+    /// cumulative evaporation 3.5 sqrt(t) mm; infiltration refills the stage sums; limited by
+    /// the water of the top layer above air dry (SWEF LL, SWEF = 0.9 - 0.00038 (DLAYR1 - 30)^2).
+    fn ritchie_two_stage_mm(
+        &mut self,
+        layers: &SoilLayers,
+        surface: &SoilSurface,
+        eos_mm: f64,
+        avail1: f64,
+    ) -> f64 {
+        let u = surface.slu1_mm;
+        let winf = self.winf_mm;
+        let (s1, s2, t) = (
+            &mut self.stage1_cum_mm,
+            &mut self.stage2_cum_mm,
+            &mut self.stage2_days,
+        );
+        let stage1 = |s1: &mut f64, s2: &mut f64, t: &mut f64| -> f64 {
+            *s1 += eos_mm;
+            if *s1 > u {
+                let es = eos_mm - 0.4 * (*s1 - u);
+                *s2 = 0.6 * (*s1 - u);
+                *t = (*s2 / 3.5).powi(2);
+                *s1 = u;
+                es
+            } else {
+                eos_mm
+            }
+        };
+        let mut es;
+        if *s1 >= u && winf >= *s2 {
+            let winf_mod = winf - *s2;
+            *s1 = if winf_mod > u { 0.0 } else { u - winf_mod };
+            *s2 = 0.0;
+            *t = 0.0;
+            es = stage1(s1, s2, t);
+        } else if *s1 >= u {
+            *t += 1.0;
+            es = 3.5 * t.sqrt() - *s2;
+            if winf > 0.0 {
+                let mut esx = 0.8 * winf;
+                if esx <= es {
+                    esx = es + winf;
+                }
+                es = esx.min(eos_mm);
+            } else if es > eos_mm {
+                es = eos_mm;
+            }
+            *s2 += es - winf;
+            *t = (*s2 / 3.5).powi(2);
+        } else if winf >= *s1 {
+            *s1 = 0.0;
+            es = stage1(s1, s2, t);
+        } else {
+            *s1 -= winf;
+            es = stage1(s1, s2, t);
+        }
+        let dl_mm = layers.thickness_cm[0] * 10.0;
+        let swef = 0.9 - 0.00038 * (layers.thickness_cm[0] - 30.0).powi(2);
+        let awev1 = ((self.sw_start[0] - layers.ll[0] * swef) * dl_mm).max(0.0);
+        let (s1, s2, t) = (
+            &mut self.stage1_cum_mm,
+            &mut self.stage2_cum_mm,
+            &mut self.stage2_days,
+        );
+        if awev1 < es {
+            if *s1 >= u && *s2 > es {
+                *s2 = *s2 - es + awev1;
+                *t = (*s2 / 3.5).powi(2);
+            } else if *s1 >= u && *s2 < es && *s2 > 0.0 {
+                *s1 -= es - *s2;
+                *s2 = (*s1 + awev1 - u).max(0.0);
+                *s1 = (*s1 + awev1).min(u);
+                *t = (*s2 / 3.5).powi(2);
+            } else {
+                *s1 = *s1 - es + awev1;
+            }
+            es = awev1;
+        }
+        let swmin = (avail1 - swef * layers.ll[0]).max(0.0);
+        es.min(swmin * dl_mm).max(0.0)
+    }
+
+    /// Stage bookkeeping for the Suleiman-Ritchie method (diagnostic): infiltration restarts
+    /// stage 1; a day at the potential rate within SLU1 mm is stage 1, any other is stage 2.
+    fn record_stages(&mut self, surface: &SoilSurface, es_mm: f64, eos_mm: f64) {
+        if self.winf_mm > 0.0 {
+            self.stage1_cum_mm = (self.stage1_cum_mm - self.winf_mm).max(0.0);
+            self.stage2_cum_mm = 0.0;
+            self.stage2_days = 0.0;
+            self.winf_mm = 0.0;
+        }
         let at_potential = eos_mm > 0.0 && es_mm >= eos_mm - 1e-9;
         if at_potential && self.stage1_cum_mm + es_mm <= surface.slu1_mm {
             self.stage1_cum_mm += es_mm;
-            self.stage2_cum_mm = 0.0;
-            self.stage2_days = 0.0;
         } else {
             self.stage1_cum_mm = self.stage1_cum_mm.max(surface.slu1_mm);
             self.stage2_cum_mm += es_mm;
             self.stage2_days += 1.0;
-        }
-    }
-
-    /// Mark the surface as rewetted (stage 1 restarts), as Ritchie's model does after rain.
-    pub(crate) fn rewet_surface(&mut self, infiltration_mm: f64) {
-        if infiltration_mm > 0.0 {
-            self.stage1_cum_mm = (self.stage1_cum_mm - infiltration_mm).max(0.0);
-            self.stage2_cum_mm = 0.0;
-            self.stage2_days = 0.0;
         }
     }
 }

@@ -60,7 +60,12 @@ impl SoilTemperature {
         lat_deg: f64,
     ) {
         let (tav_c, amp_c) = defaults(tav_c, amp_c);
-        let tavg_c = 0.5 * (weather.tmax_c + weather.tmin_c);
+        let tavg_c = hourly_mean_air_temperature_c(
+            weather.tmax_c,
+            weather.tmin_c,
+            weather.date.doy,
+            lat_deg,
+        );
         self.doy = weather.date.doy;
         let profile = ProfileDamping::new(layers, sw);
         let day = Day {
@@ -157,6 +162,46 @@ impl ProfileDamping {
         let f = (self.b * ((1.0 - self.wc) / (1.0 + self.wc)).powi(2)).exp();
         f * self.dp_mm
     }
+}
+
+/// Day length and sunrise/sunset hours, h (DSSAT DAYLEN: declination
+/// -23.45 cos(2 pi (DOY + 10) / 365), no twilight).
+pub fn day_length_h(doy: u16, lat_deg: f64) -> (f64, f64, f64) {
+    let pi = std::f64::consts::PI;
+    let rad = pi / 180.0;
+    let dec = -23.45 * (2.0 * pi * (f64::from(doy) + 10.0) / 365.0).cos();
+    let soc = ((rad * dec).tan() * (rad * lat_deg).tan()).clamp(-1.0, 1.0);
+    let dayl = 12.0 + 24.0 * soc.asin() / pi;
+    (dayl, 12.0 - dayl / 2.0, 12.0 + dayl / 2.0)
+}
+
+/// Daily mean of 24 hourly air temperatures (DSSAT HMET/HTEMP, Parton & Logan 1981): a sine
+/// from TMIN one hour after sunrise to TMAX 2 h after solar noon, an exponential decay at
+/// night. DSSAT's TAVG, used by its soil temperature routine.
+pub fn hourly_mean_air_temperature_c(tmax_c: f64, tmin_c: f64, doy: u16, lat_deg: f64) -> f64 {
+    const A: f64 = 2.0;
+    const B: f64 = 2.2;
+    const C: f64 = 1.0;
+    let pi = std::f64::consts::PI;
+    let (dayl, snup, sndn) = day_length_h(doy, lat_deg);
+    let t_min = snup + C;
+    let t_max = t_min + dayl / 2.0 + A;
+    let tsndn = tmin_c + (tmax_c - tmin_c) * (0.5 * pi * (sndn - t_min) / (t_max - t_min)).sin();
+    let tmini = (tmin_c - tsndn * (-B).exp()) / (1.0 - (-B).exp());
+    let hdecay = 24.0 + C - dayl;
+    let hourly = |hs: f64| {
+        if hs >= snup + C && hs <= sndn {
+            tmin_c + (tmax_c - tmin_c) * (0.5 * pi * (hs - t_min) / (t_max - t_min)).sin()
+        } else {
+            let t = if hs < snup + C {
+                24.0 + hs - sndn
+            } else {
+                hs - sndn
+            };
+            tmini + (tsndn - tmini) * (-B * t / hdecay).exp()
+        }
+    };
+    (1..=24).map(|h| hourly(f64::from(h))).sum::<f64>() / 24.0
 }
 
 /// Phase of the annual wave: (DOY - hottest day) * 0.0174, hottest day 200 (north) or 20.

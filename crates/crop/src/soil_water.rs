@@ -79,11 +79,23 @@ pub struct WaterFluxes {
     pub flux_down_mm: [f64; MAX_LAYERS],
 }
 
+/// How soil evaporation and upward flow are computed (DSSAT FileX `MESEV`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum EvaporationMethod {
+    /// `S`: Suleiman-Ritchie (ESR_SoilEvap), evaporation drawn from every layer with
+    /// depth-dependent coefficients; it also provides the upward flow. The reference runs use it.
+    #[default]
+    SuleimanRitchie,
+    /// `R`: Ritchie's two-stage evaporation from the top layer (SOILEV: stage 1 at the potential
+    /// rate until SLU1 mm, then 3.5 sqrt(t) mm in stage 2) with unsaturated upward flow (UP_FLOW).
+    RitchieTwoStage,
+}
+
 /// Soil water state: per-layer water content, the day's pending change, season totals.
 ///
-/// Evaporation follows DSSAT's default Suleiman-Ritchie method (`MESEV S`, ESR_SoilEvap), which
-/// keeps no stage memory; `stage1_cum_mm`/`stage2_cum_mm`/`stage2_days` record Ritchie's
-/// two-stage bookkeeping (SOILEV) of the evaporation that happened, for diagnostics.
+/// With [`EvaporationMethod::RitchieTwoStage`] `stage1_cum_mm`/`stage2_cum_mm`/`stage2_days`
+/// are SOILEV's state (SUMES1, SUMES2, T). The Suleiman-Ritchie method keeps no stage memory;
+/// there they record the same bookkeeping of the evaporation that happened, for diagnostics.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SoilWater {
     /// Volumetric soil water per layer, cm3/cm3.
@@ -102,6 +114,12 @@ pub struct SoilWater {
     pub ep_cum_mm: f64,
     /// Snow pack, mm of water (DSSAT SNOWFALL).
     pub snow_mm: f64,
+    /// Evaporation method (default: DSSAT's `MESEV S`).
+    pub evaporation_method: EvaporationMethod,
+    /// Water that entered the surface today (rain less SCS runoff, DSSAT WINF), mm.
+    pub(crate) winf_mm: f64,
+    /// Whether the evaporation stages have been set from the initial water (SOILEV init).
+    pub(crate) stages_initialized: bool,
     /// Soil water at the start of the day (before today's drainage), cm3/cm3.
     pub(crate) sw_start: [f64; MAX_LAYERS],
     /// Today's change from infiltration and drainage (DSSAT SWDELTS), cm3/cm3.
@@ -140,11 +158,20 @@ impl SoilWater {
             es_cum_mm: 0.0,
             ep_cum_mm: 0.0,
             snow_mm: 0.0,
+            evaporation_method: EvaporationMethod::default(),
+            winf_mm: 0.0,
+            stages_initialized: false,
             sw_start: sw,
             drain_delta: [0.0; MAX_LAYERS],
             drained_today: false,
             saturated_days: [0.0; MAX_LAYERS],
         }
+    }
+
+    /// The same state with another evaporation method.
+    pub fn with_evaporation_method(mut self, method: EvaporationMethod) -> SoilWater {
+        self.evaporation_method = method;
+        self
     }
 
     /// Snow accumulation and melt (DSSAT SNOWFALL): on days with TMAX <= 1 °C the rain is
@@ -182,6 +209,7 @@ impl SoilWater {
         let rain_mm = rain_mm.max(0.0);
         self.sw_start = self.sw;
         let mut runoff_mm = scs_runoff_mm(layers, &self.sw, surface.runoff_curve, rain_mm);
+        self.winf_mm = rain_mm - runoff_mm;
         let infiltration_cm = (rain_mm - runoff_mm) * 0.1;
         let mut sw_new = self.sw;
         let mut drn_cm = [0.0; MAX_LAYERS];
@@ -205,7 +233,6 @@ impl SoilWater {
         }
         self.sw = sw_new;
         self.drained_today = true;
-        self.rewet_surface(rain_mm - runoff_mm);
         let drainage_mm = flux_down_mm[n - 1];
         self.rain_cum_mm += rain_mm;
         self.runoff_cum_mm += runoff_mm;
@@ -376,6 +403,89 @@ fn saturated_flow(
         }
     }
     sw[0] -= drn_cm[0] / layers.thickness_cm[0];
+}
+
+/// Unsaturated flow between neighbouring layers (DSSAT UP_FLOW, J.T. Ritchie), used with
+/// Ritchie's two-stage evaporation: a diffusivity 0.88 exp(35.4 * mean extractable water / 2)
+/// (at most 100 cm2/d) times the gradient of relative extractable water. Positive flux moves
+/// water up from layer l+1 into l; it never fills a layer beyond DUL nor beyond saturation with
+/// the day's drainage, nor takes a layer below LL. `sw` is start-of-day water, `available` the
+/// water after drainage. Returns the change of each layer (cm3/cm3) and the fluxes (mm).
+pub fn unsaturated_flow(
+    layers: &SoilLayers,
+    sw: &[f64; MAX_LAYERS],
+    available: &[f64; MAX_LAYERS],
+) -> ([f64; MAX_LAYERS], [f64; MAX_LAYERS]) {
+    let n = layers.n;
+    let dl = &layers.thickness_cm;
+    let mut swtemp = *sw;
+    let mut sw_inf = *available;
+    let mut avail = [0.0; MAX_LAYERS];
+    let mut esw = [0.0; MAX_LAYERS];
+    for l in 0..n {
+        avail[l] = (available[l] - layers.ll[l]).max(0.0);
+        esw[l] = layers.dul[l] - layers.ll[l];
+    }
+    let mut flow_cm = [0.0; MAX_LAYERS];
+    let first = if dl[0] >= 5.0 { 0 } else { 1 };
+    for l in first..n.saturating_sub(1) {
+        let m = l + 1;
+        let old = swtemp[l];
+        let thet1 = (swtemp[l] - layers.ll[l]).min(esw[l]).max(0.0);
+        let thet2 = (swtemp[m] - layers.ll[m]).min(esw[m]).max(0.0);
+        let dbar = (0.88
+            * (35.4 * ((thet1 * dl[l] + thet2 * dl[m]) / (dl[l] + dl[m])) * 0.5).exp())
+        .min(100.0);
+        let grad =
+            (thet2 / esw[m] - thet1 / esw[l]) * (esw[m] * dl[m] + esw[l] * dl[l]) / (dl[m] + dl[l]);
+        let mut flow = dbar * grad / ((dl[l] + dl[m]) * 0.5);
+        if flow > 0.0 {
+            if swtemp[l] <= layers.dul[l] {
+                swtemp[l] += flow / dl[l];
+                sw_inf[l] += flow / dl[l];
+                if swtemp[l] > layers.dul[l] || sw_inf[l] > layers.sat[l] {
+                    let fix = ((swtemp[l] - layers.dul[l]) * dl[l])
+                        .max((sw_inf[l] - layers.sat[l]) * dl[l])
+                        .max(0.0)
+                        .min(flow);
+                    flow -= fix;
+                    swtemp[l] = old + flow / dl[l];
+                }
+            } else {
+                flow = 0.0;
+            }
+            if flow / dl[m] > avail[m] {
+                flow = avail[m] * dl[m];
+                swtemp[l] = old + flow / dl[l];
+            }
+            swtemp[m] -= flow / dl[m];
+        } else if flow < 0.0 {
+            if swtemp[l] >= layers.ll[l] {
+                if (flow / dl[l]).abs() > avail[l] {
+                    flow = -avail[l] * dl[l];
+                }
+                swtemp[l] += flow / dl[l];
+                swtemp[m] -= flow / dl[m];
+                sw_inf[m] -= flow / dl[m];
+                if sw_inf[m] > layers.sat[m] {
+                    let fix = flow.abs().min((sw_inf[m] - layers.sat[m]) * dl[m]);
+                    flow += fix;
+                    swtemp[l] = old + flow / dl[l];
+                    swtemp[m] -= fix / dl[m];
+                }
+            } else {
+                flow = 0.0;
+            }
+        }
+        flow_cm[l] = flow;
+    }
+    let mut delta = [0.0; MAX_LAYERS];
+    let mut flux_mm = [0.0; MAX_LAYERS];
+    for l in 0..n {
+        delta[l] = swtemp[l] - sw[l];
+        flux_mm[l] = flow_cm[l] * 10.0;
+    }
+    (delta, flux_mm)
 }
 
 /// Map the initial-condition table onto the computational layers (sw, NH4 ppm, NO3 ppm).

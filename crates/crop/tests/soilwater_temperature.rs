@@ -57,3 +57,23 @@ fn missing_tav_amp_use_dssat_defaults() {
     other.update(&layers, &water.sw, day, 0.07, 9.1, 15.5, 42.0);
     assert!((other.st_c[10] - given.st_c[10]).abs() > 1.0);
 }
+
+#[test]
+fn hourly_mean_air_temperature_follows_parton_logan() {
+    use cropcrl_crop::soil_temperature::{day_length_h, hourly_mean_air_temperature_c};
+    // Equinox-like day at the equator: 12 h day.
+    let (dayl, up, down) = day_length_h(80, 0.0);
+    assert!((dayl - 12.0).abs() < 1e-9 && (up - 6.0).abs() < 1e-9 && (down - 18.0).abs() < 1e-9);
+    // Ames mid-summer: about 15 h of daylight.
+    let (dayl, _, _) = day_length_h(172, 42.0);
+    assert!(dayl > 14.5 && dayl < 15.5, "{dayl}");
+    // Constant temperature stays constant; otherwise the mean lies between TMIN and TMAX.
+    assert!((hourly_mean_air_temperature_c(15.0, 15.0, 172, 42.0) - 15.0).abs() < 1e-9);
+    let t = hourly_mean_air_temperature_c(30.0, 10.0, 172, 42.0);
+    assert!(t > 10.0 && t < 30.0);
+    let winter = hourly_mean_air_temperature_c(30.0, 10.0, 355, 42.0);
+    assert!(
+        t > winter,
+        "long days are warmer on average: {t} vs {winter}"
+    );
+}
