@@ -38,6 +38,10 @@ fn write_then_parse_is_exact() {
     let text = write_profile(&p);
     let back = parse_profiles(&text, Path::new("W.SOL")).unwrap();
     assert_eq!(back, vec![p], "{text}");
+    let mut q = SoilProfile::isuv950008();
+    q.lat_deg = Some(-41.5875);
+    let back = parse_profiles(&write_profile(&q), Path::new("W.SOL")).unwrap();
+    assert_eq!(back, vec![q]);
     let text = write_profile(&SoilProfile::isuv950008());
     assert!(text.contains("\n     5   -99 0.110 0.300 0.361 1.000  3.30  1.45  2.03  21.0   -99   -99   -99   6.4   -99   -99\n"), "{text}");
 }

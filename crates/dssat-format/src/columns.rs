@@ -177,18 +177,14 @@ impl ColumnLayout {
         Ok(out)
     }
 
-    /// The text between the previous column's header end and this column's header end,
-    /// trimmed; `None` when blank. For lines whose other columns hold free text with spaces
-    /// (the `.SOL` `@SITE COUNTRY LAT LONG SCS FAMILY` line).
-    pub fn right_aligned_slice<'a>(&self, line: &'a str, index: usize) -> Option<&'a str> {
-        let start = if index == 0 {
-            0
-        } else {
-            self.columns[index - 1].end
-        };
-        let end = self.columns[index].end.min(line.len());
-        let (start, end) = (floor_char(line, start.min(end)), floor_char(line, end));
-        Some(line[start..end].trim()).filter(|t| !t.is_empty())
+    /// The whitespace-separated token that overlaps the header name of column `index`, if
+    /// any. For lines whose other columns hold free text with spaces and whose numbers are not
+    /// aligned with the header (the `.SOL` `@SITE COUNTRY LAT LONG SCS FAMILY` line).
+    pub fn overlapping_token<'a>(&self, line: &'a str, index: usize) -> Option<&'a str> {
+        let col = &self.columns[index];
+        tokens(line)
+            .find(|&(start, end, _)| start < col.end && end > col.start)
+            .map(|t| t.2)
     }
 
     /// A left-aligned text column that may contain spaces (`VRNAME`, `ECONAME`): the text from
@@ -281,7 +277,7 @@ mod tests {
         let e = h
             .fields(f, line(12, "96277  16.0  14.6   0.1   0.0    NOTE"))
             .unwrap_err();
-        assert!(e.to_string().contains("A.WTH:10"), "{e}");
+        assert!(e.to_string().contains("A.WTH:12"), "{e}");
     }
 
     #[test]
@@ -297,15 +293,16 @@ mod tests {
     }
 
     #[test]
-    fn right_aligned_slice_reads_numbers_among_free_text() {
+    fn overlapping_token_reads_numbers_among_free_text() {
         let h = ColumnLayout::parse(line(
             2,
             "@SITE        COUNTRY          LAT     LONG SCS FAMILY",
         ));
+        // As in ISUV950008.SOL: 42.000 ends one column right of LAT.
         let data = " -99         -99            42.000     -99  TYPIC HAPLUDOLL, FINE-LOAMY";
-        assert_eq!(h.right_aligned_slice(data, 2), Some("42.000"));
-        assert_eq!(h.right_aligned_slice(data, 3), Some("-99"));
-        assert_eq!(h.right_aligned_slice(" x", 3), None);
+        assert_eq!(h.overlapping_token(data, 2), Some("42.000"));
+        assert_eq!(h.overlapping_token(data, 3), Some("-99"));
+        assert_eq!(h.overlapping_token(" x", 3), None);
     }
 
     #[test]

@@ -273,7 +273,7 @@ fn site_lat(file: &Path, line: Line<'_>, h: &ColumnLayout) -> Result<Option<f64>
     let Some(i) = h.find("LAT") else {
         return Ok(None);
     };
-    let Some(raw) = h.right_aligned_slice(line.text, i) else {
+    let Some(raw) = h.overlapping_token(line.text, i) else {
         return Ok(None);
     };
     let v = parse_num(file, line.number, "LAT", raw)?;
