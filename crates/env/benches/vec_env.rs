@@ -1,0 +1,49 @@
+//! Env-steps per second of the vectorized env, N = 1, 64, 1024 (criterion reports the
+//! throughput in elements/s = env-steps/s). Default observation (Table 1), Discrete(21),
+//! WGEN Ames years, auto-reset included.
+//!
+//! `cargo bench -p cropcrl-env --bench vec_env` (native simulator);
+//! `CROPCRL_BENCH_BACKEND=toy cargo bench ...` for the env machinery alone.
+//! Threads: rayon's default (all cores), or `RAYON_NUM_THREADS=2`.
+
+use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
+use cropcrl_env::toy::ToyBackend;
+use cropcrl_env::{Action, Backend, CropEnv, EnvConfig, NativeBackend, Task, VecEnv};
+use std::sync::Arc;
+
+fn bench_backend<B: Backend + 'static>(c: &mut Criterion, backend: B) {
+    let task = Arc::new(Task::ames_wgen());
+    let env = CropEnv::new(task, backend.clone(), &EnvConfig::default()).expect("env");
+    let mut group = c.benchmark_group(format!("vec_env_{}", backend.name()));
+    for n in [1usize, 64, 1024] {
+        let mut venv = VecEnv::new(env.clone(), n).expect("vec env");
+        venv.reset(1).expect("reset");
+        // a dose now and then, like an exploring agent
+        let actions: Vec<Vec<Action>> = (0..16)
+            .map(|t| {
+                (0..n)
+                    .map(|i| Action::Discrete(if (i + t) % 16 == 0 { 6 } else { 0 }))
+                    .collect()
+            })
+            .collect();
+        let mut t = 0;
+        group.throughput(Throughput::Elements(n as u64));
+        group.bench_with_input(BenchmarkId::from_parameter(n), &n, |b, _| {
+            b.iter(|| {
+                t = (t + 1) % actions.len();
+                venv.step(&actions[t]).expect("step").rewards[0]
+            })
+        });
+    }
+    group.finish();
+}
+
+fn benches(c: &mut Criterion) {
+    match std::env::var("CROPCRL_BENCH_BACKEND").as_deref() {
+        Ok("toy") => bench_backend(c, ToyBackend::default()),
+        _ => bench_backend(c, NativeBackend),
+    }
+}
+
+criterion_group!(name = vec_env; config = Criterion::default().sample_size(20); targets = benches);
+criterion_main!(vec_env);

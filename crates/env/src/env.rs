@@ -1,0 +1,328 @@
+//! The environment, in the Gymnasium shape: `reset(seed) -> (obs, info)`,
+//! `step(action) -> (obs, reward, terminated, truncated, info)`.
+//!
+//! One episode is one season. `reset` builds the season of the task for that seed and
+//! simulates the pre-plant days (simulation start, DOY 115 by default, to the day before
+//! planting) without agent decisions, as gym-DSSAT does; the agent then acts once a day from
+//! the planting day on (its first action is applied on the planting day). The observation
+//! given with each decision is the state at the end of the previous day.
+//!
+//! The episode ends:
+//! - **terminated** at physiological maturity, or when cold kills the crop (the crop is
+//!   harvested as it is);
+//! - **truncated** when the season has not matured after `max_days_after_planting` agent
+//!   days (default [`DEFAULT_MAX_DAYS_AFTER_PLANTING`]), when the weather series ends, or when
+//!   the simulator hits its own day limit.
+//!
+//! In every case the last step carries the harvest part of Eq. 2, `w1*Y`, with `Y` the grain
+//! yield of the simulator's season summary at that day, so that the return of an episode is
+//! always `w1*Y - w2*sum(N) - w3*sum(L)` over the agent's days.
+
+use crate::action::{Action, ActionSpace};
+use crate::error::EnvError;
+use crate::model::{Backend, CropModel, NativeBackend};
+use crate::observation::{self, ObsField, ObservationSpace};
+use crate::reward::RewardWeights;
+use crate::task::Task;
+use cropcrl_crop::{DailyState, SeasonResult, SeasonStatus};
+use std::sync::Arc;
+
+/// Agent days after which a season that has not matured is truncated.
+pub const DEFAULT_MAX_DAYS_AFTER_PLANTING: u32 = 250;
+
+/// The information returned with every observation (like Gymnasium's `info` dict).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Info {
+    /// Full simulator state at the end of the last simulated day.
+    pub state: DailyState,
+    pub status: SeasonStatus,
+    /// Agent decisions taken so far in this episode.
+    pub steps: u32,
+    /// N applied by the last action, kg N/ha.
+    pub n_today_kg_ha: f64,
+    /// N applied by the agent this episode, kg N/ha.
+    pub n_applied_kg_ha: f64,
+    /// Nitrate leached on the last simulated day, kg N/ha.
+    pub leached_today_kg_ha: f64,
+    /// Nitrate leached since planting (the agent's days), kg N/ha.
+    pub leached_kg_ha: f64,
+    /// Grain yield so far (final at the end of the episode), kg/ha.
+    pub yield_kg_ha: f64,
+    /// CERES-Maize stage of the last simulated day.
+    pub istage: u8,
+    /// Days after planting of the last simulated day.
+    pub dap: i32,
+    /// Seed of the episode.
+    pub seed: u64,
+    /// The season summary, once the episode is over.
+    pub result: Option<SeasonResult>,
+}
+
+/// Reward and end flags of one step (the observation is written into a caller's buffer).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StepCore {
+    pub reward: f64,
+    pub terminated: bool,
+    pub truncated: bool,
+}
+
+impl StepCore {
+    pub fn done(&self) -> bool {
+        self.terminated || self.truncated
+    }
+}
+
+/// Everything `step` returns, owned.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Step {
+    pub obs: Vec<f32>,
+    pub reward: f64,
+    pub terminated: bool,
+    pub truncated: bool,
+    pub info: Info,
+}
+
+/// A Gymnasium-shaped environment. The `_into` methods write into a caller's buffer (no
+/// allocation: the vectorized env and the wrappers use them); `reset`/`step` are the
+/// convenient owned forms.
+pub trait Env: Send {
+    fn observation_space(&self) -> &ObservationSpace;
+    fn action_space(&self) -> &ActionSpace;
+    /// Start the episode of `seed`; writes its first observation into `obs`.
+    fn reset_into(&mut self, seed: u64, obs: &mut [f32]) -> Result<(), EnvError>;
+    /// Apply `action` today, simulate the day; writes the next observation into `obs`.
+    fn step_into(&mut self, action: Action, obs: &mut [f32]) -> Result<StepCore, EnvError>;
+    /// The info of the current state.
+    fn info(&self) -> Result<Info, EnvError>;
+
+    fn reset(&mut self, seed: u64) -> Result<(Vec<f32>, Info), EnvError> {
+        let mut obs = vec![0.0; self.observation_space().dim()];
+        self.reset_into(seed, &mut obs)?;
+        Ok((obs, self.info()?))
+    }
+
+    fn step(&mut self, action: Action) -> Result<Step, EnvError> {
+        let mut obs = vec![0.0; self.observation_space().dim()];
+        let core = self.step_into(action, &mut obs)?;
+        Ok(Step {
+            obs,
+            reward: core.reward,
+            terminated: core.terminated,
+            truncated: core.truncated,
+            info: self.info()?,
+        })
+    }
+}
+
+/// Which observation, actions, reward and limit an env uses.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EnvConfig {
+    /// Observation fields by name (see [`observation`]); default: Table 1.
+    pub observation: Vec<String>,
+    pub action: ActionSpace,
+    pub reward: RewardWeights,
+    pub max_days_after_planting: u32,
+}
+
+impl Default for EnvConfig {
+    fn default() -> Self {
+        EnvConfig {
+            observation: vec!["table1".into()],
+            action: ActionSpace::default(),
+            reward: RewardWeights::default(),
+            max_days_after_planting: DEFAULT_MAX_DAYS_AFTER_PLANTING,
+        }
+    }
+}
+
+/// Per-episode bookkeeping.
+#[derive(Debug, Clone, Default)]
+struct Episode {
+    seed: u64,
+    steps: u32,
+    n_today_kg_ha: f64,
+    n_applied_kg_ha: f64,
+    leached_kg_ha: f64,
+    done: bool,
+    truncated_by_limit: bool,
+}
+
+/// The fertilization environment on a crop backend (the native simulator by default).
+#[derive(Clone)]
+pub struct CropEnv<B: Backend = NativeBackend> {
+    task: Arc<Task>,
+    backend: B,
+    reward: RewardWeights,
+    max_days_after_planting: u32,
+    fields: Arc<[ObsField]>,
+    obs_space: Arc<ObservationSpace>,
+    action_space: ActionSpace,
+    model: Option<B::Model>,
+    episode: Episode,
+}
+
+impl CropEnv<NativeBackend> {
+    /// The env on cropcrl's native simulator.
+    pub fn native(task: Arc<Task>, config: &EnvConfig) -> Result<Self, EnvError> {
+        CropEnv::new(task, NativeBackend, config)
+    }
+}
+
+impl<B: Backend> CropEnv<B> {
+    pub fn new(task: Arc<Task>, backend: B, config: &EnvConfig) -> Result<Self, EnvError> {
+        config.action.validate()?;
+        config.reward.validate()?;
+        if config.max_days_after_planting == 0 {
+            return Err(EnvError::Config {
+                name: "max_days_after_planting".into(),
+                message: "must be at least 1".into(),
+            });
+        }
+        let nlayr = task.soil_layers()?;
+        let mut fields = Vec::new();
+        for name in &config.observation {
+            fields.extend(ObsField::parse(name, nlayr)?);
+        }
+        if fields.is_empty() {
+            return Err(EnvError::Config {
+                name: "observation".into(),
+                message: "no field selected".into(),
+            });
+        }
+        Ok(CropEnv {
+            obs_space: Arc::new(ObservationSpace::of(&fields)),
+            fields: fields.into(),
+            task,
+            backend,
+            reward: config.reward,
+            max_days_after_planting: config.max_days_after_planting,
+            action_space: config.action,
+            model: None,
+            episode: Episode::default(),
+        })
+    }
+
+    pub fn task(&self) -> &Arc<Task> {
+        &self.task
+    }
+
+    pub fn reward_weights(&self) -> &RewardWeights {
+        &self.reward
+    }
+
+    /// The running model (after `reset`).
+    pub fn model(&self) -> Option<&B::Model> {
+        self.model.as_ref()
+    }
+
+    fn check_len(&self, obs: &[f32]) -> Result<(), EnvError> {
+        if obs.len() != self.fields.len() {
+            return Err(EnvError::ObsBuffer {
+                got: obs.len(),
+                want: self.fields.len(),
+            });
+        }
+        Ok(())
+    }
+}
+
+impl<B: Backend> Env for CropEnv<B> {
+    fn observation_space(&self) -> &ObservationSpace {
+        &self.obs_space
+    }
+
+    fn action_space(&self) -> &ActionSpace {
+        &self.action_space
+    }
+
+    fn reset_into(&mut self, seed: u64, obs: &mut [f32]) -> Result<(), EnvError> {
+        self.check_len(obs)?;
+        let (config, weather) = self.task.episode(seed)?;
+        let pre_plant_days = config
+            .management
+            .start_date
+            .days_until(config.management.plant_date);
+        let mut model = self.backend.start(config, weather)?;
+        // Pre-plant days: simulated without decisions (the agent acts from planting on).
+        for _ in 0..pre_plant_days {
+            if model.is_done() {
+                break;
+            }
+            model.step(0.0);
+        }
+        if model.is_done() {
+            return Err(EnvError::Simulator(format!(
+                "the season of seed {seed} ended ({}) before planting",
+                model.status().as_str()
+            )));
+        }
+        observation::observe(&self.fields, model.state(), obs);
+        self.model = Some(model);
+        self.episode = Episode {
+            seed,
+            ..Episode::default()
+        };
+        Ok(())
+    }
+
+    fn step_into(&mut self, action: Action, obs: &mut [f32]) -> Result<StepCore, EnvError> {
+        self.check_len(obs)?;
+        let n_kg_ha = self.action_space.kg_ha(action)?;
+        let model = self.model.as_mut().ok_or(EnvError::NotReset)?;
+        if self.episode.done {
+            return Err(EnvError::EpisodeOver);
+        }
+        let state = model.step(n_kg_ha);
+        let leached = state.tleachd;
+        observation::observe(&self.fields, state, obs);
+        let ep = &mut self.episode;
+        ep.steps += 1;
+        ep.n_today_kg_ha = n_kg_ha;
+        ep.n_applied_kg_ha += n_kg_ha;
+        ep.leached_kg_ha += leached;
+        let mut reward = self.reward.daily(n_kg_ha, leached);
+        let status = model.status();
+        let terminated = matches!(status, SeasonStatus::Matured | SeasonStatus::KilledByCold);
+        let truncated = !terminated
+            && (status != SeasonStatus::Running || ep.steps >= self.max_days_after_planting);
+        if terminated || truncated {
+            ep.done = true;
+            ep.truncated_by_limit = status == SeasonStatus::Running;
+            reward += self.reward.harvest(model.result().yield_kg_ha);
+        }
+        Ok(StepCore {
+            reward,
+            terminated,
+            truncated,
+        })
+    }
+
+    fn info(&self) -> Result<Info, EnvError> {
+        let model = self.model.as_ref().ok_or(EnvError::NotReset)?;
+        let state = *model.state();
+        let ep = &self.episode;
+        let result = if ep.done { Some(model.result()) } else { None };
+        let status = if ep.truncated_by_limit {
+            SeasonStatus::Truncated
+        } else {
+            model.status()
+        };
+        Ok(Info {
+            status,
+            steps: ep.steps,
+            n_today_kg_ha: ep.n_today_kg_ha,
+            n_applied_kg_ha: ep.n_applied_kg_ha,
+            leached_today_kg_ha: if ep.steps > 0 { state.tleachd } else { 0.0 },
+            leached_kg_ha: ep.leached_kg_ha,
+            yield_kg_ha: result
+                .as_ref()
+                .map(|r| r.yield_kg_ha)
+                .unwrap_or(state.grnwt),
+            istage: state.istage,
+            dap: state.dap,
+            seed: ep.seed,
+            result,
+            state,
+        })
+    }
+}

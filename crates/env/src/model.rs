@@ -1,0 +1,70 @@
+//! The environment's view of a crop simulator: a [`CropModel`] it steps one day at a time,
+//! built for each episode by a [`Backend`]. The native simulator is one backend; a second one
+//! (e.g. a DSSAT-CSM executable driven by event-driven replay) only has to implement these two
+//! traits to get every env feature (observations, reward, wrappers, vector envs, policies).
+
+use crate::error::EnvError;
+use cropcrl_crop::{DailyState, SeasonResult, SeasonStatus, SimConfig, Simulation};
+use cropcrl_weather::WeatherSeries;
+use std::sync::Arc;
+
+/// A running season that the environment can drive and branch (clone) at any day.
+pub trait CropModel: Clone + Send + Sync {
+    /// Simulate one day with `n_kg_ha` of fertilizer N applied that day; returns the new state.
+    fn step(&mut self, n_kg_ha: f64) -> &DailyState;
+    /// State of the last simulated day (the start state before any step).
+    fn state(&self) -> &DailyState;
+    /// Whether the season is still running, and why not.
+    fn status(&self) -> SeasonStatus;
+    /// Season summary so far (final once `status() != Running`).
+    fn result(&self) -> SeasonResult;
+    /// Whether the season has ended.
+    fn is_done(&self) -> bool {
+        self.status() != SeasonStatus::Running
+    }
+}
+
+/// Builds the model of one episode from its simulator configuration and weather.
+pub trait Backend: Clone + Send + Sync {
+    type Model: CropModel;
+    /// Short name for reports (`native`, `dssat`, `toy`).
+    fn name(&self) -> &'static str;
+    fn start(
+        &self,
+        config: Arc<SimConfig>,
+        weather: Arc<WeatherSeries>,
+    ) -> Result<Self::Model, EnvError>;
+}
+
+impl CropModel for Simulation {
+    fn step(&mut self, n_kg_ha: f64) -> &DailyState {
+        Simulation::step(self, n_kg_ha)
+    }
+    fn state(&self) -> &DailyState {
+        Simulation::state(self)
+    }
+    fn status(&self) -> SeasonStatus {
+        Simulation::status(self)
+    }
+    fn result(&self) -> SeasonResult {
+        Simulation::result(self)
+    }
+}
+
+/// cropcrl's own CERES-Maize simulator (`cropcrl_crop::Simulation`).
+#[derive(Debug, Clone, Copy, Default)]
+pub struct NativeBackend;
+
+impl Backend for NativeBackend {
+    type Model = Simulation;
+    fn name(&self) -> &'static str {
+        "native"
+    }
+    fn start(
+        &self,
+        config: Arc<SimConfig>,
+        weather: Arc<WeatherSeries>,
+    ) -> Result<Simulation, EnvError> {
+        Simulation::new(config, weather).map_err(|e| EnvError::Simulator(e.to_string()))
+    }
+}

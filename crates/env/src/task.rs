@@ -1,0 +1,431 @@
+//! Tasks: where the weather of each episode comes from, and the field it falls on.
+//!
+//! A task is one of (Section 2 of the paper, and its continual-learning experiments):
+//! - a fixed real year (one `.WTH` file), optionally under a climate scenario (`t+2,p-35`);
+//! - a list of real years, one drawn per episode from the episode seed;
+//! - a fresh WGEN year per episode, generated from the episode seed, optionally under a scenario.
+//!
+//! Scenarios are applied to the daily series (also for WGEN years), so that the same seed gives
+//! the same weather events, shifted: paired comparisons across scenarios.
+//! The same seed gives the same episode on any machine (ChaCha for the draw, WGEN's own seeded
+//! generator for the weather).
+//!
+//! Task files (TOML) hold one or more `[[task]]` tables:
+//!
+//! ```toml
+//! [[task]]
+//! name = "1983 heat"                 # optional
+//! weather = "IUAF8301.WTH"           # a fixed year (paths relative to the task file), or
+//! # weather_years = ["IUAF8201.WTH", "IUAF8301.WTH"]   # one drawn per episode, or
+//! # wgen = true                      # a fresh WGEN year per episode (embedded Ames parameters)
+//! # wgen_params = "params.toml"      #   ... or fitted parameters
+//! # wgen_year = 2001                 #   calendar year given to generated seasons
+//! scenario = "t+2"                   # optional climate scenario
+//! population = 7.5                   # plants/m2
+//! start_doy = 115                    # simulation start (initial conditions)
+//! plant_doy = 147
+//! fill_missing = false               # repair missing weather records instead of failing
+//! ```
+
+use crate::error::EnvError;
+pub use crate::pending::Scenario;
+use cropcrl_crop::{Cultivar, Ecotype, Management, SimConfig, SoilProfile};
+use cropcrl_weather::wgen::{self, WgenParams};
+use cropcrl_weather::wth::{self, MissingPolicy, ReadOptions};
+use cropcrl_weather::{Date, Site, WeatherSeries};
+use rand::{Rng, SeedableRng};
+use serde::Deserialize;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+/// Day of year of the simulation start by default (the reference set-up).
+pub const DEFAULT_START_DOY: u16 = 115;
+/// Day of year of planting by default.
+pub const DEFAULT_PLANT_DOY: u16 = 147;
+/// Plants per m2 by default.
+pub const DEFAULT_POPULATION: f64 = 7.5;
+/// Calendar year of generated seasons by default (as `cropcrl season --wgen-seed`).
+pub const DEFAULT_WGEN_YEAR: i32 = 2001;
+
+/// The field of every episode of a task: soil, cultivar, dates, population.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FieldSetup {
+    pub soil: SoilProfile,
+    pub cultivar: Cultivar,
+    pub ecotype: Ecotype,
+    pub population_pl_m2: f64,
+    pub start_doy: u16,
+    pub plant_doy: u16,
+    /// Atmospheric CO2, ppm (the simulator's Mauna Loa value for the year when `None`).
+    pub co2_ppm: Option<f64>,
+}
+
+impl Default for FieldSetup {
+    /// Ames: Clarion loam ISUV950008, IB1052 "DK 611", 7.5 pl/m2, start DOY 115, plant DOY 147.
+    fn default() -> Self {
+        FieldSetup {
+            soil: SoilProfile::isuv950008(),
+            cultivar: Cultivar::ib1052(),
+            ecotype: Ecotype::ib0001(),
+            population_pl_m2: DEFAULT_POPULATION,
+            start_doy: DEFAULT_START_DOY,
+            plant_doy: DEFAULT_PLANT_DOY,
+            co2_ppm: None,
+        }
+    }
+}
+
+impl FieldSetup {
+    /// The simulator configuration for a season in `year` at `site` (no scheduled fertilizer:
+    /// the agent decides).
+    pub fn sim_config(&self, site: &Site, year: i32) -> Result<SimConfig, String> {
+        let day = |doy: u16| {
+            Date::new(year, doy)
+                .ok_or_else(|| format!("day of year {doy} does not exist in {year}"))
+        };
+        let (start, plant) = (day(self.start_doy)?, day(self.plant_doy)?);
+        if plant < start {
+            return Err(format!(
+                "planting (day {}) is before the simulation start (day {})",
+                self.plant_doy, self.start_doy
+            ));
+        }
+        if !(0.1..=30.0).contains(&self.population_pl_m2) {
+            return Err(format!(
+                "population {} pl/m2 is outside 0.1..30",
+                self.population_pl_m2
+            ));
+        }
+        let mut management = Management::ames_reference(year, self.population_pl_m2);
+        management.start_date = start;
+        management.plant_date = plant;
+        Ok(SimConfig {
+            site: site.clone(),
+            soil: self.soil.clone(),
+            cultivar: self.cultivar.clone(),
+            ecotype: self.ecotype.clone(),
+            management,
+            co2_ppm: self.co2_ppm,
+        })
+    }
+}
+
+/// Where each episode's weather comes from.
+pub enum TaskWeather {
+    /// Real years (a single one = a fixed year); one is drawn per episode from its seed.
+    Years(Vec<Arc<WeatherSeries>>),
+    /// A fresh WGEN year per episode, from the episode seed.
+    Wgen {
+        params: Arc<WgenParams>,
+        site: Site,
+        year: i32,
+    },
+}
+
+/// A resolved task: everything an episode needs, in memory (no I/O at reset).
+pub struct Task {
+    pub name: String,
+    pub field: FieldSetup,
+    weather: TaskWeather,
+    scenario: Option<Scenario>,
+    /// Years with the scenario applied, each with its simulator configuration.
+    prepared: Vec<(Arc<SimConfig>, Arc<WeatherSeries>)>,
+}
+
+impl Task {
+    /// A fixed real year, or a list of real years drawn per episode.
+    pub fn years(
+        name: &str,
+        years: Vec<WeatherSeries>,
+        scenario: Option<Scenario>,
+        field: FieldSetup,
+    ) -> Result<Task, EnvError> {
+        if years.is_empty() {
+            return Err(task_err(name, "no weather year given"));
+        }
+        let mut prepared = Vec::with_capacity(years.len());
+        let mut stored = Vec::with_capacity(years.len());
+        for mut series in years {
+            if let Some(s) = &scenario {
+                s.apply_to_series(&mut series);
+            }
+            let config = Self::config_for(name, &field, &series)?;
+            let series = Arc::new(series);
+            stored.push(series.clone());
+            prepared.push((Arc::new(config), series));
+        }
+        Ok(Task {
+            name: name.into(),
+            field,
+            weather: TaskWeather::Years(stored),
+            scenario,
+            prepared,
+        })
+    }
+
+    /// A fresh WGEN year per episode (calendar `year` at `site`).
+    pub fn wgen(
+        name: &str,
+        params: WgenParams,
+        site: Site,
+        year: i32,
+        scenario: Option<Scenario>,
+        field: FieldSetup,
+    ) -> Result<Task, EnvError> {
+        // Check the field once, on a first generated season.
+        let probe = wgen::generate(&params, &site, year, 1, 0);
+        Self::config_for(name, &field, &probe)?;
+        Ok(Task {
+            name: name.into(),
+            field,
+            weather: TaskWeather::Wgen {
+                params: Arc::new(params),
+                site,
+                year,
+            },
+            scenario,
+            prepared: Vec::new(),
+        })
+    }
+
+    /// The embedded default: fresh WGEN Ames years on the default field.
+    pub fn ames_wgen() -> Task {
+        Task::wgen(
+            "wgen-ames",
+            crate::pending::ames_params(),
+            Site::ames(),
+            DEFAULT_WGEN_YEAR,
+            None,
+            FieldSetup::default(),
+        )
+        .expect("the embedded task is valid")
+    }
+
+    /// How this task draws its weather.
+    pub fn weather(&self) -> &TaskWeather {
+        &self.weather
+    }
+
+    fn config_for(
+        name: &str,
+        field: &FieldSetup,
+        series: &WeatherSeries,
+    ) -> Result<SimConfig, EnvError> {
+        let year = series.first_date().year;
+        let config = field
+            .sim_config(&series.site, year)
+            .map_err(|m| task_err(name, &m))?;
+        let start = config.management.start_date;
+        if series.first_date() > start {
+            return Err(EnvError::WeatherTooShort {
+                weather_start: series.first_date(),
+                start,
+            });
+        }
+        if series.last_date() <= config.management.plant_date {
+            return Err(task_err(
+                name,
+                &format!(
+                    "the weather ends {} before planting {}",
+                    series.last_date(),
+                    config.management.plant_date
+                ),
+            ));
+        }
+        Ok(config)
+    }
+
+    /// Configuration and weather of the episode with this seed.
+    pub fn episode(&self, seed: u64) -> Result<(Arc<SimConfig>, Arc<WeatherSeries>), EnvError> {
+        match &self.weather {
+            TaskWeather::Years(_) => {
+                let i = if self.prepared.len() == 1 {
+                    0
+                } else {
+                    rand_chacha::ChaCha8Rng::seed_from_u64(seed)
+                        .random_range(0..self.prepared.len())
+                };
+                let (c, w) = &self.prepared[i];
+                Ok((c.clone(), w.clone()))
+            }
+            TaskWeather::Wgen { params, site, year } => {
+                let mut series = wgen::generate(params, site, *year, 1, seed);
+                if let Some(s) = &self.scenario {
+                    s.apply_to_series(&mut series);
+                }
+                let config = Self::config_for(&self.name, &self.field, &series)?;
+                Ok((Arc::new(config), Arc::new(series)))
+            }
+        }
+    }
+
+    /// Number of soil layers the simulator will use (for observation sizes).
+    pub fn soil_layers(&self) -> Result<usize, EnvError> {
+        cropcrl_crop::soil_layers::SoilLayers::from_profile(&self.field.soil)
+            .map(|l| l.n)
+            .map_err(|m| task_err(&self.name, &format!("soil: {m}")))
+    }
+}
+
+impl std::fmt::Debug for Task {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let weather = match &self.weather {
+            TaskWeather::Years(y) => format!(
+                "years {:?}",
+                y.iter().map(|s| s.first_date().year).collect::<Vec<_>>()
+            ),
+            TaskWeather::Wgen { year, .. } => format!("wgen year {year}"),
+        };
+        f.debug_struct("Task")
+            .field("name", &self.name)
+            .field("weather", &weather)
+            .field("field", &self.field)
+            .finish_non_exhaustive()
+    }
+}
+
+fn task_err(name: &str, message: &str) -> EnvError {
+    EnvError::Task {
+        task: name.into(),
+        message: message.into(),
+    }
+}
+
+/// One `[[task]]` table of a task file.
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TaskSpec {
+    pub name: Option<String>,
+    pub weather: Option<PathBuf>,
+    pub weather_years: Option<Vec<PathBuf>>,
+    pub wgen: Option<bool>,
+    pub wgen_params: Option<PathBuf>,
+    pub wgen_year: Option<i32>,
+    pub scenario: Option<String>,
+    pub population: Option<f64>,
+    pub start_doy: Option<u16>,
+    pub plant_doy: Option<u16>,
+    pub fill_missing: Option<bool>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct TaskFile {
+    task: Vec<TaskSpec>,
+}
+
+/// Parse a scenario (`none` or empty = no change).
+pub fn parse_scenario(text: &str) -> Result<Option<Scenario>, String> {
+    let t = text.trim();
+    if t.is_empty() || t.eq_ignore_ascii_case("none") {
+        return Ok(None);
+    }
+    t.parse::<Scenario>()
+        .map(Some)
+        .map_err(|e| format!("scenario {t:?}: {e}"))
+}
+
+impl TaskSpec {
+    /// Resolve the spec: read the weather (paths relative to `base_dir`), build the task on
+    /// `field` (its population and dates overridden by the spec's).
+    pub fn resolve(
+        &self,
+        index: usize,
+        base_dir: &Path,
+        field: &FieldSetup,
+    ) -> Result<Task, EnvError> {
+        let name = self
+            .name
+            .clone()
+            .unwrap_or_else(|| format!("task{}", index + 1));
+        let err = |m: String| task_err(&name, &m);
+        let mut field = field.clone();
+        if let Some(p) = self.population {
+            field.population_pl_m2 = p;
+        }
+        if let Some(d) = self.start_doy {
+            field.start_doy = d;
+        }
+        if let Some(d) = self.plant_doy {
+            field.plant_doy = d;
+        }
+        let scenario = parse_scenario(self.scenario.as_deref().unwrap_or("")).map_err(err)?;
+        let wgen_wanted = self.wgen.unwrap_or(false) || self.wgen_params.is_some();
+        let sources = [
+            self.weather.is_some(),
+            self.weather_years.is_some(),
+            wgen_wanted,
+        ];
+        if sources.iter().filter(|s| **s).count() != 1 {
+            return Err(err(
+                "give exactly one of `weather` (a .WTH year), `weather_years` (a list), `wgen = true` / `wgen_params`".into(),
+            ));
+        }
+        let opts = ReadOptions {
+            missing: if self.fill_missing.unwrap_or(false) {
+                MissingPolicy::Fill
+            } else {
+                MissingPolicy::Error
+            },
+        };
+        let read = |p: &PathBuf| -> Result<WeatherSeries, EnvError> {
+            let path = if p.is_relative() {
+                base_dir.join(p)
+            } else {
+                p.clone()
+            };
+            wth::read_file(&path, &opts).map_err(|e| task_err(&name, &e.to_string()))
+        };
+        if let Some(p) = &self.weather {
+            return Task::years(&name, vec![read(p)?], scenario, field);
+        }
+        if let Some(list) = &self.weather_years {
+            let years = list.iter().map(read).collect::<Result<Vec<_>, _>>()?;
+            return Task::years(&name, years, scenario, field);
+        }
+        let params = match &self.wgen_params {
+            Some(p) => {
+                let path = if p.is_relative() {
+                    base_dir.join(p)
+                } else {
+                    p.clone()
+                };
+                let text = std::fs::read_to_string(&path)
+                    .map_err(|e| err(format!("cannot read {}: {e}", path.display())))?;
+                WgenParams::from_toml(&text).map_err(|e| err(format!("{}: {e}", path.display())))?
+            }
+            None => crate::pending::ames_params(),
+        };
+        Task::wgen(
+            &name,
+            params,
+            Site::ames(),
+            self.wgen_year.unwrap_or(DEFAULT_WGEN_YEAR),
+            scenario,
+            field,
+        )
+    }
+}
+
+/// Read a task file (`[[task]]` tables); paths inside are relative to the file.
+pub fn read_task_file(path: &Path, field: &FieldSetup) -> Result<Vec<Task>, EnvError> {
+    let file_err = |message: String| EnvError::TaskFile {
+        file: path.display().to_string(),
+        message,
+    };
+    let text = std::fs::read_to_string(path).map_err(|e| file_err(format!("cannot read: {e}")))?;
+    let parsed: TaskFile = toml::from_str(&text).map_err(|e| file_err(e.to_string()))?;
+    if parsed.task.is_empty() {
+        return Err(file_err("no [[task]] table".into()));
+    }
+    let base = path.parent().map(Path::to_path_buf).unwrap_or_default();
+    parsed
+        .task
+        .iter()
+        .enumerate()
+        .map(|(i, spec)| {
+            spec.resolve(i, &base, field)
+                .map_err(|e| file_err(format!("[[task]] number {}: {e}", i + 1)))
+        })
+        .collect()
+}
