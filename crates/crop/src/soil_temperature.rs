@@ -47,7 +47,10 @@ impl SoilTemperature {
         }
     }
 
-    /// One day. `albedo` is the soil albedo (DSSAT MSALB); `tav_c`/`amp_c` <= 0 mean missing.
+    /// One day, with the start-of-day soil water `sw`. `albedo` is the bare-soil albedo (SALB);
+    /// the correction for the wetness of the top layer (DSSAT MSALB, see
+    /// [`SoilSurface::wet_albedo`](crate::soil_water::SoilSurface::wet_albedo)) is applied here.
+    /// `tav_c`/`amp_c` <= 0 mean missing (DSSAT defaults 20 and 5 °C).
     #[allow(clippy::too_many_arguments)]
     pub fn update(
         &mut self,
@@ -76,7 +79,7 @@ impl SoilTemperature {
             tavg_c,
             tmax_c: weather.tmax_c,
             srad_mj_m2: weather.srad_mj_m2,
-            albedo,
+            albedo: crate::soil_water::wet_soil_albedo(albedo, sw[0], layers.dul[0]),
         };
         if !self.initialized {
             // STEMP seasonal initialization: memory set to today's mean, then 8 iterations.

@@ -62,8 +62,7 @@ impl SoilSurface {
     /// SWALB = SALB * (1 - 0.45 * FF), FF = (SW1 - 0.03) / (DUL1 - 0.03) limited to 0..2).
     /// This is DSSAT's MSALB without mulch, used by Priestley-Taylor and soil temperature.
     pub fn wet_albedo(&self, sw1: f64, dul1: f64) -> f64 {
-        let ff = ((sw1 - 0.03) / (dul1 - 0.03)).clamp(0.0, 2.0);
-        self.albedo * (1.0 - 0.45 * ff)
+        wet_soil_albedo(self.albedo, sw1, dul1)
     }
 }
 
@@ -258,6 +257,12 @@ impl SoilWater {
             .map(|l| (self.sw[l] - layers.ll[l]).max(0.0) * layers.thickness_cm[l] * 10.0)
             .sum()
     }
+}
+
+/// DSSAT's MSALB without mulch: SALB (1 - 0.45 FF), FF = (SW1 - 0.03)/(DUL1 - 0.03) in 0..2.
+pub(crate) fn wet_soil_albedo(salb: f64, sw1: f64, dul1: f64) -> f64 {
+    let ff = ((sw1 - 0.03) / (dul1 - 0.03)).clamp(0.0, 2.0);
+    salb * (1.0 - 0.45 * ff)
 }
 
 /// Air-dry water content as a fraction of the lower limit (Ritchie, DSSAT SWAD = 0.30 * LL).

@@ -57,7 +57,7 @@ fn run(with_crop: bool) -> Balance {
         } else {
             (Canopy::bare(), [0.0; MAX_LAYERS])
         };
-        let albedo = surface.wet_albedo(water.sw[0], layers.dul[0]);
+        let albedo = surface.albedo;
         temperature.update(&layers, &water.sw, day, albedo, 9.1, 15.5, 42.02);
         let water_in = water.snowfall(day.tmax_c, day.rain_mm);
         let f = water.infiltrate_and_drain(&layers, &surface, water_in, canopy.lai);

@@ -16,7 +16,7 @@ fn soil_temperature_is_damped_with_depth() {
         .iter()
         .filter(|d| d.date.doy >= 115 && d.date.doy <= 250)
     {
-        let albedo = surface.wet_albedo(water.sw[0], layers.dul[0]);
+        let albedo = surface.albedo;
         st.update(&layers, &water.sw, day, albedo, 9.1, 15.5, 42.02);
         top.push(st.st_c[0]);
         deep.push(st.st_c[10]);
@@ -50,11 +50,11 @@ fn missing_tav_amp_use_dssat_defaults() {
     let day = weather.iter().find(|d| d.date.doy == 115).unwrap();
     let mut missing = SoilTemperature::new(&layers, -99.0, -99.0, 42.0, 115);
     let mut given = SoilTemperature::new(&layers, 20.0, 5.0, 42.0, 115);
-    missing.update(&layers, &water.sw, day, 0.07, -99.0, -99.0, 42.0);
-    given.update(&layers, &water.sw, day, 0.07, 20.0, 5.0, 42.0);
+    missing.update(&layers, &water.sw, day, 0.09, -99.0, -99.0, 42.0);
+    given.update(&layers, &water.sw, day, 0.09, 20.0, 5.0, 42.0);
     assert_eq!(missing, given);
     let mut other = SoilTemperature::new(&layers, 9.1, 15.5, 42.0, 115);
-    other.update(&layers, &water.sw, day, 0.07, 9.1, 15.5, 42.0);
+    other.update(&layers, &water.sw, day, 0.09, 9.1, 15.5, 42.0);
     assert!((other.st_c[10] - given.st_c[10]).abs() > 1.0);
 }
 
