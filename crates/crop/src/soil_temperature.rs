@@ -82,12 +82,14 @@ impl SoilTemperature {
             albedo: crate::soil_water::wet_soil_albedo(albedo, sw[0], layers.dul[0]),
         };
         if !self.initialized {
-            // STEMP seasonal initialization: memory set to today's mean, then 8 iterations.
+            // STEMP seasonal initialization: memory set to today's mean, then 8 iterations,
+            // with the plain SALB (SOILDYN sets MSALB = SALB at initialization).
             let t0 = round_to(tavg_c, 1e4);
             self.recent_mean_c = [t0; 5];
             self.recent_sum_c = 5.0 * t0;
+            let spin_up = Day { albedo, ..day };
             for _ in 0..8 {
-                self.step(layers, &profile, &day);
+                self.step(layers, &profile, &spin_up);
             }
             self.initialized = true;
         }
@@ -121,6 +123,7 @@ impl SoilTemperature {
     }
 }
 
+#[derive(Clone, Copy)]
 struct Day {
     doy: u16,
     lat_deg: f64,
