@@ -467,6 +467,12 @@ impl YearReader {
     }
 }
 
+/// A DSSAT date field on its own (`99115`, `1999115`): `YYDDD` by DSSAT 4.8's rule
+/// (YY <= 35 is 20YY, otherwise 19YY) or `YYYYDDD`. The error says what is wrong.
+pub fn parse_dssat_date(raw: &str) -> Result<Date, String> {
+    YearReader::default().peek(raw)
+}
+
 /// The date of a commented-out record (`!99276   5.8 ...`), if the comment holds one.
 fn commented_date(text: &str, years: &YearReader) -> Option<Date> {
     let body = text.trim_start().strip_prefix('!')?;
