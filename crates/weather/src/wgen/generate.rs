@@ -1,1 +1,192 @@
-//! generate
+//! Generating daily weather from WGEN parameters (Richardson 1981; Richardson & Wright 1984).
+//!
+//! Each day: (1) wet or dry from the monthly Markov chain, (2) wet-day rain from the monthly
+//! gamma distribution, (3) residuals `chi_t = A chi_{t-1} + B eps_t` (Matalas 1967), turned into
+//! Tmax, Tmin, Srad by the seasonal mean and sd of a wet or a dry day.
+//!
+//! Random numbers come from three independent ChaCha8 streams of one seed: occurrence, amounts,
+//! residuals. Every day draws one uniform for occurrence and three normals for the residuals,
+//! and every wet day one standard gamma variate (scale 1, multiplied by the month's scale), so a
+//! scenario that shifts means or scales amounts consumes the streams identically: the same seed
+//! gives the same wet days and the same residuals under any scenario (common random numbers).
+
+use super::matrix3::{cholesky, mul_vec};
+use super::params::{ParamsError, WgenParams};
+use super::solar::extraterrestrial_mj_m2;
+use crate::{DailyWeather, Date, Site, WeatherSeries};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, Gamma, StandardNormal};
+
+const OCCURRENCE_STREAM: u64 = 1;
+const AMOUNT_STREAM: u64 = 2;
+const RESIDUAL_STREAM: u64 = 3;
+/// Smallest standard deviation used to turn residuals into values.
+const MIN_SD: f64 = 1e-3;
+
+/// Why weather cannot be generated.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum GenerateError {
+    #[error("the number of years to generate must be at least 1")]
+    NoYears,
+    #[error("first year {0} is outside 1..=9999")]
+    BadYear(i32),
+    #[error(transparent)]
+    Params(#[from] ParamsError),
+}
+
+/// A running generator: call [`WgenGenerator::day`] for consecutive dates.
+pub struct WgenGenerator<'p> {
+    params: &'p WgenParams,
+    lat_deg: f64,
+    gammas: Vec<Gamma<f64>>,
+    occurrence: ChaCha8Rng,
+    amounts: ChaCha8Rng,
+    residuals: ChaCha8Rng,
+    chi: [f64; 3],
+    wet: bool,
+}
+
+fn stream(seed: u64, id: u64) -> ChaCha8Rng {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    rng.set_stream(id);
+    rng
+}
+
+fn normals(rng: &mut ChaCha8Rng) -> [f64; 3] {
+    [
+        StandardNormal.sample(rng),
+        StandardNormal.sample(rng),
+        StandardNormal.sample(rng),
+    ]
+}
+
+impl<'p> WgenGenerator<'p> {
+    /// Start a generator at latitude `lat_deg` (for the radiation bounds) from `seed`. The first
+    /// day's previous state is drawn from the January long-run wet fraction and the stationary
+    /// residual distribution (covariance M0).
+    pub fn new(params: &'p WgenParams, lat_deg: f64, seed: u64) -> Result<Self, ParamsError> {
+        params.validate()?;
+        let gammas = params
+            .months
+            .iter()
+            .map(|m| Gamma::new(m.gamma_shape, 1.0))
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(|e| ParamsError::Invalid {
+                field: "months.gamma_shape".into(),
+                message: e.to_string(),
+            })?;
+        let mut occurrence = stream(seed, OCCURRENCE_STREAM);
+        let mut residuals = stream(seed, RESIDUAL_STREAM);
+        let wet = occurrence.random::<f64>() < params.months[0].wet_fraction();
+        let l0 = cholesky(&params.residuals.lag0).expect("validated: lag0 is positive definite");
+        let chi = mul_vec(&l0, &normals(&mut residuals));
+        Ok(WgenGenerator {
+            params,
+            lat_deg,
+            gammas,
+            occurrence,
+            amounts: stream(seed, AMOUNT_STREAM),
+            residuals,
+            chi,
+            wet,
+        })
+    }
+
+    /// The weather of `date` (call with consecutive dates).
+    pub fn day(&mut self, date: Date) -> DailyWeather {
+        let p = self.params;
+        let m = date.month() as usize - 1;
+        let month = &p.months[m];
+        // Richardson (1981): first-order Markov chain of wet/dry days
+        let p_wet = if self.wet {
+            month.p_wet_after_wet
+        } else {
+            month.p_wet_after_dry
+        };
+        let u: f64 = self.occurrence.random();
+        self.wet = u < p_wet;
+        let rain_mm = if self.wet {
+            let g = self.gammas[m].sample(&mut self.amounts);
+            (g * month.gamma_scale_mm).max(p.wet_threshold_mm)
+        } else {
+            0.0
+        };
+        // Matalas (1967): chi_t = A chi_{t-1} + B eps_t
+        let a_chi = mul_vec(&p.residuals.a, &self.chi);
+        let b_eps = mul_vec(&p.residuals.b, &normals(&mut self.residuals));
+        self.chi = [
+            a_chi[0] + b_eps[0],
+            a_chi[1] + b_eps[1],
+            a_chi[2] + b_eps[2],
+        ];
+        let (y, doy, wet) = (date.year, date.doy, self.wet);
+        let value = |c: &super::params::ConditionedCurves, chi: f64| {
+            c.mean(y, doy, wet) + c.sd(y, doy, wet, MIN_SD) * chi
+        };
+        let mut tmax_c = value(&p.tmax_c, self.chi[0]);
+        let mut tmin_c = value(&p.tmin_c, self.chi[1]);
+        if tmin_c > tmax_c {
+            // independent draws can cross; swapping keeps both values and their mean
+            std::mem::swap(&mut tmax_c, &mut tmin_c);
+        }
+        let ra = extraterrestrial_mj_m2(self.lat_deg, doy);
+        let srad_mj_m2 = value(&p.srad_mj_m2, self.chi[2])
+            .clamp(p.srad_min_fraction * ra, p.srad_max_fraction * ra);
+        DailyWeather {
+            date,
+            srad_mj_m2,
+            tmax_c,
+            tmin_c,
+            rain_mm,
+            dewp_c: None,
+            wind_km_d: None,
+            par_mol_m2: None,
+            rhum_pct: None,
+        }
+    }
+}
+
+/// Generate `years` whole calendar years from 1 January `first_year`, at `site`, from `seed`.
+/// The same inputs give a bit-identical series. The site's TAV and AMP are replaced by those of
+/// the generator's climate (so a soil-temperature model sees the climate it is given).
+///
+/// Panics if `years` is 0 or `params` are invalid; use [`try_generate`] for user input.
+pub fn generate(
+    params: &WgenParams,
+    site: &Site,
+    first_year: i32,
+    years: u32,
+    seed: u64,
+) -> WeatherSeries {
+    try_generate(params, site, first_year, years, seed).unwrap_or_else(|e| panic!("generate: {e}"))
+}
+
+/// [`generate`], with errors instead of panics.
+pub fn try_generate(
+    params: &WgenParams,
+    site: &Site,
+    first_year: i32,
+    years: u32,
+    seed: u64,
+) -> Result<WeatherSeries, GenerateError> {
+    if years == 0 {
+        return Err(GenerateError::NoYears);
+    }
+    let last_year = first_year as i64 + years as i64 - 1;
+    if first_year < 1 || last_year > 9999 {
+        return Err(GenerateError::BadYear(first_year));
+    }
+    let mut gen = WgenGenerator::new(params, site.lat_deg, seed)?;
+    let mut days = Vec::with_capacity(years as usize * 366);
+    let mut date = Date::new(first_year, 1).expect("day 1 exists");
+    while (date.year as i64) <= last_year {
+        days.push(gen.day(date));
+        date = date.succ();
+    }
+    let (tav, amp) = params.tav_amp_c();
+    let mut site = site.clone();
+    site.tav_c = Some(tav);
+    site.amp_c = Some(amp);
+    Ok(WeatherSeries::new(site, days).expect("generated days are consecutive"))
+}
