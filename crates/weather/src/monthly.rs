@@ -66,6 +66,26 @@ pub fn monthly_stats(series: &[WeatherSeries]) -> [MonthStats; 12] {
     }))
 }
 
+/// Monthly statistics of a `.WTH` file as written, before any repair: `-99` and blank values
+/// count as missing, a duplicate day counts once (its first record, as DSSAT reads it), absent
+/// days are simply absent (they are listed by [`crate::defects`]).
+pub fn monthly_stats_of_file(raw: &crate::wth::RawWeatherFile) -> [MonthStats; 12] {
+    use crate::wth::{RAIN, SRAD, TMAX, TMIN};
+    let mut seen = std::collections::HashSet::new();
+    monthly_stats_obs(
+        raw.records
+            .iter()
+            .filter(|r| seen.insert(r.date))
+            .map(|r| DayObs {
+                date: r.date,
+                srad_mj_m2: r.values[SRAD].value(),
+                tmax_c: r.values[TMAX].value(),
+                tmin_c: r.values[TMIN].value(),
+                rain_mm: r.values[RAIN].value(),
+            }),
+    )
+}
+
 #[derive(Default, Clone, Copy)]
 struct Mean {
     sum: f64,
@@ -190,6 +210,17 @@ mod tests {
         assert_eq!(m[1].days, 57);
         assert_eq!(m[11].month, 12);
         assert!(m.iter().all(|s| s.missing_values == 0));
+    }
+
+    #[test]
+    fn raw_file_counts_missing_and_first_of_duplicates() {
+        let text = "*WEATHER: T\n@ INSI      LAT     LONG  ELEV\n  TEST   42.000   93.000   300\n@DATE  SRAD  TMAX  TMIN  RAIN\n01001   3.0   -99  -5.0   0.0\n01002   4.0   2.0  -4.0\n01002   9.0   9.0   9.0   9.0\n";
+        let raw = crate::wth::scan_str(text, std::path::Path::new("T.WTH")).unwrap();
+        let m = monthly_stats_of_file(&raw);
+        assert_eq!(m[0].days, 2);
+        assert_eq!(m[0].missing_values, 2); // TMAX -99, RAIN blank
+        assert_eq!(m[0].srad_mean_mj_m2, Some(3.5));
+        assert_eq!(m[0].tmax_mean_c, Some(2.0));
     }
 
     #[test]
