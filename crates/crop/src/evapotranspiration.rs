@@ -1,8 +1,9 @@
 //! Potential evapotranspiration and its partition (DSSAT-CSM SPAM with EVAPO R):
 //! Priestley-Taylor EO after Ritchie (PETPT), potential soil evaporation under the canopy
 //! (PSE), actual soil evaporation and the upward flow it drives by the Suleiman-Ritchie
-//! method (DSSAT's default MESEV S, ESR_SoilEvap), potential transpiration with the CO2
-//! effect on stomata (TRANS/TRATIO), then root uptake and the day's integration.
+//! method (DSSAT's default MESEV S, ESR_SoilEvap) or, as an option, Ritchie's two-stage
+//! evaporation with unsaturated upward flow (MESEV R: SOILEV, UP_FLOW), potential transpiration
+//! with the CO2 effect on stomata (TRANS/TRATIO), then root uptake and the day's integration.
 
 use crate::root_water_uptake::{extract_water, potential_uptake, water_stress, RootParams};
 use crate::simulation::MAX_LAYERS;
