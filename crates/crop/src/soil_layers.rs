@@ -36,6 +36,10 @@ pub struct SoilLayers {
     pub silt_pct: [f64; MAX_LAYERS],
     /// pH in water (7 when the profile gives -99).
     pub ph: [f64; MAX_LAYERS],
+    /// Total N (SLNI), % (0 when the profile gives -99).
+    pub total_n_pct: [f64; MAX_LAYERS],
+    /// SLNF: soil mineralisation factor of the profile, 0-1 (1 when missing or out of range).
+    pub mineralization_factor: f64,
 }
 
 /// Boundaries DSSAT forces near the surface, cm.
@@ -85,8 +89,11 @@ impl SoilLayers {
             s.clay_pct[l] = p.clay_pct.unwrap_or(0.0);
             s.silt_pct[l] = p.silt_pct.unwrap_or(0.0);
             s.ph[l] = p.ph_water.unwrap_or(7.0);
+            s.total_n_pct[l] = p.total_n_pct.unwrap_or(0.0).max(0.0);
             top = bottom;
         }
+        let slnf = profile.mineralization_factor;
+        s.mineralization_factor = if slnf > 0.0 && slnf <= 1.0 { slnf } else { 1.0 };
         Ok(s)
     }
 
@@ -107,6 +114,8 @@ impl SoilLayers {
             clay_pct: z,
             silt_pct: z,
             ph: z,
+            total_n_pct: z,
+            mineralization_factor: 1.0,
         }
     }
 

@@ -1,9 +1,46 @@
 //! Soil mineral N component: state, daily driver, mass accounting.
+//!
+//! One day follows DSSAT-CSM `SoilOrg` + `SoilNi` (CERES soil N, NSWIT 1, MESOM G): rates are
+//! computed from the start-of-day state and summed into per-layer changes, then integrated:
+//! 1. organic matter decomposition (net mineralization to NH4, or immobilization from NH4 then NO3);
+//! 2. fertilizer applied today (placed by [`SoilNitrogen::apply_fertilizer`]);
+//! 3. urea hydrolysis to NH4 (all urea left 21 days after an application hydrolyses at once);
+//! 4. nitrification of the start-of-day NH4;
+//! 5. denitrification of the start-of-day NO3;
+//! 6. nitrate (and urea) transport with the water flows, leaching out of the bottom.
+//!
+//! Plant uptake ([`SoilNitrogen::uptake`], in `n_uptake.rs`) removes N immediately.
+//! Ammonia volatilisation is not modelled (it is 0: DSSAT's OXLAYER volatilisation acts on
+//! surface-applied N only, and the reference runs inject anhydrous ammonia at 20 cm).
 
+use crate::fertilizer;
 use crate::inputs::management::InitialLayer;
+use crate::nitrate_transport::move_with_water;
+use crate::nitrification::nitrification_fraction;
+use crate::organic_matter::{decay_water_factor, OrganicMatter};
 use crate::simulation::MAX_LAYERS;
 use crate::soil_layers::SoilLayers;
 use crate::soil_water::WaterFluxes;
+use crate::{denitrification, denitrification::DenitLayer};
+
+/// Days after a urea application when all urea left is taken as hydrolysed (SoilNi IUOF).
+const UREA_FULL_HYDROLYSIS_DAYS: u16 = 21;
+
+/// Cumulative N flows since the start, kg N/ha.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct NitrogenTotals {
+    pub fertilizer_kg_ha: f64,
+    /// Residue N added to the soil after the start (e.g. senesced roots).
+    pub residue_added_kg_ha: f64,
+    pub uptake_kg_ha: f64,
+    pub leached_kg_ha: f64,
+    pub denitrified_kg_ha: f64,
+    /// Ammonia volatilisation (not modelled: stays 0, kept for the balance).
+    pub volatilized_kg_ha: f64,
+    pub mineralized_net_kg_ha: f64,
+    pub nitrified_kg_ha: f64,
+    pub urea_hydrolyzed_kg_ha: f64,
+}
 
 /// Soil N state per computational layer (fixed arrays, plain `Clone`, no allocation).
 #[derive(Debug, Clone, PartialEq)]
@@ -14,6 +51,20 @@ pub struct SoilNitrogen {
     pub nh4_kg_ha: [f64; MAX_LAYERS],
     /// Urea N, kg N/ha.
     pub urea_kg_ha: [f64; MAX_LAYERS],
+    /// Fresh organic matter and humus.
+    pub organic: OrganicMatter,
+    /// Fertilizer applied but not yet taken into the layers by `daily`, kg N/ha.
+    pub pending_no3_kg_ha: [f64; MAX_LAYERS],
+    pub pending_nh4_kg_ha: [f64; MAX_LAYERS],
+    pub pending_urea_kg_ha: [f64; MAX_LAYERS],
+    /// Consecutive days each layer has been wetter than DUL (denitrification lag).
+    pub wet_days: [u16; MAX_LAYERS],
+    /// Days since the last urea application (`None`: no urea pending).
+    pub days_since_urea: Option<u16>,
+    /// Number of layers in use.
+    pub n_layers: usize,
+    /// Cumulative flows.
+    pub totals: NitrogenTotals,
 }
 
 /// N fluxes of one day, kg N/ha.
@@ -23,18 +74,57 @@ pub struct NitrogenDay {
     pub denitrified_kg_ha: f64,
     pub mineralized_net_kg_ha: f64,
     pub nitrified_kg_ha: f64,
+    /// Urea hydrolysed to NH4.
+    pub urea_hydrolyzed_kg_ha: f64,
+    /// Fertilizer N that entered the layers today.
+    pub fertilizer_kg_ha: f64,
+}
+
+/// Today's per-layer changes, kg N/ha.
+#[derive(Debug, Clone, Copy)]
+struct Deltas {
+    no3: [f64; MAX_LAYERS],
+    nh4: [f64; MAX_LAYERS],
+    urea: [f64; MAX_LAYERS],
 }
 
 impl SoilNitrogen {
+    /// Initial state: NO3/NH4 from the initial-condition table (ppm, mapped onto the layers by
+    /// depth-weighted averaging), humus from organic C, and `root_residue_kg_ha` of root residue.
     pub fn new(
         layers: &SoilLayers,
         initial: &[InitialLayer],
         root_residue_kg_ha: f64,
     ) -> SoilNitrogen {
-        let _ = (layers, initial, root_residue_kg_ha);
-        todo!("soil-N helper")
+        let (no3_ppm, nh4_ppm) = initial_ppm(layers, initial);
+        let mut no3 = [0.0; MAX_LAYERS];
+        let mut nh4 = [0.0; MAX_LAYERS];
+        let mut mineral = [0.0; MAX_LAYERS];
+        for l in 0..layers.n {
+            no3[l] = no3_ppm[l].max(0.0) * layers.kg_ha_per_ppm(l);
+            nh4[l] = nh4_ppm[l].max(0.0) * layers.kg_ha_per_ppm(l);
+            mineral[l] = no3[l] + nh4[l];
+        }
+        SoilNitrogen {
+            no3_kg_ha: no3,
+            nh4_kg_ha: nh4,
+            urea_kg_ha: [0.0; MAX_LAYERS],
+            organic: OrganicMatter::new(layers, root_residue_kg_ha, &mineral),
+            pending_no3_kg_ha: [0.0; MAX_LAYERS],
+            pending_nh4_kg_ha: [0.0; MAX_LAYERS],
+            pending_urea_kg_ha: [0.0; MAX_LAYERS],
+            wet_days: [0; MAX_LAYERS],
+            days_since_urea: None,
+            n_layers: layers.n,
+            totals: NitrogenTotals::default(),
+        }
     }
 
+    /// Apply `n_kg_ha` of fertilizer N of DSSAT material `material` (e.g. `FE004`) at
+    /// `depth_cm`. It enters the soil in the next [`SoilNitrogen::daily`] call (same day, as in
+    /// DSSAT, where fertilizer is added to the day's rates and does not nitrify that day).
+    /// An unknown material is taken as ammonium; validate codes first with
+    /// [`fertilizer::check_material`]. Non-positive amounts are ignored.
     pub fn apply_fertilizer(
         &mut self,
         layers: &SoilLayers,
@@ -42,8 +132,35 @@ impl SoilNitrogen {
         material: &str,
         depth_cm: f64,
     ) {
-        let _ = (layers, n_kg_ha, material, depth_cm);
-        todo!("soil-N helper")
+        if n_kg_ha.is_nan() || n_kg_ha <= 0.0 {
+            return;
+        }
+        let forms = fertilizer::n_forms(material).unwrap_or(fertilizer::NForms {
+            no3_frac: 0.0,
+            nh4_frac: 1.0,
+            urea_frac: 0.0,
+        });
+        let l = fertilizer::placement_layer(layers, depth_cm);
+        self.pending_no3_kg_ha[l] += n_kg_ha * forms.no3_frac;
+        self.pending_nh4_kg_ha[l] += n_kg_ha * forms.nh4_frac;
+        self.pending_urea_kg_ha[l] += n_kg_ha * forms.urea_frac;
+        self.totals.fertilizer_kg_ha += n_kg_ha;
+    }
+
+    /// Add fresh residue (e.g. senesced roots) of `dry_matter_kg_ha` holding `n_kg_ha` to layer `l`,
+    /// with the maize root composition. Counted as an N input of the balance.
+    pub fn add_root_residue(&mut self, l: usize, dry_matter_kg_ha: f64, n_kg_ha: f64) {
+        if l >= self.n_layers {
+            return;
+        }
+        let n = n_kg_ha.max(0.0);
+        self.organic.add_residue(
+            l,
+            dry_matter_kg_ha,
+            n,
+            crate::organic_matter::MAIZE_ROOT_FRACTIONS,
+        );
+        self.totals.residue_added_kg_ha += n;
     }
 
     /// One day of mineralization, nitrification, denitrification, urea hydrolysis and
@@ -57,17 +174,276 @@ impl SoilNitrogen {
         fluxes: &WaterFluxes,
         flux_up_mm: &[f64; MAX_LAYERS],
     ) -> NitrogenDay {
-        let _ = (layers, sw_before, sw_after, st_c, fluxes, flux_up_mm);
-        todo!("soil-N helper")
+        // DSSAT computes all soil N rates with the start-of-day water content.
+        let _ = sw_after;
+        let n = layers.n.min(self.n_layers);
+        let sw = sw_before;
+        let mut day = NitrogenDay::default();
+        let mut d = Deltas {
+            no3: [0.0; MAX_LAYERS],
+            nh4: [0.0; MAX_LAYERS],
+            urea: [0.0; MAX_LAYERS],
+        };
+
+        self.add_pending_fertilizer(n, &mut d, &mut day);
+        self.hydrolyse_urea(layers, sw, st_c, &mut d, &mut day);
+        self.mineralize(layers, sw, st_c, &mut d, &mut day);
+        self.nitrify(layers, sw, st_c, &mut d, &mut day);
+        self.denitrify(layers, sw, st_c, &mut d, &mut day);
+
+        // Transport with water: urea while any is present, then nitrate.
+        if self.days_since_urea.is_some() {
+            let urea_leached = move_with_water(
+                layers,
+                &self.urea_kg_ha,
+                &mut d.urea,
+                sw,
+                &fluxes.flux_down_mm,
+                flux_up_mm,
+            );
+            day.leached_kg_ha += urea_leached;
+        }
+        day.leached_kg_ha += move_with_water(
+            layers,
+            &self.no3_kg_ha,
+            &mut d.no3,
+            sw,
+            &fluxes.flux_down_mm,
+            flux_up_mm,
+        );
+
+        for l in 0..n {
+            self.no3_kg_ha[l] += d.no3[l];
+            self.nh4_kg_ha[l] += d.nh4[l];
+            self.urea_kg_ha[l] += d.urea[l];
+        }
+        self.totals.leached_kg_ha += day.leached_kg_ha;
+        self.totals.denitrified_kg_ha += day.denitrified_kg_ha;
+        self.totals.mineralized_net_kg_ha += day.mineralized_net_kg_ha;
+        self.totals.nitrified_kg_ha += day.nitrified_kg_ha;
+        self.totals.urea_hydrolyzed_kg_ha += day.urea_hydrolyzed_kg_ha;
+        day
     }
 
-    /// Mineral N (NO3 + NH4) in the profile, kg N/ha.
+    fn add_pending_fertilizer(&mut self, n: usize, d: &mut Deltas, day: &mut NitrogenDay) {
+        let mut urea_added = false;
+        for l in 0..n {
+            d.no3[l] += self.pending_no3_kg_ha[l];
+            d.nh4[l] += self.pending_nh4_kg_ha[l];
+            d.urea[l] += self.pending_urea_kg_ha[l];
+            day.fertilizer_kg_ha +=
+                self.pending_no3_kg_ha[l] + self.pending_nh4_kg_ha[l] + self.pending_urea_kg_ha[l];
+            urea_added |= self.pending_urea_kg_ha[l] > 1e-4;
+        }
+        self.pending_no3_kg_ha = [0.0; MAX_LAYERS];
+        self.pending_nh4_kg_ha = [0.0; MAX_LAYERS];
+        self.pending_urea_kg_ha = [0.0; MAX_LAYERS];
+        if urea_added {
+            self.days_since_urea = Some(0);
+        }
+    }
+
+    /// Urea hydrolysis (SoilNi): rate AK from organic C and pH (at least 0.25/d), times the lower
+    /// of the water factor (WFSOM + 0.2) and temperature factor (ST / 40 + 0.2).
+    fn hydrolyse_urea(
+        &mut self,
+        layers: &SoilLayers,
+        sw: &[f64; MAX_LAYERS],
+        st_c: &[f64; MAX_LAYERS],
+        d: &mut Deltas,
+        day: &mut NitrogenDay,
+    ) {
+        let Some(days) = self.days_since_urea else {
+            return;
+        };
+        let n = layers.n.min(self.n_layers);
+        if days >= UREA_FULL_HYDROLYSIS_DAYS {
+            // Everything applied 21 days ago has hydrolysed (SoilNi IUOF).
+            for l in 0..n {
+                let u = self.urea_kg_ha[l].max(0.0);
+                d.urea[l] -= u;
+                d.nh4[l] += u;
+                day.urea_hydrolyzed_kg_ha += u;
+            }
+            self.days_since_urea = None;
+            if d.urea[..n].iter().all(|&x| x <= 0.0) {
+                return;
+            }
+        } else {
+            self.days_since_urea = Some(days + 1);
+        }
+        for l in 0..n {
+            let urea = self.urea_kg_ha[l] + d.urea[l];
+            if urea <= 0.0 {
+                continue;
+            }
+            let oc_pct = self.organic.humus_c_kg_ha[l] * 1e-4 / layers.kg_ha_per_ppm(l);
+            let ph = layers.ph[l];
+            let ak = (-1.12 + 1.31 * oc_pct + 0.203 * ph - 0.155 * oc_pct * ph).max(0.25);
+            let water = (decay_water_factor(layers, l, sw[l]) + 0.2).clamp(0.0, 1.0);
+            let temp = (st_c[l] / 40.0 + 0.2).clamp(0.0, 1.0);
+            let hydrolysed = (ak * water.min(temp) * urea).min(urea);
+            d.urea[l] -= hydrolysed;
+            d.nh4[l] += hydrolysed;
+            day.urea_hydrolyzed_kg_ha += hydrolysed;
+        }
+    }
+
+    #[allow(clippy::needless_range_loop)] // parallel per-layer arrays
+    /// Organic matter decomposition; net release goes to NH4, net immobilization comes from NH4
+    /// then NO3, any shortfall passed on to the next layer (SoilNi).
+    fn mineralize(
+        &mut self,
+        layers: &SoilLayers,
+        sw: &[f64; MAX_LAYERS],
+        st_c: &[f64; MAX_LAYERS],
+        d: &mut Deltas,
+        day: &mut NitrogenDay,
+    ) {
+        let n = layers.n.min(self.n_layers);
+        let mut mineral = [0.0; MAX_LAYERS];
+        for l in 0..n {
+            mineral[l] = self.no3_kg_ha[l] + self.nh4_kg_ha[l];
+        }
+        let mut net = [0.0; MAX_LAYERS];
+        self.organic.decompose(layers, sw, st_c, &mineral, &mut net);
+        let mut shortfall = 0.0;
+        for l in 0..n {
+            let mut nnom = net[l] - shortfall;
+            shortfall = 0.0;
+            if nnom >= 0.0 {
+                d.nh4[l] += nnom;
+                day.mineralized_net_kg_ha += nnom;
+                continue;
+            }
+            let nh4_avail = (self.nh4_kg_ha[l] + d.nh4[l]).max(0.0);
+            let from_nh4 = (-nnom).min(nh4_avail);
+            d.nh4[l] -= from_nh4;
+            nnom += from_nh4;
+            let no3_avail = (self.no3_kg_ha[l] + d.no3[l]).max(0.0);
+            let from_no3 = (-nnom).min(no3_avail);
+            d.no3[l] -= from_no3;
+            nnom += from_no3;
+            day.mineralized_net_kg_ha -= from_nh4 + from_no3;
+            shortfall = -nnom;
+        }
+        if shortfall > 0.0 && n > 0 {
+            // Immobilization no layer could supply goes back to the humus it was drawn for,
+            // keeping the N balance exact (DSSAT leaves this case unbalanced; it is rare).
+            self.organic.humus_n_kg_ha[n - 1] -= shortfall;
+        }
+    }
+
+    /// Nitrification of the start-of-day ammonium, limited to what is left today.
+    fn nitrify(
+        &mut self,
+        layers: &SoilLayers,
+        sw: &[f64; MAX_LAYERS],
+        st_c: &[f64; MAX_LAYERS],
+        d: &mut Deltas,
+        day: &mut NitrogenDay,
+    ) {
+        for l in 0..layers.n.min(self.n_layers) {
+            let frac =
+                nitrification_fraction(st_c[l], sw[l], layers.dul[l], layers.sat[l], layers.ph[l]);
+            let avail = (self.nh4_kg_ha[l] + d.nh4[l]).max(0.0);
+            let nitrified = (frac * self.nh4_kg_ha[l].max(0.0)).min(avail);
+            d.nh4[l] -= nitrified;
+            d.no3[l] += nitrified;
+            day.nitrified_kg_ha += nitrified;
+        }
+    }
+
+    /// Denitrification of the start-of-day nitrate, limited to what is left after today's losses.
+    fn denitrify(
+        &mut self,
+        layers: &SoilLayers,
+        sw: &[f64; MAX_LAYERS],
+        st_c: &[f64; MAX_LAYERS],
+        d: &mut Deltas,
+        day: &mut NitrogenDay,
+    ) {
+        for l in 0..layers.n.min(self.n_layers) {
+            let layer = DenitLayer {
+                no3_kg_ha: self.no3_kg_ha[l],
+                kg_ha_per_ppm: layers.kg_ha_per_ppm(l),
+                sw: sw[l],
+                dul: layers.dul[l],
+                sat: layers.sat[l],
+                st_c: st_c[l],
+                humus_c_kg_ha: self.organic.humus_c_kg_ha[l],
+                fom_c_kg_ha: 0.4 * self.organic.fom_total_kg_ha(l),
+            };
+            let rate = denitrification::denitrification_kg_ha(&layer, &mut self.wet_days[l]);
+            let avail = (self.no3_kg_ha[l] + d.no3[l].min(0.0)).max(0.0);
+            let lost = rate.min(avail);
+            d.no3[l] -= lost;
+            day.denitrified_kg_ha += lost;
+        }
+    }
+
+    /// Nitrate in the profile, kg N/ha.
+    pub fn no3_total_kg_ha(&self) -> f64 {
+        self.no3_kg_ha[..self.n_layers].iter().sum()
+    }
+
+    /// Ammonium in the profile, kg N/ha.
+    pub fn nh4_total_kg_ha(&self) -> f64 {
+        self.nh4_kg_ha[..self.n_layers].iter().sum()
+    }
+
+    /// Mineral N (NO3 + NH4, including fertilizer applied but not yet integrated), kg N/ha.
     pub fn mineral_n_kg_ha(&self) -> f64 {
-        todo!("soil-N helper")
+        let pending: f64 = self.pending_no3_kg_ha[..self.n_layers]
+            .iter()
+            .chain(&self.pending_nh4_kg_ha[..self.n_layers])
+            .sum();
+        self.no3_total_kg_ha() + self.nh4_total_kg_ha() + pending
+    }
+
+    /// Urea in the profile (including pending fertilizer urea), kg N/ha.
+    pub fn urea_total_kg_ha(&self) -> f64 {
+        self.urea_kg_ha[..self.n_layers]
+            .iter()
+            .chain(&self.pending_urea_kg_ha[..self.n_layers])
+            .sum()
     }
 
     /// All N in the soil (mineral + urea + organic), kg N/ha, for mass balance.
     pub fn total_n_kg_ha(&self) -> f64 {
-        todo!("soil-N helper")
+        self.mineral_n_kg_ha() + self.urea_total_kg_ha() + self.organic.total_n_kg_ha(self.n_layers)
     }
+}
+
+/// Map the initial-condition table (layer bottoms, ppm) onto the computational layers by
+/// depth-weighted averaging; below the last table layer its value continues (DSSAT LMATCH).
+fn initial_ppm(
+    layers: &SoilLayers,
+    initial: &[InitialLayer],
+) -> ([f64; MAX_LAYERS], [f64; MAX_LAYERS]) {
+    let mut no3 = [0.0; MAX_LAYERS];
+    let mut nh4 = [0.0; MAX_LAYERS];
+    let Some(last) = initial.last() else {
+        return (no3, nh4);
+    };
+    for l in 0..layers.n {
+        let (top, bottom) = (layers.top_cm[l], layers.bottom_cm[l]);
+        let mut ic_top = 0.0;
+        let (mut sum_no3, mut sum_nh4, mut covered) = (0.0, 0.0, 0.0);
+        for ic in initial {
+            let overlap = (bottom.min(ic.bottom_cm) - top.max(ic_top)).max(0.0);
+            sum_no3 += overlap * ic.no3_ppm;
+            sum_nh4 += overlap * ic.nh4_ppm;
+            covered += overlap;
+            ic_top = ic.bottom_cm;
+        }
+        let rest = (bottom - top) - covered;
+        if rest > 0.0 {
+            sum_no3 += rest * last.no3_ppm;
+            sum_nh4 += rest * last.nh4_ppm;
+        }
+        no3[l] = sum_no3 / (bottom - top);
+        nh4[l] = sum_nh4 / (bottom - top);
+    }
+    (no3, nh4)
 }
