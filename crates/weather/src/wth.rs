@@ -128,6 +128,9 @@ pub struct RawWeatherFile {
 }
 
 /// Read a `.WTH` file (see the module documentation for the rules).
+///
+/// With [`MissingPolicy::Fill`] this drops the list of repairs: call
+/// [`read_file_reporting`] to show them (as `cropcrl ... --fill-missing` does).
 pub fn read_file(path: &Path, opts: &ReadOptions) -> Result<WeatherSeries, FormatError> {
     read_file_reporting(path, opts).map(|(series, _)| series)
 }
