@@ -103,6 +103,8 @@ pub struct Phenology {
     pub sumdtt: f64,
     /// Thermal time since planting, °C·d.
     pub sumdtt_total: f64,
+    /// Thermal time since germination (CUMDTT), °C·d.
+    pub cumdtt: f64,
     /// Germination-to-emergence requirement P9, °C·d.
     pub p9: f64,
     /// Tassel initiation to silking requirement P3, °C·d.
@@ -129,6 +131,7 @@ impl Phenology {
             dtt: 0.0,
             sumdtt: 0.0,
             sumdtt_total: 0.0,
+            cumdtt: 0.0,
             p9: 0.0,
             p3: 0.0,
             tlno: 0.0,
@@ -182,6 +185,7 @@ impl Phenology {
         );
         self.sumdtt += self.dtt;
         self.sumdtt_total += self.dtt;
+        self.cumdtt += self.dtt;
         match self.istage {
             7 => {
                 // Sowing.
@@ -200,6 +204,7 @@ impl Phenology {
                 }
                 self.complete(8, dap, 9);
                 self.sumdtt = 0.0;
+                self.cumdtt = 0.0;
                 // Germination to emergence: 45 °C·d plus GDDE per cm of sowing depth.
                 self.p9 = 45.0 + ecotype.gdde * sowing_depth_cm;
             }

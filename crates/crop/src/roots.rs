@@ -53,6 +53,7 @@ impl Roots {
         rlwr: f64,
         plants_m2: f64,
         dtt: f64,
+        tt_since_germination: f64,
         swfac: f64,
         istage: u8,
         pormin: f64,
@@ -91,8 +92,18 @@ impl Roots {
             1.0
         };
         let survival = (1.0 - 0.1 * (1.0 - swexf)).min(1.0);
-        // Root front advance, 0.2 cm per °C·d, slowed by drought.
-        self.depth_cm += dtt * 0.2 * (swfac * 2.0).min(swdf);
+        // Root front advance (JTR 1994): 0.1 cm per °C·d in the first 275 °C·d after
+        // germination, 0.2 later, slowed by drought and by the layer's root growth factor.
+        let rate = if tt_since_germination < 275.0 {
+            0.1
+        } else {
+            0.2
+        };
+        self.depth_cm += dtt
+            * rate
+            * (layers.srgf[last] * (swfac * 2.0).min(swdf))
+                .max(0.0)
+                .sqrt();
         self.depth_cm = self.depth_cm.min(layers.depth_cm());
         let th = layers.thickness_cm[last];
         rldf[last] *= 1.0 - (cumdep - self.depth_cm) / th;
@@ -179,7 +190,7 @@ mod tests {
         let before: f64 = (0..layers.n)
             .map(|l| r.rlv_cm_cm3[l] * layers.thickness_cm[l])
             .sum();
-        r.grow(&soil, 1.0, 0.98, 7.5, 15.0, 1.0, 2, 0.05);
+        r.grow(&soil, 1.0, 0.98, 7.5, 15.0, 500.0, 1.0, 2, 0.05);
         let after: f64 = (0..layers.n)
             .map(|l| r.rlv_cm_cm3[l] * layers.thickness_cm[l])
             .sum();
@@ -202,7 +213,7 @@ mod tests {
             sw: &sw,
             mineral_n_ppm: &n,
         };
-        r.grow(&soil, 1.0, 0.98, 7.5, 15.0, 1.0, 2, 0.05);
+        r.grow(&soil, 1.0, 0.98, 7.5, 15.0, 500.0, 1.0, 2, 0.05);
         assert!((r.depth_cm - 10.0).abs() < 1e-9);
     }
 }

@@ -4,6 +4,8 @@
 //! OWNER: plant/engine helper. The public API below is a contract used by the CLI, the RL
 //! environment and the validation harness: extend it, do not break it.
 
+mod balance;
+pub use balance::Balances;
 use crate::co2::mauna_loa_ppm;
 use crate::evapotranspiration::Canopy;
 use crate::inputs::cultivar::{Cultivar, Ecotype};
@@ -493,6 +495,7 @@ impl Simulation {
             setup.species.rlwr,
             plant.plants_m2,
             plant.phenology.dtt,
+            plant.phenology.cumdtt,
             plant.swfac,
             istage,
             setup.species.pormin,
@@ -532,7 +535,11 @@ impl Simulation {
         let t = &self.totals;
         s.date = w.date;
         s.dap = dap;
-        s.istage = p.phenology.istage.min(6);
+        s.istage = if p.phenology.is_mature() {
+            6
+        } else {
+            p.phenology.istage
+        };
         s.dtt = p.phenology.dtt;
         s.sumdtt_total = p.phenology.sumdtt_total;
         s.vstage = p.leaf_no as f64;

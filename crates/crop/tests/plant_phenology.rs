@@ -5,8 +5,17 @@
 mod plant_common;
 use plant_common::*;
 
-/// (year, EDAT, ADAT, MDAT) of the DSSAT baseline rows at 7.5 pl/m2, 150 kg N at planting.
-fn reference_dates() -> Vec<(i32, Option<f64>, Option<f64>, Option<f64>, String)> {
+/// Dates of one DSSAT baseline row, days after planting.
+struct RefDates {
+    year: i32,
+    edat: Option<f64>,
+    adat: Option<f64>,
+    mdat: Option<f64>,
+    status: String,
+}
+
+/// The DSSAT baseline rows at 7.5 pl/m2, 150 kg N at planting.
+fn reference_dates() -> Vec<RefDates> {
     let csv = Csv::read("reference/dssat/dssat_grid_odd_years.csv");
     csv.rows
         .iter()
@@ -15,14 +24,12 @@ fn reference_dates() -> Vec<(i32, Option<f64>, Option<f64>, Option<f64>, String)
                 && csv.get(r, "n_schedule") == "N150_at_plant"
                 && csv.get(r, "population_pl_m2") == "7.5"
         })
-        .map(|r| {
-            (
-                csv.get(r, "year").parse().unwrap(),
-                csv.num(r, "EDAT_dap"),
-                csv.num(r, "ADAT_dap"),
-                csv.num(r, "MDAT_dap"),
-                csv.get(r, "status").to_string(),
-            )
+        .map(|r| RefDates {
+            year: csv.get(r, "year").parse().unwrap(),
+            edat: csv.num(r, "EDAT_dap"),
+            adat: csv.num(r, "ADAT_dap"),
+            mdat: csv.num(r, "MDAT_dap"),
+            status: csv.get(r, "status").to_string(),
         })
         .collect()
 }
@@ -33,7 +40,14 @@ fn silking_and_maturity_dates_match_dssat_for_odd_years() {
     let mut adat_err = Vec::new();
     let mut mdat_err = Vec::new();
     let mut lines = Vec::new();
-    for (year, edat, adat, mdat, status) in reference_dates() {
+    for RefDates {
+        year,
+        edat,
+        adat,
+        mdat,
+        status,
+    } in reference_dates()
+    {
         let run = potential_season(&weather(year), year, 7.5);
         if let (Some(e), Some(sim)) = (edat, run.emergence_dap) {
             edat_err.push((sim as f64 - e).abs());

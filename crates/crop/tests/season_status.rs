@@ -1,0 +1,82 @@
+//! How seasons end: cold kill (1985), weather file ending (1991), maturity, and the engine's
+//! value semantics (clone to branch, Send, bounded state size, extra N through `step`).
+
+mod season_common;
+use cropcrl_crop::plant::Plant;
+use cropcrl_crop::{DailyState, SeasonStatus, Simulation};
+use season_common::*;
+use std::sync::Arc;
+
+fn run(year: i32, pop: f64, n: f64) -> (Simulation, cropcrl_crop::SeasonResult) {
+    let w = Arc::new(weather(year));
+    let mut sim = Simulation::new(reference_config(&w, year, pop, n), w).unwrap();
+    while !sim.is_done() {
+        sim.step(0.0);
+    }
+    let r = sim.result();
+    (sim, r)
+}
+
+#[test]
+fn cold_1985_kills_the_crop_on_doy_314() {
+    let (sim, r) = run(1985, 7.5, 150.0);
+    assert_eq!(r.status, SeasonStatus::KilledByCold);
+    assert_eq!(r.last_date.doy, 314);
+    // DSSAT sets MDAT to the day the crop died (167 days after planting).
+    assert_eq!(r.maturity_dap, Some(167));
+    assert_eq!(sim.state().date.doy, 314);
+}
+
+#[test]
+fn weather_1991_ends_before_maturity() {
+    let (sim, r) = run(1991, 7.5, 150.0);
+    assert_eq!(r.status, SeasonStatus::WeatherEnded);
+    assert_eq!(r.last_date.doy, 275, "IUAF9101.WTH ends on DOY 275");
+    assert_eq!(r.maturity_dap, None);
+    assert_eq!(r.anthesis_dap, Some(66));
+    assert!(r.yield_kg_ha > 0.0);
+    // Stepping a finished simulation changes nothing.
+    let mut again = sim.clone();
+    let before = *again.state();
+    again.step(50.0);
+    assert_eq!(*again.state(), before);
+}
+
+#[test]
+fn extra_n_through_step_is_applied_and_counted() {
+    let w = Arc::new(weather(1999));
+    let mut a = Simulation::new(reference_config(&w, 1999, 7.5, 0.0), w).unwrap();
+    for _ in 0..40 {
+        a.step(0.0);
+    }
+    let mut b = a.clone();
+    let mineral = |s: &DailyState| s.no3.iter().chain(s.nh4.iter()).sum::<f64>();
+    let na = mineral(a.step(0.0));
+    let nb = mineral(b.step(60.0));
+    assert!((b.state().cumsumfert - 60.0).abs() < 1e-9);
+    assert!(
+        (nb - na - 60.0).abs() < 1.0,
+        "mineral N rose by {}",
+        nb - na
+    );
+    while !a.is_done() {
+        a.step(0.0);
+    }
+    while !b.is_done() {
+        b.step(0.0);
+    }
+    assert!(b.result().n_uptake_kg_ha > a.result().n_uptake_kg_ha);
+    assert!(b.result().yield_kg_ha > a.result().yield_kg_ha);
+}
+
+#[test]
+fn simulation_is_a_small_send_value() {
+    fn is_send<T: Send + Clone>() {}
+    is_send::<Simulation>();
+    let plant = std::mem::size_of::<Plant>();
+    let sim = std::mem::size_of::<Simulation>();
+    let state = std::mem::size_of::<DailyState>();
+    eprintln!("size_of Plant {plant} B, DailyState {state} B, Simulation {sim} B");
+    assert!(plant <= 2048, "plant state {plant} B");
+    assert!(sim <= 4096 + state, "per-step state {sim} B");
+}
