@@ -24,3 +24,149 @@ pub fn nitrification_fraction(st_c: f64, sw: f64, dul: f64, sat: f64, ph: f64) -
     let ph_factor = (0.33 * ph - 1.36).min(1.0);
     (t_factor * w_factor * ph_factor).clamp(0.0, 1.0)
 }
+
+/// Fraction of nitrified N emitted as N2O (SoilNi `pN2Onitrif`, DayCent calibration).
+const N2O_FRACTION_OF_NITRIFICATION: f64 = 0.001;
+
+/// N2O and NO emitted during nitrification of `nitrified_kg_ha`, kg N/ha (DSSAT-CSM SoilNi, after
+/// DayCent, Parton et al. 2001): N2O is 0.1 % of the nitrified N; NO is N2O times the NO:N2O
+/// ratio `0.5 * (8 + 18 atan(0.75 pi (10 D - 1.86)) / pi)` of the relative gas diffusivity D,
+/// times the rain pulse multiplier; both limited to the nitrified N.
+pub fn nitrification_gas_kg_ha(
+    nitrified_kg_ha: f64,
+    rel_diffusivity: f64,
+    rain_pulse: f64,
+) -> (f64, f64) {
+    if nitrified_kg_ha <= 1e-6 {
+        return (0.0, 0.0);
+    }
+    let n2o = N2O_FRACTION_OF_NITRIFICATION * nitrified_kg_ha;
+    let remaining = nitrified_kg_ha - n2o;
+    let no = (no_n2o_ratio(rel_diffusivity) * rain_pulse * n2o).clamp(0.0, remaining);
+    (n2o, no)
+}
+
+/// NO:N2O ratio of nitrification from the relative gas diffusivity (DayCent, halved for
+/// agricultural soils as in DSSAT-CSM SoilNi).
+pub fn no_n2o_ratio(rel_diffusivity: f64) -> f64 {
+    let pi = std::f64::consts::PI;
+    0.5 * (8.0 + 18.0 * (0.75 * pi * (10.0 * rel_diffusivity - 1.86)).atan() / pi)
+}
+
+/// Relative gas diffusivity of the soil (0-1) from water content, DUL and porosity
+/// (DayCent `diffusiv`, Millington & Shearer 1971, as in DSSAT-CSM `DayCent_diffusivity`).
+pub fn relative_diffusivity(sw: f64, dul: f64, porosity: f64) -> f64 {
+    let inter_por = porosity - dul;
+    if inter_por <= 0.0 || dul <= 0.0 {
+        return 0.0;
+    }
+    let theta_v = if sw >= dul {
+        dul + ((sw - dul) / inter_por).min(1.0) * inter_por
+    } else {
+        sw
+    };
+    let theta_p = (theta_v - dul).max(0.0);
+    let theta_a = dul.min(theta_v);
+    let s_wat = (sw / dul).min(1.0);
+    let sw_p = (theta_p / inter_por).min(1.0);
+    let tp1 = (1.0 - s_wat).powi(2);
+    let tp2 = (dul - theta_a) / (1.0 - inter_por);
+    let tp3 = tp2.max(0.0).powf(0.5 * tp2 + 1.16);
+    let tp4 = 1.0 - inter_por.powf(0.5 * inter_por + 1.16);
+    let tp5 = inter_por - theta_p;
+    let tp6 = tp5.max(0.0).powf(0.5 * tp5 + 1.16).max(0.0);
+    let tp7 = (1.0 - sw_p).powi(2);
+    let tp8 =
+        ((tp1 * tp3 * tp4 * (tp5 - tp6)) / (1e-6 + tp1 * tp3 * tp4 + tp5 - tp6) * 1e7).max(0.0);
+    (tp8 / 1e7 + tp7 * tp6).max(0.0)
+}
+
+/// Soil porosity as DSSAT SOILDYN sets it: `1 - BD / 2.65`, or SAT when that is below DUL.
+pub fn porosity(bulk_density: f64, dul: f64, sat: f64) -> f64 {
+    let p = 1.0 - bulk_density / 2.65;
+    if p < dul {
+        sat
+    } else {
+        p
+    }
+}
+
+/// DayCent NOx pulse after rain on dry soil (`nox_pulse`, as called by DSSAT-CSM SoilNi with
+/// the day's rain in mm): after 14 days with at most 1 mm, a day with more than 0.1 mm starts a
+/// pulse decaying over 2, 6 or 13 days depending on the amount (< 0.5, 0.5-1.5, > 1.5).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RainPulse {
+    rain_mm: [f64; 15],
+    low: [f64; 2],
+    mid: [f64; 6],
+    high: [f64; 13],
+    multiplier: [f64; 13],
+    i_rain: usize,
+    i_low: usize,
+    i_mid: usize,
+    i_high: usize,
+    i_mult: usize,
+    days_left: u8,
+}
+
+impl Default for RainPulse {
+    fn default() -> Self {
+        RainPulse {
+            rain_mm: [0.0; 15],
+            low: [1.0; 2],
+            mid: [1.0; 6],
+            high: [1.0; 13],
+            multiplier: [1.0; 13],
+            i_rain: 0,
+            i_low: 0,
+            i_mid: 0,
+            i_high: 0,
+            i_mult: 0,
+            days_left: 0,
+        }
+    }
+}
+
+impl RainPulse {
+    /// Advance one day with `rain_mm`; returns the NO multiplier (>= 1).
+    pub fn step(&mut self, rain_mm: f64) -> f64 {
+        self.rain_mm[self.i_rain] = rain_mm;
+        let earlier: f64 = (1..15).map(|k| self.rain_mm[(self.i_rain + k) % 15]).sum();
+        let current_max = |p: &RainPulse| p.low[p.i_low].max(p.mid[p.i_mid]).max(p.high[p.i_high]);
+        let m = if earlier <= 1.0 && rain_mm > 0.1 {
+            if rain_mm < 0.5 {
+                for k in 0..2 {
+                    self.low[(self.i_low + k) % 2] = 2.8 * (-0.805 * (k + 1) as f64).exp();
+                }
+                self.days_left = 2;
+            } else if rain_mm <= 1.5 {
+                for k in 0..6 {
+                    self.mid[(self.i_mid + k) % 6] = 3.67 * (-0.384 * (k + 1) as f64).exp();
+                }
+                self.days_left = 6;
+            } else {
+                for k in 0..13 {
+                    self.high[(self.i_high + k) % 13] = 4.615 * (-0.208 * (k + 1) as f64).exp();
+                }
+                self.days_left = 13;
+            }
+            self.days_left -= 1;
+            current_max(self)
+        } else if self.days_left > 0 {
+            self.days_left -= 1;
+            current_max(self)
+        } else {
+            1.0
+        };
+        self.multiplier[self.i_mult] = m;
+        self.low[self.i_low] = 1.0;
+        self.mid[self.i_mid] = 1.0;
+        self.high[self.i_high] = 1.0;
+        self.i_low = (self.i_low + 1) % 2;
+        self.i_mid = (self.i_mid + 1) % 6;
+        self.i_high = (self.i_high + 1) % 13;
+        self.i_rain = (self.i_rain + 1) % 15;
+        self.i_mult = (self.i_mult + 1) % 13;
+        m
+    }
+}

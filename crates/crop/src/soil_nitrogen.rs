@@ -5,8 +5,8 @@
 //! 1. organic matter decomposition (net mineralization to NH4, or immobilization from NH4 then NO3);
 //! 2. fertilizer applied today (placed by [`SoilNitrogen::apply_fertilizer`]);
 //! 3. urea hydrolysis to NH4 (all urea left 21 days after an application hydrolyses at once);
-//! 4. nitrification of the start-of-day NH4;
-//! 5. denitrification of the start-of-day NO3;
+//! 4. nitrification of the start-of-day NH4, less its N2O and NO emissions (DayCent);
+//! 5. denitrification of the start-of-day NO3 (and the NO it releases from NH4);
 //! 6. nitrate (and urea) transport with the water flows, leaching out of the bottom.
 //!
 //! Plant uptake ([`SoilNitrogen::uptake`], in `n_uptake.rs`) removes N immediately.
@@ -16,7 +16,9 @@
 use crate::fertilizer;
 use crate::inputs::management::InitialLayer;
 use crate::nitrate_transport::move_with_water;
-use crate::nitrification::nitrification_fraction;
+use crate::nitrification::{
+    nitrification_fraction, nitrification_gas_kg_ha, porosity, relative_diffusivity, RainPulse,
+};
 use crate::organic_matter::{decay_water_factor, OrganicMatter};
 use crate::simulation::MAX_LAYERS;
 use crate::soil_layers::SoilLayers;
@@ -35,6 +37,8 @@ pub struct NitrogenTotals {
     pub uptake_kg_ha: f64,
     pub leached_kg_ha: f64,
     pub denitrified_kg_ha: f64,
+    /// N2O and NO emitted by nitrification, and NO from denitrification (taken from NH4).
+    pub gaseous_kg_ha: f64,
     /// Ammonia volatilisation (not modelled: stays 0, kept for the balance).
     pub volatilized_kg_ha: f64,
     pub mineralized_net_kg_ha: f64,
@@ -59,6 +63,10 @@ pub struct SoilNitrogen {
     pub pending_urea_kg_ha: [f64; MAX_LAYERS],
     /// Consecutive days each layer has been wetter than DUL (denitrification lag).
     pub wet_days: [u16; MAX_LAYERS],
+    /// Wet days (water-filled pore space >= 0.8) counted for the N2:N2O ratio of denitrification.
+    pub wet80_days: [u8; MAX_LAYERS],
+    /// NO pulse after rain on dry soil.
+    pub rain_pulse: RainPulse,
     /// Days since the last urea application (`None`: no urea pending).
     pub days_since_urea: Option<u16>,
     /// Number of layers in use.
@@ -74,6 +82,9 @@ pub struct NitrogenDay {
     pub denitrified_kg_ha: f64,
     pub mineralized_net_kg_ha: f64,
     pub nitrified_kg_ha: f64,
+    /// N2O and NO emitted by nitrification, and NO from denitrification (taken from NH4):
+    /// a loss of the balance besides leaching and denitrification.
+    pub gaseous_kg_ha: f64,
     /// Urea hydrolysed to NH4.
     pub urea_hydrolyzed_kg_ha: f64,
     /// Fertilizer N that entered the layers today.
@@ -114,6 +125,8 @@ impl SoilNitrogen {
             pending_nh4_kg_ha: [0.0; MAX_LAYERS],
             pending_urea_kg_ha: [0.0; MAX_LAYERS],
             wet_days: [0; MAX_LAYERS],
+            wet80_days: [0; MAX_LAYERS],
+            rain_pulse: RainPulse::default(),
             days_since_urea: None,
             n_layers: layers.n,
             totals: NitrogenTotals::default(),
@@ -185,11 +198,25 @@ impl SoilNitrogen {
             urea: [0.0; MAX_LAYERS],
         };
 
+        // The day's rain (infiltration + runoff) drives DayCent's NO pulse.
+        let rain_pulse = self
+            .rain_pulse
+            .step(fluxes.infiltration_mm + fluxes.runoff_mm);
+
         self.add_pending_fertilizer(n, &mut d, &mut day);
         self.hydrolyse_urea(layers, sw, st_c, &mut d, &mut day);
         self.mineralize(layers, sw, st_c, &mut d, &mut day);
-        self.nitrify(layers, sw, st_c, &mut d, &mut day);
-        self.denitrify(layers, sw, st_c, &mut d, &mut day);
+        let mut no_n2o_ratio = [0.0; MAX_LAYERS];
+        self.nitrify(
+            layers,
+            sw,
+            st_c,
+            rain_pulse,
+            &mut no_n2o_ratio,
+            &mut d,
+            &mut day,
+        );
+        self.denitrify(layers, sw, st_c, &no_n2o_ratio, &mut d, &mut day);
 
         // Transport with water: urea while any is present, then nitrate.
         if self.days_since_urea.is_some() {
@@ -219,6 +246,7 @@ impl SoilNitrogen {
         }
         self.totals.leached_kg_ha += day.leached_kg_ha;
         self.totals.denitrified_kg_ha += day.denitrified_kg_ha;
+        self.totals.gaseous_kg_ha += day.gaseous_kg_ha;
         self.totals.mineralized_net_kg_ha += day.mineralized_net_kg_ha;
         self.totals.nitrified_kg_ha += day.nitrified_kg_ha;
         self.totals.urea_hydrolyzed_kg_ha += day.urea_hydrolyzed_kg_ha;
@@ -334,12 +362,17 @@ impl SoilNitrogen {
         }
     }
 
-    /// Nitrification of the start-of-day ammonium, limited to what is left today.
+    /// Nitrification of the start-of-day ammonium, limited to what is left today; 0.1 % of it
+    /// leaves as N2O and a diffusivity-dependent share as NO (`no_n2o_ratio` is kept per layer
+    /// for the NO of denitrification).
+    #[allow(clippy::too_many_arguments)]
     fn nitrify(
         &mut self,
         layers: &SoilLayers,
         sw: &[f64; MAX_LAYERS],
         st_c: &[f64; MAX_LAYERS],
+        rain_pulse: f64,
+        no_n2o_ratio: &mut [f64; MAX_LAYERS],
         d: &mut Deltas,
         day: &mut NitrogenDay,
     ) {
@@ -348,18 +381,27 @@ impl SoilNitrogen {
                 nitrification_fraction(st_c[l], sw[l], layers.dul[l], layers.sat[l], layers.ph[l]);
             let avail = (self.nh4_kg_ha[l] + d.nh4[l]).max(0.0);
             let nitrified = (frac * self.nh4_kg_ha[l].max(0.0)).min(avail);
+            let poros = porosity(layers.bulk_density[l], layers.dul[l], layers.sat[l]);
+            let diffusivity = relative_diffusivity(sw[l], layers.dul[l], poros);
+            let (n2o, no) = nitrification_gas_kg_ha(nitrified, diffusivity, rain_pulse);
+            if nitrified > 1e-6 {
+                no_n2o_ratio[l] = crate::nitrification::no_n2o_ratio(diffusivity);
+            }
             d.nh4[l] -= nitrified;
-            d.no3[l] += nitrified;
+            d.no3[l] += nitrified - n2o - no;
             day.nitrified_kg_ha += nitrified;
+            day.gaseous_kg_ha += n2o + no;
         }
     }
 
-    /// Denitrification of the start-of-day nitrate, limited to what is left after today's losses.
+    /// Denitrification of the start-of-day nitrate, limited to what is left after today's
+    /// losses; its N2O share makes NO at the layer's NO:N2O ratio, taken from NH4 (SoilNi).
     fn denitrify(
         &mut self,
         layers: &SoilLayers,
         sw: &[f64; MAX_LAYERS],
         st_c: &[f64; MAX_LAYERS],
+        no_n2o_ratio: &[f64; MAX_LAYERS],
         d: &mut Deltas,
         day: &mut NitrogenDay,
     ) {
@@ -374,11 +416,27 @@ impl SoilNitrogen {
                 humus_c_kg_ha: self.organic.humus_c_kg_ha[l],
                 fom_c_kg_ha: 0.4 * self.organic.fom_total_kg_ha(l),
             };
-            let rate = denitrification::denitrification_kg_ha(&layer, &mut self.wet_days[l]);
+            let Some(rate) = denitrification::denitrification_kg_ha(&layer, &mut self.wet_days[l])
+            else {
+                continue;
+            };
             let avail = (self.no3_kg_ha[l] + d.no3[l].min(0.0)).max(0.0);
             let lost = rate.min(avail);
             d.no3[l] -= lost;
             day.denitrified_kg_ha += lost;
+            let poros = porosity(layers.bulk_density[l], layers.dul[l], layers.sat[l]);
+            let wfps = (sw[l] / poros).min(1.0);
+            let no3_ppm = self.no3_kg_ha[l] / layers.kg_ha_per_ppm(l);
+            let n2o = denitrification::denitrification_n2o_kg_ha(
+                lost,
+                no3_ppm,
+                wfps,
+                &mut self.wet80_days[l],
+            );
+            let nh4_avail = (self.nh4_kg_ha[l] + d.nh4[l]).max(0.0);
+            let no = (no_n2o_ratio[l] * n2o).min(nh4_avail).max(0.0);
+            d.nh4[l] -= no;
+            day.gaseous_kg_ha += no;
         }
     }
 

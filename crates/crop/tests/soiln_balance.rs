@@ -57,7 +57,8 @@ fn soil_n_mass_balance_holds_daily_and_over_a_season() {
     let start_total = soil_n.total_n_kg_ha();
     let mut sw_prev = drivers(&layers, 0).0;
     let mut rlv: [f64; MAX_LAYERS] = [0.0; MAX_LAYERS];
-    let (mut fert, mut residue, mut uptake, mut leached, mut denit) = (0.0, 0.0, 0.0, 0.0, 0.0);
+    let (mut fert, mut residue, mut uptake, mut leached, mut denit, mut gas) =
+        (0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
     let mut worst_daily: f64 = 0.0;
     for d in 1..=200 {
         let before = soil_n.total_n_kg_ha();
@@ -100,7 +101,8 @@ fn soil_n_mass_balance_holds_daily_and_over_a_season() {
         let expected = fert_today + residue_today
             - taken.total_kg_ha
             - day.leached_kg_ha
-            - day.denitrified_kg_ha;
+            - day.denitrified_kg_ha
+            - day.gaseous_kg_ha;
         let residual = (after - before) - expected;
         worst_daily = worst_daily.max(residual.abs());
         assert!(
@@ -123,12 +125,13 @@ fn soil_n_mass_balance_holds_daily_and_over_a_season() {
         uptake += taken.total_kg_ha;
         leached += day.leached_kg_ha;
         denit += day.denitrified_kg_ha;
+        gas += day.gaseous_kg_ha;
         sw_prev = sw;
     }
     let season_residual =
-        (soil_n.total_n_kg_ha() - start_total) - (fert + residue - uptake - leached - denit);
+        (soil_n.total_n_kg_ha() - start_total) - (fert + residue - uptake - leached - denit - gas);
     println!(
-        "season: fert {fert:.1}, residue {residue:.1}, uptake {uptake:.2}, leached {leached:.3}, denitrified {denit:.3} kg/ha; \
+        "season: fert {fert:.1}, residue {residue:.1}, uptake {uptake:.2}, leached {leached:.3}, denitrified {denit:.3}, N2O+NO {gas:.3} kg/ha; \
          worst daily residual {worst_daily:.2e}, season residual {season_residual:.2e} kg/ha"
     );
     assert!(season_residual.abs() < 0.1);
@@ -143,6 +146,8 @@ fn soil_n_mass_balance_holds_daily_and_over_a_season() {
     assert!((t.leached_kg_ha - leached).abs() < 1e-9);
     assert!((t.denitrified_kg_ha - denit).abs() < 1e-9);
     assert!((t.residue_added_kg_ha - residue).abs() < 1e-9);
+    assert!((t.gaseous_kg_ha - gas).abs() < 1e-9);
+    assert!(gas > 0.0 && gas < 0.02 * t.nitrified_kg_ha, "gaseous {gas}");
     assert_eq!(t.volatilized_kg_ha, 0.0);
     // All urea has hydrolysed within 21 days of the last urea application.
     assert!(soil_n.urea_total_kg_ha().abs() < 1e-9);

@@ -77,7 +77,7 @@ fn fallow_mineralization_1999_matches_dssat() {
     let c = run("daily_1999_pop7.5_N000_at_plant.csv", 9.1, 15.5);
     let (r3, r4) = report("1999 N000", &c);
     assert!(c.no3.len() > 40);
-    // Measured: RMSE NO3 0.09, NH4 0.05 kg/ha over 47 days (NO3 2.5 -> 11.6 kg/ha).
+    // Measured: RMSE NO3 0.10, NH4 0.05 kg/ha over 47 days (NO3 2.5 -> 11.6 kg/ha).
     assert!(r3 < 0.3 && r4 < 0.2, "RMSE NO3 {r3}, NH4 {r4}");
 }
 
@@ -93,7 +93,7 @@ fn fallow_mineralization_1983_matches_dssat() {
 fn ammonium_pulse_and_nitrification_1999_matches_dssat() {
     let c = run("daily_1999_pop7.5_N150_at_plant.csv", 9.1, 15.5);
     let (r3, r4) = report("1999 N150", &c);
-    // Measured: RMSE NO3 0.46, NH4 0.49 kg/ha (NH4 151.7 -> 7.7 kg/ha in 14 days).
+    // Measured: RMSE NO3 0.57, NH4 0.49 kg/ha (NH4 151.7 -> 7.7 kg/ha in 14 days).
     assert!(r3 < 1.5 && r4 < 1.5, "RMSE NO3 {r3}, NH4 {r4}");
 }
 
@@ -101,6 +101,6 @@ fn ammonium_pulse_and_nitrification_1999_matches_dssat() {
 fn ammonium_pulse_and_nitrification_1983_matches_dssat() {
     let c = run("daily_1983_pop7.5_N150_at_plant.csv", 9.1, 15.5);
     let (r3, r4) = report("1983 N150", &c);
-    // Measured: RMSE NO3 0.49, NH4 0.52 kg/ha.
+    // Measured: RMSE NO3 0.60, NH4 0.52 kg/ha.
     assert!(r3 < 1.5 && r4 < 1.5, "RMSE NO3 {r3}, NH4 {r4}");
 }
