@@ -1,0 +1,20 @@
+//! Prints the agents benchmark lines (`name value unit`); the CLI's `cropcrl bench agents`
+//! calls the same library function.
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let mut opts = cropcrl_agents::bench::BenchOptions::default();
+    for arg in std::env::args().skip(1) {
+        if let Some(v) = arg.strip_prefix("--threads=") {
+            opts.threads = v.parse()?;
+        } else if let Some(v) = arg.strip_prefix("--updates=") {
+            opts.updates = v.parse()?;
+        } else if arg == "--no-reference" {
+            opts.include_reference = false;
+        } else {
+            return Err(format!("unknown argument {arg}").into());
+        }
+    }
+    for line in cropcrl_agents::bench::run(&opts)? {
+        println!("{line}");
+    }
+    Ok(())
+}

@@ -1,0 +1,166 @@
+//! `cropcrl bench agents`: throughput of the paper network, printed as `name value unit`.
+
+use std::time::Instant;
+
+use candle_core::Device;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+use crate::dqn::{DqnAgent, DqnConfig};
+use crate::error::{AgentError, Result};
+use crate::fisher::{diagonal_fisher, log_prob_of_greedy};
+use crate::network::{GruBackend, WindowNet};
+
+/// One benchmark figure.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BenchLine {
+    pub name: String,
+    pub value: f64,
+    pub unit: &'static str,
+}
+
+impl std::fmt::Display for BenchLine {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{} {:.3} {}", self.name, self.value, self.unit)
+    }
+}
+
+/// What to measure: the paper's network for `obs_dim` features and `actions` actions.
+#[derive(Clone, Debug)]
+pub struct BenchOptions {
+    pub obs_dim: usize,
+    pub actions: usize,
+    /// Threads for training (the target is stated for 2).
+    pub threads: usize,
+    /// Timed DQN updates per backend.
+    pub updates: usize,
+    /// Windows for the Fisher figure (the figure is for 10 000).
+    pub fisher_windows: usize,
+    /// Also time candle's own GRU (the reference path).
+    pub include_reference: bool,
+}
+
+impl Default for BenchOptions {
+    fn default() -> Self {
+        BenchOptions {
+            obs_dim: 18,
+            actions: 21,
+            threads: 2,
+            updates: 300,
+            fisher_windows: 10_000,
+            include_reference: true,
+        }
+    }
+}
+
+fn random_agent(opts: &BenchOptions, backend: GruBackend) -> Result<DqnAgent> {
+    let mut cfg = DqnConfig::paper(opts.obs_dim, opts.actions);
+    cfg.backend = backend;
+    cfg.threads = opts.threads;
+    cfg.learning_starts = u64::MAX; // fill without training
+    cfg.buffer_size = 20_000;
+    let mut agent = DqnAgent::new(cfg, &Device::Cpu)?;
+    let w = agent.config().net.window_size();
+    let mut rng = ChaCha8Rng::seed_from_u64(1);
+    let mut window = vec![0.0f32; w];
+    let mut next = vec![0.0f32; w];
+    for _ in 0..5_000 {
+        window
+            .iter_mut()
+            .for_each(|v| *v = rng.random_range(-1.0..1.0));
+        next.iter_mut()
+            .for_each(|v| *v = rng.random_range(-1.0..1.0));
+        let step = crate::vec_env::VecStep {
+            next_windows: next.clone(),
+            windows: next.clone(),
+            rewards: vec![rng.random_range(-1.0..1.0)],
+            terminated: vec![rng.random::<f32>() < 0.01],
+            truncated: vec![false],
+        };
+        agent.observe(&window, &[rng.random_range(0..opts.actions)], &step)?;
+    }
+    Ok(agent)
+}
+
+fn updates_per_s(agent: &mut DqnAgent, updates: usize) -> Result<f64> {
+    for _ in 0..5 {
+        agent.train_step()?; // warm-up
+    }
+    let start = Instant::now();
+    for _ in 0..updates {
+        agent.train_step()?;
+    }
+    Ok(updates as f64 / start.elapsed().as_secs_f64())
+}
+
+fn act_us(agent: &DqnAgent, batch: usize) -> Result<f64> {
+    let w = agent.config().net.window_size();
+    let windows: Vec<f32> = (0..batch * w)
+        .map(|i| ((i * 7919) % 1000) as f32 / 500.0 - 1.0)
+        .collect();
+    let reps = (20_000 / batch).max(200);
+    let mut sink = 0usize;
+    for _ in 0..20 {
+        sink += agent.greedy(&windows, batch)?[0];
+    }
+    let start = Instant::now();
+    for _ in 0..reps {
+        sink += agent.greedy(&windows, batch)?[0];
+    }
+    let us = start.elapsed().as_secs_f64() * 1e6 / reps as f64;
+    std::hint::black_box(sink);
+    Ok(us)
+}
+
+/// Runs the benchmarks; training figures inside a rayon pool of `opts.threads` threads,
+/// acting on the calling thread (no pool).
+pub fn run(opts: &BenchOptions) -> Result<Vec<BenchLine>> {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(opts.threads.max(1))
+        .build()
+        .map_err(|e| AgentError::config("threads", e.to_string()))?;
+    let mut lines = Vec::new();
+    let mut fused = random_agent(opts, GruBackend::Fused)?;
+    let ups = pool.install(|| updates_per_s(&mut fused, opts.updates))?;
+    lines.push(BenchLine {
+        name: "dqn_update_per_s".into(),
+        value: ups,
+        unit: "updates/s",
+    });
+    if opts.include_reference {
+        let mut reference = random_agent(opts, GruBackend::Candle)?;
+        let n = (opts.updates / 5).max(10);
+        let ups = pool.install(|| updates_per_s(&mut reference, n))?;
+        lines.push(BenchLine {
+            name: "dqn_update_per_s_candle_gru".into(),
+            value: ups,
+            unit: "updates/s",
+        });
+    }
+    let single = fused.online().try_clone()?.with_threads(1);
+    let act_agent = fused;
+    lines.push(BenchLine {
+        name: "act_batch1_us".into(),
+        value: act_us(&act_agent, 1)?,
+        unit: "us",
+    });
+    lines.push(BenchLine {
+        name: "act_batch64_us".into(),
+        value: act_us(&act_agent, 64)?,
+        unit: "us",
+    });
+    let w = single.config().window_size();
+    let n = opts.fisher_windows.max(1);
+    let windows: Vec<f32> = (0..n * w)
+        .map(|i| ((i * 104_729) % 2000) as f32 / 1000.0 - 1.0)
+        .collect();
+    let start = Instant::now();
+    pool.install(|| diagonal_fisher(&single, &windows, n, 1, log_prob_of_greedy))?;
+    let secs = start.elapsed().as_secs_f64() * 10_000.0 / n as f64;
+    lines.push(BenchLine {
+        name: "fisher_10k_s".into(),
+        value: secs,
+        unit: "s",
+    });
+    Ok(lines)
+}

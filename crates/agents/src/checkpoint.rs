@@ -1,0 +1,77 @@
+//! Checkpoint files: JSON for configuration and counters (with the RNG position), safetensors
+//! for weights, optimiser moments and replay.
+
+use std::path::Path;
+
+use rand_chacha::ChaCha8Rng;
+use serde::de::DeserializeOwned;
+use serde::{Deserialize, Serialize};
+
+use crate::error::{AgentError, Result};
+
+/// Exact position of a ChaCha8 generator.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct RngState {
+    pub seed: [u8; 32],
+    pub stream: u64,
+    /// 128-bit word position as a decimal string (JSON numbers are not that wide).
+    pub word_pos: String,
+}
+
+impl RngState {
+    pub fn of(rng: &ChaCha8Rng) -> Self {
+        RngState {
+            seed: rng.get_seed(),
+            stream: rng.get_stream(),
+            word_pos: rng.get_word_pos().to_string(),
+        }
+    }
+
+    pub fn restore(&self, source: &Path) -> Result<ChaCha8Rng> {
+        use rand::SeedableRng;
+        let pos: u128 = self.word_pos.parse().map_err(|_| AgentError::Checkpoint {
+            path: source.to_path_buf(),
+            message: format!("rng.word_pos {:?} is not an integer", self.word_pos),
+        })?;
+        let mut rng = ChaCha8Rng::from_seed(self.seed);
+        rng.set_stream(self.stream);
+        rng.set_word_pos(pos);
+        Ok(rng)
+    }
+}
+
+/// Counters plus RNG of an agent.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct AgentState<C> {
+    pub counters: C,
+    pub rng: RngState,
+}
+
+pub(crate) fn create_dir(dir: &Path) -> Result<()> {
+    std::fs::create_dir_all(dir).map_err(|source| AgentError::Io {
+        path: dir.to_path_buf(),
+        source,
+    })
+}
+
+pub(crate) fn write_json<T: Serialize>(path: &Path, value: &T) -> Result<()> {
+    let text = serde_json::to_string_pretty(value).map_err(|e| AgentError::Checkpoint {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    })?;
+    std::fs::write(path, text).map_err(|source| AgentError::Io {
+        path: path.to_path_buf(),
+        source,
+    })
+}
+
+pub(crate) fn read_json<T: DeserializeOwned>(path: &Path) -> Result<T> {
+    let text = std::fs::read_to_string(path).map_err(|source| AgentError::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    serde_json::from_str(&text).map_err(|e| AgentError::Checkpoint {
+        path: path.to_path_buf(),
+        message: format!("line {}, column {}: {e}", e.line(), e.column()),
+    })
+}

@@ -1,0 +1,510 @@
+//! DQN with a GRU Q-network over observation windows (paper Sect. 2.2; Mnih et al. 2015):
+//! an online ("evaluation") network trained from a FIFO replay of windows and a target network
+//! updated by copy (or Polyak averaging), epsilon-greedy exploration, optional Double DQN
+//! (van Hasselt et al. 2016). Truncated episodes bootstrap, terminated ones do not.
+
+use std::path::Path;
+
+use candle_core::{Device, Tensor};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+
+use crate::checkpoint;
+use crate::episode::{argmax_rows, check_step, segment_seed, EpisodeRecord, EpisodeTracker};
+use crate::error::{AgentError, Result};
+use crate::network::{GruBackend, GruMlp, NetConfig, WindowNet};
+use crate::optim::{clip_grad_norm, collect_grads, Adam, AdamConfig};
+use crate::replay::{ReplayBatch, ReplayBuffer};
+use crate::vec_env::{VecEnvLike, VecStep};
+
+/// TD loss on Q(o, a) - y.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TdLoss {
+    /// Smooth L1 with threshold 1 (PyTorch `smooth_l1_loss`, SB3's DQN loss).
+    Huber,
+    /// Mean squared error.
+    Mse,
+}
+
+/// DQN settings. Step counts are in transitions (one per environment per vector step).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct DqnConfig {
+    pub net: NetConfig,
+    pub backend: GruBackend,
+    /// Row blocks (threads) of the fused kernels; results are reproducible for a given value.
+    pub threads: usize,
+    /// Discount factor γ.
+    pub gamma: f64,
+    pub adam: AdamConfig,
+    /// Mini-batch size (paper: 640).
+    pub batch_size: usize,
+    /// Replay capacity in transitions (default 75 000, the paper's memory-pool size).
+    pub buffer_size: usize,
+    /// Transitions collected before the first update (default 1 000).
+    pub learning_starts: u64,
+    /// One round of `gradient_steps` updates every `train_freq` transitions (default 4).
+    pub train_freq: u64,
+    pub gradient_steps: u32,
+    /// Target update every this many transitions (default 1 000).
+    pub target_update_interval: u64,
+    /// 1.0 = hard copy (the paper); below 1, Polyak averaging with this weight.
+    pub tau: f64,
+    /// Epsilon decays linearly from `eps_start` to `eps_end` over `eps_decay_steps` transitions.
+    pub eps_start: f64,
+    pub eps_end: f64,
+    pub eps_decay_steps: u64,
+    pub loss: TdLoss,
+    pub double_dqn: bool,
+    /// Global gradient-norm clip (default 10, as SB3); `None` = no clipping.
+    pub max_grad_norm: Option<f64>,
+    pub seed: u64,
+}
+
+impl DqnConfig {
+    /// The paper's settings (Adam lr 1e-5, batch 640, GRU 64 -> 64 -> actions) and the
+    /// documented defaults above for the rest.
+    pub fn paper(obs_dim: usize, num_actions: usize) -> Self {
+        DqnConfig {
+            net: NetConfig::paper(obs_dim, num_actions),
+            backend: GruBackend::Fused,
+            threads: 2,
+            gamma: 0.99,
+            adam: AdamConfig::with_lr(1e-5),
+            batch_size: 640,
+            buffer_size: 75_000,
+            learning_starts: 1_000,
+            train_freq: 4,
+            gradient_steps: 1,
+            target_update_interval: 1_000,
+            tau: 1.0,
+            eps_start: 1.0,
+            eps_end: 0.05,
+            eps_decay_steps: 100_000,
+            loss: TdLoss::Huber,
+            double_dqn: false,
+            max_grad_norm: Some(10.0),
+            seed: 0,
+        }
+    }
+
+    pub fn validate(&self) -> Result<()> {
+        self.net.validate()?;
+        self.adam.validate()?;
+        if !(0.0..=1.0).contains(&self.gamma) {
+            return Err(AgentError::config(
+                "gamma",
+                format!("must be in [0, 1], got {}", self.gamma),
+            ));
+        }
+        if !(self.tau > 0.0 && self.tau <= 1.0) {
+            return Err(AgentError::config(
+                "tau",
+                format!("must be in (0, 1], got {}", self.tau),
+            ));
+        }
+        for (field, v) in [
+            ("batch_size", self.batch_size as u64),
+            ("buffer_size", self.buffer_size as u64),
+            ("train_freq", self.train_freq),
+            ("target_update_interval", self.target_update_interval),
+            ("threads", self.threads as u64),
+        ] {
+            if v == 0 {
+                return Err(AgentError::config(field, "must be at least 1"));
+            }
+        }
+        for (field, e) in [("eps_start", self.eps_start), ("eps_end", self.eps_end)] {
+            if !(0.0..=1.0).contains(&e) {
+                return Err(AgentError::config(
+                    field,
+                    format!("must be in [0, 1], got {e}"),
+                ));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Counters of a DQN run (checkpointed).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct DqnCounters {
+    pub transitions: u64,
+    pub updates: u64,
+    pub episodes: u64,
+    pub segments: u64,
+    /// Update rounds done (`transitions / train_freq` once learning started).
+    pub train_rounds: u64,
+    pub target_updates: u64,
+    pub last_loss: f64,
+}
+
+/// A DQN agent: networks, optimiser, replay, RNG and counters.
+pub struct DqnAgent {
+    cfg: DqnConfig,
+    online: GruMlp,
+    target: GruMlp,
+    adam: Adam,
+    replay: ReplayBuffer,
+    rng: ChaCha8Rng,
+    counters: DqnCounters,
+    device: Device,
+}
+
+/// TD targets y = r + γ (1 - terminated) Q_target(o', a'), with a' = argmax Q_target (DQN) or
+/// argmax Q_online (Double DQN).
+pub fn td_targets(
+    rewards: &[f32],
+    terminated: &[f32],
+    q_next_target: &[f32],
+    q_next_online: Option<&[f32]>,
+    num_actions: usize,
+    gamma: f64,
+) -> Vec<f32> {
+    let choose = argmax_rows(q_next_online.unwrap_or(q_next_target), num_actions);
+    rewards
+        .iter()
+        .zip(terminated)
+        .zip(choose)
+        .enumerate()
+        .map(|(i, ((&r, &term), a))| {
+            let q = q_next_target[i * num_actions + a];
+            r + (gamma as f32) * (1.0 - term) * q
+        })
+        .collect()
+}
+
+/// Loss value and dL/dQ(o, a) of each row (mean over the batch).
+fn td_loss_and_grad(q_taken: &[f32], targets: &[f32], loss: TdLoss) -> (f64, Vec<f32>) {
+    let n = q_taken.len() as f32;
+    let mut total = 0.0f64;
+    let grads = q_taken
+        .iter()
+        .zip(targets)
+        .map(|(&q, &y)| {
+            let d = q - y;
+            match loss {
+                TdLoss::Huber => {
+                    let a = d.abs();
+                    total += if a <= 1.0 {
+                        0.5 * (d * d) as f64
+                    } else {
+                        (a - 0.5) as f64
+                    };
+                    d.clamp(-1.0, 1.0) / n
+                }
+                TdLoss::Mse => {
+                    total += (d * d) as f64;
+                    2.0 * d / n
+                }
+            }
+        })
+        .collect();
+    (total / n as f64, grads)
+}
+
+impl DqnAgent {
+    pub fn new(cfg: DqnConfig, device: &Device) -> Result<Self> {
+        cfg.validate()?;
+        let online = GruMlp::new(cfg.net.clone(), cfg.seed, device)?
+            .with_backend(cfg.backend)
+            .with_threads(cfg.threads);
+        let target = online.try_clone()?;
+        let adam = Adam::new(cfg.adam.clone(), &[online.params()])?;
+        let replay = ReplayBuffer::new(cfg.buffer_size, cfg.net.window_size())?;
+        let rng = ChaCha8Rng::seed_from_u64(segment_seed(cfg.seed, u64::MAX));
+        Ok(DqnAgent {
+            cfg,
+            online,
+            target,
+            adam,
+            replay,
+            rng,
+            counters: DqnCounters {
+                last_loss: f64::NAN,
+                ..Default::default()
+            },
+            device: device.clone(),
+        })
+    }
+
+    pub fn config(&self) -> &DqnConfig {
+        &self.cfg
+    }
+
+    pub fn counters(&self) -> &DqnCounters {
+        &self.counters
+    }
+
+    pub fn online(&self) -> &GruMlp {
+        &self.online
+    }
+
+    pub fn target(&self) -> &GruMlp {
+        &self.target
+    }
+
+    pub fn replay(&self) -> &ReplayBuffer {
+        &self.replay
+    }
+
+    /// Current exploration rate.
+    pub fn epsilon(&self) -> f64 {
+        let c = &self.cfg;
+        if c.eps_decay_steps == 0 {
+            return c.eps_end;
+        }
+        let frac = (self.counters.transitions as f64 / c.eps_decay_steps as f64).min(1.0);
+        c.eps_start + frac * (c.eps_end - c.eps_start)
+    }
+
+    /// Q-values `[n * actions]` of `n` windows (no graph).
+    pub fn q_values(&self, windows: &[f32], n: usize) -> Result<Vec<f32>> {
+        self.online.forward_values(windows, n)
+    }
+
+    /// Greedy actions.
+    pub fn greedy(&self, windows: &[f32], n: usize) -> Result<Vec<usize>> {
+        Ok(argmax_rows(
+            &self.q_values(windows, n)?,
+            self.cfg.net.outputs,
+        ))
+    }
+
+    /// Epsilon-greedy actions (uses and advances the agent's RNG).
+    pub fn act(&mut self, windows: &[f32], n: usize) -> Result<Vec<usize>> {
+        let eps = self.epsilon();
+        let mut actions = self.greedy(windows, n)?;
+        for a in actions.iter_mut() {
+            if self.rng.random::<f64>() < eps {
+                *a = self.rng.random_range(0..self.cfg.net.outputs);
+            }
+        }
+        Ok(actions)
+    }
+
+    /// Stores the transitions of one vector step, then trains and updates the target as due.
+    pub fn observe(&mut self, windows: &[f32], actions: &[usize], step: &VecStep) -> Result<()> {
+        let w = self.cfg.net.window_size();
+        let n = actions.len();
+        check_step(step, n, w)?;
+        if windows.len() != n * w {
+            return Err(AgentError::shape("observe windows", n * w, windows.len()));
+        }
+        for i in 0..n {
+            // terminated: no bootstrap; truncated: bootstrap from the true next window
+            self.replay.push(
+                &windows[i * w..(i + 1) * w],
+                actions[i],
+                step.rewards[i],
+                &step.next_windows[i * w..(i + 1) * w],
+                step.terminated[i],
+            )?;
+            self.counters.transitions += 1;
+            self.maybe_train()?;
+        }
+        Ok(())
+    }
+
+    fn maybe_train(&mut self) -> Result<()> {
+        let c = &self.counters;
+        if c.transitions >= self.cfg.learning_starts
+            && c.transitions.is_multiple_of(self.cfg.train_freq)
+        {
+            for _ in 0..self.cfg.gradient_steps {
+                self.train_step()?;
+            }
+            self.counters.train_rounds += 1;
+        }
+        if self
+            .counters
+            .transitions
+            .is_multiple_of(self.cfg.target_update_interval)
+        {
+            self.update_target()?;
+        }
+        Ok(())
+    }
+
+    /// Copies (tau = 1) or averages the online weights into the target network.
+    pub fn update_target(&mut self) -> Result<()> {
+        if self.cfg.tau >= 1.0 {
+            self.target.params().copy_from(self.online.params())?;
+        } else {
+            self.target
+                .params()
+                .polyak_from(self.online.params(), self.cfg.tau)?;
+        }
+        self.counters.target_updates += 1;
+        Ok(())
+    }
+
+    /// One gradient update on a sampled mini-batch; returns the loss.
+    pub fn train_step(&mut self) -> Result<f64> {
+        let batch = self.replay.sample(self.cfg.batch_size, &mut self.rng)?;
+        let loss = self.update_on(&batch)?;
+        self.counters.updates += 1;
+        self.counters.last_loss = loss;
+        Ok(loss)
+    }
+
+    /// One gradient update on a given mini-batch (also used by rehearsal-style trainers).
+    pub fn update_on(&mut self, batch: &ReplayBatch) -> Result<f64> {
+        let a_n = self.cfg.net.outputs;
+        let b = batch.actions.len();
+        let q_next_t = self.target.forward_values(&batch.next_windows, b)?;
+        let q_next_o = if self.cfg.double_dqn {
+            Some(self.online.forward_values(&batch.next_windows, b)?)
+        } else {
+            None
+        };
+        let y = td_targets(
+            &batch.rewards,
+            &batch.terminated,
+            &q_next_t,
+            q_next_o.as_deref(),
+            a_n,
+            self.cfg.gamma,
+        );
+        let net = &self.cfg.net;
+        let x = Tensor::from_slice(
+            &batch.windows,
+            (b, net.window_len, net.obs_dim),
+            &self.device,
+        )?;
+        let q = self.online.forward(&x)?;
+        let q_vals = q.flatten_all()?.to_vec1::<f32>()?;
+        let q_taken: Vec<f32> = batch
+            .actions
+            .iter()
+            .enumerate()
+            .map(|(i, &a)| q_vals[i * a_n + a as usize])
+            .collect();
+        let (loss, dq) = td_loss_and_grad(&q_taken, &y, self.cfg.loss);
+        // dL/dQ is known in closed form: back-propagate it through sum(Q ⊙ G)
+        let mut g = vec![0.0f32; b * a_n];
+        for (i, (&a, d)) in batch.actions.iter().zip(dq).enumerate() {
+            g[i * a_n + a as usize] = d;
+        }
+        let g = Tensor::from_vec(g, (b, a_n), &self.device)?;
+        let grads = (q * g)?.sum_all()?.backward()?;
+        let mut flat = collect_grads(&[self.online.params()], &grads)?;
+        if let Some(max) = self.cfg.max_grad_norm {
+            clip_grad_norm(&mut flat, max);
+        }
+        self.adam.step(&[self.online.params()], &flat)?;
+        Ok(loss)
+    }
+
+    /// Trains for `episodes` episodes from a fresh reset of `env` (one *segment*); calls
+    /// `on_episode` after each. Segments are the unit of exact resume: a run split into
+    /// segments with a checkpoint between any two gives the same result as without.
+    /// With several environments, episodes still running at the end of a segment are dropped.
+    pub fn train_episodes(
+        &mut self,
+        env: &mut dyn VecEnvLike,
+        episodes: u64,
+        mut on_episode: impl FnMut(&EpisodeRecord),
+    ) -> Result<()> {
+        let net = &self.cfg.net;
+        if env.obs_dim() != net.obs_dim
+            || env.window_len() != net.window_len
+            || env.num_actions() != net.outputs
+        {
+            return Err(AgentError::Env(format!(
+                "environment has obs_dim {}, window {}, {} actions; the network expects {}, {}, {}",
+                env.obs_dim(),
+                env.window_len(),
+                env.num_actions(),
+                net.obs_dim,
+                net.window_len,
+                net.outputs
+            )));
+        }
+        let n = env.num_envs();
+        let seed = segment_seed(self.cfg.seed, self.counters.segments);
+        self.counters.segments += 1;
+        let mut windows = env.reset(seed).map_err(AgentError::Env)?;
+        let mut tracker = EpisodeTracker::new(n);
+        let mut done = 0;
+        while done < episodes {
+            let actions = self.act(&windows, n)?;
+            let step = env.step(&actions).map_err(AgentError::Env)?;
+            self.observe(&windows, &actions, &step)?;
+            for (env_index, total_reward, length) in tracker.record(&step) {
+                if done == episodes {
+                    break;
+                }
+                done += 1;
+                self.counters.episodes += 1;
+                on_episode(&EpisodeRecord {
+                    episode: self.counters.episodes,
+                    env_index,
+                    total_reward,
+                    length,
+                    transitions: self.counters.transitions,
+                    epsilon: self.epsilon(),
+                    last_loss: self.counters.last_loss,
+                });
+            }
+            windows = step.windows;
+        }
+        Ok(())
+    }
+
+    /// Writes everything needed to continue exactly: config, both networks, optimiser,
+    /// replay, RNG and counters.
+    pub fn save(&self, dir: &Path) -> Result<()> {
+        checkpoint::create_dir(dir)?;
+        checkpoint::write_json(&dir.join("config.json"), &self.cfg)?;
+        self.online
+            .params()
+            .save_safetensors(&dir.join("online.safetensors"))?;
+        self.target
+            .params()
+            .save_safetensors(&dir.join("target.safetensors"))?;
+        crate::optim::save_map(
+            &self.adam.state_tensors(&[self.online.params()])?,
+            &dir.join("optimizer.safetensors"),
+        )?;
+        crate::optim::save_map(
+            &self.replay.state_tensors()?,
+            &dir.join("replay.safetensors"),
+        )?;
+        let state = checkpoint::AgentState {
+            counters: self.counters.clone(),
+            rng: checkpoint::RngState::of(&self.rng),
+        };
+        checkpoint::write_json(&dir.join("state.json"), &state)
+    }
+
+    /// Restores an agent written by [`DqnAgent::save`].
+    pub fn load(dir: &Path, device: &Device) -> Result<Self> {
+        let cfg: DqnConfig = checkpoint::read_json(&dir.join("config.json"))?;
+        let mut agent = DqnAgent::new(cfg, device)?;
+        agent
+            .online
+            .params()
+            .load_safetensors(&dir.join("online.safetensors"))?;
+        agent
+            .target
+            .params()
+            .load_safetensors(&dir.join("target.safetensors"))?;
+        let opt_path = dir.join("optimizer.safetensors");
+        agent
+            .adam
+            .load_state(&crate::optim::load_map(&opt_path)?, &opt_path)?;
+        let replay_path = dir.join("replay.safetensors");
+        agent.replay =
+            ReplayBuffer::from_state(&crate::optim::load_map(&replay_path)?, &replay_path)?;
+        let state: checkpoint::AgentState<DqnCounters> =
+            checkpoint::read_json(&dir.join("state.json"))?;
+        agent.counters = state.counters;
+        agent.rng = state.rng.restore(&dir.join("state.json"))?;
+        Ok(agent)
+    }
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,189 @@
+use super::*;
+use crate::episode::evaluate;
+use crate::toy::{ConstantReward, Identity, MemoryCue, VecOf};
+
+fn small_cfg(obs_dim: usize, actions: usize, window_len: usize) -> DqnConfig {
+    let mut cfg = DqnConfig::paper(obs_dim, actions);
+    cfg.net = NetConfig {
+        obs_dim,
+        window_len,
+        gru_hidden: 16,
+        mlp_hidden: vec![16],
+        outputs: actions,
+    };
+    cfg.adam = AdamConfig::with_lr(3e-3);
+    cfg.batch_size = 32;
+    cfg.buffer_size = 5_000;
+    cfg.learning_starts = 200;
+    cfg.train_freq = 1;
+    cfg.target_update_interval = 100;
+    cfg.eps_decay_steps = 2_000;
+    cfg.threads = 1;
+    cfg.seed = 5;
+    cfg
+}
+
+#[test]
+fn targets_bootstrap_unless_terminated_and_double_uses_online_argmax() {
+    // two rows, 2 actions; row 0 terminated
+    let q_t = [1.0, 3.0, 5.0, 2.0];
+    let y = td_targets(&[1.0, 1.0], &[1.0, 0.0], &q_t, None, 2, 0.5);
+    assert_eq!(y, vec![1.0, 1.0 + 0.5 * 5.0]);
+    let q_o = [0.0, 0.0, 0.0, 9.0]; // online prefers action 1 in row 1
+    let y2 = td_targets(&[1.0, 1.0], &[0.0, 0.0], &q_t, Some(&q_o), 2, 0.5);
+    assert_eq!(y2, vec![1.0 + 0.5 * 1.0, 1.0 + 0.5 * 2.0]);
+}
+
+#[test]
+fn huber_gradient_is_clipped_and_mse_is_linear() {
+    let (l, g) = td_loss_and_grad(&[0.5, 3.0], &[0.0, 0.0], TdLoss::Huber);
+    assert!((l - (0.125 + 2.5) / 2.0).abs() < 1e-9);
+    assert_eq!(g, vec![0.25, 0.5]);
+    let (l, g) = td_loss_and_grad(&[0.5, 3.0], &[0.0, 0.0], TdLoss::Mse);
+    assert!((l - (0.25 + 9.0) / 2.0).abs() < 1e-9);
+    assert_eq!(g, vec![0.5, 3.0]);
+}
+
+#[test]
+fn learns_identity_bandit() {
+    let mut cfg = small_cfg(3, 3, 1);
+    cfg.gamma = 0.0;
+    let mut agent = DqnAgent::new(cfg, &Device::Cpu).unwrap();
+    let mut env = VecOf::new(Identity::new(3, 10), 2, 1);
+    agent.train_episodes(&mut env, 200, |_| {}).unwrap();
+    let returns = evaluate(&mut env, 20, 99, |w, n| agent.greedy(w, n)).unwrap();
+    let mean = returns.iter().sum::<f64>() / returns.len() as f64;
+    assert!(mean >= 9.5, "greedy return {mean} of 10 after training");
+}
+
+fn memory_task_return(window_len: usize) -> f64 {
+    let mut cfg = small_cfg(3, 2, window_len);
+    cfg.gamma = 0.9;
+    cfg.eps_decay_steps = 3_000;
+    let mut agent = DqnAgent::new(cfg, &Device::Cpu).unwrap();
+    let mut env = VecOf::new(MemoryCue::new(4), 1, window_len);
+    agent.train_episodes(&mut env, 1_500, |_| {}).unwrap();
+    let returns = evaluate(&mut env, 200, 1234, |w, n| agent.greedy(w, n)).unwrap();
+    returns.iter().sum::<f64>() / returns.len() as f64
+}
+
+#[test]
+fn gru_agent_solves_delayed_memory_task_and_memoryless_cannot() {
+    let with_memory = memory_task_return(5);
+    let memoryless = memory_task_return(1);
+    assert!(
+        with_memory >= 0.9,
+        "GRU over a 5-step window: mean return {with_memory}"
+    );
+    assert!(
+        memoryless.abs() <= 0.3,
+        "one-step window: mean return {memoryless}"
+    );
+}
+
+#[test]
+fn truncation_bootstraps_to_the_infinite_horizon_value() {
+    let mut cfg = small_cfg(1, 2, 1);
+    cfg.gamma = 0.5;
+    cfg.loss = TdLoss::Mse;
+    let mut agent = DqnAgent::new(cfg, &Device::Cpu).unwrap();
+    let mut env = VecOf::new(ConstantReward::new(5), 1, 1);
+    agent.train_episodes(&mut env, 600, |_| {}).unwrap();
+    let q = agent.q_values(&[1.0], 1).unwrap();
+    // 1 / (1 - 0.5) = 2; treating the time limit as terminal would give 5/3
+    for v in q {
+        assert!((v - 2.0).abs() < 0.1, "Q = {v}, expected 2");
+    }
+}
+
+fn short_run(seed: u64, segments: usize) -> (Vec<f32>, Vec<f64>) {
+    let mut cfg = small_cfg(3, 2, 5);
+    cfg.seed = seed;
+    cfg.threads = 2;
+    cfg.batch_size = 80;
+    cfg.learning_starts = 50;
+    let mut agent = DqnAgent::new(cfg, &Device::Cpu).unwrap();
+    let mut env = VecOf::new(MemoryCue::new(4), 1, 5);
+    let mut curve = Vec::new();
+    for _ in 0..segments {
+        agent
+            .train_episodes(&mut env, 40, |r| curve.push(r.total_reward))
+            .unwrap();
+    }
+    (agent.online().params().flat_values().unwrap(), curve)
+}
+
+#[test]
+fn same_seed_gives_identical_training_curve_and_weights() {
+    let (w1, c1) = short_run(3, 2);
+    let (w2, c2) = short_run(3, 2);
+    assert_eq!(c1, c2);
+    assert_eq!(w1, w2);
+    let (w3, _) = short_run(4, 2);
+    assert_ne!(w1, w3, "a different seed must give a different run");
+}
+
+#[test]
+fn resume_from_checkpoint_continues_exactly() {
+    let (w_straight, curve_straight) = short_run(8, 2);
+    let mut cfg = small_cfg(3, 2, 5);
+    cfg.seed = 8;
+    cfg.threads = 2;
+    cfg.batch_size = 80;
+    cfg.learning_starts = 50;
+    let mut agent = DqnAgent::new(cfg, &Device::Cpu).unwrap();
+    let mut env = VecOf::new(MemoryCue::new(4), 1, 5);
+    let mut curve = Vec::new();
+    agent
+        .train_episodes(&mut env, 40, |r| curve.push(r.total_reward))
+        .unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    agent.save(dir.path()).unwrap();
+    drop(agent);
+    let mut resumed = DqnAgent::load(dir.path(), &Device::Cpu).unwrap();
+    resumed
+        .train_episodes(&mut env, 40, |r| curve.push(r.total_reward))
+        .unwrap();
+    assert_eq!(curve, curve_straight);
+    assert_eq!(resumed.online().params().flat_values().unwrap(), w_straight);
+    assert_eq!(resumed.counters().episodes, 80);
+}
+
+#[test]
+fn polyak_target_update_mixes_weights() {
+    let mut cfg = small_cfg(3, 2, 5);
+    cfg.tau = 0.25;
+    let mut agent = DqnAgent::new(cfg, &Device::Cpu).unwrap();
+    let before = agent.target().params().flat_values().unwrap();
+    // perturb the online net by one update on a fake batch
+    let w = agent.config().net.window_size();
+    let batch = ReplayBatch {
+        windows: vec![0.5; 4 * w],
+        next_windows: vec![0.1; 4 * w],
+        actions: vec![0, 1, 0, 1],
+        rewards: vec![1.0; 4],
+        terminated: vec![0.0; 4],
+    };
+    agent.update_on(&batch).unwrap();
+    let online = agent.online().params().flat_values().unwrap();
+    agent.update_target().unwrap();
+    let after = agent.target().params().flat_values().unwrap();
+    for ((a, b), o) in after.iter().zip(&before).zip(&online) {
+        assert!((a - (0.75 * b + 0.25 * o)).abs() < 1e-6);
+    }
+}
+
+#[test]
+fn rejects_bad_config_and_mismatched_env() {
+    let mut cfg = small_cfg(3, 2, 5);
+    cfg.gamma = 1.5;
+    let err = DqnAgent::new(cfg, &Device::Cpu).err().unwrap().to_string();
+    assert!(err.contains("gamma"), "{err}");
+    let mut agent = DqnAgent::new(small_cfg(3, 2, 5), &Device::Cpu).unwrap();
+    let mut env = VecOf::new(Identity::new(4, 3), 1, 5);
+    let err = agent
+        .train_episodes(&mut env, 1, |_| {})
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("obs_dim 4"), "{err}");
+}

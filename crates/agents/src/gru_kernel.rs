@@ -1,0 +1,318 @@
+//! Fused GRU over a window of observations, on plain `f32` slices.
+//!
+//! PyTorch / candle gate order and equations (Cho et al. 2014, as in `torch.nn.GRU`):
+//!   r = σ(Wir x + bir + Whr h + bhr)
+//!   z = σ(Wiz x + biz + Whz h + bhz)
+//!   n = tanh(Win x + bin + r ⊙ (Whn h + bhn))
+//!   h' = (1 - z) ⊙ n + z ⊙ h
+//! The input projection `gi = x Wih^T + bih` of all steps is one GEMM done by the caller; here
+//! each step does one GEMM `h Whh^T` for all three gates, then one fused element-wise pass.
+//! The window always starts from h = 0, so step 0 needs no GEMM. Backward is BPTT over the
+//! window with one final GEMM for the `Whh` gradient of all steps.
+
+use crate::fastmath::{dispatch_simd, sigmoid, tanh};
+use crate::linalg::{matmul, MatRef};
+
+/// Sizes of one fused GRU call: `batch` windows of `steps` steps, `hidden` units.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) struct GruShape {
+    pub batch: usize,
+    pub steps: usize,
+    pub hidden: usize,
+}
+
+/// Activations of one forward kept for BPTT; each `[batch, steps, hidden]`, row = (b, t).
+#[derive(Clone, Debug, Default)]
+pub(crate) struct GruTape {
+    pub r: Vec<f32>,
+    pub z: Vec<f32>,
+    pub n: Vec<f32>,
+    /// `Whn h + bhn`, the recurrent part of the candidate before the reset gate.
+    pub ghn: Vec<f32>,
+    /// The state entering each step (zeros at step 0).
+    pub h_prev: Vec<f32>,
+}
+
+impl GruTape {
+    fn sized(len: usize) -> Self {
+        GruTape {
+            r: vec![0.0; len],
+            z: vec![0.0; len],
+            n: vec![0.0; len],
+            ghn: vec![0.0; len],
+            h_prev: vec![0.0; len],
+        }
+    }
+}
+
+/// Gradients of one backward: `d_gi` `[batch, steps, 3H]`, `d_w_hh` `[3H, H]`, `d_b_hh` `[3H]`.
+pub(crate) struct GruGrads {
+    pub d_gi: Vec<f32>,
+    pub d_w_hh: Vec<f32>,
+    pub d_b_hh: Vec<f32>,
+}
+
+dispatch_simd! {
+    /// One step's gates for all rows, without keeping a tape.
+    fn gates_forward(
+        hidden: usize, gi_step: &[f32], gi_stride: usize, gh: &[f32], b_hh: &[f32],
+        h_prev: &[f32], h_out: &mut [f32]
+    ) {
+        let h3 = 3 * hidden;
+        let rows = h_out.len() / hidden;
+        for b in 0..rows {
+            let gi = &gi_step[b * gi_stride..b * gi_stride + h3];
+            let gh = &gh[b * h3..(b + 1) * h3];
+            let hp = &h_prev[b * hidden..(b + 1) * hidden];
+            let ho = &mut h_out[b * hidden..(b + 1) * hidden];
+            for j in 0..hidden {
+                let r = sigmoid(gi[j] + gh[j] + b_hh[j]);
+                let z = sigmoid(gi[hidden + j] + gh[hidden + j] + b_hh[hidden + j]);
+                let ghn = gh[2 * hidden + j] + b_hh[2 * hidden + j];
+                let n = tanh(gi[2 * hidden + j] + r * ghn);
+                ho[j] = n + z * (hp[j] - n);
+            }
+        }
+    }
+}
+
+dispatch_simd! {
+    /// One step's gates for all rows, writing r, z, n, ghn of this step into the tape rows
+    /// (`tape_*` start at this step's row of window 0, rows `tape_stride` apart).
+    fn gates_forward_taped(
+        hidden: usize, gi_step: &[f32], gi_stride: usize, gh: &[f32], b_hh: &[f32],
+        h_prev: &[f32], h_out: &mut [f32], tape_stride: usize,
+        r_t: &mut [f32], z_t: &mut [f32], n_t: &mut [f32], ghn_t: &mut [f32]
+    ) {
+        let h3 = 3 * hidden;
+        let rows = h_out.len() / hidden;
+        for b in 0..rows {
+            let gi = &gi_step[b * gi_stride..b * gi_stride + h3];
+            let gh = &gh[b * h3..(b + 1) * h3];
+            let hp = &h_prev[b * hidden..(b + 1) * hidden];
+            let ho = &mut h_out[b * hidden..(b + 1) * hidden];
+            let o = b * tape_stride;
+            let rr = &mut r_t[o..o + hidden];
+            let zz = &mut z_t[o..o + hidden];
+            let nn = &mut n_t[o..o + hidden];
+            let gg = &mut ghn_t[o..o + hidden];
+            for j in 0..hidden {
+                let r = sigmoid(gi[j] + gh[j] + b_hh[j]);
+                let z = sigmoid(gi[hidden + j] + gh[hidden + j] + b_hh[hidden + j]);
+                let ghn = gh[2 * hidden + j] + b_hh[2 * hidden + j];
+                let n = tanh(gi[2 * hidden + j] + r * ghn);
+                ho[j] = n + z * (hp[j] - n);
+                rr[j] = r;
+                zz[j] = z;
+                nn[j] = n;
+                gg[j] = ghn;
+            }
+        }
+    }
+}
+
+dispatch_simd! {
+    /// Backward through one step's gates for all rows. `dh` is the gradient w.r.t. this step's
+    /// output; writes the gate pre-activation gradients (`d_gi`, `d_gh` rows of this step) and
+    /// the direct part `z ⊙ dh` of the gradient w.r.t. the previous state into `dh_prev`.
+    fn gates_backward(
+        hidden: usize, tape_stride: usize, grad_stride: usize,
+        r_t: &[f32], z_t: &[f32], n_t: &[f32], ghn_t: &[f32], hp_t: &[f32], dh: &[f32],
+        d_gi_t: &mut [f32], d_gh_t: &mut [f32], dh_prev: &mut [f32]
+    ) {
+        let rows = dh.len() / hidden;
+        for b in 0..rows {
+            let o = b * tape_stride;
+            let g = b * grad_stride;
+            let r = &r_t[o..o + hidden];
+            let z = &z_t[o..o + hidden];
+            let n = &n_t[o..o + hidden];
+            let ghn = &ghn_t[o..o + hidden];
+            let hp = &hp_t[o..o + hidden];
+            let dhb = &dh[b * hidden..(b + 1) * hidden];
+            let dhp = &mut dh_prev[b * hidden..(b + 1) * hidden];
+            let (dgi_r, rest) = d_gi_t[g..g + 3 * hidden].split_at_mut(hidden);
+            let (dgi_z, dgi_n) = rest.split_at_mut(hidden);
+            let (dgh_r, rest) = d_gh_t[g..g + 3 * hidden].split_at_mut(hidden);
+            let (dgh_z, dgh_n) = rest.split_at_mut(hidden);
+            for j in 0..hidden {
+                let d = dhb[j];
+                let dn = d * (1.0 - z[j]);
+                let dz = d * (hp[j] - n[j]);
+                let dan = dn * (1.0 - n[j] * n[j]);
+                let dr = dan * ghn[j];
+                let dar = dr * r[j] * (1.0 - r[j]);
+                let daz = dz * z[j] * (1.0 - z[j]);
+                dgi_r[j] = dar;
+                dgi_z[j] = daz;
+                dgi_n[j] = dan;
+                dgh_r[j] = dar;
+                dgh_z[j] = daz;
+                dgh_n[j] = dan * r[j];
+                dhp[j] = d * z[j];
+            }
+        }
+    }
+}
+
+/// Forward of `shape.batch` windows: `gi` `[B, T, 3H]` (input projections incl. `bih`),
+/// `w_hh` `[3H, H]`, `b_hh` `[3H]`; writes the final state `[B, H]` into `h_out`.
+/// With `tape`, keeps what the backward needs.
+pub(crate) fn forward(
+    shape: GruShape,
+    gi: &[f32],
+    w_hh: &[f32],
+    b_hh: &[f32],
+    h_out: &mut [f32],
+    mut tape: Option<&mut GruTape>,
+) {
+    let GruShape {
+        batch,
+        steps,
+        hidden,
+    } = shape;
+    let h3 = 3 * hidden;
+    assert_eq!(gi.len(), batch * steps * h3, "gi size");
+    assert_eq!(w_hh.len(), h3 * hidden, "w_hh size");
+    assert_eq!(b_hh.len(), h3, "b_hh size");
+    assert_eq!(h_out.len(), batch * hidden, "h_out size");
+    if let Some(t) = tape.as_deref_mut() {
+        *t = GruTape::sized(batch * steps * hidden);
+    }
+    let mut gh = vec![0.0f32; batch * h3];
+    let mut h_prev = vec![0.0f32; batch * hidden];
+    let mut h_next = vec![0.0f32; batch * hidden];
+    let w_hh_t = MatRef::transposed(w_hh, h3, hidden);
+    for t in 0..steps {
+        if t > 0 {
+            matmul(
+                &mut gh,
+                MatRef::row_major(&h_prev, batch, hidden),
+                w_hh_t,
+                false,
+            );
+        }
+        let gi_step = &gi[t * h3..];
+        let out: &mut [f32] = if t + 1 == steps {
+            &mut *h_out
+        } else {
+            &mut h_next
+        };
+        match tape.as_deref_mut() {
+            None => gates_forward(hidden, gi_step, steps * h3, &gh, b_hh, &h_prev, out),
+            Some(tp) => {
+                let off = t * hidden;
+                let stride = steps * hidden;
+                for b in 0..batch {
+                    let dst = b * stride + off;
+                    tp.h_prev[dst..dst + hidden]
+                        .copy_from_slice(&h_prev[b * hidden..(b + 1) * hidden]);
+                }
+                gates_forward_taped(
+                    hidden,
+                    gi_step,
+                    steps * h3,
+                    &gh,
+                    b_hh,
+                    &h_prev,
+                    out,
+                    stride,
+                    &mut tp.r[off..],
+                    &mut tp.z[off..],
+                    &mut tp.n[off..],
+                    &mut tp.ghn[off..],
+                );
+            }
+        }
+        if t + 1 < steps {
+            std::mem::swap(&mut h_prev, &mut h_next);
+        }
+    }
+}
+
+/// BPTT through one taped forward: `d_h` is the gradient w.r.t. the final state `[B, H]`.
+pub(crate) fn backward(shape: GruShape, w_hh: &[f32], tape: &GruTape, d_h: &[f32]) -> GruGrads {
+    let GruShape {
+        batch,
+        steps,
+        hidden,
+    } = shape;
+    let h3 = 3 * hidden;
+    assert_eq!(d_h.len(), batch * hidden, "d_h size");
+    assert_eq!(tape.r.len(), batch * steps * hidden, "tape size");
+    let mut d_gi = vec![0.0f32; batch * steps * h3];
+    let mut d_gh = vec![0.0f32; batch * steps * h3];
+    let mut dh = d_h.to_vec();
+    let mut dh_prev = vec![0.0f32; batch * hidden];
+    let tape_stride = steps * hidden;
+    let grad_stride = steps * h3;
+    let w_hh_m = MatRef::row_major(w_hh, h3, hidden);
+    for t in (0..steps).rev() {
+        let off = t * hidden;
+        let goff = t * h3;
+        gates_backward(
+            hidden,
+            tape_stride,
+            grad_stride,
+            &tape.r[off..],
+            &tape.z[off..],
+            &tape.n[off..],
+            &tape.ghn[off..],
+            &tape.h_prev[off..],
+            &dh,
+            &mut d_gi[goff..],
+            &mut d_gh[goff..],
+            &mut dh_prev,
+        );
+        if t == 0 {
+            break;
+        }
+        let d_gh_t = MatRef::strided_rows(&d_gh[goff..], batch, h3, grad_stride);
+        matmul(&mut dh_prev, d_gh_t, w_hh_m, true);
+        std::mem::swap(&mut dh, &mut dh_prev);
+    }
+    // dWhh = Σ_rows d_gh[row]^T h_prev[row]  (rows of step 0 have h_prev = 0)
+    let mut d_w_hh = vec![0.0f32; h3 * hidden];
+    let rows = batch * steps;
+    let d_gh_t = MatRef {
+        data: &d_gh,
+        rows: h3,
+        cols: rows,
+        row_stride: 1,
+        col_stride: h3,
+    };
+    matmul(
+        &mut d_w_hh,
+        d_gh_t,
+        MatRef::row_major(&tape.h_prev, rows, hidden),
+        false,
+    );
+    let mut d_b_hh = vec![0.0f32; h3];
+    for row in d_gh.chunks_exact(h3) {
+        for (acc, v) in d_b_hh.iter_mut().zip(row) {
+            *acc += v;
+        }
+    }
+    GruGrads {
+        d_gi,
+        d_w_hh,
+        d_b_hh,
+    }
+}
+
+/// Splits `batch` rows into at most `parts` contiguous blocks of near-equal size.
+pub(crate) fn row_blocks(batch: usize, parts: usize) -> Vec<(usize, usize)> {
+    let parts = parts.clamp(1, batch.max(1));
+    let base = batch / parts;
+    let extra = batch % parts;
+    let mut start = 0;
+    (0..parts)
+        .map(|i| {
+            let len = base + usize::from(i < extra);
+            let block = (start, start + len);
+            start += len;
+            block
+        })
+        .filter(|(a, b)| b > a)
+        .collect()
+}

@@ -1,0 +1,501 @@
+//! Window networks: a GRU over the observation window followed by an MLP head
+//! (paper Sect. 2.2/3: GRU with 64 hidden units -> Linear(64) + ReLU -> Linear(21)).
+
+use std::collections::HashMap;
+
+use candle_core::{Device, Module, Tensor};
+use candle_nn::rnn::{GRUConfig, RNN};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use crate::error::{AgentError, Result};
+use crate::gru_kernel::{self, GruShape};
+use crate::gru_op::{blocks_for, fused_gru_last};
+use crate::linalg::{matmul, MatRef};
+use crate::params::ParamSet;
+
+/// What every network of this crate offers: a differentiable forward on a batch of windows,
+/// a fast forward without graph (acting, targets), and its parameters by name.
+/// EWC, target copies and checkpoints only use this trait.
+pub trait WindowNet: Send + Sync {
+    fn config(&self) -> &NetConfig;
+    /// `[B, T, obs_dim]` -> `[B, outputs]`, recorded for backprop.
+    fn forward(&self, windows: &Tensor) -> Result<Tensor>;
+    /// The same function on a flat `[B * T * obs_dim]` slice, no graph; returns `[B * outputs]`.
+    fn forward_values(&self, windows: &[f32], batch: usize) -> Result<Vec<f32>>;
+    fn params(&self) -> &ParamSet;
+}
+
+/// How the GRU part is computed; both give the same function (tested to 1e-5).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum GruBackend {
+    /// The fused CPU kernel (one GEMM per step, fused gates, BPTT), the default on CPU.
+    #[default]
+    Fused,
+    /// candle's own `candle_nn::rnn::GRU`: the reference, and the path for other devices.
+    Candle,
+}
+
+/// Sizes of a GRU + MLP window network.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct NetConfig {
+    /// Features per observation.
+    pub obs_dim: usize,
+    /// Observations per window (the paper uses 5).
+    pub window_len: usize,
+    /// GRU hidden units (paper: 64).
+    pub gru_hidden: usize,
+    /// Widths of the ReLU hidden layers after the GRU (paper: [64]).
+    pub mlp_hidden: Vec<usize>,
+    /// Outputs: Q-values or logits per action (paper: 21), or 1 for a critic.
+    pub outputs: usize,
+}
+
+impl NetConfig {
+    /// The paper's network for `obs_dim` features and `outputs` outputs.
+    pub fn paper(obs_dim: usize, outputs: usize) -> Self {
+        NetConfig {
+            obs_dim,
+            window_len: 5,
+            gru_hidden: 64,
+            mlp_hidden: vec![64],
+            outputs,
+        }
+    }
+
+    pub fn validate(&self) -> Result<()> {
+        for (field, v) in [
+            ("obs_dim", self.obs_dim),
+            ("window_len", self.window_len),
+            ("gru_hidden", self.gru_hidden),
+            ("outputs", self.outputs),
+        ] {
+            if v == 0 {
+                return Err(AgentError::config(field, "must be at least 1"));
+            }
+        }
+        if self.mlp_hidden.contains(&0) {
+            return Err(AgentError::config(
+                "mlp_hidden",
+                "layer widths must be at least 1",
+            ));
+        }
+        Ok(())
+    }
+
+    /// Scalars in one window.
+    pub fn window_size(&self) -> usize {
+        self.window_len * self.obs_dim
+    }
+}
+
+/// GRU over the window, last hidden state -> [Linear + ReLU]* -> Linear.
+pub struct GruMlp {
+    cfg: NetConfig,
+    params: ParamSet,
+    backend: GruBackend,
+    threads: usize,
+    device: Device,
+}
+
+const W_IH: &str = "gru.weight_ih_l0";
+const W_HH: &str = "gru.weight_hh_l0";
+const B_IH: &str = "gru.bias_ih_l0";
+const B_HH: &str = "gru.bias_hh_l0";
+
+fn layer_name(i: usize, what: &str) -> String {
+    format!("mlp.{i}.{what}")
+}
+
+impl GruMlp {
+    /// A network with PyTorch's default initialisation (uniform in ±1/sqrt(fan_in) for GRU
+    /// and Linear layers) drawn from `seed`.
+    pub fn new(cfg: NetConfig, seed: u64, device: &Device) -> Result<Self> {
+        cfg.validate()?;
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let mut params = ParamSet::new();
+        let (d, h) = (cfg.obs_dim, cfg.gru_hidden);
+        let bound = 1.0 / (h as f32).sqrt();
+        params.push_uniform(W_IH, &[3 * h, d], bound, &mut rng, device)?;
+        params.push_uniform(W_HH, &[3 * h, h], bound, &mut rng, device)?;
+        params.push_uniform(B_IH, &[3 * h], bound, &mut rng, device)?;
+        params.push_uniform(B_HH, &[3 * h], bound, &mut rng, device)?;
+        let mut fan_in = h;
+        let widths: Vec<usize> = cfg
+            .mlp_hidden
+            .iter()
+            .copied()
+            .chain([cfg.outputs])
+            .collect();
+        for (i, &w) in widths.iter().enumerate() {
+            let bound = 1.0 / (fan_in as f32).sqrt();
+            params.push_uniform(
+                &layer_name(i, "weight"),
+                &[w, fan_in],
+                bound,
+                &mut rng,
+                device,
+            )?;
+            params.push_uniform(&layer_name(i, "bias"), &[w], bound, &mut rng, device)?;
+            fan_in = w;
+        }
+        Ok(GruMlp {
+            cfg,
+            params,
+            backend: GruBackend::Fused,
+            threads: 1,
+            device: device.clone(),
+        })
+    }
+
+    /// Chooses how the GRU is computed (the fused kernel needs the CPU).
+    pub fn with_backend(mut self, backend: GruBackend) -> Self {
+        self.backend = backend;
+        self
+    }
+
+    /// Number of row blocks the fused kernels split a batch into (results depend on it).
+    pub fn with_threads(mut self, threads: usize) -> Self {
+        self.threads = threads.max(1);
+        self
+    }
+
+    pub fn backend(&self) -> GruBackend {
+        self.backend
+    }
+
+    pub fn threads(&self) -> usize {
+        self.threads
+    }
+
+    /// An independent copy with the same values (e.g. a target network).
+    pub fn try_clone(&self) -> Result<GruMlp> {
+        Ok(GruMlp {
+            cfg: self.cfg.clone(),
+            params: self.params.deep_clone()?,
+            backend: self.backend,
+            threads: self.threads,
+            device: self.device.clone(),
+        })
+    }
+
+    fn gru_last(&self, windows: &Tensor) -> Result<Tensor> {
+        let (b, t, d) = windows.dims3()?;
+        let h = self.cfg.gru_hidden;
+        let p = &self.params;
+        let use_fused = self.backend == GruBackend::Fused && self.device.is_cpu();
+        if use_fused {
+            let gi = windows
+                .reshape((b * t, d))?
+                .matmul(&p.expect(W_IH)?.as_tensor().t()?)?
+                .broadcast_add(p.expect(B_IH)?.as_tensor())?
+                .reshape((b, t, 3 * h))?;
+            Ok(fused_gru_last(
+                &gi,
+                p.expect(W_HH)?.as_tensor(),
+                p.expect(B_HH)?.as_tensor(),
+                self.threads,
+            )?)
+        } else {
+            let map: HashMap<String, Tensor> = [W_IH, W_HH, B_IH, B_HH]
+                .iter()
+                .map(|n| {
+                    Ok((
+                        n.trim_start_matches("gru.").to_string(),
+                        p.expect(n)?.as_tensor().clone(),
+                    ))
+                })
+                .collect::<Result<_>>()?;
+            let vb =
+                candle_nn::VarBuilder::from_tensors(map, candle_core::DType::F32, &self.device);
+            let gru = candle_nn::rnn::gru(d, h, GRUConfig::default(), vb)?;
+            let states = gru.seq(windows)?;
+            let last = states
+                .last()
+                .ok_or_else(|| AgentError::config("window_len", "empty window"))?;
+            Ok(last.h().clone())
+        }
+    }
+
+    /// Fast forward of `rows` windows on raw parameter slices (no graph, one thread).
+    fn forward_block(&self, slices: &[&[f32]], x: &[f32], rows: usize, out: &mut [f32]) {
+        let (t, d, h) = (self.cfg.window_len, self.cfg.obs_dim, self.cfg.gru_hidden);
+        let (w_ih, w_hh, b_ih, b_hh) = (slices[0], slices[1], slices[2], slices[3]);
+        let mut gi = vec![0.0f32; rows * t * 3 * h];
+        matmul(
+            &mut gi,
+            MatRef::row_major(x, rows * t, d),
+            MatRef::transposed(w_ih, 3 * h, d),
+            false,
+        );
+        for row in gi.chunks_exact_mut(3 * h) {
+            row.iter_mut().zip(b_ih).for_each(|(g, b)| *g += b);
+        }
+        let mut act = vec![0.0f32; rows * h];
+        gru_kernel::forward(
+            GruShape {
+                batch: rows,
+                steps: t,
+                hidden: h,
+            },
+            &gi,
+            w_hh,
+            b_hh,
+            &mut act,
+            None,
+        );
+        let mut fan_in = h;
+        let n_layers = self.cfg.mlp_hidden.len() + 1;
+        for i in 0..n_layers {
+            let (w, b) = (slices[4 + 2 * i], slices[5 + 2 * i]);
+            let width = b.len();
+            let last = i + 1 == n_layers;
+            let mut next = vec![0.0f32; rows * width];
+            matmul(
+                &mut next,
+                MatRef::row_major(&act, rows, fan_in),
+                MatRef::transposed(w, width, fan_in),
+                false,
+            );
+            for row in next.chunks_exact_mut(width) {
+                for (v, bias) in row.iter_mut().zip(b) {
+                    *v += bias;
+                    if !last {
+                        *v = v.max(0.0);
+                    }
+                }
+            }
+            act = next;
+            fan_in = width;
+        }
+        out.copy_from_slice(&act);
+    }
+}
+
+impl WindowNet for GruMlp {
+    fn config(&self) -> &NetConfig {
+        &self.cfg
+    }
+
+    fn forward(&self, windows: &Tensor) -> Result<Tensor> {
+        let mut x = self.gru_last(windows)?;
+        let n_layers = self.cfg.mlp_hidden.len() + 1;
+        for i in 0..n_layers {
+            let w = self
+                .params
+                .expect(&layer_name(i, "weight"))?
+                .as_tensor()
+                .clone();
+            let b = self
+                .params
+                .expect(&layer_name(i, "bias"))?
+                .as_tensor()
+                .clone();
+            x = candle_nn::Linear::new(w, Some(b)).forward(&x)?;
+            if i + 1 < n_layers {
+                x = x.relu()?;
+            }
+        }
+        Ok(x)
+    }
+
+    fn forward_values(&self, windows: &[f32], batch: usize) -> Result<Vec<f32>> {
+        let win = self.cfg.window_size();
+        if windows.len() != batch * win {
+            return Err(AgentError::shape(
+                "forward_values windows",
+                batch * win,
+                windows.len(),
+            ));
+        }
+        let outs = self.cfg.outputs;
+        let mut out = vec![0.0f32; batch * outs];
+        if batch == 0 {
+            return Ok(out);
+        }
+        if !self.device.is_cpu() {
+            let x = Tensor::from_slice(
+                windows,
+                (batch, self.cfg.window_len, self.cfg.obs_dim),
+                &self.device,
+            )?;
+            return Ok(self.forward(&x)?.flatten_all()?.to_vec1()?);
+        }
+        let blocks = blocks_for(batch, self.threads);
+        self.params.with_slices(|slices| {
+            if blocks.len() == 1 {
+                self.forward_block(slices, windows, batch, &mut out);
+                return;
+            }
+            let mut pieces: Vec<(usize, &mut [f32])> = Vec::new();
+            let mut rest = out.as_mut_slice();
+            for &(a, b) in &blocks {
+                let (head, tail) = rest.split_at_mut((b - a) * outs);
+                pieces.push((a, head));
+                rest = tail;
+            }
+            pieces
+                .into_par_iter()
+                .zip(blocks.par_iter())
+                .for_each(|((a, dst), &(_, b))| {
+                    self.forward_block(slices, &windows[a * win..b * win], b - a, dst);
+                });
+        })?;
+        Ok(out)
+    }
+
+    fn params(&self) -> &ParamSet {
+        &self.params
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn cfg() -> NetConfig {
+        NetConfig {
+            obs_dim: 4,
+            window_len: 5,
+            gru_hidden: 8,
+            mlp_hidden: vec![6, 5],
+            outputs: 3,
+        }
+    }
+
+    fn windows(n: usize, c: &NetConfig) -> Vec<f32> {
+        (0..n * c.window_size())
+            .map(|i| ((i as f32) * 0.77).sin() * 1.5)
+            .collect()
+    }
+
+    fn grads_of(net: &GruMlp, x: &Tensor) -> (Vec<f32>, Vec<Vec<f32>>) {
+        let out = net.forward(x).unwrap();
+        let weights = Tensor::arange(0f32, out.elem_count() as f32, out.device())
+            .unwrap()
+            .reshape(out.shape())
+            .unwrap()
+            .sin()
+            .unwrap();
+        let grads = (&out * weights)
+            .unwrap()
+            .sum_all()
+            .unwrap()
+            .backward()
+            .unwrap();
+        let g = net
+            .params()
+            .vars()
+            .map(|v| {
+                grads
+                    .get(v.as_tensor())
+                    .unwrap()
+                    .flatten_all()
+                    .unwrap()
+                    .to_vec1()
+                    .unwrap()
+            })
+            .collect();
+        (out.flatten_all().unwrap().to_vec1().unwrap(), g)
+    }
+
+    #[test]
+    fn fused_and_candle_backends_agree_on_outputs_and_all_gradients() {
+        let c = cfg();
+        let fused = GruMlp::new(c.clone(), 3, &Device::Cpu)
+            .unwrap()
+            .with_threads(2);
+        let reference = fused.try_clone().unwrap().with_backend(GruBackend::Candle);
+        let n = 70;
+        let x =
+            Tensor::from_vec(windows(n, &c), (n, c.window_len, c.obs_dim), &Device::Cpu).unwrap();
+        let (o1, g1) = grads_of(&fused, &x);
+        let (o2, g2) = grads_of(&reference, &x);
+        for (a, b) in o1.iter().zip(&o2) {
+            assert!((a - b).abs() < 1e-5);
+        }
+        for ((name, _), (a, b)) in fused.params().iter().zip(g1.iter().zip(&g2)) {
+            let scale = b.iter().fold(1.0f32, |m, v| m.max(v.abs()));
+            for (x, y) in a.iter().zip(b) {
+                assert!((x - y).abs() < 1e-5 * scale, "{name}: {x} vs {y}");
+            }
+        }
+    }
+
+    #[test]
+    fn fast_forward_equals_graph_forward_for_any_block_count() {
+        let c = cfg();
+        let net = GruMlp::new(c.clone(), 4, &Device::Cpu).unwrap();
+        let n = 100;
+        let w = windows(n, &c);
+        let x = Tensor::from_slice(&w, (n, c.window_len, c.obs_dim), &Device::Cpu).unwrap();
+        let graph: Vec<f32> = net
+            .forward(&x)
+            .unwrap()
+            .flatten_all()
+            .unwrap()
+            .to_vec1()
+            .unwrap();
+        let one = net.forward_values(&w, n).unwrap();
+        let three = net
+            .try_clone()
+            .unwrap()
+            .with_threads(3)
+            .forward_values(&w, n)
+            .unwrap();
+        for ((a, b), t) in graph.iter().zip(&one).zip(&three) {
+            assert!((a - b).abs() < 1e-5 && (b - t).abs() < 1e-6);
+        }
+        let err = net.forward_values(&w[1..], n).unwrap_err().to_string();
+        assert!(err.contains("forward_values windows"), "{err}");
+    }
+
+    #[test]
+    fn paper_network_has_pytorch_names_and_sizes() {
+        let net = GruMlp::new(NetConfig::paper(18, 21), 0, &Device::Cpu).unwrap();
+        assert_eq!(
+            net.params().names(),
+            vec![
+                "gru.weight_ih_l0",
+                "gru.weight_hh_l0",
+                "gru.bias_ih_l0",
+                "gru.bias_hh_l0",
+                "mlp.0.weight",
+                "mlp.0.bias",
+                "mlp.1.weight",
+                "mlp.1.bias"
+            ]
+        );
+        // 3*64*(18+64+2) + 64*64+64 + 21*64+21
+        assert_eq!(net.params().num_scalars(), 3 * 64 * 84 + 4160 + 1365);
+    }
+
+    #[test]
+    fn safetensors_round_trip_and_shape_errors() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("net.safetensors");
+        let a = GruMlp::new(cfg(), 1, &Device::Cpu).unwrap();
+        a.params().save_safetensors(&path).unwrap();
+        let b = GruMlp::new(cfg(), 2, &Device::Cpu).unwrap();
+        assert_ne!(
+            a.params().flat_values().unwrap(),
+            b.params().flat_values().unwrap()
+        );
+        b.params().load_safetensors(&path).unwrap();
+        assert_eq!(
+            a.params().flat_values().unwrap(),
+            b.params().flat_values().unwrap()
+        );
+        let mut other = cfg();
+        other.gru_hidden = 9;
+        let c = GruMlp::new(other, 1, &Device::Cpu).unwrap();
+        let err = c.params().load_safetensors(&path).unwrap_err().to_string();
+        assert!(
+            err.contains("gru.weight_ih_l0") && err.contains("net.safetensors"),
+            "{err}"
+        );
+    }
+}

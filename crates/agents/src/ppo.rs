@@ -1,0 +1,535 @@
+//! PPO (Schulman et al. 2017) with a GRU actor (categorical policy) and a GRU critic over
+//! observation windows (paper Sect. 2.2/3), following SB3's PPO: GAE(λ) advantages,
+//! clipped surrogate, optionally clipped value loss, entropy bonus, mini-batches of windows,
+//! several epochs per rollout, per-mini-batch advantage normalisation, and truncated episodes
+//! bootstrapped through the reward (r += γ V(o_final)).
+
+use std::path::Path;
+
+use candle_core::{Device, Tensor, D};
+use rand::seq::SliceRandom;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+
+use crate::checkpoint;
+use crate::episode::{check_step, segment_seed, EpisodeRecord, EpisodeTracker};
+use crate::error::{AgentError, Result};
+use crate::network::{GruBackend, GruMlp, NetConfig, WindowNet};
+use crate::optim::{clip_grad_norm, collect_grads, Adam, AdamConfig};
+use crate::vec_env::VecEnvLike;
+
+/// PPO settings (defaults of SB3's PPO unless the paper says otherwise).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PpoConfig {
+    /// Actor network; `outputs` = number of actions.
+    pub actor: NetConfig,
+    /// Critic network; `outputs` must be 1.
+    pub critic: NetConfig,
+    pub backend: GruBackend,
+    pub threads: usize,
+    pub gamma: f64,
+    pub gae_lambda: f64,
+    pub clip_range: f64,
+    /// Clip of the value change per update (SB3 `clip_range_vf`); `None` = unclipped.
+    pub clip_range_vf: Option<f64>,
+    pub ent_coef: f64,
+    pub vf_coef: f64,
+    pub max_grad_norm: Option<f64>,
+    /// Steps per environment per rollout.
+    pub n_steps: usize,
+    /// Mini-batch size in windows.
+    pub batch_size: usize,
+    pub n_epochs: usize,
+    pub normalize_advantage: bool,
+    pub adam: AdamConfig,
+    pub seed: u64,
+}
+
+impl PpoConfig {
+    /// GRU(64) + Linear(64) + ReLU actor and critic (paper), SB3 defaults otherwise
+    /// (lr 3e-4, 2048 steps, batch 64, 10 epochs, γ 0.99, λ 0.95, clip 0.2, vf 0.5, grad 0.5).
+    pub fn paper(obs_dim: usize, num_actions: usize) -> Self {
+        PpoConfig {
+            actor: NetConfig::paper(obs_dim, num_actions),
+            critic: NetConfig::paper(obs_dim, 1),
+            backend: GruBackend::Fused,
+            threads: 2,
+            gamma: 0.99,
+            gae_lambda: 0.95,
+            clip_range: 0.2,
+            clip_range_vf: None,
+            ent_coef: 0.0,
+            vf_coef: 0.5,
+            max_grad_norm: Some(0.5),
+            n_steps: 2048,
+            batch_size: 64,
+            n_epochs: 10,
+            normalize_advantage: true,
+            adam: AdamConfig::with_lr(3e-4),
+            seed: 0,
+        }
+    }
+
+    pub fn validate(&self) -> Result<()> {
+        self.actor.validate()?;
+        self.critic.validate()?;
+        self.adam.validate()?;
+        if self.critic.outputs != 1 {
+            return Err(AgentError::config(
+                "critic.outputs",
+                "the critic has one output",
+            ));
+        }
+        if self.actor.obs_dim != self.critic.obs_dim
+            || self.actor.window_len != self.critic.window_len
+        {
+            return Err(AgentError::config(
+                "critic",
+                "actor and critic must see the same windows",
+            ));
+        }
+        for (field, v) in [("gamma", self.gamma), ("gae_lambda", self.gae_lambda)] {
+            if !(0.0..=1.0).contains(&v) {
+                return Err(AgentError::config(
+                    field,
+                    format!("must be in [0, 1], got {v}"),
+                ));
+            }
+        }
+        if self.clip_range <= 0.0 {
+            return Err(AgentError::config("clip_range", "must be > 0"));
+        }
+        for (field, v) in [
+            ("n_steps", self.n_steps),
+            ("batch_size", self.batch_size),
+            ("n_epochs", self.n_epochs),
+            ("threads", self.threads),
+        ] {
+            if v == 0 {
+                return Err(AgentError::config(field, "must be at least 1"));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Counters of a PPO run (checkpointed).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct PpoCounters {
+    pub transitions: u64,
+    pub rollouts: u64,
+    pub updates: u64,
+    pub episodes: u64,
+    pub segments: u64,
+    pub last_loss: f64,
+}
+
+/// Statistics of one rollout's update (means over mini-batches).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct PpoStats {
+    pub policy_loss: f64,
+    pub value_loss: f64,
+    pub entropy: f64,
+    pub approx_kl: f64,
+    pub clip_fraction: f64,
+}
+
+/// One rollout, step-major: index = step * num_envs + env.
+#[derive(Clone, Debug, Default)]
+pub struct Rollout {
+    pub windows: Vec<f32>,
+    pub actions: Vec<u32>,
+    pub log_probs: Vec<f32>,
+    pub values: Vec<f32>,
+    /// Rewards, plus γ V(o_final) on truncated steps.
+    pub rewards: Vec<f32>,
+    /// The episode ended at this step (terminated or truncated).
+    pub dones: Vec<bool>,
+    pub advantages: Vec<f32>,
+    pub returns: Vec<f32>,
+}
+
+/// GAE(λ): fills `advantages` and `returns` from rewards, values, dones and the values of the
+/// windows after the last step (`last_values`, one per env).
+pub fn compute_gae(r: &mut Rollout, num_envs: usize, last_values: &[f32], gamma: f64, lambda: f64) {
+    let len = r.rewards.len();
+    let steps = len / num_envs;
+    let (g, l) = (gamma as f32, lambda as f32);
+    r.advantages = vec![0.0; len];
+    for (e, &last_value) in last_values.iter().enumerate().take(num_envs) {
+        let mut gae = 0.0f32;
+        for t in (0..steps).rev() {
+            let i = t * num_envs + e;
+            let next_value = if t + 1 == steps {
+                last_value
+            } else {
+                r.values[i + num_envs]
+            };
+            let non_terminal = if r.dones[i] { 0.0 } else { 1.0 };
+            let delta = r.rewards[i] + g * next_value * non_terminal - r.values[i];
+            gae = delta + g * l * non_terminal * gae;
+            r.advantages[i] = gae;
+        }
+    }
+    r.returns = r
+        .advantages
+        .iter()
+        .zip(&r.values)
+        .map(|(a, v)| a + v)
+        .collect();
+}
+
+/// A PPO agent: actor, critic, one Adam over both, RNG and counters.
+pub struct PpoAgent {
+    cfg: PpoConfig,
+    actor: GruMlp,
+    critic: GruMlp,
+    adam: Adam,
+    rng: ChaCha8Rng,
+    counters: PpoCounters,
+    device: Device,
+}
+
+fn softmax_row(logits: &[f32]) -> Vec<f32> {
+    let m = logits.iter().cloned().fold(f32::NEG_INFINITY, f32::max);
+    let e: Vec<f32> = logits.iter().map(|v| (v - m).exp()).collect();
+    let s: f32 = e.iter().sum();
+    e.into_iter().map(|v| v / s).collect()
+}
+
+impl PpoAgent {
+    pub fn new(cfg: PpoConfig, device: &Device) -> Result<Self> {
+        cfg.validate()?;
+        let actor = GruMlp::new(cfg.actor.clone(), cfg.seed, device)?
+            .with_backend(cfg.backend)
+            .with_threads(cfg.threads);
+        let critic = GruMlp::new(cfg.critic.clone(), cfg.seed ^ 0xC41_71C, device)?
+            .with_backend(cfg.backend)
+            .with_threads(cfg.threads);
+        let adam = Adam::new(cfg.adam.clone(), &[actor.params(), critic.params()])?;
+        let rng = ChaCha8Rng::seed_from_u64(segment_seed(cfg.seed, u64::MAX));
+        Ok(PpoAgent {
+            cfg,
+            actor,
+            critic,
+            adam,
+            rng,
+            counters: PpoCounters {
+                last_loss: f64::NAN,
+                ..Default::default()
+            },
+            device: device.clone(),
+        })
+    }
+
+    pub fn config(&self) -> &PpoConfig {
+        &self.cfg
+    }
+    pub fn counters(&self) -> &PpoCounters {
+        &self.counters
+    }
+    pub fn actor(&self) -> &GruMlp {
+        &self.actor
+    }
+    pub fn critic(&self) -> &GruMlp {
+        &self.critic
+    }
+
+    /// Action probabilities `[n * actions]`.
+    pub fn probabilities(&self, windows: &[f32], n: usize) -> Result<Vec<f32>> {
+        let a = self.cfg.actor.outputs;
+        let logits = self.actor.forward_values(windows, n)?;
+        Ok(logits.chunks_exact(a).flat_map(softmax_row).collect())
+    }
+
+    /// Most probable actions (evaluation).
+    pub fn greedy(&self, windows: &[f32], n: usize) -> Result<Vec<usize>> {
+        let logits = self.actor.forward_values(windows, n)?;
+        Ok(crate::episode::argmax_rows(&logits, self.cfg.actor.outputs))
+    }
+
+    /// State values `[n]`.
+    pub fn values(&self, windows: &[f32], n: usize) -> Result<Vec<f32>> {
+        self.critic.forward_values(windows, n)
+    }
+
+    /// Sampled actions and their log-probabilities.
+    pub fn sample(&mut self, windows: &[f32], n: usize) -> Result<(Vec<usize>, Vec<f32>)> {
+        let a = self.cfg.actor.outputs;
+        let probs = self.probabilities(windows, n)?;
+        let mut actions = Vec::with_capacity(n);
+        let mut logps = Vec::with_capacity(n);
+        for row in probs.chunks_exact(a) {
+            let u: f32 = self.rng.random();
+            let mut acc = 0.0;
+            let mut pick = a - 1;
+            for (j, &p) in row.iter().enumerate() {
+                acc += p;
+                if u < acc {
+                    pick = j;
+                    break;
+                }
+            }
+            actions.push(pick);
+            logps.push(row[pick].max(1e-30).ln());
+        }
+        Ok((actions, logps))
+    }
+
+    /// Trains from a fresh reset of `env` (one segment, the unit of exact resume) until at
+    /// least `episodes` episodes have finished, completing the rollout in progress.
+    pub fn train_episodes(
+        &mut self,
+        env: &mut dyn VecEnvLike,
+        episodes: u64,
+        mut on_episode: impl FnMut(&EpisodeRecord),
+    ) -> Result<()> {
+        let net = &self.cfg.actor;
+        if env.obs_dim() != net.obs_dim
+            || env.window_len() != net.window_len
+            || env.num_actions() != net.outputs
+        {
+            return Err(AgentError::Env(format!(
+                "environment has obs_dim {}, window {}, {} actions; the actor expects {}, {}, {}",
+                env.obs_dim(),
+                env.window_len(),
+                env.num_actions(),
+                net.obs_dim,
+                net.window_len,
+                net.outputs
+            )));
+        }
+        let n = env.num_envs();
+        let w = env.window_size();
+        let seed = segment_seed(self.cfg.seed, self.counters.segments);
+        self.counters.segments += 1;
+        let mut windows = env.reset(seed).map_err(AgentError::Env)?;
+        let mut tracker = EpisodeTracker::new(n);
+        let mut done = 0u64;
+        while done < episodes {
+            let mut ro = Rollout::default();
+            for _ in 0..self.cfg.n_steps {
+                let (actions, logps) = self.sample(&windows, n)?;
+                let values = self.values(&windows, n)?;
+                let step = env.step(&actions).map_err(AgentError::Env)?;
+                check_step(&step, n, w)?;
+                let mut rewards = step.rewards.clone();
+                let trunc: Vec<usize> = (0..n)
+                    .filter(|&i| step.truncated[i] && !step.terminated[i])
+                    .collect();
+                if !trunc.is_empty() {
+                    let final_windows: Vec<f32> = trunc
+                        .iter()
+                        .flat_map(|&i| step.next_windows[i * w..(i + 1) * w].iter().copied())
+                        .collect();
+                    let v_final = self.values(&final_windows, trunc.len())?;
+                    for (k, &i) in trunc.iter().enumerate() {
+                        rewards[i] += self.cfg.gamma as f32 * v_final[k];
+                    }
+                }
+                ro.windows.extend_from_slice(&windows);
+                ro.actions.extend(actions.iter().map(|&a| a as u32));
+                ro.log_probs.extend(logps);
+                ro.values.extend(values);
+                ro.rewards.extend(rewards);
+                ro.dones
+                    .extend((0..n).map(|i| step.terminated[i] || step.truncated[i]));
+                self.counters.transitions += n as u64;
+                for (env_index, total_reward, length) in tracker.record(&step) {
+                    done += 1;
+                    self.counters.episodes += 1;
+                    on_episode(&EpisodeRecord {
+                        episode: self.counters.episodes,
+                        env_index,
+                        total_reward,
+                        length,
+                        transitions: self.counters.transitions,
+                        epsilon: 0.0,
+                        last_loss: self.counters.last_loss,
+                    });
+                }
+                windows = step.windows;
+            }
+            let last_values = self.values(&windows, n)?;
+            compute_gae(
+                &mut ro,
+                n,
+                &last_values,
+                self.cfg.gamma,
+                self.cfg.gae_lambda,
+            );
+            self.update(&ro)?;
+            self.counters.rollouts += 1;
+        }
+        Ok(())
+    }
+
+    /// `n_epochs` passes of shuffled mini-batches over a rollout.
+    pub fn update(&mut self, ro: &Rollout) -> Result<PpoStats> {
+        let total = ro.actions.len();
+        let w = self.cfg.actor.window_size();
+        let mut order: Vec<usize> = (0..total).collect();
+        let mut stats = PpoStats::default();
+        let mut count = 0.0;
+        for _ in 0..self.cfg.n_epochs {
+            order.shuffle(&mut self.rng);
+            for mb in order.chunks(self.cfg.batch_size) {
+                let s = self.minibatch_step(ro, mb, w)?;
+                stats.policy_loss += s.policy_loss;
+                stats.value_loss += s.value_loss;
+                stats.entropy += s.entropy;
+                stats.approx_kl += s.approx_kl;
+                stats.clip_fraction += s.clip_fraction;
+                count += 1.0;
+            }
+        }
+        for v in [
+            &mut stats.policy_loss,
+            &mut stats.value_loss,
+            &mut stats.entropy,
+            &mut stats.approx_kl,
+            &mut stats.clip_fraction,
+        ] {
+            *v /= count;
+        }
+        self.counters.last_loss = stats.policy_loss + self.cfg.vf_coef * stats.value_loss;
+        Ok(stats)
+    }
+
+    fn minibatch_step(&mut self, ro: &Rollout, idx: &[usize], w: usize) -> Result<PpoStats> {
+        let b = idx.len();
+        let net = &self.cfg.actor;
+        let dev = &self.device;
+        let windows: Vec<f32> = idx
+            .iter()
+            .flat_map(|&i| ro.windows[i * w..(i + 1) * w].iter().copied())
+            .collect();
+        let mut adv: Vec<f32> = idx.iter().map(|&i| ro.advantages[i]).collect();
+        if self.cfg.normalize_advantage && b > 1 {
+            let mean = adv.iter().sum::<f32>() / b as f32;
+            let var = adv.iter().map(|a| (a - mean) * (a - mean)).sum::<f32>() / (b as f32 - 1.0);
+            let sd = var.sqrt() + 1e-8;
+            adv.iter_mut().for_each(|a| *a = (*a - mean) / sd);
+        }
+        let x = Tensor::from_vec(windows, (b, net.window_len, net.obs_dim), dev)?;
+        let actions = Tensor::from_vec(
+            idx.iter().map(|&i| ro.actions[i]).collect::<Vec<u32>>(),
+            (b, 1),
+            dev,
+        )?;
+        let old_logp = Tensor::from_vec(
+            idx.iter().map(|&i| ro.log_probs[i]).collect::<Vec<f32>>(),
+            b,
+            dev,
+        )?;
+        let old_v = Tensor::from_vec(
+            idx.iter().map(|&i| ro.values[i]).collect::<Vec<f32>>(),
+            b,
+            dev,
+        )?;
+        let returns = Tensor::from_vec(
+            idx.iter().map(|&i| ro.returns[i]).collect::<Vec<f32>>(),
+            b,
+            dev,
+        )?;
+        let adv = Tensor::from_vec(adv, b, dev)?;
+
+        let logits = self.actor.forward(&x)?;
+        let log_probs = candle_nn::ops::log_softmax(&logits, D::Minus1)?;
+        let logp = log_probs.gather(&actions, 1)?.squeeze(1)?;
+        let entropy = (log_probs.exp()? * &log_probs)?.sum(1)?.neg()?.mean_all()?;
+        let log_ratio = (&logp - &old_logp)?;
+        let ratio = log_ratio.exp()?;
+        let c = self.cfg.clip_range;
+        let surr1 = (&ratio * &adv)?;
+        let surr2 = (ratio.clamp(1.0 - c, 1.0 + c)? * &adv)?;
+        let policy_loss = surr1.minimum(&surr2)?.mean_all()?.neg()?;
+
+        let values = self.critic.forward(&x)?.squeeze(1)?;
+        let v_pred = match self.cfg.clip_range_vf {
+            Some(cv) => (&old_v + (&values - &old_v)?.clamp(-cv, cv)?)?,
+            None => values,
+        };
+        let value_loss = (&returns - &v_pred)?.sqr()?.mean_all()?;
+        let loss = ((&policy_loss - (&entropy * self.cfg.ent_coef)?)?
+            + (&value_loss * self.cfg.vf_coef)?)?;
+        let grads = loss.backward()?;
+        let sets = [self.actor.params(), self.critic.params()];
+        let mut flat = collect_grads(&sets, &grads)?;
+        if let Some(max) = self.cfg.max_grad_norm {
+            clip_grad_norm(&mut flat, max);
+        }
+        self.adam.step(&sets, &flat)?;
+        self.counters.updates += 1;
+
+        let ratio_v = ratio.to_vec1::<f32>()?;
+        let log_ratio_v = log_ratio.to_vec1::<f32>()?;
+        let clipped = ratio_v
+            .iter()
+            .filter(|r| (**r as f64 - 1.0).abs() > c)
+            .count();
+        // SB3's approx_kl: mean((r - 1) - log r)
+        let kl = ratio_v
+            .iter()
+            .zip(&log_ratio_v)
+            .map(|(r, lr)| ((r - 1.0) - lr) as f64)
+            .sum::<f64>()
+            / b as f64;
+        Ok(PpoStats {
+            policy_loss: policy_loss.to_scalar::<f32>()? as f64,
+            value_loss: value_loss.to_scalar::<f32>()? as f64,
+            entropy: entropy.to_scalar::<f32>()? as f64,
+            approx_kl: kl,
+            clip_fraction: clipped as f64 / b as f64,
+        })
+    }
+
+    /// Writes config, actor, critic, optimiser, RNG and counters.
+    pub fn save(&self, dir: &Path) -> Result<()> {
+        checkpoint::create_dir(dir)?;
+        checkpoint::write_json(&dir.join("config.json"), &self.cfg)?;
+        self.actor
+            .params()
+            .save_safetensors(&dir.join("actor.safetensors"))?;
+        self.critic
+            .params()
+            .save_safetensors(&dir.join("critic.safetensors"))?;
+        let sets = [self.actor.params(), self.critic.params()];
+        crate::optim::save_map(
+            &self.adam.state_tensors(&sets)?,
+            &dir.join("optimizer.safetensors"),
+        )?;
+        let state = checkpoint::AgentState {
+            counters: self.counters.clone(),
+            rng: checkpoint::RngState::of(&self.rng),
+        };
+        checkpoint::write_json(&dir.join("state.json"), &state)
+    }
+
+    /// Restores an agent written by [`PpoAgent::save`].
+    pub fn load(dir: &Path, device: &Device) -> Result<Self> {
+        let cfg: PpoConfig = checkpoint::read_json(&dir.join("config.json"))?;
+        let mut agent = PpoAgent::new(cfg, device)?;
+        agent
+            .actor
+            .params()
+            .load_safetensors(&dir.join("actor.safetensors"))?;
+        agent
+            .critic
+            .params()
+            .load_safetensors(&dir.join("critic.safetensors"))?;
+        let opt_path = dir.join("optimizer.safetensors");
+        agent
+            .adam
+            .load_state(&crate::optim::load_map(&opt_path)?, &opt_path)?;
+        let state: checkpoint::AgentState<PpoCounters> =
+            checkpoint::read_json(&dir.join("state.json"))?;
+        agent.counters = state.counters;
+        agent.rng = state.rng.restore(&dir.join("state.json"))?;
+        Ok(agent)
+    }
+}
+
+#[cfg(test)]
+mod tests;
