@@ -476,15 +476,24 @@ pub fn parse_dssat_date(raw: &str) -> Result<Date, String> {
     YearReader::default().peek(raw)
 }
 
-/// The date of a commented-out record (`!99276   5.8 ...`), if the comment holds one.
+/// The date of a commented-out record, if the comment holds one: a date (`YYDDD`/`YYYYDDD`)
+/// followed by at least four numbers, possibly after words (`!99276   5.8 ...`,
+/// `!Original 80115  25.7  18.3   1.6   0.0`).
 fn commented_date(text: &str, years: &YearReader) -> Option<Date> {
     let body = text.trim_start().strip_prefix('!')?;
-    let mut toks = body.split_whitespace();
-    let first = toks.next()?;
-    if !(first.len() == 5 || first.len() == 7) || toks.next().is_none() {
-        return None;
-    }
-    years.peek(first).ok()
+    let toks: Vec<&str> = body.split_whitespace().collect();
+    toks.iter().enumerate().find_map(|(i, t)| {
+        let numbers = toks[i + 1..]
+            .iter()
+            .take_while(|v| v.parse::<f64>().is_ok())
+            .count();
+        let is_date = (t.len() == 5 || t.len() == 7) && t.bytes().all(|b| b.is_ascii_digit());
+        if is_date && numbers >= 4 {
+            years.peek(t).ok()
+        } else {
+            None
+        }
+    })
 }
 
 /// Write a series as a `.WTH` file. Every value is written with the fewest decimals (at least

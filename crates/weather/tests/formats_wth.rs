@@ -525,3 +525,100 @@ fn iuaf9601_notes_after_the_last_column_are_reported() {
     assert_eq!(notes.len(), 2, "{notes:?}");
     assert!(notes[0].ends_with(":154: note after the last column on 1996 DOY 277 (1996-10-03), ignored: \"NOTE: TMIN ACTUALLY -1.9\""), "{}", notes[0]);
 }
+
+#[test]
+fn iuaf8002_annotated_original_records_are_listed() {
+    if !shared_available() {
+        return;
+    }
+    let f = wth("IUAF8002.WTH");
+    let defects = inspect_file(&f).unwrap();
+    let lines: Vec<usize> = defects.iter().map(|d| d.at.line).collect();
+    assert_eq!(lines, [120, 126, 199, 209, 217, 219, 221, 223, 225], "{defects:#?}");
+    assert_eq!(
+        defects[0].kind,
+        DefectKind::CommentedOutRecord {
+            date: day(1980, 115),
+            replaced: true
+        }
+    );
+    // The active record (45 mm of rain) is read, the original in the comment is not.
+    let s = read_file(&f, &ReadOptions::default()).unwrap();
+    assert_eq!(s.get(day(1980, 115)).unwrap().rain_mm, 45.0);
+}
+
+#[test]
+fn inventory_of_the_shared_files() {
+    if !shared_available() {
+        return;
+    }
+    // Every defect of every shared file, as (line, kind): a change in reading shows up here.
+    let expected: &[(&str, &[(usize, &str)])] = &[
+        ("IUAF9101.WTH", &[(280, "ends_before_dec31")]),
+        (
+            "IUAF9201.WTH",
+            &[
+                (8, "starts_after_jan1"),
+                (15, "gap"),
+                (228, "ends_before_dec31"),
+            ],
+        ),
+        (
+            "IUAF9301.WTH",
+            &[(6, "starts_after_jan1"), (188, "ends_before_dec31")],
+        ),
+        (
+            "IUAF9501.WTH",
+            &[
+                (4, "site_value_missing"),
+                (4, "site_value_missing"),
+                (283, "ends_before_dec31"),
+            ],
+        ),
+        (
+            "IUAF9601.WTH",
+            &[
+                (6, "starts_after_jan1"),
+                (154, "trailing_note"),
+                (159, "trailing_note"),
+                (221, "ends_before_dec31"),
+            ],
+        ),
+        (
+            "IUAF9701.WTH",
+            &[
+                (6, "starts_after_jan1"),
+                (142, "duplicate_day"),
+                (144, "gap"),
+                (252, "ends_before_dec31"),
+            ],
+        ),
+        (
+            "IUAF9901.WTH",
+            &[
+                (27, "missing_value"),
+                (283, "commented_out_record"),
+                (284, "commented_out_record"),
+            ],
+        ),
+    ];
+    for f in all_files() {
+        let name = f.file_name().unwrap().to_str().unwrap().to_string();
+        let got: Vec<(usize, &str)> = inspect_file(&f)
+            .unwrap()
+            .iter()
+            .map(|d| (d.at.line, d.kind.code()))
+            .collect();
+        match expected.iter().find(|e| e.0 == name) {
+            Some((_, want)) => assert_eq!(got, *want, "{name}"),
+            None if name == "IUAF9401.WTH" => {
+                assert_eq!(got.len(), 14, "{name}: {got:?}");
+                assert_eq!(got.iter().filter(|g| g.1 == "blank_field").count(), 10);
+            }
+            None if name == "IUAF8002.WTH" => {
+                assert!(got.iter().all(|g| g.1 == "commented_out_record"), "{got:?}")
+            }
+            None => assert!(got.is_empty(), "{name}: {got:?}"),
+        }
+    }
+}
