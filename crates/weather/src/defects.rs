@@ -10,6 +10,7 @@
 //! | day out of order | yes |
 //! | gap (days absent) | yes |
 //! | commented-out record (`!99276 ...`) | no (a comment) |
+//! | the same SRAD TMAX TMIN RAIN on [`REPEAT_MIN_DAYS`] or more records in a row (filler) | no |
 //! | note after the last column (`NOTE: TMIN ACTUALLY -1.9`) | no (ignored, as DSSAT does) |
 //! | site value `-99` (TAV, AMP, ...) | no (`Site` field is `None`) |
 //! | series starts after Jan 1 / ends before Dec 31 | no (a short file is valid) |
@@ -17,7 +18,7 @@
 //! The ones that stop reading are repaired, on request, by [`crate::repair`].
 
 use crate::wth::{self, RawValue, RawWeatherFile, DAILY_FIELDS, REQUIRED_FIELDS};
-use crate::Date;
+use crate::{Date, WeatherSeries};
 use dssat_format::{FormatError, Location};
 use std::collections::HashMap;
 use std::fmt;
@@ -46,6 +47,13 @@ pub enum DefectKind {
     Gap { first: Date, last: Date },
     /// A comment holding a record; `replaced` when an active record has the same day.
     CommentedOutRecord { date: Date, replaced: bool },
+    /// `days` consecutive records (`first..=last`) with identical SRAD TMAX TMIN RAIN:
+    /// most likely filler, not observations.
+    RepeatedRecord {
+        first: Date,
+        last: Date,
+        days: usize,
+    },
     /// Text to the right of the last column, ignored.
     TrailingNote { date: Date, text: String },
     /// A site field (TAV, AMP, REFHT, WNDHT, CO2) is `-99`.
@@ -78,6 +86,7 @@ impl DefectKind {
             DefectKind::OutOfOrder { .. } => "out_of_order",
             DefectKind::Gap { .. } => "gap",
             DefectKind::CommentedOutRecord { .. } => "commented_out_record",
+            DefectKind::RepeatedRecord { .. } => "repeated_record",
             DefectKind::TrailingNote { .. } => "trailing_note",
             DefectKind::SiteValueMissing { .. } => "site_value_missing",
             DefectKind::StartsAfterJan1 { .. } => "starts_after_jan1",
@@ -134,6 +143,13 @@ impl fmt::Display for DefectKind {
                 } else {
                     " (no active record for that day)"
                 }
+            ),
+            DefectKind::RepeatedRecord { first, last, days } => write!(
+                f,
+                "{days} records in a row, {} to {}, have the same SRAD TMAX TMIN RAIN \
+                 (filler, not observations?)",
+                describe_day(*first),
+                describe_day(*last)
             ),
             DefectKind::TrailingNote { date, text } => write!(
                 f,
@@ -269,6 +285,7 @@ pub fn find(raw: &RawWeatherFile) -> Vec<Defect> {
         }
     }
     out.extend(gaps(raw, &first_line));
+    out.extend(repeats(raw));
     for c in &raw.commented {
         out.push(Defect {
             at: at(c.line),
@@ -297,6 +314,68 @@ fn gaps(raw: &RawWeatherFile, first_line: &HashMap<Date, usize>) -> Vec<Defect> 
             },
         })
         .collect()
+}
+
+/// Records in a row with identical required values that make a [`DefectKind::RepeatedRecord`].
+pub const REPEAT_MIN_DAYS: usize = 5;
+
+/// Runs of at least [`REPEAT_MIN_DAYS`] identical records, located at the run's first line.
+fn repeats(raw: &RawWeatherFile) -> Vec<Defect> {
+    let key = |r: &crate::wth::RawRecord| r.values[..REQUIRED_FIELDS].to_vec();
+    let mut out = Vec::new();
+    let mut start = 0;
+    for i in 1..=raw.records.len() {
+        let same = i < raw.records.len() && key(&raw.records[i]) == key(&raw.records[start]);
+        if same {
+            continue;
+        }
+        let days = i - start;
+        if days >= REPEAT_MIN_DAYS {
+            out.push(Defect {
+                at: Location::new(&raw.file, raw.records[start].line),
+                kind: DefectKind::RepeatedRecord {
+                    first: raw.records[start].date,
+                    last: raw.records[i - 1].date,
+                    days,
+                },
+            });
+        }
+        start = i;
+    }
+    out
+}
+
+/// Days of year on which two series of different years have identical records
+/// (SRAD TMAX TMIN RAIN), as runs `(first_doy, last_doy)` of at least `min_days`: a sign that
+/// one year was filled with another's data (IUAF9101.WTH repeats DOY 1-92 of IUAF9001.WTH).
+pub fn copied_runs(a: &WeatherSeries, b: &WeatherSeries, min_days: usize) -> Vec<(u16, u16)> {
+    let same = |doy: u16| {
+        let (Some(da), Some(db)) = (day_of(a, doy), day_of(b, doy)) else {
+            return false;
+        };
+        (da.srad_mj_m2, da.tmax_c, da.tmin_c, da.rain_mm)
+            == (db.srad_mj_m2, db.tmax_c, db.tmin_c, db.rain_mm)
+    };
+    let mut out = Vec::new();
+    let mut run: Option<u16> = None;
+    for doy in 1..=367u16 {
+        match (same(doy), run) {
+            (true, None) => run = Some(doy),
+            (false, Some(start)) => {
+                if (doy - start) as usize >= min_days {
+                    out.push((start, doy - 1));
+                }
+                run = None;
+            }
+            _ => {}
+        }
+    }
+    out
+}
+
+/// The record of day-of-year `doy` in the first year of `s`.
+fn day_of(s: &WeatherSeries, doy: u16) -> Option<&crate::DailyWeather> {
+    Date::new(s.first_date().year, doy).and_then(|d| s.get(d))
 }
 
 /// Start after January 1 / end before December 31.

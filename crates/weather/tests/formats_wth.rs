@@ -534,7 +534,11 @@ fn iuaf8002_annotated_original_records_are_listed() {
     let f = wth("IUAF8002.WTH");
     let defects = inspect_file(&f).unwrap();
     let lines: Vec<usize> = defects.iter().map(|d| d.at.line).collect();
-    assert_eq!(lines, [120, 126, 199, 209, 217, 219, 221, 223, 225], "{defects:#?}");
+    assert_eq!(
+        lines,
+        [120, 126, 199, 209, 217, 219, 221, 223, 225],
+        "{defects:#?}"
+    );
     assert_eq!(
         defects[0].kind,
         DefectKind::CommentedOutRecord {
@@ -558,6 +562,7 @@ fn inventory_of_the_shared_files() {
         (
             "IUAF9201.WTH",
             &[
+                (8, "repeated_record"),
                 (8, "starts_after_jan1"),
                 (15, "gap"),
                 (228, "ends_before_dec31"),
@@ -565,7 +570,11 @@ fn inventory_of_the_shared_files() {
         ),
         (
             "IUAF9301.WTH",
-            &[(6, "starts_after_jan1"), (188, "ends_before_dec31")],
+            &[
+                (6, "repeated_record"),
+                (6, "starts_after_jan1"),
+                (188, "ends_before_dec31"),
+            ],
         ),
         (
             "IUAF9501.WTH",
@@ -621,4 +630,29 @@ fn inventory_of_the_shared_files() {
             None => assert!(got.is_empty(), "{name}: {got:?}"),
         }
     }
+}
+
+#[test]
+fn filler_runs_and_copied_months_are_found() {
+    if !shared_available() {
+        return;
+    }
+    let d = inspect_file(&wth("IUAF9301.WTH")).unwrap();
+    let rep = d
+        .iter()
+        .find(|d| d.kind.code() == "repeated_record")
+        .unwrap();
+    assert_eq!(
+        rep.kind,
+        DefectKind::RepeatedRecord {
+            first: day(1993, 102),
+            last: day(1993, 113),
+            days: 12
+        }
+    );
+    let a = read_file(&wth("IUAF9001.WTH"), &ReadOptions::default()).unwrap();
+    let b = read_file(&wth("IUAF9101.WTH"), &ReadOptions::default()).unwrap();
+    assert_eq!(cropcrl_weather::defects::copied_runs(&a, &b, 5), [(1, 92)]);
+    let c = read_file(&wth("IUAF8101.WTH"), &ReadOptions::default()).unwrap();
+    assert!(cropcrl_weather::defects::copied_runs(&a, &c, 5).is_empty());
 }
