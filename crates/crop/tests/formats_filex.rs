@@ -134,3 +134,30 @@ fn errors_are_located() {
     let e = parse_filex("*CULTIVARS\n", Path::new("M.MZX")).unwrap_err();
     assert_eq!(e.to_string(), "M.MZX: no *TREATMENTS section");
 }
+
+#[test]
+fn fertilizer_days_after_planting_and_harvest_at_maturity() {
+    let text = |plant: &str| {
+        MINI.replace("  0  0  0  0  0  0  0  0\n", "  0  1  0  0  0  0  0  1\n")
+            + "*FERTILIZERS (INORGANIC)\n@F FDATE  FMCD  FACD  FDEP  FAMN\n 1    35 FE005 AP001    10    60\n"
+            + "*SIMULATION CONTROLS\n@N GENERAL     NYERS NREPS START SDATE\n 1 GE 1 1 S 83100\n"
+            + &format!("@N MANAGEMENT  PLANT IRRIG FERTI RESID HARVS\n 1 MA              {plant}     N     D     N     M\n")
+    };
+    let t = parse_filex(&text("R"), Path::new("M.MZX")).unwrap();
+    let f = &t[0].management.fertilizer;
+    assert_eq!(f.len(), 1);
+    // FERTI = D: FDATE 35 is 35 days after planting on DOY 147.
+    assert_eq!(f[0].date, Date::new(1983, 147 + 35).unwrap());
+    assert_eq!(
+        (f[0].n_kg_ha, f[0].depth_cm, f[0].material.as_str()),
+        (60.0, 10.0, "FE005")
+    );
+    // HARVS = M: at maturity, no harvest date.
+    assert_eq!(t[0].harvest_date, None);
+    let e = parse_filex(&text("A"), Path::new("M.MZX")).unwrap_err();
+    assert!(
+        e.to_string()
+            .starts_with("M.MZX:3: field PLANT: treatment 1 uses automatic planting"),
+        "{e}"
+    );
+}

@@ -11,9 +11,13 @@
 //!   emergence, what CERES-Maize grows), or PPOP when PPOE is -99; PLRS row spacing (cm),
 //!   PLDP sowing depth (cm).
 //! - `*FERTILIZERS (INORGANIC)`: level MF -> every `FDATE FMCD FDEP FAMN` row of that level
-//!   (MF = 0: no fertilizer). FDATE must be a date (FileX FERTI = R).
-//! - `*HARVEST DETAILS`: level MH -> HDATE (`None` when MH = 0 or HDATE = -99).
-//! - `*SIMULATION CONTROLS`: level SM, `GENERAL` line -> SDATE.
+//!   (MF = 0: no fertilizer). FDATE is a date when the simulation controls say FERTI = R
+//!   (or give no FERTI), and days after planting when FERTI = D.
+//! - `*HARVEST DETAILS`: level MH -> HDATE (`None` when MH = 0, HDATE = -99, or HARVS = M:
+//!   harvest at maturity).
+//! - `*SIMULATION CONTROLS`: level SM, `GENERAL` line -> SDATE; `MANAGEMENT` line -> FERTI
+//!   and HARVS. Automatic planting or fertilization (PLANT = A, FERTI = A or N with
+//!   fertilizer levels) is not simulated: PLANT = A is an error, FERTI = N drops fertilizer.
 //!
 //! [`Management::start_date`] is SDATE when the treatment has simulation controls, otherwise
 //! ICDAT. Dates are `YYDDD` by DSSAT's rule (YY <= 35 is 20YY) or `YYYYDDD`.
@@ -41,7 +45,7 @@ pub struct FilexTreatment {
     /// WSTA of the field level, e.g. `IUAF9901` (the weather file is `IUAF9901.WTH`).
     pub weather_station: String,
     pub management: Management,
-    /// HDATE of the harvest level, if set.
+    /// HDATE of the harvest level; `None` when not set or when HARVS = M (at maturity).
     pub harvest_date: Option<Date>,
 }
 
@@ -224,6 +228,7 @@ pub fn parse_filex(text: &str, file: &Path) -> Result<Vec<FilexTreatment>, Forma
     let fert = optional("FERTILIZERS").rows(file, "FDATE");
     let harvest = optional("HARVEST DETAILS").rows(file, "HDATE");
     let controls = optional("SIMULATION CONTROLS").rows(file, "SDATE");
+    let methods = optional("SIMULATION CONTROLS").rows(file, "FERTI");
 
     let mut out = Vec::new();
     for (header, lines) in treatments
@@ -245,6 +250,7 @@ pub fn parse_filex(text: &str, file: &Path) -> Result<Vec<FilexTreatment>, Forma
                     fert: &fert,
                     harvest: &harvest,
                     controls: &controls,
+                    methods: &methods,
                 },
             )?);
         }
@@ -323,6 +329,7 @@ struct Levels<'r, 's> {
     fert: &'r [Row<'s>],
     harvest: &'r [Row<'s>],
     controls: &'r [Row<'s>],
+    methods: &'r [Row<'s>],
 }
 
 /// The rows of `rows` at `level`.
@@ -385,17 +392,42 @@ fn resolve(
         (ic.date("ICDAT")?, ic.number("ICRT")?.unwrap_or(0.0), layers)
     };
 
-    let fertilizer = if t.level("MF") == 0 {
+    // Management options of the treatment's simulation controls (PLANT FERTI HARVS).
+    let method = |name: &str| -> Result<Option<String>, FormatError> {
+        match at_level(l.methods, t.level("SM"))?.first() {
+            Some(r) if r.header.find(name).is_some() => Ok(Some(r.raw(name)?.to_ascii_uppercase())),
+            _ => Ok(None),
+        }
+    };
+    if method("PLANT")?.as_deref() == Some("A") {
+        return Err(FormatError::Invalid {
+            at: Location::new(file, t.line),
+            field: "PLANT".into(),
+            message: format!(
+                "treatment {} uses automatic planting (PLANT = A), which cropcrl does not \
+                 simulate: give planting on a date (PLANT = R)",
+                t.number
+            ),
+        });
+    }
+    let ferti = method("FERTI")?;
+    let fertilizer = if t.level("MF") == 0 || ferti.as_deref() == Some("N") {
         Vec::new()
     } else {
+        let plant_date = plant.required_date("PDATE")?;
         let rows = at_level(l.fert, t.level("MF"))?;
         if rows.is_empty() {
             one(file, t, l.fert, "MF", "FERTILIZERS")?;
         }
         rows.into_iter()
             .map(|r| {
+                let date = if ferti.as_deref() == Some("D") {
+                    plant_date.add_days(r.required("FDATE")? as i64)
+                } else {
+                    r.required_date("FDATE")?
+                };
                 Ok(FertilizerEvent {
-                    date: r.required_date("FDATE")?,
+                    date,
                     n_kg_ha: r.number("FAMN")?.unwrap_or(0.0),
                     material: r.raw("FMCD")?.to_string(),
                     depth_cm: r.number("FDEP")?.unwrap_or(0.0),
@@ -405,6 +437,7 @@ fn resolve(
     };
 
     let harvest_date = match t.level("MH") {
+        _ if method("HARVS")?.as_deref() == Some("M") => None,
         0 => None,
         _ => one(file, t, l.harvest, "MH", "HARVEST DETAILS")?.date("HDATE")?,
     };
