@@ -22,7 +22,7 @@ use crate::nitrification::{
 use crate::organic_matter::{decay_water_factor, OrganicMatter};
 use crate::simulation::MAX_LAYERS;
 use crate::soil_layers::SoilLayers;
-use crate::soil_water::WaterFluxes;
+use crate::soil_water::{initial_layer_values, WaterFluxes};
 use crate::{denitrification, denitrification::DenitLayer};
 
 /// Days after a urea application when all urea left is taken as hydrolysed (SoilNi IUOF).
@@ -101,13 +101,14 @@ struct Deltas {
 
 impl SoilNitrogen {
     /// Initial state: NO3/NH4 from the initial-condition table (ppm, mapped onto the layers by
-    /// depth-weighted averaging), humus from organic C, and `root_residue_kg_ha` of root residue.
+    /// [`initial_layer_values`], depth-weighted like DSSAT), humus from organic C, and
+    /// `root_residue_kg_ha` of root residue.
     pub fn new(
         layers: &SoilLayers,
         initial: &[InitialLayer],
         root_residue_kg_ha: f64,
     ) -> SoilNitrogen {
-        let (no3_ppm, nh4_ppm) = initial_ppm(layers, initial);
+        let (_, nh4_ppm, no3_ppm) = initial_layer_values(layers, initial);
         let mut no3 = [0.0; MAX_LAYERS];
         let mut nh4 = [0.0; MAX_LAYERS];
         let mut mineral = [0.0; MAX_LAYERS];
@@ -471,37 +472,4 @@ impl SoilNitrogen {
     pub fn total_n_kg_ha(&self) -> f64 {
         self.mineral_n_kg_ha() + self.urea_total_kg_ha() + self.organic.total_n_kg_ha(self.n_layers)
     }
-}
-
-/// Map the initial-condition table (layer bottoms, ppm) onto the computational layers by
-/// depth-weighted averaging; below the last table layer its value continues (DSSAT LMATCH).
-fn initial_ppm(
-    layers: &SoilLayers,
-    initial: &[InitialLayer],
-) -> ([f64; MAX_LAYERS], [f64; MAX_LAYERS]) {
-    let mut no3 = [0.0; MAX_LAYERS];
-    let mut nh4 = [0.0; MAX_LAYERS];
-    let Some(last) = initial.last() else {
-        return (no3, nh4);
-    };
-    for l in 0..layers.n {
-        let (top, bottom) = (layers.top_cm[l], layers.bottom_cm[l]);
-        let mut ic_top = 0.0;
-        let (mut sum_no3, mut sum_nh4, mut covered) = (0.0, 0.0, 0.0);
-        for ic in initial {
-            let overlap = (bottom.min(ic.bottom_cm) - top.max(ic_top)).max(0.0);
-            sum_no3 += overlap * ic.no3_ppm;
-            sum_nh4 += overlap * ic.nh4_ppm;
-            covered += overlap;
-            ic_top = ic.bottom_cm;
-        }
-        let rest = (bottom - top) - covered;
-        if rest > 0.0 {
-            sum_no3 += rest * last.no3_ppm;
-            sum_nh4 += rest * last.nh4_ppm;
-        }
-        no3[l] = sum_no3 / (bottom - top);
-        nh4[l] = sum_nh4 / (bottom - top);
-    }
-    (no3, nh4)
 }

@@ -6,6 +6,8 @@
 mod soiln_common;
 
 use cropcrl_crop::soil_nitrogen::SoilNitrogen;
+use cropcrl_crop::soil_temperature::SoilTemperature;
+use cropcrl_weather::{DailyWeather, Date};
 use soiln_common::*;
 
 struct Comparison {
@@ -15,7 +17,20 @@ struct Comparison {
 }
 
 /// Run from the initial state to the last day before the crop's first N uptake.
+/// Soil temperature driver of a run.
+#[derive(Clone, Copy, PartialEq)]
+enum Temperature {
+    /// DSSAT SOILT with the 5-day memory of hourly-mean air temperature (test driver).
+    AirMean,
+    /// The crate's `SoilTemperature` (soil-water component).
+    Crate,
+}
+
 fn run(file: &str, tav_c: f64, amp_c: f64) -> Comparison {
+    run_with(file, tav_c, amp_c, Temperature::AirMean)
+}
+
+fn run_with(file: &str, tav_c: f64, amp_c: f64, source: Temperature) -> Comparison {
     let layers = reference_layers();
     let rows = read_reference(file);
     let mut soil_n = SoilNitrogen::new(&layers, &initial_layers(), 200.0);
@@ -25,6 +40,11 @@ fn run(file: &str, tav_c: f64, amp_c: f64) -> Comparison {
         soil_n.no3_total_kg_ha()
     );
     let mut temp = SimpleSoilTemperature::new(tav_c, amp_c);
+    let mut crate_temp = SoilTemperature::new(&layers, tav_c, amp_c, 42.02, 115);
+    let mut year = 1999;
+    if file.contains("1983") {
+        year = 1983;
+    }
     let mut out = Comparison {
         no3: Vec::new(),
         nh4: Vec::new(),
@@ -42,7 +62,24 @@ fn run(file: &str, tav_c: f64, amp_c: f64) -> Comparison {
         }
         let (fluxes, up) = fluxes_from_reference(&layers, before, day);
         soil_n.daily(&layers, &before.sw, &day.sw, &temp.st_c, &fluxes, &up);
-        temp.update(&layers, day, &day.sw, 0.09);
+        match source {
+            Temperature::AirMean => temp.update(&layers, day, &day.sw, 0.09),
+            Temperature::Crate => {
+                let weather = DailyWeather {
+                    date: Date::new(year, day.doy).expect("day of year"),
+                    srad_mj_m2: day.srad_mj_m2,
+                    tmax_c: day.tmax_c,
+                    tmin_c: day.tmin_c,
+                    rain_mm: day.rain_mm,
+                    dewp_c: None,
+                    wind_km_d: None,
+                    par_mol_m2: None,
+                    rhum_pct: None,
+                };
+                crate_temp.update(&layers, &before.sw, &weather, 0.09, tav_c, amp_c, 42.02);
+                temp.st_c = crate_temp.st_c;
+            }
+        }
         out.no3.push((soil_n.no3_total_kg_ha(), day.no3_kg_ha));
         out.nh4.push((soil_n.nh4_total_kg_ha(), day.nh4_kg_ha));
         out.last_doy = day.doy;
@@ -77,8 +114,9 @@ fn fallow_mineralization_1999_matches_dssat() {
     let c = run("daily_1999_pop7.5_N000_at_plant.csv", 9.1, 15.5);
     let (r3, r4) = report("1999 N000", &c);
     assert!(c.no3.len() > 40);
-    // Measured: RMSE NO3 0.10, NH4 0.05 kg/ha over 47 days (NO3 2.5 -> 11.6 kg/ha).
-    assert!(r3 < 0.3 && r4 < 0.2, "RMSE NO3 {r3}, NH4 {r4}");
+    // Measured: RMSE NO3 0.05, NH4 0.04 kg/ha over 47 days (NO3 2.5 -> 11.6 kg/ha); DSSAT
+    // prints one decimal, so 0.03 is the rounding floor.
+    assert!(r3 < 0.12 && r4 < 0.1, "RMSE NO3 {r3}, NH4 {r4}");
 }
 
 #[test]
@@ -86,21 +124,39 @@ fn fallow_mineralization_1983_matches_dssat() {
     let c = run("daily_1983_pop7.5_N000_at_plant.csv", 9.1, 15.5);
     let (r3, r4) = report("1983 N000", &c);
     assert!(c.no3.len() > 40);
-    assert!(r3 < 0.3 && r4 < 0.2, "RMSE NO3 {r3}, NH4 {r4}");
+    // Measured: RMSE NO3 0.03, NH4 0.03 kg/ha.
+    assert!(r3 < 0.12 && r4 < 0.1, "RMSE NO3 {r3}, NH4 {r4}");
 }
 
 #[test]
 fn ammonium_pulse_and_nitrification_1999_matches_dssat() {
     let c = run("daily_1999_pop7.5_N150_at_plant.csv", 9.1, 15.5);
     let (r3, r4) = report("1999 N150", &c);
-    // Measured: RMSE NO3 0.57, NH4 0.49 kg/ha (NH4 151.7 -> 7.7 kg/ha in 14 days).
-    assert!(r3 < 1.5 && r4 < 1.5, "RMSE NO3 {r3}, NH4 {r4}");
+    // Measured: RMSE NO3 0.05, NH4 0.04 kg/ha (NH4 151.7 -> 7.7 kg/ha in 14 days).
+    assert!(r3 < 0.2 && r4 < 0.2, "RMSE NO3 {r3}, NH4 {r4}");
 }
 
 #[test]
 fn ammonium_pulse_and_nitrification_1983_matches_dssat() {
     let c = run("daily_1983_pop7.5_N150_at_plant.csv", 9.1, 15.5);
     let (r3, r4) = report("1983 N150", &c);
-    // Measured: RMSE NO3 0.60, NH4 0.52 kg/ha.
-    assert!(r3 < 1.5 && r4 < 1.5, "RMSE NO3 {r3}, NH4 {r4}");
+    // Measured: RMSE NO3 0.03, NH4 0.03 kg/ha.
+    assert!(r3 < 0.2 && r4 < 0.2, "RMSE NO3 {r3}, NH4 {r4}");
+}
+
+/// The same runs driven by the crate's `SoilTemperature`. Ignored while that component adds
+/// DSSAT's old radiation term to its 5-day temperature memory: measured with it, RMSE NO3
+/// 2.06 kg/ha (1999 N000) and 11.2 / 12.2 kg/ha (1999 / 1983 N150), i.e. soil 5-7 °C too warm.
+#[test]
+#[ignore = "enable once SoilTemperature keeps TMA(1) = hourly-mean TAVG (no SRAD/albedo term)"]
+fn with_crate_soil_temperature() {
+    for (file, limit) in [
+        ("daily_1999_pop7.5_N000_at_plant.csv", 0.12),
+        ("daily_1999_pop7.5_N150_at_plant.csv", 0.2),
+        ("daily_1983_pop7.5_N150_at_plant.csv", 0.2),
+    ] {
+        let c = run_with(file, 9.1, 15.5, Temperature::Crate);
+        let (r3, r4) = report(&format!("{file} (crate SoilTemperature)"), &c);
+        assert!(r3 < limit && r4 < limit, "{file}: RMSE NO3 {r3}, NH4 {r4}");
+    }
 }

@@ -4,6 +4,7 @@
 
 use cropcrl_crop::inputs::management::iuaf9901_initial_layers;
 use cropcrl_crop::soil_layers::SoilLayers;
+use cropcrl_crop::soil_temperature::hourly_mean_air_temperature_c;
 use cropcrl_crop::soil_water::WaterFluxes;
 use cropcrl_crop::{SoilLayerInput, SoilProfile, MAX_LAYERS};
 
@@ -129,8 +130,8 @@ pub fn read_reference(name: &str) -> Vec<RefDay> {
         .collect()
 }
 
-/// Soil temperature after DSSAT STEMP (EPIC): an annual wave around TAV damped with depth, with
-/// the 5-day mean surface temperature anomaly. Test driver only.
+/// Soil temperature after DSSAT STEMP/SOILT (EPIC): an annual wave around TAV damped with depth,
+/// shifted by the 5-day mean air temperature anomaly. Test driver only.
 pub struct SimpleSoilTemperature {
     surface_5d: [f64; 5],
     pub st_c: [f64; MAX_LAYERS],
@@ -155,9 +156,10 @@ impl SimpleSoilTemperature {
         sw: &[f64; MAX_LAYERS],
         albedo: f64,
     ) {
-        // DSSAT 4.8 SOILT: the 5-day memory holds the daily mean air temperature TAVG.
+        // DSSAT 4.8.2 SOILT as the reference output implies: the 5-day memory holds the day's
+        // hourly-mean air temperature TAVG, with no radiation/albedo term.
         let _ = albedo;
-        let tavg = 0.5 * (day.tmax_c + day.tmin_c);
+        let tavg = hourly_mean_air_temperature_c(day.tmax_c, day.tmin_c, day.doy, 42.02);
         self.surface_5d.rotate_right(1);
         self.surface_5d[0] = tavg;
         let alx = (f64::from(day.doy) - 200.0) * 0.0174;
