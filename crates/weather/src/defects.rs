@@ -10,6 +10,7 @@
 //! | day out of order | yes |
 //! | gap (days absent) | yes |
 //! | commented-out record (`!99276 ...`) | no (a comment) |
+//! | implausible value: TMIN > TMAX, TMAX - TMIN > [`MAX_DIURNAL_RANGE_C`], a temperature beyond ±[`MAX_ABS_TEMP_C`], SRAD outside 0-[`MAX_SRAD_MJ_M2`], RAIN < 0 | no (DSSAT uses it as is) |
 //! | the same SRAD TMAX TMIN RAIN on [`REPEAT_MIN_DAYS`] or more records in a row (filler) | no |
 //! | note after the last column (`NOTE: TMIN ACTUALLY -1.9`) | no (ignored, as DSSAT does) |
 //! | site value `-99` (TAV, AMP, ...) | no (`Site` field is `None`) |
@@ -47,6 +48,12 @@ pub enum DefectKind {
     Gap { first: Date, last: Date },
     /// A comment holding a record; `replaced` when an active record has the same day.
     CommentedOutRecord { date: Date, replaced: bool },
+    /// A value that cannot be a real observation (see [`find`] for the rules); read as is.
+    ImplausibleValue {
+        date: Date,
+        field: &'static str,
+        message: String,
+    },
     /// `days` consecutive records (`first..=last`) with identical SRAD TMAX TMIN RAIN:
     /// most likely filler, not observations.
     RepeatedRecord {
@@ -86,6 +93,7 @@ impl DefectKind {
             DefectKind::OutOfOrder { .. } => "out_of_order",
             DefectKind::Gap { .. } => "gap",
             DefectKind::CommentedOutRecord { .. } => "commented_out_record",
+            DefectKind::ImplausibleValue { .. } => "implausible_value",
             DefectKind::RepeatedRecord { .. } => "repeated_record",
             DefectKind::TrailingNote { .. } => "trailing_note",
             DefectKind::SiteValueMissing { .. } => "site_value_missing",
@@ -143,6 +151,15 @@ impl fmt::Display for DefectKind {
                 } else {
                     " (no active record for that day)"
                 }
+            ),
+            DefectKind::ImplausibleValue {
+                date,
+                field,
+                message,
+            } => write!(
+                f,
+                "implausible {field} on {}: {message}",
+                describe_day(*date)
             ),
             DefectKind::RepeatedRecord { first, last, days } => write!(
                 f,
@@ -262,6 +279,16 @@ pub fn find(raw: &RawWeatherFile) -> Vec<Defect> {
                 kind,
             });
         }
+        for (field, message) in implausible(r) {
+            out.push(Defect {
+                at: at(r.line),
+                kind: DefectKind::ImplausibleValue {
+                    date: r.date,
+                    field,
+                    message,
+                },
+            });
+        }
         if let Some(&first) = first_line.get(&r.date) {
             out.push(Defect {
                 at: at(r.line),
@@ -314,6 +341,51 @@ fn gaps(raw: &RawWeatherFile, first_line: &HashMap<Date, usize>) -> Vec<Defect> 
             },
         })
         .collect()
+}
+
+/// Largest believable TMAX - TMIN of one day, °C (the clean Ames files reach 29.5).
+pub const MAX_DIURNAL_RANGE_C: f64 = 35.0;
+/// Largest believable |TMAX| or |TMIN|, °C.
+pub const MAX_ABS_TEMP_C: f64 = 50.0;
+/// Largest believable daily solar radiation, MJ/m2 (about the extraterrestrial maximum).
+pub const MAX_SRAD_MJ_M2: f64 = 45.0;
+
+/// Plausibility checks of one record: (field, what is wrong).
+fn implausible(r: &crate::wth::RawRecord) -> Vec<(&'static str, String)> {
+    use crate::wth::{RAIN, SRAD, TMAX, TMIN};
+    let v = |k: usize| r.values[k].value();
+    let mut out = Vec::new();
+    if let (Some(tx), Some(tn)) = (v(TMAX), v(TMIN)) {
+        if tn > tx {
+            out.push(("TMIN", format!("TMIN {tn} is above TMAX {tx}")));
+        } else if tx - tn > MAX_DIURNAL_RANGE_C {
+            out.push((
+                "TMIN",
+                format!(
+                    "TMAX {tx} - TMIN {tn} = {:.1} °C, more than {MAX_DIURNAL_RANGE_C} °C in a day",
+                    tx - tn
+                ),
+            ));
+        }
+    }
+    for (k, name) in [(TMAX, "TMAX"), (TMIN, "TMIN")] {
+        if let Some(t) = v(k).filter(|t| t.abs() > MAX_ABS_TEMP_C) {
+            out.push((
+                name,
+                format!("{name} {t} °C is beyond ±{MAX_ABS_TEMP_C} °C"),
+            ));
+        }
+    }
+    if let Some(s) = v(SRAD).filter(|s| !(0.0..=MAX_SRAD_MJ_M2).contains(s)) {
+        out.push((
+            "SRAD",
+            format!("SRAD {s} is outside 0-{MAX_SRAD_MJ_M2} MJ/m2"),
+        ));
+    }
+    if let Some(rain) = v(RAIN).filter(|r| *r < 0.0) {
+        out.push(("RAIN", format!("RAIN {rain} is negative")));
+    }
+    out
 }
 
 /// Records in a row with identical required values that make a [`DefectKind::RepeatedRecord`].

@@ -581,6 +581,28 @@ fn inventory_of_the_shared_files() {
             &[
                 (4, "site_value_missing"),
                 (4, "site_value_missing"),
+                (78, "implausible_value"),
+                (79, "implausible_value"),
+                (80, "implausible_value"),
+                (84, "implausible_value"),
+                (85, "implausible_value"),
+                (86, "implausible_value"),
+                (87, "implausible_value"),
+                (88, "implausible_value"),
+                (89, "implausible_value"),
+                (102, "implausible_value"),
+                (104, "implausible_value"),
+                (105, "implausible_value"),
+                (129, "implausible_value"),
+                (135, "implausible_value"),
+                (136, "implausible_value"),
+                (150, "implausible_value"),
+                (151, "implausible_value"),
+                (153, "implausible_value"),
+                (154, "implausible_value"),
+                (155, "implausible_value"),
+                (158, "implausible_value"),
+                (159, "implausible_value"),
                 (283, "ends_before_dec31"),
             ],
         ),
@@ -599,9 +621,16 @@ fn inventory_of_the_shared_files() {
                 (6, "starts_after_jan1"),
                 (142, "duplicate_day"),
                 (144, "gap"),
+                (147, "implausible_value"),
+                (147, "implausible_value"),
+                (182, "implausible_value"),
+                (186, "implausible_value"),
+                (186, "implausible_value"),
+                (241, "implausible_value"),
                 (252, "ends_before_dec31"),
             ],
         ),
+        ("IUAF8501.WTH", &[(65, "implausible_value")]),
         (
             "IUAF9901.WTH",
             &[
@@ -655,4 +684,37 @@ fn filler_runs_and_copied_months_are_found() {
     assert_eq!(cropcrl_weather::defects::copied_runs(&a, &b, 5), [(1, 92)]);
     let c = read_file(&wth("IUAF8101.WTH"), &ReadOptions::default()).unwrap();
     assert!(cropcrl_weather::defects::copied_runs(&a, &c, 5).is_empty());
+}
+
+#[test]
+fn implausible_values_are_reported_not_changed() {
+    if !shared_available() {
+        return;
+    }
+    // IUAF9501: TMIN about -46 °C on 22 days of March-May (DSSAT runs with them).
+    let f = wth("IUAF9501.WTH");
+    let d: Vec<String> = inspect_file(&f)
+        .unwrap()
+        .iter()
+        .filter(|d| d.kind.code() == "implausible_value")
+        .map(|d| d.to_string())
+        .collect();
+    assert_eq!(d.len(), 22);
+    assert!(
+        d[0].ends_with(":78: implausible TMIN on 1995 DOY 73 (1995-03-14): TMAX 13.3 - TMIN -46.6 = 59.9 °C, more than 35 °C in a day"),
+        "{}",
+        d[0]
+    );
+    let s = read_file(&f, &ReadOptions::default()).unwrap();
+    assert_eq!(s.get(day(1995, 73)).unwrap().tmin_c, -46.6);
+    // IUAF9701: TMAX 66.3 °C on DOY 245; IUAF8501: TMIN above TMAX on DOY 60.
+    let d = inspect_file(&wth("IUAF9701.WTH")).unwrap();
+    assert!(d
+        .iter()
+        .any(|d| d.at.line == 186 && d.to_string().ends_with("TMAX 66.3 °C is beyond ±50 °C")));
+    let d = inspect_file(&wth("IUAF8501.WTH")).unwrap();
+    assert_eq!(
+        d[0].to_string().rsplit(": ").next().unwrap(),
+        "TMIN 10.5 is above TMAX 2.2"
+    );
 }

@@ -16,8 +16,11 @@ monthly rain total and the mean number of wet days (rain >= 0.1 mm), both over t
 month-years that are complete; and the count of missing values (-99 or blank).
 
 Defects are listed with their line: blank or -99 values, duplicate days, days out of order,
-gaps, commented-out records, notes after the last column, TAV/AMP of -99, and a series that
-starts after January 1 or ends before December 31.
+gaps, commented-out records, notes after the last column, implausible values (TMIN above
+TMAX, more than 35 °C between them, beyond ±50 °C, SRAD outside 0-45, negative rain), runs
+of identical records (filler), TAV/AMP of -99, and a series that starts after January 1 or
+ends before December 31. Lines marked `!` stop reading without --fill-missing; lines marked
+`-` are reported only: the values are used as written, as DSSAT uses them.
 
 Without --fill-missing the file is summarised as written (missing values left out of the
 means). With --fill-missing it is first repaired, as --fill-missing does everywhere in
