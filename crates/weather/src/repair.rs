@@ -135,18 +135,18 @@ pub fn repair(raw: &RawWeatherFile) -> Result<(WeatherSeries, Vec<Repair>), Form
 fn dedupe_and_order<'a>(raw: &'a RawWeatherFile, repairs: &mut Vec<Repair>) -> Vec<&'a RawRecord> {
     let at = |line| Location::new(&raw.file, line);
     let mut kept: Vec<&RawRecord> = Vec::with_capacity(raw.records.len());
+    let mut first_line: std::collections::HashMap<Date, usize> = Default::default();
     let mut latest: Option<Date> = None;
     for r in &raw.records {
-        if let Some(first) = kept.iter().find(|k| k.date == r.date) {
+        if let Some(&kept_line) = first_line.get(&r.date) {
             repairs.push(Repair {
                 at: at(r.line),
                 date: r.date,
-                action: RepairAction::DroppedDuplicate {
-                    kept_line: first.line,
-                },
+                action: RepairAction::DroppedDuplicate { kept_line },
             });
             continue;
         }
+        first_line.insert(r.date, r.line);
         if latest.is_some_and(|l| r.date < l) {
             repairs.push(Repair {
                 at: at(r.line),
