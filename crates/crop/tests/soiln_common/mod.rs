@@ -91,6 +91,7 @@ pub struct RefDay {
     pub drainage_cum_mm: f64,
     pub runoff_cum_mm: f64,
     pub n_applied_cum_kg_ha: f64,
+    pub root_depth_m: f64,
 }
 
 pub fn read_reference(name: &str) -> Vec<RefDay> {
@@ -125,6 +126,7 @@ pub fn read_reference(name: &str) -> Vec<RefDay> {
                 drainage_cum_mm: val(&v, "drainage_cum_mm"),
                 runoff_cum_mm: val(&v, "runoff_cum_mm"),
                 n_applied_cum_kg_ha: val(&v, "n_applied_cum_kg_ha"),
+                root_depth_m: val(&v, "root_depth_m"),
             }
         })
         .collect()
