@@ -36,5 +36,6 @@ pub use inputs::cultivar::{Cultivar, Ecotype};
 pub use inputs::management::{FertilizerEvent, InitialLayer, Management};
 pub use inputs::soil_profile::{SoilLayerInput, SoilProfile};
 pub use simulation::{
-    run_season, DailyState, SeasonResult, SeasonStatus, SimConfig, SimError, Simulation, MAX_LAYERS,
+    run_season, Balances, DailyState, SeasonResult, SeasonStatus, SimConfig, SimError, Simulation,
+    MAX_LAYERS,
 };

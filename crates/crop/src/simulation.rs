@@ -5,7 +5,6 @@
 //! environment and the validation harness: extend it, do not break it.
 
 mod balance;
-pub use balance::Balances;
 use crate::co2::mauna_loa_ppm;
 use crate::evapotranspiration::Canopy;
 use crate::inputs::cultivar::{Cultivar, Ecotype};
@@ -19,6 +18,7 @@ use crate::soil_layers::SoilLayers;
 use crate::soil_nitrogen::SoilNitrogen;
 use crate::soil_temperature::SoilTemperature;
 use crate::soil_water::{initial_layer_values, SoilSurface, SoilWater};
+pub use balance::Balances;
 use cropcrl_weather::{DailyWeather, Date, Site, WeatherSeries};
 use serde::{Deserialize, Serialize};
 use std::sync::Arc;
@@ -454,9 +454,34 @@ impl Simulation {
             } else {
                 0.0
             };
-            self.plant.take_up_n(&growth, uptake);
+            let (root_n_kg_ha, ranc) = self.plant.take_up_n(&growth, uptake);
+            self.return_senesced_roots(layers, root_n_kg_ha, ranc);
         }
         self.grow_roots(setup, dap);
+    }
+
+    /// Senesced root N goes to the soil organic pools of each layer in proportion to root
+    /// length there; its dry matter is N / root N concentration (DSSAT MZ_NUPTAK).
+    fn return_senesced_roots(&mut self, layers: &SoilLayers, n_kg_ha: f64, ranc: f64) {
+        if n_kg_ha <= 0.0 {
+            return;
+        }
+        let rlv = &self.plant.roots.rlv_cm_cm3;
+        let total: f64 = (0..layers.n).map(|l| rlv[l] * layers.thickness_cm[l]).sum();
+        if total <= 0.0 {
+            return;
+        }
+        for l in 0..layers.n {
+            let n = n_kg_ha * rlv[l] * layers.thickness_cm[l] / total;
+            if n > 0.0 {
+                let dry_matter = if ranc > 0.0 {
+                    n / ranc
+                } else {
+                    n * 10.0 / 0.40
+                };
+                self.nitrogen.add_root_residue(l, dry_matter, n);
+            }
+        }
     }
 
     /// Root depth before emergence, RLV at emergence, then daily root growth (MZ_ROOTGR).

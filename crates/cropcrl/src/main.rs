@@ -4,6 +4,8 @@
 
 mod commands;
 mod output;
+mod setup;
+mod validation;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -28,6 +30,8 @@ enum Command {
     Weather(commands::weather::WeatherCommand),
     /// Simulate one maize season (or a batch of them) and print the season summary.
     Season(commands::season::SeasonArgs),
+    /// Run a fertilization policy for N episodes of the RL environment (reward, yield, N, leaching).
+    Simulate(commands::simulate::SimulateArgs),
     /// Run every row of a DSSAT reference grid and report the errors of our simulator.
     Validate(commands::validate::ValidateArgs),
 }
@@ -38,6 +42,7 @@ fn main() -> ExitCode {
         Command::Weather(cmd) => commands::weather::run(cmd),
         Command::Season(args) => commands::season::run(args),
         Command::Validate(args) => commands::validate::run(args),
+        Command::Simulate(args) => commands::simulate::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,11 +1,432 @@
-//! `cropcrl season` (OWNER: lead).
+//! `cropcrl season`: simulate one maize season, or a batch of them in parallel.
 
-use anyhow::Result;
-use clap::Args;
+use crate::output::write_atomic;
+use crate::setup::{self, SeasonSpec, WeatherSource};
+use anyhow::{bail, Context, Result};
+use clap::{Args, ValueEnum};
+use cropcrl_crop::inputs::management::{DEFAULT_FERT_DEPTH_CM, DEFAULT_FERT_MATERIAL};
+use cropcrl_crop::{Cultivar, DailyState, Ecotype, SeasonResult, Simulation, SoilProfile};
+use cropcrl_weather::Date;
+use rayon::prelude::*;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
-#[derive(Args)]
-pub struct SeasonArgs {}
+/// Simulate one maize season (planting to maturity) and print its summary.
+///
+/// Defaults reproduce the DSSAT reference set-up at Ames, Iowa: start on day 115 of the weather
+/// year with the initial soil water and N of IUAF9901.MZX, plant on day 147 at 7.5 plants/m2,
+/// soil ISUV950008, cultivar IB1052. Examples:
+///
+///   cropcrl season --weather IUAF9901.WTH --fert 0:150
+///
+///   cropcrl season --wgen-seed 7 --scenario t+2,p-35 --format json
+///
+///   cropcrl season --batch runs.csv --threads 2 > results.csv
+#[derive(Args, Debug)]
+#[command(verbatim_doc_comment)]
+pub struct SeasonArgs {
+    /// Daily weather file (.WTH). Without it (and without --wgen-seed), one WGEN Ames year with seed 0.
+    #[arg(long, conflicts_with = "wgen_seed")]
+    pub weather: Option<PathBuf>,
+    /// Generate the season's weather from the embedded Ames WGEN parameters with this seed.
+    #[arg(long)]
+    pub wgen_seed: Option<u64>,
+    /// Repair missing or duplicated weather records (each repair is reported) instead of failing.
+    #[arg(long)]
+    pub fill_missing: bool,
+    /// Soil profile file (.SOL). Default: the embedded Clarion loam ISUV950008.
+    #[arg(long)]
+    pub soil: Option<PathBuf>,
+    /// Profile id inside --soil.
+    #[arg(long)]
+    pub profile: Option<String>,
+    /// Cultivar id (with --genotype-dir). Default: the embedded IB1052 "DK 611".
+    #[arg(long)]
+    pub cultivar: Option<String>,
+    /// Folder holding MZCER048.CUL and MZCER048.ECO.
+    #[arg(long)]
+    pub genotype_dir: Option<PathBuf>,
+    /// Simulation start (initial conditions), YYYY-MM-DD. Default: day 115 of the weather year.
+    #[arg(long, value_parser = parse_date)]
+    pub start_date: Option<Date>,
+    /// Planting date, YYYY-MM-DD. Default: day 147 of the start year.
+    #[arg(long, value_parser = parse_date)]
+    pub plant_date: Option<Date>,
+    /// Plant population, plants/m2.
+    #[arg(long, default_value_t = setup::DEFAULT_POPULATION)]
+    pub population: f64,
+    /// Fertilizer as DAP:KG[,DAP:KG...] (days after planting : kg N/ha), or `none`.
+    #[arg(long, default_value = "none")]
+    pub fert: String,
+    /// DSSAT fertilizer material code (FE004 anhydrous ammonia, FE005 urea, FE001 ammonium nitrate...).
+    #[arg(long, default_value = DEFAULT_FERT_MATERIAL)]
+    pub fert_material: String,
+    /// Fertilizer placement depth, cm.
+    #[arg(long, default_value_t = DEFAULT_FERT_DEPTH_CM)]
+    pub fert_depth: f64,
+    /// Climate scenario applied to the weather, e.g. t+2 (°C on Tmax/Tmin), p-35 (% rain), t+2,p-35.
+    #[arg(long, default_value = "none")]
+    pub scenario: String,
+    /// Output format of the summary.
+    #[arg(long, value_enum, default_value_t = Format::Text)]
+    pub format: Format,
+    /// Also write the daily state to this CSV file.
+    #[arg(long)]
+    pub daily: Option<PathBuf>,
+    /// Overwrite an existing --daily file.
+    #[arg(long)]
+    pub force: bool,
+    /// Run every row of this CSV (columns named like the long options, `-` as `_`; must have `id`)
+    /// and print one CSV row per input row to standard output.
+    #[arg(long)]
+    pub batch: Option<PathBuf>,
+    /// Maximum number of threads for --batch (default: all cores).
+    #[arg(long)]
+    pub threads: Option<usize>,
+}
 
-pub fn run(_args: SeasonArgs) -> Result<()> {
-    anyhow::bail!("not implemented yet")
+#[derive(Copy, Clone, Debug, PartialEq, Eq, ValueEnum)]
+pub enum Format {
+    Text,
+    Json,
+    Csv,
+}
+
+fn parse_date(s: &str) -> std::result::Result<Date, String> {
+    Date::parse_iso(s).ok_or_else(|| format!("{s:?} is not a date YYYY-MM-DD"))
+}
+
+pub fn run(args: SeasonArgs) -> Result<()> {
+    let soil = setup::load_soil(args.soil.as_deref(), args.profile.as_deref())?;
+    let cultivar = setup::load_cultivar(args.cultivar.as_deref(), args.genotype_dir.as_deref())?;
+    if let Some(batch) = &args.batch {
+        return run_batch(&args, batch, &soil, &cultivar);
+    }
+    let spec = SeasonSpec {
+        weather: match (&args.weather, args.wgen_seed) {
+            (Some(p), _) => WeatherSource::File(p.clone()),
+            (None, Some(s)) => WeatherSource::Wgen(s),
+            (None, None) => WeatherSource::Wgen(0),
+        },
+        start_date: args.start_date,
+        plant_date: args.plant_date,
+        population_pl_m2: args.population,
+        fert: args.fert.clone(),
+        fert_material: args.fert_material.clone(),
+        fert_depth_cm: args.fert_depth,
+        scenario: setup::parse_scenario(&args.scenario)?,
+    };
+    let (result, daily) = simulate(
+        &spec,
+        &soil,
+        &cultivar,
+        args.fill_missing,
+        args.daily.is_some(),
+    )?;
+    if let Some(path) = &args.daily {
+        write_atomic(path, daily_csv(&daily).as_bytes(), args.force)?;
+    }
+    print!("{}", format_result(&result, args.format));
+    Ok(())
+}
+
+/// Run one season; optionally keep every daily state.
+pub fn simulate(
+    spec: &SeasonSpec,
+    soil: &SoilProfile,
+    cultivar: &(Cultivar, Ecotype),
+    fill_missing: bool,
+    keep_daily: bool,
+) -> Result<(SeasonResult, Vec<DailyState>)> {
+    let weather = setup::load_weather(&spec.weather, spec.scenario.as_ref(), fill_missing)?;
+    let config = setup::sim_config(spec, &weather, soil, cultivar)?;
+    let mut sim = Simulation::new(Arc::new(config), Arc::new(weather))?;
+    let mut daily = Vec::new();
+    while !sim.is_done() {
+        let s = sim.step(0.0);
+        if keep_daily {
+            daily.push(*s);
+        }
+    }
+    Ok((sim.result(), daily))
+}
+
+/// The summary columns, in order (a stable contract).
+pub const RESULT_COLUMNS: [&str; 10] = [
+    "yield_kg_ha",
+    "tops_kg_ha",
+    "anthesis_dap",
+    "maturity_dap",
+    "n_uptake_kg_ha",
+    "n_leached_kg_ha",
+    "lai_max",
+    "rain_mm",
+    "et_mm",
+    "status",
+];
+
+fn result_values(r: &SeasonResult) -> [String; 10] {
+    let opt = |v: Option<i32>| v.map(|d| d.to_string()).unwrap_or_default();
+    [
+        format!("{:.0}", r.yield_kg_ha),
+        format!("{:.0}", r.tops_kg_ha),
+        opt(r.anthesis_dap),
+        opt(r.maturity_dap),
+        format!("{:.1}", r.n_uptake_kg_ha),
+        format!("{:.2}", r.n_leached_kg_ha),
+        format!("{:.2}", r.lai_max),
+        format!("{:.1}", r.rain_mm),
+        format!("{:.1}", r.et_mm),
+        r.status.as_str().to_string(),
+    ]
+}
+
+fn format_result(r: &SeasonResult, format: Format) -> String {
+    match format {
+        Format::Json => {
+            let mut v = serde_json::to_value(r).expect("serialisable");
+            v["status"] = serde_json::Value::String(r.status.as_str().into());
+            serde_json::to_string_pretty(&v).expect("serialisable") + "\n"
+        }
+        Format::Csv => format!(
+            "{}\n{}\n",
+            RESULT_COLUMNS.join(","),
+            result_values(r).join(",")
+        ),
+        Format::Text => RESULT_COLUMNS
+            .iter()
+            .zip(result_values(r))
+            .map(|(k, v)| format!("{k:<16} {v}\n"))
+            .collect(),
+    }
+}
+
+/// The daily state as CSV: one row per simulated day.
+pub fn daily_csv(days: &[DailyState]) -> String {
+    let n = days.iter().map(|d| d.nlayr as usize).max().unwrap_or(0);
+    let mut out = String::from(
+        "date,year,doy,dap,istage,dtt,vstage,xlai,pltpop,topwt,grnwt,rtdep,pcngrn,swfac,turfac,nstres,\
+         rain,srad,tmax,tmin,ep,es,eop,runoff,drain,cumsumfert,tleachd,cleach,tnoxd,trnu,wtnup,wtdep",
+    );
+    for l in 1..=n {
+        out.push_str(&format!(",sw{l}"));
+    }
+    for l in 1..=n {
+        out.push_str(&format!(",no3_{l}"));
+    }
+    for l in 1..=n {
+        out.push_str(&format!(",nh4_{l}"));
+    }
+    out.push('\n');
+    for d in days {
+        out.push_str(&format!(
+            "{},{},{},{},{},{:.3},{:.3},{:.4},{:.2},{:.2},{:.2},{:.2},{:.4},{:.4},{:.4},{:.4},\
+             {:.2},{:.2},{:.2},{:.2},{:.4},{:.4},{:.4},{:.3},{:.3},{:.2},{:.5},{:.5},{:.5},{:.5},{:.4},{:.2}",
+            d.date,
+            d.date.year,
+            d.date.doy,
+            d.dap,
+            d.istage,
+            d.dtt,
+            d.vstage,
+            d.xlai,
+            d.pltpop,
+            d.topwt,
+            d.grnwt,
+            d.rtdep,
+            d.pcngrn,
+            d.swfac,
+            d.turfac,
+            d.nstres,
+            d.rain,
+            d.srad,
+            d.tmax,
+            d.tmin,
+            d.ep,
+            d.es,
+            d.eop,
+            d.runoff,
+            d.drain,
+            d.cumsumfert,
+            d.tleachd,
+            d.cleach,
+            d.tnoxd,
+            d.trnu,
+            d.wtnup,
+            d.wtdep
+        ));
+        for l in 0..n {
+            out.push_str(&format!(",{:.4}", d.sw[l]));
+        }
+        for l in 0..n {
+            out.push_str(&format!(",{:.4}", d.no3[l]));
+        }
+        for l in 0..n {
+            out.push_str(&format!(",{:.4}", d.nh4[l]));
+        }
+        out.push('\n');
+    }
+    out
+}
+
+/// One row of a batch file, after parsing.
+struct BatchRow {
+    id: String,
+    line: usize,
+    spec: Result<SeasonSpec>,
+}
+
+fn run_batch(
+    args: &SeasonArgs,
+    path: &Path,
+    soil: &SoilProfile,
+    cultivar: &(Cultivar, Ecotype),
+) -> Result<()> {
+    let rows = read_batch(path, args)?;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(args.threads.unwrap_or(0))
+        .build()
+        .context("cannot start the thread pool")?;
+    let results: Vec<Result<SeasonResult>> = pool.install(|| {
+        rows.par_iter()
+            .map(|row| match &row.spec {
+                Ok(spec) => simulate(spec, soil, cultivar, args.fill_missing, false).map(|r| r.0),
+                Err(e) => Err(anyhow::anyhow!("{e:#}")),
+            })
+            .collect()
+    });
+    let mut out = String::new();
+    out.push_str(&format!("id,{}\n", RESULT_COLUMNS.join(",")));
+    let mut failed = 0;
+    for (row, result) in rows.iter().zip(&results) {
+        match result {
+            Ok(r) => out.push_str(&format!("{},{}\n", row.id, result_values(r).join(","))),
+            Err(e) => {
+                failed += 1;
+                eprintln!("{}:{}: row id={}: {e:#}", path.display(), row.line, row.id);
+                let mut blanks = vec![String::new(); RESULT_COLUMNS.len() - 1];
+                blanks.push("error".into());
+                out.push_str(&format!("{},{}\n", row.id, blanks.join(",")));
+            }
+        }
+    }
+    print!("{out}");
+    if failed > 0 {
+        bail!(
+            "{failed} of {} batch rows failed (see messages above)",
+            rows.len()
+        );
+    }
+    Ok(())
+}
+
+/// Columns a batch file may have.
+const BATCH_COLUMNS: [&str; 10] = [
+    "id",
+    "weather",
+    "wgen_seed",
+    "start_date",
+    "plant_date",
+    "population",
+    "fert",
+    "fert_material",
+    "fert_depth",
+    "scenario",
+];
+
+fn read_batch(path: &Path, args: &SeasonArgs) -> Result<Vec<BatchRow>> {
+    let mut reader = csv::ReaderBuilder::new()
+        .trim(csv::Trim::All)
+        .flexible(false)
+        .from_path(path)
+        .with_context(|| format!("cannot read batch file {}", path.display()))?;
+    let headers = reader
+        .headers()
+        .with_context(|| format!("{}:1: cannot read the header", path.display()))?
+        .clone();
+    for h in headers.iter() {
+        if !BATCH_COLUMNS.contains(&h) {
+            bail!(
+                "{}:1: unknown column {h:?}; known columns: {}",
+                path.display(),
+                BATCH_COLUMNS.join(", ")
+            );
+        }
+    }
+    if !headers.iter().any(|h| h == "id") {
+        bail!("{}:1: the batch file needs an `id` column", path.display());
+    }
+    let base_dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
+    let mut rows = Vec::new();
+    for (i, record) in reader.records().enumerate() {
+        let line = i + 2;
+        let record =
+            record.with_context(|| format!("{}:{line}: malformed CSV row", path.display()))?;
+        let get = |name: &str| {
+            headers
+                .iter()
+                .position(|h| h == name)
+                .and_then(|k| record.get(k))
+                .filter(|v| !v.is_empty())
+        };
+        let id = get("id").unwrap_or("").to_string();
+        let spec = batch_spec(&get, args, &base_dir);
+        rows.push(BatchRow { id, line, spec });
+    }
+    Ok(rows)
+}
+
+fn batch_spec<'a>(
+    get: &dyn Fn(&str) -> Option<&'a str>,
+    args: &SeasonArgs,
+    base_dir: &Path,
+) -> Result<SeasonSpec> {
+    let date = |name: &str| -> Result<Option<Date>> {
+        get(name)
+            .map(|v| parse_date(v).map_err(|e| anyhow::anyhow!("{name}: {e}")))
+            .transpose()
+    };
+    let weather = match (get("weather"), get("wgen_seed")) {
+        (Some(w), _) => {
+            let p = PathBuf::from(w);
+            let p = if p.is_relative() && !p.exists() {
+                base_dir.join(p)
+            } else {
+                p
+            };
+            WeatherSource::File(p)
+        }
+        (None, Some(s)) => WeatherSource::Wgen(
+            s.parse()
+                .with_context(|| format!("wgen_seed {s:?} is not a whole number"))?,
+        ),
+        (None, None) => match (&args.weather, args.wgen_seed) {
+            (Some(p), _) => WeatherSource::File(p.clone()),
+            (None, s) => WeatherSource::Wgen(s.unwrap_or(0)),
+        },
+    };
+    let population = match get("population") {
+        Some(v) => v
+            .parse()
+            .with_context(|| format!("population {v:?} is not a number"))?,
+        None => args.population,
+    };
+    let fert_depth_cm = match get("fert_depth") {
+        Some(v) => v
+            .parse()
+            .with_context(|| format!("fert_depth {v:?} is not a number"))?,
+        None => args.fert_depth,
+    };
+    Ok(SeasonSpec {
+        weather,
+        start_date: date("start_date")?.or(args.start_date),
+        plant_date: date("plant_date")?.or(args.plant_date),
+        population_pl_m2: population,
+        fert: get("fert").unwrap_or(&args.fert).to_string(),
+        fert_material: get("fert_material")
+            .unwrap_or(&args.fert_material)
+            .to_string(),
+        fert_depth_cm,
+        scenario: setup::parse_scenario(get("scenario").unwrap_or(&args.scenario))?,
+    })
 }

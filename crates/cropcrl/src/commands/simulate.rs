@@ -1,0 +1,369 @@
+//! `cropcrl simulate`: run a policy for N episodes of the fertilization environment.
+
+use crate::setup;
+use anyhow::{bail, Context, Result};
+use clap::{Args, ValueEnum};
+use cropcrl_env::oracle::{Oracle, OracleGrid, OraclePolicy};
+use cropcrl_env::task::{self, FieldSetup, Task};
+use cropcrl_env::{
+    run_episode, ActionSpace, Baseline, CropEnv, EnvConfig, EpisodeSummary, NativeBackend, Policy,
+    RewardWeights,
+};
+use cropcrl_weather::Date;
+use indicatif::{ProgressBar, ProgressStyle};
+use rayon::prelude::*;
+use serde::Serialize;
+use std::path::PathBuf;
+use std::sync::Arc;
+
+/// Run a fertilization policy for N episodes (seasons) and report reward, yield, N and leaching.
+///
+/// Each episode is one season from planting to maturity; the reward is the paper's Eq. 2
+/// (w1*yield - w2*N - w3*leaching). Episode k uses seed S+k. Weather: a fixed year (--weather),
+/// a fresh WGEN Ames year per episode (--wgen, the default), or the tasks of a TOML file (--task).
+///
+/// POLICY: none, farmer[:KG] (one application at planting, default 150), iuaf56, iuaf224
+/// (the IUAF9901 rates, at planting), split[:P:S[:V]] (P at planting + S when VSTAGE reaches V;
+/// default 40:80:6), oracle (the best open-loop schedule of <= 3 applications, knowing the weather).
+///
+///   cropcrl simulate --policy farmer:150 --episodes 100 --seed 1 --scenario t+2 --format json
+///
+///   cropcrl simulate --policy oracle --weather IUAF8301.WTH
+#[derive(Args, Debug)]
+#[command(verbatim_doc_comment)]
+pub struct SimulateArgs {
+    /// The policy to run (see above).
+    #[arg(long, default_value = "none")]
+    pub policy: String,
+    /// Number of episodes (per task).
+    #[arg(long, default_value_t = 1)]
+    pub episodes: u32,
+    /// Seed of the first episode (episode k uses seed + k).
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// A fixed weather year (.WTH): every episode has this weather.
+    #[arg(long, conflicts_with_all = ["wgen", "task"])]
+    pub weather: Option<PathBuf>,
+    /// A fresh WGEN Ames year per episode, from the episode seed (the default).
+    #[arg(long, conflicts_with = "task")]
+    pub wgen: bool,
+    /// Tasks from a TOML file ([[task]] tables: weather, weather_years or wgen, scenario, ...).
+    #[arg(long)]
+    pub task: Option<PathBuf>,
+    /// Repair missing or duplicated weather records instead of failing.
+    #[arg(long)]
+    pub fill_missing: bool,
+    /// Soil profile file (.SOL). Default: the embedded Clarion loam ISUV950008.
+    #[arg(long)]
+    pub soil: Option<PathBuf>,
+    /// Profile id inside --soil.
+    #[arg(long)]
+    pub profile: Option<String>,
+    /// Cultivar id (with --genotype-dir). Default: the embedded IB1052 "DK 611".
+    #[arg(long)]
+    pub cultivar: Option<String>,
+    /// Folder holding MZCER048.CUL and MZCER048.ECO.
+    #[arg(long)]
+    pub genotype_dir: Option<PathBuf>,
+    /// Simulation start, YYYY-MM-DD (its day of year is used for every season). Default: day 115.
+    #[arg(long, value_parser = parse_date)]
+    pub start_date: Option<Date>,
+    /// Planting date, YYYY-MM-DD (its day of year is used). Default: day 147.
+    #[arg(long, value_parser = parse_date)]
+    pub plant_date: Option<Date>,
+    /// Plant population, plants/m2.
+    #[arg(long, default_value_t = setup::DEFAULT_POPULATION)]
+    pub population: f64,
+    /// Climate scenario on the weather, e.g. t+2, p-35, t+2,p-35 (tasks of --task set their own).
+    #[arg(long, default_value = "none")]
+    pub scenario: String,
+    /// Action space the policy acts in: the paper's Discrete(21) (10 kg steps) or continuous 0..200.
+    #[arg(long, value_enum, default_value_t = Actions::Continuous)]
+    pub actions: Actions,
+    /// Truncate seasons that have not matured after this many days after planting.
+    #[arg(long, default_value_t = cropcrl_env::DEFAULT_MAX_DAYS_AFTER_PLANTING)]
+    pub max_days: u32,
+    /// Reward weights w1 (per kg grain), w2 (per kg N), w3 (per kg N leached).
+    #[arg(long, default_value_t = 0.07087)]
+    pub w1: f64,
+    #[arg(long, default_value_t = 0.39)]
+    pub w2: f64,
+    #[arg(long, default_value_t = 1.95)]
+    pub w3: f64,
+    /// Output format.
+    #[arg(long, value_enum, default_value_t = Format::Text)]
+    pub format: Format,
+    /// No progress bar.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+#[derive(Copy, Clone, Debug, PartialEq, Eq, ValueEnum)]
+pub enum Format {
+    Text,
+    Json,
+    Csv,
+}
+
+#[derive(Copy, Clone, Debug, PartialEq, Eq, ValueEnum)]
+pub enum Actions {
+    Discrete,
+    Continuous,
+}
+
+fn parse_date(s: &str) -> std::result::Result<Date, String> {
+    Date::parse_iso(s).ok_or_else(|| format!("{s:?} is not a date YYYY-MM-DD"))
+}
+
+/// One episode in the output.
+#[derive(Debug, Serialize)]
+struct EpisodeRow {
+    task: String,
+    seed: u64,
+    reward: f64,
+    yield_kg_ha: f64,
+    n_applied_kg_ha: f64,
+    n_leached_kg_ha: f64,
+    applications: Vec<(i32, f64)>,
+    status: &'static str,
+}
+
+#[derive(Debug, Serialize)]
+struct Means {
+    reward: f64,
+    yield_kg_ha: f64,
+    n_applied_kg_ha: f64,
+    n_leached_kg_ha: f64,
+}
+
+#[derive(Debug, Serialize)]
+struct Report {
+    policy: String,
+    episodes: Vec<EpisodeRow>,
+    mean: Means,
+}
+
+pub fn run(args: SimulateArgs) -> Result<()> {
+    let baseline: Baseline = if PathBuf::from(&args.policy).is_dir() {
+        bail!(
+            "policy {:?} is a directory: trained policies are run with `cropcrl evaluate`; \
+             `simulate` takes none, farmer[:KG], iuaf56, iuaf224, split[:P:S[:V]], oracle",
+            args.policy
+        )
+    } else {
+        args.policy.parse()?
+    };
+    if args.episodes == 0 {
+        bail!("--episodes must be at least 1");
+    }
+    let tasks = build_tasks(&args)?;
+    let config = EnvConfig {
+        action: match args.actions {
+            Actions::Discrete => ActionSpace::default(),
+            Actions::Continuous => ActionSpace::continuous(),
+        },
+        reward: RewardWeights {
+            yield_per_kg: args.w1,
+            n_per_kg: args.w2,
+            leach_per_kg: args.w3,
+        },
+        max_days_after_planting: args.max_days,
+        ..EnvConfig::default()
+    };
+    let total = tasks.len() as u64 * args.episodes as u64;
+    let bar = if args.quiet {
+        ProgressBar::hidden()
+    } else {
+        ProgressBar::new(total)
+    };
+    bar.set_style(
+        ProgressStyle::with_template("{bar:40} {pos}/{len} episodes {elapsed} (eta {eta})")
+            .expect("valid template"),
+    );
+    let mut rows = Vec::new();
+    for task in tasks {
+        let env = CropEnv::native(task.clone(), &config)?;
+        let results: Vec<Result<EpisodeSummary>> = (0..args.episodes)
+            .into_par_iter()
+            .map(|k| {
+                let seed = args.seed.wrapping_add(k as u64);
+                let mut env = env.clone();
+                let mut policy = make_policy(&baseline, &task, &config)?;
+                let s = run_episode(&mut env, &mut policy, seed)
+                    .with_context(|| format!("task {}, episode seed {seed}", task.name))?;
+                bar.inc(1);
+                Ok(s)
+            })
+            .collect();
+        for r in results {
+            let s = r?;
+            rows.push(EpisodeRow {
+                task: task.name.clone(),
+                seed: s.seed,
+                reward: s.reward,
+                yield_kg_ha: s.yield_kg_ha,
+                n_applied_kg_ha: s.n_applied_kg_ha,
+                n_leached_kg_ha: s.n_leached_kg_ha,
+                applications: s.applications,
+                status: s.status.as_str(),
+            });
+        }
+    }
+    bar.finish_and_clear();
+    let n = rows.len() as f64;
+    let mean = |f: fn(&EpisodeRow) -> f64| rows.iter().map(f).sum::<f64>() / n;
+    let report = Report {
+        policy: args.policy.clone(),
+        mean: Means {
+            reward: mean(|r| r.reward),
+            yield_kg_ha: mean(|r| r.yield_kg_ha),
+            n_applied_kg_ha: mean(|r| r.n_applied_kg_ha),
+            n_leached_kg_ha: mean(|r| r.n_leached_kg_ha),
+        },
+        episodes: rows,
+    };
+    print!("{}", format_report(&report, args.format));
+    Ok(())
+}
+
+fn make_policy(
+    baseline: &Baseline,
+    task: &Arc<Task>,
+    config: &EnvConfig,
+) -> Result<Box<dyn Policy>> {
+    Ok(match baseline.policy() {
+        Some(p) => p,
+        None => {
+            let oracle = Oracle::new(
+                task.clone(),
+                NativeBackend,
+                config.reward,
+                config.max_days_after_planting,
+                oracle_grid(&config.action),
+            )?;
+            Box::new(OraclePolicy::new(oracle))
+        }
+    })
+}
+
+/// The oracle's grid, with amounts the action space can give.
+fn oracle_grid(space: &ActionSpace) -> OracleGrid {
+    let mut grid = OracleGrid::default();
+    grid.amounts_kg_ha
+        .retain(|a| space.largest_within(*a).1 == *a);
+    grid
+}
+
+fn build_tasks(args: &SimulateArgs) -> Result<Vec<Arc<Task>>> {
+    let soil = setup::load_soil(args.soil.as_deref(), args.profile.as_deref())?;
+    let (cultivar, ecotype) =
+        setup::load_cultivar(args.cultivar.as_deref(), args.genotype_dir.as_deref())?;
+    let field = FieldSetup {
+        soil,
+        cultivar,
+        ecotype,
+        population_pl_m2: args.population,
+        start_doy: args
+            .start_date
+            .map(|d| d.doy)
+            .unwrap_or(setup::DEFAULT_START_DOY),
+        plant_doy: args
+            .plant_date
+            .map(|d| d.doy)
+            .unwrap_or(setup::DEFAULT_PLANT_DOY),
+        co2_ppm: None,
+    };
+    if let Some(file) = &args.task {
+        if args.scenario.trim() != "none" {
+            bail!("--scenario cannot be combined with --task (give `scenario` in each [[task]])");
+        }
+        return Ok(task::read_task_file(file, &field)?
+            .into_iter()
+            .map(Arc::new)
+            .collect());
+    }
+    let scenario = setup::parse_scenario(&args.scenario)?;
+    let task = match &args.weather {
+        Some(path) => {
+            let series = setup::load_weather(
+                &setup::WeatherSource::File(path.clone()),
+                None,
+                args.fill_missing,
+            )?;
+            let name = path
+                .file_stem()
+                .map(|s| s.to_string_lossy().into_owned())
+                .unwrap_or_else(|| "weather".into());
+            Task::years(&name, vec![series], scenario, field)?
+        }
+        None => Task::wgen(
+            "wgen-ames",
+            cropcrl_weather::wgen::WgenParams::ames(),
+            cropcrl_weather::Site::ames(),
+            setup::WGEN_YEAR,
+            scenario,
+            field,
+        )?,
+    };
+    Ok(vec![Arc::new(task)])
+}
+
+fn applications_text(apps: &[(i32, f64)]) -> String {
+    apps.iter()
+        .map(|(d, kg)| format!("{d}:{kg}"))
+        .collect::<Vec<_>>()
+        .join(";")
+}
+
+fn format_report(r: &Report, format: Format) -> String {
+    match format {
+        Format::Json => serde_json::to_string_pretty(r).expect("serialisable") + "\n",
+        Format::Csv => {
+            let mut out = String::from(
+                "task,seed,reward,yield_kg_ha,n_applied_kg_ha,n_leached_kg_ha,applications,status\n",
+            );
+            for e in &r.episodes {
+                out.push_str(&format!(
+                    "{},{},{:.4},{:.1},{:.1},{:.3},{},{}\n",
+                    e.task,
+                    e.seed,
+                    e.reward,
+                    e.yield_kg_ha,
+                    e.n_applied_kg_ha,
+                    e.n_leached_kg_ha,
+                    applications_text(&e.applications),
+                    e.status
+                ));
+            }
+            out
+        }
+        Format::Text => {
+            let mut out = format!(
+                "{:<12} {:>6} {:>10} {:>8} {:>7} {:>8}  applications (DAP:kg)\n",
+                "task", "seed", "reward", "yield", "N", "leached"
+            );
+            for e in &r.episodes {
+                out.push_str(&format!(
+                    "{:<12} {:>6} {:>10.2} {:>8.0} {:>7.1} {:>8.2}  {}\n",
+                    e.task,
+                    e.seed,
+                    e.reward,
+                    e.yield_kg_ha,
+                    e.n_applied_kg_ha,
+                    e.n_leached_kg_ha,
+                    applications_text(&e.applications)
+                ));
+            }
+            out.push_str(&format!(
+                "{:<12} {:>6} {:>10.2} {:>8.0} {:>7.1} {:>8.2}\n",
+                "mean",
+                r.episodes.len(),
+                r.mean.reward,
+                r.mean.yield_kg_ha,
+                r.mean.n_applied_kg_ha,
+                r.mean.n_leached_kg_ha
+            ));
+            out
+        }
+    }
+}
