@@ -648,13 +648,18 @@ impl Plant {
     }
 
     /// Book today's N uptake (kg N/ha from the soil) and end the day's integration.
-    pub fn take_up_n(&mut self, growth: &GrowthDay, uptake_kg_ha: f64) {
-        if growth.demand_kg_ha > 0.0 || uptake_kg_ha > 0.0 {
+    /// Returns the N of senesced roots, kg N/ha, and its root N concentration (g N/g), which
+    /// DSSAT returns to the soil organic matter (MZ_NUPTAK `SENESCE`).
+    pub fn take_up_n(&mut self, growth: &GrowthDay, uptake_kg_ha: f64) -> (f64, f64) {
+        let mut root_loss_kg_ha = 0.0;
+        let ranc_before = self.ranc;
+        if growth.demand.total_g() > 0.0 && uptake_kg_ha > 0.0 {
             let per_plant = uptake_kg_ha / (self.plants_m2 * 10.0);
             let ptf = self.tops_fraction();
             // Root turnover 0.5 %/day of root N, g N/plant.
             let root_loss = self.ranc * self.root_wt_g * 0.005;
             let (d_tops, d_roots) = partition_uptake(&growth.demand, per_plant, root_loss, ptf);
+            root_loss_kg_ha = root_loss * self.plants_m2 * 10.0;
             self.stover_n_g += d_tops;
             self.root_n_g += d_roots;
             if self.stover_wt_g > 0.0 {
@@ -663,10 +668,11 @@ impl Plant {
             if self.root_wt_g > 0.0 {
                 self.ranc = self.root_n_g / (self.root_wt_g * 0.99);
             }
-            self.n_uptake_today_kg_ha = uptake_kg_ha;
-            self.n_uptake_cum_kg_ha += uptake_kg_ha;
         }
+        self.n_uptake_today_kg_ha = uptake_kg_ha;
+        self.n_uptake_cum_kg_ha += uptake_kg_ha;
         self.integrate();
+        (root_loss_kg_ha, ranc_before)
     }
 
     fn tops_fraction(&self) -> f64 {

@@ -71,12 +71,26 @@ fn extra_n_through_step_is_applied_and_counted() {
 
 #[test]
 fn simulation_is_a_small_send_value() {
+    use cropcrl_crop::soil_nitrogen::SoilNitrogen;
+    use cropcrl_crop::soil_temperature::SoilTemperature;
+    use cropcrl_crop::soil_water::SoilWater;
+    use std::mem::size_of;
     fn is_send<T: Send + Clone>() {}
     is_send::<Simulation>();
-    let plant = std::mem::size_of::<Plant>();
-    let sim = std::mem::size_of::<Simulation>();
-    let state = std::mem::size_of::<DailyState>();
-    eprintln!("size_of Plant {plant} B, DailyState {state} B, Simulation {sim} B");
-    assert!(plant <= 2048, "plant state {plant} B");
-    assert!(sim <= 4096 + state, "per-step state {sim} B");
+    let plant = size_of::<Plant>();
+    let sim = size_of::<Simulation>();
+    let soil = size_of::<SoilNitrogen>() + size_of::<SoilWater>() + size_of::<SoilTemperature>();
+    let state = size_of::<DailyState>();
+    eprintln!(
+        "size_of Plant {plant} B, soil components {soil} B, DailyState {state} B, Simulation {sim} B"
+    );
+    // The plant and the engine's own bookkeeping stay within 2 KiB; the whole per-step value
+    // (with the soil components and the reported DailyState) stays a few KiB, no heap.
+    assert!(plant <= 1024, "plant state {plant} B");
+    assert!(
+        sim - soil - state <= 2048,
+        "engine + plant {} B",
+        sim - soil - state
+    );
+    assert!(sim <= 8192, "per-step state {sim} B");
 }

@@ -146,7 +146,7 @@ pub fn potential_season(w: &WeatherSeries, year: i32, plants_m2: f64) -> Potenti
         };
         let g = plant.grow(&pd, &params, &layers, &sw);
         if g.grew {
-            plant.take_up_n(&g, g.demand_kg_ha);
+            let _ = plant.take_up_n(&g, g.demand_kg_ha);
         }
         last_doy = date.doy;
         if plant.phenology.is_mature() || dap > 250 {
