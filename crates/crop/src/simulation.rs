@@ -471,8 +471,13 @@ impl Simulation {
         if total <= 0.0 {
             return;
         }
-        for l in 0..layers.n {
-            let n = n_kg_ha * rlv[l] * layers.thickness_cm[l] / total;
+        for (l, (&rlv_l, &dz)) in rlv
+            .iter()
+            .zip(&layers.thickness_cm)
+            .enumerate()
+            .take(layers.n)
+        {
+            let n = n_kg_ha * rlv_l * dz / total;
             if n > 0.0 {
                 let dry_matter = if ranc > 0.0 {
                     n / ranc
