@@ -3,7 +3,9 @@
 //! WGEN Ames years, auto-reset included.
 //!
 //! `cargo bench -p cropcrl-env --bench vec_env` (native simulator);
-//! `CROPCRL_BENCH_BACKEND=toy cargo bench ...` for the env machinery alone.
+//! `CROPCRL_BENCH_BACKEND=toy cargo bench ...` for the env machinery alone;
+//! `CROPCRL_BENCH_TASK=fixed` for one fixed (generated) year instead of a fresh WGEN year per
+//! episode (which costs a year of weather generation at every auto-reset).
 //! Threads: rayon's default (all cores), or `RAYON_NUM_THREADS=2`.
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
@@ -11,10 +13,27 @@ use cropcrl_env::toy::ToyBackend;
 use cropcrl_env::{Action, Backend, CropEnv, EnvConfig, NativeBackend, Task, VecEnv};
 use std::sync::Arc;
 
+fn task() -> (Task, &'static str) {
+    if std::env::var("CROPCRL_BENCH_TASK").as_deref() == Ok("fixed") {
+        let year = cropcrl_weather::wgen::generate(
+            &cropcrl_weather::wgen::WgenParams::ames(),
+            &cropcrl_weather::Site::ames(),
+            2001,
+            1,
+            1,
+        );
+        let t = Task::years("fixed", vec![year], None, Default::default()).expect("task");
+        (t, "fixed")
+    } else {
+        (Task::ames_wgen(), "wgen")
+    }
+}
+
 fn bench_backend<B: Backend + 'static>(c: &mut Criterion, backend: B) {
-    let task = Arc::new(Task::ames_wgen());
+    let (task, kind) = task();
+    let task = Arc::new(task);
     let env = CropEnv::new(task, backend.clone(), &EnvConfig::default()).expect("env");
-    let mut group = c.benchmark_group(format!("vec_env_{}", backend.name()));
+    let mut group = c.benchmark_group(format!("vec_env_{}_{kind}", backend.name()));
     for n in [1usize, 64, 1024] {
         let mut venv = VecEnv::new(env.clone(), n).expect("vec env");
         venv.reset(1).expect("reset");

@@ -33,7 +33,6 @@ pub mod error;
 pub mod model;
 pub mod observation;
 pub mod oracle;
-mod pending;
 pub mod policy;
 pub mod reward;
 pub mod task;

@@ -28,8 +28,8 @@
 //! ```
 
 use crate::error::EnvError;
-pub use crate::pending::Scenario;
 use cropcrl_crop::{Cultivar, Ecotype, Management, SimConfig, SoilProfile};
+pub use cropcrl_weather::scenario::Scenario;
 use cropcrl_weather::wgen::{self, WgenParams};
 use cropcrl_weather::wth::{self, MissingPolicy, ReadOptions};
 use cropcrl_weather::{Date, Site, WeatherSeries};
@@ -192,7 +192,7 @@ impl Task {
     pub fn ames_wgen() -> Task {
         Task::wgen(
             "wgen-ames",
-            crate::pending::ames_params(),
+            WgenParams::ames(),
             Site::ames(),
             DEFAULT_WGEN_YEAR,
             None,
@@ -394,7 +394,7 @@ impl TaskSpec {
                     .map_err(|e| err(format!("cannot read {}: {e}", path.display())))?;
                 WgenParams::from_toml(&text).map_err(|e| err(format!("{}: {e}", path.display())))?
             }
-            None => crate::pending::ames_params(),
+            None => WgenParams::ames(),
         };
         Task::wgen(
             &name,
