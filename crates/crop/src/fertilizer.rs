@@ -83,7 +83,7 @@ pub fn check_material(material: &str) -> Result<NForms, String> {
 /// Layer receiving a fertilizer placed at `depth_cm` (DSSAT IDLAYR: first layer whose bottom is
 /// at or below the depth; the last layer if deeper; the top layer for surface placement).
 pub fn placement_layer(layers: &SoilLayers, depth_cm: f64) -> usize {
-    if depth_cm <= 0.0 {
+    if depth_cm.is_nan() || depth_cm <= 0.0 {
         0
     } else {
         layers.layer_at(depth_cm)

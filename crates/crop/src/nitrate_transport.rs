@@ -33,7 +33,10 @@ pub fn move_with_water(
     flux_down_mm: &[f64; MAX_LAYERS],
     flux_up_mm: &[f64; MAX_LAYERS],
 ) -> f64 {
-    let n = layers.n;
+    let n = layers.n.min(MAX_LAYERS);
+    if n == 0 {
+        return 0.0;
+    }
     let mut down = [0.0; MAX_LAYERS];
     let mut up = [0.0; MAX_LAYERS];
     let mut down_sat_above = 0.0;

@@ -106,6 +106,14 @@ fn fertilizer_materials_and_placement() {
     );
     soil_n.apply_fertilizer(&layers, -5.0, "FE005", 0.0);
     assert_eq!(soil_n.totals.fertilizer_kg_ha, 140.0);
+    soil_n.apply_fertilizer(&layers, f64::NAN, "FE004", 20.0);
+    soil_n.apply_fertilizer(&layers, 10.0, "FE004", f64::NAN);
+    assert_eq!(
+        soil_n.pending_nh4_kg_ha[0],
+        10.0 + 20.0,
+        "NaN depth goes to the surface layer"
+    );
+    assert_eq!(soil_n.totals.fertilizer_kg_ha, 150.0);
     let err = check_material("FE999").unwrap_err();
     assert!(err.contains("FE999"), "{err}");
     assert!(check_material("FE010").is_ok());
