@@ -37,7 +37,9 @@ impl NFactors {
     /// CERES-Maize N deficiency factors (MZ_NFACTO).
     pub fn from_concentrations(tanc: f64, tcnp: f64, tmnc: f64) -> NFactors {
         let nfac = (1.0 - (tcnp - tanc) / (tcnp - tmnc)).clamp(0.001, 1.0);
-        let agefac = (2.0 * nfac).min(1.0);
+        // AGEFAC = NFAC. (A CERES-Maize port elsewhere uses min(2 NFAC, 1); DSSAT 4.8's daily LAI
+        // under N stress, e.g. 1999 without N, follows AGEFAC = NFAC.)
+        let agefac = nfac;
         let nstres = if nfac > 0.5 {
             0.4 * nfac + 0.6
         } else {
@@ -136,6 +138,7 @@ mod tests {
         let half = NFactors::from_concentrations(0.025, 0.04, 0.01);
         assert!((half.nfac - 0.5).abs() < 1e-12);
         assert!((half.nstres - 0.8).abs() < 1e-12);
+        assert!((half.agefac - 0.5).abs() < 1e-12);
         assert!((half.ndef3 - 0.7).abs() < 1e-12);
         let starved = NFactors::from_concentrations(0.0, 0.04, 0.01);
         assert!(starved.nfac >= 0.001 && starved.nstres < 0.21);
