@@ -80,10 +80,10 @@ fn season_1999_n150_follows_dssat_daily_trajectory() {
     assert_eq!(res.status, SeasonStatus::Matured);
     assert_eq!(res.anthesis_dap, Some(70));
     assert_eq!(res.maturity_dap, Some(155));
-    assert!(r_v < 0.5, "VSTAGE RMSE {r_v}");
-    assert!(r_lai < 0.5, "LAI RMSE {r_lai}");
-    assert!(r_tops < 1500.0, "tops RMSE {r_tops}");
-    assert!(r_grain < 1200.0, "grain RMSE {r_grain}");
+    assert!(r_v < 0.25, "VSTAGE RMSE {r_v}");
+    assert!(r_lai < 0.2, "LAI RMSE {r_lai}");
+    assert!(r_tops < 600.0, "tops RMSE {r_tops}");
+    assert!(r_grain < 400.0, "grain RMSE {r_grain}");
 }
 
 #[test]
@@ -92,8 +92,8 @@ fn unfertilized_and_1983_seasons_follow_dssat_daily_trajectory() {
         let ([r_lai, r_v, r_tops, r_grain], res) = compare_daily(year, n);
         assert_eq!(res.status, SeasonStatus::Matured);
         assert!(r_v < 0.5, "{year} N{n}: VSTAGE RMSE {r_v}");
-        assert!(r_lai < 1.0, "{year} N{n}: LAI RMSE {r_lai}");
-        assert!(r_tops < 3000.0, "{year} N{n}: tops RMSE {r_tops}");
-        assert!(r_grain < 2000.0, "{year} N{n}: grain RMSE {r_grain}");
+        assert!(r_lai < 0.4, "{year} N{n}: LAI RMSE {r_lai}");
+        assert!(r_tops < 1500.0, "{year} N{n}: tops RMSE {r_tops}");
+        assert!(r_grain < 800.0, "{year} N{n}: grain RMSE {r_grain}");
     }
 }

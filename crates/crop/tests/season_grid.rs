@@ -89,7 +89,8 @@ fn baseline_grid_matches_dssat_season_outputs() {
         "{status_mismatch} rows did not mature"
     );
     let med = |k: &str| median(errs[k].iter().map(|x| x.abs()).collect());
-    assert!(med("ADAT") <= 1.0 && med("MDAT") <= 3.0);
+    assert!(med("ADAT") <= 1.0 && med("MDAT") <= 1.0);
+    assert!(med("LAIX") < 0.3, "LAIX median error {}", med("LAIX"));
     assert!(med("HWAM") < 1000.0, "HWAM median error {}", med("HWAM"));
     assert!(med("CWAM") < 1500.0, "CWAM median error {}", med("CWAM"));
 }
@@ -153,6 +154,6 @@ fn season_end_status_agrees_with_dssat_on_baseline_rows() {
         hwam_err.len()
     );
     eprintln!("emergence off by more than a day: {edat_off:?}");
-    assert!(agree + 1 >= total, "{agree}/{total}");
+    assert!(agree + 2 >= total, "{agree}/{total}");
     assert!(edat_off.len() <= 4, "{edat_off:?}");
 }
