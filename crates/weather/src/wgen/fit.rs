@@ -15,6 +15,10 @@ use crate::date::days_in_year;
 use crate::{DailyWeather, Date, WeatherSeries};
 
 /// Choices of the fit. The defaults are those of the embedded Ames table.
+///
+/// Mean curves are fitted to the twelve monthly means (see `fit_monthly_means`); with six
+/// harmonics (13 coefficients for 12 means) the curve passes through every monthly mean, with
+/// fewer it is smoother and misses them (five: Ames February wet-day Tmax 0.6 °C off).
 #[derive(Debug, Clone, PartialEq)]
 pub struct FitOptions {
     /// Harmonics of the seasonal mean curves.
@@ -30,7 +34,7 @@ pub struct FitOptions {
 impl Default for FitOptions {
     fn default() -> Self {
         FitOptions {
-            mean_harmonics: 3,
+            mean_harmonics: 6,
             sd_harmonics: 2,
             wet_threshold_mm: 0.1,
             min_wet_days_per_month: 10,
@@ -145,6 +149,7 @@ pub fn fit_with(series: &[WeatherSeries], opts: &FitOptions) -> Result<WgenParam
         tmin_c,
         srad_mj_m2,
         residuals,
+        site: Some(site.clone()),
     })
 }
 
@@ -272,14 +277,11 @@ fn fit_curves(
     let curve_err = |c: usize| FitError::Curve {
         what: format!("{what}{}", ["", " on wet days"][c.min(1)]),
     };
-    let mut mean_fit: Vec<CurveFitter> = (0..n_class)
-        .map(|_| CurveFitter::new(opts.mean_harmonics))
-        .collect();
-    for_each_day(series, |d| {
-        mean_fit[class(d)].add(day_angle(d.date.year, d.date.doy), value(d))
-    });
     let means: Vec<SeasonalCurve> = (0..n_class)
-        .map(|c| mean_fit[c].solve().ok_or_else(|| curve_err(c)))
+        .map(|c| {
+            fit_monthly_means(series, opts.mean_harmonics, |d| class(d) == c, value)
+                .ok_or_else(|| curve_err(c))
+        })
         .collect::<Result<_, _>>()?;
     let mut var_fit: Vec<CurveFitter> = (0..n_class)
         .map(|_| CurveFitter::new(opts.sd_harmonics))
@@ -302,6 +304,45 @@ fn fit_curves(
         sd_dry: sds[0].clone(),
         sd_wet: sds[wet_i].clone(),
     })
+}
+
+/// Fourier mean curve whose averages over each calendar month match the observed monthly
+/// means of the selected days (weighted least squares on the twelve monthly means, Epstein
+/// 1991, J. Climate 4:365). A least-squares fit to the single days instead leaves the curve's
+/// monthly averages off the observed ones by up to 0.35 °C on Ames (day-to-day noise that no
+/// smooth curve follows); WGEN is asked to reproduce monthly means, so they are fitted directly.
+fn fit_monthly_means(
+    series: &[WeatherSeries],
+    harmonics: usize,
+    selected: impl Fn(&DailyWeather) -> bool,
+    value: fn(&DailyWeather) -> f64,
+) -> Option<SeasonalCurve> {
+    let mut fitter = CurveFitter::new(harmonics);
+    let k = 1 + 2 * harmonics;
+    let mut basis_sum = vec![vec![0.0; k]; 12];
+    let mut value_sum = [0.0; 12];
+    let mut n = [0usize; 12];
+    for_each_day(series, |d| {
+        if !selected(d) {
+            return;
+        }
+        let m = d.date.month() as usize - 1;
+        for (acc, b) in basis_sum[m]
+            .iter_mut()
+            .zip(fitter.basis(day_angle(d.date.year, d.date.doy)))
+        {
+            *acc += b;
+        }
+        value_sum[m] += value(d);
+        n[m] += 1;
+    });
+    for m in 0..12 {
+        if n[m] > 0 {
+            let mean_basis: Vec<f64> = basis_sum[m].iter().map(|b| b / n[m] as f64).collect();
+            fitter.add_mean(&mean_basis, value_sum[m] / n[m] as f64, n[m]);
+        }
+    }
+    fitter.solve_min_norm()
 }
 
 /// A Fourier curve of the standard deviation: least squares on sqrt(variance curve) over a year

@@ -75,7 +75,8 @@ impl CurveFitter {
         }
     }
 
-    fn basis(&self, angle: f64) -> Vec<f64> {
+    /// The basis functions `[1, cos w, sin w, cos 2w, ...]` at `angle`.
+    pub fn basis(&self, angle: f64) -> Vec<f64> {
         let mut x = Vec::with_capacity(1 + 2 * self.harmonics);
         x.push(1.0);
         for k in 1..=self.harmonics {
@@ -99,6 +100,22 @@ impl CurveFitter {
         self.count += 1;
     }
 
+    /// Add one averaged observation with weight `n`: `mean_basis` is the mean of
+    /// [`CurveFitter::basis`] over the `n` days averaged, `mean_value` their mean value. The
+    /// fitted curve then matches such means (e.g. monthly means, after Epstein 1991).
+    pub fn add_mean(&mut self, mean_basis: &[f64], mean_value: f64, n: usize) {
+        let k = mean_basis.len();
+        assert_eq!(k, 1 + 2 * self.harmonics, "basis length");
+        let w = n as f64;
+        for i in 0..k {
+            self.xty[i] += w * mean_basis[i] * mean_value;
+            for j in 0..k {
+                self.xtx[i * k + j] += w * mean_basis[i] * mean_basis[j];
+            }
+        }
+        self.count += 1;
+    }
+
     /// Number of observations added.
     pub fn count(&self) -> usize {
         self.count
@@ -108,11 +125,30 @@ impl CurveFitter {
     /// (too few, or all at the same time of year).
     pub fn solve(&self) -> Option<SeasonalCurve> {
         let n = 1 + 2 * self.harmonics;
-        if self.count < 2 * n {
+        if self.count < n {
             return None;
         }
         solve_linear(self.xtx.clone(), self.xty.clone(), n)
             .map(|coefficients| SeasonalCurve { coefficients })
+    }
+}
+
+impl CurveFitter {
+    /// Like [`CurveFitter::solve`], also when there are fewer (averaged) observations than
+    /// coefficients: the smallest-norm curve that fits them (a ridge of 1e-9 of the largest
+    /// diagonal term picks it). Twelve monthly means and six harmonics (13 coefficients) give a
+    /// curve through every monthly mean (Epstein 1991).
+    pub fn solve_min_norm(&self) -> Option<SeasonalCurve> {
+        let n = 1 + 2 * self.harmonics;
+        if self.count == 0 {
+            return None;
+        }
+        let mut xtx = self.xtx.clone();
+        let ridge = 1e-9 * (0..n).map(|i| xtx[i * n + i]).fold(0.0, f64::max);
+        for i in 0..n {
+            xtx[i * n + i] += ridge;
+        }
+        solve_linear(xtx, self.xty.clone(), n).map(|coefficients| SeasonalCurve { coefficients })
     }
 }
 

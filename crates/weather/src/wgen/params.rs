@@ -4,6 +4,7 @@
 use super::fourier::SeasonalCurve;
 use super::matrix3::{cholesky, Mat3};
 use crate::date::{days_in_month, Date};
+use crate::Site;
 use serde::{Deserialize, Serialize};
 
 /// Rain occurrence and amount of one calendar month.
@@ -113,6 +114,9 @@ pub struct WgenParams {
     pub srad_mj_m2: ConditionedCurves,
     /// Day-to-day and cross correlation of the three residuals.
     pub residuals: ResidualModel,
+    /// The station the parameters were fitted at (that of the first series), if known.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub site: Option<Site>,
 }
 
 /// Parameters that cannot drive the generator, naming the offending field.
@@ -131,7 +135,17 @@ fn invalid(field: impl Into<String>, message: impl Into<String>) -> ParamsError 
     }
 }
 
+/// The embedded Ames table: fitted by our own `fit` (see the header of `ames.toml` for the
+/// exact command and files).
+const AMES_TOML: &str = include_str!("ames.toml");
+
 impl WgenParams {
+    /// WGEN parameters of Ames, Iowa (IUAF), fitted to the whole years of the shared DSSAT
+    /// weather files 1980-1999 that can be fitted (the header of `wgen/ames.toml` lists them).
+    pub fn ames() -> WgenParams {
+        WgenParams::from_toml(AMES_TOML).expect("the embedded ames.toml is valid (tested)")
+    }
+
     /// Read parameters from TOML text and check them.
     pub fn from_toml(text: &str) -> Result<WgenParams, ParamsError> {
         let p: WgenParams = toml::from_str(text).map_err(|e| ParamsError::Toml(e.to_string()))?;

@@ -72,6 +72,7 @@ pub fn synthetic_params() -> WgenParams {
             a,
             b,
         },
+        site: None,
     }
 }
 
