@@ -94,3 +94,60 @@ fn simulation_is_a_small_send_value() {
     );
     assert!(sim <= 8192, "per-step state {sim} B");
 }
+
+/// Two years of mild constant weather at Ames, starting on 1 January 1999.
+fn mild_weather() -> Arc<cropcrl_weather::WeatherSeries> {
+    use cropcrl_weather::{DailyWeather, Date, Site, WeatherSeries};
+    let mut date = Date::new(1999, 1).unwrap();
+    let mut days = Vec::new();
+    for _ in 0..730 {
+        days.push(DailyWeather {
+            date,
+            srad_mj_m2: 18.0,
+            tmax_c: 24.0,
+            tmin_c: 12.0,
+            rain_mm: if date.doy % 4 == 0 { 8.0 } else { 0.0 },
+            dewp_c: None,
+            wind_km_d: None,
+            par_mol_m2: None,
+            rhum_pct: None,
+        });
+        date = date.succ();
+    }
+    Arc::new(WeatherSeries::new(Site::ames(), days).unwrap())
+}
+
+#[test]
+fn a_season_that_never_matures_is_truncated_at_the_day_limit() {
+    let w = mild_weather();
+    let base = reference_config(&w, 1999, 7.5, 150.0);
+    let mut config = (*base).clone();
+    config.cultivar.p5 = 50_000.0;
+    let mut sim = Simulation::new(Arc::new(config), w).unwrap();
+    let mut days = 0;
+    while !sim.is_done() {
+        sim.step(0.0);
+        days += 1;
+    }
+    assert_eq!(sim.status(), SeasonStatus::Truncated);
+    assert_eq!(days, cropcrl_crop::simulation::MAX_SEASON_DAYS);
+    assert!(sim.result().maturity_dap.is_none());
+}
+
+#[test]
+fn bad_set_ups_are_refused_with_the_reason() {
+    use cropcrl_crop::SimError;
+    let w = mild_weather();
+    let base = reference_config(&w, 1999, 7.5, 0.0);
+    let mut zero_pop = (*base).clone();
+    zero_pop.management.population_pl_m2 = 0.0;
+    match Simulation::new(Arc::new(zero_pop), w.clone()) {
+        Err(SimError::InvalidParameter { name, .. }) => assert_eq!(name, "population_pl_m2"),
+        other => panic!("expected InvalidParameter, got {:?}", other.map(|_| ())),
+    }
+    let late = Arc::new(weather(1999));
+    let mut early_start = (*base).clone();
+    early_start.management.start_date = cropcrl_weather::Date::new(1998, 300).unwrap();
+    let err = Simulation::new(Arc::new(early_start), late).err().unwrap();
+    assert!(matches!(err, SimError::WeatherStartsLate { .. }), "{err}");
+}
