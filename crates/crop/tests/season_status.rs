@@ -106,7 +106,7 @@ fn mild_weather() -> Arc<cropcrl_weather::WeatherSeries> {
             srad_mj_m2: 18.0,
             tmax_c: 24.0,
             tmin_c: 12.0,
-            rain_mm: if date.doy % 4 == 0 { 8.0 } else { 0.0 },
+            rain_mm: if date.doy.is_multiple_of(4) { 8.0 } else { 0.0 },
             dewp_c: None,
             wind_km_d: None,
             par_mol_m2: None,
