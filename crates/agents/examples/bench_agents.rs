@@ -7,12 +7,15 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             opts.threads = v.parse()?;
         } else if let Some(v) = arg.strip_prefix("--updates=") {
             opts.updates = v.parse()?;
+        } else if arg == "--updates-only" {
+            opts.updates_only = true;
         } else if arg == "--no-reference" {
             opts.include_reference = false;
         } else {
             return Err(format!("unknown argument {arg}").into());
         }
     }
+    cropcrl_agents::bench::configure_cpu_threads(opts.threads);
     for line in cropcrl_agents::bench::run(&opts)? {
         println!("{line}");
     }

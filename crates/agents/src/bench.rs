@@ -11,6 +11,22 @@ use crate::error::{AgentError, Result};
 use crate::fisher::{diagonal_fisher, log_prob_of_greedy};
 use crate::network::{GruBackend, WindowNet};
 
+/// Sets candle's thread counts for this process unless the user set them: `threads` for
+/// matrix products (`RAYON_NUM_THREADS`, read by candle on every matmul; without it candle
+/// re-reads /proc/cpuinfo each time) and 1 for candle's element-wise barrier pool
+/// (`CANDLE_NUM_THREADS`, whose spinning workers only cost time on tensors this small).
+/// Call at program start, before any tensor operation and before other threads exist.
+pub fn configure_cpu_threads(threads: usize) {
+    for (key, value) in [
+        ("RAYON_NUM_THREADS", threads.max(1)),
+        ("CANDLE_NUM_THREADS", 1),
+    ] {
+        if std::env::var_os(key).is_none() {
+            std::env::set_var(key, value.to_string());
+        }
+    }
+}
+
 /// One benchmark figure.
 #[derive(Clone, Debug, PartialEq)]
 pub struct BenchLine {
@@ -38,6 +54,8 @@ pub struct BenchOptions {
     pub fisher_windows: usize,
     /// Also time candle's own GRU (the reference path).
     pub include_reference: bool,
+    /// Only the DQN update figure(s).
+    pub updates_only: bool,
 }
 
 impl Default for BenchOptions {
@@ -49,6 +67,7 @@ impl Default for BenchOptions {
             updates: 300,
             fisher_windows: 10_000,
             include_reference: true,
+            updates_only: false,
         }
     }
 }
@@ -136,6 +155,9 @@ pub fn run(opts: &BenchOptions) -> Result<Vec<BenchLine>> {
             value: ups,
             unit: "updates/s",
         });
+    }
+    if opts.updates_only {
+        return Ok(lines);
     }
     let single = fused.online().try_clone()?.with_threads(1);
     let act_agent = fused;

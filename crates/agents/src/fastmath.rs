@@ -8,9 +8,13 @@ pub(crate) fn exp(x: f32) -> f32 {
     const LOG2E: f32 = std::f32::consts::LOG2_E;
     const C1: f32 = 0.693_359_4;
     const C2: f32 = -2.121_944_4e-4;
-    let x = x.clamp(-87.0, 88.0);
+    // max/min (not clamp) also map NaN into the range, so the conversion below is defined
+    #[allow(clippy::manual_clamp)] // clamp would keep NaN
+    let x = x.max(-87.0).min(88.0);
     let fx = x * LOG2E + 0.5;
-    let mut n = (fx as i32) as f32;
+    // SAFETY: |fx| <= 128, representable in i32 (plain `as` would add saturation checks
+    // that keep the loop from vectorising).
+    let mut n = unsafe { fx.to_int_unchecked::<i32>() } as f32;
     if n > fx {
         n -= 1.0; // floor for negative values
     }
@@ -22,7 +26,8 @@ pub(crate) fn exp(x: f32) -> f32 {
     p = p * r + 1.666_666_5e-1;
     p = p * r + 0.5;
     let poly = p * r * r + r + 1.0;
-    let scale = f32::from_bits(((n as i32 + 127) as u32) << 23);
+    // SAFETY: n is an integer in [-126, 128]
+    let scale = f32::from_bits(((unsafe { n.to_int_unchecked::<i32>() } + 127) as u32) << 23);
     poly * scale
 }
 

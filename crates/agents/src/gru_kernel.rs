@@ -52,6 +52,55 @@ pub(crate) struct GruGrads {
     pub d_b_hh: Vec<f32>,
 }
 
+/// Gates of one row: writes r, z, n, ghn (`Whn h + bhn`) and the new state. Written as
+/// zipped slice iterators (no bounds checks) so that every loop vectorises.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn gate_row(
+    gi: &[f32],
+    gh: &[f32],
+    b_hh: &[f32],
+    hp: &[f32],
+    ho: &mut [f32],
+    r_out: &mut [f32],
+    z_out: &mut [f32],
+    n_out: &mut [f32],
+    ghn_out: &mut [f32],
+) {
+    let h = ho.len();
+    let (gi_r, gi_zn) = gi[..3 * h].split_at(h);
+    let (gi_z, gi_n) = gi_zn.split_at(h);
+    let (gh_r, gh_zn) = gh[..3 * h].split_at(h);
+    let (gh_z, gh_n) = gh_zn.split_at(h);
+    let (b_r, b_zn) = b_hh[..3 * h].split_at(h);
+    let (b_z, b_n) = b_zn.split_at(h);
+    for (((r, a), g), b) in r_out[..h].iter_mut().zip(gi_r).zip(gh_r).zip(b_r) {
+        *r = sigmoid(a + g + b);
+    }
+    for (((z, a), g), b) in z_out[..h].iter_mut().zip(gi_z).zip(gh_z).zip(b_z) {
+        *z = sigmoid(a + g + b);
+    }
+    for ((c, g), b) in ghn_out[..h].iter_mut().zip(gh_n).zip(b_n) {
+        *c = g + b;
+    }
+    for (((n, a), r), c) in n_out[..h]
+        .iter_mut()
+        .zip(gi_n)
+        .zip(&r_out[..h])
+        .zip(&ghn_out[..h])
+    {
+        *n = tanh(a + r * c);
+    }
+    for (((o, n), z), p) in ho
+        .iter_mut()
+        .zip(&n_out[..h])
+        .zip(&z_out[..h])
+        .zip(&hp[..h])
+    {
+        *o = n + z * (p - n);
+    }
+}
+
 dispatch_simd! {
     /// One step's gates for all rows, without keeping a tape.
     fn gates_forward(
@@ -59,19 +108,22 @@ dispatch_simd! {
         h_prev: &[f32], h_out: &mut [f32]
     ) {
         let h3 = 3 * hidden;
-        let rows = h_out.len() / hidden;
-        for b in 0..rows {
-            let gi = &gi_step[b * gi_stride..b * gi_stride + h3];
-            let gh = &gh[b * h3..(b + 1) * h3];
-            let hp = &h_prev[b * hidden..(b + 1) * hidden];
-            let ho = &mut h_out[b * hidden..(b + 1) * hidden];
-            for j in 0..hidden {
-                let r = sigmoid(gi[j] + gh[j] + b_hh[j]);
-                let z = sigmoid(gi[hidden + j] + gh[hidden + j] + b_hh[hidden + j]);
-                let ghn = gh[2 * hidden + j] + b_hh[2 * hidden + j];
-                let n = tanh(gi[2 * hidden + j] + r * ghn);
-                ho[j] = n + z * (hp[j] - n);
-            }
+        let mut scratch = vec![0.0f32; 4 * hidden];
+        let (r, rest) = scratch.split_at_mut(hidden);
+        let (z, rest) = rest.split_at_mut(hidden);
+        let (n, ghn) = rest.split_at_mut(hidden);
+        for (b, ho) in h_out.chunks_exact_mut(hidden).enumerate() {
+            gate_row(
+                &gi_step[b * gi_stride..b * gi_stride + h3],
+                &gh[b * h3..(b + 1) * h3],
+                b_hh,
+                &h_prev[b * hidden..(b + 1) * hidden],
+                ho,
+                r,
+                z,
+                n,
+                ghn,
+            );
         }
     }
 }
@@ -85,28 +137,19 @@ dispatch_simd! {
         r_t: &mut [f32], z_t: &mut [f32], n_t: &mut [f32], ghn_t: &mut [f32]
     ) {
         let h3 = 3 * hidden;
-        let rows = h_out.len() / hidden;
-        for b in 0..rows {
-            let gi = &gi_step[b * gi_stride..b * gi_stride + h3];
-            let gh = &gh[b * h3..(b + 1) * h3];
-            let hp = &h_prev[b * hidden..(b + 1) * hidden];
-            let ho = &mut h_out[b * hidden..(b + 1) * hidden];
+        for (b, ho) in h_out.chunks_exact_mut(hidden).enumerate() {
             let o = b * tape_stride;
-            let rr = &mut r_t[o..o + hidden];
-            let zz = &mut z_t[o..o + hidden];
-            let nn = &mut n_t[o..o + hidden];
-            let gg = &mut ghn_t[o..o + hidden];
-            for j in 0..hidden {
-                let r = sigmoid(gi[j] + gh[j] + b_hh[j]);
-                let z = sigmoid(gi[hidden + j] + gh[hidden + j] + b_hh[hidden + j]);
-                let ghn = gh[2 * hidden + j] + b_hh[2 * hidden + j];
-                let n = tanh(gi[2 * hidden + j] + r * ghn);
-                ho[j] = n + z * (hp[j] - n);
-                rr[j] = r;
-                zz[j] = z;
-                nn[j] = n;
-                gg[j] = ghn;
-            }
+            gate_row(
+                &gi_step[b * gi_stride..b * gi_stride + h3],
+                &gh[b * h3..(b + 1) * h3],
+                b_hh,
+                &h_prev[b * hidden..(b + 1) * hidden],
+                ho,
+                &mut r_t[o..o + hidden],
+                &mut z_t[o..o + hidden],
+                &mut n_t[o..o + hidden],
+                &mut ghn_t[o..o + hidden],
+            );
         }
     }
 }

@@ -1,9 +1,11 @@
 //! The fused GRU window as a candle `CustomOp3` (CPU forward and backward).
 //!
-//! `fused_gru_last(gi, w_hh, b_hh)` takes the input projections `gi = x Wih^T + bih`
-//! `[B, T, 3H]` (computed by candle, so `Wih`/`bih` get their gradients from candle's matmul)
-//! and returns the last hidden state `[B, H]` of a GRU started from zero. The forward keeps its
-//! tape inside the op instance, so the backward does not recompute anything.
+//! `fused_gru_last(x, w_ih, w_hh, b_ih, b_hh, threads)` returns the last hidden state
+//! `[B, H]` of a zero-started GRU over windows `x` `[B, T, D]`. The op's three operands are the
+//! windows, the weights packed as `[Wih | Whh]` `[3H, D + H]` and the biases packed as
+//! `[bih, bhh]` `[6H]` (two cheap `cat`s in the graph), so the whole GRU, input projection
+//! included, is one node: no gradient for the data, no large bias reductions in candle.
+//! The forward keeps its tape inside the op instance, so the backward recomputes nothing.
 
 use std::sync::Mutex;
 
@@ -11,6 +13,7 @@ use candle_core::{CpuStorage, CustomOp3, Layout, Shape, Storage, Tensor};
 use rayon::prelude::*;
 
 use crate::gru_kernel::{self, row_blocks, GruShape, GruTape};
+use crate::linalg::{matmul, MatRef};
 
 /// Windows per block below which one thread does the whole batch.
 const MIN_ROWS_PER_THREAD: usize = 32;
@@ -55,23 +58,200 @@ pub(crate) fn with_slice<R>(t: &Tensor, f: impl FnOnce(&[f32]) -> R) -> candle_c
     }
 }
 
-fn check_dims(gi: &Layout, w_hh: &Layout, b_hh: &Layout) -> candle_core::Result<GruShape> {
-    let (batch, steps, h3) = gi.shape().dims3()?;
-    let (w_rows, hidden) = w_hh.shape().dims2()?;
-    let b_len = b_hh.shape().dims1()?;
-    if h3 != 3 * hidden || w_rows != h3 || b_len != h3 {
+/// Sizes of one call: windows `[B, T, D]`, hidden `H`.
+#[derive(Clone, Copy, Debug)]
+struct OpDims {
+    batch: usize,
+    steps: usize,
+    obs_dim: usize,
+    hidden: usize,
+}
+
+fn check_dims(x: &Layout, w: &Layout, b: &Layout) -> candle_core::Result<OpDims> {
+    let (batch, steps, obs_dim) = x.shape().dims3()?;
+    let (h3, cols) = w.shape().dims2()?;
+    let b_len = b.shape().dims1()?;
+    let hidden = h3 / 3;
+    if h3 % 3 != 0 || hidden == 0 || cols != obs_dim + hidden || b_len != 2 * h3 {
         candle_core::bail!(
-            "fused GRU: gi {:?}, w_hh {:?}, b_hh {:?} do not fit (need [B,T,3H], [3H,H], [3H])",
-            gi.dims(),
-            w_hh.dims(),
-            b_hh.dims()
+            "fused GRU: x {:?}, w {:?}, b {:?} do not fit (need [B,T,D], [3H,D+H], [6H])",
+            x.dims(),
+            w.dims(),
+            b.dims()
         );
     }
-    Ok(GruShape {
+    Ok(OpDims {
         batch,
         steps,
+        obs_dim,
         hidden,
     })
+}
+
+/// Splits packed `[Wih | Whh]` rows into contiguous `Wih` `[3H, D]` and `Whh` `[3H, H]`.
+fn unpack_weights(w: &[f32], d: OpDims) -> (Vec<f32>, Vec<f32>) {
+    let cols = d.obs_dim + d.hidden;
+    let mut w_ih = Vec::with_capacity(3 * d.hidden * d.obs_dim);
+    let mut w_hh = Vec::with_capacity(3 * d.hidden * d.hidden);
+    for row in w.chunks_exact(cols) {
+        w_ih.extend_from_slice(&row[..d.obs_dim]);
+        w_hh.extend_from_slice(&row[d.obs_dim..]);
+    }
+    (w_ih, w_hh)
+}
+
+/// `gi = x Wih^T + bih` for `rows` windows.
+pub(crate) fn input_projection(
+    x: &[f32],
+    rows: usize,
+    steps: usize,
+    obs_dim: usize,
+    w_ih: &[f32],
+    b_ih: &[f32],
+) -> Vec<f32> {
+    let h3 = b_ih.len();
+    let mut gi = vec![0.0f32; rows * steps * h3];
+    matmul(
+        &mut gi,
+        MatRef::row_major(x, rows * steps, obs_dim),
+        MatRef::transposed(w_ih, h3, obs_dim),
+        false,
+    );
+    for row in gi.chunks_exact_mut(h3) {
+        row.iter_mut().zip(b_ih).for_each(|(g, b)| *g += b);
+    }
+    gi
+}
+
+/// Column sums of a row-major `[rows, cols]` matrix, added into `acc`.
+fn add_column_sums(acc: &mut [f32], m: &[f32]) {
+    for row in m.chunks_exact(acc.len()) {
+        acc.iter_mut().zip(row).for_each(|(a, v)| *a += v);
+    }
+}
+
+fn lock_err() -> candle_core::Error {
+    candle_core::Error::Msg("fused GRU: tape lock poisoned".into())
+}
+
+impl FusedGruWindow {
+    fn forward_cpu(&self, x: &[f32], w: &[f32], b: &[f32], d: OpDims) -> (Vec<f32>, Vec<GruTape>) {
+        let OpDims {
+            batch,
+            steps,
+            obs_dim,
+            hidden,
+        } = d;
+        let h3 = 3 * hidden;
+        let (w_ih, w_hh) = unpack_weights(w, d);
+        let (b_ih, b_hh) = b.split_at(h3);
+        let row_len = steps * obs_dim;
+        let blocks = blocks_for(batch, self.threads);
+        let run = |&(a, e): &(usize, usize)| {
+            let rows = e - a;
+            let gi = input_projection(
+                &x[a * row_len..e * row_len],
+                rows,
+                steps,
+                obs_dim,
+                &w_ih,
+                b_ih,
+            );
+            let mut h = vec![0.0f32; rows * hidden];
+            let mut tape = GruTape::default();
+            let sub = GruShape {
+                batch: rows,
+                steps,
+                hidden,
+            };
+            gru_kernel::forward(sub, &gi, &w_hh, b_hh, &mut h, Some(&mut tape));
+            (h, tape)
+        };
+        let parts: Vec<(Vec<f32>, GruTape)> = if blocks.len() > 1 {
+            blocks.par_iter().map(run).collect()
+        } else {
+            blocks.iter().map(run).collect()
+        };
+        let mut h_out = Vec::with_capacity(batch * hidden);
+        let mut tapes = Vec::with_capacity(parts.len());
+        for (h, tape) in parts {
+            h_out.extend_from_slice(&h);
+            tapes.push(tape);
+        }
+        (h_out, tapes)
+    }
+
+    /// Gradients w.r.t. the packed weights and biases.
+    fn backward_cpu(
+        &self,
+        x: &[f32],
+        w: &[f32],
+        d_h: &[f32],
+        tapes: &[GruTape],
+        d: OpDims,
+    ) -> (Vec<f32>, Vec<f32>) {
+        let OpDims {
+            batch,
+            steps,
+            obs_dim,
+            hidden,
+        } = d;
+        let h3 = 3 * hidden;
+        let (_, w_hh) = unpack_weights(w, d);
+        let row_len = steps * obs_dim;
+        let blocks = blocks_for(batch, self.threads);
+        let run = |(&(a, e), tape): (&(usize, usize), &GruTape)| {
+            let rows = e - a;
+            let sub = GruShape {
+                batch: rows,
+                steps,
+                hidden,
+            };
+            let g = gru_kernel::backward(sub, &w_hh, tape, &d_h[a * hidden..e * hidden]);
+            // dWih = d_gi^T x over all (window, step) rows of the block
+            let mut d_w_ih = vec![0.0f32; h3 * obs_dim];
+            let d_gi_t = MatRef {
+                data: &g.d_gi,
+                rows: h3,
+                cols: rows * steps,
+                row_stride: 1,
+                col_stride: h3,
+            };
+            matmul(
+                &mut d_w_ih,
+                d_gi_t,
+                MatRef::row_major(&x[a * row_len..e * row_len], rows * steps, obs_dim),
+                false,
+            );
+            let mut d_b_ih = vec![0.0f32; h3];
+            add_column_sums(&mut d_b_ih, &g.d_gi);
+            (d_w_ih, g.d_w_hh, d_b_ih, g.d_b_hh)
+        };
+        let parts: Vec<_> = if blocks.len() > 1 {
+            blocks.par_iter().zip(tapes.par_iter()).map(run).collect()
+        } else {
+            blocks.iter().zip(tapes.iter()).map(run).collect()
+        };
+        let cols = obs_dim + hidden;
+        let mut d_w = vec![0.0f32; h3 * cols];
+        let mut d_b = vec![0.0f32; 2 * h3];
+        for (d_w_ih, d_w_hh, d_b_ih, d_b_hh) in parts {
+            for j in 0..h3 {
+                let row = &mut d_w[j * cols..(j + 1) * cols];
+                row[..obs_dim]
+                    .iter_mut()
+                    .zip(&d_w_ih[j * obs_dim..(j + 1) * obs_dim])
+                    .for_each(|(a, v)| *a += v);
+                row[obs_dim..]
+                    .iter_mut()
+                    .zip(&d_w_hh[j * hidden..(j + 1) * hidden])
+                    .for_each(|(a, v)| *a += v);
+            }
+            d_b[..h3].iter_mut().zip(&d_b_ih).for_each(|(a, v)| *a += v);
+            d_b[h3..].iter_mut().zip(&d_b_hh).for_each(|(a, v)| *a += v);
+        }
+        (d_w, d_b)
+    }
 }
 
 impl CustomOp3 for FusedGruWindow {
@@ -88,143 +268,66 @@ impl CustomOp3 for FusedGruWindow {
         s3: &CpuStorage,
         l3: &Layout,
     ) -> candle_core::Result<(CpuStorage, Shape)> {
-        let shape = check_dims(l1, l2, l3)?;
-        let (gi, w_hh, b_hh) = (cpu_slice(s1, l1)?, cpu_slice(s2, l2)?, cpu_slice(s3, l3)?);
-        let GruShape {
-            batch,
-            steps,
-            hidden,
-        } = shape;
-        let row_len = steps * 3 * hidden;
-        let blocks = blocks_for(batch, self.threads);
-        let run = |&(a, b): &(usize, usize)| {
-            let sub = GruShape {
-                batch: b - a,
-                steps,
-                hidden,
-            };
-            let mut h = vec![0.0f32; sub.batch * hidden];
-            let mut tape = GruTape::default();
-            gru_kernel::forward(
-                sub,
-                &gi[a * row_len..b * row_len],
-                w_hh,
-                b_hh,
-                &mut h,
-                Some(&mut tape),
-            );
-            (h, tape)
-        };
-        let parts: Vec<(Vec<f32>, GruTape)> = if blocks.len() > 1 {
-            blocks.par_iter().map(run).collect()
-        } else {
-            blocks.iter().map(run).collect()
-        };
-        let mut h_out = Vec::with_capacity(batch * hidden);
-        let mut tapes = Vec::with_capacity(parts.len());
-        for (h, tape) in parts {
-            h_out.extend_from_slice(&h);
-            tapes.push(tape);
-        }
-        *self
-            .tapes
-            .lock()
-            .map_err(|_| candle_core::Error::Msg("fused GRU: tape lock poisoned".into()))? =
-            Some(tapes);
-        Ok((CpuStorage::F32(h_out), Shape::from((batch, hidden))))
+        let d = check_dims(l1, l2, l3)?;
+        let (h, tapes) = self.forward_cpu(
+            cpu_slice(s1, l1)?,
+            cpu_slice(s2, l2)?,
+            cpu_slice(s3, l3)?,
+            d,
+        );
+        *self.tapes.lock().map_err(|_| lock_err())? = Some(tapes);
+        Ok((CpuStorage::F32(h), Shape::from((d.batch, d.hidden))))
     }
 
     fn bwd(
         &self,
-        gi: &Tensor,
-        w_hh: &Tensor,
-        b_hh: &Tensor,
+        x: &Tensor,
+        w: &Tensor,
+        b: &Tensor,
         _res: &Tensor,
         grad_res: &Tensor,
     ) -> candle_core::Result<(Option<Tensor>, Option<Tensor>, Option<Tensor>)> {
-        let gi_c = gi.contiguous()?;
-        let w_c = w_hh.contiguous()?;
-        let b_c = b_hh.contiguous()?;
-        let shape = check_dims(gi_c.layout(), w_c.layout(), b_c.layout())?;
-        let GruShape {
-            batch,
-            steps,
-            hidden,
-        } = shape;
-        let lock_err = || candle_core::Error::Msg("fused GRU: tape lock poisoned".into());
-        let tapes = self.tapes.lock().map_err(|_| lock_err())?.take();
-        let blocks = blocks_for(batch, self.threads);
-        let tapes = match tapes {
+        let (x, w, b) = (x.contiguous()?, w.contiguous()?, b.contiguous()?);
+        let d = check_dims(x.layout(), w.layout(), b.layout())?;
+        let blocks = blocks_for(d.batch, self.threads);
+        let tapes = match self.tapes.lock().map_err(|_| lock_err())?.take() {
             Some(t) if t.len() == blocks.len() => t,
-            _ => {
-                // backward called twice or without forward: rebuild the tape
-                {
-                    let (g_st, g_l) = gi_c.storage_and_layout();
-                    let (w_st, w_l) = w_c.storage_and_layout();
-                    let (b_st, b_l) = b_c.storage_and_layout();
-                    let (Storage::Cpu(g), Storage::Cpu(w), Storage::Cpu(b)) =
-                        (&*g_st, &*w_st, &*b_st)
-                    else {
-                        candle_core::bail!("fused GRU: CPU tensors only");
-                    };
-                    self.cpu_fwd(g, g_l, w, w_l, b, b_l)?;
-                }
-                self.tapes
-                    .lock()
-                    .map_err(|_| lock_err())?
-                    .take()
-                    .unwrap_or_default()
-            }
+            // backward called twice or without forward: rebuild the tape
+            _ => with_slice(&x, |xs| {
+                with_slice(&w, |ws| {
+                    with_slice(&b, |bs| self.forward_cpu(xs, ws, bs, d).1)
+                })
+            })???,
         };
         let grad = grad_res.contiguous()?;
-        let grads = with_slice(&grad, |d_h| {
-            with_slice(&w_c, |w| {
-                let run = |(&(a, b), tape): (&(usize, usize), &GruTape)| {
-                    let sub = GruShape {
-                        batch: b - a,
-                        steps,
-                        hidden,
-                    };
-                    gru_kernel::backward(sub, w, tape, &d_h[a * hidden..b * hidden])
-                };
-                if blocks.len() > 1 {
-                    blocks
-                        .par_iter()
-                        .zip(tapes.par_iter())
-                        .map(run)
-                        .collect::<Vec<_>>()
-                } else {
-                    blocks.iter().zip(tapes.iter()).map(run).collect::<Vec<_>>()
-                }
+        let (d_w, d_b) = with_slice(&grad, |g| {
+            with_slice(&x, |xs| {
+                with_slice(&w, |ws| self.backward_cpu(xs, ws, g, &tapes, d))
             })
-        })??;
-        let h3 = 3 * hidden;
-        let mut d_gi = Vec::with_capacity(batch * steps * h3);
-        let mut d_w = vec![0.0f32; h3 * hidden];
-        let mut d_b = vec![0.0f32; h3];
-        for g in grads {
-            d_gi.extend_from_slice(&g.d_gi);
-            d_w.iter_mut().zip(&g.d_w_hh).for_each(|(a, v)| *a += v);
-            d_b.iter_mut().zip(&g.d_b_hh).for_each(|(a, v)| *a += v);
-        }
-        let dev = gi.device();
+        })???;
+        let dev = w.device();
         Ok((
-            Some(Tensor::from_vec(d_gi, (batch, steps, h3), dev)?),
-            Some(Tensor::from_vec(d_w, (h3, hidden), dev)?),
-            Some(Tensor::from_vec(d_b, h3, dev)?),
+            None, // the windows are data
+            Some(Tensor::from_vec(d_w, w.shape(), dev)?),
+            Some(Tensor::from_vec(d_b, b.shape(), dev)?),
         ))
     }
 }
 
-/// Last hidden state `[B, H]` of a zero-started GRU given input projections `gi` `[B, T, 3H]`.
+/// Last hidden state `[B, H]` of a zero-started GRU over windows `x` `[B, T, D]`
+/// (PyTorch layout: `w_ih` `[3H, D]`, `w_hh` `[3H, H]`, biases `[3H]`, gates r, z, n).
 pub fn fused_gru_last(
-    gi: &Tensor,
+    x: &Tensor,
+    w_ih: &Tensor,
     w_hh: &Tensor,
+    b_ih: &Tensor,
     b_hh: &Tensor,
     threads: usize,
 ) -> candle_core::Result<Tensor> {
-    gi.contiguous()?
-        .apply_op3(w_hh, b_hh, FusedGruWindow::new(threads))
+    let w = Tensor::cat(&[w_ih, w_hh], 1)?;
+    let b = Tensor::cat(&[b_ih, b_hh], 0)?;
+    x.contiguous()?
+        .apply_op3(&w, &b, FusedGruWindow::new(threads))
 }
 
 #[cfg(test)]
@@ -277,19 +380,8 @@ mod tests {
         c: &Tensor,
         threads: usize,
     ) -> (Vec<f32>, Vec<Vec<f32>>) {
-        let (b, t, d) = x.dims3().unwrap();
-        let h = params[1].dims()[1];
-        let gi = x
-            .reshape((b * t, d))
-            .unwrap()
-            .matmul(&params[0].as_tensor().t().unwrap())
-            .unwrap()
-            .broadcast_add(params[2].as_tensor())
-            .unwrap()
-            .reshape((b, t, 3 * h))
-            .unwrap();
-        let last =
-            fused_gru_last(&gi, params[1].as_tensor(), params[3].as_tensor(), threads).unwrap();
+        let p: Vec<&Tensor> = params.iter().map(|v| v.as_tensor()).collect();
+        let last = fused_gru_last(x, p[0], p[1], p[2], p[3], threads).unwrap();
         let loss = (&last * c).unwrap().sum_all().unwrap();
         let grads = loss.backward().unwrap();
         let g = params
@@ -426,10 +518,17 @@ mod tests {
     #[test]
     fn rejects_mismatched_shapes() {
         let dev = Device::Cpu;
-        let gi = Tensor::zeros((2, 5, 12), candle_core::DType::F32, &dev).unwrap();
-        let w = Tensor::zeros((12, 5), candle_core::DType::F32, &dev).unwrap();
-        let b = Tensor::zeros(12, candle_core::DType::F32, &dev).unwrap();
-        let err = fused_gru_last(&gi, &w, &b, 1).unwrap_err().to_string();
+        let z = |shape: &[usize]| Tensor::zeros(shape, candle_core::DType::F32, &dev).unwrap();
+        let err = fused_gru_last(
+            &z(&[2, 5, 3]),
+            &z(&[12, 3]),
+            &z(&[12, 5]),
+            &z(&[12]),
+            &z(&[12]),
+            1,
+        )
+        .unwrap_err()
+        .to_string();
         assert!(err.contains("do not fit"), "{err}");
     }
 }

@@ -12,7 +12,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{AgentError, Result};
 use crate::gru_kernel::{self, GruShape};
-use crate::gru_op::{blocks_for, fused_gru_last};
+use crate::gru_op::{blocks_for, fused_gru_last, input_projection};
 use crate::linalg::{matmul, MatRef};
 use crate::params::ParamSet;
 
@@ -183,20 +183,18 @@ impl GruMlp {
     }
 
     fn gru_last(&self, windows: &Tensor) -> Result<Tensor> {
-        let (b, t, d) = windows.dims3()?;
+        let (_, _, d) = windows.dims3()?;
         let h = self.cfg.gru_hidden;
         let p = &self.params;
         let use_fused = self.backend == GruBackend::Fused && self.device.is_cpu();
         if use_fused {
-            let gi = windows
-                .reshape((b * t, d))?
-                .matmul(&p.expect(W_IH)?.as_tensor().t()?)?
-                .broadcast_add(p.expect(B_IH)?.as_tensor())?
-                .reshape((b, t, 3 * h))?;
+            let t = |n: &str| Ok::<_, AgentError>(p.expect(n)?.as_tensor());
             Ok(fused_gru_last(
-                &gi,
-                p.expect(W_HH)?.as_tensor(),
-                p.expect(B_HH)?.as_tensor(),
+                windows,
+                t(W_IH)?,
+                t(W_HH)?,
+                t(B_IH)?,
+                t(B_HH)?,
                 self.threads,
             )?)
         } else {
@@ -224,16 +222,7 @@ impl GruMlp {
     fn forward_block(&self, slices: &[&[f32]], x: &[f32], rows: usize, out: &mut [f32]) {
         let (t, d, h) = (self.cfg.window_len, self.cfg.obs_dim, self.cfg.gru_hidden);
         let (w_ih, w_hh, b_ih, b_hh) = (slices[0], slices[1], slices[2], slices[3]);
-        let mut gi = vec![0.0f32; rows * t * 3 * h];
-        matmul(
-            &mut gi,
-            MatRef::row_major(x, rows * t, d),
-            MatRef::transposed(w_ih, 3 * h, d),
-            false,
-        );
-        for row in gi.chunks_exact_mut(3 * h) {
-            row.iter_mut().zip(b_ih).for_each(|(g, b)| *g += b);
-        }
+        let gi = input_projection(x, rows, t, d, w_ih, b_ih);
         let mut act = vec![0.0f32; rows * h];
         gru_kernel::forward(
             GruShape {
