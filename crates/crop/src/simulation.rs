@@ -1,5 +1,22 @@
 //! The daily engine: builds the components from a [`SimConfig`] and drives them one day at a
-//! time, in DSSAT's order (weather -> soil temperature -> soil water -> plant -> soil N).
+//! time, in DSSAT's order:
+//!
+//! 1. weather of the day (a missing next day ends the season: [`SeasonStatus::WeatherEnded`]);
+//! 2. fertilizer events of the day plus the `extra_n_kg_ha` of [`Simulation::step`]
+//!    (default material FE004 at 20 cm);
+//! 3. soil temperature; infiltration, runoff and drainage; ET and root water uptake with the
+//!    plant's RLV and yesterday's LAI;
+//! 4. the plant from the planting day on: phenology (`MZ_PHENOL`), growth (`MZ_GROSUB`), N demand
+//!    -> [`SoilNitrogen::uptake`](crate::soil_nitrogen::SoilNitrogen) -> plant N, senesced root N
+//!    back to the soil, then root growth (`MZ_ROOTGR`);
+//! 5. soil N transformations and nitrate transport with the day's water fluxes;
+//! 6. totals and the [`DailyState`].
+//!
+//! The season ends at maturity (including DSSAT's slowed-grain-filling rule; a drought crop
+//! failure, DSSAT CropStatus 33, also ends as `Matured` since DSSAT reports an MDAT for it),
+//! at the cold kill (`KilledByCold`), when the weather ends, or after [`MAX_SEASON_DAYS`]
+//! (`Truncated`). Site latitude, TAV and AMP come from the weather series' site (the `.WTH`
+//! header, as in DSSAT), with DSSAT's 20 / 5 °C defaults when TAV/AMP are missing.
 //!
 //! OWNER: plant/engine helper. The public API below is a contract used by the CLI, the RL
 //! environment and the validation harness: extend it, do not break it.
