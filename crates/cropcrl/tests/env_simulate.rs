@@ -188,3 +188,40 @@ fn bad_input_gives_clear_errors() {
     let out = simulate(&["--policy", "split", "--scenario", "t+2x"]);
     assert!(!out.status.success());
 }
+
+#[test]
+fn oracle_beats_every_schedule_of_its_grid() {
+    let w = format!("{WEATHER}/IUAF8301.WTH");
+    let common = ["--weather", w.as_str(), "--fill-missing"];
+    let reward = |policy: &[&str]| {
+        let mut a = common.to_vec();
+        a.extend(policy);
+        json(&a)["episodes"][0]["reward"].as_f64().unwrap()
+    };
+    let grid = [
+        "--oracle-days",
+        "0,30",
+        "--oracle-amounts",
+        "60,120",
+        "--oracle-max-applications",
+        "2",
+    ];
+    let mut a = vec!["--policy", "oracle"];
+    a.extend(grid);
+    let oracle = reward(&a);
+    for p in ["none", "farmer:60", "farmer:120"] {
+        let r = reward(&["--policy", p]);
+        assert!(oracle >= r - 1e-9, "oracle {oracle} < {p} {r}");
+    }
+    let mut bad = vec![
+        "--policy",
+        "oracle",
+        "--actions",
+        "discrete",
+        "--oracle-amounts",
+        "25",
+    ];
+    bad.extend(common);
+    let out = simulate(&bad);
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--oracle-amounts"));
+}

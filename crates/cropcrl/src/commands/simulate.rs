@@ -90,6 +90,15 @@ pub struct SimulateArgs {
     pub w2: f64,
     #[arg(long, default_value_t = 1.95)]
     pub w3: f64,
+    /// Oracle: candidate application days (days after planting), comma-separated.
+    #[arg(long, default_value = "0,14,28,42,56,70")]
+    pub oracle_days: String,
+    /// Oracle: candidate amounts per application, kg N/ha, comma-separated.
+    #[arg(long, default_value = "20,40,60,80,100,120,140,160,180,200")]
+    pub oracle_amounts: String,
+    /// Oracle: most applications in a schedule.
+    #[arg(long, default_value_t = 3)]
+    pub oracle_max_applications: usize,
     /// Output format.
     #[arg(long, value_enum, default_value_t = Format::Text)]
     pub format: Format,
@@ -146,8 +155,8 @@ struct Report {
 pub fn run(args: SimulateArgs) -> Result<()> {
     let baseline: Baseline = if PathBuf::from(&args.policy).is_dir() {
         bail!(
-            "policy {:?} is a directory: trained policies are run with `cropcrl evaluate`; \
-             `simulate` takes none, farmer[:KG], iuaf56, iuaf224, split[:P:S[:V]], oracle",
+            "policy {:?} is a directory: `simulate` does not load trained policies yet; \
+             it takes none, farmer[:KG], iuaf56, iuaf224, split[:P:S[:V]], oracle",
             args.policy
         )
     } else {
@@ -156,6 +165,7 @@ pub fn run(args: SimulateArgs) -> Result<()> {
     if args.episodes == 0 {
         bail!("--episodes must be at least 1");
     }
+    let grid = oracle_grid(&args)?;
     let tasks = build_tasks(&args)?;
     let config = EnvConfig {
         action: match args.actions {
@@ -188,7 +198,7 @@ pub fn run(args: SimulateArgs) -> Result<()> {
             .map(|k| {
                 let seed = args.seed.wrapping_add(k as u64);
                 let mut env = env.clone();
-                let mut policy = make_policy(&baseline, &task, &config)?;
+                let mut policy = make_policy(&baseline, &task, &config, &grid)?;
                 let s = run_episode(&mut env, &mut policy, seed)
                     .with_context(|| format!("task {}, episode seed {seed}", task.name))?;
                 bar.inc(1);
@@ -230,6 +240,7 @@ fn make_policy(
     baseline: &Baseline,
     task: &Arc<Task>,
     config: &EnvConfig,
+    grid: &OracleGrid,
 ) -> Result<Box<dyn Policy>> {
     Ok(match baseline.policy() {
         Some(p) => p,
@@ -239,19 +250,39 @@ fn make_policy(
                 NativeBackend,
                 config.reward,
                 config.max_days_after_planting,
-                oracle_grid(&config.action),
+                grid.clone(),
             )?;
             Box::new(OraclePolicy::new(oracle))
         }
     })
 }
 
-/// The oracle's grid, with amounts the action space can give.
-fn oracle_grid(space: &ActionSpace) -> OracleGrid {
-    let mut grid = OracleGrid::default();
-    grid.amounts_kg_ha
-        .retain(|a| space.largest_within(*a).1 == *a);
-    grid
+/// The oracle's grid from the options; amounts must be ones the action space can give.
+fn oracle_grid(args: &SimulateArgs) -> Result<OracleGrid> {
+    fn list<T: std::str::FromStr>(text: &str, what: &str) -> Result<Vec<T>> {
+        text.split(',')
+            .map(|t| {
+                t.trim()
+                    .parse()
+                    .map_err(|_| anyhow::anyhow!("{what}: {t:?} is not a number"))
+            })
+            .collect()
+    }
+    let grid = OracleGrid {
+        days: list(&args.oracle_days, "--oracle-days")?,
+        amounts_kg_ha: list(&args.oracle_amounts, "--oracle-amounts")?,
+        max_applications: args.oracle_max_applications,
+    };
+    let space = match args.actions {
+        Actions::Discrete => ActionSpace::default(),
+        Actions::Continuous => ActionSpace::continuous(),
+    };
+    for a in &grid.amounts_kg_ha {
+        if space.largest_within(*a).1 != *a {
+            bail!("--oracle-amounts: {a} kg N/ha cannot be given in one action of {space:?}");
+        }
+    }
+    Ok(grid)
 }
 
 fn build_tasks(args: &SimulateArgs) -> Result<Vec<Arc<Task>>> {
