@@ -91,6 +91,10 @@ pub struct PhenologyInput {
     /// Soil water and lower limit of the seed layer and the one below, cm3/cm3.
     pub seed_sw: [f64; 2],
     pub seed_ll: [f64; 2],
+    /// DSGT: days in dry soil without germination after which the seed dies.
+    pub max_days_to_germinate: f64,
+    /// DGET: largest germination-to-emergence thermal time the seed reserves allow, °C·d.
+    pub max_emergence_tt: f64,
 }
 
 /// Phenological state (fixed size, `Copy`).
@@ -118,6 +122,8 @@ pub struct Phenology {
     /// Days spent in stage 4 (IDURP) and days since sowing in stage 8 (NDAS).
     pub days_in_stage4: u32,
     pub days_no_germination: u32,
+    /// The seed failed to germinate (dry soil) or to emerge (too deep): the crop is lost.
+    pub seed_failed: bool,
     /// Stage completed today (STGDOY index), if any.
     pub completed_today: Option<u8>,
     /// Days after planting at which each stage (index = ISTAGE 1..9) was completed.
@@ -139,6 +145,7 @@ impl Phenology {
             xstage: 0.1,
             days_in_stage4: 0,
             days_no_germination: 0,
+            seed_failed: false,
             completed_today: None,
             completed_dap: [None; 10],
         }
@@ -198,6 +205,12 @@ impl Phenology {
                     let swsd = (input.seed_sw[0] - input.seed_ll[0]) * 0.65
                         + (input.seed_sw[1] - input.seed_ll[1]) * 0.35;
                     self.days_no_germination += 1;
+                    if self.days_no_germination as f64 >= input.max_days_to_germinate {
+                        // "Crop failure because of lack of germination".
+                        self.seed_failed = true;
+                        self.terminate(dap);
+                        return;
+                    }
                     if swsd < 0.02 {
                         return;
                     }
@@ -210,6 +223,12 @@ impl Phenology {
             }
             9 => {
                 if self.sumdtt < self.p9 {
+                    return;
+                }
+                if self.p9 > input.max_emergence_tt {
+                    // "No emergence. Seed ran out of metabolite."
+                    self.seed_failed = true;
+                    self.terminate(dap);
                     return;
                 }
                 self.complete(9, dap, 1);
@@ -318,6 +337,39 @@ mod tests {
         // Cool night: hourly method gives more than (mean - TBASE) because hours below TBASE count as 0.
         let d = thermal_time(20.0, 2.0, 20.0, 14.0, 12, 8.0, 34.0);
         assert!(d > 11.0 - 8.0 && d < 20.0 - 8.0, "{d}");
+    }
+
+    fn day(seed_sw: f64) -> PhenologyInput {
+        PhenologyInput {
+            tmax_c: 28.0,
+            tmin_c: 14.0,
+            srad_mj_m2: 20.0,
+            dayl_h: 14.5,
+            twilen_h: 15.5,
+            leaf_no: 0,
+            seed_sw: [seed_sw, seed_sw],
+            seed_ll: [0.11, 0.11],
+            max_days_to_germinate: 21.0,
+            max_emergence_tt: 150.0,
+        }
+    }
+
+    #[test]
+    fn seed_dies_in_a_dry_seed_bed_after_dsgt_days() {
+        let (cul, eco) = (Cultivar::ib1052(), Ecotype::ib0001());
+        let mut ph = Phenology::new();
+        for dap in 0..21 {
+            ph.update(&day(0.10), &cul, &eco, 4.0, dap);
+            assert!(!ph.seed_failed, "failed on day {dap}");
+        }
+        ph.update(&day(0.10), &cul, &eco, 4.0, 21);
+        assert!(ph.seed_failed && ph.is_mature());
+        // A moist seed bed germinates the day after sowing and emerges after 45 + 6 * 4 °C·d.
+        let mut ph = Phenology::new();
+        ph.update(&day(0.25), &cul, &eco, 4.0, 0);
+        ph.update(&day(0.25), &cul, &eco, 4.0, 1);
+        assert_eq!(ph.istage, 9);
+        assert!((ph.p9 - 69.0).abs() < 1e-12);
     }
 
     #[test]

@@ -27,6 +27,8 @@ const EAR_GROWTH_START_TT: f64 = 250.0;
 pub enum CropFailure {
     Cold,
     Drought,
+    /// No germination (dry seed bed) or no emergence (seed reserves exhausted).
+    Seed,
 }
 
 /// Plant state (per plant unless noted; fixed size, `Copy`).
@@ -283,6 +285,11 @@ impl Plant {
         if self.phenology.completed_today == Some(2) {
             // Leaf number at tassel initiation.
             self.xnti = self.xn;
+        }
+        if self.phenology.seed_failed && self.failure.is_none() {
+            self.failure = Some(CropFailure::Seed);
+            self.plants_m2 = 0.0;
+            return;
         }
         if let Some(stage) = self.phenology.completed_today {
             self.on_stage_completed(stage, p);

@@ -444,6 +444,8 @@ impl Simulation {
             leaf_no: self.plant.leaf_no,
             seed_sw: [self.water.sw[s0], self.water.sw[s1]],
             seed_ll: [layers.ll[s0], layers.ll[s1]],
+            max_days_to_germinate: setup.species.dsgt_d,
+            max_emergence_tt: setup.species.dget,
         };
         self.plant.develop(&input, &params, m.sowing_depth_cm, dap);
         let day = PlantDay {
@@ -554,8 +556,11 @@ impl Simulation {
         if plant.phenology.is_mature() {
             return match plant.failure {
                 Some(CropFailure::Cold) => SeasonStatus::KilledByCold,
-                // DSSAT also reports a maturity date for a drought failure (CropStatus 33).
-                Some(CropFailure::Drought) | None => SeasonStatus::Matured,
+                // DSSAT also reports a maturity date for drought (CropStatus 33) and seed
+                // failures (12, 13): the season ends there with what the crop has.
+                Some(CropFailure::Drought) | Some(CropFailure::Seed) | None => {
+                    SeasonStatus::Matured
+                }
             };
         }
         let m = &self.setup.config.management;

@@ -151,3 +151,20 @@ fn bad_set_ups_are_refused_with_the_reason() {
     let err = Simulation::new(Arc::new(early_start), late).err().unwrap();
     assert!(matches!(err, SimError::WeatherStartsLate { .. }), "{err}");
 }
+
+#[test]
+fn too_deep_a_sowing_never_emerges() {
+    // 25 cm: 45 + 6 * 25 = 195 °C·d to emergence exceeds the seed reserves (DGET 150).
+    let w = Arc::new(weather(1999));
+    let mut config = (*reference_config(&w, 1999, 7.5, 150.0)).clone();
+    config.management.sowing_depth_cm = 25.0;
+    let mut sim = Simulation::new(Arc::new(config), w).unwrap();
+    while !sim.is_done() {
+        sim.step(0.0);
+    }
+    let r = sim.result();
+    assert_eq!(r.status, SeasonStatus::Matured);
+    assert_eq!(r.emergence_dap, None);
+    assert_eq!(r.yield_kg_ha, 0.0);
+    assert!(r.maturity_dap.unwrap() < 30, "{:?}", r.maturity_dap);
+}

@@ -131,6 +131,8 @@ pub fn potential_season(w: &WeatherSeries, year: i32, plants_m2: f64) -> Potenti
             leaf_no: plant.leaf_no,
             seed_sw: [0.3, 0.3],
             seed_ll: [0.12, 0.12],
+            max_days_to_germinate: sp.dsgt_d,
+            max_emergence_tt: sp.dget,
         };
         plant.develop(&input, &params, 4.0, dap);
         let pd = PlantDay {
