@@ -328,7 +328,8 @@ impl Simulation {
     }
 
     /// Simulate one day, with `extra_n_kg_ha` of fertilizer applied that day on top of the
-    /// scheduled events (default material and depth). Returns the new state.
+    /// scheduled events (default material and depth; zero, negative or non-finite amounts are
+    /// ignored). Returns the new state. Once the season is over this changes nothing.
     pub fn step(&mut self, extra_n_kg_ha: f64) -> &DailyState {
         if self.status != SeasonStatus::Running {
             return &self.state;
