@@ -142,8 +142,13 @@ const AMES_TOML: &str = include_str!("ames.toml");
 impl WgenParams {
     /// WGEN parameters of Ames, Iowa (IUAF), fitted to the whole years of the shared DSSAT
     /// weather files 1980-1999 that can be fitted (the header of `wgen/ames.toml` lists them).
+    /// Parsed once per process, then cloned.
     pub fn ames() -> WgenParams {
-        WgenParams::from_toml(AMES_TOML).expect("the embedded ames.toml is valid (tested)")
+        static AMES: std::sync::OnceLock<WgenParams> = std::sync::OnceLock::new();
+        AMES.get_or_init(|| {
+            WgenParams::from_toml(AMES_TOML).expect("the embedded ames.toml is valid (tested)")
+        })
+        .clone()
     }
 
     /// Read parameters from TOML text and check them.

@@ -10,13 +10,12 @@ use clap::Subcommand;
 
 #[derive(Subcommand)]
 pub enum WeatherCommand {
+    // fit/generate/perturb take their help (short and long) from the doc of their Args struct;
+    // a doc comment here would replace the long help with its one line.
     /// Monthly table of a .WTH file: means, totals, wet days, missing values and defects.
     Summary(summary::SummaryArgs),
-    /// Fit WGEN parameters to one or more years of daily weather (.WTH files).
     Fit(fit::FitArgs),
-    /// Generate years of daily weather from WGEN parameters (default: embedded Ames).
     Generate(generate::GenerateArgs),
-    /// Apply a climate scenario (e.g. t+2,p-35) to a .WTH file.
     Perturb(perturb::PerturbArgs),
 }
 
