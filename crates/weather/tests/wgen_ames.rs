@@ -80,16 +80,18 @@ fn five_hundred_generated_years_match_the_observed_climate() {
     let p = WgenParams::ames();
     let gen = [generate(&p, &Site::ames(), 2001, 500, 20260)];
     let (o, g): ([MonthStats; 12], [MonthStats; 12]) = (monthly_stats(&obs), monthly_stats(&gen));
-    let mut report =
-        String::from("month | Tmax obs gen | Tmin obs gen | rain mm obs gen | wet frac obs gen\n");
+    let mut report = String::from(
+        "| month | Tmax obs | Tmax gen | Tmin obs | Tmin gen | Srad obs | Srad gen | rain obs mm | rain gen mm | wet frac obs | wet frac gen |\n|---|---|---|---|---|---|---|---|---|---|---|\n",
+    );
     let mut failures = Vec::new();
     for m in 0..12 {
         let (ot, gt) = (get(o[m].tmax_mean_c), get(g[m].tmax_mean_c));
         let (on, gn) = (get(o[m].tmin_mean_c), get(g[m].tmin_mean_c));
+        let (os, gs) = (get(o[m].srad_mean_mj_m2), get(g[m].srad_mean_mj_m2));
         let (or, gr) = (get(o[m].rain_total_mm), get(g[m].rain_total_mm));
         let (ow, gw) = (get(o[m].wet_day_fraction), get(g[m].wet_day_fraction));
         report += &format!(
-            "{:>5} | {ot:6.2} {gt:6.2} | {on:6.2} {gn:6.2} | {or:6.1} {gr:6.1} | {ow:.3} {gw:.3}\n",
+            "| {} | {ot:.2} | {gt:.2} | {on:.2} | {gn:.2} | {os:.2} | {gs:.2} | {or:.1} | {gr:.1} | {ow:.3} | {gw:.3} |\n",
             m + 1
         );
         if (ot - gt).abs() > 0.5 {
@@ -117,8 +119,10 @@ fn five_hundred_generated_years_match_the_observed_climate() {
         tmax_tmin_correlation(&obs, &os),
         tmax_tmin_correlation(&gen, &gs),
     );
-    report += &format!("Tmax lag-1 autocorrelation: obs {oa:.3} gen {ga:.3}\n");
-    report += &format!("Tmax-Tmin correlation: obs {oc:.3} gen {gc:.3}\n");
+    report += &format!(
+        "\nTmax lag-1 autocorrelation (anomalies from monthly means): obs {oa:.3}, gen {ga:.3}\n"
+    );
+    report += &format!("Tmax-Tmin same-day correlation (anomalies): obs {oc:.3}, gen {gc:.3}\n");
     eprintln!("{report}");
     if (oa - ga).abs() > 0.1 {
         failures.push(format!("Tmax lag-1 autocorrelation {oa:.3} vs {ga:.3}"));
