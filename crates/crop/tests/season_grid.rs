@@ -62,6 +62,28 @@ fn baseline_grid_matches_dssat_season_outputs() {
             }
         };
         push("HWAM", res.yield_kg_ha, "HWAM_kg_ha");
+        if (res.yield_kg_ha - csv.num(r, "HWAM_kg_ha").unwrap()).abs() > 1200.0 {
+            eprintln!(
+                "large HWAM error: {year} {pop} {}: {:.0} vs {} (CWAM {:.0} vs {}, H#AM {:.0} vs {}, LAIX {:.1} vs {}, ETCM {:.0} vs {}, NUCM {:.0} vs {})",
+                csv.get(r, "n_schedule"),
+                res.yield_kg_ha,
+                csv.get(r, "HWAM_kg_ha"),
+                res.tops_kg_ha,
+                csv.get(r, "CWAM_kg_ha"),
+                res.kernels_m2,
+                csv.get(r, "H#AM_m2"),
+                res.lai_max,
+                csv.get(r, "LAIX"),
+                res.et_mm,
+                csv.get(r, "ETCM_mm"),
+                res.n_uptake_kg_ha,
+                csv.get(r, "NUCM_kg_ha"),
+            );
+        }
+        if csv.num(r, "n_total_kg_ha").unwrap_or(0.0) >= 150.0 {
+            push("HWAM(N>=150)", res.yield_kg_ha, "HWAM_kg_ha");
+            push("CWAM(N>=150)", res.tops_kg_ha, "CWAM_kg_ha");
+        }
         push("CWAM", res.tops_kg_ha, "CWAM_kg_ha");
         push("NUCM", res.n_uptake_kg_ha, "NUCM_kg_ha");
         push("LAIX", res.lai_max, "LAIX");
