@@ -367,6 +367,8 @@ impl Simulation {
         self.totals.fert_kg_ha += fert_today;
 
         // Soil temperature, then water: infiltration/runoff/drainage, then ET and root uptake.
+        // DSSAT's soil N rates use yesterday's soil temperature (SOIL runs before STEMP).
+        let st_yesterday = self.temperature.st_c;
         self.temperature.update(
             layers,
             &self.water.sw,
@@ -392,20 +394,21 @@ impl Simulation {
             &self.plant.roots.rlv_cm_cm3,
         );
 
-        // The plant, from the planting day on.
-        if dap >= 0 {
-            self.plant_day(&setup, &weather, dap, et.swfac, et.turfac);
-        }
-
-        // Soil N transformations and nitrate transport with the day's water fluxes.
+        // Soil N transformations and nitrate transport with the day's water fluxes, before the
+        // plant: DSSAT's uptake sees the day's transformed N.
         let nday = self.nitrogen.daily(
             layers,
             &sw_before,
             &self.water.sw,
-            &self.temperature.st_c,
+            &st_yesterday,
             &fluxes,
             &et.flux_up_mm,
         );
+
+        // The plant, from the planting day on.
+        if dap >= 0 {
+            self.plant_day(&setup, &weather, dap, et.swfac, et.turfac);
+        }
 
         let t = &mut self.totals;
         t.rain_mm += weather.rain_mm;

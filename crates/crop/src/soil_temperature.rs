@@ -47,17 +47,16 @@ impl SoilTemperature {
         }
     }
 
-    /// One day, with the start-of-day soil water `sw`. `albedo` is the bare-soil albedo (SALB);
-    /// the correction for the wetness of the top layer (DSSAT MSALB, see
-    /// [`SoilSurface::wet_albedo`](crate::soil_water::SoilSurface::wet_albedo)) is applied here.
-    /// `tav_c`/`amp_c` <= 0 mean missing (DSSAT defaults 20 and 5 °C).
+    /// One day, with the start-of-day soil water `sw`. `_albedo` (SALB) is kept in the
+    /// signature for surface-energy methods; DSSAT 4.8's SOILT no longer uses it (its 5-day
+    /// memory is plain TAVG). `tav_c`/`amp_c` <= 0 mean missing (DSSAT defaults 20 and 5 °C).
     #[allow(clippy::too_many_arguments)]
     pub fn update(
         &mut self,
         layers: &SoilLayers,
         sw: &[f64; MAX_LAYERS],
         weather: &DailyWeather,
-        albedo: f64,
+        _albedo: f64,
         tav_c: f64,
         amp_c: f64,
         lat_deg: f64,
@@ -77,19 +76,14 @@ impl SoilTemperature {
             tav_c,
             amp_c,
             tavg_c,
-            tmax_c: weather.tmax_c,
-            srad_mj_m2: weather.srad_mj_m2,
-            albedo: crate::soil_water::wet_soil_albedo(albedo, sw[0], layers.dul[0]),
         };
         if !self.initialized {
-            // STEMP seasonal initialization: memory set to today's mean, then 8 iterations,
-            // with the plain SALB (SOILDYN sets MSALB = SALB at initialization).
+            // STEMP seasonal initialization: memory set to today's mean, then 8 iterations.
             let t0 = round_to(tavg_c, 1e4);
             self.recent_mean_c = [t0; 5];
             self.recent_sum_c = 5.0 * t0;
-            let spin_up = Day { albedo, ..day };
             for _ in 0..8 {
-                self.step(layers, &profile, &spin_up);
+                self.step(layers, &profile, &day);
             }
             self.initialized = true;
         }
@@ -102,9 +96,9 @@ impl SoilTemperature {
         self.recent_sum_c -= self.recent_mean_c[4];
         self.recent_mean_c.copy_within(0..4, 1);
         // Surface temperature of the day from air temperature and radiation.
-        let surface = (1.0 - day.albedo)
-            * (day.tavg_c + (day.tmax_c - day.tavg_c) * (day.srad_mj_m2 * 0.03).max(0.0).sqrt())
-            + day.albedo * self.recent_mean_c[1];
+        // DSSAT-CSM 4.8 STEMP/SOILT: TMA(1) = TAVG (the older SRAD/albedo form is commented out
+        // there; the reference soil N trajectories confirm it).
+        let surface = day.tavg_c;
         self.recent_mean_c[0] = round_to(surface, 1e4);
         self.recent_sum_c += self.recent_mean_c[0];
 
@@ -130,9 +124,6 @@ struct Day {
     tav_c: f64,
     amp_c: f64,
     tavg_c: f64,
-    tmax_c: f64,
-    srad_mj_m2: f64,
-    albedo: f64,
 }
 
 /// Damping depth terms of the profile (EPIC, DSSAT STEMP): maximum damping depth DP from the

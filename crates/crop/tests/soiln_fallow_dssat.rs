@@ -144,11 +144,10 @@ fn ammonium_pulse_and_nitrification_1983_matches_dssat() {
     assert!(r3 < 0.2 && r4 < 0.2, "RMSE NO3 {r3}, NH4 {r4}");
 }
 
-/// The same runs driven by the crate's `SoilTemperature`. Ignored while that component adds
-/// DSSAT's old radiation term to its 5-day temperature memory: measured with it, RMSE NO3
-/// 2.06 kg/ha (1999 N000) and 11.2 / 12.2 kg/ha (1999 / 1983 N150), i.e. soil 5-7 °C too warm.
+/// The same runs driven by the crate's `SoilTemperature`. (With DSSAT's old radiation term in
+/// the 5-day temperature memory, RMSE NO3 was 2.06 kg/ha (1999 N000) and 11.2 / 12.2 kg/ha
+/// (1999 / 1983 N150): soil 5-7 °C too warm.)
 #[test]
-#[ignore = "enable once SoilTemperature keeps TMA(1) = hourly-mean TAVG (no SRAD/albedo term)"]
 fn with_crate_soil_temperature() {
     for (file, limit) in [
         ("daily_1999_pop7.5_N000_at_plant.csv", 0.12),

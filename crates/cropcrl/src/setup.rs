@@ -44,12 +44,13 @@ pub fn load_weather(
                 },
             };
             wth::read_file(path, &opts).map_err(|e| {
+                let hint = !fill_missing && !matches!(e, dssat_format::FormatError::Io { .. });
                 anyhow::anyhow!(
                     "{e}{}",
-                    if fill_missing {
-                        ""
-                    } else {
+                    if hint {
                         "\n(pass --fill-missing to repair missing or duplicated records explicitly)"
+                    } else {
+                        ""
                     }
                 )
             })?
@@ -191,6 +192,9 @@ pub struct SeasonSpec {
     pub fert_material: String,
     pub fert_depth_cm: f64,
     pub scenario: Option<Scenario>,
+    /// A complete management (e.g. from a FileX treatment); when set, the date, population
+    /// and fertilizer fields above are ignored.
+    pub management: Option<Management>,
 }
 
 impl Default for SeasonSpec {
@@ -204,12 +208,16 @@ impl Default for SeasonSpec {
             fert_material: DEFAULT_FERT_MATERIAL.into(),
             fert_depth_cm: DEFAULT_FERT_DEPTH_CM,
             scenario: None,
+            management: None,
         }
     }
 }
 
 /// Build the management of a season on `weather` (dates default to DOY 115 / 147 of its first year).
 pub fn management(spec: &SeasonSpec, weather: &WeatherSeries) -> Result<Management> {
+    if let Some(m) = &spec.management {
+        return Ok(m.clone());
+    }
     let year = weather.first_date().year;
     // Default start: DOY 115, or the first day with weather when the file starts later.
     let start = spec.start_date.unwrap_or_else(|| {

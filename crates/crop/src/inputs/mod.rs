@@ -2,6 +2,7 @@
 
 pub mod cul_eco;
 pub mod cultivar;
+pub mod filea;
 pub mod filex;
 pub mod management;
 pub mod soil_profile;

@@ -80,6 +80,14 @@ pub struct SeasonArgs {
     /// and print one CSV row per input row to standard output.
     #[arg(long)]
     pub batch: Option<PathBuf>,
+    /// Run the treatments of a DSSAT FileX (.MZX) instead: dates, population, fertilizer and
+    /// initial conditions come from it; weather from --weather or <filex dir>/../Weather/<WSTA>.WTH.
+    /// When a FileA (.MZA) sits next to it, observed yields are printed beside ours.
+    #[arg(long, conflicts_with = "batch")]
+    pub filex: Option<PathBuf>,
+    /// With --filex: run only this treatment number (default: all).
+    #[arg(long, requires = "filex")]
+    pub treatment: Option<u32>,
     /// Maximum number of threads for --batch (default: all cores).
     #[arg(long)]
     pub threads: Option<usize>,
@@ -102,6 +110,9 @@ pub fn run(args: SeasonArgs) -> Result<()> {
     if let Some(batch) = &args.batch {
         return run_batch(&args, batch, &soil, &cultivar);
     }
+    if let Some(filex) = &args.filex {
+        return crate::commands::filex_run::run(&args, filex, &soil, &cultivar);
+    }
     let spec = SeasonSpec {
         weather: match (&args.weather, args.wgen_seed) {
             (Some(p), _) => WeatherSource::File(p.clone()),
@@ -115,6 +126,7 @@ pub fn run(args: SeasonArgs) -> Result<()> {
         fert_material: args.fert_material.clone(),
         fert_depth_cm: args.fert_depth,
         scenario: setup::parse_scenario(&args.scenario)?,
+        management: None,
     };
     let (result, daily) = simulate(
         &spec,
@@ -165,7 +177,7 @@ pub const RESULT_COLUMNS: [&str; 10] = [
     "status",
 ];
 
-fn result_values(r: &SeasonResult) -> [String; 10] {
+pub fn result_values(r: &SeasonResult) -> [String; 10] {
     let opt = |v: Option<i32>| v.map(|d| d.to_string()).unwrap_or_default();
     [
         format!("{:.0}", r.yield_kg_ha),
@@ -337,7 +349,7 @@ const BATCH_COLUMNS: [&str; 10] = [
 fn read_batch(path: &Path, args: &SeasonArgs) -> Result<Vec<BatchRow>> {
     let mut reader = csv::ReaderBuilder::new()
         .trim(csv::Trim::All)
-        .flexible(false)
+        .flexible(true)
         .from_path(path)
         .with_context(|| format!("cannot read batch file {}", path.display()))?;
     let headers = reader
@@ -370,7 +382,15 @@ fn read_batch(path: &Path, args: &SeasonArgs) -> Result<Vec<BatchRow>> {
                 .filter(|v| !v.is_empty())
         };
         let id = get("id").unwrap_or("").to_string();
-        let spec = batch_spec(&get, args, &base_dir);
+        let spec = if record.len() != headers.len() {
+            Err(anyhow::anyhow!(
+                "{} fields where the header has {} (quote values that contain commas, e.g. \"t+2,p-35\")",
+                record.len(),
+                headers.len()
+            ))
+        } else {
+            batch_spec(&get, args, &base_dir)
+        };
         rows.push(BatchRow { id, line, spec });
     }
     Ok(rows)
@@ -428,5 +448,6 @@ fn batch_spec<'a>(
             .to_string(),
         fert_depth_cm,
         scenario: setup::parse_scenario(get("scenario").unwrap_or(&args.scenario))?,
+        management: None,
     })
 }

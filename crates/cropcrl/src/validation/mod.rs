@@ -40,7 +40,7 @@ impl RowOutcome {
 
 /// The season a reference row describes, as our options.
 pub fn row_spec(row: &ReferenceRow, weather_dir: &Path) -> SeasonSpec {
-    let scenario = (row.dtemp_c != 0.0 || row.rain_mult != 1.0).then(|| Scenario {
+    let scenario = (row.dtemp_c != 0.0 || row.rain_mult != 1.0).then_some(Scenario {
         dtemp_c: row.dtemp_c,
         rain_change_pct: (row.rain_mult - 1.0) * 100.0,
     });

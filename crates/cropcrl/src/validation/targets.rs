@@ -228,7 +228,9 @@ pub fn summarize(rows: &[ReferenceRow], ours: &[RowOutcome]) -> Summary {
 
 /// Best single-application N level of each (year, population) baseline curve, ours vs DSSAT.
 fn n_response(rows: &[ReferenceRow], ours: &[RowOutcome]) -> Vec<NResponse> {
-    let mut curves: BTreeMap<(i32, u64), Vec<(f64, f64, f64)>> = BTreeMap::new();
+    // (year, population bits) -> [(N applied, DSSAT yield, our yield)]
+    type Curve = Vec<(f64, f64, f64)>;
+    let mut curves: BTreeMap<(i32, u64), Curve> = BTreeMap::new();
     for (r, o) in rows.iter().zip(ours) {
         if r.scenario != "baseline" || !r.is_single_at_plant() || !r.is_ok() {
             continue;
