@@ -8,7 +8,7 @@ use cropcrl_weather::wth::{self, ReadOptions};
 use cropcrl_weather::WeatherSeries;
 use std::path::PathBuf;
 
-/// Fit WGEN stochastic weather generator parameters to daily weather files.
+/// Fit WGEN stochastic weather generator parameters to daily weather files
 ///
 /// WGEN (Richardson 1981; Richardson & Wright 1984): monthly two-state Markov chain of wet
 /// days, monthly gamma distribution of wet-day rain, and Tmax/Tmin/Srad as seasonal Fourier

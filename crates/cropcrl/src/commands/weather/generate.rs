@@ -9,7 +9,7 @@ use cropcrl_weather::{wth, Site, WeatherSeries};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-/// Generate years of daily weather with the WGEN stochastic weather generator.
+/// Generate years of daily weather with the WGEN stochastic weather generator
 ///
 /// Without --params the embedded Ames, Iowa parameters are used (fitted by `weather fit` to
 /// the whole years of the Ames DSSAT files 1980-1999). The same --seed always gives the same
@@ -34,8 +34,8 @@ pub struct GenerateArgs {
     /// WGEN parameters (TOML, as written by `weather fit`); default: embedded Ames.
     #[arg(long)]
     pub params: Option<PathBuf>,
-    /// Number of whole calendar years to generate.
-    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=10000))]
+    /// Number of whole calendar years to generate (1-2000).
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=2000))]
     pub years: u32,
     /// Random seed; the same seed gives the same weather.
     #[arg(long)]

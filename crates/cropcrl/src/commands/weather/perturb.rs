@@ -7,7 +7,7 @@ use cropcrl_weather::scenario::Scenario;
 use cropcrl_weather::wth::{self, ReadOptions};
 use std::path::PathBuf;
 
-/// Apply a climate scenario to each day of a DSSAT weather file (paper Section 3.2).
+/// Apply a climate scenario to each day of a DSSAT weather file (paper Section 3.2)
 ///
 /// t+dT adds dT (°C) to every TMAX and TMIN (as DSSAT's EMAX A dT, EMIN A dT); p-35 multiplies
 /// every day's RAIN by 0.65 (ERAIN M 0.65). SRAD and the optional columns are unchanged; the
