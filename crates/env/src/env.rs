@@ -248,7 +248,7 @@ impl<B: Backend> Env for CropEnv<B> {
             if model.is_done() {
                 break;
             }
-            model.step(0.0);
+            model.step(0.0)?;
         }
         if model.is_done() {
             return Err(EnvError::Simulator(format!(
@@ -272,7 +272,7 @@ impl<B: Backend> Env for CropEnv<B> {
         if self.episode.done {
             return Err(EnvError::EpisodeOver);
         }
-        let state = model.step(n_kg_ha);
+        let state = model.step(n_kg_ha)?;
         let leached = state.tleachd;
         observation::observe(&self.fields, state, obs);
         let ep = &mut self.episode;

@@ -28,6 +28,7 @@
 //! ```
 
 pub mod action;
+pub mod dssat;
 pub mod env;
 pub mod error;
 pub mod model;

@@ -10,8 +10,9 @@ use std::sync::Arc;
 
 /// A running season that the environment can drive and branch (clone) at any day.
 pub trait CropModel: Clone + Send + Sync {
-    /// Simulate one day with `n_kg_ha` of fertilizer N applied that day; returns the new state.
-    fn step(&mut self, n_kg_ha: f64) -> &DailyState;
+    /// Simulate one day with `n_kg_ha` of fertilizer N applied that day; returns the new state
+    /// (an error where an external backend fails).
+    fn step(&mut self, n_kg_ha: f64) -> Result<&DailyState, EnvError>;
     /// State of the last simulated day (the start state before any step).
     fn state(&self) -> &DailyState;
     /// Whether the season is still running, and why not.
@@ -37,8 +38,8 @@ pub trait Backend: Clone + Send + Sync {
 }
 
 impl CropModel for Simulation {
-    fn step(&mut self, n_kg_ha: f64) -> &DailyState {
-        Simulation::step(self, n_kg_ha)
+    fn step(&mut self, n_kg_ha: f64) -> Result<&DailyState, EnvError> {
+        Ok(Simulation::step(self, n_kg_ha))
     }
     fn state(&self) -> &DailyState {
         Simulation::state(self)

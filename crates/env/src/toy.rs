@@ -131,9 +131,9 @@ impl ToyCrop {
 }
 
 impl CropModel for ToyCrop {
-    fn step(&mut self, n_kg_ha: f64) -> &DailyState {
+    fn step(&mut self, n_kg_ha: f64) -> Result<&DailyState, EnvError> {
         if self.status != SeasonStatus::Running {
-            return &self.state;
+            return Ok(&self.state);
         }
         let w = self.weather.days()[self.next];
         self.next += 1;
@@ -178,7 +178,7 @@ impl CropModel for ToyCrop {
         } else if self.next >= self.weather.days().len() {
             self.status = SeasonStatus::WeatherEnded;
         }
-        &self.state
+        Ok(&self.state)
     }
 
     fn state(&self) -> &DailyState {

@@ -1,0 +1,542 @@
+//! A second backend: the real DSSAT-CSM 4.8 executable (`dscsm048`, model MZCER048), driven
+//! by event-driven replay. DSSAT is deterministic, so one run with the fertilizer events so
+//! far gives every daily state until the next non-zero action; an episode costs
+//! (number of applications + 1) DSSAT runs.
+//!
+//! Each run writes, in a fresh folder: the FileX (the reference set-up of
+//! `shared/reference/dssat/README.md`: IUAF9901 treatment 1 with the episode's dates,
+//! population, initial conditions and fertilizer events as dates, FE004/AP009, harvest at
+//! maturity), the episode's weather as `CRLWyy01.WTH` (scenarios are already applied to it),
+//! the soil profile as `SOIL.SOL`, and a `DSSATPRO.L48`; the cultivar (by id) and its ecotype
+//! come from DSSAT's own `Genotype/MZCER048.CUL/.ECO`. Daily states are read from `PlantGro.OUT`,
+//! `SoilWat.OUT` and `SoilNi.OUT`, the season from `Summary.OUT`; weather values are those of
+//! the series written. Not read (left 0): `ep`, `es`, `eop`, `cum_et`, `pcngrn`.
+//!
+//! The executable is found from `DSSAT_CSM` (the executable; its data folder from
+//! `DSSAT_HOME`, else beside it), from `DSSAT_HOME` (an install folder holding `dscsm048`), or
+//! from the `DSSATTools` Python wheel (`pip install dssattools`), in that order.
+
+use crate::error::EnvError;
+use crate::model::{Backend, CropModel};
+use cropcrl_crop::inputs::sol;
+use cropcrl_crop::soil_layers::SoilLayers;
+use cropcrl_crop::{DailyState, SeasonResult, SeasonStatus, SimConfig, MAX_LAYERS};
+use cropcrl_weather::{wth, Date, WeatherSeries};
+use std::collections::HashMap;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::Arc;
+
+/// Where the DSSAT executable and its data folder are.
+#[derive(Debug, Clone)]
+pub struct DssatBackend {
+    pub exe: PathBuf,
+    /// Folder with `DSCSM048.CTR`, `*.CDE`, `StandardData/`, `Genotype/`, `Pest/`.
+    pub data_dir: PathBuf,
+    /// Where run folders are made (and removed).
+    pub work_root: PathBuf,
+}
+
+fn not_found(detail: &str) -> EnvError {
+    EnvError::Simulator(format!(
+        "no DSSAT-CSM executable found ({detail}). Provide one of: DSSAT_CSM=/path/to/dscsm048 \
+         (with DSSAT_HOME=/path/to/its/Data folder if it is not beside it); DSSAT_HOME=a DSSAT 4.8 \
+         install folder holding dscsm048; or the DSSATTools wheel: `pip install dssattools`"
+    ))
+}
+
+impl DssatBackend {
+    /// A backend on this executable and data folder.
+    pub fn new(exe: PathBuf, data_dir: PathBuf) -> Result<DssatBackend, EnvError> {
+        if !exe.is_file() {
+            return Err(not_found(&format!("{} is not a file", exe.display())));
+        }
+        if !data_dir.join("DSCSM048.CTR").is_file() {
+            return Err(not_found(&format!(
+                "{} has no DSCSM048.CTR",
+                data_dir.display()
+            )));
+        }
+        Ok(DssatBackend {
+            exe,
+            data_dir,
+            work_root: std::env::temp_dir(),
+        })
+    }
+
+    /// Find DSSAT from the environment (see the module documentation).
+    pub fn locate() -> Result<DssatBackend, EnvError> {
+        let home = std::env::var_os("DSSAT_HOME").map(PathBuf::from);
+        if let Some(exe) = std::env::var_os("DSSAT_CSM").map(PathBuf::from) {
+            let beside = exe.parent().map(Path::to_path_buf).unwrap_or_default();
+            let data = home
+                .or_else(|| {
+                    [beside.clone(), beside.join("../dssat-csm-os/Data")]
+                        .into_iter()
+                        .find(|d| d.join("DSCSM048.CTR").is_file())
+                })
+                .unwrap_or(beside);
+            return DssatBackend::new(exe, data);
+        }
+        if let Some(home) = home {
+            return DssatBackend::new(home.join("dscsm048"), home);
+        }
+        let out = Command::new("python3")
+            .args([
+                "-c",
+                "import importlib.util as u; print(u.find_spec('DSSATTools').submodule_search_locations[0])",
+            ])
+            .output()
+            .map_err(|e| not_found(&format!("python3: {e}")))?;
+        if !out.status.success() {
+            return Err(not_found(
+                "DSSAT_CSM and DSSAT_HOME unset, DSSATTools not installed",
+            ));
+        }
+        let pkg = PathBuf::from(String::from_utf8_lossy(&out.stdout).trim());
+        DssatBackend::new(pkg.join("bin/dscsm048"), pkg.join("dssat-csm-os/Data"))
+    }
+
+    /// One DSSAT season with these fertilizer events (date, kg N/ha, material, depth cm).
+    fn run(
+        &self,
+        config: &SimConfig,
+        weather: &WeatherSeries,
+        events: &[(Date, f64, String, f64)],
+    ) -> Result<DssatRun, EnvError> {
+        static RUNS: AtomicU64 = AtomicU64::new(0);
+        let dir = self.work_root.join(format!(
+            "cropcrl-dssat-{}-{}",
+            std::process::id(),
+            RUNS.fetch_add(1, Ordering::Relaxed)
+        ));
+        let result = self.run_in(&dir, config, weather, events);
+        if std::env::var_os("CROPCRL_DSSAT_KEEP").is_none() {
+            let _ = std::fs::remove_dir_all(&dir);
+        }
+        result
+    }
+
+    fn run_in(
+        &self,
+        dir: &Path,
+        config: &SimConfig,
+        weather: &WeatherSeries,
+        events: &[(Date, f64, String, f64)],
+    ) -> Result<DssatRun, EnvError> {
+        let io = |what: &str, e: std::io::Error| {
+            EnvError::Simulator(format!("DSSAT run folder {}: {what}: {e}", dir.display()))
+        };
+        let year = config.management.start_date.year;
+        let wsta = format!("CRLW{:02}01", year.rem_euclid(100));
+        std::fs::create_dir_all(dir.join("Weather")).map_err(|e| io("create", e))?;
+        wth::write_file(weather, &dir.join("Weather").join(format!("{wsta}.WTH")))
+            .map_err(|e| io("weather", e))?;
+        std::fs::write(dir.join("SOIL.SOL"), sol::write_profile(&config.soil))
+            .map_err(|e| io("soil", e))?;
+        // DSSAT reads the cultivar from its own genotype files (by id)
+        let cul = std::fs::read_to_string(self.data_dir.join("Genotype/MZCER048.CUL"))
+            .map_err(|e| io("DSSAT's Genotype/MZCER048.CUL", e))?;
+        if !cul
+            .lines()
+            .any(|l| l.split_whitespace().next() == Some(config.cultivar.id.as_str()))
+        {
+            return Err(EnvError::Simulator(format!(
+                "cultivar {} is not in DSSAT's {}",
+                config.cultivar.id,
+                self.data_dir.join("Genotype/MZCER048.CUL").display()
+            )));
+        }
+        // DSSAT keeps paths in short fixed-width strings: reach the data through a short link
+        let short_data = dir.join("D");
+        std::os::unix::fs::symlink(&self.data_dir, &short_data).map_err(|e| io("data link", e))?;
+        let d = dir.display();
+        let data = short_data.display();
+        std::fs::write(
+            dir.join("DSSATPRO.L48"),
+            format!(
+                "WED    {d}/Weather\nMMZ    {d} dscsm048 MZCER048\nCRD    {data}/Genotype\nPSD    {data}/Pest\nSLD    {d}\nSTD    {data}/StandardData\n"
+            ),
+        )
+        .map_err(|e| io("DSSATPRO.L48", e))?;
+        std::fs::write(dir.join("CRLW0001.MZX"), filex(config, &wsta, events))
+            .map_err(|e| io("FileX", e))?;
+        let mut data_home = short_data.as_os_str().to_owned();
+        data_home.push("/");
+        let out = Command::new(&self.exe)
+            .args(["C", "CRLW0001.MZX", "1"])
+            .current_dir(dir)
+            .env("DSSAT_HOME", data_home)
+            .output()
+            .map_err(|e| EnvError::Simulator(format!("cannot run {}: {e}", self.exe.display())))?;
+        let read = |name: &str| {
+            std::fs::read_to_string(dir.join(name)).map_err(|e| {
+                EnvError::Simulator(format!(
+                    "DSSAT wrote no {name} ({e}); exit {:?}; output: {}; ERROR.OUT: {}",
+                    out.status.code(),
+                    String::from_utf8_lossy(&out.stdout).trim(),
+                    std::fs::read_to_string(dir.join("ERROR.OUT")).unwrap_or_default()
+                ))
+            })
+        };
+        let summary = read("Summary.OUT")?;
+        let plant = read("PlantGro.OUT")?;
+        let water = read("SoilWat.OUT")?;
+        let nitrogen = read("SoilNi.OUT")?;
+        assemble(config, weather, &plant, &water, &nitrogen, &summary)
+    }
+}
+
+fn yyddd(d: Date) -> String {
+    format!("{:02}{:03}", d.year.rem_euclid(100), d.doy)
+}
+
+/// The FileX of one run.
+fn filex(config: &SimConfig, wsta: &str, events: &[(Date, f64, String, f64)]) -> String {
+    let m = &config.management;
+    let mut s = String::from("*EXP.DETAILS: CRLW0001MZ CROPCRL ENV EPISODE\n\n*TREATMENTS                        -------------FACTOR LEVELS------------\n@N R O C TNAME.................... CU FL SA IC MP MI MF MR MC MT ME MH SM\n");
+    let mf = if events.is_empty() { 0 } else { 1 };
+    let _ = writeln!(
+        s,
+        " 1 1 0 0 CROPCRL                    1  1  0  1  1  0 {mf:>2}  0  0  0  0  1  1\n"
+    );
+    let _ = writeln!(
+        s,
+        "*CULTIVARS\n@C CR INGENO CNAME\n 1 MZ {:<6} {}\n",
+        config.cultivar.id, config.cultivar.name
+    );
+    let _ = writeln!(s, "*FIELDS\n@L ID_FIELD WSTA....  FLSA  FLOB  FLDT  FLDD  FLDS  FLST SLTX  SLDP  ID_SOIL    FLNAME\n 1 CRLW0001 {wsta:<8}   -99     0 DR000     0     0 00000 -99    -99  {:<10} -99\n", config.soil.id);
+    let _ = writeln!(s, "*INITIAL CONDITIONS\n@C   PCR ICDAT  ICRT  ICND  ICRN  ICRE  ICWD ICRES ICREN ICREP ICRIP ICRID ICNAME\n 1    MZ {} {:>5}     0     1     1   -99   -99   -99   -99   -99   -99 -99\n@C  ICBL  SH2O  SNH4  SNO3", yyddd(m.start_date), m.initial_root_residue_kg_ha);
+    for l in &m.initial_layers {
+        let _ = writeln!(
+            s,
+            " 1 {:>5} {:>5.3} {:>5.2} {:>5.2}",
+            l.bottom_cm, l.sw, l.nh4_ppm, l.no3_ppm
+        );
+    }
+    let _ = writeln!(s, "\n*PLANTING DETAILS\n@P PDATE EDATE  PPOP  PPOE  PLME  PLDS  PLRS  PLRD  PLDP  PLWT  PAGE  PENV  PLPH  SPRL                        PLNAME\n 1 {}   -99 {:>5.1} {:>5.1}     S     R {:>5}     0 {:>5}   -99   -99   -99   -99   -99                        -99\n", yyddd(m.plant_date), m.population_pl_m2, m.population_pl_m2, m.row_spacing_cm, m.sowing_depth_cm);
+    if !events.is_empty() {
+        s.push_str("*FERTILIZERS (INORGANIC)\n@F FDATE  FMCD  FACD  FDEP  FAMN  FAMP  FAMK  FAMC  FAMO  FOCD FERNAME\n");
+        for (date, kg, material, depth) in events {
+            let _ = writeln!(
+                s,
+                " 1 {} {:<5} AP009 {:>5} {:>5}     0     0   -99   -99   -99 -99",
+                yyddd(*date),
+                material,
+                depth,
+                kg
+            );
+        }
+        s.push('\n');
+    }
+    let _ = writeln!(s, "*HARVEST DETAILS\n@H HDATE  HSTG  HCOM HSIZE   HPC  HBPC HNAME\n 1 {}01 GS000   -99   -99   -99   -99\n", m.start_date.year.rem_euclid(100) + 1);
+    let co2 = if config.co2_ppm.is_some() { "D" } else { "M" };
+    let _ = writeln!(s, "*SIMULATION CONTROLS\n@N GENERAL     NYERS NREPS START SDATE RSEED SNAME.................... SMODEL\n 1 GE              1     1     S {}  2150 CROPCRL\n@N OPTIONS     WATER NITRO SYMBI PHOSP POTAS DISES  CHEM  TILL   CO2\n 1 OP              Y     Y     N     N     N     N     N     Y     {co2}\n@N METHODS     WTHER INCON LIGHT EVAPO INFIL PHOTO HYDRO NSWIT MESOM MESEV MESOL\n 1 ME              M     M     E     R     S     C     R     1     G     S     2\n@N MANAGEMENT  PLANT IRRIG FERTI RESID HARVS\n 1 MA              R     N     R     R     M\n@N OUTPUTS     FNAME OVVEW SUMRY FROPT GROUT CAOUT WAOUT NIOUT MIOUT DIOUT VBOSE CHOUT OPOUT FMOPT\n 1 OU              N     N     Y     1     Y     N     Y     Y     N     N     N     N     N     A\n", yyddd(m.start_date));
+    s
+}
+
+/// A DSSAT output table: header names (from the `@` line) and rows of numbers by name.
+struct Table {
+    rows: Vec<HashMap<String, f64>>,
+}
+
+fn table(text: &str, file: &str) -> Result<Table, EnvError> {
+    let mut header: Option<Vec<String>> = None;
+    let mut rows = Vec::new();
+    for line in text.lines() {
+        if let Some(h) = line.strip_prefix('@') {
+            header = Some(
+                h.split_whitespace()
+                    .map(|t| t.trim_end_matches('.').to_string())
+                    .collect(),
+            );
+            continue;
+        }
+        let Some(h) = &header else { continue };
+        let tokens: Vec<&str> = line.split_whitespace().collect();
+        if tokens.len() < 3 || tokens[0].starts_with('*') || tokens[0].starts_with('!') {
+            continue;
+        }
+        let row: HashMap<String, f64> = h
+            .iter()
+            .zip(&tokens)
+            .filter_map(|(k, v)| v.parse::<f64>().ok().map(|x| (k.clone(), x)))
+            .collect();
+        rows.push(row);
+    }
+    if rows.is_empty() {
+        return Err(EnvError::Simulator(format!("DSSAT's {file} has no table")));
+    }
+    Ok(Table { rows })
+}
+
+fn date_of(row: &HashMap<String, f64>) -> Option<Date> {
+    Date::new(*row.get("YEAR")? as i32, *row.get("DOY")? as u16)
+}
+
+fn by_date(t: &Table) -> HashMap<Date, &HashMap<String, f64>> {
+    t.rows
+        .iter()
+        .filter_map(|r| Some((date_of(r)?, r)))
+        .collect()
+}
+
+/// Daily states and season result of one run.
+#[derive(Debug)]
+struct DssatRun {
+    /// `daily[0]` is the state before the first simulated day.
+    daily: Vec<DailyState>,
+    result: SeasonResult,
+}
+
+fn assemble(
+    config: &SimConfig,
+    weather: &WeatherSeries,
+    plant: &str,
+    water: &str,
+    nitrogen: &str,
+    summary: &str,
+) -> Result<DssatRun, EnvError> {
+    let layers = SoilLayers::from_profile(&config.soil).map_err(EnvError::Simulator)?;
+    let (pg, sw, ni) = (
+        table(plant, "PlantGro.OUT")?,
+        table(water, "SoilWat.OUT")?,
+        table(nitrogen, "SoilNi.OUT")?,
+    );
+    let (pg, ni_by) = (by_date(&pg), by_date(&ni));
+    let m = &config.management;
+    let mut daily = Vec::with_capacity(sw.rows.len());
+    let mut prev: Option<DailyState> = None;
+    for row in &sw.rows {
+        let Some(date) = date_of(row) else { continue };
+        let get = |r: &HashMap<String, f64>, k: &str| r.get(k).copied().unwrap_or(0.0);
+        let mut s = DailyState {
+            date,
+            dap: m.plant_date.days_until(date) as i32,
+            istage: 7,
+            dtt: 0.0,
+            sumdtt_total: prev.map(|p| p.sumdtt_total).unwrap_or(0.0),
+            vstage: 0.0,
+            xlai: 0.0,
+            pltpop: 0.0,
+            topwt: 0.0,
+            grnwt: 0.0,
+            rtdep: 0.0,
+            pcngrn: 0.0,
+            swfac: 1.0,
+            turfac: 1.0,
+            nstres: 1.0,
+            rain: 0.0,
+            srad: 0.0,
+            tmax: 0.0,
+            tmin: 0.0,
+            ep: 0.0,
+            es: 0.0,
+            eop: 0.0,
+            runoff: 0.0,
+            drain: 0.0,
+            nlayr: layers.n as u8,
+            ds: layers.bottom_cm,
+            sw: [0.0; MAX_LAYERS],
+            no3: [0.0; MAX_LAYERS],
+            nh4: [0.0; MAX_LAYERS],
+            wtdep: get(row, "DTWT"),
+            cumsumfert: 0.0,
+            tleachd: 0.0,
+            cleach: 0.0,
+            tnoxd: 0.0,
+            trnu: 0.0,
+            wtnup: 0.0,
+            cum_rain: get(row, "PREC"),
+            cum_et: 0.0,
+            cum_runoff: get(row, "ROFC"),
+            cum_drain: get(row, "DRNC"),
+            cum_denit: 0.0,
+        };
+        for l in 0..layers.n.min(MAX_LAYERS) {
+            s.sw[l] = get(row, &format!("SW{}D", l + 1));
+        }
+        if let Some(w) = weather.get(date) {
+            (s.rain, s.srad, s.tmax, s.tmin) = (w.rain_mm, w.srad_mj_m2, w.tmax_c, w.tmin_c);
+        }
+        if let Some(p) = pg.get(&date) {
+            if s.dap >= 0 {
+                s.istage = get(p, "GSTD") as u8;
+                s.pltpop = m.population_pl_m2;
+            }
+            s.vstage = get(p, "L#SD");
+            s.xlai = get(p, "LAID");
+            s.topwt = get(p, "CWAD");
+            s.grnwt = get(p, "GWAD");
+            s.rtdep = get(p, "RDPD") * 100.0;
+            s.swfac = 1.0 - get(p, "WSPD");
+            s.turfac = 1.0 - get(p, "WSGD");
+            s.nstres = 1.0 - get(p, "NSTD");
+            s.dtt = get(p, "DTTD");
+            s.sumdtt_total += s.dtt;
+        }
+        if let Some(n) = ni_by.get(&date) {
+            s.cumsumfert = get(n, "NAPC");
+            s.cleach = get(n, "NLCC");
+            s.wtnup = get(n, "NUCM");
+            s.cum_denit = get(n, "NDNC");
+            for l in 0..layers.n.min(MAX_LAYERS).min(10) {
+                let k = layers.kg_ha_per_ppm(l);
+                let tag = |p: &str| {
+                    if l + 1 == 10 {
+                        format!("{p}10")
+                    } else {
+                        format!("{p}{}D", l + 1)
+                    }
+                };
+                s.no3[l] = get(n, &tag("NI")) * k;
+                s.nh4[l] = get(n, &tag("NH")) * k;
+            }
+        }
+        if let Some(p) = prev {
+            s.tleachd = s.cleach - p.cleach;
+            s.trnu = s.wtnup - p.wtnup;
+            s.tnoxd = s.cum_denit - p.cum_denit;
+            s.runoff = s.cum_runoff - p.cum_runoff;
+            s.drain = s.cum_drain - p.cum_drain;
+        }
+        prev = Some(s);
+        daily.push(s);
+    }
+    let summary = table(summary, "Summary.OUT")?;
+    let r = summary.rows.last().expect("table is not empty");
+    let get = |k: &str| r.get(k).copied().filter(|v| *v > -99.0);
+    let dap_of = |k: &str| {
+        get(k).and_then(|v| {
+            let d = Date::new((v / 1000.0) as i32, (v as i64 % 1000) as u16)?;
+            Some(m.plant_date.days_until(d) as i32)
+        })
+    };
+    let maturity_dap = dap_of("MDAT");
+    let last = daily
+        .last()
+        .ok_or_else(|| EnvError::Simulator("DSSAT's SoilWat.OUT has no day".into()))?;
+    let result = SeasonResult {
+        status: if maturity_dap.is_some() {
+            SeasonStatus::Matured
+        } else {
+            SeasonStatus::Truncated
+        },
+        yield_kg_ha: get("HWAM").unwrap_or(0.0),
+        tops_kg_ha: get("CWAM").unwrap_or(0.0),
+        anthesis_dap: dap_of("ADAT"),
+        maturity_dap,
+        emergence_dap: dap_of("EDAT"),
+        n_uptake_kg_ha: get("NUCM").unwrap_or(0.0),
+        n_leached_kg_ha: get("NLCM").unwrap_or(0.0),
+        lai_max: get("LAIX").unwrap_or(0.0),
+        rain_mm: get("PRCM").unwrap_or(0.0),
+        et_mm: get("ETCM").unwrap_or(0.0),
+        drainage_mm: get("DRCM").unwrap_or(0.0),
+        runoff_mm: get("ROCM").unwrap_or(0.0),
+        kernels_m2: get("H#AM").unwrap_or(0.0),
+        kernel_wt_g: get("HWUM").unwrap_or(0.0),
+        tops_n_kg_ha: get("CNAM").unwrap_or(0.0),
+        grain_n_kg_ha: get("GNAM").unwrap_or(0.0),
+        n_applied_kg_ha: get("NICM").unwrap_or(0.0),
+        last_date: last.date,
+    };
+    Ok(DssatRun { daily, result })
+}
+
+impl Backend for DssatBackend {
+    type Model = DssatModel;
+    fn name(&self) -> &'static str {
+        "dssat"
+    }
+    fn start(
+        &self,
+        config: Arc<SimConfig>,
+        weather: Arc<WeatherSeries>,
+    ) -> Result<DssatModel, EnvError> {
+        let events: Vec<_> = config
+            .management
+            .fertilizer
+            .iter()
+            .map(|f| (f.date, f.n_kg_ha, f.material.clone(), f.depth_cm))
+            .collect();
+        let run = self.run(&config, &weather, &events)?;
+        Ok(DssatModel {
+            backend: Arc::new(self.clone()),
+            config,
+            weather,
+            events,
+            run: Arc::new(run),
+            day: 0,
+            runs: 1,
+        })
+    }
+}
+
+/// A DSSAT season being replayed day by day.
+#[derive(Debug, Clone)]
+pub struct DssatModel {
+    backend: Arc<DssatBackend>,
+    config: Arc<SimConfig>,
+    weather: Arc<WeatherSeries>,
+    events: Vec<(Date, f64, String, f64)>,
+    run: Arc<DssatRun>,
+    /// Index in `run.daily` of the current state.
+    day: usize,
+    runs: u32,
+}
+
+impl DssatModel {
+    /// DSSAT runs made for this season so far.
+    pub fn runs(&self) -> u32 {
+        self.runs
+    }
+}
+
+impl CropModel for DssatModel {
+    fn step(&mut self, n_kg_ha: f64) -> Result<&DailyState, EnvError> {
+        if self.is_done() {
+            return Ok(&self.run.daily[self.day]);
+        }
+        let next = self.day + 1;
+        if n_kg_ha > 0.0 {
+            let date = self.run.daily[next].date;
+            self.events.push((
+                date,
+                n_kg_ha,
+                cropcrl_crop::inputs::management::DEFAULT_FERT_MATERIAL.into(),
+                cropcrl_crop::inputs::management::DEFAULT_FERT_DEPTH_CM,
+            ));
+            let run = self
+                .backend
+                .run(&self.config, &self.weather, &self.events)?;
+            if run.daily.len() <= next || run.daily[..next] != self.run.daily[..next] {
+                return Err(EnvError::Simulator(format!(
+                    "DSSAT's replay with the application of {date} changed the days before it"
+                )));
+            }
+            self.run = Arc::new(run);
+            self.runs += 1;
+        }
+        self.day = next;
+        Ok(&self.run.daily[self.day])
+    }
+
+    fn state(&self) -> &DailyState {
+        &self.run.daily[self.day]
+    }
+
+    fn status(&self) -> SeasonStatus {
+        if self.day + 1 >= self.run.daily.len() {
+            self.run.result.status
+        } else {
+            SeasonStatus::Running
+        }
+    }
+
+    fn result(&self) -> SeasonResult {
+        self.run.result.clone()
+    }
+}

@@ -1,0 +1,99 @@
+//! The env on the real DSSAT-CSM backend. These run where a DSSAT executable is found
+//! (`DSSAT_CSM`, `DSSAT_HOME` or the DSSATTools wheel); elsewhere they say so and pass,
+//! unless `CROPCRL_REQUIRE_DSSAT=1` makes a missing DSSAT a failure.
+
+use cropcrl_env::dssat::DssatBackend;
+use cropcrl_env::policy::SchedulePolicy;
+use cropcrl_env::task::FieldSetup;
+use cropcrl_env::*;
+use cropcrl_weather::wth::{self, ReadOptions};
+use std::path::PathBuf;
+use std::sync::Arc;
+
+fn backend() -> Option<DssatBackend> {
+    match DssatBackend::locate() {
+        Ok(b) => Some(b),
+        Err(e) if std::env::var("CROPCRL_REQUIRE_DSSAT").as_deref() == Ok("1") => panic!("{e}"),
+        Err(e) => {
+            eprintln!("skipping: {e}");
+            None
+        }
+    }
+}
+
+fn task_1999() -> Arc<Task> {
+    let p = PathBuf::from(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../../shared/data/dssat/Weather/IUAF9901.WTH"
+    ));
+    let w = wth::read_file(&p, &ReadOptions::fill()).unwrap();
+    Arc::new(Task::years("1999", vec![w], None, FieldSetup::default()).unwrap())
+}
+
+fn continuous() -> EnvConfig {
+    EnvConfig {
+        action: ActionSpace::continuous(),
+        ..EnvConfig::default()
+    }
+}
+
+#[test]
+fn missing_dssat_is_a_clear_error() {
+    let e = DssatBackend::new("/nowhere/dscsm048".into(), "/nowhere".into())
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("DSSAT_CSM") && e.contains("DSSAT_HOME") && e.contains("pip install dssattools"),
+        "{e}"
+    );
+}
+
+#[test]
+fn replayed_schedules_reproduce_dssat_reference_seasons() {
+    let Some(b) = backend() else { return };
+    let mut env = CropEnv::new(task_1999(), b, &continuous()).unwrap();
+    // dssat_grid_odd_years.csv, 1999, 7.5 pl/m2: (schedule, HWAM, CWAM, MDAT dap, NUCM)
+    for (sched, hwam, cwam, mdat, nucm) in [
+        (vec![(0, 150.0)], 9725.0, 20376.0, 155, 196.0),
+        (vec![(0, 60.0), (35, 60.0)], 9134.0, 18387.0, 155, 166.0),
+    ] {
+        let mut p = SchedulePolicy::new("grid", sched.clone());
+        let s = run_episode(&mut env, &mut p, 0).unwrap();
+        let r = env.info().unwrap().result.unwrap();
+        assert_eq!(r.yield_kg_ha, hwam, "{sched:?}");
+        assert_eq!(r.tops_kg_ha, cwam);
+        assert_eq!(r.maturity_dap, Some(mdat));
+        assert_eq!(r.n_uptake_kg_ha, nucm);
+        assert!(s.terminated);
+        assert_eq!(s.steps as i32, mdat + 1);
+        let w = env.reward_weights();
+        assert!(
+            (s.reward - w.season(r.yield_kg_ha, s.n_applied_kg_ha, s.n_leached_kg_ha)).abs() < 1e-6
+        );
+        // one run to start, one more per application
+        assert_eq!(env.model().unwrap().runs() as usize, sched.len() + 1);
+    }
+}
+
+#[test]
+fn baseline_policies_run_closed_loop_in_dssat() {
+    let Some(b) = backend() else { return };
+    let mut env = CropEnv::new(task_1999(), b, &continuous()).unwrap();
+    let t = std::time::Instant::now();
+    let mut split = "split".parse::<Baseline>().unwrap().policy().unwrap();
+    let s = run_episode(&mut env, &mut split, 0).unwrap();
+    eprintln!(
+        "split in DSSAT: {s:?} in {:.2} s",
+        t.elapsed().as_secs_f64()
+    );
+    assert_eq!(s.applications.len(), 2);
+    assert!(s.yield_kg_ha > 5000.0);
+    // the native simulator, same policy, same season: comparable, not equal
+    let mut native = CropEnv::native(task_1999(), &continuous()).unwrap();
+    let mut split = "split".parse::<Baseline>().unwrap().policy().unwrap();
+    let n = run_episode(&mut native, &mut split, 0).unwrap();
+    assert!(
+        (n.yield_kg_ha / s.yield_kg_ha - 1.0).abs() < 0.3,
+        "{n:?} vs {s:?}"
+    );
+}
