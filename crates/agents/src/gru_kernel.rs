@@ -21,6 +21,36 @@ pub(crate) struct GruShape {
     pub hidden: usize,
 }
 
+thread_local! {
+    /// Recycled large buffers: their stale contents are always overwritten before use, which
+    /// saves zeroing and fresh page faults on every update.
+    static POOL: std::cell::RefCell<Vec<Vec<f32>>> = const { std::cell::RefCell::new(Vec::new()) };
+}
+
+/// A buffer of `len` values with unspecified (stale but initialised) contents; the caller
+/// must write every element before reading it.
+pub(crate) fn take_buffer(len: usize) -> Vec<f32> {
+    let mut v = POOL.with(|p| p.borrow_mut().pop()).unwrap_or_default();
+    if v.len() < len {
+        v.resize(len, 0.0);
+    } else {
+        v.truncate(len);
+    }
+    v
+}
+
+/// Gives a buffer back for reuse (at most 32 are kept per thread).
+pub(crate) fn recycle(v: Vec<f32>) {
+    if v.capacity() >= 4096 {
+        POOL.with(|p| {
+            let mut p = p.borrow_mut();
+            if p.len() < 32 {
+                p.push(v);
+            }
+        });
+    }
+}
+
 /// Activations of one forward kept for BPTT; each `[batch, steps, hidden]`, row = (b, t).
 #[derive(Clone, Debug, Default)]
 pub(crate) struct GruTape {
@@ -34,13 +64,28 @@ pub(crate) struct GruTape {
 }
 
 impl GruTape {
+    /// Buffers for `len` values each; [`forward`] writes every element.
     fn sized(len: usize) -> Self {
         GruTape {
-            r: vec![0.0; len],
-            z: vec![0.0; len],
-            n: vec![0.0; len],
-            ghn: vec![0.0; len],
-            h_prev: vec![0.0; len],
+            r: take_buffer(len),
+            z: take_buffer(len),
+            n: take_buffer(len),
+            ghn: take_buffer(len),
+            h_prev: take_buffer(len),
+        }
+    }
+}
+
+impl Drop for GruTape {
+    fn drop(&mut self) {
+        for v in [
+            &mut self.r,
+            &mut self.z,
+            &mut self.n,
+            &mut self.ghn,
+            &mut self.h_prev,
+        ] {
+            recycle(std::mem::take(v));
         }
     }
 }
@@ -283,10 +328,11 @@ pub(crate) fn backward(shape: GruShape, w_hh: &[f32], tape: &GruTape, d_h: &[f32
     let h3 = 3 * hidden;
     assert_eq!(d_h.len(), batch * hidden, "d_h size");
     assert_eq!(tape.r.len(), batch * steps * hidden, "tape size");
-    let mut d_gi = vec![0.0f32; batch * steps * h3];
-    let mut d_gh = vec![0.0f32; batch * steps * h3];
+    // every row of d_gi / d_gh and all of dh_prev are written before being read
+    let mut d_gi = take_buffer(batch * steps * h3);
+    let mut d_gh = take_buffer(batch * steps * h3);
     let mut dh = d_h.to_vec();
-    let mut dh_prev = vec![0.0f32; batch * hidden];
+    let mut dh_prev = take_buffer(batch * hidden);
     let tape_stride = steps * hidden;
     let grad_stride = steps * h3;
     let w_hh_m = MatRef::row_major(w_hh, h3, hidden);
@@ -336,6 +382,8 @@ pub(crate) fn backward(shape: GruShape, w_hh: &[f32], tape: &GruTape, d_h: &[f32
             *acc += v;
         }
     }
+    recycle(d_gh);
+    recycle(dh_prev);
     GruGrads {
         d_gi,
         d_w_hh,

@@ -110,7 +110,7 @@ pub(crate) fn input_projection(
     b_ih: &[f32],
 ) -> Vec<f32> {
     let h3 = b_ih.len();
-    let mut gi = vec![0.0f32; rows * steps * h3];
+    let mut gi = gru_kernel::take_buffer(rows * steps * h3); // fully written by the GEMM
     matmul(
         &mut gi,
         MatRef::row_major(x, rows * steps, obs_dim),
@@ -165,6 +165,7 @@ impl FusedGruWindow {
                 hidden,
             };
             gru_kernel::forward(sub, &gi, &w_hh, b_hh, &mut h, Some(&mut tape));
+            gru_kernel::recycle(gi);
             (h, tape)
         };
         let parts: Vec<(Vec<f32>, GruTape)> = if blocks.len() > 1 {
@@ -225,6 +226,7 @@ impl FusedGruWindow {
             );
             let mut d_b_ih = vec![0.0f32; h3];
             add_column_sums(&mut d_b_ih, &g.d_gi);
+            gru_kernel::recycle(g.d_gi);
             (d_w_ih, g.d_w_hh, d_b_ih, g.d_b_hh)
         };
         let parts: Vec<_> = if blocks.len() > 1 {

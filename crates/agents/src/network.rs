@@ -236,6 +236,7 @@ impl GruMlp {
             &mut act,
             None,
         );
+        gru_kernel::recycle(gi);
         let mut fan_in = h;
         let n_layers = self.cfg.mlp_hidden.len() + 1;
         for i in 0..n_layers {
