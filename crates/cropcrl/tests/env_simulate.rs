@@ -225,3 +225,29 @@ fn oracle_beats_every_schedule_of_its_grid() {
     let out = simulate(&bad);
     assert!(String::from_utf8_lossy(&out.stderr).contains("--oracle-amounts"));
 }
+
+#[test]
+fn dssat_backend_reproduces_the_reference_season() {
+    if let Err(e) = cropcrl_env::dssat::DssatBackend::locate() {
+        assert_ne!(
+            std::env::var("CROPCRL_REQUIRE_DSSAT").as_deref(),
+            Ok("1"),
+            "{e}"
+        );
+        eprintln!("skipping: {e}");
+        return;
+    }
+    let w = format!("{WEATHER}/IUAF9901.WTH");
+    let v = json(&[
+        "--policy",
+        "farmer:150",
+        "--weather",
+        &w,
+        "--fill-missing",
+        "--backend",
+        "dssat",
+    ]);
+    // dssat_grid_odd_years.csv: 1999, 7.5 pl/m2, N150_at_plant: HWAM 9725
+    assert_eq!(v["episodes"][0]["yield_kg_ha"].as_f64().unwrap(), 9725.0);
+    assert_eq!(v["episodes"][0]["status"], "matured");
+}

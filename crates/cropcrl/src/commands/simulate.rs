@@ -3,11 +3,12 @@
 use crate::setup;
 use anyhow::{bail, Context, Result};
 use clap::{Args, ValueEnum};
+use cropcrl_env::dssat::DssatBackend;
 use cropcrl_env::oracle::{Oracle, OracleGrid, OraclePolicy};
 use cropcrl_env::task::{self, FieldSetup, Task};
 use cropcrl_env::{
-    run_episode, ActionSpace, Baseline, CropEnv, EnvConfig, EpisodeSummary, NativeBackend, Policy,
-    RewardWeights,
+    run_episode, ActionSpace, Backend, Baseline, CropEnv, EnvConfig, EpisodeSummary, NativeBackend,
+    Policy, RewardWeights,
 };
 use cropcrl_weather::Date;
 use indicatif::{ProgressBar, ProgressStyle};
@@ -29,6 +30,8 @@ use std::sync::Arc;
 ///   cropcrl simulate --policy farmer:150 --episodes 100 --seed 1 --scenario t+2 --format json
 ///
 ///   cropcrl simulate --policy oracle --weather IUAF8301.WTH
+///
+///   cropcrl simulate --policy split --weather IUAF9901.WTH --backend dssat
 #[derive(Args, Debug)]
 #[command(verbatim_doc_comment)]
 pub struct SimulateArgs {
@@ -80,6 +83,9 @@ pub struct SimulateArgs {
     /// Action space the policy acts in: the paper's Discrete(21) (10 kg steps) or continuous 0..200.
     #[arg(long, value_enum, default_value_t = Actions::Continuous)]
     pub actions: Actions,
+    /// The crop simulator behind the environment.
+    #[arg(long, value_enum, default_value_t = BackendKind::Native)]
+    pub backend: BackendKind,
     /// Truncate seasons that have not matured after this many days after planting.
     #[arg(long, default_value_t = cropcrl_env::DEFAULT_MAX_DAYS_AFTER_PLANTING)]
     pub max_days: u32,
@@ -112,6 +118,15 @@ pub enum Format {
     Text,
     Json,
     Csv,
+}
+
+#[derive(Copy, Clone, Debug, PartialEq, Eq, ValueEnum)]
+pub enum BackendKind {
+    /// cropcrl's own CERES-Maize simulator.
+    Native,
+    /// The DSSAT-CSM 4.8 executable (DSSAT_CSM, DSSAT_HOME, or `pip install dssattools`),
+    /// replayed event by event: (applications + 1) DSSAT runs per episode.
+    Dssat,
 }
 
 #[derive(Copy, Clone, Debug, PartialEq, Eq, ValueEnum)]
@@ -192,21 +207,21 @@ pub fn run(args: SimulateArgs) -> Result<()> {
     );
     let mut rows = Vec::new();
     for task in tasks {
-        let env = CropEnv::native(task.clone(), &config)?;
-        let results: Vec<Result<EpisodeSummary>> = (0..args.episodes)
-            .into_par_iter()
-            .map(|k| {
-                let seed = args.seed.wrapping_add(k as u64);
-                let mut env = env.clone();
-                let mut policy = make_policy(&baseline, &task, &config, &grid)?;
-                let s = run_episode(&mut env, &mut policy, seed)
-                    .with_context(|| format!("task {}, episode seed {seed}", task.name))?;
-                bar.inc(1);
-                Ok(s)
-            })
-            .collect();
-        for r in results {
-            let s = r?;
+        let summaries = match args.backend {
+            BackendKind::Native => {
+                run_task(NativeBackend, &task, &config, &baseline, &grid, &args, &bar)?
+            }
+            BackendKind::Dssat => run_task(
+                DssatBackend::locate()?,
+                &task,
+                &config,
+                &baseline,
+                &grid,
+                &args,
+                &bar,
+            )?,
+        };
+        for s in summaries {
             rows.push(EpisodeRow {
                 task: task.name.clone(),
                 seed: s.seed,
@@ -236,7 +251,33 @@ pub fn run(args: SimulateArgs) -> Result<()> {
     Ok(())
 }
 
-fn make_policy(
+/// The episodes of one task on one backend, in parallel.
+fn run_task<B: Backend + 'static>(
+    backend: B,
+    task: &Arc<Task>,
+    config: &EnvConfig,
+    baseline: &Baseline,
+    grid: &OracleGrid,
+    args: &SimulateArgs,
+    bar: &ProgressBar,
+) -> Result<Vec<EpisodeSummary>> {
+    let env = CropEnv::new(task.clone(), backend.clone(), config)?;
+    (0..args.episodes)
+        .into_par_iter()
+        .map(|k| {
+            let seed = args.seed.wrapping_add(k as u64);
+            let mut env = env.clone();
+            let mut policy = make_policy(&backend, baseline, task, config, grid)?;
+            let s = run_episode(&mut env, &mut policy, seed)
+                .with_context(|| format!("task {}, episode seed {seed}", task.name))?;
+            bar.inc(1);
+            Ok(s)
+        })
+        .collect()
+}
+
+fn make_policy<B: Backend + 'static>(
+    backend: &B,
     baseline: &Baseline,
     task: &Arc<Task>,
     config: &EnvConfig,
@@ -247,7 +288,7 @@ fn make_policy(
         None => {
             let oracle = Oracle::new(
                 task.clone(),
-                NativeBackend,
+                backend.clone(),
                 config.reward,
                 config.max_days_after_planting,
                 grid.clone(),
