@@ -3,8 +3,8 @@
 use crate::error::{AgentError, Result};
 use crate::vec_env::{VecEnvLike, VecStep};
 
-/// One finished training episode.
-#[derive(Clone, Debug, PartialEq)]
+/// One finished training episode (a row of the per-episode CSV).
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct EpisodeRecord {
     /// 1-based count of episodes finished by this agent (across segments and resumes).
     pub episode: u64,
