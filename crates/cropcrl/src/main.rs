@@ -25,6 +25,9 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
+    /// The climate-change story on embedded defaults: N response of maize under today's and a
+    /// hotter, drier climate, on generated Ames seasons (results, JSON and an SVG plot).
+    Demo(commands::demo::DemoArgs),
     /// Daily weather: summarise, fit WGEN, generate seasons, apply climate scenarios.
     #[command(subcommand)]
     Weather(commands::weather::WeatherCommand),
@@ -39,6 +42,7 @@ enum Command {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
+        Command::Demo(args) => commands::demo::run(args),
         Command::Weather(cmd) => commands::weather::run(cmd),
         Command::Season(args) => commands::season::run(args),
         Command::Validate(args) => commands::validate::run(args),

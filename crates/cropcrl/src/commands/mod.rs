@@ -1,5 +1,6 @@
 //! One module per subcommand.
 
+pub mod demo;
 pub mod filex_run;
 pub mod season;
 pub mod simulate;
