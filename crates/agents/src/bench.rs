@@ -7,9 +7,10 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 use crate::dqn::{DqnAgent, DqnConfig};
+use crate::episode::argmax_rows;
 use crate::error::{AgentError, Result};
 use crate::fisher::{diagonal_fisher, log_prob_of_greedy};
-use crate::network::{GruBackend, WindowNet};
+use crate::network::{GruBackend, GruMlp, WindowNet};
 
 /// Sets candle's thread counts for this process unless the user set them: `threads` for
 /// matrix products (`RAYON_NUM_THREADS`, read by candle on every matmul; without it candle
@@ -101,30 +102,50 @@ fn random_agent(opts: &BenchOptions, backend: GruBackend) -> Result<DqnAgent> {
     Ok(agent)
 }
 
-fn updates_per_s(agent: &mut DqnAgent, updates: usize) -> Result<f64> {
+/// (updates per wall-clock second, CPU milliseconds per update over all threads).
+fn updates_per_s(agent: &mut DqnAgent, updates: usize) -> Result<(f64, Option<f64>)> {
     for _ in 0..5 {
         agent.train_step()?; // warm-up
     }
+    let cpu0 = process_cpu_seconds();
     let start = Instant::now();
     for _ in 0..updates {
         agent.train_step()?;
     }
-    Ok(updates as f64 / start.elapsed().as_secs_f64())
+    let wall = start.elapsed().as_secs_f64();
+    let cpu_ms = match (cpu0, process_cpu_seconds()) {
+        (Some(a), Some(b)) => Some((b - a) * 1e3 / updates as f64),
+        _ => None,
+    };
+    Ok((updates as f64 / wall, cpu_ms))
 }
 
-fn act_us(agent: &DqnAgent, batch: usize) -> Result<f64> {
-    let w = agent.config().net.window_size();
+/// User + system CPU seconds of this process so far (all threads), from /proc/self/stat;
+/// `None` where that file does not exist.
+pub fn process_cpu_seconds() -> Option<f64> {
+    let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
+    // fields after the parenthesised command name; utime and stime are fields 14 and 15
+    let rest = &stat[stat.rfind(')')? + 2..];
+    let fields: Vec<&str> = rest.split_whitespace().collect();
+    let utime: f64 = fields.get(11)?.parse().ok()?;
+    let stime: f64 = fields.get(12)?.parse().ok()?;
+    Some((utime + stime) / 100.0) // USER_HZ is 100 on Linux
+}
+
+fn act_us(net: &GruMlp, batch: usize) -> Result<f64> {
+    let w = net.config().window_size();
     let windows: Vec<f32> = (0..batch * w)
         .map(|i| ((i * 7919) % 1000) as f32 / 500.0 - 1.0)
         .collect();
     let reps = (20_000 / batch).max(200);
     let mut sink = 0usize;
+    let outputs = net.config().outputs;
     for _ in 0..20 {
-        sink += agent.greedy(&windows, batch)?[0];
+        sink += argmax_rows(&net.forward_values(&windows, batch)?, outputs)[0];
     }
     let start = Instant::now();
     for _ in 0..reps {
-        sink += agent.greedy(&windows, batch)?[0];
+        sink += argmax_rows(&net.forward_values(&windows, batch)?, outputs)[0];
     }
     let us = start.elapsed().as_secs_f64() * 1e6 / reps as f64;
     std::hint::black_box(sink);
@@ -138,39 +159,33 @@ pub fn run(opts: &BenchOptions) -> Result<Vec<BenchLine>> {
         .num_threads(opts.threads.max(1))
         .build()
         .map_err(|e| AgentError::config("threads", e.to_string()))?;
+    let line = |name: &str, value: f64, unit: &'static str| BenchLine {
+        name: name.into(),
+        value,
+        unit,
+    };
     let mut lines = Vec::new();
     let mut fused = random_agent(opts, GruBackend::Fused)?;
-    let ups = pool.install(|| updates_per_s(&mut fused, opts.updates))?;
-    lines.push(BenchLine {
-        name: "dqn_update_per_s".into(),
-        value: ups,
-        unit: "updates/s",
-    });
+    let (ups, cpu_ms) = pool.install(|| updates_per_s(&mut fused, opts.updates))?;
+    lines.push(line("dqn_update_per_s", ups, "updates/s"));
+    if let Some(ms) = cpu_ms {
+        // CPU time (all threads) is what a loaded machine cannot inflate: on idle cores the
+        // wall figure lies between 1000/ms and threads * 1000/ms updates/s
+        lines.push(line("dqn_update_cpu_ms", ms, "ms"));
+    }
     if opts.include_reference {
         let mut reference = random_agent(opts, GruBackend::Candle)?;
         let n = (opts.updates / 5).max(10);
-        let ups = pool.install(|| updates_per_s(&mut reference, n))?;
-        lines.push(BenchLine {
-            name: "dqn_update_per_s_candle_gru".into(),
-            value: ups,
-            unit: "updates/s",
-        });
+        let (ups, _) = pool.install(|| updates_per_s(&mut reference, n))?;
+        lines.push(line("dqn_update_per_s_candle_gru", ups, "updates/s"));
     }
     if opts.updates_only {
         return Ok(lines);
     }
+    // acting runs on the calling thread only (no pool hand-offs), as the issue prescribes
     let single = fused.online().try_clone()?.with_threads(1);
-    let act_agent = fused;
-    lines.push(BenchLine {
-        name: "act_batch1_us".into(),
-        value: act_us(&act_agent, 1)?,
-        unit: "us",
-    });
-    lines.push(BenchLine {
-        name: "act_batch64_us".into(),
-        value: act_us(&act_agent, 64)?,
-        unit: "us",
-    });
+    lines.push(line("act_batch1_us", act_us(&single, 1)?, "us"));
+    lines.push(line("act_batch64_us", act_us(&single, 64)?, "us"));
     let w = single.config().window_size();
     let n = opts.fisher_windows.max(1);
     let windows: Vec<f32> = (0..n * w)
@@ -179,10 +194,6 @@ pub fn run(opts: &BenchOptions) -> Result<Vec<BenchLine>> {
     let start = Instant::now();
     pool.install(|| diagonal_fisher(&single, &windows, n, 1, log_prob_of_greedy))?;
     let secs = start.elapsed().as_secs_f64() * 10_000.0 / n as f64;
-    lines.push(BenchLine {
-        name: "fisher_10k_s".into(),
-        value: secs,
-        unit: "s",
-    });
+    lines.push(line("fisher_10k_s", secs, "s"));
     Ok(lines)
 }
