@@ -51,7 +51,8 @@ pub(crate) fn recycle(v: Vec<f32>) {
     }
 }
 
-/// Activations of one forward kept for BPTT; each `[batch, steps, hidden]`, row = (b, t).
+/// Activations of one forward kept for BPTT; each step-major `[steps, batch, hidden]`, so a
+/// step's rows form one contiguous block (and the states of steps 1.. feed one GEMM).
 #[derive(Clone, Debug, Default)]
 pub(crate) struct GruTape {
     pub r: Vec<f32>,
@@ -204,7 +205,7 @@ dispatch_simd! {
     /// output; writes the gate pre-activation gradients (`d_gi`, `d_gh` rows of this step) and
     /// the direct part `z ⊙ dh` of the gradient w.r.t. the previous state into `dh_prev`.
     fn gates_backward(
-        hidden: usize, tape_stride: usize, grad_stride: usize,
+        hidden: usize, tape_stride: usize, grad_stride: usize, gh_stride: usize,
         r_t: &[f32], z_t: &[f32], n_t: &[f32], ghn_t: &[f32], hp_t: &[f32], dh: &[f32],
         d_gi_t: &mut [f32], d_gh_t: &mut [f32], dh_prev: &mut [f32]
     ) {
@@ -212,6 +213,7 @@ dispatch_simd! {
         for b in 0..rows {
             let o = b * tape_stride;
             let g = b * grad_stride;
+            let gg = b * gh_stride;
             let r = &r_t[o..o + hidden];
             let z = &z_t[o..o + hidden];
             let n = &n_t[o..o + hidden];
@@ -221,7 +223,7 @@ dispatch_simd! {
             let dhp = &mut dh_prev[b * hidden..(b + 1) * hidden];
             let (dgi_r, rest) = d_gi_t[g..g + 3 * hidden].split_at_mut(hidden);
             let (dgi_z, dgi_n) = rest.split_at_mut(hidden);
-            let (dgh_r, rest) = d_gh_t[g..g + 3 * hidden].split_at_mut(hidden);
+            let (dgh_r, rest) = d_gh_t[gg..gg + 3 * hidden].split_at_mut(hidden);
             let (dgh_z, dgh_n) = rest.split_at_mut(hidden);
             for j in 0..hidden {
                 let d = dhb[j];
@@ -252,7 +254,7 @@ pub(crate) fn forward(
     w_hh: &[f32],
     b_hh: &[f32],
     h_out: &mut [f32],
-    mut tape: Option<&mut GruTape>,
+    tape: Option<&mut GruTape>,
 ) {
     let GruShape {
         batch,
@@ -264,56 +266,69 @@ pub(crate) fn forward(
     assert_eq!(w_hh.len(), h3 * hidden, "w_hh size");
     assert_eq!(b_hh.len(), h3, "b_hh size");
     assert_eq!(h_out.len(), batch * hidden, "h_out size");
-    if let Some(t) = tape.as_deref_mut() {
-        *t = GruTape::sized(batch * steps * hidden);
-    }
+    let block = batch * hidden;
     let mut gh = vec![0.0f32; batch * h3];
-    let mut h_prev = vec![0.0f32; batch * hidden];
-    let mut h_next = vec![0.0f32; batch * hidden];
     let w_hh_t = MatRef::transposed(w_hh, h3, hidden);
-    for t in 0..steps {
-        if t > 0 {
-            matmul(
-                &mut gh,
-                MatRef::row_major(&h_prev, batch, hidden),
-                w_hh_t,
-                false,
-            );
-        }
-        let gi_step = &gi[t * h3..];
-        let out: &mut [f32] = if t + 1 == steps {
-            &mut *h_out
-        } else {
-            &mut h_next
-        };
-        match tape.as_deref_mut() {
-            None => gates_forward(hidden, gi_step, steps * h3, &gh, b_hh, &h_prev, out),
-            Some(tp) => {
-                let off = t * hidden;
-                let stride = steps * hidden;
-                for b in 0..batch {
-                    let dst = b * stride + off;
-                    tp.h_prev[dst..dst + hidden]
-                        .copy_from_slice(&h_prev[b * hidden..(b + 1) * hidden]);
+    match tape {
+        None => {
+            let mut h_prev = vec![0.0f32; block];
+            let mut h_next = vec![0.0f32; block];
+            for t in 0..steps {
+                if t > 0 {
+                    matmul(
+                        &mut gh,
+                        MatRef::row_major(&h_prev, batch, hidden),
+                        w_hh_t,
+                        false,
+                    );
                 }
+                let out: &mut [f32] = if t + 1 == steps {
+                    &mut *h_out
+                } else {
+                    &mut h_next
+                };
+                gates_forward(hidden, &gi[t * h3..], steps * h3, &gh, b_hh, &h_prev, out);
+                if t + 1 < steps {
+                    std::mem::swap(&mut h_prev, &mut h_next);
+                }
+            }
+        }
+        Some(tp) => {
+            *tp = GruTape::sized(steps * block);
+            tp.h_prev[..block].fill(0.0);
+            for t in 0..steps {
+                // the state entering step t is block t of the tape; step t writes block t + 1
+                let (done, rest) = tp.h_prev.split_at_mut((t + 1) * block);
+                let h_prev = &done[t * block..];
+                if t > 0 {
+                    matmul(
+                        &mut gh,
+                        MatRef::row_major(h_prev, batch, hidden),
+                        w_hh_t,
+                        false,
+                    );
+                }
+                let out: &mut [f32] = if t + 1 == steps {
+                    &mut *h_out
+                } else {
+                    &mut rest[..block]
+                };
+                let blk = t * block..(t + 1) * block;
                 gates_forward_taped(
                     hidden,
-                    gi_step,
+                    &gi[t * h3..],
                     steps * h3,
                     &gh,
                     b_hh,
-                    &h_prev,
+                    h_prev,
                     out,
-                    stride,
-                    &mut tp.r[off..],
-                    &mut tp.z[off..],
-                    &mut tp.n[off..],
-                    &mut tp.ghn[off..],
+                    hidden,
+                    &mut tp.r[blk.clone()],
+                    &mut tp.z[blk.clone()],
+                    &mut tp.n[blk.clone()],
+                    &mut tp.ghn[blk],
                 );
             }
-        }
-        if t + 1 < steps {
-            std::mem::swap(&mut h_prev, &mut h_next);
         }
     }
 }
@@ -326,45 +341,50 @@ pub(crate) fn backward(shape: GruShape, w_hh: &[f32], tape: &GruTape, d_h: &[f32
         hidden,
     } = shape;
     let h3 = 3 * hidden;
-    assert_eq!(d_h.len(), batch * hidden, "d_h size");
-    assert_eq!(tape.r.len(), batch * steps * hidden, "tape size");
-    // every row of d_gi / d_gh and all of dh_prev are written before being read
+    let block = batch * hidden;
+    assert_eq!(d_h.len(), block, "d_h size");
+    assert_eq!(tape.r.len(), steps * block, "tape size");
+    // d_gi is window-major [B, T, 3H] (it pairs with x); d_gh is step-major [T, B, 3H]
+    // (it pairs with the tape). Every row of both, and all of dh_prev, is written before use.
     let mut d_gi = take_buffer(batch * steps * h3);
     let mut d_gh = take_buffer(batch * steps * h3);
     let mut dh = d_h.to_vec();
-    let mut dh_prev = take_buffer(batch * hidden);
-    let tape_stride = steps * hidden;
-    let grad_stride = steps * h3;
+    let mut dh_prev = take_buffer(block);
     let w_hh_m = MatRef::row_major(w_hh, h3, hidden);
     for t in (0..steps).rev() {
-        let off = t * hidden;
-        let goff = t * h3;
+        let blk = t * block;
+        let gblk = t * batch * h3;
         gates_backward(
             hidden,
-            tape_stride,
-            grad_stride,
-            &tape.r[off..],
-            &tape.z[off..],
-            &tape.n[off..],
-            &tape.ghn[off..],
-            &tape.h_prev[off..],
+            hidden,
+            steps * h3,
+            h3,
+            &tape.r[blk..],
+            &tape.z[blk..],
+            &tape.n[blk..],
+            &tape.ghn[blk..],
+            &tape.h_prev[blk..],
             &dh,
-            &mut d_gi[goff..],
-            &mut d_gh[goff..],
+            &mut d_gi[t * h3..],
+            &mut d_gh[gblk..],
             &mut dh_prev,
         );
         if t == 0 {
             break;
         }
-        let d_gh_t = MatRef::strided_rows(&d_gh[goff..], batch, h3, grad_stride);
-        matmul(&mut dh_prev, d_gh_t, w_hh_m, true);
+        matmul(
+            &mut dh_prev,
+            MatRef::row_major(&d_gh[gblk..gblk + batch * h3], batch, h3),
+            w_hh_m,
+            true,
+        );
         std::mem::swap(&mut dh, &mut dh_prev);
     }
-    // dWhh = Σ_rows d_gh[row]^T h_prev[row]  (rows of step 0 have h_prev = 0)
+    // dWhh = Σ over rows of steps 1.. of d_gh[row]^T h_prev[row] (step 0 enters with h = 0)
     let mut d_w_hh = vec![0.0f32; h3 * hidden];
-    let rows = batch * steps;
+    let rows = batch * (steps - 1);
     let d_gh_t = MatRef {
-        data: &d_gh,
+        data: &d_gh[batch * h3..],
         rows: h3,
         cols: rows,
         row_stride: 1,
@@ -373,7 +393,7 @@ pub(crate) fn backward(shape: GruShape, w_hh: &[f32], tape: &GruTape, d_h: &[f32
     matmul(
         &mut d_w_hh,
         d_gh_t,
-        MatRef::row_major(&tape.h_prev, rows, hidden),
+        MatRef::row_major(&tape.h_prev[block..], rows, hidden),
         false,
     );
     let mut d_b_hh = vec![0.0f32; h3];

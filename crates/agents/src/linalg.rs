@@ -34,6 +34,7 @@ impl<'a> MatRef<'a> {
     }
 
     /// Rows of a larger row-major matrix taken every `row_stride` elements.
+    #[cfg(test)]
     pub fn strided_rows(data: &'a [f32], rows: usize, cols: usize, row_stride: usize) -> Self {
         MatRef {
             data,
