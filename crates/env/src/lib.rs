@@ -11,8 +11,9 @@
 //! - [`wrappers`]: [`Normalize`](wrappers::Normalize), [`History`](wrappers::History) (k = 5), composable.
 //! - [`vec_env`]: N envs stepped in parallel with auto-reset and batched arrays.
 //! - [`policy`], [`oracle`]: the [`Policy`](policy::Policy) trait and the baselines.
-//! - [`model`]: the [`CropModel`]/[`Backend`] traits the env drives (native simulator; a
-//!   second backend, e.g. DSSAT-CSM, fits behind them), and [`toy`], a tiny model for tests.
+//! - [`model`]: the [`CropModel`]/[`Backend`] traits the env drives: the native simulator,
+//!   [`dssat`] (the real DSSAT-CSM 4.8 executable, by event-driven replay), and [`toy`], a
+//!   tiny model for tests of the env machinery.
 //!
 //! ```no_run
 //! use cropcrl_env::{Action, CropEnv, Env, EnvConfig, Task};
