@@ -25,17 +25,15 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
-    /// The climate-change story on embedded defaults: N response of maize under today's and a
-    /// hotter, drier climate, on generated Ames seasons (results, JSON and an SVG plot).
+    // Subcommands with an Args struct take their help (short and long) from its doc comment;
+    // a doc comment on the variant would replace the long help with one line.
     Demo(commands::demo::DemoArgs),
     /// Daily weather: summarise, fit WGEN, generate seasons, apply climate scenarios.
     #[command(subcommand)]
     Weather(commands::weather::WeatherCommand),
-    /// Simulate one maize season (or a batch of them) and print the season summary.
     Season(commands::season::SeasonArgs),
     /// Run a fertilization policy for N episodes of the RL environment (reward, yield, N, leaching).
     Simulate(commands::simulate::SimulateArgs),
-    /// Run every row of a DSSAT reference grid and report the errors of our simulator.
     Validate(commands::validate::ValidateArgs),
 }
 

@@ -6,7 +6,7 @@ use clap::Args;
 use cropcrl_weather::wgen::{check_series, fit};
 use cropcrl_weather::wth::{self, ReadOptions};
 use cropcrl_weather::WeatherSeries;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 /// Fit WGEN stochastic weather generator parameters to daily weather files
 ///
@@ -23,6 +23,7 @@ use std::path::PathBuf;
 ///   - it repeats a year of an earlier file (the first file given wins);
 ///   - its station is more than 0.1 degree from that of the first usable file (unless
 ///     --any-station).
+///
 /// The TOML file starts with a comment naming the command, the files used and those skipped.
 ///
 /// Examples:
@@ -107,7 +108,7 @@ pub fn run(args: FitArgs) -> Result<()> {
 
 /// Read one file and decide whether it can join the fit.
 fn screen(
-    file: &PathBuf,
+    file: &Path,
     opts: &ReadOptions,
     used: &[Used],
     any_station: bool,

@@ -12,7 +12,6 @@ use clap::Subcommand;
 pub enum WeatherCommand {
     // fit/generate/perturb take their help (short and long) from the doc of their Args struct;
     // a doc comment here would replace the long help with its one line.
-    /// Monthly table of a .WTH file: means, totals, wet days, missing values and defects.
     Summary(summary::SummaryArgs),
     Fit(fit::FitArgs),
     Generate(generate::GenerateArgs),
