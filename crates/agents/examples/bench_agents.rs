@@ -7,6 +7,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             opts.threads = v.parse()?;
         } else if let Some(v) = arg.strip_prefix("--updates=") {
             opts.updates = v.parse()?;
+        } else if arg == "--act-only" {
+            opts.updates = 1;
+            opts.fisher_windows = 1;
+            opts.include_reference = false;
         } else if arg == "--updates-only" {
             opts.updates_only = true;
         } else if arg == "--no-reference" {

@@ -382,6 +382,12 @@ impl DqnAgent {
             .map(|(i, &a)| q_vals[i * a_n + a as usize])
             .collect();
         let (loss, dq) = td_loss_and_grad(&q_taken, &y, self.cfg.loss);
+        if !loss.is_finite() {
+            return Err(AgentError::NonFinite {
+                what: "TD loss",
+                updates: self.counters.updates,
+            });
+        }
         // dL/dQ is known in closed form: back-propagate it through sum(Q ⊙ G)
         let mut g = vec![0.0f32; b * a_n];
         for (i, (&a, d)) in batch.actions.iter().zip(dq).enumerate() {

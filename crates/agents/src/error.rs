@@ -21,6 +21,9 @@ pub enum AgentError {
         expected: usize,
         got: usize,
     },
+    /// Training produced a non-finite loss (diverged: lower the learning rate or clip).
+    #[error("non-finite {what} after {updates} updates")]
+    NonFinite { what: &'static str, updates: u64 },
     /// The environment reported an error.
     #[error("environment error: {0}")]
     Env(String),

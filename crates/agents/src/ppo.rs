@@ -454,6 +454,12 @@ impl PpoAgent {
         let value_loss = (&returns - &v_pred)?.sqr()?.mean_all()?;
         let loss = ((&policy_loss - (&entropy * self.cfg.ent_coef)?)?
             + (&value_loss * self.cfg.vf_coef)?)?;
+        if !loss.to_scalar::<f32>()?.is_finite() {
+            return Err(AgentError::NonFinite {
+                what: "PPO loss",
+                updates: self.counters.updates,
+            });
+        }
         let grads = loss.backward()?;
         let sets = [self.actor.params(), self.critic.params()];
         let mut flat = collect_grads(&sets, &grads)?;

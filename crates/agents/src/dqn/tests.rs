@@ -187,3 +187,18 @@ fn rejects_bad_config_and_mismatched_env() {
         .to_string();
     assert!(err.contains("obs_dim 4"), "{err}");
 }
+
+#[test]
+fn non_finite_rewards_stop_training_with_a_clear_error() {
+    let mut agent = DqnAgent::new(small_cfg(3, 2, 5), &Device::Cpu).unwrap();
+    let w = agent.config().net.window_size();
+    let batch = ReplayBatch {
+        windows: vec![0.5; 2 * w],
+        next_windows: vec![0.1; 2 * w],
+        actions: vec![0, 1],
+        rewards: vec![f32::NAN, 1.0],
+        terminated: vec![0.0; 2],
+    };
+    let err = agent.update_on(&batch).unwrap_err().to_string();
+    assert!(err.contains("non-finite TD loss"), "{err}");
+}
