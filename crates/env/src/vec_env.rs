@@ -6,9 +6,10 @@
 //! episode. Episode `e` of env `i` uses seed [`episode_seed`]`(base_seed, i, e)`, so a
 //! vectorized run is reproducible and equals N single envs reset with those seeds.
 
-use crate::action::Action;
+use crate::action::{Action, ActionSpace};
 use crate::env::{Env, StepCore};
 use crate::error::EnvError;
+use crate::observation::ObservationSpace;
 use rayon::prelude::*;
 
 /// Seed of episode `episode` of env `index` in a vector env reset with `base_seed`
@@ -92,6 +93,16 @@ impl<E: Env + Clone> VecEnv<E> {
     /// Observation length of one env.
     pub fn obs_dim(&self) -> usize {
         self.dim
+    }
+
+    /// The observation space of one env (each row of `obs`).
+    pub fn observation_space(&self) -> &ObservationSpace {
+        self.envs[0].env.observation_space()
+    }
+
+    /// The action space of each env.
+    pub fn action_space(&self) -> &ActionSpace {
+        self.envs[0].env.action_space()
     }
 
     pub fn env(&self, i: usize) -> &E {

@@ -97,3 +97,63 @@ fn baseline_policies_run_closed_loop_in_dssat() {
         "{n:?} vs {s:?}"
     );
 }
+
+#[test]
+fn dssat_daily_observations_match_dssat_daily_outputs() {
+    let Some(b) = backend() else { return };
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../../shared/reference/dssat/daily/daily_1999_pop7.5_N150_at_plant.csv"
+    );
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    let reference = |doy: u16| {
+        rows.iter()
+            .find(|r| r[col("doy")] == doy.to_string())
+            .unwrap()
+    };
+    let num = |r: &Vec<&str>, name: &str| r[col(name)].parse::<f64>().unwrap();
+    let mut env = CropEnv::new(task_1999(), b, &continuous()).unwrap();
+    let mut p = SchedulePolicy::new("farmer", vec![(0, 150.0)]);
+    let (mut obs, _) = env.reset(0).unwrap();
+    p.begin_episode(&EpisodeContext {
+        seed: 0,
+        observation_space: env.observation_space(),
+        action_space: &ActionSpace::continuous(),
+    })
+    .unwrap();
+    let mut days = 0;
+    loop {
+        let s = env.step(p.act(&obs).unwrap()).unwrap();
+        obs = s.obs;
+        let st = s.info.state;
+        let r = reference(st.date.doy);
+        assert_eq!(st.dap as f64, num(r, "dap"));
+        assert_eq!(st.vstage, num(r, "vstage_leaf_no"), "doy {}", st.date.doy);
+        assert_eq!(st.xlai, num(r, "lai"));
+        assert_eq!(st.grnwt, num(r, "grain_wt_kg_ha"));
+        assert_eq!(st.topwt, num(r, "tops_wt_kg_ha"));
+        assert_eq!(st.cumsumfert, num(r, "n_applied_cum_kg_ha"));
+        assert_eq!(st.istage as f64, num(r, "growth_stage_gstd"));
+        assert!((st.cleach - num(r, "n_leached_cum_kg_ha")).abs() < 1e-9);
+        for l in 0..11 {
+            assert_eq!(
+                st.sw[l],
+                num(r, &format!("sw{}", l + 1)),
+                "sw{} doy {}",
+                l + 1,
+                st.date.doy
+            );
+        }
+        assert!((st.tmax - num(r, "tmax_c")).abs() < 1e-9);
+        assert!((st.rain - num(r, "rain_mm")).abs() < 1e-9);
+        days += 1;
+        if s.terminated || s.truncated {
+            break;
+        }
+    }
+    assert_eq!(days, 156);
+}

@@ -230,6 +230,8 @@ fn vector_env_equals_single_envs_across_auto_resets() {
     let mut singles: Vec<_> = (0..n).map(|_| base.clone()).collect();
     let mut episodes = vec![0u64; n];
     let d = venv.obs_dim();
+    assert_eq!(venv.observation_space(), base.observation_space());
+    assert_eq!(*venv.action_space(), ActionSpace::default());
     let obs = venv.reset(77).unwrap().to_vec();
     for (i, e) in singles.iter_mut().enumerate() {
         let (o, _) = e.reset(episode_seed(77, i, 0)).unwrap();
