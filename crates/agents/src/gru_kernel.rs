@@ -21,16 +21,23 @@ pub(crate) struct GruShape {
     pub hidden: usize,
 }
 
-thread_local! {
-    /// Recycled large buffers: their stale contents are always overwritten before use, which
-    /// saves zeroing and fresh page faults on every update.
-    static POOL: std::cell::RefCell<Vec<Vec<f32>>> = const { std::cell::RefCell::new(Vec::new()) };
-}
+/// Recycled large buffers, shared by all threads (tapes are made on worker threads and
+/// dropped on the caller's): their stale contents are always overwritten before use, which
+/// saves zeroing and fresh page faults on every update.
+static POOL: std::sync::Mutex<Vec<Vec<f32>>> = std::sync::Mutex::new(Vec::new());
 
 /// A buffer of `len` values with unspecified (stale but initialised) contents; the caller
 /// must write every element before reading it.
 pub(crate) fn take_buffer(len: usize) -> Vec<f32> {
-    let mut v = POOL.with(|p| p.borrow_mut().pop()).unwrap_or_default();
+    let reused = POOL.lock().ok().and_then(|mut pool| {
+        // the smallest buffer that is large enough, else the largest
+        let fit = (0..pool.len())
+            .filter(|&i| pool[i].capacity() >= len)
+            .min_by_key(|&i| pool[i].capacity())
+            .or_else(|| (0..pool.len()).max_by_key(|&i| pool[i].capacity()));
+        fit.map(|i| pool.swap_remove(i))
+    });
+    let mut v = reused.unwrap_or_default();
     if v.len() < len {
         v.resize(len, 0.0);
     } else {
@@ -39,15 +46,14 @@ pub(crate) fn take_buffer(len: usize) -> Vec<f32> {
     v
 }
 
-/// Gives a buffer back for reuse (at most 32 are kept per thread).
+/// Gives a buffer back for reuse (at most 64 are kept).
 pub(crate) fn recycle(v: Vec<f32>) {
     if v.capacity() >= 4096 {
-        POOL.with(|p| {
-            let mut p = p.borrow_mut();
-            if p.len() < 32 {
-                p.push(v);
+        if let Ok(mut pool) = POOL.lock() {
+            if pool.len() < 64 {
+                pool.push(v);
             }
-        });
+        }
     }
 }
 
