@@ -3,6 +3,9 @@
 use crate::simulation::MAX_LAYERS;
 use crate::soil_layers::SoilLayers;
 
+/// Largest root length density, cm/cm3 (CERES-Maize MZ_ROOTS.for, `AMIN1(RLV(L), 4.0)`).
+pub const MAX_RLV_CM_CM3: f64 = 4.0;
+
 /// Root system state: depth and RLV per computational layer.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Roots {
@@ -45,6 +48,7 @@ impl Roots {
     }
 
     /// One day of root growth. `root_growth_g` is GRORT (g/plant/day), `rlwr` 1e4 cm/g.
+    /// The stage argument is kept for callers; DSSAT 4.8 turns roots over in every stage.
     #[allow(clippy::too_many_arguments)]
     pub fn grow(
         &mut self,
@@ -55,7 +59,7 @@ impl Roots {
         dtt: f64,
         tt_since_germination: f64,
         swfac: f64,
-        istage: u8,
+        _istage: u8,
         pormin: f64,
     ) {
         if root_growth_g <= 0.0001 {
@@ -117,14 +121,12 @@ impl Roots {
                 .enumerate()
                 .take(last + 1)
             {
-                let mut rlv = *rlv_l + df * rnlf / layers.thickness_cm[l];
-                if istage >= 4 {
-                    rlv -= 0.005 * *rlv_l;
-                }
+                // New length less 0.5 %/day turnover, in every stage (MZ_ROOTS.for).
+                let mut rlv = *rlv_l + df * rnlf / layers.thickness_cm[l] - 0.005 * *rlv_l;
                 rlv *= survival;
-                // DSSAT rounds RLV down to 0.001.
+                // DSSAT rounds RLV down to 0.001 and keeps it within 0..4 cm/cm3.
                 rlv = (rlv * 1000.0).trunc() / 1000.0;
-                *rlv_l = rlv.clamp(0.0, 10.0);
+                *rlv_l = rlv.clamp(0.0, MAX_RLV_CM_CM3);
             }
         }
     }
@@ -215,5 +217,31 @@ mod tests {
         };
         r.grow(&soil, 1.0, 0.98, 7.5, 15.0, 500.0, 1.0, 2, 0.05);
         assert!((r.depth_cm - 10.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn root_length_density_turns_over_and_is_capped() {
+        let layers = layers();
+        let mut r = Roots::new();
+        r.depth_cm = 100.0;
+        r.rlv_cm_cm3[0] = 3.99;
+        r.rlv_cm_cm3[1] = 1.0;
+        // Dry layers get no new roots (SWDF = 0), so layer 2 only turns over, even before
+        // silking; layer 1 gets all new roots and stops at 4 cm/cm3.
+        let mut sw = [0.1; MAX_LAYERS];
+        sw[0] = 0.3;
+        let n = [20.0; MAX_LAYERS];
+        let soil = RootSoil {
+            layers: &layers,
+            sw: &sw,
+            mineral_n_ppm: &n,
+        };
+        r.grow(&soil, 1.0, 0.98, 7.5, 15.0, 500.0, 1.0, 3, 0.05);
+        assert_eq!(r.rlv_cm_cm3[0], MAX_RLV_CM_CM3);
+        assert!(
+            (r.rlv_cm_cm3[1] - 0.995).abs() < 1e-9,
+            "{}",
+            r.rlv_cm_cm3[1]
+        );
     }
 }
