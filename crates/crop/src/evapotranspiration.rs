@@ -7,6 +7,7 @@
 
 use crate::root_water_uptake::{extract_water, potential_uptake, water_stress, RootParams};
 use crate::simulation::MAX_LAYERS;
+use crate::soil_constants::SoilConstants;
 use crate::soil_layers::SoilLayers;
 use crate::soil_water::{
     unsaturated_flow, EvaporationMethod, SoilSurface, SoilWater, AIR_DRY_FRACTION_OF_LL,
@@ -86,6 +87,20 @@ impl SoilWater {
         canopy: &Canopy,
         rlv_cm_cm3: &[f64; MAX_LAYERS],
     ) -> EtDay {
+        let consts = SoilConstants::new(layers);
+        self.evapotranspire_with(layers, &consts, surface, weather, canopy, rlv_cm_cm3)
+    }
+
+    /// [`SoilWater::evapotranspire`] with the layers' precomputed constants.
+    pub fn evapotranspire_with(
+        &mut self,
+        layers: &SoilLayers,
+        consts: &SoilConstants,
+        surface: &SoilSurface,
+        weather: &DailyWeather,
+        canopy: &Canopy,
+        rlv_cm_cm3: &[f64; MAX_LAYERS],
+    ) -> EtDay {
         if !self.drained_today {
             self.sw_start = self.sw;
             self.drain_delta = [0.0; MAX_LAYERS];
@@ -115,7 +130,8 @@ impl SoilWater {
 
         // PSE with KSEVAP = KEP: EOS = EO exp(-KEP LAI).
         let eos_mm = (eo_mm * (-kep * lai).exp()).max(0.0);
-        let (es_layer_mm, upflow_delta, upflow_mm) = self.soil_evaporation(layers, surface, eos_mm);
+        let (es_layer_mm, upflow_delta, upflow_mm) =
+            self.soil_evaporation(layers, consts, surface, eos_mm);
         let es_mm: f64 = es_layer_mm[..n].iter().sum();
 
         let eop_mm = if lai > 1e-6 {
@@ -174,6 +190,7 @@ impl SoilWater {
     fn soil_evaporation(
         &mut self,
         layers: &SoilLayers,
+        consts: &SoilConstants,
         surface: &SoilSurface,
         eos_mm: f64,
     ) -> ([f64; MAX_LAYERS], [f64; MAX_LAYERS], [f64; MAX_LAYERS]) {
@@ -185,7 +202,13 @@ impl SoilWater {
         match self.evaporation_method {
             EvaporationMethod::SuleimanRitchie => {
                 let es = if eos_mm > 1e-6 {
-                    suleiman_ritchie_evaporation(layers, &sw0, &self.drain_delta, eos_mm)
+                    suleiman_ritchie_evaporation_with(
+                        layers,
+                        consts,
+                        &sw0,
+                        &self.drain_delta,
+                        eos_mm,
+                    )
                 } else {
                     [0.0; MAX_LAYERS]
                 };
@@ -375,12 +398,23 @@ pub fn suleiman_ritchie_evaporation(
     drain_delta: &[f64; MAX_LAYERS],
     eos_mm: f64,
 ) -> [f64; MAX_LAYERS] {
+    let consts = SoilConstants::new(layers);
+    suleiman_ritchie_evaporation_with(layers, &consts, sw, drain_delta, eos_mm)
+}
+
+/// [`suleiman_ritchie_evaporation`] with the depth coefficients precomputed in `consts`.
+pub fn suleiman_ritchie_evaporation_with(
+    layers: &SoilLayers,
+    consts: &SoilConstants,
+    sw: &[f64; MAX_LAYERS],
+    drain_delta: &[f64; MAX_LAYERS],
+    eos_mm: f64,
+) -> [f64; MAX_LAYERS] {
     let n = layers.n;
     let mut sw_now = [0.0; MAX_LAYERS];
-    let mut mid_cm = [0.0; MAX_LAYERS];
+    let mid_cm = &consts.mid_cm;
     let mut wet = false;
     for l in 0..n {
-        mid_cm[l] = layers.bottom_cm[l] - layers.thickness_cm[l] / 2.0;
         // Pseudo-integration: half of a gain from rain, all of a loss to drainage.
         sw_now[l] = if drain_delta[l] > 0.0 {
             sw[l] + 0.5 * drain_delta[l]
@@ -391,9 +425,7 @@ pub fn suleiman_ritchie_evaporation(
             wet = true;
         }
     }
-    let dul1 = layers.dul[0];
-    let threshold = 0.275 * dul1 + 1.165 * dul1 * dul1 + 1.2 * dul1.powf(3.75) * mid_cm[0];
-    let intermediate = wet && sw_now[0] < threshold;
+    let intermediate = wet && sw_now[0] < consts.esr_threshold;
 
     let mut es = [0.0; MAX_LAYERS];
     let mut total = 0.0;
@@ -401,11 +433,9 @@ pub fn suleiman_ritchie_evaporation(
         let coef = if intermediate {
             0.011
         } else if wet {
-            0.26 * mid_cm[l].powf(-0.70)
+            consts.esr_wet_coef[l]
         } else {
-            let a = 0.5 + 0.24 * layers.dul[l];
-            let b = -2.04 + 0.20 * layers.dul[l];
-            a * mid_cm[l].powf(b)
+            consts.esr_dry_coef[l]
         };
         let air_dry = AIR_DRY_FRACTION_OF_LL * layers.ll[l];
         let mut loss = (sw_now[l] - air_dry) * coef;

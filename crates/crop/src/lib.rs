@@ -10,6 +10,7 @@
 //! - soil: `soil_layers`, `soil_water`, `evapotranspiration`, `soil_temperature`, `soil_nitrogen`.
 
 pub mod co2;
+pub mod daylight;
 pub mod denitrification;
 pub mod evapotranspiration;
 pub mod fertilizer;
@@ -27,6 +28,7 @@ pub mod plant_nitrogen;
 pub mod root_water_uptake;
 pub mod roots;
 pub mod simulation;
+pub mod soil_constants;
 pub mod soil_layers;
 pub mod soil_nitrogen;
 pub mod soil_temperature;

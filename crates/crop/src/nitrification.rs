@@ -11,6 +11,11 @@
 
 /// Fraction of the layer's ammonium nitrified in one day, 0-1.
 pub fn nitrification_fraction(st_c: f64, sw: f64, dul: f64, sat: f64, ph: f64) -> f64 {
+    nitrification_fraction_with(st_c, sw, dul, sat, (0.33 * ph - 1.36).min(1.0))
+}
+
+/// [`nitrification_fraction`] with the pH factor precomputed (`min(1, 0.33 pH - 1.36)`).
+pub fn nitrification_fraction_with(st_c: f64, sw: f64, dul: f64, sat: f64, ph_factor: f64) -> f64 {
     let t_factor = (-6572.0 / (st_c + 273.0) + 21.4).exp();
     let wfpl = sw / sat;
     let w_factor = if sw > dul {
@@ -21,7 +26,6 @@ pub fn nitrification_fraction(st_c: f64, sw: f64, dul: f64, sat: f64, ph: f64) -
         3.15 * wfpl - 0.1
     }
     .clamp(0.0, 1.0);
-    let ph_factor = (0.33 * ph - 1.36).min(1.0);
     (t_factor * w_factor * ph_factor).clamp(0.0, 1.0)
 }
 
@@ -40,9 +44,19 @@ pub fn nitrification_gas_kg_ha(
     if nitrified_kg_ha <= 1e-6 {
         return (0.0, 0.0);
     }
+    nitrification_gas_at_ratio_kg_ha(nitrified_kg_ha, no_n2o_ratio(rel_diffusivity), rain_pulse)
+}
+
+/// [`nitrification_gas_kg_ha`] with the NO:N2O ratio already computed (`no_n2o_ratio`), for
+/// callers that also need the ratio; `nitrified_kg_ha` must be above 1e-6.
+pub fn nitrification_gas_at_ratio_kg_ha(
+    nitrified_kg_ha: f64,
+    ratio: f64,
+    rain_pulse: f64,
+) -> (f64, f64) {
     let n2o = N2O_FRACTION_OF_NITRIFICATION * nitrified_kg_ha;
     let remaining = nitrified_kg_ha - n2o;
-    let no = (no_n2o_ratio(rel_diffusivity) * rain_pulse * n2o).clamp(0.0, remaining);
+    let no = (ratio * rain_pulse * n2o).clamp(0.0, remaining);
     (n2o, no)
 }
 
@@ -57,6 +71,14 @@ pub fn no_n2o_ratio(rel_diffusivity: f64) -> f64 {
 /// (DayCent `diffusiv`, Millington & Shearer 1971, as in DSSAT-CSM `DayCent_diffusivity`).
 pub fn relative_diffusivity(sw: f64, dul: f64, porosity: f64) -> f64 {
     let inter_por = porosity - dul;
+    let inter_por_pow = inter_por.max(0.0).powf(0.5 * inter_por + 1.16);
+    relative_diffusivity_with(sw, dul, inter_por, inter_por_pow)
+}
+
+/// [`relative_diffusivity`] with the layer's static terms precomputed
+/// ([`SoilConstants`](crate::soil_constants::SoilConstants): `inter_por` = porosity - DUL and
+/// `inter_por_pow` = `inter_por ^ (0.5 inter_por + 1.16)`); powers of zero are skipped.
+pub fn relative_diffusivity_with(sw: f64, dul: f64, inter_por: f64, inter_por_pow: f64) -> f64 {
     if inter_por <= 0.0 || dul <= 0.0 {
         return 0.0;
     }
@@ -71,10 +93,20 @@ pub fn relative_diffusivity(sw: f64, dul: f64, porosity: f64) -> f64 {
     let sw_p = (theta_p / inter_por).min(1.0);
     let tp1 = (1.0 - s_wat).powi(2);
     let tp2 = (dul - theta_a) / (1.0 - inter_por);
-    let tp3 = tp2.max(0.0).powf(0.5 * tp2 + 1.16);
-    let tp4 = 1.0 - inter_por.powf(0.5 * inter_por + 1.16);
+    // 0^x = 0 for the positive exponents here: no powf at or above DUL.
+    let tp3 = if tp2 > 0.0 {
+        tp2.powf(0.5 * tp2 + 1.16)
+    } else {
+        0.0
+    };
+    let tp4 = 1.0 - inter_por_pow;
     let tp5 = inter_por - theta_p;
-    let tp6 = tp5.max(0.0).powf(0.5 * tp5 + 1.16).max(0.0);
+    // At or below DUL theta_p = 0, tp5 = inter_por and tp6 is the precomputed power.
+    let tp6 = if theta_p == 0.0 {
+        inter_por_pow
+    } else {
+        tp5.max(0.0).powf(0.5 * tp5 + 1.16).max(0.0)
+    };
     let tp7 = (1.0 - sw_p).powi(2);
     let tp8 =
         ((tp1 * tp3 * tp4 * (tp5 - tp6)) / (1e-6 + tp1 * tp3 * tp4 + tp5 - tp6) * 1e7).max(0.0);

@@ -12,6 +12,7 @@
 //! Every transfer is between pools, so organic N + returned mineral N is conserved exactly.
 
 use crate::simulation::MAX_LAYERS;
+use crate::soil_constants::SoilConstants;
 use crate::soil_layers::SoilLayers;
 
 /// Potential daily decay rates of the FOM fractions (carbohydrate, cellulose, lignin), 1/d
@@ -53,7 +54,7 @@ pub struct OrganicMatter {
     pub mineralization_factor: f64,
 }
 
-/// Environmental factors of one layer for decomposition.
+/// Environmental factors of one layer for decomposition (SoilOrg WFSOM, TFSOM, PHMIN).
 #[derive(Debug, Clone, Copy)]
 struct DecayFactors {
     /// Water factor WFSOM, 0-1.
@@ -168,9 +169,27 @@ impl OrganicMatter {
         mineral_n_kg_ha: &[f64; MAX_LAYERS],
         net_n_kg_ha: &mut [f64; MAX_LAYERS],
     ) {
+        let consts = SoilConstants::new(layers);
+        self.decompose_with(layers, &consts, sw, st_c, mineral_n_kg_ha, net_n_kg_ha);
+    }
+
+    /// [`OrganicMatter::decompose`] with the layers' precomputed constants.
+    pub fn decompose_with(
+        &mut self,
+        layers: &SoilLayers,
+        consts: &SoilConstants,
+        sw: &[f64; MAX_LAYERS],
+        st_c: &[f64; MAX_LAYERS],
+        mineral_n_kg_ha: &[f64; MAX_LAYERS],
+        net_n_kg_ha: &mut [f64; MAX_LAYERS],
+    ) {
         *net_n_kg_ha = [0.0; MAX_LAYERS];
         for l in 0..layers.n {
-            let f = decay_factors(layers, l, sw[l], st_c[l]);
+            let f = DecayFactors {
+                water: decay_water_factor(layers, l, sw[l]),
+                temperature: decay_temperature_factor(st_c[l]),
+                ph: consts.decay_ph_factor[l],
+            };
             net_n_kg_ha[l] = self.decompose_layer(l, f, mineral_n_kg_ha[l].max(0.0));
         }
     }
@@ -192,7 +211,12 @@ impl OrganicMatter {
             } else {
                 CRITICAL_CN
             };
-            let cn_factor = (-0.693 * (cn - CRITICAL_CN) / CRITICAL_CN).exp().min(1.0);
+            // exp of a non-negative argument is >= 1: no exp needed at or below the critical C:N.
+            let cn_factor = if cn <= CRITICAL_CN {
+                1.0
+            } else {
+                (-0.693 * (cn - CRITICAL_CN) / CRITICAL_CN).exp().min(1.0)
+            };
             let mut decay = if fom < FOM_MIN_DECOMPOSING_KG_HA {
                 0.0
             } else {
@@ -229,15 +253,6 @@ impl OrganicMatter {
         self.humus_c_kg_ha[l] += d_humus_c;
         self.humus_n_kg_ha[l] += d_humus_n;
         -(d_fon + d_humus_n)
-    }
-}
-
-/// Water, temperature and pH factors of decomposition (SoilOrg WFSOM, TFSOM, PHMIN).
-fn decay_factors(layers: &SoilLayers, l: usize, sw: f64, st_c: f64) -> DecayFactors {
-    DecayFactors {
-        water: decay_water_factor(layers, l, sw),
-        temperature: decay_temperature_factor(st_c),
-        ph: (layers.ph[l] / 3.0 - 1.1).clamp(0.0, 1.0),
     }
 }
 

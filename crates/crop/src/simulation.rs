@@ -23,14 +23,16 @@
 
 mod balance;
 use crate::co2::mauna_loa_ppm;
+use crate::daylight::{solar_year, SolarYear};
 use crate::evapotranspiration::Canopy;
 use crate::inputs::cultivar::{Cultivar, Ecotype};
 use crate::inputs::management::{Management, DEFAULT_FERT_DEPTH_CM, DEFAULT_FERT_MATERIAL};
 use crate::inputs::soil_profile::SoilProfile;
 use crate::inputs::species::Species;
-use crate::phenology::{day_lengths_h, PhenologyInput};
+use crate::phenology::PhenologyInput;
 use crate::plant::{CropFailure, CropParams, Plant, PlantDay};
 use crate::roots::RootSoil;
+use crate::soil_constants::SoilConstants;
 use crate::soil_layers::SoilLayers;
 use crate::soil_nitrogen::SoilNitrogen;
 use crate::soil_temperature::SoilTemperature;
@@ -214,6 +216,10 @@ struct Setup {
     config: SimConfig,
     species: Species,
     layers: SoilLayers,
+    /// Static per-layer terms of the soil processes.
+    consts: SoilConstants,
+    /// Day lengths and hourly temperature curves of the site's latitude (shared cache).
+    solar: Arc<SolarYear>,
     surface: SoilSurface,
     co2_ppm: f64,
     tav_c: f64,
@@ -305,6 +311,8 @@ impl Simulation {
         let setup = Setup {
             config: (*config).clone(),
             species: Species::mzcer048(),
+            consts: SoilConstants::new(&layers),
+            solar: solar_year(lat_deg),
             layers,
             surface,
             co2_ppm,
@@ -369,11 +377,13 @@ impl Simulation {
         // Soil temperature, then water: infiltration/runoff/drainage, then ET and root uptake.
         // DSSAT's soil N rates use yesterday's soil temperature (SOIL runs before STEMP).
         let st_yesterday = self.temperature.st_c;
-        self.temperature.update(
+        let solar_day = setup.solar.day(weather.date.doy);
+        self.temperature.update_with(
             layers,
+            &setup.consts,
             &self.water.sw,
-            &weather,
-            setup.surface.albedo,
+            weather.date.doy,
+            solar_day.hourly_mean_air_temperature_c(weather.tmax_c, weather.tmin_c),
             setup.tav_c,
             setup.amp_c,
             setup.lat_deg,
@@ -386,8 +396,9 @@ impl Simulation {
             self.plant.lai,
         );
         let canopy = Canopy::new(self.plant.lai, setup.config.ecotype.kcan, setup.co2_ppm);
-        let et = self.water.evapotranspire(
+        let et = self.water.evapotranspire_with(
             layers,
+            &setup.consts,
             &setup.surface,
             &weather,
             &canopy,
@@ -396,8 +407,9 @@ impl Simulation {
 
         // Soil N transformations and nitrate transport with the day's water fluxes, before the
         // plant: DSSAT's uptake sees the day's transformed N.
-        let nday = self.nitrogen.daily(
+        let nday = self.nitrogen.daily_with(
             layers,
+            &setup.consts,
             &sw_before,
             &self.water.sw,
             &st_yesterday,
@@ -437,7 +449,8 @@ impl Simulation {
         if dap == 0 {
             self.plant.plants_m2 = m.population_pl_m2;
         }
-        let (dayl_h, twilen_h) = day_lengths_h(setup.lat_deg, w.date.doy);
+        let solar_day = setup.solar.day(w.date.doy);
+        let (dayl_h, twilen_h) = (solar_day.dayl_h, solar_day.twilen_h);
         let [s0, s1] = setup.seed_layers;
         let input = PhenologyInput {
             tmax_c: w.tmax_c,

@@ -17,10 +17,12 @@ use crate::fertilizer;
 use crate::inputs::management::InitialLayer;
 use crate::nitrate_transport::move_with_water;
 use crate::nitrification::{
-    nitrification_fraction, nitrification_gas_kg_ha, porosity, relative_diffusivity, RainPulse,
+    nitrification_fraction_with, nitrification_gas_at_ratio_kg_ha, no_n2o_ratio,
+    relative_diffusivity_with, RainPulse,
 };
 use crate::organic_matter::{decay_water_factor, OrganicMatter};
 use crate::simulation::MAX_LAYERS;
+use crate::soil_constants::SoilConstants;
 use crate::soil_layers::SoilLayers;
 use crate::soil_water::{initial_layer_values, WaterFluxes};
 use crate::{denitrification, denitrification::DenitLayer};
@@ -188,6 +190,25 @@ impl SoilNitrogen {
         fluxes: &WaterFluxes,
         flux_up_mm: &[f64; MAX_LAYERS],
     ) -> NitrogenDay {
+        let consts = SoilConstants::new(layers);
+        self.daily_with(
+            layers, &consts, sw_before, sw_after, st_c, fluxes, flux_up_mm,
+        )
+    }
+
+    /// [`SoilNitrogen::daily`] with the layers' precomputed constants (`consts` must be
+    /// `SoilConstants::new(layers)`).
+    #[allow(clippy::too_many_arguments)]
+    pub fn daily_with(
+        &mut self,
+        layers: &SoilLayers,
+        consts: &SoilConstants,
+        sw_before: &[f64; MAX_LAYERS],
+        sw_after: &[f64; MAX_LAYERS],
+        st_c: &[f64; MAX_LAYERS],
+        fluxes: &WaterFluxes,
+        flux_up_mm: &[f64; MAX_LAYERS],
+    ) -> NitrogenDay {
         // DSSAT computes all soil N rates with the start-of-day water content.
         let _ = sw_after;
         let n = layers.n.min(self.n_layers);
@@ -206,18 +227,19 @@ impl SoilNitrogen {
 
         self.add_pending_fertilizer(n, &mut d, &mut day);
         self.hydrolyse_urea(layers, sw, st_c, &mut d, &mut day);
-        self.mineralize(layers, sw, st_c, &mut d, &mut day);
-        let mut no_n2o_ratio = [0.0; MAX_LAYERS];
+        self.mineralize(layers, consts, sw, st_c, &mut d, &mut day);
+        let mut no_n2o_ratios = [0.0; MAX_LAYERS];
         self.nitrify(
             layers,
+            consts,
             sw,
             st_c,
             rain_pulse,
-            &mut no_n2o_ratio,
+            &mut no_n2o_ratios,
             &mut d,
             &mut day,
         );
-        self.denitrify(layers, sw, st_c, &no_n2o_ratio, &mut d, &mut day);
+        self.denitrify(layers, consts, sw, st_c, &no_n2o_ratios, &mut d, &mut day);
 
         // Transport with water: urea while any is present, then nitrate.
         if self.days_since_urea.is_some() {
@@ -324,6 +346,7 @@ impl SoilNitrogen {
     fn mineralize(
         &mut self,
         layers: &SoilLayers,
+        consts: &SoilConstants,
         sw: &[f64; MAX_LAYERS],
         st_c: &[f64; MAX_LAYERS],
         d: &mut Deltas,
@@ -335,7 +358,8 @@ impl SoilNitrogen {
             mineral[l] = self.no3_kg_ha[l] + self.nh4_kg_ha[l];
         }
         let mut net = [0.0; MAX_LAYERS];
-        self.organic.decompose(layers, sw, st_c, &mineral, &mut net);
+        self.organic
+            .decompose_with(layers, consts, sw, st_c, &mineral, &mut net);
         let mut shortfall = 0.0;
         for l in 0..n {
             let mut nnom = net[l] - shortfall;
@@ -370,24 +394,43 @@ impl SoilNitrogen {
     fn nitrify(
         &mut self,
         layers: &SoilLayers,
+        consts: &SoilConstants,
         sw: &[f64; MAX_LAYERS],
         st_c: &[f64; MAX_LAYERS],
         rain_pulse: f64,
-        no_n2o_ratio: &mut [f64; MAX_LAYERS],
+        no_n2o_ratio_out: &mut [f64; MAX_LAYERS],
         d: &mut Deltas,
         day: &mut NitrogenDay,
     ) {
         for l in 0..layers.n.min(self.n_layers) {
-            let frac =
-                nitrification_fraction(st_c[l], sw[l], layers.dul[l], layers.sat[l], layers.ph[l]);
-            let avail = (self.nh4_kg_ha[l] + d.nh4[l]).max(0.0);
-            let nitrified = (frac * self.nh4_kg_ha[l].max(0.0)).min(avail);
-            let poros = porosity(layers.bulk_density[l], layers.dul[l], layers.sat[l]);
-            let diffusivity = relative_diffusivity(sw[l], layers.dul[l], poros);
-            let (n2o, no) = nitrification_gas_kg_ha(nitrified, diffusivity, rain_pulse);
-            if nitrified > 1e-6 {
-                no_n2o_ratio[l] = crate::nitrification::no_n2o_ratio(diffusivity);
+            let nh4 = self.nh4_kg_ha[l].max(0.0);
+            if nh4 == 0.0 {
+                // Nothing to nitrify: every term below would be 0.
+                continue;
             }
+            let frac = nitrification_fraction_with(
+                st_c[l],
+                sw[l],
+                layers.dul[l],
+                layers.sat[l],
+                consts.nitrification_ph_factor[l],
+            );
+            let avail = (self.nh4_kg_ha[l] + d.nh4[l]).max(0.0);
+            let nitrified = (frac * nh4).min(avail);
+            // Gas losses (and the diffusivity they need) only when N was nitrified.
+            let (n2o, no) = if nitrified > 1e-6 {
+                let diffusivity = relative_diffusivity_with(
+                    sw[l],
+                    layers.dul[l],
+                    consts.inter_por[l],
+                    consts.inter_por_pow[l],
+                );
+                let ratio = no_n2o_ratio(diffusivity);
+                no_n2o_ratio_out[l] = ratio;
+                nitrification_gas_at_ratio_kg_ha(nitrified, ratio, rain_pulse)
+            } else {
+                (0.0, 0.0)
+            };
             d.nh4[l] -= nitrified;
             d.no3[l] += nitrified - n2o - no;
             day.nitrified_kg_ha += nitrified;
@@ -397,9 +440,11 @@ impl SoilNitrogen {
 
     /// Denitrification of the start-of-day nitrate, limited to what is left after today's
     /// losses; its N2O share makes NO at the layer's NO:N2O ratio, taken from NH4 (SoilNi).
+    #[allow(clippy::too_many_arguments)]
     fn denitrify(
         &mut self,
         layers: &SoilLayers,
+        consts: &SoilConstants,
         sw: &[f64; MAX_LAYERS],
         st_c: &[f64; MAX_LAYERS],
         no_n2o_ratio: &[f64; MAX_LAYERS],
@@ -425,7 +470,7 @@ impl SoilNitrogen {
             let lost = rate.min(avail);
             d.no3[l] -= lost;
             day.denitrified_kg_ha += lost;
-            let poros = porosity(layers.bulk_density[l], layers.dul[l], layers.sat[l]);
+            let poros = consts.porosity[l];
             let wfps = (sw[l] / poros).min(1.0);
             let no3_ppm = self.no3_kg_ha[l] / layers.kg_ha_per_ppm(l);
             let n2o = denitrification::denitrification_n2o_kg_ha(

@@ -2,7 +2,9 @@
 //! wave from TAV/AMP, shifted by the recent 5-day surface temperature anomaly, damped with
 //! depth over a damping depth that depends on bulk density and profile water.
 
+use crate::daylight::DayCurve;
 use crate::simulation::MAX_LAYERS;
+use crate::soil_constants::SoilConstants;
 use crate::soil_layers::SoilLayers;
 use cropcrl_weather::DailyWeather;
 
@@ -61,15 +63,42 @@ impl SoilTemperature {
         amp_c: f64,
         lat_deg: f64,
     ) {
-        let (tav_c, amp_c) = defaults(tav_c, amp_c);
         let tavg_c = hourly_mean_air_temperature_c(
             weather.tmax_c,
             weather.tmin_c,
             weather.date.doy,
             lat_deg,
         );
-        self.doy = weather.date.doy;
-        let profile = ProfileDamping::new(layers, sw);
+        let consts = SoilConstants::new(layers);
+        self.update_with(
+            layers,
+            &consts,
+            sw,
+            weather.date.doy,
+            tavg_c,
+            tav_c,
+            amp_c,
+            lat_deg,
+        );
+    }
+
+    /// [`SoilTemperature::update`] with the layers' precomputed constants and the day's mean
+    /// hourly air temperature `tavg_c` (DSSAT TAVG) already known.
+    #[allow(clippy::too_many_arguments)]
+    pub fn update_with(
+        &mut self,
+        layers: &SoilLayers,
+        consts: &SoilConstants,
+        sw: &[f64; MAX_LAYERS],
+        doy: u16,
+        tavg_c: f64,
+        tav_c: f64,
+        amp_c: f64,
+        lat_deg: f64,
+    ) {
+        let (tav_c, amp_c) = defaults(tav_c, amp_c);
+        self.doy = doy;
+        let profile = ProfileDamping::new(layers, consts, sw);
         let day = Day {
             doy: self.doy,
             lat_deg,
@@ -77,22 +106,36 @@ impl SoilTemperature {
             amp_c,
             tavg_c,
         };
+        // The depth terms of the day's wave, shared by the spin-up iterations.
+        let alx = annual_phase(day.doy, day.lat_deg);
+        let dd_mm = profile.damping_depth_mm();
+        let mut wave = [0.0; MAX_LAYERS];
+        let mut damping = [0.0; MAX_LAYERS];
+        for l in 0..layers.n {
+            let zd = consts.st_neg_mid_mm[l] / dd_mm;
+            wave[l] = (alx + zd).cos();
+            damping[l] = zd.exp();
+        }
+        let waves = DayWaves {
+            cos_alx: alx.cos(),
+            wave,
+            damping,
+        };
         if !self.initialized {
             // STEMP seasonal initialization: memory set to today's mean, then 8 iterations.
             let t0 = round_to(tavg_c, 1e4);
             self.recent_mean_c = [t0; 5];
             self.recent_sum_c = 5.0 * t0;
             for _ in 0..8 {
-                self.step(layers, &profile, &day);
+                self.step(layers, &waves, &day);
             }
             self.initialized = true;
         }
-        self.step(layers, &profile, &day);
+        self.step(layers, &waves, &day);
     }
 
     /// One SOILT call.
-    fn step(&mut self, layers: &SoilLayers, profile: &ProfileDamping, day: &Day) {
-        let alx = annual_phase(day.doy, day.lat_deg);
+    fn step(&mut self, layers: &SoilLayers, waves: &DayWaves, day: &Day) {
         self.recent_sum_c -= self.recent_mean_c[4];
         self.recent_mean_c.copy_within(0..4, 1);
         // Surface temperature of the day from air temperature and radiation.
@@ -102,19 +145,21 @@ impl SoilTemperature {
         self.recent_mean_c[0] = round_to(surface, 1e4);
         self.recent_sum_c += self.recent_mean_c[0];
 
-        let ta = day.tav_c + day.amp_c * alx.cos() / 2.0;
+        let ta = day.tav_c + day.amp_c * waves.cos_alx / 2.0;
         let dt = self.recent_sum_c / 5.0 - ta;
-        let dd_mm = profile.damping_depth_mm();
-        let mut depth_mid_mm = 0.0;
         for l in 0..layers.n {
-            let dl_mm = layers.thickness_cm[l] * 10.0;
-            let zd = -(depth_mid_mm + dl_mm / 2.0) / dd_mm;
-            depth_mid_mm += dl_mm;
-            let st = day.tav_c + (day.amp_c / 2.0 * (alx + zd).cos() + dt) * zd.exp();
+            let st = day.tav_c + (day.amp_c / 2.0 * waves.wave[l] + dt) * waves.damping[l];
             self.st_c[l] = round_to(st, 1e3);
         }
-        self.surface_c = day.tav_c + (day.amp_c / 2.0 * alx.cos() + dt);
+        self.surface_c = day.tav_c + (day.amp_c / 2.0 * waves.cos_alx + dt);
     }
+}
+
+/// cos of the annual phase, and per layer cos(phase + z/D) and exp(z/D) (STEMP SOILT).
+struct DayWaves {
+    cos_alx: f64,
+    wave: [f64; MAX_LAYERS],
+    damping: [f64; MAX_LAYERS],
 }
 
 #[derive(Clone, Copy)]
@@ -135,24 +180,18 @@ struct ProfileDamping {
 }
 
 impl ProfileDamping {
-    fn new(layers: &SoilLayers, sw: &[f64; MAX_LAYERS]) -> ProfileDamping {
+    fn new(layers: &SoilLayers, consts: &SoilConstants, sw: &[f64; MAX_LAYERS]) -> ProfileDamping {
         let n = layers.n;
-        let depth_sum = |f: &dyn Fn(usize) -> f64| -> f64 {
-            (0..n).map(|l| f(l) * layers.thickness_cm[l]).sum()
-        };
-        let tbd = depth_sum(&|l| layers.bulk_density[l]);
-        let tll = depth_sum(&|l| layers.ll[l]);
-        let tsw = depth_sum(&|l| sw[l]);
+        let tsw: f64 = (0..n).map(|l| sw[l] * layers.thickness_cm[l]).sum();
         let depth_cm = layers.depth_cm();
-        let abd = tbd / depth_cm;
-        let fx = abd / (abd + 686.0 * (-5.63 * abd).exp());
-        let dp_mm = 1000.0 + 2500.0 * fx;
-        let ww = 0.356 - 0.144 * abd;
-        let b = (500.0 / dp_mm).ln();
-        let pesw_cm = (tsw - tll).max(0.0);
+        let pesw_cm = (tsw - consts.st_tll_cm).max(0.0);
         // WC = PESW / (WW * CUMDPT) * 10 (corrected EPIC form; CUMDPT in mm).
-        let wc = pesw_cm.max(0.01) / (ww * depth_cm * 10.0) * 10.0;
-        ProfileDamping { dp_mm, b, wc }
+        let wc = pesw_cm.max(0.01) / (consts.st_ww * depth_cm * 10.0) * 10.0;
+        ProfileDamping {
+            dp_mm: consts.st_dp_mm,
+            b: consts.st_b,
+            wc,
+        }
     }
 
     fn damping_depth_mm(&self) -> f64 {
@@ -174,31 +213,10 @@ pub fn day_length_h(doy: u16, lat_deg: f64) -> (f64, f64, f64) {
 
 /// Daily mean of 24 hourly air temperatures (DSSAT HMET/HTEMP, Parton & Logan 1981): a sine
 /// from TMIN one hour after sunrise to TMAX 2 h after solar noon, an exponential decay at
-/// night. DSSAT's TAVG, used by its soil temperature routine.
+/// night. DSSAT's TAVG, used by its soil temperature routine. (The engine takes the day's
+/// curve from the per-latitude cache of [`crate::daylight`].)
 pub fn hourly_mean_air_temperature_c(tmax_c: f64, tmin_c: f64, doy: u16, lat_deg: f64) -> f64 {
-    const A: f64 = 2.0;
-    const B: f64 = 2.2;
-    const C: f64 = 1.0;
-    let pi = std::f64::consts::PI;
-    let (dayl, snup, sndn) = day_length_h(doy, lat_deg);
-    let t_min = snup + C;
-    let t_max = t_min + dayl / 2.0 + A;
-    let tsndn = tmin_c + (tmax_c - tmin_c) * (0.5 * pi * (sndn - t_min) / (t_max - t_min)).sin();
-    let tmini = (tmin_c - tsndn * (-B).exp()) / (1.0 - (-B).exp());
-    let hdecay = 24.0 + C - dayl;
-    let hourly = |hs: f64| {
-        if hs >= snup + C && hs <= sndn {
-            tmin_c + (tmax_c - tmin_c) * (0.5 * pi * (hs - t_min) / (t_max - t_min)).sin()
-        } else {
-            let t = if hs < snup + C {
-                24.0 + hs - sndn
-            } else {
-                hs - sndn
-            };
-            tmini + (tsndn - tmini) * (-B * t / hdecay).exp()
-        }
-    };
-    (1..=24).map(|h| hourly(f64::from(h))).sum::<f64>() / 24.0
+    DayCurve::new(doy, lat_deg).hourly_mean_air_temperature_c(tmax_c, tmin_c)
 }
 
 /// Phase of the annual wave: (DOY - hottest day) * 0.0174, hottest day 200 (north) or 20.
