@@ -202,3 +202,48 @@ fn non_finite_rewards_stop_training_with_a_clear_error() {
     let err = agent.update_on(&batch).unwrap_err().to_string();
     assert!(err.contains("non-finite TD loss"), "{err}");
 }
+
+#[test]
+fn fused_and_candle_backends_give_the_same_update() {
+    let mut cfg = DqnConfig::paper(4, 3);
+    cfg.net = NetConfig {
+        obs_dim: 4,
+        window_len: 5,
+        gru_hidden: 8,
+        mlp_hidden: vec![8],
+        outputs: 3,
+    };
+    cfg.double_dqn = true;
+    let fused = DqnAgent::new(cfg.clone(), &Device::Cpu).unwrap();
+    cfg.backend = GruBackend::Candle;
+    let reference = DqnAgent::new(cfg, &Device::Cpu).unwrap();
+    let w = fused.config().net.window_size();
+    let n = 48;
+    let batch = ReplayBatch {
+        windows: (0..n * w)
+            .map(|i| ((i * 13) % 17) as f32 / 8.0 - 1.0)
+            .collect(),
+        next_windows: (0..n * w)
+            .map(|i| ((i * 7) % 19) as f32 / 9.0 - 1.0)
+            .collect(),
+        actions: (0..n).map(|i| (i % 3) as u32).collect(),
+        rewards: (0..n).map(|i| (i % 5) as f32 - 2.0).collect(),
+        terminated: (0..n).map(|i| if i % 7 == 0 { 1.0 } else { 0.0 }).collect(),
+    };
+    let mut agents = [fused, reference];
+    let losses: Vec<f64> = agents
+        .iter_mut()
+        .map(|a| a.update_on(&batch).unwrap())
+        .collect();
+    assert!((losses[0] - losses[1]).abs() < 1e-5, "{losses:?}");
+    let p0 = agents[0].online().params().flat_values().unwrap();
+    let p1 = agents[1].online().params().flat_values().unwrap();
+    // Adam's first step moves each weight by about lr = 1e-5, so 1e-6 separates real
+    // disagreement from rounding
+    let worst = p0
+        .iter()
+        .zip(&p1)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f32::max);
+    assert!(worst < 1e-6, "weights differ by {worst}");
+}
