@@ -103,9 +103,9 @@ impl SoilWater {
     ) -> EtDay {
         if !self.drained_today {
             self.sw_start = self.sw;
-            self.drain_delta = [0.0; MAX_LAYERS];
             self.winf_mm = 0.0;
         }
+        let drain_delta = self.drain_delta();
         self.drained_today = false;
         let n = layers.n;
         let sw0 = self.sw_start;
@@ -131,7 +131,7 @@ impl SoilWater {
         // PSE with KSEVAP = KEP: EOS = EO exp(-KEP LAI).
         let eos_mm = (eo_mm * (-kep * lai).exp()).max(0.0);
         let (es_layer_mm, upflow_delta, upflow_mm) =
-            self.soil_evaporation(layers, consts, surface, eos_mm);
+            self.soil_evaporation(layers, consts, surface, eos_mm, &drain_delta);
         let es_mm: f64 = es_layer_mm[..n].iter().sum();
 
         let eop_mm = if lai > 1e-6 {
@@ -151,7 +151,7 @@ impl SoilWater {
         for l in 0..n {
             let dl_mm = layers.thickness_cm[l] * 10.0;
             available[l] =
-                (sw0[l] + self.drain_delta[l] + upflow_delta[l] - es_layer_mm[l] / dl_mm).max(0.0);
+                (sw0[l] + drain_delta[l] + upflow_delta[l] - es_layer_mm[l] / dl_mm).max(0.0);
         }
         let uptake_mm = extract_water(layers, &sw0, &available, &potential, ep_demand_mm);
         let ep_mm: f64 = uptake_mm[..n].iter().sum();
@@ -159,11 +159,10 @@ impl SoilWater {
         // Integration (WATBAL INTEGR): start-of-day water + drainage + evaporation + uptake.
         for l in 0..n {
             let dl_mm = layers.thickness_cm[l] * 10.0;
-            self.sw[l] = sw0[l] + self.drain_delta[l] + upflow_delta[l]
+            self.sw[l] = sw0[l] + drain_delta[l] + upflow_delta[l]
                 - es_layer_mm[l] / dl_mm
                 - uptake_mm[l] / dl_mm;
         }
-        self.drain_delta = [0.0; MAX_LAYERS];
         self.sw_start = self.sw;
 
         let flux_up_mm = upflow_mm;
@@ -193,6 +192,7 @@ impl SoilWater {
         consts: &SoilConstants,
         surface: &SoilSurface,
         eos_mm: f64,
+        drain_delta: &[f64; MAX_LAYERS],
     ) -> ([f64; MAX_LAYERS], [f64; MAX_LAYERS], [f64; MAX_LAYERS]) {
         let n = layers.n;
         let sw0 = self.sw_start;
@@ -202,13 +202,7 @@ impl SoilWater {
         match self.evaporation_method {
             EvaporationMethod::SuleimanRitchie => {
                 let es = if eos_mm > 1e-6 {
-                    suleiman_ritchie_evaporation_with(
-                        layers,
-                        consts,
-                        &sw0,
-                        &self.drain_delta,
-                        eos_mm,
-                    )
+                    suleiman_ritchie_evaporation_with(layers, consts, &sw0, drain_delta, eos_mm)
                 } else {
                     [0.0; MAX_LAYERS]
                 };
@@ -226,10 +220,10 @@ impl SoilWater {
             EvaporationMethod::RitchieTwoStage => {
                 let mut after_drain = [0.0; MAX_LAYERS];
                 for l in 0..n {
-                    after_drain[l] = (sw0[l] + self.drain_delta[l]).max(0.0);
+                    after_drain[l] = (sw0[l] + drain_delta[l]).max(0.0);
                 }
                 let (delta, flux_up) = unsaturated_flow(layers, &sw0, &after_drain);
-                let avail1 = (sw0[0] + self.drain_delta[0] + delta[0]).max(0.0);
+                let avail1 = (sw0[0] + drain_delta[0] + delta[0]).max(0.0);
                 let mut es = [0.0; MAX_LAYERS];
                 if eos_mm > 1e-6 {
                     es[0] = self.ritchie_two_stage_mm(layers, surface, eos_mm, avail1);

@@ -132,12 +132,11 @@ pub struct RainPulse {
     low: [f64; 2],
     mid: [f64; 6],
     high: [f64; 13],
-    multiplier: [f64; 13],
-    i_rain: usize,
-    i_low: usize,
-    i_mid: usize,
-    i_high: usize,
-    i_mult: usize,
+    /// Ring-buffer positions of today in `rain_mm`, `low`, `mid`, `high`.
+    i_rain: u8,
+    i_low: u8,
+    i_mid: u8,
+    i_high: u8,
     days_left: u8,
 }
 
@@ -148,12 +147,10 @@ impl Default for RainPulse {
             low: [1.0; 2],
             mid: [1.0; 6],
             high: [1.0; 13],
-            multiplier: [1.0; 13],
             i_rain: 0,
             i_low: 0,
             i_mid: 0,
             i_high: 0,
-            i_mult: 0,
             days_left: 0,
         }
     }
@@ -162,23 +159,29 @@ impl Default for RainPulse {
 impl RainPulse {
     /// Advance one day with `rain_mm`; returns the NO multiplier (>= 1).
     pub fn step(&mut self, rain_mm: f64) -> f64 {
-        self.rain_mm[self.i_rain] = rain_mm;
-        let earlier: f64 = (1..15).map(|k| self.rain_mm[(self.i_rain + k) % 15]).sum();
-        let current_max = |p: &RainPulse| p.low[p.i_low].max(p.mid[p.i_mid]).max(p.high[p.i_high]);
+        let (i_rain, i_low, i_mid, i_high) = (
+            usize::from(self.i_rain),
+            usize::from(self.i_low),
+            usize::from(self.i_mid),
+            usize::from(self.i_high),
+        );
+        self.rain_mm[i_rain] = rain_mm;
+        let earlier: f64 = (1..15).map(|k| self.rain_mm[(i_rain + k) % 15]).sum();
+        let current_max = |p: &RainPulse| p.low[i_low].max(p.mid[i_mid]).max(p.high[i_high]);
         let m = if earlier <= 1.0 && rain_mm > 0.1 {
             if rain_mm < 0.5 {
                 for k in 0..2 {
-                    self.low[(self.i_low + k) % 2] = 2.8 * (-0.805 * (k + 1) as f64).exp();
+                    self.low[(i_low + k) % 2] = 2.8 * (-0.805 * (k + 1) as f64).exp();
                 }
                 self.days_left = 2;
             } else if rain_mm <= 1.5 {
                 for k in 0..6 {
-                    self.mid[(self.i_mid + k) % 6] = 3.67 * (-0.384 * (k + 1) as f64).exp();
+                    self.mid[(i_mid + k) % 6] = 3.67 * (-0.384 * (k + 1) as f64).exp();
                 }
                 self.days_left = 6;
             } else {
                 for k in 0..13 {
-                    self.high[(self.i_high + k) % 13] = 4.615 * (-0.208 * (k + 1) as f64).exp();
+                    self.high[(i_high + k) % 13] = 4.615 * (-0.208 * (k + 1) as f64).exp();
                 }
                 self.days_left = 13;
             }
@@ -190,15 +193,13 @@ impl RainPulse {
         } else {
             1.0
         };
-        self.multiplier[self.i_mult] = m;
-        self.low[self.i_low] = 1.0;
-        self.mid[self.i_mid] = 1.0;
-        self.high[self.i_high] = 1.0;
-        self.i_low = (self.i_low + 1) % 2;
-        self.i_mid = (self.i_mid + 1) % 6;
-        self.i_high = (self.i_high + 1) % 13;
-        self.i_rain = (self.i_rain + 1) % 15;
-        self.i_mult = (self.i_mult + 1) % 13;
+        self.low[i_low] = 1.0;
+        self.mid[i_mid] = 1.0;
+        self.high[i_high] = 1.0;
+        self.i_low = ((i_low + 1) % 2) as u8;
+        self.i_mid = ((i_mid + 1) % 6) as u8;
+        self.i_high = ((i_high + 1) % 13) as u8;
+        self.i_rain = ((i_rain + 1) % 15) as u8;
         m
     }
 }

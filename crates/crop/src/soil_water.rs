@@ -119,10 +119,10 @@ pub struct SoilWater {
     pub(crate) winf_mm: f64,
     /// Whether the evaporation stages have been set from the initial water (SOILEV init).
     pub(crate) stages_initialized: bool,
-    /// Soil water at the start of the day (before today's drainage), cm3/cm3.
+    /// Soil water at the start of the day (before today's drainage), cm3/cm3. Between
+    /// `infiltrate_and_drain` and `evapotranspire`, `sw - sw_start` is the day's change from
+    /// infiltration and drainage (DSSAT SWDELTS); otherwise `sw_start == sw`.
     pub(crate) sw_start: [f64; MAX_LAYERS],
-    /// Today's change from infiltration and drainage (DSSAT SWDELTS), cm3/cm3.
-    pub(crate) drain_delta: [f64; MAX_LAYERS],
     /// True between `infiltrate_and_drain` and `evapotranspire` of the same day.
     pub(crate) drained_today: bool,
     /// Days each layer has been near saturation (ROOTWU TSS).
@@ -161,7 +161,6 @@ impl SoilWater {
             winf_mm: 0.0,
             stages_initialized: false,
             sw_start: sw,
-            drain_delta: [0.0; MAX_LAYERS],
             drained_today: false,
             saturated_days: [0.0; MAX_LAYERS],
         }
@@ -227,7 +226,6 @@ impl SoilWater {
         let n = layers.n;
         let mut flux_down_mm = [0.0; MAX_LAYERS];
         for l in 0..n {
-            self.drain_delta[l] = sw_new[l] - self.sw[l];
             flux_down_mm[l] = drn_cm[l] * 10.0;
         }
         self.sw = sw_new;
@@ -242,6 +240,16 @@ impl SoilWater {
             drainage_mm,
             flux_down_mm,
         }
+    }
+
+    /// Today's change of each layer from infiltration and drainage (DSSAT SWDELTS), cm3/cm3:
+    /// `sw - sw_start` (all 0 outside `infiltrate_and_drain`..`evapotranspire`).
+    pub(crate) fn drain_delta(&self) -> [f64; MAX_LAYERS] {
+        let mut delta = [0.0; MAX_LAYERS];
+        for (d, (&now, &start)) in delta.iter_mut().zip(self.sw.iter().zip(&self.sw_start)) {
+            *d = now - start;
+        }
+        delta
     }
 
     /// Profile water, mm.
