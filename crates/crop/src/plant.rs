@@ -69,6 +69,9 @@ pub struct Plant {
     pub sump_g: f64,
     /// Kernels per plant (GPP).
     pub kernels_per_plant: f64,
+    /// Grain growth of the last day with assimilation (GROGRN), g/plant/day: DSSAT keeps it
+    /// (a SAVEd local) on days without assimilation, when stem reserves go on filling grain.
+    pub grain_growth_g: f64,
     /// Today's assimilation, g/plant, and root growth (GRORT, kept into stage 6 as in DSSAT).
     pub carbo_g: f64,
     pub root_growth_g: f64,
@@ -152,6 +155,7 @@ impl Plant {
             stem_max_g: 0.0,
             sump_g: 0.0,
             kernels_per_plant: 0.0,
+            grain_growth_g: 0.0,
             carbo_g: 0.0,
             root_growth_g: 0.0,
             stover_n_g: 0.0,
@@ -516,7 +520,9 @@ impl Plant {
     /// DSSAT's early-maturity rules when filling or assimilation stops.
     fn fill_grain(&mut self, carbo: f64, tmean: f64, p: &CropParams) {
         let sp = p.species;
-        let mut grogrn = 0.0;
+        // Without assimilation today the grain grows at the last computed rate, from the stem
+        // (MZ_GROSUB stage 5: GROGRN is only recomputed when |CARBO| > 0.0001).
+        let mut grogrn = self.grain_growth_g;
         let mut grort = self.root_growth_g;
         if carbo.abs() > 0.0001 {
             self.no_carbo_days = 0;
@@ -560,6 +566,7 @@ impl Plant {
             }
         }
         self.root_growth_g = grort;
+        self.grain_growth_g = grogrn;
         self.translocate_grain_n(grogrn, tmean, sp);
         self.grain_wt_g += grogrn;
         self.ear_wt_g += grogrn;
@@ -736,5 +743,47 @@ impl Default for GrowthDay {
             },
             demand_kg_ha: 0.0,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn grain_fills_from_stem_on_days_without_assimilation() {
+        let (cul, eco, sp) = (Cultivar::ib1052(), Ecotype::ib0001(), Species::mzcer048());
+        let p = CropParams {
+            cultivar: &cul,
+            ecotype: &eco,
+            species: &sp,
+        };
+        let mut plant = Plant::new();
+        plant.phenology.istage = 5;
+        plant.plants_m2 = 7.5;
+        plant.kernels_per_plant = 500.0;
+        plant.stem_wt_g = 40.0;
+        plant.stem_min_g = 30.0;
+        plant.stem_max_g = 60.0;
+        plant.pla_cm2 = 5000.0;
+        // A day with assimilation sets the rate: RGFILL * GPP * G3 with no water stress.
+        plant.swfac = 1.0;
+        plant.fill_grain(3.0, 22.0, &p);
+        let rate = plant.grain_growth_g;
+        let expect = grain_growth(relative_fill_rate(&sp, 22.0), 500.0, cul.g3, 1.0);
+        assert!((rate - expect).abs() < 1e-12 && rate > 0.5, "{rate}");
+        // No assimilation: the grain goes on at that rate, paid for by the stem.
+        let (grain, stem) = (plant.grain_wt_g, plant.stem_wt_g);
+        plant.fill_grain(0.0, 22.0, &p);
+        assert!((plant.grain_wt_g - grain - rate).abs() < 1e-12);
+        assert!((stem - plant.stem_wt_g - rate).abs() < 1e-12);
+        assert_eq!(plant.no_carbo_days, 1);
+        // Once the stem is at its minimum, grain growth is what is assimilated (nothing).
+        plant.stem_wt_g = plant.stem_min_g;
+        let grain = plant.grain_wt_g;
+        plant.fill_grain(0.0, 22.0, &p);
+        assert_eq!(plant.grain_wt_g, grain);
+        assert_eq!(plant.stem_wt_g, plant.stem_min_g);
+        assert_eq!(plant.grain_growth_g, 0.0);
     }
 }
