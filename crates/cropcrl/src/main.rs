@@ -4,7 +4,9 @@
 
 mod commands;
 mod output;
+mod rl_bridge;
 mod setup;
+mod trained_run;
 mod validation;
 
 use clap::{Parser, Subcommand};
@@ -35,6 +37,11 @@ enum Command {
     /// Run a fertilization policy for N episodes of the RL environment (reward, yield, N, leaching).
     Simulate(commands::simulate::SimulateArgs),
     Validate(commands::validate::ValidateArgs),
+    Train(commands::train::TrainArgs),
+    Evaluate(commands::evaluate::EvaluateArgs),
+    /// Throughput benchmarks (agents, simulator), printed as `name value unit` lines.
+    #[command(subcommand)]
+    Bench(commands::bench::BenchCommand),
 }
 
 fn main() -> ExitCode {
@@ -45,6 +52,9 @@ fn main() -> ExitCode {
         Command::Season(args) => commands::season::run(args),
         Command::Validate(args) => commands::validate::run(args),
         Command::Simulate(args) => commands::simulate::run(args),
+        Command::Train(args) => commands::train::run(args),
+        Command::Evaluate(args) => commands::evaluate::run(args),
+        Command::Bench(cmd) => commands::bench::run(cmd),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -25,7 +25,8 @@ use std::sync::Arc;
 ///
 /// POLICY: none, farmer[:KG] (one application at planting, default 150), iuaf56, iuaf224
 /// (the IUAF9901 rates, at planting), split[:P:S[:V]] (P at planting + S when VSTAGE reaches V;
-/// default 40:80:6), oracle (the best open-loop schedule of <= 3 applications, knowing the weather).
+/// default 40:80:6), oracle (the best open-loop schedule of <= 3 applications, knowing the weather),
+/// or a run directory written by `cropcrl train` (its trained policy, acting greedily).
 ///
 ///   cropcrl simulate --policy farmer:150 --episodes 100 --seed 1 --scenario t+2 --format json
 ///
@@ -44,6 +45,35 @@ pub struct SimulateArgs {
     /// Seed of the first episode (episode k uses seed + k).
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
+    #[command(flatten)]
+    pub task_args: TaskArgs,
+    /// Action space the policy acts in: the paper's Discrete(21) (10 kg steps) or continuous 0..200.
+    #[arg(long, value_enum, default_value_t = Actions::Continuous)]
+    pub actions: Actions,
+    /// The crop simulator behind the environment.
+    #[arg(long, value_enum, default_value_t = BackendKind::Native)]
+    pub backend: BackendKind,
+    /// Oracle: candidate application days (days after planting), comma-separated.
+    #[arg(long, default_value = "0,14,28,42,56,70")]
+    pub oracle_days: String,
+    /// Oracle: candidate amounts per application, kg N/ha, comma-separated.
+    #[arg(long, default_value = "20,40,60,80,100,120,140,160,180,200")]
+    pub oracle_amounts: String,
+    /// Oracle: most applications in a schedule.
+    #[arg(long, default_value_t = 3)]
+    pub oracle_max_applications: usize,
+    /// Output format.
+    #[arg(long, value_enum, default_value_t = Format::Text)]
+    pub format: Format,
+    /// No progress bar.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+/// The task options shared by `simulate`, `train` and `evaluate`: weather, field set-up,
+/// season limit and reward weights.
+#[derive(Args, Debug, Clone, Serialize, serde::Deserialize)]
+pub struct TaskArgs {
     /// A fixed weather year (.WTH): every episode has this weather.
     #[arg(long, conflicts_with_all = ["wgen", "task"])]
     pub weather: Option<PathBuf>,
@@ -51,8 +81,8 @@ pub struct SimulateArgs {
     #[arg(long, conflicts_with = "task")]
     pub wgen: bool,
     /// Tasks from a TOML file ([[task]] tables: weather, weather_years or wgen, scenario, ...).
-    #[arg(long)]
-    pub task: Option<PathBuf>,
+    #[arg(long = "task", id = "task")]
+    pub task_file: Option<PathBuf>,
     /// Repair missing or duplicated weather records instead of failing.
     #[arg(long)]
     pub fill_missing: bool,
@@ -80,12 +110,6 @@ pub struct SimulateArgs {
     /// Climate scenario on the weather, e.g. t+2, p-35, t+2,p-35 (tasks of --task set their own).
     #[arg(long, default_value = "none")]
     pub scenario: String,
-    /// Action space the policy acts in: the paper's Discrete(21) (10 kg steps) or continuous 0..200.
-    #[arg(long, value_enum, default_value_t = Actions::Continuous)]
-    pub actions: Actions,
-    /// The crop simulator behind the environment.
-    #[arg(long, value_enum, default_value_t = BackendKind::Native)]
-    pub backend: BackendKind,
     /// Truncate seasons that have not matured after this many days after planting.
     #[arg(long, default_value_t = cropcrl_env::DEFAULT_MAX_DAYS_AFTER_PLANTING)]
     pub max_days: u32,
@@ -96,21 +120,6 @@ pub struct SimulateArgs {
     pub w2: f64,
     #[arg(long, default_value_t = 1.95)]
     pub w3: f64,
-    /// Oracle: candidate application days (days after planting), comma-separated.
-    #[arg(long, default_value = "0,14,28,42,56,70")]
-    pub oracle_days: String,
-    /// Oracle: candidate amounts per application, kg N/ha, comma-separated.
-    #[arg(long, default_value = "20,40,60,80,100,120,140,160,180,200")]
-    pub oracle_amounts: String,
-    /// Oracle: most applications in a schedule.
-    #[arg(long, default_value_t = 3)]
-    pub oracle_max_applications: usize,
-    /// Output format.
-    #[arg(long, value_enum, default_value_t = Format::Text)]
-    pub format: Format,
-    /// No progress bar.
-    #[arg(long)]
-    pub quiet: bool,
 }
 
 #[derive(Copy, Clone, Debug, PartialEq, Eq, ValueEnum)]
@@ -168,33 +177,20 @@ struct Report {
 }
 
 pub fn run(args: SimulateArgs) -> Result<()> {
-    let baseline: Baseline = if PathBuf::from(&args.policy).is_dir() {
-        bail!(
-            "policy {:?} is a directory: `simulate` does not load trained policies yet; \
-             it takes none, farmer[:KG], iuaf56, iuaf224, split[:P:S[:V]], oracle",
-            args.policy
-        )
-    } else {
-        args.policy.parse()?
-    };
+    if PathBuf::from(&args.policy).is_dir() {
+        return run_trained(&args);
+    }
+    let baseline: Baseline = args.policy.parse()?;
     if args.episodes == 0 {
         bail!("--episodes must be at least 1");
     }
     let grid = oracle_grid(&args)?;
-    let tasks = build_tasks(&args)?;
-    let config = EnvConfig {
-        action: match args.actions {
-            Actions::Discrete => ActionSpace::default(),
-            Actions::Continuous => ActionSpace::continuous(),
-        },
-        reward: RewardWeights {
-            yield_per_kg: args.w1,
-            n_per_kg: args.w2,
-            leach_per_kg: args.w3,
-        },
-        max_days_after_planting: args.max_days,
-        ..EnvConfig::default()
+    let tasks = build_tasks(&args.task_args)?;
+    let space = match args.actions {
+        Actions::Discrete => ActionSpace::default(),
+        Actions::Continuous => ActionSpace::continuous(),
     };
+    let config = env_config(&args.task_args, space);
     let total = tasks.len() as u64 * args.episodes as u64;
     let bar = if args.quiet {
         ProgressBar::hidden()
@@ -221,20 +217,53 @@ pub fn run(args: SimulateArgs) -> Result<()> {
                 &bar,
             )?,
         };
-        for s in summaries {
-            rows.push(EpisodeRow {
-                task: task.name.clone(),
-                seed: s.seed,
-                reward: s.reward,
-                yield_kg_ha: s.yield_kg_ha,
-                n_applied_kg_ha: s.n_applied_kg_ha,
-                n_leached_kg_ha: s.n_leached_kg_ha,
-                applications: s.applications,
-                status: s.status.as_str(),
-            });
-        }
+        rows.extend(summaries.into_iter().map(|s| row_of(&task, s)));
     }
     bar.finish_and_clear();
+    print_report(&args, rows);
+    Ok(())
+}
+
+/// `--policy runs/NAME`: a policy trained by `cropcrl train`, acting greedily in the
+/// discrete action space it was trained in (native simulator).
+fn run_trained(args: &SimulateArgs) -> Result<()> {
+    if args.episodes == 0 {
+        bail!("--episodes must be at least 1");
+    }
+    if args.backend != BackendKind::Native {
+        bail!("trained policies run on the native simulator (leave out --backend)");
+    }
+    cropcrl_agents::bench::configure_cpu_threads(1);
+    let trained = crate::trained_run::TrainedRun::open(std::path::Path::new(&args.policy))?;
+    let mut rows = Vec::new();
+    for task in build_tasks(&args.task_args)? {
+        let summaries = crate::commands::evaluate::run_episodes(
+            &trained,
+            &task,
+            &args.task_args,
+            args.seed,
+            args.episodes,
+        )?;
+        rows.extend(summaries.into_iter().map(|s| row_of(&task, s)));
+    }
+    print_report(args, rows);
+    Ok(())
+}
+
+fn row_of(task: &Task, s: EpisodeSummary) -> EpisodeRow {
+    EpisodeRow {
+        task: task.name.clone(),
+        seed: s.seed,
+        reward: s.reward,
+        yield_kg_ha: s.yield_kg_ha,
+        n_applied_kg_ha: s.n_applied_kg_ha,
+        n_leached_kg_ha: s.n_leached_kg_ha,
+        applications: s.applications,
+        status: s.status.as_str(),
+    }
+}
+
+fn print_report(args: &SimulateArgs, rows: Vec<EpisodeRow>) {
     let n = rows.len() as f64;
     let mean = |f: fn(&EpisodeRow) -> f64| rows.iter().map(f).sum::<f64>() / n;
     let report = Report {
@@ -248,7 +277,6 @@ pub fn run(args: SimulateArgs) -> Result<()> {
         episodes: rows,
     };
     print!("{}", format_report(&report, args.format));
-    Ok(())
 }
 
 /// The episodes of one task on one backend, in parallel.
@@ -326,7 +354,22 @@ fn oracle_grid(args: &SimulateArgs) -> Result<OracleGrid> {
     Ok(grid)
 }
 
-fn build_tasks(args: &SimulateArgs) -> Result<Vec<Arc<Task>>> {
+/// The environment settings of the task options, acting in `action`.
+pub fn env_config(args: &TaskArgs, action: ActionSpace) -> EnvConfig {
+    EnvConfig {
+        action,
+        reward: RewardWeights {
+            yield_per_kg: args.w1,
+            n_per_kg: args.w2,
+            leach_per_kg: args.w3,
+        },
+        max_days_after_planting: args.max_days,
+        ..EnvConfig::default()
+    }
+}
+
+/// The tasks of the task options: one fixed-weather or WGEN task, or those of `--task`.
+pub fn build_tasks(args: &TaskArgs) -> Result<Vec<Arc<Task>>> {
     let soil = setup::load_soil(args.soil.as_deref(), args.profile.as_deref())?;
     let (cultivar, ecotype) =
         setup::load_cultivar(args.cultivar.as_deref(), args.genotype_dir.as_deref())?;
@@ -345,7 +388,7 @@ fn build_tasks(args: &SimulateArgs) -> Result<Vec<Arc<Task>>> {
             .unwrap_or(setup::DEFAULT_PLANT_DOY),
         co2_ppm: None,
     };
-    if let Some(file) = &args.task {
+    if let Some(file) = &args.task_file {
         if args.scenario.trim() != "none" {
             bail!("--scenario cannot be combined with --task (give `scenario` in each [[task]])");
         }

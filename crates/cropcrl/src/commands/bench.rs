@@ -1,0 +1,76 @@
+//! `cropcrl bench`: throughput figures printed as `name value unit` lines.
+
+use anyhow::Result;
+use clap::{Args, Subcommand};
+use cropcrl_agents::bench::{self, BenchOptions};
+use cropcrl_crop::Simulation;
+use cropcrl_env::Task;
+use std::time::Instant;
+
+/// Throughput benchmarks, printed as `name value unit` lines.
+#[derive(Subcommand, Debug)]
+pub enum BenchCommand {
+    /// The agents' paper network: DQN updates/s (batch 640), acting latency, Fisher time.
+    Agents(AgentsArgs),
+    /// The native simulator: seasons/s and microseconds per simulated day (one thread).
+    Season(SeasonBenchArgs),
+}
+
+#[derive(Args, Debug)]
+pub struct AgentsArgs {
+    /// Threads for training figures.
+    #[arg(long, default_value_t = 2)]
+    pub threads: usize,
+    /// Timed DQN updates.
+    #[arg(long, default_value_t = 300)]
+    pub updates: usize,
+    /// Also time candle's own GRU (the reference path; slow).
+    #[arg(long)]
+    pub reference: bool,
+}
+
+#[derive(Args, Debug)]
+pub struct SeasonBenchArgs {
+    /// Seasons to time (WGEN Ames years, seeds 0..N).
+    #[arg(long, default_value_t = 200)]
+    pub seasons: u32,
+}
+
+pub fn run(cmd: BenchCommand) -> Result<()> {
+    match cmd {
+        BenchCommand::Agents(args) => {
+            bench::configure_cpu_threads(args.threads);
+            let opts = BenchOptions {
+                threads: args.threads,
+                updates: args.updates.max(1),
+                include_reference: args.reference,
+                ..BenchOptions::default()
+            };
+            for line in bench::run(&opts)? {
+                println!("{line}");
+            }
+        }
+        BenchCommand::Season(args) => {
+            bench::configure_cpu_threads(1);
+            let task = Task::ames_wgen();
+            let seasons = args.seasons.max(1);
+            let inputs = (0..seasons as u64)
+                .map(|seed| task.episode(seed))
+                .collect::<Result<Vec<_>, _>>()?;
+            let start = Instant::now();
+            let mut days = 0u64;
+            for (config, weather) in inputs {
+                let mut sim = Simulation::new(config, weather)?;
+                while !sim.is_done() {
+                    sim.step(0.0);
+                    days += 1;
+                }
+                std::hint::black_box(sim.result());
+            }
+            let secs = start.elapsed().as_secs_f64();
+            println!("seasons_per_s {:.3} seasons/s", seasons as f64 / secs);
+            println!("step_us {:.3} us", secs * 1e6 / days.max(1) as f64);
+        }
+    }
+    Ok(())
+}

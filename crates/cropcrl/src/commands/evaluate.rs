@@ -1,0 +1,218 @@
+//! `cropcrl evaluate`: a trained policy's mean and 95 % confidence interval of reward,
+//! yield, N applied and N leached over N episodes.
+
+use crate::commands::simulate::{build_tasks, TaskArgs};
+use crate::trained_run::TrainedRun;
+use anyhow::{bail, Context, Result};
+use clap::{Args, ValueEnum};
+use cropcrl_env::{run_episode, EpisodeSummary};
+use serde::Serialize;
+use std::path::PathBuf;
+
+/// Evaluate a trained policy (greedy actions) for N episodes per task: mean and 95 %
+/// confidence interval (Student t) of reward, yield, N applied and N leached.
+///
+/// Episode k uses seed S+k, as in `cropcrl simulate`, so the figures compare with the
+/// baselines of `simulate` on the same seeds.
+///
+///   cropcrl evaluate --policy runs/dqn99 --weather IUAF9901.WTH --episodes 1 --format json
+///
+///   cropcrl evaluate --policy runs/dqn99 --wgen --episodes 200 --seed 1000
+#[derive(Args, Debug)]
+#[command(verbatim_doc_comment)]
+pub struct EvaluateArgs {
+    /// A run directory written by `cropcrl train` (or its checkpoint folder).
+    #[arg(long)]
+    pub policy: PathBuf,
+    /// Episodes per task.
+    #[arg(long, default_value_t = 100)]
+    pub episodes: u32,
+    /// Seed of the first episode.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    #[command(flatten)]
+    pub task_args: TaskArgs,
+    /// Output format.
+    #[arg(long, value_enum, default_value_t = EvalFormat::Text)]
+    pub format: EvalFormat,
+}
+
+#[derive(Copy, Clone, Debug, PartialEq, Eq, ValueEnum)]
+pub enum EvalFormat {
+    Text,
+    Json,
+    Csv,
+}
+
+/// Mean and 95 % confidence interval of one quantity.
+#[derive(Debug, Clone, Copy, Serialize, PartialEq)]
+pub struct Interval {
+    pub mean: f64,
+    pub ci95_low: f64,
+    pub ci95_high: f64,
+    pub std: f64,
+}
+
+impl Interval {
+    /// Student-t interval of the mean (half-width 0 for a single value).
+    pub fn of(values: &[f64]) -> Interval {
+        let n = values.len() as f64;
+        let mean = values.iter().sum::<f64>() / n;
+        let std = if values.len() > 1 {
+            (values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt()
+        } else {
+            0.0
+        };
+        let half = if values.len() > 1 {
+            t_975(values.len() - 1) * std / n.sqrt()
+        } else {
+            0.0
+        };
+        Interval {
+            mean,
+            ci95_low: mean - half,
+            ci95_high: mean + half,
+            std,
+        }
+    }
+}
+
+/// Two-sided 95 % quantile of Student's t with `df` degrees of freedom.
+fn t_975(df: usize) -> f64 {
+    const TABLE: [f64; 30] = [
+        12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228, 2.201, 2.179, 2.160,
+        2.145, 2.131, 2.120, 2.110, 2.101, 2.093, 2.086, 2.080, 2.074, 2.069, 2.064, 2.060, 2.056,
+        2.052, 2.048, 2.045, 2.042,
+    ];
+    match df {
+        0 => f64::NAN,
+        1..=30 => TABLE[df - 1],
+        31..=60 => 2.000,
+        61..=120 => 1.980,
+        _ => 1.960,
+    }
+}
+
+#[derive(Debug, Serialize)]
+struct TaskEvaluation {
+    task: String,
+    episodes: usize,
+    reward: Interval,
+    yield_kg_ha: Interval,
+    n_applied_kg_ha: Interval,
+    n_leached_kg_ha: Interval,
+}
+
+#[derive(Debug, Serialize)]
+struct Evaluation {
+    policy: String,
+    algo: crate::trained_run::Algo,
+    seed: u64,
+    tasks: Vec<TaskEvaluation>,
+}
+
+pub fn run(args: EvaluateArgs) -> Result<()> {
+    cropcrl_agents::bench::configure_cpu_threads(1);
+    if args.episodes == 0 {
+        bail!("--episodes must be at least 1");
+    }
+    let trained = TrainedRun::open(&args.policy)?;
+    let mut tasks = Vec::new();
+    for task in build_tasks(&args.task_args)? {
+        let summaries = run_episodes(&trained, &task, &args.task_args, args.seed, args.episodes)?;
+        let of = |f: fn(&EpisodeSummary) -> f64| {
+            Interval::of(&summaries.iter().map(f).collect::<Vec<_>>())
+        };
+        tasks.push(TaskEvaluation {
+            task: task.name.clone(),
+            episodes: summaries.len(),
+            reward: of(|s| s.reward),
+            yield_kg_ha: of(|s| s.yield_kg_ha),
+            n_applied_kg_ha: of(|s| s.n_applied_kg_ha),
+            n_leached_kg_ha: of(|s| s.n_leached_kg_ha),
+        });
+    }
+    let report = Evaluation {
+        policy: args.policy.display().to_string(),
+        algo: trained.config.algo,
+        seed: args.seed,
+        tasks,
+    };
+    print!("{}", format_evaluation(&report, args.format));
+    Ok(())
+}
+
+/// Episodes `seed..seed+episodes` of one task with the trained policy (greedy).
+pub fn run_episodes(
+    trained: &TrainedRun,
+    task: &std::sync::Arc<cropcrl_env::Task>,
+    task_args: &TaskArgs,
+    seed: u64,
+    episodes: u32,
+) -> Result<Vec<EpisodeSummary>> {
+    let mut env = trained.env(task.clone(), task_args)?;
+    let mut policy = trained.acting_policy();
+    (0..episodes)
+        .map(|k| {
+            let seed = seed.wrapping_add(k as u64);
+            run_episode(&mut env, &mut policy, seed)
+                .with_context(|| format!("task {}, episode seed {seed}", task.name))
+        })
+        .collect()
+}
+
+fn format_evaluation(r: &Evaluation, format: EvalFormat) -> String {
+    let metrics = |t: &TaskEvaluation| {
+        [
+            ("reward", t.reward),
+            ("yield_kg_ha", t.yield_kg_ha),
+            ("n_applied_kg_ha", t.n_applied_kg_ha),
+            ("n_leached_kg_ha", t.n_leached_kg_ha),
+        ]
+    };
+    match format {
+        EvalFormat::Json => serde_json::to_string_pretty(r).expect("serialisable") + "\n",
+        EvalFormat::Csv => {
+            let mut out = String::from("task,episodes,metric,mean,ci95_low,ci95_high,std\n");
+            for t in &r.tasks {
+                for (name, i) in metrics(t) {
+                    out.push_str(&format!(
+                        "{},{},{name},{:.4},{:.4},{:.4},{:.4}\n",
+                        t.task, t.episodes, i.mean, i.ci95_low, i.ci95_high, i.std
+                    ));
+                }
+            }
+            out
+        }
+        EvalFormat::Text => {
+            let mut out = format!("policy {} ({:?})\n", r.policy, r.algo);
+            for t in &r.tasks {
+                out.push_str(&format!("task {} ({} episodes)\n", t.task, t.episodes));
+                for (name, i) in metrics(t) {
+                    out.push_str(&format!(
+                        "  {name:<16} {:>10.2}  95% CI [{:.2}, {:.2}]\n",
+                        i.mean, i.ci95_low, i.ci95_high
+                    ));
+                }
+            }
+            out
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn interval_is_student_t_around_the_mean() {
+        let i = Interval::of(&[1.0, 2.0, 3.0]);
+        assert_eq!(i.mean, 2.0);
+        assert!((i.std - 1.0).abs() < 1e-12);
+        let half = 4.303 / 3f64.sqrt();
+        assert!((i.ci95_high - 2.0 - half).abs() < 1e-12);
+        assert!((2.0 - i.ci95_low - half).abs() < 1e-12);
+        let one = Interval::of(&[5.0]);
+        assert_eq!((one.ci95_low, one.ci95_high), (5.0, 5.0));
+    }
+}

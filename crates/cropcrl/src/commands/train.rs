@@ -1,0 +1,501 @@
+//! `cropcrl train`: train a GRU-DQN or GRU-PPO fertilization policy on one task.
+
+use crate::commands::simulate::{build_tasks, TaskArgs};
+use crate::rl_bridge::{AgentEnv, SeasonOutcome};
+use crate::trained_run::{learner_env, Algo, RunConfig, CHECKPOINT_DIR, EPISODES_CSV, RUN_FILE};
+use anyhow::{bail, Context, Result};
+use candle_core::Device;
+use clap::{Args, Parser};
+use cropcrl_agents::{DqnAgent, DqnConfig, EpisodeRecord, PpoAgent, PpoConfig, VecEnvLike};
+use indicatif::{ProgressBar, ProgressStyle};
+use std::collections::VecDeque;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+/// Train a GRU-DQN or GRU-PPO policy on one task (the task options of `cropcrl simulate`).
+///
+/// Writes into --out: run.json (the resolved settings, seed and cropcrl version),
+/// episodes.csv (one row per episode), and checkpoint/ (the agent: weights, optimiser,
+/// replay, RNG and counters), saved every --checkpoint-every episodes and at the end.
+/// --resume continues a run exactly from its last checkpoint with the settings of its
+/// run.json, for --episodes more episodes.
+///
+///   cropcrl train --algo dqn --weather IUAF9901.WTH --episodes 6000 --seed 1 --out runs/dqn99
+///
+///   cropcrl train --resume --out runs/dqn99 --episodes 1000
+#[derive(Args, Debug)]
+#[command(verbatim_doc_comment)]
+pub struct TrainArgs {
+    /// The learning algorithm (a resumed run keeps its own).
+    #[arg(long, value_enum, required_unless_present = "resume")]
+    pub algo: Option<Algo>,
+    /// Episodes (seasons) to train in this call.
+    #[arg(long)]
+    pub episodes: u64,
+    /// Seed of the agent and of the environment's episodes.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// The run directory.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Replace an existing run directory.
+    #[arg(long, conflicts_with = "resume")]
+    pub force: bool,
+    /// Continue the run in --out from its last checkpoint.
+    #[arg(long)]
+    pub resume: bool,
+    /// Save a checkpoint every this many episodes (and at the end).
+    #[arg(long, default_value_t = 100)]
+    pub checkpoint_every: u64,
+    /// Environments stepped together.
+    #[arg(long, default_value_t = 1)]
+    pub num_envs: usize,
+    /// Observations in the GRU's window.
+    #[arg(long, default_value_t = 5)]
+    pub history: usize,
+    /// Threads for training (results are reproducible for a given value).
+    #[arg(long, default_value_t = 2)]
+    pub threads: usize,
+    #[command(flatten)]
+    pub task_args: TaskArgs,
+    #[command(flatten)]
+    pub hyper: HyperArgs,
+    /// No progress bar.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+/// Agent settings; unset ones keep the documented defaults (`DqnConfig::paper`, `PpoConfig::paper`).
+#[derive(Args, Debug, Default, PartialEq)]
+pub struct HyperArgs {
+    /// Adam learning rate (DQN 1e-5, PPO 3e-4).
+    #[arg(long)]
+    pub lr: Option<f64>,
+    /// Discount factor (0.99).
+    #[arg(long)]
+    pub gamma: Option<f64>,
+    /// Mini-batch size (DQN 640, PPO 64).
+    #[arg(long)]
+    pub batch_size: Option<usize>,
+    /// DQN: transitions before the first update (1000).
+    #[arg(long)]
+    pub learning_starts: Option<u64>,
+    /// DQN: one update every this many transitions (4).
+    #[arg(long)]
+    pub train_freq: Option<u64>,
+    /// DQN: replay capacity in transitions (75000).
+    #[arg(long)]
+    pub buffer_size: Option<usize>,
+    /// DQN: transitions over which epsilon falls from 1 to 0.05 (100000).
+    #[arg(long)]
+    pub eps_decay_steps: Option<u64>,
+    /// DQN: target-network copy every this many transitions (1000).
+    #[arg(long)]
+    pub target_update_interval: Option<u64>,
+    /// DQN: Double DQN targets.
+    #[arg(long)]
+    pub double_dqn: bool,
+    /// PPO: steps per environment per rollout (2048).
+    #[arg(long)]
+    pub n_steps: Option<usize>,
+    /// PPO: passes over each rollout (10).
+    #[arg(long)]
+    pub n_epochs: Option<usize>,
+}
+
+/// Either learner, behind what training needs.
+enum Learner {
+    Dqn(Box<DqnAgent>),
+    Ppo(Box<PpoAgent>),
+}
+
+impl Learner {
+    fn new(cfg: &RunConfig) -> Result<Learner> {
+        Ok(match cfg.algo {
+            Algo::Dqn => Learner::Dqn(Box::new(DqnAgent::new(
+                serde_json::from_value(cfg.agent.clone())?,
+                &Device::Cpu,
+            )?)),
+            Algo::Ppo => Learner::Ppo(Box::new(PpoAgent::new(
+                serde_json::from_value(cfg.agent.clone())?,
+                &Device::Cpu,
+            )?)),
+        })
+    }
+
+    fn load(algo: Algo, dir: &Path) -> Result<Learner> {
+        let what = || format!("loading the checkpoint {}", dir.display());
+        Ok(match algo {
+            Algo::Dqn => Learner::Dqn(Box::new(
+                DqnAgent::load(dir, &Device::Cpu).with_context(what)?,
+            )),
+            Algo::Ppo => Learner::Ppo(Box::new(
+                PpoAgent::load(dir, &Device::Cpu).with_context(what)?,
+            )),
+        })
+    }
+
+    fn episodes(&self) -> u64 {
+        match self {
+            Learner::Dqn(a) => a.counters().episodes,
+            Learner::Ppo(a) => a.counters().episodes,
+        }
+    }
+
+    fn train(
+        &mut self,
+        env: &mut dyn VecEnvLike,
+        episodes: u64,
+        on_episode: impl FnMut(&EpisodeRecord),
+    ) -> Result<()> {
+        match self {
+            Learner::Dqn(a) => a.train_episodes(env, episodes, on_episode)?,
+            Learner::Ppo(a) => a.train_episodes(env, episodes, on_episode)?,
+        }
+        Ok(())
+    }
+
+    fn save(&self, dir: &Path) -> Result<()> {
+        match self {
+            Learner::Dqn(a) => a.save(dir)?,
+            Learner::Ppo(a) => a.save(dir)?,
+        }
+        Ok(())
+    }
+}
+
+/// The agent's configuration from the options.
+fn agent_config(
+    args: &TrainArgs,
+    algo: Algo,
+    obs_dim: usize,
+    actions: usize,
+) -> Result<serde_json::Value> {
+    let h = &args.hyper;
+    let window = args.history;
+    Ok(match algo {
+        Algo::Dqn => {
+            if h.n_steps.is_some() || h.n_epochs.is_some() {
+                bail!("--n-steps and --n-epochs are PPO settings (--algo ppo)");
+            }
+            let mut c = DqnConfig::paper(obs_dim, actions);
+            c.net.window_len = window;
+            c.seed = args.seed;
+            c.threads = args.threads;
+            c.adam.lr = h.lr.unwrap_or(c.adam.lr);
+            c.gamma = h.gamma.unwrap_or(c.gamma);
+            c.batch_size = h.batch_size.unwrap_or(c.batch_size);
+            c.learning_starts = h.learning_starts.unwrap_or(c.learning_starts);
+            c.train_freq = h.train_freq.unwrap_or(c.train_freq);
+            c.buffer_size = h.buffer_size.unwrap_or(c.buffer_size);
+            c.eps_decay_steps = h.eps_decay_steps.unwrap_or(c.eps_decay_steps);
+            c.target_update_interval = h.target_update_interval.unwrap_or(c.target_update_interval);
+            c.double_dqn = h.double_dqn;
+            c.validate()?;
+            serde_json::to_value(c)?
+        }
+        Algo::Ppo => {
+            if h.learning_starts.is_some()
+                || h.train_freq.is_some()
+                || h.buffer_size.is_some()
+                || h.eps_decay_steps.is_some()
+                || h.target_update_interval.is_some()
+                || h.double_dqn
+            {
+                bail!(
+                    "--learning-starts, --train-freq, --buffer-size, --eps-decay-steps, \
+                     --target-update-interval and --double-dqn are DQN settings (--algo dqn)"
+                );
+            }
+            let mut c = PpoConfig::paper(obs_dim, actions);
+            c.actor.window_len = window;
+            c.critic.window_len = window;
+            c.seed = args.seed;
+            c.threads = args.threads;
+            c.adam.lr = h.lr.unwrap_or(c.adam.lr);
+            c.gamma = h.gamma.unwrap_or(c.gamma);
+            c.batch_size = h.batch_size.unwrap_or(c.batch_size);
+            c.n_steps = h.n_steps.unwrap_or(c.n_steps);
+            c.n_epochs = h.n_epochs.unwrap_or(c.n_epochs);
+            c.validate()?;
+            serde_json::to_value(c)?
+        }
+    })
+}
+
+/// The task options as clap's defaults give them (to tell whether any were given).
+fn default_task_args() -> TaskArgs {
+    #[derive(Parser)]
+    struct Only {
+        #[command(flatten)]
+        task: TaskArgs,
+    }
+    Only::parse_from(["cropcrl"]).task
+}
+
+pub fn run(args: TrainArgs) -> Result<()> {
+    cropcrl_agents::bench::configure_cpu_threads(args.threads);
+    if args.episodes == 0 {
+        bail!("--episodes must be at least 1");
+    }
+    if args.checkpoint_every == 0 {
+        bail!("--checkpoint-every must be at least 1");
+    }
+    if args.num_envs == 0 || args.threads == 0 || args.history == 0 {
+        bail!("--num-envs, --threads and --history must be at least 1");
+    }
+    let config = if args.resume {
+        resumed_config(&args)?
+    } else {
+        fresh_config(&args)?
+    };
+    let tasks = build_tasks(&config.task)?;
+    if tasks.len() != 1 {
+        bail!(
+            "train takes one task; the task options give {} (train them one run at a time)",
+            tasks.len()
+        );
+    }
+    let env = learner_env(tasks[0].clone(), &config.task, config.history)?;
+    let mut env = AgentEnv::new(env, config.num_envs, config.history)?;
+    let ckpt = args.out.join(CHECKPOINT_DIR);
+    let mut learner = if args.resume {
+        Learner::load(config.algo, &ckpt)?
+    } else {
+        Learner::new(&config)?
+    };
+    if args.resume {
+        truncate_log(&args.out.join(EPISODES_CSV), learner.episodes())?;
+    } else {
+        std::fs::create_dir_all(&args.out)
+            .with_context(|| format!("creating {}", args.out.display()))?;
+        std::fs::write(
+            args.out.join(RUN_FILE),
+            serde_json::to_string_pretty(&config)? + "\n",
+        )?;
+        write_log_header(&args.out.join(EPISODES_CSV))?;
+    }
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(config.threads)
+        .build()?;
+    let bar = progress_bar(args.episodes, args.quiet);
+    let target = learner.episodes() + args.episodes;
+    let outcomes = env.outcomes();
+    let mut recent = VecDeque::with_capacity(RECENT);
+    let started = std::time::Instant::now();
+    pool.install(|| -> Result<()> {
+        while learner.episodes() < target {
+            let done = learner.episodes();
+            let k = config.checkpoint_every;
+            // segments end on multiples of K, so a run resumed from a checkpoint continues
+            // exactly as it would have without the interruption
+            let segment = (k - done % k).min(target - done);
+            let mut rows = Vec::new();
+            learner.train(&mut env, segment, |rec| {
+                let outcome = outcomes.lock()[rec.env_index];
+                rows.push(log_row(rec, &outcome));
+                if recent.len() == RECENT {
+                    recent.pop_front();
+                }
+                recent.push_back(rec.total_reward);
+                let mean = recent.iter().sum::<f64>() / recent.len() as f64;
+                bar.set_message(format!("mean return (last {}) {mean:.1}", recent.len()));
+                bar.inc(1);
+            })?;
+            save_checkpoint(&learner, &args.out)?;
+            append_log(&args.out.join(EPISODES_CSV), &rows)?;
+        }
+        Ok(())
+    })?;
+    bar.finish_and_clear();
+    let secs = started.elapsed().as_secs_f64();
+    if !args.quiet {
+        eprintln!(
+            "trained {} episodes in {secs:.1} s ({:.2} episodes/s); {} episodes in {}",
+            args.episodes,
+            args.episodes as f64 / secs,
+            learner.episodes(),
+            args.out.display()
+        );
+    }
+    Ok(())
+}
+
+const RECENT: usize = 20;
+
+fn fresh_config(args: &TrainArgs) -> Result<RunConfig> {
+    if args.out.exists() {
+        if !args.force {
+            bail!(
+                "{} already exists; pass --resume to continue that run or --force to replace it",
+                args.out.display()
+            );
+        }
+        std::fs::remove_dir_all(&args.out)
+            .with_context(|| format!("removing {}", args.out.display()))?;
+    }
+    let algo = args.algo.context("--algo is required")?;
+    let tasks = build_tasks(&args.task_args)?;
+    let Some(task) = tasks.first() else {
+        bail!("the task options give no task");
+    };
+    let env = learner_env(task.clone(), &args.task_args, args.history)?;
+    let probe = AgentEnv::new(env, 1, args.history)?;
+    Ok(RunConfig {
+        cropcrl_version: env!("CARGO_PKG_VERSION").into(),
+        algo,
+        seed: args.seed,
+        num_envs: args.num_envs,
+        history: args.history,
+        checkpoint_every: args.checkpoint_every,
+        threads: args.threads,
+        task: absolute_paths(&args.task_args),
+        agent: agent_config(args, algo, probe.obs_dim(), probe.num_actions())?,
+    })
+}
+
+/// The task options with their files as absolute paths, so a run resumes from anywhere.
+fn absolute_paths(task: &TaskArgs) -> TaskArgs {
+    let abs = |p: &Option<PathBuf>| {
+        p.as_ref()
+            .map(|p| std::fs::canonicalize(p).unwrap_or_else(|_| p.clone()))
+    };
+    TaskArgs {
+        weather: abs(&task.weather),
+        task_file: abs(&task.task_file),
+        soil: abs(&task.soil),
+        genotype_dir: abs(&task.genotype_dir),
+        ..task.clone()
+    }
+}
+
+/// The settings of the run being resumed; options that would change them are refused.
+fn resumed_config(args: &TrainArgs) -> Result<RunConfig> {
+    let config = RunConfig::read(&args.out)?;
+    if !args.out.join(CHECKPOINT_DIR).join("state.json").is_file() {
+        bail!(
+            "{} has no checkpoint to resume from ({}/ is missing)",
+            args.out.display(),
+            CHECKPOINT_DIR
+        );
+    }
+    let given = serde_json::to_value(&args.task_args)?;
+    if given != serde_json::to_value(default_task_args())?
+        && given != serde_json::to_value(&config.task)?
+        && serde_json::to_value(absolute_paths(&args.task_args))?
+            != serde_json::to_value(&config.task)?
+    {
+        bail!(
+            "--resume continues with the task of {}; leave the task options out",
+            args.out.join(RUN_FILE).display()
+        );
+    }
+    if args.hyper != HyperArgs::default() {
+        bail!(
+            "--resume continues with the agent settings of {}; leave the agent options out",
+            args.out.join(RUN_FILE).display()
+        );
+    }
+    if let Some(algo) = args.algo.filter(|a| *a != config.algo) {
+        bail!("--algo {algo:?} differs from the run's {:?}", config.algo);
+    }
+    if args.threads != config.threads {
+        eprintln!(
+            "note: the run was trained with --threads {}; resuming with {} changes its results",
+            config.threads, args.threads
+        );
+    }
+    Ok(RunConfig {
+        threads: args.threads,
+        ..config
+    })
+}
+
+/// Writes the checkpoint next to the old one, then swaps them, so an interruption always
+/// leaves one complete checkpoint.
+fn save_checkpoint(learner: &Learner, out: &Path) -> Result<()> {
+    let fresh = out.join(format!("{CHECKPOINT_DIR}.new"));
+    let old = out.join(format!("{CHECKPOINT_DIR}.old"));
+    let current = out.join(CHECKPOINT_DIR);
+    for dir in [&fresh, &old] {
+        if dir.exists() {
+            std::fs::remove_dir_all(dir)?;
+        }
+    }
+    learner.save(&fresh)?;
+    if current.exists() {
+        std::fs::rename(&current, &old)?;
+    }
+    std::fs::rename(&fresh, &current)
+        .with_context(|| format!("moving the checkpoint to {}", current.display()))?;
+    if old.exists() {
+        std::fs::remove_dir_all(&old)?;
+    }
+    Ok(())
+}
+
+const LOG_HEADER: &str = "episode,env,return,length,yield_kg_ha,n_applied_kg_ha,n_leached_kg_ha,epsilon,loss,transitions\n";
+
+fn log_row(rec: &EpisodeRecord, o: &SeasonOutcome) -> String {
+    format!(
+        "{},{},{:.6},{},{:.3},{:.3},{:.4},{:.5},{:.6e},{}\n",
+        rec.episode,
+        rec.env_index,
+        rec.total_reward,
+        rec.length,
+        o.yield_kg_ha,
+        o.n_applied_kg_ha,
+        o.n_leached_kg_ha,
+        rec.epsilon,
+        rec.last_loss,
+        rec.transitions
+    )
+}
+
+fn write_log_header(path: &Path) -> Result<()> {
+    std::fs::write(path, LOG_HEADER).with_context(|| format!("writing {}", path.display()))
+}
+
+fn append_log(path: &Path, rows: &[String]) -> Result<()> {
+    let mut file = std::fs::OpenOptions::new()
+        .append(true)
+        .open(path)
+        .with_context(|| format!("opening {}", path.display()))?;
+    for row in rows {
+        file.write_all(row.as_bytes())?;
+    }
+    Ok(())
+}
+
+/// Keeps the header and the rows of the first `episodes` episodes (those the checkpoint holds).
+fn truncate_log(path: &Path, episodes: u64) -> Result<()> {
+    let text = std::fs::read_to_string(path).unwrap_or_default();
+    let mut kept = String::from(LOG_HEADER);
+    for (i, line) in text.lines().enumerate().skip(1) {
+        let episode: u64 = line
+            .split(',')
+            .next()
+            .and_then(|f| f.parse().ok())
+            .with_context(|| format!("{}: line {}: bad episode field", path.display(), i + 1))?;
+        if episode <= episodes {
+            kept.push_str(line);
+            kept.push('\n');
+        }
+    }
+    std::fs::write(path, kept).with_context(|| format!("writing {}", path.display()))
+}
+
+fn progress_bar(total: u64, quiet: bool) -> ProgressBar {
+    let bar = if quiet {
+        ProgressBar::hidden()
+    } else {
+        ProgressBar::new(total)
+    };
+    bar.set_style(
+        ProgressStyle::with_template(
+            "{bar:30} {pos}/{len} episodes {per_sec} {msg} {elapsed} (eta {eta})",
+        )
+        .expect("valid template"),
+    );
+    bar
+}

@@ -1,0 +1,144 @@
+//! A training run directory (`cropcrl train --out runs/NAME`): its resolved settings
+//! (`run.json`), the learner's environment built from them, and the trained policy as a
+//! [`Policy`] for `cropcrl evaluate` and `cropcrl simulate --policy runs/NAME`.
+
+use crate::commands::simulate::{env_config, TaskArgs};
+use anyhow::{bail, Context, Result};
+use candle_core::Device;
+use cropcrl_agents::GreedyPolicy;
+use cropcrl_env::{
+    Action, ActionSpace, CropEnv, EnvError, EpisodeContext, History, Normalize, Policy, Task,
+};
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+/// File of the resolved settings in a run directory.
+pub const RUN_FILE: &str = "run.json";
+/// Folder of the latest checkpoint in a run directory.
+pub const CHECKPOINT_DIR: &str = "checkpoint";
+/// Per-episode training log in a run directory.
+pub const EPISODES_CSV: &str = "episodes.csv";
+
+/// The learning algorithm.
+#[derive(Copy, Clone, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "snake_case")]
+pub enum Algo {
+    Dqn,
+    Ppo,
+}
+
+/// Everything a run was made with (written as `run.json` before training starts).
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct RunConfig {
+    pub cropcrl_version: String,
+    pub algo: Algo,
+    pub seed: u64,
+    /// Environments stepped together.
+    pub num_envs: usize,
+    /// Observations stacked into the GRU's window (the paper: 5).
+    pub history: usize,
+    /// A checkpoint every this many episodes (and at the end).
+    pub checkpoint_every: u64,
+    /// Threads for training.
+    pub threads: usize,
+    pub task: TaskArgs,
+    /// The agent's configuration (`DqnConfig` or `PpoConfig`, as in the checkpoint).
+    pub agent: serde_json::Value,
+}
+
+impl RunConfig {
+    pub fn read(run_dir: &Path) -> Result<RunConfig> {
+        let path = run_dir.join(RUN_FILE);
+        let text = std::fs::read_to_string(&path).with_context(|| {
+            format!(
+                "{} is not a training run directory: cannot read {}",
+                run_dir.display(),
+                path.display()
+            )
+        })?;
+        serde_json::from_str(&text).with_context(|| format!("{}", path.display()))
+    }
+}
+
+/// The environment a learner sees: normalised Table 1 observations, the last `history`
+/// of them stacked, the paper's `Discrete(21)` actions.
+pub type LearnerEnv = History<Normalize<CropEnv>>;
+
+pub fn learner_env(task: Arc<Task>, task_args: &TaskArgs, history: usize) -> Result<LearnerEnv> {
+    let config = env_config(task_args, ActionSpace::default());
+    let env = CropEnv::native(task, &config)?;
+    Ok(History::new(Normalize::new(env), history)?)
+}
+
+/// The checkpoint a policy path names: `runs/NAME` (its latest checkpoint) or a checkpoint
+/// folder itself.
+pub fn checkpoint_dir(policy: &Path) -> Result<PathBuf> {
+    if policy.join("config.json").is_file() {
+        return Ok(policy.to_path_buf());
+    }
+    let dir = policy.join(CHECKPOINT_DIR);
+    if dir.join("config.json").is_file() {
+        return Ok(dir);
+    }
+    bail!(
+        "{} holds no trained policy (no {}/config.json; run `cropcrl train --out {}` first)",
+        policy.display(),
+        CHECKPOINT_DIR,
+        policy.display()
+    )
+}
+
+/// A trained run, ready to act.
+pub struct TrainedRun {
+    pub config: RunConfig,
+    pub policy: Arc<GreedyPolicy>,
+    pub name: String,
+}
+
+impl TrainedRun {
+    pub fn open(run_dir: &Path) -> Result<TrainedRun> {
+        let config = RunConfig::read(run_dir)?;
+        let ckpt = checkpoint_dir(run_dir)?;
+        let policy = GreedyPolicy::load(&ckpt, &Device::Cpu)
+            .with_context(|| format!("loading the policy of {}", ckpt.display()))?;
+        Ok(TrainedRun {
+            config,
+            policy: Arc::new(policy),
+            name: run_dir.display().to_string(),
+        })
+    }
+
+    pub fn env(&self, task: Arc<Task>, task_args: &TaskArgs) -> Result<LearnerEnv> {
+        learner_env(task, task_args, self.config.history)
+    }
+
+    pub fn acting_policy(&self) -> TrainedPolicy {
+        TrainedPolicy {
+            name: self.name.clone(),
+            policy: self.policy.clone(),
+        }
+    }
+}
+
+/// Greedy actions of a trained network on history windows.
+pub struct TrainedPolicy {
+    name: String,
+    policy: Arc<GreedyPolicy>,
+}
+
+impl Policy for TrainedPolicy {
+    fn name(&self) -> String {
+        self.name.clone()
+    }
+    fn begin_episode(&mut self, _ctx: &EpisodeContext<'_>) -> Result<(), EnvError> {
+        Ok(())
+    }
+    fn act(&mut self, obs: &[f32]) -> Result<Action, EnvError> {
+        let actions = self.policy.act(obs, 1).map_err(|e| EnvError::Policy {
+            policy: self.name.clone(),
+            message: e.to_string(),
+        })?;
+        Ok(Action::Discrete(actions[0] as u32))
+    }
+}

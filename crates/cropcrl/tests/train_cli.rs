@@ -1,0 +1,268 @@
+//! `cropcrl train`, `evaluate`, `simulate --policy runs/NAME`: tiny runs on the 1999 weather.
+
+use assert_cmd::Command;
+use serde_json::Value;
+use std::path::Path;
+
+const WEATHER_1999: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/../../../shared/data/dssat/Weather/IUAF9901.WTH"
+);
+
+fn cropcrl(args: &[&str]) -> std::process::Output {
+    Command::cargo_bin("cropcrl")
+        .unwrap()
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+fn ok(args: &[&str]) -> std::process::Output {
+    let out = cropcrl(args);
+    assert!(
+        out.status.success(),
+        "cropcrl {args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    out
+}
+
+fn failure(args: &[&str]) -> String {
+    let out = cropcrl(args);
+    assert!(!out.status.success(), "cropcrl {args:?} should fail");
+    String::from_utf8_lossy(&out.stderr).into_owned()
+}
+
+/// A tiny DQN run: few transitions before learning, small batches, checkpoints every 2 episodes.
+fn train_dqn(out: &Path, episodes: &str, extra: &[&str]) -> std::process::Output {
+    let mut args = vec![
+        "train",
+        "--quiet",
+        "--algo",
+        "dqn",
+        "--weather",
+        WEATHER_1999,
+        "--fill-missing",
+        "--episodes",
+        episodes,
+        "--seed",
+        "3",
+        "--learning-starts",
+        "50",
+        "--batch-size",
+        "32",
+        "--target-update-interval",
+        "100",
+        "--checkpoint-every",
+        "2",
+        "--out",
+        out.to_str().unwrap(),
+    ];
+    args.extend_from_slice(extra);
+    ok(&args)
+}
+
+fn read(path: &Path) -> String {
+    std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
+
+#[test]
+fn dqn_trains_resumes_exactly_and_its_policy_evaluates_and_simulates() {
+    let dir = tempfile::tempdir().unwrap();
+    let (a, b) = (dir.path().join("a"), dir.path().join("b"));
+    train_dqn(&a, "2", &[]);
+    let run: Value = serde_json::from_str(&read(&a.join("run.json"))).unwrap();
+    assert_eq!(run["algo"], "dqn");
+    assert_eq!(run["seed"], 3);
+    assert_eq!(run["cropcrl_version"], env!("CARGO_PKG_VERSION"));
+    assert_eq!(run["agent"]["learning_starts"], 50);
+    assert!(a.join("checkpoint/online.safetensors").is_file());
+    let log = read(&a.join("episodes.csv"));
+    let lines: Vec<&str> = log.lines().collect();
+    assert!(lines[0].starts_with(
+        "episode,env,return,length,yield_kg_ha,n_applied_kg_ha,n_leached_kg_ha,epsilon,loss"
+    ));
+    assert_eq!(lines.len(), 3, "{log}");
+    let first: Vec<&str> = lines[1].split(',').collect();
+    assert_eq!(first[0], "1");
+    let yield_kg_ha: f64 = first[4].parse().unwrap();
+    assert!(yield_kg_ha > 0.0, "{}", lines[1]);
+    let length: f64 = first[3].parse().unwrap();
+    assert!(length > 100.0, "a 1999 season lasts months: {}", lines[1]);
+
+    // no silent overwrite
+    let err = failure(&[
+        "train",
+        "--quiet",
+        "--algo",
+        "dqn",
+        "--episodes",
+        "1",
+        "--out",
+        a.to_str().unwrap(),
+    ]);
+    assert!(
+        err.contains("already exists") && err.contains("--resume"),
+        "{err}"
+    );
+
+    // 2 + 2 resumed episodes == 4 uninterrupted (same checkpoint boundaries)
+    ok(&[
+        "train",
+        "--quiet",
+        "--resume",
+        "--episodes",
+        "2",
+        "--out",
+        a.to_str().unwrap(),
+    ]);
+    train_dqn(&b, "4", &[]);
+    let (log_a, log_b) = (read(&a.join("episodes.csv")), read(&b.join("episodes.csv")));
+    assert_eq!(log_a.lines().count(), 5, "{log_a}");
+    assert_eq!(log_a, log_b);
+    let w = |p: &Path| std::fs::read(p.join("checkpoint/online.safetensors")).unwrap();
+    assert_eq!(
+        w(&a),
+        w(&b),
+        "resumed weights differ from the uninterrupted run"
+    );
+    let last: Vec<&str> = log_a.lines().last().unwrap().split(',').collect();
+    let loss: f64 = last[8].parse().unwrap();
+    assert!(loss.is_finite(), "updates happened by episode 4: {last:?}");
+
+    // evaluate: mean and CI of reward, yield, N and leaching
+    let out = ok(&[
+        "evaluate",
+        "--policy",
+        a.to_str().unwrap(),
+        "--weather",
+        WEATHER_1999,
+        "--fill-missing",
+        "--episodes",
+        "2",
+        "--format",
+        "json",
+    ]);
+    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let task = &v["tasks"][0];
+    assert_eq!(task["episodes"], 2);
+    for key in [
+        "reward",
+        "yield_kg_ha",
+        "n_applied_kg_ha",
+        "n_leached_kg_ha",
+    ] {
+        let m = &task[key];
+        let (lo, mean, hi) = (
+            m["ci95_low"].as_f64().unwrap(),
+            m["mean"].as_f64().unwrap(),
+            m["ci95_high"].as_f64().unwrap(),
+        );
+        assert!(lo <= mean && mean <= hi, "{key}: {m}");
+    }
+
+    // simulate --policy runs/NAME: the same greedy policy, the same fixed weather
+    let out = ok(&[
+        "simulate",
+        "--quiet",
+        "--policy",
+        a.to_str().unwrap(),
+        "--weather",
+        WEATHER_1999,
+        "--fill-missing",
+        "--format",
+        "json",
+    ]);
+    let s: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let reward = s["episodes"][0]["reward"].as_f64().unwrap();
+    let mean = task["reward"]["mean"].as_f64().unwrap();
+    assert!(
+        (reward - mean).abs() < 1e-9,
+        "simulate {reward} vs evaluate {mean}"
+    );
+}
+
+#[test]
+fn ppo_trains_a_rollout_and_writes_a_loadable_policy() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("ppo");
+    ok(&[
+        "train",
+        "--quiet",
+        "--algo",
+        "ppo",
+        "--weather",
+        WEATHER_1999,
+        "--fill-missing",
+        "--episodes",
+        "1",
+        "--n-steps",
+        "64",
+        "--batch-size",
+        "32",
+        "--n-epochs",
+        "1",
+        "--num-envs",
+        "2",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let log = read(&out.join("episodes.csv"));
+    assert!(log.lines().count() >= 2, "{log}");
+    assert!(out.join("checkpoint/actor.safetensors").is_file());
+    let out = ok(&[
+        "evaluate",
+        "--policy",
+        out.to_str().unwrap(),
+        "--weather",
+        WEATHER_1999,
+        "--fill-missing",
+        "--episodes",
+        "1",
+        "--format",
+        "csv",
+    ]);
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        text.starts_with("task,episodes,metric,mean,ci95_low,ci95_high,std\n"),
+        "{text}"
+    );
+    assert_eq!(text.lines().count(), 5, "{text}");
+}
+
+#[test]
+fn bad_arguments_are_explained() {
+    let dir = tempfile::tempdir().unwrap();
+    let missing = dir.path().join("nothing");
+    let m = missing.to_str().unwrap();
+    let err = failure(&["train", "--resume", "--episodes", "1", "--out", m]);
+    assert!(err.contains("run.json"), "{err}");
+    let err = failure(&[
+        "train",
+        "--algo",
+        "ppo",
+        "--learning-starts",
+        "5",
+        "--episodes",
+        "1",
+        "--out",
+        m,
+    ]);
+    assert!(err.contains("DQN settings"), "{err}");
+    let err = failure(&["train", "--algo", "dqn", "--episodes", "0", "--out", m]);
+    assert!(err.contains("--episodes"), "{err}");
+    assert!(
+        !missing.exists(),
+        "a refused run must not create its directory"
+    );
+    let err = failure(&[
+        "evaluate",
+        "--policy",
+        dir.path().to_str().unwrap(),
+        "--episodes",
+        "1",
+    ]);
+    assert!(err.contains("not a training run directory"), "{err}");
+    let err = failure(&["simulate", "--policy", dir.path().to_str().unwrap()]);
+    assert!(err.contains("run.json"), "{err}");
+}
