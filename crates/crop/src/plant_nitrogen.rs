@@ -67,8 +67,10 @@ pub struct NDemand {
 }
 
 impl NDemand {
+    /// NDEM = max(0, TNDEM + RNDEM): an N-rich stover (TANC above TCNP) offsets the roots'
+    /// demand, as in MZ_NUPTAK, which clips only the sum.
     pub fn total_g(&self) -> f64 {
-        self.tops_g + self.roots_g
+        (self.tops_g + self.roots_g).max(0.0)
     }
 }
 
@@ -88,7 +90,8 @@ pub struct DemandInput {
 }
 
 /// Demand to restore critical concentrations plus that of new growth (MZ_NUPTAK).
-/// New tops growth carries no demand before XSTAGE 1.2.
+/// New tops growth carries no demand before XSTAGE 1.2. Each part may be negative (a
+/// concentration above critical); only their sum is clipped, in [`NDemand::total_g`].
 pub fn n_demand(d: &DemandInput) -> NDemand {
     let new_tops = if d.new_tops_g == 0.0 {
         1.0
@@ -101,8 +104,8 @@ pub fn n_demand(d: &DemandInput) -> NDemand {
         new_tops * d.tcnp
     };
     NDemand {
-        tops_g: (d.stover_wt_g * (d.tcnp - d.tanc) + dng).max(0.0),
-        roots_g: (d.root_wt_g * (d.rcnp - d.ranc) + d.new_roots_g * d.rcnp).max(0.0),
+        tops_g: d.stover_wt_g * (d.tcnp - d.tanc) + dng,
+        roots_g: d.root_wt_g * (d.rcnp - d.ranc) + d.new_roots_g * d.rcnp,
     }
 }
 
@@ -153,5 +156,40 @@ mod tests {
         let (t, r) = partition_uptake(&d, 0.02, 0.0, 0.9);
         assert!((t - 0.015).abs() < 1e-12 && (r - 0.005).abs() < 1e-12);
         assert_eq!(partition_uptake(&d, 0.0, 0.001, 0.9), (0.0, 0.0));
+    }
+
+    #[test]
+    fn n_rich_stover_offsets_root_demand() {
+        // Stover 100 g at 2.0 % N with critical 1.5 %: 0.5 g N above critical; roots 20 g
+        // short of critical by 0.2 % (0.04 g) plus 1 g of new roots at 1.06 %.
+        let input = DemandInput {
+            stover_wt_g: 100.0,
+            root_wt_g: 20.0,
+            tanc: 0.020,
+            ranc: 0.0086,
+            tcnp: 0.015,
+            rcnp: 0.0106,
+            new_tops_g: 2.0,
+            new_roots_g: 1.0,
+            xstage: 5.0,
+        };
+        let d = n_demand(&input);
+        assert!(
+            (d.tops_g - (-0.5 + 2.0 * 0.015)).abs() < 1e-12,
+            "{}",
+            d.tops_g
+        );
+        assert!((d.roots_g - (20.0 * 0.002 + 0.0106)).abs() < 1e-12);
+        // MZ_NUPTAK clips only the sum: no uptake although the roots are below critical.
+        assert_eq!(d.total_g(), 0.0);
+        // With a smaller surplus the net demand is positive and the stover's share negative.
+        let d = n_demand(&DemandInput {
+            tanc: 0.0156,
+            ..input
+        });
+        let total = d.total_g();
+        assert!(total > 0.0 && d.tops_g < 0.0);
+        let (tops, roots) = partition_uptake(&d, total, 0.0, 0.9);
+        assert!((tops + roots - total).abs() < 1e-12 && tops < 0.0);
     }
 }
