@@ -20,6 +20,11 @@ pub const CHECKPOINT_DIR: &str = "checkpoint";
 /// Per-episode training log in a run directory.
 pub const EPISODES_CSV: &str = "episodes.csv";
 
+/// Greedy evaluations during training, one row per checkpoint, in a run directory.
+pub const EVAL_CSV: &str = "eval.csv";
+/// Seed of the first evaluation episode during training (the same at every checkpoint).
+pub const EVAL_SEED: u64 = 1_000_000;
+
 /// The learning algorithm.
 #[derive(Copy, Clone, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
 #[serde(rename_all = "snake_case")]
@@ -40,6 +45,9 @@ pub struct RunConfig {
     pub history: usize,
     /// A checkpoint every this many episodes (and at the end).
     pub checkpoint_every: u64,
+    /// Greedy evaluation episodes at each checkpoint (seeds from [`EVAL_SEED`]; 0 = none).
+    #[serde(default)]
+    pub eval_episodes: u32,
     /// Threads for training.
     pub threads: usize,
     pub task: TaskArgs,

@@ -55,6 +55,8 @@ fn train_dqn(out: &Path, episodes: &str, extra: &[&str]) -> std::process::Output
         "100",
         "--checkpoint-every",
         "2",
+        "--eval-episodes",
+        "1",
         "--out",
         out.to_str().unwrap(),
     ];
@@ -120,6 +122,15 @@ fn dqn_trains_resumes_exactly_and_its_policy_evaluates_and_simulates() {
     let (log_a, log_b) = (read(&a.join("episodes.csv")), read(&b.join("episodes.csv")));
     assert_eq!(log_a.lines().count(), 5, "{log_a}");
     assert_eq!(log_a, log_b);
+    // one greedy evaluation per checkpoint (episodes 2 and 4), identical across the resume
+    let (eval_a, eval_b) = (read(&a.join("eval.csv")), read(&b.join("eval.csv")));
+    let rows: Vec<&str> = eval_a.lines().collect();
+    assert_eq!(rows.len(), 3, "{eval_a}");
+    assert!(
+        rows[1].starts_with("2,1,") && rows[2].starts_with("4,1,"),
+        "{eval_a}"
+    );
+    assert_eq!(eval_a, eval_b);
     let w = |p: &Path| std::fs::read(p.join("checkpoint/online.safetensors")).unwrap();
     assert_eq!(
         w(&a),

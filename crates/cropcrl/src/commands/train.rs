@@ -2,11 +2,15 @@
 
 use crate::commands::simulate::{build_tasks, TaskArgs};
 use crate::rl_bridge::{AgentEnv, SeasonOutcome};
-use crate::trained_run::{learner_env, Algo, RunConfig, CHECKPOINT_DIR, EPISODES_CSV, RUN_FILE};
+use crate::trained_run::{
+    learner_env, Algo, LearnerEnv, RunConfig, CHECKPOINT_DIR, EPISODES_CSV, EVAL_CSV, EVAL_SEED,
+    RUN_FILE,
+};
 use anyhow::{bail, Context, Result};
 use candle_core::Device;
 use clap::{Args, Parser};
 use cropcrl_agents::{DqnAgent, DqnConfig, EpisodeRecord, PpoAgent, PpoConfig, VecEnvLike};
+use cropcrl_env::{Action, Env};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::collections::VecDeque;
 use std::io::Write;
@@ -47,6 +51,9 @@ pub struct TrainArgs {
     /// Save a checkpoint every this many episodes (and at the end).
     #[arg(long, default_value_t = 100)]
     pub checkpoint_every: u64,
+    /// Greedy evaluation episodes at each checkpoint, on fixed seeds 1000000.. (eval.csv); 0 = none.
+    #[arg(long, default_value_t = 0)]
+    pub eval_episodes: u32,
     /// Environments stepped together.
     #[arg(long, default_value_t = 1)]
     pub num_envs: usize,
@@ -155,6 +162,14 @@ impl Learner {
         Ok(())
     }
 
+    fn greedy(&self, windows: &[f32]) -> Result<usize> {
+        let actions = match self {
+            Learner::Dqn(a) => a.greedy(windows, 1)?,
+            Learner::Ppo(a) => a.greedy(windows, 1)?,
+        };
+        Ok(actions[0])
+    }
+
     fn save(&self, dir: &Path) -> Result<()> {
         match self {
             Learner::Dqn(a) => a.save(dir)?,
@@ -257,6 +272,7 @@ pub fn run(args: TrainArgs) -> Result<()> {
         );
     }
     let env = learner_env(tasks[0].clone(), &config.task, config.history)?;
+    let mut eval_env = env.clone();
     let mut env = AgentEnv::new(env, config.num_envs, config.history)?;
     let ckpt = args.out.join(CHECKPOINT_DIR);
     let mut learner = if args.resume {
@@ -265,7 +281,10 @@ pub fn run(args: TrainArgs) -> Result<()> {
         Learner::new(&config)?
     };
     if args.resume {
-        truncate_log(&args.out.join(EPISODES_CSV), learner.episodes())?;
+        truncate_log(&args.out.join(EPISODES_CSV), LOG_HEADER, learner.episodes())?;
+        if config.eval_episodes > 0 {
+            truncate_log(&args.out.join(EVAL_CSV), EVAL_HEADER, learner.episodes())?;
+        }
     } else {
         std::fs::create_dir_all(&args.out)
             .with_context(|| format!("creating {}", args.out.display()))?;
@@ -273,7 +292,10 @@ pub fn run(args: TrainArgs) -> Result<()> {
             args.out.join(RUN_FILE),
             serde_json::to_string_pretty(&config)? + "\n",
         )?;
-        write_log_header(&args.out.join(EPISODES_CSV))?;
+        write_log_header(&args.out.join(EPISODES_CSV), LOG_HEADER)?;
+        if config.eval_episodes > 0 {
+            write_log_header(&args.out.join(EVAL_CSV), EVAL_HEADER)?;
+        }
     }
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(config.threads)
@@ -304,6 +326,10 @@ pub fn run(args: TrainArgs) -> Result<()> {
             })?;
             save_checkpoint(&learner, &args.out)?;
             append_log(&args.out.join(EPISODES_CSV), &rows)?;
+            if config.eval_episodes > 0 {
+                let row = evaluate_greedy(&learner, &mut eval_env, config.eval_episodes)?;
+                append_log(&args.out.join(EVAL_CSV), &[row])?;
+            }
         }
         Ok(())
     })?;
@@ -348,6 +374,7 @@ fn fresh_config(args: &TrainArgs) -> Result<RunConfig> {
         num_envs: args.num_envs,
         history: args.history,
         checkpoint_every: args.checkpoint_every,
+        eval_episodes: args.eval_episodes,
         threads: args.threads,
         task: absolute_paths(&args.task_args),
         agent: agent_config(args, algo, probe.obs_dim(), probe.num_actions())?,
@@ -434,6 +461,40 @@ fn save_checkpoint(learner: &Learner, out: &Path) -> Result<()> {
     Ok(())
 }
 
+const EVAL_HEADER: &str =
+    "episode,eval_episodes,reward,yield_kg_ha,n_applied_kg_ha,n_leached_kg_ha\n";
+
+/// The greedy policy's mean reward, yield, N and leaching over the fixed evaluation seeds,
+/// as an eval.csv row (the agent's RNG is not touched, so training continues unchanged).
+fn evaluate_greedy(learner: &Learner, env: &mut LearnerEnv, episodes: u32) -> Result<String> {
+    let mut obs = vec![0.0f32; env.observation_space().dim()];
+    let mut sums = [0.0f64; 4];
+    for k in 0..episodes as u64 {
+        env.reset_into(EVAL_SEED + k, &mut obs)?;
+        loop {
+            let action = Action::Discrete(learner.greedy(&obs)? as u32);
+            let core = env.step_into(action, &mut obs)?;
+            sums[0] += core.reward;
+            if core.done() {
+                break;
+            }
+        }
+        let info = env.info()?;
+        sums[1] += info.yield_kg_ha;
+        sums[2] += info.n_applied_kg_ha;
+        sums[3] += info.leached_kg_ha;
+    }
+    let n = episodes as f64;
+    Ok(format!(
+        "{},{episodes},{:.6},{:.3},{:.3},{:.4}\n",
+        learner.episodes(),
+        sums[0] / n,
+        sums[1] / n,
+        sums[2] / n,
+        sums[3] / n
+    ))
+}
+
 const LOG_HEADER: &str = "episode,env,return,length,yield_kg_ha,n_applied_kg_ha,n_leached_kg_ha,epsilon,loss,transitions\n";
 
 fn log_row(rec: &EpisodeRecord, o: &SeasonOutcome) -> String {
@@ -452,8 +513,8 @@ fn log_row(rec: &EpisodeRecord, o: &SeasonOutcome) -> String {
     )
 }
 
-fn write_log_header(path: &Path) -> Result<()> {
-    std::fs::write(path, LOG_HEADER).with_context(|| format!("writing {}", path.display()))
+fn write_log_header(path: &Path, header: &str) -> Result<()> {
+    std::fs::write(path, header).with_context(|| format!("writing {}", path.display()))
 }
 
 fn append_log(path: &Path, rows: &[String]) -> Result<()> {
@@ -468,9 +529,9 @@ fn append_log(path: &Path, rows: &[String]) -> Result<()> {
 }
 
 /// Keeps the header and the rows of the first `episodes` episodes (those the checkpoint holds).
-fn truncate_log(path: &Path, episodes: u64) -> Result<()> {
+fn truncate_log(path: &Path, header: &str, episodes: u64) -> Result<()> {
     let text = std::fs::read_to_string(path).unwrap_or_default();
-    let mut kept = String::from(LOG_HEADER);
+    let mut kept = String::from(header);
     for (i, line) in text.lines().enumerate().skip(1) {
         let episode: u64 = line
             .split(',')
