@@ -347,7 +347,7 @@ impl Simulation {
             self.status = SeasonStatus::WeatherEnded;
             return &self.state;
         };
-        let setup = Arc::clone(&self.setup);
+        let setup: &Setup = &self.setup;
         let layers = &setup.layers;
         let m = &setup.config.management;
         let dap = m.plant_date.days_until(date) as i32;
@@ -419,7 +419,16 @@ impl Simulation {
 
         // The plant, from the planting day on.
         if dap >= 0 {
-            self.plant_day(&setup, &weather, dap, et.swfac, et.turfac);
+            Self::plant_day(
+                setup,
+                &mut self.plant,
+                &self.water,
+                &mut self.nitrogen,
+                &weather,
+                dap,
+                et.swfac,
+                et.turfac,
+            );
         }
 
         let t = &mut self.totals;
@@ -437,7 +446,17 @@ impl Simulation {
     }
 
     /// Phenology, growth, N uptake and roots of one day.
-    fn plant_day(&mut self, setup: &Setup, w: &DailyWeather, dap: i32, swfac: f64, turfac: f64) {
+    #[allow(clippy::too_many_arguments)]
+    fn plant_day(
+        setup: &Setup,
+        plant: &mut Plant,
+        water: &SoilWater,
+        nitrogen: &mut SoilNitrogen,
+        w: &DailyWeather,
+        dap: i32,
+        swfac: f64,
+        turfac: f64,
+    ) {
         let cfg = &setup.config;
         let m = &cfg.management;
         let layers = &setup.layers;
@@ -447,7 +466,7 @@ impl Simulation {
             species: &setup.species,
         };
         if dap == 0 {
-            self.plant.plants_m2 = m.population_pl_m2;
+            plant.plants_m2 = m.population_pl_m2;
         }
         let solar_day = setup.solar.day(w.date.doy);
         let (dayl_h, twilen_h) = (solar_day.dayl_h, solar_day.twilen_h);
@@ -458,13 +477,13 @@ impl Simulation {
             srad_mj_m2: w.srad_mj_m2,
             dayl_h,
             twilen_h,
-            leaf_no: self.plant.leaf_no,
-            seed_sw: [self.water.sw[s0], self.water.sw[s1]],
+            leaf_no: plant.leaf_no,
+            seed_sw: [water.sw[s0], water.sw[s1]],
             seed_ll: [layers.ll[s0], layers.ll[s1]],
             max_days_to_germinate: setup.species.dsgt_d,
             max_emergence_tt: setup.species.dget,
         };
-        self.plant.develop(&input, &params, m.sowing_depth_cm, dap);
+        plant.develop(&input, &params, m.sowing_depth_cm, dap);
         let day = PlantDay {
             tmax_c: w.tmax_c,
             tmin_c: w.tmin_c,
@@ -476,33 +495,44 @@ impl Simulation {
             slpf: cfg.soil.fertility_factor,
             dap,
         };
-        let growth = self.plant.grow(&day, &params, layers, &self.water.sw);
+        let growth = plant.grow(&day, &params, layers, &water.sw);
         if growth.grew {
             let uptake = if growth.demand_kg_ha > 0.0 {
-                self.nitrogen
+                nitrogen
                     .uptake(
                         layers,
-                        &self.water.sw,
-                        &self.plant.roots.rlv_cm_cm3,
+                        &water.sw,
+                        &plant.roots.rlv_cm_cm3,
                         growth.demand_kg_ha,
                     )
                     .total_kg_ha
             } else {
                 0.0
             };
-            let (root_n_kg_ha, ranc) = self.plant.take_up_n(&growth, uptake);
-            self.return_senesced_roots(layers, root_n_kg_ha, ranc);
+            let (root_n_kg_ha, ranc) = plant.take_up_n(&growth, uptake);
+            Self::return_senesced_roots(
+                nitrogen,
+                &plant.roots.rlv_cm_cm3,
+                layers,
+                root_n_kg_ha,
+                ranc,
+            );
         }
-        self.grow_roots(setup, dap);
+        Self::grow_roots(setup, plant, nitrogen, water);
     }
 
     /// Senesced root N goes to the soil organic pools of each layer in proportion to root
     /// length there; its dry matter is N / root N concentration (DSSAT MZ_NUPTAK).
-    fn return_senesced_roots(&mut self, layers: &SoilLayers, n_kg_ha: f64, ranc: f64) {
+    fn return_senesced_roots(
+        nitrogen: &mut SoilNitrogen,
+        rlv: &[f64; MAX_LAYERS],
+        layers: &SoilLayers,
+        n_kg_ha: f64,
+        ranc: f64,
+    ) {
         if n_kg_ha <= 0.0 {
             return;
         }
-        let rlv = &self.plant.roots.rlv_cm_cm3;
         let total: f64 = (0..layers.n).map(|l| rlv[l] * layers.thickness_cm[l]).sum();
         if total <= 0.0 {
             return;
@@ -520,16 +550,15 @@ impl Simulation {
                 } else {
                     n * 10.0 / 0.40
                 };
-                self.nitrogen.add_root_residue(l, dry_matter, n);
+                nitrogen.add_root_residue(l, dry_matter, n);
             }
         }
     }
 
     /// Root depth before emergence, RLV at emergence, then daily root growth (MZ_ROOTGR).
-    fn grow_roots(&mut self, setup: &Setup, _dap: i32) {
+    fn grow_roots(setup: &Setup, plant: &mut Plant, nitrogen: &SoilNitrogen, water: &SoilWater) {
         let layers = &setup.layers;
         let m = &setup.config.management;
-        let plant = &mut self.plant;
         let ph = plant.phenology;
         match ph.istage {
             7 | 8 => plant.roots.depth_cm = m.sowing_depth_cm,
@@ -546,12 +575,12 @@ impl Simulation {
         for (l, v) in ppm.iter_mut().enumerate().take(layers.n) {
             let k = layers.kg_ha_per_ppm(l);
             if k > 0.0 {
-                *v = (self.nitrogen.no3_kg_ha[l] + self.nitrogen.nh4_kg_ha[l]) / k;
+                *v = (nitrogen.no3_kg_ha[l] + nitrogen.nh4_kg_ha[l]) / k;
             }
         }
         let soil = RootSoil {
             layers,
-            sw: &self.water.sw,
+            sw: &water.sw,
             mineral_n_ppm: &ppm,
         };
         let istage = plant.phenology.istage;

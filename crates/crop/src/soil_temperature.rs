@@ -233,5 +233,60 @@ fn defaults(tav_c: f64, amp_c: f64) -> (f64, f64) {
 
 /// DSSAT keeps 4 (memory) or 3 (layers) decimals to make builds agree.
 fn round_to(x: f64, scale: f64) -> f64 {
-    (x * scale).round() / scale
+    round_half_away(x * scale) / scale
+}
+
+/// `f64::round` (half away from zero) without the libm call for |x| < 2^52: truncation by
+/// integer conversion and the fraction `x - trunc(x)`, both exact there.
+fn round_half_away(x: f64) -> f64 {
+    if x.abs() < 4_503_599_627_370_496.0 {
+        let t = (x as i64) as f64;
+        let frac = x - t;
+        if frac >= 0.5 {
+            t + 1.0
+        } else if frac <= -0.5 {
+            t - 1.0
+        } else {
+            // keeps the sign of zero like `round` (-0.3 -> -0.0)
+            t.copysign(x)
+        }
+    } else {
+        x.round()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::round_half_away;
+
+    #[test]
+    fn round_half_away_is_f64_round_bit_for_bit() {
+        let mut cases = vec![
+            0.0,
+            -0.0,
+            0.3,
+            -0.3,
+            0.5,
+            -0.5,
+            1.5,
+            -2.5,
+            0.49999999999999994,
+            -0.49999999999999994,
+            4_503_599_627_370_495.5,
+            -4_503_599_627_370_495.5,
+            4_503_599_627_370_497.0,
+            1e300,
+            -1e300,
+        ];
+        // A sweep of soil-temperature-like values times 1e3 and 1e4.
+        let mut x = -45.0;
+        while x < 65.0 {
+            cases.push(x * 1e3);
+            cases.push(x * 1e4);
+            x += 0.000_377;
+        }
+        for x in cases {
+            assert_eq!(round_half_away(x).to_bits(), x.round().to_bits(), "{x}");
+        }
+    }
 }
