@@ -350,15 +350,11 @@ pub fn run(args: TrainArgs) -> Result<()> {
 const RECENT: usize = 20;
 
 fn fresh_config(args: &TrainArgs) -> Result<RunConfig> {
-    if args.out.exists() {
-        if !args.force {
-            bail!(
-                "{} already exists; pass --resume to continue that run or --force to replace it",
-                args.out.display()
-            );
-        }
-        std::fs::remove_dir_all(&args.out)
-            .with_context(|| format!("removing {}", args.out.display()))?;
+    if args.out.exists() && !args.force {
+        bail!(
+            "{} already exists; pass --resume to continue that run or --force to replace it",
+            args.out.display()
+        );
     }
     let algo = args.algo.context("--algo is required")?;
     let tasks = build_tasks(&args.task_args)?;
@@ -367,7 +363,7 @@ fn fresh_config(args: &TrainArgs) -> Result<RunConfig> {
     };
     let env = learner_env(task.clone(), &args.task_args, args.history)?;
     let probe = AgentEnv::new(env, 1, args.history)?;
-    Ok(RunConfig {
+    let config = RunConfig {
         cropcrl_version: env!("CARGO_PKG_VERSION").into(),
         algo,
         seed: args.seed,
@@ -378,7 +374,13 @@ fn fresh_config(args: &TrainArgs) -> Result<RunConfig> {
         threads: args.threads,
         task: absolute_paths(&args.task_args),
         agent: agent_config(args, algo, probe.obs_dim(), probe.num_actions())?,
-    })
+    };
+    // the old run is removed only once the new settings are known to be valid
+    if args.out.exists() {
+        std::fs::remove_dir_all(&args.out)
+            .with_context(|| format!("removing {}", args.out.display()))?;
+    }
+    Ok(config)
 }
 
 /// The task options with their files as absolute paths, so a run resumes from anywhere.
