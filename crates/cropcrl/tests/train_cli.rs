@@ -107,6 +107,22 @@ fn dqn_trains_resumes_exactly_and_its_policy_evaluates_and_simulates() {
         err.contains("already exists") && err.contains("--resume"),
         "{err}"
     );
+    // --force with invalid settings leaves the old run in place
+    let err = failure(&[
+        "train",
+        "--quiet",
+        "--force",
+        "--algo",
+        "ppo",
+        "--learning-starts",
+        "5",
+        "--episodes",
+        "1",
+        "--out",
+        a.to_str().unwrap(),
+    ]);
+    assert!(err.contains("DQN settings"), "{err}");
+    assert!(a.join("run.json").is_file() && a.join("checkpoint/state.json").is_file());
 
     // 2 + 2 resumed episodes == 4 uninterrupted (same checkpoint boundaries)
     ok(&[
