@@ -81,7 +81,7 @@ pub struct TaskArgs {
     #[arg(long, conflicts_with = "task")]
     pub wgen: bool,
     /// Tasks from a TOML file ([[task]] tables: weather, weather_years or wgen, scenario, ...).
-    #[arg(long = "task", id = "task")]
+    #[arg(long = "task", id = "task", value_name = "TASK")]
     pub task_file: Option<PathBuf>,
     /// Repair missing or duplicated weather records instead of failing.
     #[arg(long)]
