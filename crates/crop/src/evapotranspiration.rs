@@ -208,12 +208,14 @@ impl SoilWater {
                 };
                 let total: f64 = es[..n].iter().sum();
                 self.record_stages(surface, total, eos_mm);
-                // Water drawn up through each boundary by evaporation of the layers below it.
+                // UPFLOW(L) of ESR_SoilEvap: the evaporative flux through the top of layer L,
+                // the sum of the layer losses from L down (DSSAT 4.8 SPAM/ESR_SoilEvap.for);
+                // NFLUX moves layer L's nitrate up with it.
                 let mut flux_up = [0.0; MAX_LAYERS];
-                let mut below = 0.0;
+                let mut from_here_down = 0.0;
                 for l in (0..n).rev() {
-                    flux_up[l] = below;
-                    below += es[l];
+                    from_here_down += es[l];
+                    flux_up[l] = from_here_down;
                 }
                 (es, [0.0; MAX_LAYERS], flux_up)
             }

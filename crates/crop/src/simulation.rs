@@ -29,6 +29,7 @@ use crate::inputs::cultivar::{Cultivar, Ecotype};
 use crate::inputs::management::{Management, DEFAULT_FERT_DEPTH_CM, DEFAULT_FERT_MATERIAL};
 use crate::inputs::soil_profile::SoilProfile;
 use crate::inputs::species::Species;
+use crate::n_uptake::NUptake;
 use crate::phenology::PhenologyInput;
 use crate::plant::{CropFailure, CropParams, Plant, PlantDay};
 use crate::roots::RootSoil;
@@ -255,6 +256,9 @@ pub struct Simulation {
     totals: Totals,
     status: SeasonStatus,
     state: DailyState,
+    /// Yesterday's evaporative upward flow per layer, mm: DSSAT's soil N (SOIL) runs before
+    /// SPAM, so NFLUX moves nitrate with the UPFLOW of the day before (DSSAT 4.8 LAND.for).
+    upflow_yesterday_mm: [f64; MAX_LAYERS],
 }
 
 /// Why a simulation cannot be built.
@@ -332,6 +336,7 @@ impl Simulation {
             totals: Totals::default(),
             status: SeasonStatus::Running,
             state,
+            upflow_yesterday_mm: [0.0; MAX_LAYERS],
         })
     }
 
@@ -414,8 +419,9 @@ impl Simulation {
             &self.water.sw,
             &st_yesterday,
             &fluxes,
-            &et.flux_up_mm,
+            &self.upflow_yesterday_mm,
         );
+        self.upflow_yesterday_mm = et.flux_up_mm;
 
         // The plant, from the planting day on.
         if dap >= 0 {
@@ -496,20 +502,17 @@ impl Simulation {
             dap,
         };
         let growth = plant.grow(&day, &params, layers, &water.sw);
+        let mut taken = NUptake::ZERO;
         if growth.grew {
-            let uptake = if growth.demand_kg_ha > 0.0 {
-                nitrogen
-                    .uptake(
-                        layers,
-                        &water.sw,
-                        &plant.roots.rlv_cm_cm3,
-                        growth.demand_kg_ha,
-                    )
-                    .total_kg_ha
-            } else {
-                0.0
-            };
-            let (root_n_kg_ha, ranc) = plant.take_up_n(&growth, uptake);
+            if growth.demand_kg_ha > 0.0 {
+                taken = nitrogen.uptake(
+                    layers,
+                    &water.sw,
+                    &plant.roots.rlv_cm_cm3,
+                    growth.demand_kg_ha,
+                );
+            }
+            let (root_n_kg_ha, ranc) = plant.take_up_n(&growth, taken.total_kg_ha);
             Self::return_senesced_roots(
                 nitrogen,
                 &plant.roots.rlv_cm_cm3,
@@ -518,7 +521,7 @@ impl Simulation {
                 ranc,
             );
         }
-        Self::grow_roots(setup, plant, nitrogen, water);
+        Self::grow_roots(setup, plant, nitrogen, water, &taken);
     }
 
     /// Senesced root N goes to the soil organic pools of each layer in proportion to root
@@ -556,7 +559,15 @@ impl Simulation {
     }
 
     /// Root depth before emergence, RLV at emergence, then daily root growth (MZ_ROOTGR).
-    fn grow_roots(setup: &Setup, plant: &mut Plant, nitrogen: &SoilNitrogen, water: &SoilWater) {
+    /// Root growth sees the soil mineral N before today's uptake (`taken`): DSSAT's MZ_ROOTGR
+    /// runs in the plant's integration with NO3/NH4 that the soil only debits the next day.
+    fn grow_roots(
+        setup: &Setup,
+        plant: &mut Plant,
+        nitrogen: &SoilNitrogen,
+        water: &SoilWater,
+        taken: &NUptake,
+    ) {
         let layers = &setup.layers;
         let m = &setup.config.management;
         let ph = plant.phenology;
@@ -575,7 +586,11 @@ impl Simulation {
         for (l, v) in ppm.iter_mut().enumerate().take(layers.n) {
             let k = layers.kg_ha_per_ppm(l);
             if k > 0.0 {
-                *v = (nitrogen.no3_kg_ha[l] + nitrogen.nh4_kg_ha[l]) / k;
+                *v = (nitrogen.no3_kg_ha[l]
+                    + nitrogen.nh4_kg_ha[l]
+                    + taken.no3_kg_ha[l]
+                    + taken.nh4_kg_ha[l])
+                    / k;
             }
         }
         let soil = RootSoil {
