@@ -165,6 +165,56 @@ pub struct DailyState {
     pub cum_denit: f64,
 }
 
+impl DailyState {
+    /// The state of a day without a crop: stage 7 (pre-planting), no stress (factors 1), and
+    /// every store, flow and soil layer at zero. Backends fill in what they know.
+    pub fn no_crop(date: Date, dap: i32) -> DailyState {
+        DailyState {
+            date,
+            dap,
+            istage: 7,
+            dtt: 0.0,
+            sumdtt_total: 0.0,
+            vstage: 0.0,
+            xlai: 0.0,
+            pltpop: 0.0,
+            topwt: 0.0,
+            grnwt: 0.0,
+            rtdep: 0.0,
+            pcngrn: 0.0,
+            swfac: 1.0,
+            turfac: 1.0,
+            nstres: 1.0,
+            rain: 0.0,
+            srad: 0.0,
+            tmax: 0.0,
+            tmin: 0.0,
+            ep: 0.0,
+            es: 0.0,
+            eop: 0.0,
+            runoff: 0.0,
+            drain: 0.0,
+            nlayr: 0,
+            ds: [0.0; MAX_LAYERS],
+            sw: [0.0; MAX_LAYERS],
+            no3: [0.0; MAX_LAYERS],
+            nh4: [0.0; MAX_LAYERS],
+            wtdep: 0.0,
+            cumsumfert: 0.0,
+            tleachd: 0.0,
+            cleach: 0.0,
+            tnoxd: 0.0,
+            trnu: 0.0,
+            wtnup: 0.0,
+            cum_rain: 0.0,
+            cum_et: 0.0,
+            cum_runoff: 0.0,
+            cum_drain: 0.0,
+            cum_denit: 0.0,
+        }
+    }
+}
+
 /// Season summary, named like DSSAT's Summary.OUT where one exists.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SeasonResult {
@@ -814,47 +864,13 @@ fn initial_state(
     let mut ds = [0.0; MAX_LAYERS];
     ds[..layers.n].copy_from_slice(&layers.bottom_cm[..layers.n]);
     DailyState {
-        date: start,
-        dap: plant_date.days_until(start) as i32,
-        istage: 7,
-        dtt: 0.0,
-        sumdtt_total: 0.0,
-        vstage: 0.0,
-        xlai: 0.0,
-        pltpop: 0.0,
-        topwt: 0.0,
-        grnwt: 0.0,
-        rtdep: 0.0,
-        pcngrn: 0.0,
-        swfac: 1.0,
-        turfac: 1.0,
-        nstres: 1.0,
-        rain: 0.0,
-        srad: 0.0,
-        tmax: 0.0,
-        tmin: 0.0,
-        ep: 0.0,
-        es: 0.0,
-        eop: 0.0,
-        runoff: 0.0,
-        drain: 0.0,
         nlayr: layers.n as u8,
         ds,
         sw: water.sw,
         no3: nitrogen.no3_kg_ha,
         nh4: nitrogen.nh4_kg_ha,
         wtdep: layers.depth_cm(),
-        cumsumfert: 0.0,
-        tleachd: 0.0,
-        cleach: 0.0,
-        tnoxd: 0.0,
-        trnu: 0.0,
-        wtnup: 0.0,
-        cum_rain: 0.0,
-        cum_et: 0.0,
-        cum_runoff: 0.0,
-        cum_drain: 0.0,
-        cum_denit: 0.0,
+        ..DailyState::no_crop(start, plant_date.days_until(start) as i32)
     }
 }
 
