@@ -108,6 +108,23 @@ impl SolarYear {
             None => DayCurve::new(doy, self.lat_deg),
         }
     }
+
+    /// [`DayCurve::hourly_mean_air_temperature_c`] of day-of-year `doy`, without copying the
+    /// cached curve.
+    pub fn hourly_mean_air_temperature_c(&self, doy: u16, tmax_c: f64, tmin_c: f64) -> f64 {
+        match self.days.get(usize::from(doy)) {
+            Some(d) => d.hourly_mean_air_temperature_c(tmax_c, tmin_c),
+            None => DayCurve::new(doy, self.lat_deg).hourly_mean_air_temperature_c(tmax_c, tmin_c),
+        }
+    }
+
+    /// Day length and civil-twilight day length of day-of-year `doy`, h.
+    pub fn day_lengths_h(&self, doy: u16) -> (f64, f64) {
+        match self.days.get(usize::from(doy)) {
+            Some(d) => (d.dayl_h, d.twilen_h),
+            None => day_lengths_h(self.lat_deg, doy),
+        }
+    }
 }
 
 /// Latitudes kept in the process-wide cache (further ones are computed but not kept).
@@ -176,10 +193,13 @@ mod tests {
             for doy in 1u16..=366 {
                 let d = year.day(doy);
                 assert_eq!((d.dayl_h, d.twilen_h), day_lengths_h(lat, doy));
+                assert_eq!(year.day_lengths_h(doy), day_lengths_h(lat, doy));
                 for (tmax, tmin) in [(30.0, 15.0), (5.0, -8.0), (20.0, 20.0), (33.3, 21.7)] {
                     let cached = d.hourly_mean_air_temperature_c(tmax, tmin);
                     let direct = direct_tavg(tmax, tmin, doy, lat);
                     assert_eq!(cached.to_bits(), direct.to_bits(), "lat {lat} doy {doy}");
+                    let by_ref = year.hourly_mean_air_temperature_c(doy, tmax, tmin);
+                    assert_eq!(by_ref.to_bits(), direct.to_bits(), "lat {lat} doy {doy}");
                 }
             }
         }

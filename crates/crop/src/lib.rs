@@ -25,6 +25,7 @@ pub mod organic_matter;
 pub mod phenology;
 pub mod plant;
 pub mod plant_nitrogen;
+pub mod rlv_grid;
 pub mod root_water_uptake;
 pub mod roots;
 pub mod simulation;

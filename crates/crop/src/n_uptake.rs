@@ -54,7 +54,7 @@ impl SoilNitrogen {
                 continue;
             }
             let kg_per_ppm = layers.kg_ha_per_ppm(l);
-            let root_factor = 1.0 - (-8.0 * rlv_cm_cm3[l]).exp();
+            let root_factor = crate::rlv_grid::n_root_factor(rlv_cm_cm3[l]);
             let water = uptake_water_factor(sw[l], layers.ll[l], layers.sat[l]);
             let supply =
                 root_factor * water * SUPPLY_COEFFICIENT * layers.srgf[l] * layers.thickness_cm[l];

@@ -126,31 +126,32 @@ pub fn porosity(bulk_density: f64, dul: f64, sat: f64) -> f64 {
 /// DayCent NOx pulse after rain on dry soil (`nox_pulse`, as called by DSSAT-CSM SoilNi with
 /// the day's rain in mm): after 14 days with at most 1 mm, a day with more than 0.1 mm starts a
 /// pulse decaying over 2, 6 or 13 days depending on the amount (< 0.5, 0.5-1.5, > 1.5).
+///
+/// DayCent keeps each kind's multipliers in a ring that a new pulse of that kind fills
+/// whole and each day resets to 1 once read; that ring's value today is therefore
+/// `A exp(-b (age + 1))` within `age` < its length days after the last pulse of the kind, and 1
+/// otherwise. The state keeps only those ages (and the 15 days of rain).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RainPulse {
     rain_mm: [f64; 15],
-    low: [f64; 2],
-    mid: [f64; 6],
-    high: [f64; 13],
-    /// Ring-buffer positions of today in `rain_mm`, `low`, `mid`, `high`.
+    /// Days since the last low, mid and high pulse started (`PULSE_LEN` or more: none).
+    age: [u8; 3],
+    /// Ring-buffer position of today in `rain_mm`.
     i_rain: u8,
-    i_low: u8,
-    i_mid: u8,
-    i_high: u8,
     days_left: u8,
 }
+
+/// Length, peak `A` and decay `b` of the low, mid and high pulses (DayCent nox_pulse).
+const PULSE_LEN: [u8; 3] = [2, 6, 13];
+const PULSE_PEAK: [f64; 3] = [2.8, 3.67, 4.615];
+const PULSE_DECAY: [f64; 3] = [0.805, 0.384, 0.208];
 
 impl Default for RainPulse {
     fn default() -> Self {
         RainPulse {
             rain_mm: [0.0; 15],
-            low: [1.0; 2],
-            mid: [1.0; 6],
-            high: [1.0; 13],
+            age: PULSE_LEN,
             i_rain: 0,
-            i_low: 0,
-            i_mid: 0,
-            i_high: 0,
             days_left: 0,
         }
     }
@@ -159,47 +160,45 @@ impl Default for RainPulse {
 impl RainPulse {
     /// Advance one day with `rain_mm`; returns the NO multiplier (>= 1).
     pub fn step(&mut self, rain_mm: f64) -> f64 {
-        let (i_rain, i_low, i_mid, i_high) = (
-            usize::from(self.i_rain),
-            usize::from(self.i_low),
-            usize::from(self.i_mid),
-            usize::from(self.i_high),
-        );
+        let i_rain = usize::from(self.i_rain);
         self.rain_mm[i_rain] = rain_mm;
-        let earlier: f64 = (1..15).map(|k| self.rain_mm[(i_rain + k) % 15]).sum();
-        let current_max = |p: &RainPulse| p.low[i_low].max(p.mid[i_mid]).max(p.high[i_high]);
+        // The 14 days before today, oldest first.
+        let (newer, older) = self.rain_mm.split_at(i_rain);
+        let earlier: f64 = older[1..].iter().chain(newer).sum();
         let m = if earlier <= 1.0 && rain_mm > 0.1 {
-            if rain_mm < 0.5 {
-                for k in 0..2 {
-                    self.low[(i_low + k) % 2] = 2.8 * (-0.805 * (k + 1) as f64).exp();
-                }
-                self.days_left = 2;
+            let kind = if rain_mm < 0.5 {
+                0
             } else if rain_mm <= 1.5 {
-                for k in 0..6 {
-                    self.mid[(i_mid + k) % 6] = 3.67 * (-0.384 * (k + 1) as f64).exp();
-                }
-                self.days_left = 6;
+                1
             } else {
-                for k in 0..13 {
-                    self.high[(i_high + k) % 13] = 4.615 * (-0.208 * (k + 1) as f64).exp();
-                }
-                self.days_left = 13;
-            }
-            self.days_left -= 1;
-            current_max(self)
+                2
+            };
+            self.age[kind] = 0;
+            self.days_left = PULSE_LEN[kind] - 1;
+            self.current_max()
         } else if self.days_left > 0 {
             self.days_left -= 1;
-            current_max(self)
+            self.current_max()
         } else {
             1.0
         };
-        self.low[i_low] = 1.0;
-        self.mid[i_mid] = 1.0;
-        self.high[i_high] = 1.0;
-        self.i_low = ((i_low + 1) % 2) as u8;
-        self.i_mid = ((i_mid + 1) % 6) as u8;
-        self.i_high = ((i_high + 1) % 13) as u8;
+        for (age, len) in self.age.iter_mut().zip(PULSE_LEN) {
+            *age = (*age + 1).min(len);
+        }
         self.i_rain = ((i_rain + 1) % 15) as u8;
         m
+    }
+
+    /// The largest of today's low, mid and high multipliers.
+    fn current_max(&self) -> f64 {
+        let value = |kind: usize| {
+            let age = self.age[kind];
+            if age < PULSE_LEN[kind] {
+                PULSE_PEAK[kind] * (-PULSE_DECAY[kind] * f64::from(age + 1)).exp()
+            } else {
+                1.0
+            }
+        };
+        value(0).max(value(1)).max(value(2))
     }
 }

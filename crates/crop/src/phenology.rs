@@ -24,6 +24,35 @@ pub fn day_lengths_h(lat_deg: f64, doy: u16) -> (f64, f64) {
     (dayl, twilen)
 }
 
+/// `sin(3.14 / 12 * i)` for the hours i = 1..=24 of DSSAT's hourly thermal time (MZ_PHENOL
+/// writes pi as 3.14), the exact values of the libm calls (checked bit for bit by a test).
+const HOURLY_SINE: [f64; 24] = [
+    0.258690844053802,
+    0.4997701026431024,
+    0.7068251811053659,
+    0.8657598394923444,
+    0.965753859834238,
+    0.9999996829318346,
+    0.9661658646921224,
+    0.8665558000562658,
+    0.7079509086484321,
+    0.5011489580136382,
+    0.2602289552429616,
+    0.0015926529164872723,
+    -0.25715207668369555,
+    -0.4983899795832508,
+    -0.7056976606684765,
+    -0.8649616828896994,
+    -0.9653394052983055,
+    -0.999997146387718,
+    -0.9665754188268899,
+    -0.8673495625624736,
+    -0.7090748404422168,
+    -0.50252654219733,
+    -0.2617664063496864,
+    -0.0031853017931388786,
+];
+
 /// Daily thermal time, °C·d (MZ_PHENOL, J.T. Ritchie / CIMMYT 1998-99 method).
 ///
 /// `dopt_c` is TOPT before silking and ROPT after. Before leaf 10 the growing point is near the
@@ -61,14 +90,13 @@ pub fn thermal_time(
             d.min(dopt_c - tbase_c)
         }
     } else if tmin_c < tbase_c || tmax_c > dopt_c {
-        #[allow(clippy::approx_constant)]
-        const DSSAT_PI: f64 = 3.14;
         // 24 hourly temperatures on a sine between TMIN and TMAX (DSSAT writes pi as 3.14).
         let mean = (tmax_c + tmin_c) / 2.0;
         let half = (tmax_c - tmin_c) / 2.0;
-        (1..=24)
-            .map(|i| {
-                let th = (mean + half * (DSSAT_PI / 12.0 * i as f64).sin()).clamp(tbase_c, dopt_c);
+        HOURLY_SINE
+            .iter()
+            .map(|&s| {
+                let th = (mean + half * s).clamp(tbase_c, dopt_c);
                 (th - tbase_c) / 24.0
             })
             .sum()
@@ -322,6 +350,17 @@ impl Default for Phenology {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn hourly_sine_table_is_the_libm_sine_bit_for_bit() {
+        #[allow(clippy::approx_constant)]
+        const DSSAT_PI: f64 = 3.14;
+        for (i, &s) in HOURLY_SINE.iter().enumerate() {
+            let hour = std::hint::black_box((i + 1) as f64);
+            let libm = (DSSAT_PI / 12.0 * hour).sin();
+            assert_eq!(s.to_bits(), libm.to_bits(), "hour {}", i + 1);
+        }
+    }
 
     #[test]
     fn thermal_time_plain_mean_when_within_range() {

@@ -53,7 +53,7 @@ pub fn potential_uptake(
         let denominator = if rlv > SWCON3.exp() {
             SWCON3 - SWCON3.ln()
         } else {
-            SWCON3 - rlv.ln()
+            SWCON3 - crate::rlv_grid::ln_rlv(rlv)
         };
         let per_root = SWCON1 * (swcon2 * (sw[l] - layers.ll[l])).min(40.0).exp() / denominator;
         // Aeration: days with air-filled porosity below PORMIN.

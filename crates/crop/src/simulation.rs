@@ -432,13 +432,16 @@ impl Simulation {
         // Soil temperature, then water: infiltration/runoff/drainage, then ET and root uptake.
         // DSSAT's soil N rates use yesterday's soil temperature (SOIL runs before STEMP).
         let st_yesterday = self.temperature.st_c;
-        let solar_day = setup.solar.day(weather.date.doy);
         self.temperature.update_with(
             layers,
             &setup.consts,
             &self.water.sw,
             weather.date.doy,
-            solar_day.hourly_mean_air_temperature_c(weather.tmax_c, weather.tmin_c),
+            setup.solar.hourly_mean_air_temperature_c(
+                weather.date.doy,
+                weather.tmax_c,
+                weather.tmin_c,
+            ),
             setup.tav_c,
             setup.amp_c,
             setup.lat_deg,
@@ -524,8 +527,7 @@ impl Simulation {
         if dap == 0 {
             plant.plants_m2 = m.population_pl_m2;
         }
-        let solar_day = setup.solar.day(w.date.doy);
-        let (dayl_h, twilen_h) = (solar_day.dayl_h, solar_day.twilen_h);
+        let (dayl_h, twilen_h) = setup.solar.day_lengths_h(w.date.doy);
         let [s0, s1] = setup.seed_layers;
         let input = PhenologyInput {
             tmax_c: w.tmax_c,
