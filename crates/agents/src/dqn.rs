@@ -13,6 +13,7 @@ use serde::{Deserialize, Serialize};
 use crate::checkpoint;
 use crate::episode::{argmax_rows, check_step, segment_seed, EpisodeRecord, EpisodeTracker};
 use crate::error::{AgentError, Result};
+use crate::hooks::UpdateHook;
 use crate::network::{GruBackend, GruMlp, NetConfig, WindowNet};
 use crate::optim::{clip_grad_norm, collect_grads, Adam, AdamConfig};
 use crate::replay::{ReplayBatch, ReplayBuffer};
@@ -150,6 +151,8 @@ pub struct DqnAgent {
     rng: ChaCha8Rng,
     counters: DqnCounters,
     device: Device,
+    /// Continual-learning hook (extra gradient, batch composition); not checkpointed.
+    hook: Option<Box<dyn UpdateHook>>,
 }
 
 /// TD targets y = r + γ (1 - terminated) Q_target(o', a'), with a' = argmax Q_target (DQN) or
@@ -226,7 +229,18 @@ impl DqnAgent {
                 ..Default::default()
             },
             device: device.clone(),
+            hook: None,
         })
+    }
+
+    /// Installs (or removes) the update hook; returns the previous one.
+    pub fn set_hook(&mut self, hook: Option<Box<dyn UpdateHook>>) -> Option<Box<dyn UpdateHook>> {
+        std::mem::replace(&mut self.hook, hook)
+    }
+
+    /// Replaces the replay buffer (e.g. an empty pool for a new task); returns the old one.
+    pub fn replace_replay(&mut self, replay: ReplayBuffer) -> ReplayBuffer {
+        std::mem::replace(&mut self.replay, replay)
     }
 
     pub fn config(&self) -> &DqnConfig {
@@ -342,7 +356,14 @@ impl DqnAgent {
 
     /// One gradient update on a sampled mini-batch; returns the loss.
     pub fn train_step(&mut self) -> Result<f64> {
-        let batch = self.replay.sample(self.cfg.batch_size, &mut self.rng)?;
+        let hooked = self
+            .hook
+            .as_mut()
+            .and_then(|h| h.sample_batch(&self.replay, self.cfg.batch_size, &mut self.rng));
+        let batch = match hooked {
+            Some(batch) => batch?,
+            None => self.replay.sample(self.cfg.batch_size, &mut self.rng)?,
+        };
         let loss = self.update_on(&batch)?;
         self.counters.updates += 1;
         self.counters.last_loss = loss;
@@ -396,6 +417,9 @@ impl DqnAgent {
         let g = Tensor::from_vec(g, (b, a_n), &self.device)?;
         let grads = (q * g)?.sum_all()?.backward()?;
         let mut flat = collect_grads(&[self.online.params()], &grads)?;
+        if let Some(hook) = self.hook.as_mut() {
+            hook.add_gradients(&[self.online.params()], &mut flat)?;
+        }
         if let Some(max) = self.cfg.max_grad_norm {
             clip_grad_norm(&mut flat, max);
         }

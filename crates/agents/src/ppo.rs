@@ -15,6 +15,7 @@ use serde::{Deserialize, Serialize};
 use crate::checkpoint;
 use crate::episode::{check_step, segment_seed, EpisodeRecord, EpisodeTracker};
 use crate::error::{AgentError, Result};
+use crate::hooks::UpdateHook;
 use crate::network::{GruBackend, GruMlp, NetConfig, WindowNet};
 use crate::optim::{clip_grad_norm, collect_grads, Adam, AdamConfig};
 use crate::vec_env::VecEnvLike;
@@ -189,6 +190,8 @@ pub struct PpoAgent {
     rng: ChaCha8Rng,
     counters: PpoCounters,
     device: Device,
+    /// Continual-learning hook (extra gradient); not checkpointed.
+    hook: Option<Box<dyn UpdateHook>>,
 }
 
 fn softmax_row(logits: &[f32]) -> Vec<f32> {
@@ -220,7 +223,13 @@ impl PpoAgent {
                 ..Default::default()
             },
             device: device.clone(),
+            hook: None,
         })
+    }
+
+    /// Installs (or removes) the update hook; returns the previous one.
+    pub fn set_hook(&mut self, hook: Option<Box<dyn UpdateHook>>) -> Option<Box<dyn UpdateHook>> {
+        std::mem::replace(&mut self.hook, hook)
     }
 
     pub fn config(&self) -> &PpoConfig {
@@ -463,6 +472,9 @@ impl PpoAgent {
         let grads = loss.backward()?;
         let sets = [self.actor.params(), self.critic.params()];
         let mut flat = collect_grads(&sets, &grads)?;
+        if let Some(hook) = self.hook.as_mut() {
+            hook.add_gradients(&sets, &mut flat)?;
+        }
         if let Some(max) = self.cfg.max_grad_norm {
             clip_grad_norm(&mut flat, max);
         }

@@ -39,6 +39,7 @@ enum Command {
     Validate(commands::validate::ValidateArgs),
     Train(commands::train::TrainArgs),
     Evaluate(commands::evaluate::EvaluateArgs),
+    Crl(commands::crl::CrlArgs),
     /// Throughput benchmarks (agents, simulator), printed as `name value unit` lines.
     #[command(subcommand)]
     Bench(commands::bench::BenchCommand),
@@ -54,6 +55,7 @@ fn main() -> ExitCode {
         Command::Simulate(args) => commands::simulate::run(args),
         Command::Train(args) => commands::train::run(args),
         Command::Evaluate(args) => commands::evaluate::run(args),
+        Command::Crl(args) => commands::crl::run(args),
         Command::Bench(cmd) => commands::bench::run(cmd),
     };
     match result {

@@ -1,6 +1,7 @@
 //! One module per subcommand.
 
 pub mod bench;
+pub mod crl;
 pub mod demo;
 pub mod evaluate;
 pub mod filex_run;

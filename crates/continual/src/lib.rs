@@ -1,0 +1,25 @@
+//! Continual reinforcement learning on the cropcrl agents (paper Sect. 2.3-2.4, Table 2):
+//! strategies that plug into the agents' updates ([`strategy`]: EWC in [`ewc`], rehearsal
+//! in [`rehearsal`]), the paper's methods by name ([`method`]), a task-sequence runner
+//! generic over the tasks' environments ([`sequence`]), forgetting and transfer metrics of
+//! the accuracy matrix ([`metrics`]) and its heat map ([`heatmap`]). Knows nothing of maize.
+
+pub mod error;
+pub mod ewc;
+pub mod heatmap;
+pub mod learner;
+pub mod method;
+pub mod metrics;
+pub mod rehearsal;
+pub mod sequence;
+mod store;
+pub mod strategy;
+
+pub use error::{ContinualError, Result};
+pub use ewc::{DqnFisherObjective, Ewc, EwcConfig};
+pub use learner::Learner;
+pub use method::{Method, StrategySettings};
+pub use metrics::{metrics, Metrics};
+pub use rehearsal::{Rehearsal, RehearsalConfig};
+pub use sequence::{run_sequence, Observer, SequenceResult, SequenceSpec, Silent, TaskEnvs};
+pub use strategy::{AgentMut, Plugins, Strategy};

@@ -1,0 +1,172 @@
+//! Rehearsal (experience replay across tasks, CRL-RQ of the paper): after a task, its last
+//! M transitions are frozen into a memory pool (M = 75 000 in the paper); the next task
+//! fills a fresh FIFO pool of the same size (the agent's replay); every update batch is
+//! drawn equally from all non-empty pools (the remainder of the division from the current
+//! one), uniformly with replacement within each.
+//!
+//! Rehearsal is DQN-only here: PPO learns on-policy from its latest rollout, and replaying
+//! old transitions would need importance weights or a behaviour-cloning term that the
+//! paper does not use (its PPO variant is CRL-EP, PPO + EWC).
+
+use std::collections::HashMap;
+use std::path::Path;
+
+use cropcrl_agents::replay::{ReplayBatch, ReplayBuffer};
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+
+use crate::error::{ContinualError, Result};
+use crate::store;
+use crate::strategy::{AgentMut, Strategy};
+
+fn default_pool() -> usize {
+    75_000
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct RehearsalConfig {
+    /// Transitions per memory pool, M (default 75 000, the paper's).
+    #[serde(default = "default_pool")]
+    pub pool_size: usize,
+}
+
+impl Default for RehearsalConfig {
+    fn default() -> Self {
+        RehearsalConfig {
+            pool_size: default_pool(),
+        }
+    }
+}
+
+pub struct Rehearsal {
+    cfg: RehearsalConfig,
+    pools: Vec<ReplayBuffer>,
+}
+
+#[derive(Serialize, Deserialize)]
+struct RehearsalState {
+    config: RehearsalConfig,
+    pools: usize,
+}
+
+impl Rehearsal {
+    pub fn new(cfg: RehearsalConfig) -> Result<Self> {
+        if cfg.pool_size == 0 {
+            return Err(ContinualError::config(
+                "memory pool size",
+                "must be at least 1",
+            ));
+        }
+        Ok(Rehearsal {
+            cfg,
+            pools: Vec::new(),
+        })
+    }
+
+    /// The frozen pools of the finished tasks, oldest first.
+    pub fn pools(&self) -> &[ReplayBuffer] {
+        &self.pools
+    }
+}
+
+/// A buffer holding exactly the transitions of `batch`.
+fn freeze(batch: &ReplayBatch, window: usize) -> Result<ReplayBuffer> {
+    let n = batch.actions.len();
+    let mut pool = ReplayBuffer::new(n.max(1), window)?;
+    for i in 0..n {
+        pool.push(
+            &batch.windows[i * window..(i + 1) * window],
+            batch.actions[i] as usize,
+            batch.rewards[i],
+            &batch.next_windows[i * window..(i + 1) * window],
+            batch.terminated[i] > 0.5,
+        )?;
+    }
+    Ok(pool)
+}
+
+fn append(out: &mut ReplayBatch, part: ReplayBatch) {
+    out.windows.extend(part.windows);
+    out.next_windows.extend(part.next_windows);
+    out.actions.extend(part.actions);
+    out.rewards.extend(part.rewards);
+    out.terminated.extend(part.terminated);
+}
+
+impl Strategy for Rehearsal {
+    fn name(&self) -> &'static str {
+        "rehearsal"
+    }
+
+    fn sample_batch(
+        &mut self,
+        replay: &ReplayBuffer,
+        batch: usize,
+        rng: &mut ChaCha8Rng,
+    ) -> Option<Result<ReplayBatch>> {
+        if self.pools.is_empty() {
+            return None;
+        }
+        let mut pools: Vec<&ReplayBuffer> = vec![replay];
+        pools.extend(self.pools.iter());
+        pools.retain(|p| !p.is_empty());
+        let share = batch / pools.len();
+        let mut out = ReplayBatch::default();
+        for (k, pool) in pools.iter().enumerate() {
+            let count = if k == 0 {
+                batch - share * (pools.len() - 1)
+            } else {
+                share
+            };
+            match pool.sample(count, rng) {
+                Ok(part) => append(&mut out, part),
+                Err(e) => return Some(Err(e.into())),
+            }
+        }
+        Some(Ok(out))
+    }
+
+    fn after_task(
+        &mut self,
+        agent: AgentMut<'_>,
+        _task: usize,
+        _samples: &ReplayBatch,
+    ) -> Result<()> {
+        let AgentMut::Dqn(agent) = agent else {
+            return Err(ContinualError::config(
+                "rehearsal",
+                "rehearsal is for DQN (crl-rq); PPO's continual method is EWC (crl-ep)",
+            ));
+        };
+        let window = agent.config().net.window_size();
+        let latest = agent.replay().latest(self.cfg.pool_size);
+        self.pools.push(freeze(&latest, window)?);
+        agent.replace_replay(ReplayBuffer::new(self.cfg.pool_size, window)?);
+        Ok(())
+    }
+
+    fn save(&self, dir: &Path) -> Result<()> {
+        for (k, pool) in self.pools.iter().enumerate() {
+            let map: HashMap<_, _> = pool.state_tensors()?;
+            store::save_tensors(&dir.join(format!("pool-{k}.safetensors")), &map)?;
+        }
+        store::write_json(
+            &dir.join("rehearsal.json"),
+            &RehearsalState {
+                config: self.cfg.clone(),
+                pools: self.pools.len(),
+            },
+        )
+    }
+
+    fn load(&mut self, dir: &Path) -> Result<()> {
+        let state: RehearsalState = store::read_json(&dir.join("rehearsal.json"))?;
+        self.pools.clear();
+        for k in 0..state.pools {
+            let path = dir.join(format!("pool-{k}.safetensors"));
+            let map = store::load_tensors(&path)?;
+            self.pools.push(ReplayBuffer::from_state(&map, &path)?);
+        }
+        Ok(())
+    }
+}

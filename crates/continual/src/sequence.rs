@@ -1,0 +1,317 @@
+//! The task-sequence runner: one agent trained on tasks one after another (each with its
+//! episode budget; the paper: 6000 episodes, then 3000 per later task), the strategies
+//! consolidating after each task, a checkpoint after every task, and a greedy evaluation
+//! of the current policy on *every* task after each one (row i of the matrix R).
+//!
+//! Output folder: `initial.json` (returns of the untrained agent, for forward transfer),
+//! `task-<i>/` per finished task (`checkpoint/` = the agent, with `continual/<strategy>/`
+//! inside; `episodes.csv`; `evaluation.json` = row i of R, written last), `matrix.csv`
+//! (header `after_task,<task names>`), and `metrics.json` once the sequence is complete.
+//! A task folder is assembled as `task-<i>.partial/` and renamed when complete, so an
+//! interrupted run resumes at the last task boundary.
+
+use std::path::{Path, PathBuf};
+
+use cropcrl_agents::{EpisodeRecord, PolicyKind, VecEnvLike};
+use serde::{Deserialize, Serialize};
+
+use crate::error::{ContinualError, Result};
+use crate::learner::Learner;
+use crate::metrics::{metrics, Metrics};
+use crate::store;
+use crate::strategy::Plugins;
+
+pub const INITIAL_FILE: &str = "initial.json";
+pub const MATRIX_CSV: &str = "matrix.csv";
+pub const METRICS_FILE: &str = "metrics.json";
+pub const CHECKPOINT_DIR: &str = "checkpoint";
+pub const STRATEGY_DIR: &str = "continual";
+pub const EVALUATION_FILE: &str = "evaluation.json";
+pub const EPISODES_CSV: &str = "episodes.csv";
+
+/// The environments of the tasks of a sequence (built on demand).
+pub trait TaskEnvs {
+    fn len(&self) -> usize;
+    fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+    fn name(&self, task: usize) -> String;
+    /// The environment task `task` is trained on.
+    fn train_env(&self, task: usize) -> Result<Box<dyn VecEnvLike>>;
+    /// The environment task `task` is evaluated on (greedy policy).
+    fn eval_env(&self, task: usize) -> Result<Box<dyn VecEnvLike>>;
+}
+
+/// How the sequence is run.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SequenceSpec {
+    /// Training episodes of each task.
+    pub episodes: Vec<u64>,
+    /// Greedy evaluation episodes per task and row of R.
+    pub eval_episodes: usize,
+    /// Seed of the first evaluation episode (the same for every row).
+    pub eval_seed: u64,
+    /// Single-task optimum per task (normalised metrics), if known.
+    #[serde(default)]
+    pub optima: Option<Vec<f64>>,
+}
+
+/// Callbacks for progress and for files the caller adds to each task folder.
+pub trait Observer {
+    fn task_started(&mut self, _task: usize, _name: &str, _episodes: u64) {}
+    fn episode(&mut self, _task: usize, _record: &EpisodeRecord) {}
+    /// Called on the folder of a finished task before it is published.
+    fn task_finished(&mut self, _task: usize, _dir: &Path, _returns: &[f64]) -> Result<()> {
+        Ok(())
+    }
+}
+
+/// Does nothing.
+pub struct Silent;
+impl Observer for Silent {}
+
+#[derive(Clone, Debug, Serialize, Deserialize)]
+struct Evaluation {
+    after_task: usize,
+    task: String,
+    /// Mean greedy return on each task of the sequence.
+    returns: Vec<f64>,
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize)]
+struct Initial {
+    returns: Vec<f64>,
+}
+
+/// What a complete (or resumed-to-completion) sequence gives.
+#[derive(Clone, Debug)]
+pub struct SequenceResult {
+    pub names: Vec<String>,
+    /// R[i][j].
+    pub matrix: Vec<Vec<f64>>,
+    /// Returns of the untrained agent per task.
+    pub initial: Vec<f64>,
+    pub metrics: Metrics,
+}
+
+pub fn task_dir(out: &Path, task: usize) -> PathBuf {
+    out.join(format!("task-{task}"))
+}
+
+/// Number of consecutive finished tasks in `out` (task-0, task-1, ... with their evaluation).
+pub fn finished_tasks(out: &Path) -> usize {
+    (0..)
+        .take_while(|&i| task_dir(out, i).join(EVALUATION_FILE).is_file())
+        .count()
+}
+
+/// Runs (or, with `resume`, continues) the sequence in `out`. `fresh` builds the untrained
+/// agent; on resume the agent and the strategies come from the last finished task's
+/// checkpoint.
+pub fn run_sequence(
+    out: &Path,
+    envs: &dyn TaskEnvs,
+    spec: &SequenceSpec,
+    kind: PolicyKind,
+    fresh: impl FnOnce() -> Result<Learner>,
+    plugins: &Plugins,
+    observer: &mut dyn Observer,
+) -> Result<SequenceResult> {
+    let t = envs.len();
+    if t == 0 {
+        return Err(ContinualError::config("tasks", "the sequence has no task"));
+    }
+    if spec.episodes.len() != t || spec.episodes.contains(&0) {
+        return Err(ContinualError::config(
+            "episodes",
+            format!(
+                "need one budget of at least 1 episode per task ({t}), got {:?}",
+                spec.episodes
+            ),
+        ));
+    }
+    if spec.eval_episodes == 0 {
+        return Err(ContinualError::config(
+            "eval episodes",
+            "must be at least 1",
+        ));
+    }
+    store::create_dir(out)?;
+    let done = finished_tasks(out).min(t);
+    let names: Vec<String> = (0..t).map(|i| envs.name(i)).collect();
+    let mut learner = if done == 0 {
+        fresh()?
+    } else {
+        let ckpt = task_dir(out, done - 1).join(CHECKPOINT_DIR);
+        let learner = Learner::load(kind, &ckpt)?;
+        plugins.load(&ckpt.join(STRATEGY_DIR))?;
+        learner
+    };
+    let initial_path = out.join(INITIAL_FILE);
+    let initial = if initial_path.is_file() {
+        store::read_json::<Initial>(&initial_path)?.returns
+    } else if done == 0 {
+        let returns = evaluate_all(&learner, envs, spec)?;
+        store::write_json(
+            &initial_path,
+            &Initial {
+                returns: returns.clone(),
+            },
+        )?;
+        returns
+    } else {
+        return Err(ContinualError::file(
+            &initial_path,
+            "missing; cannot resume",
+        ));
+    };
+    let mut matrix = Vec::with_capacity(t);
+    for i in 0..done {
+        let path = task_dir(out, i).join(EVALUATION_FILE);
+        let e: Evaluation = store::read_json(&path)?;
+        if e.returns.len() != t {
+            return Err(ContinualError::file(
+                &path,
+                format!("{} returns for a sequence of {t} tasks", e.returns.len()),
+            ));
+        }
+        matrix.push(e.returns);
+    }
+    for (i, name) in names.iter().enumerate().skip(done) {
+        let row = train_task(out, envs, spec, i, name, &mut learner, plugins, observer)?;
+        matrix.push(row);
+        write_matrix(&out.join(MATRIX_CSV), &names, &matrix)?;
+    }
+    write_matrix(&out.join(MATRIX_CSV), &names, &matrix)?;
+    let metrics = metrics(&matrix, Some(&initial), spec.optima.as_deref())?;
+    store::write_json(&out.join(METRICS_FILE), &metrics)?;
+    Ok(SequenceResult {
+        names,
+        matrix,
+        initial,
+        metrics,
+    })
+}
+
+fn evaluate_all(learner: &Learner, envs: &dyn TaskEnvs, spec: &SequenceSpec) -> Result<Vec<f64>> {
+    (0..envs.len())
+        .map(|j| {
+            let mut env = envs.eval_env(j)?;
+            learner.evaluate(env.as_mut(), spec.eval_episodes, spec.eval_seed)
+        })
+        .collect()
+}
+
+#[allow(clippy::too_many_arguments)]
+fn train_task(
+    out: &Path,
+    envs: &dyn TaskEnvs,
+    spec: &SequenceSpec,
+    task: usize,
+    name: &str,
+    learner: &mut Learner,
+    plugins: &Plugins,
+    observer: &mut dyn Observer,
+) -> Result<Vec<f64>> {
+    let episodes = spec.episodes[task];
+    observer.task_started(task, name, episodes);
+    let mut env = envs.train_env(task)?;
+    let mut log = String::from("episode,return,length,epsilon,loss,transitions\n");
+    learner.set_hook(plugins.hook());
+    let trained = learner.train(env.as_mut(), episodes, |rec| {
+        log.push_str(&format!(
+            "{},{:.6},{},{:.5},{:.6e},{}\n",
+            rec.episode, rec.total_reward, rec.length, rec.epsilon, rec.last_loss, rec.transitions
+        ));
+        observer.episode(task, rec);
+    });
+    learner.set_hook(None);
+    trained?;
+    let wanted = plugins.samples_wanted();
+    let samples = if wanted > 0 {
+        learner.task_samples(env.as_mut(), wanted, task)?
+    } else {
+        Default::default()
+    };
+    for s in plugins.lock().iter_mut() {
+        s.after_task(learner.agent_mut(), task, &samples)?;
+    }
+    let returns = evaluate_all(learner, envs, spec)?;
+    let partial = out.join(format!("task-{task}.partial"));
+    if partial.exists() {
+        std::fs::remove_dir_all(&partial).map_err(|source| ContinualError::Io {
+            path: partial.clone(),
+            source,
+        })?;
+    }
+    let ckpt = partial.join(CHECKPOINT_DIR);
+    learner.save(&ckpt)?;
+    plugins.save(&ckpt.join(STRATEGY_DIR))?;
+    store::write_atomic(&partial.join(EPISODES_CSV), log.as_bytes())?;
+    observer.task_finished(task, &partial, &returns)?;
+    store::write_json(
+        &partial.join(EVALUATION_FILE),
+        &Evaluation {
+            after_task: task,
+            task: name.to_string(),
+            returns: returns.clone(),
+        },
+    )?;
+    let dir = task_dir(out, task);
+    let io = |source| ContinualError::Io {
+        path: dir.clone(),
+        source,
+    };
+    if dir.exists() {
+        std::fs::remove_dir_all(&dir).map_err(io)?;
+    }
+    std::fs::rename(&partial, &dir).map_err(io)?;
+    Ok(returns)
+}
+
+/// `after_task,<names>` then one row per finished task.
+pub fn write_matrix(path: &Path, names: &[String], rows: &[Vec<f64>]) -> Result<()> {
+    let mut text = String::from("after_task");
+    for n in names {
+        text.push(',');
+        text.push_str(&csv_field(n));
+    }
+    text.push('\n');
+    for (i, row) in rows.iter().enumerate() {
+        text.push_str(&i.to_string());
+        for v in row {
+            text.push_str(&format!(",{v:.6}"));
+        }
+        text.push('\n');
+    }
+    store::write_atomic(path, text.as_bytes())
+}
+
+fn csv_field(s: &str) -> String {
+    if s.contains([',', '"', '\n']) {
+        format!("\"{}\"", s.replace('"', "\"\""))
+    } else {
+        s.to_string()
+    }
+}
+
+/// Reads a matrix written by [`write_matrix`]: task names and rows.
+pub fn read_matrix(path: &Path) -> Result<(Vec<String>, Vec<Vec<f64>>)> {
+    let text = std::fs::read_to_string(path).map_err(|source| ContinualError::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    let mut lines = text.lines();
+    let header = lines
+        .next()
+        .ok_or_else(|| ContinualError::file(path, "empty file"))?;
+    let names: Vec<String> = header.split(',').skip(1).map(|s| s.to_string()).collect();
+    let mut rows = Vec::new();
+    for (k, line) in lines.enumerate() {
+        let row: std::result::Result<Vec<f64>, _> =
+            line.split(',').skip(1).map(|f| f.parse::<f64>()).collect();
+        let row = row.map_err(|e| ContinualError::file(path, format!("line {}: {e}", k + 2)))?;
+        rows.push(row);
+    }
+    Ok((names, rows))
+}

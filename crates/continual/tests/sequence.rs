@@ -1,0 +1,122 @@
+//! The sequence runner's files, its exact resume at a task boundary, and the strategies'
+//! checkpoints.
+
+mod common;
+
+use common::{dqn_config, ppo_config, FlagTasks};
+use cropcrl_agents::PolicyKind;
+use cropcrl_continual::sequence::{finished_tasks, read_matrix, run_sequence, task_dir};
+use cropcrl_continual::{
+    EwcConfig, Learner, Method, Plugins, RehearsalConfig, SequenceSpec, Silent, StrategySettings,
+};
+use std::path::Path;
+
+fn spec() -> SequenceSpec {
+    SequenceSpec {
+        episodes: vec![40, 30],
+        eval_episodes: 3,
+        eval_seed: 5,
+        optima: None,
+    }
+}
+
+fn settings() -> StrategySettings {
+    StrategySettings {
+        ewc: EwcConfig {
+            fisher_samples: 200,
+            ..EwcConfig::default()
+        },
+        rehearsal: RehearsalConfig { pool_size: 150 },
+    }
+}
+
+fn run(dir: &Path, method: Method) -> cropcrl_continual::Result<cropcrl_continual::SequenceResult> {
+    let plugins = Plugins::new(method.strategies(&settings())?);
+    let kind = method.algo();
+    run_sequence(
+        dir,
+        &FlagTasks,
+        &spec(),
+        kind,
+        || match kind {
+            PolicyKind::Dqn => Learner::dqn(dqn_config(7)),
+            PolicyKind::Ppo => Learner::ppo(ppo_config(7)),
+        },
+        &plugins,
+        &mut Silent,
+    )
+}
+
+#[test]
+fn resuming_after_a_task_gives_the_same_matrix_as_one_go() {
+    for method in [Method::CrlEq, Method::CrlRq, Method::CrlEp, Method::Dqn] {
+        let whole = tempfile::tempdir().unwrap();
+        let once = run(whole.path(), method).unwrap();
+        assert_eq!(once.matrix.len(), 2);
+        assert_eq!(finished_tasks(whole.path()), 2);
+        let (names, rows) = read_matrix(&whole.path().join("matrix.csv")).unwrap();
+        assert_eq!(names, vec!["flag0", "flag1"]);
+        for (a, b) in rows.iter().flatten().zip(once.matrix.iter().flatten()) {
+            assert!((a - b).abs() < 1e-5, "{method}: {a} vs {b}");
+        }
+        assert!(whole.path().join("metrics.json").is_file());
+        let ckpt = task_dir(whole.path(), 0).join("checkpoint");
+        assert!(ckpt.join("config.json").is_file());
+        match method {
+            Method::CrlEq | Method::CrlEp => {
+                assert!(ckpt.join("continual/ewc/penalties.safetensors").is_file())
+            }
+            Method::CrlRq => assert!(ckpt
+                .join("continual/rehearsal/pool-0.safetensors")
+                .is_file()),
+            _ => {}
+        }
+
+        // interrupted during task 1: its folder never appeared
+        let cut = tempfile::tempdir().unwrap();
+        run(cut.path(), method).unwrap();
+        std::fs::remove_dir_all(task_dir(cut.path(), 1)).unwrap();
+        std::fs::remove_file(cut.path().join("matrix.csv")).unwrap();
+        std::fs::create_dir(cut.path().join("task-1.partial")).unwrap();
+        assert_eq!(finished_tasks(cut.path()), 1);
+        let resumed = run(cut.path(), method).unwrap();
+        assert_eq!(resumed.matrix, once.matrix, "{method}");
+        assert_eq!(resumed.initial, once.initial, "{method}");
+    }
+}
+
+#[test]
+fn rehearsal_refuses_ppo_and_budgets_must_match_the_tasks() {
+    let dir = tempfile::tempdir().unwrap();
+    let plugins = Plugins::new(Method::CrlRq.strategies(&settings()).unwrap());
+    let err = run_sequence(
+        dir.path(),
+        &FlagTasks,
+        &spec(),
+        PolicyKind::Ppo,
+        || Learner::ppo(ppo_config(1)),
+        &plugins,
+        &mut Silent,
+    )
+    .err()
+    .unwrap()
+    .to_string();
+    assert!(err.contains("rehearsal is for DQN"), "{err}");
+    let bad = SequenceSpec {
+        episodes: vec![10],
+        ..spec()
+    };
+    let err = run_sequence(
+        dir.path(),
+        &FlagTasks,
+        &bad,
+        PolicyKind::Dqn,
+        || Learner::dqn(dqn_config(1)),
+        &Plugins::new(Vec::new()),
+        &mut Silent,
+    )
+    .err()
+    .unwrap()
+    .to_string();
+    assert!(err.contains("one budget"), "{err}");
+}

@@ -1,0 +1,730 @@
+//! `cropcrl crl`: continual reinforcement learning of one fertilization policy across a
+//! sequence of weather tasks (paper Sect. 2.3-2.4): `dqn` / `ppo` fine-tuning, CRL-EQ
+//! (DQN + EWC), CRL-RQ (DQN + rehearsal), CRL-EP (PPO + EWC). The learning itself is
+//! `cropcrl-continual`; this file turns the options into tasks and writes the run folder.
+
+use crate::commands::simulate::{build_tasks, TaskArgs};
+use crate::commands::train::HyperArgs;
+use crate::output::write_atomic;
+use crate::rl_bridge::AgentEnv;
+use crate::setup;
+use crate::trained_run::{learner_env, Algo, RunConfig, EVAL_SEED};
+use anyhow::{bail, Context, Result};
+use clap::Args;
+use cropcrl_agents::{DqnConfig, EpisodeRecord, PolicyKind, PpoConfig, VecEnvLike};
+use cropcrl_continual::sequence::{finished_tasks, run_sequence, SequenceSpec};
+use cropcrl_continual::{
+    DqnFisherObjective, Learner, Method, Observer, Plugins, SequenceResult, StrategySettings,
+    TaskEnvs,
+};
+use cropcrl_env::Task;
+use indicatif::{ProgressBar, ProgressStyle};
+use serde::{Deserialize, Serialize};
+use std::collections::VecDeque;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+/// Train one policy on a sequence of tasks (continual RL) and measure what it forgets.
+///
+/// METHOD: dqn (DQN fine-tuned task after task), crl-eq (DQN + EWC), crl-rq (DQN +
+/// rehearsal of frozen memory pools), crl-ep (PPO + EWC on actor and critic), ppo.
+///
+/// TASKS (comma-separated, in training order), each one of:
+///   a weather file (IUAF8201.WTH), a year of --data-dir (1982 -> the *8201.WTH file there),
+///   or with --base FILE.WTH a climate scenario on that year: t+0, t+2, p-20; a combined
+///   scenario joins its parts with ';' (t+2;p-35), since ',' separates tasks.
+///
+/// --episodes: training episodes per task; a shorter list repeats its last value
+/// (default 6000,3000: 6000 for the first task, 3000 for each later one, as the paper).
+/// After each task the greedy policy is evaluated on every task (--eval-episodes each).
+///
+/// Writes into --out: config.json (resolved settings, seed, version), task-<i>/ per finished
+/// task (a policy directory for `simulate --policy` / `evaluate --policy`: run.json +
+/// checkpoint/, with the strategies' state in checkpoint/continual/, episodes.csv,
+/// evaluation.json), matrix.csv (R: row = after training task i, column = mean greedy reward
+/// on task j), metrics.json (average performance, forgetting, BWT, FWT; *_normalised with
+/// --optima), heatmap.png. --resume continues at the last finished task.
+///
+///   cropcrl crl --method crl-eq --tasks 1982,1983 --data-dir ../shared/data/dssat/Weather --out runs/8283EQ
+///
+///   cropcrl crl --method crl-eq --base IUAF9901.WTH --tasks t+0,t+1,t+2,t+3,t+4,t+5 --out runs/EQT
+#[derive(Args, Debug)]
+#[command(verbatim_doc_comment)]
+pub struct CrlArgs {
+    /// dqn, crl-eq, crl-rq, crl-ep or ppo (a resumed run keeps its own).
+    #[arg(long, value_parser = parse_method, required_unless_present = "resume")]
+    pub method: Option<Method>,
+    /// The tasks, comma-separated (see above).
+    #[arg(long, required_unless_present = "resume")]
+    pub tasks: Option<String>,
+    /// Training episodes per task, comma-separated; the last value repeats.
+    #[arg(long, default_value = "6000,3000")]
+    pub episodes: String,
+    /// Base weather year of scenario tasks (t+2, p-35, t+2;p-35).
+    #[arg(long)]
+    pub base: Option<PathBuf>,
+    /// Folder of yearly weather files for year tasks (1982 -> IUAF8201.WTH).
+    #[arg(long)]
+    pub data_dir: Option<PathBuf>,
+    /// Seed of the agent and of the training episodes.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Greedy evaluation episodes per task after each task (seeds 1000000..).
+    #[arg(long, default_value_t = 1)]
+    pub eval_episodes: usize,
+    /// The run directory.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Replace an existing run directory.
+    #[arg(long, conflicts_with = "resume")]
+    pub force: bool,
+    /// Continue the run in --out after its last finished task, with its config.json.
+    #[arg(long)]
+    pub resume: bool,
+    /// Single-task optimum reward per task, comma-separated (for the normalised metrics).
+    #[arg(long)]
+    pub optima: Option<String>,
+    /// EWC: penalty weight lambda (100).
+    #[arg(long)]
+    pub ewc_lambda: Option<f64>,
+    /// EWC: samples of a finished task the Fisher information is estimated on (10000).
+    #[arg(long)]
+    pub fisher_samples: Option<usize>,
+    /// EWC with DQN: td-loss (default), greedy-log-softmax or taken-log-softmax.
+    #[arg(long, value_parser = parse_objective)]
+    pub fisher_objective: Option<DqnFisherObjective>,
+    /// Online EWC: one running Fisher decayed by this factor per task (default: one penalty per task).
+    #[arg(long)]
+    pub online_ewc_decay: Option<f64>,
+    /// Rehearsal: transitions per memory pool (75000).
+    #[arg(long)]
+    pub memory_size: Option<usize>,
+    /// Environments stepped together.
+    #[arg(long, default_value_t = 1)]
+    pub num_envs: usize,
+    /// Observations in the GRU's window.
+    #[arg(long, default_value_t = 5)]
+    pub history: usize,
+    /// Threads for training (results are reproducible for a given value).
+    #[arg(long, default_value_t = 2)]
+    pub threads: usize,
+    /// Field, season and reward options shared by every task (--weather, --wgen, --task and
+    /// --scenario are replaced by --tasks).
+    #[command(flatten)]
+    pub task_args: TaskArgs,
+    #[command(flatten)]
+    pub hyper: HyperArgs,
+    /// No progress bar.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+fn parse_method(s: &str) -> std::result::Result<Method, String> {
+    s.parse()
+        .map_err(|e: cropcrl_continual::ContinualError| e.to_string())
+}
+
+fn parse_objective(s: &str) -> std::result::Result<DqnFisherObjective, String> {
+    s.parse()
+}
+
+/// File of the resolved settings in a crl run directory.
+pub const CONFIG_FILE: &str = "config.json";
+pub const HEATMAP_FILE: &str = "heatmap.png";
+
+/// One task of the sequence: its name and the task options that build it.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct TaskSpec {
+    pub name: String,
+    pub task: TaskArgs,
+}
+
+/// Everything a crl run is made with (`config.json`).
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct CrlConfig {
+    pub cropcrl_version: String,
+    pub method: Method,
+    pub seed: u64,
+    pub tasks: Vec<TaskSpec>,
+    pub sequence: SequenceSpec,
+    pub num_envs: usize,
+    pub history: usize,
+    pub threads: usize,
+    pub strategies: StrategySettings,
+    /// The agent's configuration (`DqnConfig` or `PpoConfig`).
+    pub agent: serde_json::Value,
+}
+
+/// Runs (or resumes) the sequence and writes the run folder; prints a summary.
+pub fn run(args: CrlArgs) -> Result<()> {
+    let quiet = args.quiet;
+    let out = args.out.clone();
+    let result = run_crl(args)?;
+    if !quiet {
+        println!("{}", matrix_text(&result));
+        let m = &result.metrics;
+        println!(
+            "average performance {:.2}, forgetting {}, BWT {}, FWT {} ({})",
+            m.average_performance,
+            opt(m.forgetting),
+            opt(m.bwt),
+            opt(m.fwt),
+            out.display()
+        );
+    }
+    Ok(())
+}
+
+fn opt(v: Option<f64>) -> String {
+    v.map(|v| format!("{v:.2}")).unwrap_or_else(|| "-".into())
+}
+
+fn matrix_text(r: &SequenceResult) -> String {
+    let mut s = format!("{:<12}", "after \\ on");
+    for n in &r.names {
+        s.push_str(&format!(" {n:>12}"));
+    }
+    for (i, row) in r.matrix.iter().enumerate() {
+        s.push_str(&format!("\n{:<12}", r.names[i]));
+        for v in row {
+            s.push_str(&format!(" {v:>12.2}"));
+        }
+    }
+    s
+}
+
+/// Runs (or resumes) the sequence; returns the matrix and metrics instead of printing.
+pub fn run_crl(args: CrlArgs) -> Result<SequenceResult> {
+    cropcrl_agents::bench::configure_cpu_threads(args.threads);
+    if args.num_envs == 0 || args.threads == 0 || args.history == 0 {
+        bail!("--num-envs, --threads and --history must be at least 1");
+    }
+    let config = if args.resume {
+        resumed_config(&args)?
+    } else {
+        fresh_config(&args)?
+    };
+    let envs = SequenceEnvs::new(&config)?;
+    if !args.resume {
+        if args.out.exists() {
+            std::fs::remove_dir_all(&args.out)
+                .with_context(|| format!("removing {}", args.out.display()))?;
+        }
+        std::fs::create_dir_all(&args.out)
+            .with_context(|| format!("creating {}", args.out.display()))?;
+        write_atomic(
+            &args.out.join(CONFIG_FILE),
+            (serde_json::to_string_pretty(&config)? + "\n").as_bytes(),
+            false,
+        )?;
+    }
+    let plugins = Plugins::new(config.method.strategies(&config.strategies)?);
+    let done = finished_tasks(&args.out);
+    let remaining: u64 = config.sequence.episodes.iter().skip(done).sum();
+    let mut observer = Progress::new(&config, remaining, args.quiet);
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(config.threads)
+        .build()?;
+    let kind = config.method.algo();
+    let agent = config.agent.clone();
+    let result = pool.install(|| {
+        run_sequence(
+            &args.out,
+            &envs,
+            &config.sequence,
+            kind,
+            || match kind {
+                PolicyKind::Dqn => Learner::dqn(serde_json::from_value(agent).map_err(|e| {
+                    cropcrl_continual::ContinualError::config("agent", e.to_string())
+                })?),
+                PolicyKind::Ppo => Learner::ppo(serde_json::from_value(agent).map_err(|e| {
+                    cropcrl_continual::ContinualError::config("agent", e.to_string())
+                })?),
+            },
+            &plugins,
+            &mut observer,
+        )
+    });
+    observer.bar.finish_and_clear();
+    let result = result.with_context(|| format!("continual run in {}", args.out.display()))?;
+    write_atomic(
+        &args.out.join(HEATMAP_FILE),
+        &cropcrl_continual::heatmap::heatmap_png(&result.matrix),
+        true,
+    )?;
+    Ok(result)
+}
+
+fn fresh_config(args: &CrlArgs) -> Result<CrlConfig> {
+    if args.out.exists() && !args.force {
+        bail!(
+            "{} already exists; pass --resume to continue that run or --force to replace it",
+            args.out.display()
+        );
+    }
+    let t = &args.task_args;
+    if t.weather.is_some() || t.wgen || t.task_file.is_some() || t.scenario.trim() != "none" {
+        bail!("--weather, --wgen, --task and --scenario do not apply to crl: give the tasks with --tasks");
+    }
+    let method = args.method.context("--method is required")?;
+    let list = args.tasks.as_deref().context("--tasks is required")?;
+    let tasks = resolve_tasks(list, args.base.as_deref(), args.data_dir.as_deref(), t)?;
+    let episodes = episode_budgets(&args.episodes, tasks.len())?;
+    let optima = args
+        .optima
+        .as_deref()
+        .map(|s| number_list::<f64>(s, "--optima"))
+        .transpose()?;
+    if let Some(o) = &optima {
+        if o.len() != tasks.len() {
+            bail!(
+                "--optima: {} values for {} tasks (one per task)",
+                o.len(),
+                tasks.len()
+            );
+        }
+    }
+    if args.eval_episodes == 0 {
+        bail!("--eval-episodes must be at least 1");
+    }
+    let mut strategies = StrategySettings::default();
+    let e = &mut strategies.ewc;
+    e.lambda = args.ewc_lambda.unwrap_or(e.lambda);
+    e.fisher_samples = args.fisher_samples.unwrap_or(e.fisher_samples);
+    e.dqn_objective = args.fisher_objective.unwrap_or(e.dqn_objective);
+    e.online_decay = args.online_ewc_decay.or(e.online_decay);
+    e.validate()?;
+    let r = &mut strategies.rehearsal;
+    r.pool_size = args.memory_size.unwrap_or(r.pool_size);
+    if r.pool_size == 0 {
+        bail!("--memory-size must be at least 1");
+    }
+    let uses_ewc = matches!(method, Method::CrlEq | Method::CrlEp);
+    if !uses_ewc
+        && (args.ewc_lambda.is_some()
+            || args.fisher_samples.is_some()
+            || args.fisher_objective.is_some()
+            || args.online_ewc_decay.is_some())
+    {
+        bail!("the EWC options apply to crl-eq and crl-ep, not {method}");
+    }
+    if method != Method::CrlRq && args.memory_size.is_some() {
+        bail!("--memory-size applies to crl-rq, not {method}");
+    }
+    // the first task's environment gives the network's input and output sizes
+    let first = &tasks[0];
+    let task = build_tasks(&first.task)?
+        .into_iter()
+        .next()
+        .context("no task")?;
+    let probe = AgentEnv::new(
+        learner_env(task, &first.task, args.history)?,
+        1,
+        args.history,
+    )?;
+    let agent = agent_config(
+        &args.hyper,
+        method.algo(),
+        args.seed,
+        args.threads,
+        args.history,
+        probe.obs_dim(),
+        probe.num_actions(),
+    )?;
+    Ok(CrlConfig {
+        cropcrl_version: env!("CARGO_PKG_VERSION").into(),
+        method,
+        seed: args.seed,
+        tasks,
+        sequence: SequenceSpec {
+            episodes,
+            eval_episodes: args.eval_episodes,
+            eval_seed: EVAL_SEED,
+            optima,
+        },
+        num_envs: args.num_envs,
+        history: args.history,
+        threads: args.threads,
+        strategies,
+        agent,
+    })
+}
+
+fn resumed_config(args: &CrlArgs) -> Result<CrlConfig> {
+    let path = args.out.join(CONFIG_FILE);
+    let text = std::fs::read_to_string(&path).with_context(|| {
+        format!(
+            "{} is not a crl run directory: cannot read {}",
+            args.out.display(),
+            path.display()
+        )
+    })?;
+    let config: CrlConfig =
+        serde_json::from_str(&text).with_context(|| format!("{}", path.display()))?;
+    if let Some(m) = args.method.filter(|m| *m != config.method) {
+        bail!("--method {m} differs from the run's {}", config.method);
+    }
+    if let Some(list) = &args.tasks {
+        let names: Vec<&str> = config.tasks.iter().map(|t| t.name.as_str()).collect();
+        let given: Vec<&str> = list.split(',').map(str::trim).collect();
+        if given != names {
+            bail!(
+                "--tasks {list} differs from the run's {}; leave it out with --resume",
+                names.join(",")
+            );
+        }
+    }
+    if args.threads != config.threads {
+        eprintln!(
+            "note: the run was trained with --threads {}; resuming with {} changes its results",
+            config.threads, args.threads
+        );
+    }
+    Ok(CrlConfig {
+        threads: args.threads,
+        ..config
+    })
+}
+
+fn number_list<T: std::str::FromStr>(text: &str, what: &str) -> Result<Vec<T>> {
+    text.split(',')
+        .map(|t| {
+            t.trim()
+                .parse()
+                .map_err(|_| anyhow::anyhow!("{what}: {:?} is not a number", t.trim()))
+        })
+        .collect()
+}
+
+/// One budget per task: the list as given, its last value repeated for later tasks.
+pub fn episode_budgets(text: &str, tasks: usize) -> Result<Vec<u64>> {
+    let given: Vec<u64> = number_list(text, "--episodes")?;
+    if given.contains(&0) {
+        bail!("--episodes: every budget must be at least 1 episode");
+    }
+    if given.len() > tasks {
+        bail!("--episodes gives {} budgets for {tasks} tasks", given.len());
+    }
+    let last = *given.last().context("--episodes is empty")?;
+    Ok((0..tasks)
+        .map(|i| given.get(i).copied().unwrap_or(last))
+        .collect())
+}
+
+/// The tasks of `--tasks`: weather files, years of `data_dir`, or scenarios on `base`.
+pub fn resolve_tasks(
+    list: &str,
+    base: Option<&Path>,
+    data_dir: Option<&Path>,
+    template: &TaskArgs,
+) -> Result<Vec<TaskSpec>> {
+    let mut out = Vec::new();
+    for item in list.split(',').map(str::trim) {
+        if item.is_empty() {
+            bail!("--tasks {list:?}: empty task");
+        }
+        let canonical = |p: &Path| std::fs::canonicalize(p).unwrap_or_else(|_| p.to_path_buf());
+        let (weather, scenario) = if item.len() == 4 && item.bytes().all(|b| b.is_ascii_digit()) {
+            let dir = data_dir.with_context(|| {
+                format!("task {item}: a year needs --data-dir (the folder of its .WTH file)")
+            })?;
+            (year_file(dir, item)?, "none".to_string())
+        } else if Path::new(item).is_file() {
+            (canonical(Path::new(item)), "none".to_string())
+        } else {
+            let text = item.replace(';', ",");
+            match setup::parse_scenario(&text) {
+                Ok(_) => {
+                    let base = base.with_context(|| {
+                        format!(
+                            "task {item}: a scenario needs --base FILE.WTH (the year it changes)"
+                        )
+                    })?;
+                    if !base.is_file() {
+                        bail!("--base {}: no such file", base.display());
+                    }
+                    (canonical(base), text)
+                }
+                Err(e) => bail!(
+                    "task {item:?}: not a weather file, a year of --data-dir, or a scenario ({e})"
+                ),
+            }
+        };
+        let task = TaskArgs {
+            weather: Some(weather),
+            scenario,
+            soil: template.soil.as_ref().map(|p| canonical(p)),
+            genotype_dir: template.genotype_dir.as_ref().map(|p| canonical(p)),
+            ..template.clone()
+        };
+        // fail now, naming the task, rather than after hours of training
+        build_tasks(&task).with_context(|| format!("task {item}"))?;
+        out.push(TaskSpec {
+            name: item.to_string(),
+            task,
+        });
+    }
+    Ok(out)
+}
+
+/// The weather file of `year` in `dir`: the one .WTH file whose name ends in YY01
+/// (DSSAT's naming: IUAF8201.WTH = station IUAF, 1982, one year).
+fn year_file(dir: &Path, year: &str) -> Result<PathBuf> {
+    let suffix = format!("{}01", &year[2..]);
+    let entries =
+        std::fs::read_dir(dir).with_context(|| format!("--data-dir {}", dir.display()))?;
+    let mut found: Vec<PathBuf> = entries
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| {
+            p.extension().is_some_and(|e| e.eq_ignore_ascii_case("wth"))
+                && p.file_stem()
+                    .and_then(|s| s.to_str())
+                    .is_some_and(|s| s.ends_with(&suffix))
+        })
+        .collect();
+    found.sort();
+    match found.len() {
+        1 => Ok(std::fs::canonicalize(&found[0]).unwrap_or_else(|_| found[0].clone())),
+        0 => bail!(
+            "task {year}: no *{suffix}.WTH file in --data-dir {}",
+            dir.display()
+        ),
+        _ => bail!(
+            "task {year}: several weather files for that year in {}: {}",
+            dir.display(),
+            found
+                .iter()
+                .map(|p| p.display().to_string())
+                .collect::<Vec<_>>()
+                .join(", ")
+        ),
+    }
+}
+
+/// The agent's configuration from the options (as `cropcrl train` builds it).
+fn agent_config(
+    h: &HyperArgs,
+    algo: PolicyKind,
+    seed: u64,
+    threads: usize,
+    window: usize,
+    obs_dim: usize,
+    actions: usize,
+) -> Result<serde_json::Value> {
+    Ok(match algo {
+        PolicyKind::Dqn => {
+            if h.n_steps.is_some() || h.n_epochs.is_some() {
+                bail!("--n-steps and --n-epochs are PPO settings (crl-ep, ppo)");
+            }
+            let mut c = DqnConfig::paper(obs_dim, actions);
+            c.net.window_len = window;
+            c.seed = seed;
+            c.threads = threads;
+            c.adam.lr = h.lr.unwrap_or(c.adam.lr);
+            c.gamma = h.gamma.unwrap_or(c.gamma);
+            c.batch_size = h.batch_size.unwrap_or(c.batch_size);
+            c.learning_starts = h.learning_starts.unwrap_or(c.learning_starts);
+            c.train_freq = h.train_freq.unwrap_or(c.train_freq);
+            c.buffer_size = h.buffer_size.unwrap_or(c.buffer_size);
+            c.eps_decay_steps = h.eps_decay_steps.unwrap_or(c.eps_decay_steps);
+            c.target_update_interval = h.target_update_interval.unwrap_or(c.target_update_interval);
+            c.double_dqn = h.double_dqn;
+            c.validate()?;
+            serde_json::to_value(c)?
+        }
+        PolicyKind::Ppo => {
+            if h.learning_starts.is_some()
+                || h.train_freq.is_some()
+                || h.buffer_size.is_some()
+                || h.eps_decay_steps.is_some()
+                || h.target_update_interval.is_some()
+                || h.double_dqn
+            {
+                bail!(
+                    "--learning-starts, --train-freq, --buffer-size, --eps-decay-steps, \
+                     --target-update-interval and --double-dqn are DQN settings (dqn, crl-eq, crl-rq)"
+                );
+            }
+            let mut c = PpoConfig::paper(obs_dim, actions);
+            c.actor.window_len = window;
+            c.critic.window_len = window;
+            c.seed = seed;
+            c.threads = threads;
+            c.adam.lr = h.lr.unwrap_or(c.adam.lr);
+            c.gamma = h.gamma.unwrap_or(c.gamma);
+            c.batch_size = h.batch_size.unwrap_or(c.batch_size);
+            c.n_steps = h.n_steps.unwrap_or(c.n_steps);
+            c.n_epochs = h.n_epochs.unwrap_or(c.n_epochs);
+            c.validate()?;
+            serde_json::to_value(c)?
+        }
+    })
+}
+
+/// The tasks' environments (the learner's view of the native simulator).
+struct SequenceEnvs {
+    tasks: Vec<(TaskSpec, Arc<Task>)>,
+    history: usize,
+    num_envs: usize,
+}
+
+impl SequenceEnvs {
+    fn new(config: &CrlConfig) -> Result<Self> {
+        let mut tasks = Vec::new();
+        for spec in &config.tasks {
+            let task = build_tasks(&spec.task)
+                .with_context(|| format!("task {}", spec.name))?
+                .into_iter()
+                .next()
+                .context("no task")?;
+            tasks.push((spec.clone(), task));
+        }
+        Ok(SequenceEnvs {
+            tasks,
+            history: config.history,
+            num_envs: config.num_envs,
+        })
+    }
+
+    fn env(&self, task: usize, num_envs: usize) -> cropcrl_continual::Result<Box<dyn VecEnvLike>> {
+        let (spec, t) = &self.tasks[task];
+        let as_err =
+            |e: String| cropcrl_continual::ContinualError::Env(format!("task {}: {e}", spec.name));
+        let env = learner_env(t.clone(), &spec.task, self.history)
+            .map_err(|e| as_err(format!("{e:#}")))?;
+        let env = AgentEnv::new(env, num_envs, self.history).map_err(|e| as_err(e.to_string()))?;
+        Ok(Box::new(env))
+    }
+}
+
+impl TaskEnvs for SequenceEnvs {
+    fn len(&self) -> usize {
+        self.tasks.len()
+    }
+    fn name(&self, task: usize) -> String {
+        self.tasks[task].0.name.clone()
+    }
+    fn train_env(&self, task: usize) -> cropcrl_continual::Result<Box<dyn VecEnvLike>> {
+        self.env(task, self.num_envs)
+    }
+    fn eval_env(&self, task: usize) -> cropcrl_continual::Result<Box<dyn VecEnvLike>> {
+        self.env(task, 1)
+    }
+}
+
+/// Progress bar, and the run.json that makes each task folder a policy directory.
+struct Progress<'a> {
+    config: &'a CrlConfig,
+    bar: ProgressBar,
+    recent: VecDeque<f64>,
+    task_name: String,
+}
+
+impl<'a> Progress<'a> {
+    fn new(config: &'a CrlConfig, total: u64, quiet: bool) -> Self {
+        let bar = if quiet {
+            ProgressBar::hidden()
+        } else {
+            ProgressBar::new(total)
+        };
+        bar.set_style(
+            ProgressStyle::with_template(
+                "{bar:30} {pos}/{len} episodes {per_sec} {msg} {elapsed} (eta {eta})",
+            )
+            .expect("valid template"),
+        );
+        Progress {
+            config,
+            bar,
+            recent: VecDeque::new(),
+            task_name: String::new(),
+        }
+    }
+}
+
+impl Observer for Progress<'_> {
+    fn task_started(&mut self, _task: usize, name: &str, _episodes: u64) {
+        self.task_name = name.to_string();
+        self.recent.clear();
+    }
+
+    fn episode(&mut self, _task: usize, rec: &EpisodeRecord) {
+        if self.recent.len() == 20 {
+            self.recent.pop_front();
+        }
+        self.recent.push_back(rec.total_reward);
+        let mean = self.recent.iter().sum::<f64>() / self.recent.len() as f64;
+        self.bar
+            .set_message(format!("task {} mean return {mean:.1}", self.task_name));
+        self.bar.inc(1);
+    }
+
+    fn task_finished(
+        &mut self,
+        task: usize,
+        dir: &Path,
+        _returns: &[f64],
+    ) -> cropcrl_continual::Result<()> {
+        let c = self.config;
+        let run = RunConfig {
+            cropcrl_version: c.cropcrl_version.clone(),
+            algo: match c.method.algo() {
+                PolicyKind::Dqn => Algo::Dqn,
+                PolicyKind::Ppo => Algo::Ppo,
+            },
+            seed: c.seed,
+            num_envs: c.num_envs,
+            history: c.history,
+            checkpoint_every: c.sequence.episodes[task],
+            eval_episodes: 0,
+            threads: c.threads,
+            task: c.tasks[task].task.clone(),
+            agent: c.agent.clone(),
+        };
+        let text = serde_json::to_string_pretty(&run).expect("serialisable") + "\n";
+        let path = dir.join(crate::trained_run::RUN_FILE);
+        std::fs::write(&path, text)
+            .map_err(|source| cropcrl_continual::ContinualError::Io { path, source })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::Parser;
+
+    #[test]
+    fn budgets_repeat_the_last_value_and_refuse_too_many() {
+        assert_eq!(
+            episode_budgets("6000,3000", 4).unwrap(),
+            vec![6000, 3000, 3000, 3000]
+        );
+        assert_eq!(episode_budgets("5", 2).unwrap(), vec![5, 5]);
+        let e = episode_budgets("1,2,3", 2).unwrap_err().to_string();
+        assert!(e.contains("3 budgets for 2 tasks"), "{e}");
+        let e = episode_budgets("1,x", 2).unwrap_err().to_string();
+        assert!(e.contains("\"x\""), "{e}");
+        assert!(episode_budgets("0", 1).is_err());
+    }
+
+    #[test]
+    fn parses_like_the_contract() {
+        #[derive(Parser)]
+        struct Cli {
+            #[command(flatten)]
+            crl: CrlArgs,
+        }
+        let a = Cli::try_parse_from([
+            "crl", "--method", "crl-eq", "--tasks", "t+0,t+1", "--base", "B.WTH", "--out", "o",
+        ])
+        .unwrap()
+        .crl;
+        assert_eq!(a.method, Some(Method::CrlEq));
+        assert_eq!(a.episodes, "6000,3000");
+        let e = Cli::try_parse_from(["crl", "--method", "crl-zz", "--tasks", "x", "--out", "o"])
+            .err()
+            .unwrap()
+            .to_string();
+        assert!(e.contains("crl-eq"), "{e}");
+    }
+}
