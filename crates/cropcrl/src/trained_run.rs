@@ -7,7 +7,8 @@ use anyhow::{bail, Context, Result};
 use candle_core::Device;
 use cropcrl_agents::GreedyPolicy;
 use cropcrl_env::{
-    Action, ActionSpace, CropEnv, EnvError, EpisodeContext, History, Normalize, Policy, Task,
+    Action, ActionSpace, Backend, CropEnv, EnvError, EpisodeContext, History, NativeBackend,
+    Normalize, Policy, Task,
 };
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -74,8 +75,19 @@ impl RunConfig {
 pub type LearnerEnv = History<Normalize<CropEnv>>;
 
 pub fn learner_env(task: Arc<Task>, task_args: &TaskArgs, history: usize) -> Result<LearnerEnv> {
+    learner_env_on(NativeBackend, task, task_args, history)
+}
+
+/// The learner's view (as [`learner_env`]) on any crop-model backend, e.g. the real DSSAT
+/// for `cropcrl evaluate --backend dssat`.
+pub fn learner_env_on<B: Backend>(
+    backend: B,
+    task: Arc<Task>,
+    task_args: &TaskArgs,
+    history: usize,
+) -> Result<History<Normalize<CropEnv<B>>>> {
     let config = env_config(task_args, ActionSpace::default());
-    let env = CropEnv::native(task, &config)?;
+    let env = CropEnv::new(task, backend, &config)?;
     Ok(History::new(Normalize::new(env), history)?)
 }
 
@@ -117,8 +129,14 @@ impl TrainedRun {
         })
     }
 
-    pub fn env(&self, task: Arc<Task>, task_args: &TaskArgs) -> Result<LearnerEnv> {
-        learner_env(task, task_args, self.config.history)
+    /// The environment the policy acts in, on the crop model of `backend`.
+    pub fn env_on<B: Backend>(
+        &self,
+        backend: B,
+        task: Arc<Task>,
+        task_args: &TaskArgs,
+    ) -> Result<History<Normalize<CropEnv<B>>>> {
+        learner_env_on(backend, task, task_args, self.config.history)
     }
 
     pub fn acting_policy(&self) -> TrainedPolicy {

@@ -1,11 +1,13 @@
 //! `cropcrl evaluate`: a trained policy's mean and 95 % confidence interval of reward,
-//! yield, N applied and N leached over N episodes.
+//! yield, N applied and N leached over N episodes, on the native simulator or closed-loop in
+//! the real DSSAT-CSM (`--backend dssat`).
 
-use crate::commands::simulate::{build_tasks, TaskArgs};
+use crate::commands::simulate::{build_tasks, BackendKind, TaskArgs};
 use crate::trained_run::TrainedRun;
 use anyhow::{bail, Context, Result};
 use clap::{Args, ValueEnum};
-use cropcrl_env::{run_episode, EpisodeSummary};
+use cropcrl_env::dssat::DssatBackend;
+use cropcrl_env::{run_episode, Backend, EpisodeSummary, NativeBackend};
 use serde::Serialize;
 use std::path::PathBuf;
 
@@ -15,7 +17,12 @@ use std::path::PathBuf;
 /// Episode k uses seed S+k, as in `cropcrl simulate`, so the figures compare with the
 /// baselines of `simulate` on the same seeds.
 ///
+/// With --backend dssat the policy acts closed-loop in the real DSSAT-CSM 4.8 (found from
+/// DSSAT_CSM, DSSAT_HOME or `pip install dssattools`): one DSSAT run per application + 1.
+///
 ///   cropcrl evaluate --policy runs/dqn99 --weather IUAF9901.WTH --episodes 1 --format json
+///
+///   cropcrl evaluate --policy runs/dqn99 --weather IUAF9901.WTH --episodes 1 --backend dssat
 ///
 ///   cropcrl evaluate --policy runs/dqn99 --wgen --episodes 200 --seed 1000
 #[derive(Args, Debug)]
@@ -32,6 +39,9 @@ pub struct EvaluateArgs {
     pub seed: u64,
     #[command(flatten)]
     pub task_args: TaskArgs,
+    /// The crop model the policy acts in.
+    #[arg(long, value_enum, default_value_t = BackendKind::Native)]
+    pub backend: BackendKind,
     /// Output format.
     #[arg(long, value_enum, default_value_t = EvalFormat::Text)]
     pub format: EvalFormat,
@@ -101,12 +111,15 @@ struct TaskEvaluation {
     yield_kg_ha: Interval,
     n_applied_kg_ha: Interval,
     n_leached_kg_ha: Interval,
+    /// Wall time per episode (one thread; for DSSAT, its runs included).
+    seconds_per_episode: f64,
 }
 
 #[derive(Debug, Serialize)]
 struct Evaluation {
     policy: String,
     algo: crate::trained_run::Algo,
+    backend: &'static str,
     seed: u64,
     tasks: Vec<TaskEvaluation>,
 }
@@ -117,9 +130,25 @@ pub fn run(args: EvaluateArgs) -> Result<()> {
         bail!("--episodes must be at least 1");
     }
     let trained = TrainedRun::open(&args.policy)?;
+    let dssat = match args.backend {
+        BackendKind::Native => None,
+        BackendKind::Dssat => Some(DssatBackend::locate()?),
+    };
     let mut tasks = Vec::new();
     for task in build_tasks(&args.task_args)? {
-        let summaries = run_episodes(&trained, &task, &args.task_args, args.seed, args.episodes)?;
+        let started = std::time::Instant::now();
+        let summaries = match &dssat {
+            None => run_episodes(&trained, &task, &args.task_args, args.seed, args.episodes)?,
+            Some(b) => run_episodes_on(
+                b.clone(),
+                &trained,
+                &task,
+                &args.task_args,
+                args.seed,
+                args.episodes,
+            )?,
+        };
+        let seconds_per_episode = started.elapsed().as_secs_f64() / summaries.len() as f64;
         let of = |f: fn(&EpisodeSummary) -> f64| {
             Interval::of(&summaries.iter().map(f).collect::<Vec<_>>())
         };
@@ -130,11 +159,16 @@ pub fn run(args: EvaluateArgs) -> Result<()> {
             yield_kg_ha: of(|s| s.yield_kg_ha),
             n_applied_kg_ha: of(|s| s.n_applied_kg_ha),
             n_leached_kg_ha: of(|s| s.n_leached_kg_ha),
+            seconds_per_episode,
         });
     }
     let report = Evaluation {
         policy: args.policy.display().to_string(),
         algo: trained.config.algo,
+        backend: match args.backend {
+            BackendKind::Native => "native",
+            BackendKind::Dssat => "dssat",
+        },
         seed: args.seed,
         tasks,
     };
@@ -150,7 +184,20 @@ pub fn run_episodes(
     seed: u64,
     episodes: u32,
 ) -> Result<Vec<EpisodeSummary>> {
-    let mut env = trained.env(task.clone(), task_args)?;
+    run_episodes_on(NativeBackend, trained, task, task_args, seed, episodes)
+}
+
+/// As [`run_episodes`], with the crop model of `backend` behind the same observation
+/// normalisation and history window the policy was trained with.
+pub fn run_episodes_on<B: Backend>(
+    backend: B,
+    trained: &TrainedRun,
+    task: &std::sync::Arc<cropcrl_env::Task>,
+    task_args: &TaskArgs,
+    seed: u64,
+    episodes: u32,
+) -> Result<Vec<EpisodeSummary>> {
+    let mut env = trained.env_on(backend, task.clone(), task_args)?;
     let mut policy = trained.acting_policy();
     (0..episodes)
         .map(|k| {
@@ -185,9 +232,15 @@ fn format_evaluation(r: &Evaluation, format: EvalFormat) -> String {
             out
         }
         EvalFormat::Text => {
-            let mut out = format!("policy {} ({:?})\n", r.policy, r.algo);
+            let mut out = format!(
+                "policy {} ({:?}, {} backend)\n",
+                r.policy, r.algo, r.backend
+            );
             for t in &r.tasks {
-                out.push_str(&format!("task {} ({} episodes)\n", t.task, t.episodes));
+                out.push_str(&format!(
+                    "task {} ({} episodes, {:.3} s/episode)\n",
+                    t.task, t.episodes, t.seconds_per_episode
+                ));
                 for (name, i) in metrics(t) {
                     out.push_str(&format!(
                         "  {name:<16} {:>10.2}  95% CI [{:.2}, {:.2}]\n",

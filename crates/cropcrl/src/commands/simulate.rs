@@ -230,20 +230,31 @@ fn run_trained(args: &SimulateArgs) -> Result<()> {
     if args.episodes == 0 {
         bail!("--episodes must be at least 1");
     }
-    if args.backend != BackendKind::Native {
-        bail!("trained policies run on the native simulator (leave out --backend)");
-    }
     cropcrl_agents::bench::configure_cpu_threads(1);
     let trained = crate::trained_run::TrainedRun::open(std::path::Path::new(&args.policy))?;
+    let dssat = match args.backend {
+        BackendKind::Native => None,
+        BackendKind::Dssat => Some(DssatBackend::locate()?),
+    };
     let mut rows = Vec::new();
     for task in build_tasks(&args.task_args)? {
-        let summaries = crate::commands::evaluate::run_episodes(
-            &trained,
-            &task,
-            &args.task_args,
-            args.seed,
-            args.episodes,
-        )?;
+        let summaries = match &dssat {
+            None => crate::commands::evaluate::run_episodes(
+                &trained,
+                &task,
+                &args.task_args,
+                args.seed,
+                args.episodes,
+            )?,
+            Some(b) => crate::commands::evaluate::run_episodes_on(
+                b.clone(),
+                &trained,
+                &task,
+                &args.task_args,
+                args.seed,
+                args.episodes,
+            )?,
+        };
         rows.extend(summaries.into_iter().map(|s| row_of(&task, s)));
     }
     print_report(args, rows);
