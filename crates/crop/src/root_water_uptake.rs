@@ -26,6 +26,38 @@ impl RootParams {
     }
 }
 
+/// A count of consecutive days (ROOTWU's TSS memory), kept as DSSAT's real (`f64`) or as a
+/// compact integer (`u16`, saturating) in the simulation state; both count the same days.
+pub trait DayCount: Copy {
+    fn reset(&mut self);
+    fn add_day(&mut self);
+    fn days(self) -> f64;
+}
+
+impl DayCount for f64 {
+    fn reset(&mut self) {
+        *self = 0.0;
+    }
+    fn add_day(&mut self) {
+        *self += 1.0;
+    }
+    fn days(self) -> f64 {
+        self
+    }
+}
+
+impl DayCount for u16 {
+    fn reset(&mut self) {
+        *self = 0;
+    }
+    fn add_day(&mut self) {
+        *self = self.saturating_add(1);
+    }
+    fn days(self) -> f64 {
+        f64::from(self)
+    }
+}
+
 /// Potential uptake per layer, mm/day (ROOTWU): per unit root length
 /// 1.32e-3 exp(min(SWCON2 (SW - LL), 40)) / (7.01 - ln RLV) with SWCON2 = 120 - 250 LL
 /// (45 when LL > 0.30), capped at RWUMX and reduced after more than 2 days with less than
@@ -34,7 +66,7 @@ pub fn potential_uptake(
     layers: &SoilLayers,
     sw: &[f64; MAX_LAYERS],
     rlv_cm_cm3: &[f64; MAX_LAYERS],
-    saturated_days: &mut [f64; MAX_LAYERS],
+    saturated_days: &mut [impl DayCount; MAX_LAYERS],
     params: &RootParams,
 ) -> [f64; MAX_LAYERS] {
     const SWCON1: f64 = 1.32e-3;
@@ -58,11 +90,11 @@ pub fn potential_uptake(
         let per_root = SWCON1 * (swcon2 * (sw[l] - layers.ll[l])).min(40.0).exp() / denominator;
         // Aeration: days with air-filled porosity below PORMIN.
         if layers.sat[l] - sw[l] >= params.pormin || params.pormin < 1e-6 {
-            saturated_days[l] = 0.0;
+            saturated_days[l].reset();
         } else {
-            saturated_days[l] += 1.0;
+            saturated_days[l].add_day();
         }
-        let excess_factor = if saturated_days[l] > 2.0 {
+        let excess_factor = if saturated_days[l].days() > 2.0 {
             ((layers.sat[l] - sw[l]) / params.pormin).clamp(0.0, 1.0)
         } else {
             1.0

@@ -264,7 +264,8 @@ const DEFAULT_AMP_C: f64 = 5.0;
 /// Everything that does not change during a run (shared between clones).
 #[derive(Debug)]
 struct Setup {
-    config: SimConfig,
+    /// The caller's configuration, shared (not copied).
+    config: Arc<SimConfig>,
     species: Species,
     layers: SoilLayers,
     /// Static per-layer terms of the soil processes.
@@ -297,8 +298,9 @@ struct Totals {
 pub struct Simulation {
     setup: Arc<Setup>,
     weather: Arc<WeatherSeries>,
-    /// The next day to simulate.
+    /// The next day to simulate, and its index in the (consecutive) weather days.
     next_date: Date,
+    next_index: u32,
     water: SoilWater,
     temperature: SoilTemperature,
     nitrogen: SoilNitrogen,
@@ -362,8 +364,10 @@ impl Simulation {
         let nitrogen = SoilNitrogen::new(&layers, &m.initial_layers, m.initial_root_residue_kg_ha);
         let co2_ppm = config.co2_ppm.unwrap_or_else(|| mauna_loa_ppm(start.year));
         let state = initial_state(start, m.plant_date, &layers, &water, &nitrogen);
+        // The weather covers the start (checked above) and its days are consecutive.
+        let next_index = weather.first_date().days_until(start) as u32;
         let setup = Setup {
-            config: (*config).clone(),
+            config: Arc::clone(&config),
             species: Species::mzcer048(),
             consts: SoilConstants::new(&layers),
             solar: solar_year(lat_deg),
@@ -379,6 +383,7 @@ impl Simulation {
             setup: Arc::new(setup),
             weather,
             next_date: start,
+            next_index,
             water,
             temperature,
             nitrogen,
@@ -398,7 +403,7 @@ impl Simulation {
             return &self.state;
         }
         let date = self.next_date;
-        let Some(weather) = self.weather.get(date).copied() else {
+        let Some(weather) = self.weather.days().get(self.next_index as usize).copied() else {
             self.status = SeasonStatus::WeatherEnded;
             return &self.state;
         };
@@ -500,6 +505,7 @@ impl Simulation {
 
         self.fill_state(&weather, dap, &fluxes, &et, &nday);
         self.next_date = date.succ();
+        self.next_index += 1;
         self.status = self.status_after_day();
         &self.state
     }
@@ -680,7 +686,7 @@ impl Simulation {
         if m.start_date.days_until(self.next_date) >= MAX_SEASON_DAYS {
             return SeasonStatus::Truncated;
         }
-        if self.weather.get(self.next_date).is_none() {
+        if self.weather.days().get(self.next_index as usize).is_none() {
             return SeasonStatus::WeatherEnded;
         }
         SeasonStatus::Running

@@ -277,6 +277,15 @@ impl SoilNitrogen {
     }
 
     fn add_pending_fertilizer(&mut self, n: usize, d: &mut Deltas, day: &mut NitrogenDay) {
+        // Most days nothing is pending: adding the zeros would change nothing.
+        let pending = [
+            &self.pending_no3_kg_ha,
+            &self.pending_nh4_kg_ha,
+            &self.pending_urea_kg_ha,
+        ];
+        if pending.iter().all(|p| p.iter().all(|&x| x == 0.0)) {
+            return;
+        }
         let mut urea_added = false;
         for l in 0..n {
             d.no3[l] += self.pending_no3_kg_ha[l];

@@ -126,7 +126,7 @@ pub struct SoilWater {
     /// True between `infiltrate_and_drain` and `evapotranspire` of the same day.
     pub(crate) drained_today: bool,
     /// Days each layer has been near saturation (ROOTWU TSS).
-    pub(crate) saturated_days: [f64; MAX_LAYERS],
+    pub(crate) saturated_days: [u16; MAX_LAYERS],
 }
 
 impl SoilWater {
@@ -162,7 +162,7 @@ impl SoilWater {
             stages_initialized: false,
             sw_start: sw,
             drained_today: false,
-            saturated_days: [0.0; MAX_LAYERS],
+            saturated_days: [0; MAX_LAYERS],
         }
     }
 
