@@ -86,6 +86,12 @@ impl<E: Env + Clone> VecEnv<E> {
         })
     }
 
+    /// Whether all envs fit in one rayon task: then they are stepped on the calling thread,
+    /// which saves handing one task to the pool and waiting for it at every step.
+    fn sequential(&self) -> bool {
+        self.envs.len() <= self.min_chunk
+    }
+
     pub fn num_envs(&self) -> usize {
         self.envs.len()
     }
@@ -119,18 +125,27 @@ impl<E: Env + Clone> VecEnv<E> {
         self.base_seed = base_seed;
         let dim = self.dim;
         let min = self.min_chunk;
-        self.envs
-            .par_iter_mut()
-            .zip(self.obs.par_chunks_mut(dim))
-            .enumerate()
-            .with_min_len(min)
-            .try_for_each(|(i, (slot, obs))| {
-                slot.episodes = 0;
-                slot.env.reset_into(episode_seed(base_seed, i, 0), obs)?;
-                slot.episodes = 1;
-                slot.ready = true;
-                Ok(())
-            })?;
+        let reset = |(i, (slot, obs)): (usize, (&mut Slot<E>, &mut [f32]))| {
+            slot.episodes = 0;
+            slot.env.reset_into(episode_seed(base_seed, i, 0), obs)?;
+            slot.episodes = 1;
+            slot.ready = true;
+            Ok(())
+        };
+        if self.sequential() {
+            self.envs
+                .iter_mut()
+                .zip(self.obs.chunks_mut(dim))
+                .enumerate()
+                .try_for_each(reset)?;
+        } else {
+            self.envs
+                .par_iter_mut()
+                .zip(self.obs.par_chunks_mut(dim))
+                .enumerate()
+                .with_min_len(min)
+                .try_for_each(reset)?;
+        }
         Ok(&self.obs)
     }
 
@@ -145,32 +160,62 @@ impl<E: Env + Clone> VecEnv<E> {
         let dim = self.dim;
         let base = self.base_seed;
         let min = self.min_chunk;
-        self.envs
-            .par_iter_mut()
-            .zip(self.obs.par_chunks_mut(dim))
-            .zip(self.final_obs.par_chunks_mut(dim))
-            .zip(self.rewards.par_iter_mut())
-            .zip(self.terminated.par_iter_mut())
-            .zip(self.truncated.par_iter_mut())
-            .zip(actions.par_iter())
-            .enumerate()
-            .with_min_len(min)
-            .try_for_each(|(i, ((((((slot, obs), fin), r), term), trunc), a))| {
-                if !slot.ready {
-                    return Err(EnvError::NotReset);
-                }
-                let core: StepCore = slot.env.step_into(*a, obs)?;
-                *r = core.reward;
-                *term = core.terminated;
-                *trunc = core.truncated;
-                if core.done() {
-                    fin.copy_from_slice(obs);
-                    let seed = episode_seed(base, i, slot.episodes);
-                    slot.env.reset_into(seed, obs)?;
-                    slot.episodes += 1;
-                }
-                Ok(())
-            })?;
+        type Item<'a, E> = (
+            usize,
+            (
+                (
+                    (
+                        (
+                            ((&'a mut Slot<E>, &'a mut [f32]), &'a mut [f32]),
+                            &'a mut f64,
+                        ),
+                        &'a mut bool,
+                    ),
+                    &'a mut bool,
+                ),
+                &'a Action,
+            ),
+        );
+        let step_one = |(i, ((((((slot, obs), fin), r), term), trunc), a)): Item<'_, E>| {
+            if !slot.ready {
+                return Err(EnvError::NotReset);
+            }
+            let core: StepCore = slot.env.step_into(*a, obs)?;
+            *r = core.reward;
+            *term = core.terminated;
+            *trunc = core.truncated;
+            if core.done() {
+                fin.copy_from_slice(obs);
+                let seed = episode_seed(base, i, slot.episodes);
+                slot.env.reset_into(seed, obs)?;
+                slot.episodes += 1;
+            }
+            Ok(())
+        };
+        if self.sequential() {
+            self.envs
+                .iter_mut()
+                .zip(self.obs.chunks_mut(dim))
+                .zip(self.final_obs.chunks_mut(dim))
+                .zip(self.rewards.iter_mut())
+                .zip(self.terminated.iter_mut())
+                .zip(self.truncated.iter_mut())
+                .zip(actions.iter())
+                .enumerate()
+                .try_for_each(step_one)?;
+        } else {
+            self.envs
+                .par_iter_mut()
+                .zip(self.obs.par_chunks_mut(dim))
+                .zip(self.final_obs.par_chunks_mut(dim))
+                .zip(self.rewards.par_iter_mut())
+                .zip(self.terminated.par_iter_mut())
+                .zip(self.truncated.par_iter_mut())
+                .zip(actions.par_iter())
+                .enumerate()
+                .with_min_len(min)
+                .try_for_each(step_one)?;
+        }
         Ok(VecStep {
             obs: &self.obs,
             rewards: &self.rewards,
