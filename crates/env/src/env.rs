@@ -24,7 +24,8 @@ use crate::model::{Backend, CropModel, NativeBackend};
 use crate::observation::{self, ObsField, ObservationSpace};
 use crate::reward::RewardWeights;
 use crate::task::Task;
-use cropcrl_crop::{DailyState, SeasonResult, SeasonStatus};
+use cropcrl_crop::{DailyState, SeasonResult, SeasonStatus, SimConfig};
+use cropcrl_weather::WeatherSeries;
 use std::sync::Arc;
 
 /// Agent days after which a season that has not matured is truncated.
@@ -159,6 +160,19 @@ pub struct CropEnv<B: Backend = NativeBackend> {
     action_space: ActionSpace,
     model: Option<B::Model>,
     episode: Episode,
+    /// The model at planting of the last episode's inputs. A task of fixed years hands out the
+    /// same `config` and `weather` every episode of a year, and the pre-plant days take no
+    /// decision, so that model is cloned instead of simulating those days again.
+    at_planting: Option<AtPlanting<B::Model>>,
+}
+
+/// A model at planting and the inputs it was started from (kept alive, so that pointer
+/// equality means the same inputs).
+#[derive(Clone)]
+struct AtPlanting<M> {
+    config: Arc<SimConfig>,
+    weather: Arc<WeatherSeries>,
+    model: M,
 }
 
 impl CropEnv<NativeBackend> {
@@ -199,6 +213,7 @@ impl<B: Backend> CropEnv<B> {
             action_space: config.action,
             model: None,
             episode: Episode::default(),
+            at_planting: None,
         })
     }
 
@@ -213,6 +228,34 @@ impl<B: Backend> CropEnv<B> {
     /// The running model (after `reset`).
     pub fn model(&self) -> Option<&B::Model> {
         self.model.as_ref()
+    }
+
+    /// Start the season and simulate the pre-plant days without decisions (the agent acts
+    /// from planting on).
+    fn start_to_planting(
+        &self,
+        seed: u64,
+        config: &Arc<SimConfig>,
+        weather: &Arc<WeatherSeries>,
+    ) -> Result<B::Model, EnvError> {
+        let pre_plant_days = config
+            .management
+            .start_date
+            .days_until(config.management.plant_date);
+        let mut model = self.backend.start(config.clone(), weather.clone())?;
+        for _ in 0..pre_plant_days {
+            if model.is_done() {
+                break;
+            }
+            model.step(0.0)?;
+        }
+        if model.is_done() {
+            return Err(EnvError::Simulator(format!(
+                "the season of seed {seed} ended ({}) before planting",
+                model.status().as_str()
+            )));
+        }
+        Ok(model)
     }
 
     fn check_len(&self, obs: &[f32]) -> Result<(), EnvError> {
@@ -238,24 +281,23 @@ impl<B: Backend> Env for CropEnv<B> {
     fn reset_into(&mut self, seed: u64, obs: &mut [f32]) -> Result<(), EnvError> {
         self.check_len(obs)?;
         let (config, weather) = self.task.episode(seed)?;
-        let pre_plant_days = config
-            .management
-            .start_date
-            .days_until(config.management.plant_date);
-        let mut model = self.backend.start(config, weather)?;
-        // Pre-plant days: simulated without decisions (the agent acts from planting on).
-        for _ in 0..pre_plant_days {
-            if model.is_done() {
-                break;
+        let model = match &self.at_planting {
+            Some(p) if Arc::ptr_eq(&p.config, &config) && Arc::ptr_eq(&p.weather, &weather) => {
+                p.model.clone()
             }
-            model.step(0.0)?;
-        }
-        if model.is_done() {
-            return Err(EnvError::Simulator(format!(
-                "the season of seed {seed} ended ({}) before planting",
-                model.status().as_str()
-            )));
-        }
+            _ => {
+                // Worth keeping only when the task holds these inputs too (fixed years); a
+                // fresh generated year per episode is never handed out again.
+                let shared = Arc::strong_count(&config) > 1 && Arc::strong_count(&weather) > 1;
+                let model = self.start_to_planting(seed, &config, &weather)?;
+                self.at_planting = shared.then(|| AtPlanting {
+                    config,
+                    weather,
+                    model: model.clone(),
+                });
+                model
+            }
+        };
         observation::observe(&self.fields, model.state(), obs);
         self.model = Some(model);
         self.episode = Episode {
@@ -324,5 +366,55 @@ impl<B: Backend> Env for CropEnv<B> {
             result,
             state,
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Observations, rewards and end flags of one episode with a dose at planting.
+    fn episode(env: &mut CropEnv, seed: u64) -> Vec<(Vec<f32>, f64, bool, bool)> {
+        let (obs, _) = env.reset(seed).unwrap();
+        let mut out = vec![(obs, 0.0, false, false)];
+        for day in 0.. {
+            let a = Action::Discrete(if day == 0 { 15 } else { 0 });
+            let s = env.step(a).unwrap();
+            let done = s.terminated || s.truncated;
+            out.push((s.obs, s.reward, s.terminated, s.truncated));
+            if done {
+                break;
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn reused_planting_state_gives_the_episode_of_a_fresh_env() {
+        let year = cropcrl_weather::wgen::generate(
+            &cropcrl_weather::wgen::WgenParams::ames(),
+            &cropcrl_weather::Site::ames(),
+            2001,
+            1,
+            3,
+        );
+        let task = Arc::new(Task::years("fixed", vec![year], None, Default::default()).unwrap());
+        let mut reused = CropEnv::native(task.clone(), &EnvConfig::default()).unwrap();
+        let first = episode(&mut reused, 1);
+        assert!(reused.at_planting.is_some());
+        // The second episode starts from the kept planting state ...
+        let second = episode(&mut reused, 2);
+        // ... and is the episode a fresh env simulates from the start.
+        let mut fresh = CropEnv::native(task, &EnvConfig::default()).unwrap();
+        assert_eq!(second, episode(&mut fresh, 2));
+        assert_eq!(first, second);
+        assert!(first.len() > 100);
+    }
+
+    #[test]
+    fn generated_years_are_not_kept() {
+        let mut env = CropEnv::native(Arc::new(Task::ames_wgen()), &EnvConfig::default()).unwrap();
+        env.reset(4).unwrap();
+        assert!(env.at_planting.is_none());
     }
 }
