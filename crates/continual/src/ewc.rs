@@ -280,8 +280,14 @@ pub fn dqn_fisher(
             } else {
                 None
             };
+            // the agent's reward scaling, where it has one (rewards enter its targets scaled)
+            let scale = serde_json::to_value(cfg)
+                .ok()
+                .and_then(|v| v.get("reward_scale").and_then(|s| s.as_f64()))
+                .unwrap_or(1.0) as f32;
+            let rewards: Vec<f32> = samples.rewards.iter().map(|r| r * scale).collect();
             let y = td_targets(
-                &samples.rewards,
+                &rewards,
                 &samples.terminated,
                 &q_next,
                 q_next_online.as_deref(),

@@ -14,6 +14,8 @@ use rand_chacha::ChaCha8Rng;
 
 pub const STATES: usize = 4;
 pub const LENGTH: usize = 8;
+/// The task cue: small, so that ignoring it is the easy way to fit task 1 alone.
+pub const FLAG: f32 = 0.25;
 
 #[derive(Clone, Debug)]
 pub struct FlagBandit {
@@ -33,7 +35,7 @@ impl FlagBandit {
     fn obs(&self) -> Vec<f32> {
         let mut o = vec![0.0; STATES + 1];
         o[self.state] = 1.0;
-        o[STATES] = self.task as f32;
+        o[STATES] = FLAG * self.task as f32;
         o
     }
     fn answer(&self) -> usize {
@@ -92,8 +94,24 @@ pub fn net(outputs: usize) -> NetConfig {
     }
 }
 
+/// `value` with the agents' optional remedies (reward scaling, exploration prior, n-step
+/// returns) switched off where the agent has them: the toy needs plain DQN and PPO.
+fn plain<T: serde::Serialize + serde::de::DeserializeOwned>(value: T) -> T {
+    let mut v = serde_json::to_value(value).unwrap();
+    for (key, plain) in [
+        ("reward_scale", serde_json::json!(1.0)),
+        ("explore_default_prob", serde_json::json!(0.0)),
+        ("n_step", serde_json::json!(1)),
+    ] {
+        if let Some(slot) = v.get_mut(key) {
+            *slot = plain;
+        }
+    }
+    serde_json::from_value(v).unwrap()
+}
+
 pub fn dqn_config(seed: u64) -> DqnConfig {
-    let mut c = DqnConfig::paper(STATES + 1, STATES);
+    let mut c = plain(DqnConfig::paper(STATES + 1, STATES));
     c.net = net(STATES);
     c.gamma = 0.0;
     c.adam = AdamConfig::with_lr(3e-3);
@@ -103,14 +121,14 @@ pub fn dqn_config(seed: u64) -> DqnConfig {
     c.train_freq = 2;
     c.target_update_interval = 100;
     c.eps_decay_steps = 800;
-    c.eps_end = 0.3;
+    c.eps_end = 0.1;
     c.seed = seed;
     c.threads = 1;
     c
 }
 
 pub fn ppo_config(seed: u64) -> PpoConfig {
-    let mut c = PpoConfig::paper(STATES + 1, STATES);
+    let mut c = plain(PpoConfig::paper(STATES + 1, STATES));
     c.actor = net(STATES);
     c.critic = net(1);
     c.gamma = 0.0;

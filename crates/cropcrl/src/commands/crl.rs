@@ -57,9 +57,9 @@ pub struct CrlArgs {
     /// The tasks, comma-separated (see above).
     #[arg(long, required_unless_present = "resume")]
     pub tasks: Option<String>,
-    /// Training episodes per task, comma-separated; the last value repeats.
-    #[arg(long, default_value = "6000,3000")]
-    pub episodes: String,
+    /// Training episodes per task, comma-separated; the last value repeats [default: 6000,3000].
+    #[arg(long)]
+    pub episodes: Option<String>,
     /// Base weather year of scenario tasks (t+2, p-35, t+2;p-35).
     #[arg(long)]
     pub base: Option<PathBuf>,
@@ -269,7 +269,13 @@ fn fresh_config(args: &CrlArgs) -> Result<CrlConfig> {
     let method = args.method.context("--method is required")?;
     let list = args.tasks.as_deref().context("--tasks is required")?;
     let tasks = resolve_tasks(list, args.base.as_deref(), args.data_dir.as_deref(), t)?;
-    let episodes = episode_budgets(&args.episodes, tasks.len())?;
+    let episodes = match &args.episodes {
+        Some(text) => episode_budgets(text, tasks.len())?,
+        // the paper's budgets: 6000 episodes for the first task, 3000 for each later one
+        None => (0..tasks.len())
+            .map(|i| if i == 0 { 6000 } else { 3000 })
+            .collect(),
+    };
     let optima = args
         .optima
         .as_deref()
@@ -366,7 +372,7 @@ fn resumed_config(args: &CrlArgs) -> Result<CrlConfig> {
     }
     if let Some(list) = &args.tasks {
         let names: Vec<&str> = config.tasks.iter().map(|t| t.name.as_str()).collect();
-        let given: Vec<&str> = list.split(',').map(str::trim).collect();
+        let given: Vec<String> = list.split(',').map(|t| task_name(t.trim())).collect();
         if given != names {
             bail!(
                 "--tasks {list} differs from the run's {}; leave it out with --resume",
@@ -424,6 +430,7 @@ pub fn resolve_tasks(
             bail!("--tasks {list:?}: empty task");
         }
         let canonical = |p: &Path| std::fs::canonicalize(p).unwrap_or_else(|_| p.to_path_buf());
+        let name = task_name(item);
         let (weather, scenario) = if item.len() == 4 && item.bytes().all(|b| b.is_ascii_digit()) {
             let dir = data_dir.with_context(|| {
                 format!("task {item}: a year needs --data-dir (the folder of its .WTH file)")
@@ -459,12 +466,19 @@ pub fn resolve_tasks(
         };
         // fail now, naming the task, rather than after hours of training
         build_tasks(&task).with_context(|| format!("task {item}"))?;
-        out.push(TaskSpec {
-            name: item.to_string(),
-            task,
-        });
+        out.push(TaskSpec { name, task });
     }
     Ok(out)
+}
+
+/// A task's name: the stem of a weather file (IUAF8201), else the task as written
+/// (1982, t+2;p-35).
+fn task_name(item: &str) -> String {
+    let path = Path::new(item);
+    match path.file_stem() {
+        Some(stem) if path.is_file() => stem.to_string_lossy().into_owned(),
+        _ => item.to_string(),
+    }
 }
 
 /// The weather file of `year` in `dir`: the one .WTH file whose name ends in YY01
@@ -720,7 +734,7 @@ mod tests {
         .unwrap()
         .crl;
         assert_eq!(a.method, Some(Method::CrlEq));
-        assert_eq!(a.episodes, "6000,3000");
+        assert_eq!(a.episodes, None);
         let e = Cli::try_parse_from(["crl", "--method", "crl-zz", "--tasks", "x", "--out", "o"])
             .err()
             .unwrap()
