@@ -31,22 +31,41 @@ fn main() {
         terminated: (0..n).map(|i| (i % 150 == 149) as u8 as f32).collect(),
     };
     for objective in [
+        DqnFisherObjective::QValue,
         DqnFisherObjective::TdLoss,
         DqnFisherObjective::GreedyLogSoftmax,
         DqnFisherObjective::TakenLogSoftmax,
     ] {
-        let t = Instant::now();
+        let (t, cpu) = (Instant::now(), cpu_s());
         dqn_fisher(&dqn, &batch, objective).unwrap();
-        println!(
-            "fisher_dqn_{objective:?}_{n} {:.3} s",
-            t.elapsed().as_secs_f64()
-        );
+        report(&format!("fisher_dqn_{objective:?}_{n}"), t, cpu);
     }
     let ppo = PpoAgent::new(PpoConfig::paper(obs, actions), &Device::Cpu).unwrap();
-    let t = Instant::now();
+    let (t, cpu) = (Instant::now(), cpu_s());
     ppo_fisher(&ppo, &batch).unwrap();
+    report(&format!("fisher_ppo_actor_critic_{n}"), t, cpu);
+}
+
+/// Wall seconds, and CPU seconds of this process (less inflated by a busy machine).
+fn report(name: &str, wall: Instant, cpu: f64) {
     println!(
-        "fisher_ppo_actor_critic_{n} {:.3} s",
-        t.elapsed().as_secs_f64()
+        "{name} {:.3} s (cpu {:.3} s)",
+        wall.elapsed().as_secs_f64(),
+        cpu_s() - cpu
     );
+}
+
+/// User + system CPU seconds of this process (Linux /proc; 0 elsewhere).
+fn cpu_s() -> f64 {
+    let stat = std::fs::read_to_string("/proc/self/stat").unwrap_or_default();
+    // after "(command)": state is field 0, utime 11, stime 12, in clock ticks (100 per second)
+    let after = stat.rsplit(')').next().unwrap_or("");
+    let fields: Vec<&str> = after.split_whitespace().collect();
+    let ticks = |i: usize| {
+        fields
+            .get(i)
+            .and_then(|v| v.parse::<f64>().ok())
+            .unwrap_or(0.0)
+    };
+    (ticks(11) + ticks(12)) / 100.0
 }
