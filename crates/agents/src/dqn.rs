@@ -61,12 +61,59 @@ pub struct DqnConfig {
     /// Global gradient-norm clip (default 10, as SB3); `None` = no clipping.
     pub max_grad_norm: Option<f64>,
     pub seed: u64,
+    /// Rewards are multiplied by this in the TD targets (reward scaling, as in Mnih et al.
+    /// 2015's reward clipping and Henderson et al. 2018): a positive factor leaves the greedy
+    /// policy unchanged but keeps TD errors near the Huber threshold of 1. Default 1 (none).
+    #[serde(default = "one")]
+    pub reward_scale: f64,
+    /// Exploration prior (Rosman & Ramamoorthy 2012, "action priors"): a random epsilon action
+    /// is `explore_default_action` with this probability, otherwise uniform over all actions.
+    /// Default 0 (plain uniform epsilon-greedy).
+    #[serde(default)]
+    pub explore_default_prob: f64,
+    #[serde(default)]
+    pub explore_default_action: usize,
+    /// Steps of the TD return (1 = one-step DQN; n > 1: n-step returns as in Rainbow,
+    /// see `dqn/nstep.rs`).
+    #[serde(default = "one_step")]
+    pub n_step: usize,
+}
+
+fn one_step() -> usize {
+    1
+}
+
+fn one() -> f64 {
+    1.0
 }
 
 impl DqnConfig {
-    /// The paper's settings (Adam lr 1e-5, batch 640, GRU 64 -> 64 -> actions) and the
-    /// documented defaults above for the rest.
+    /// The defaults of `cropcrl train`: the paper's network (GRU 64 -> 64 -> actions), batch
+    /// 640 and 75 000-transition memory pool, with documented remedies that make it learn the
+    /// maize task (a harvest reward of ~700 after ~155 daily decisions) within the paper's
+    /// 6000-episode budget, where [`DqnConfig::paper_exact`] learns "apply nothing":
+    /// - `reward_scale` 0.01: TD errors of order 1, inside the Huber loss's quadratic zone
+    ///   (unscaled, every error is clipped to slope 1 and values of ~700 take ages to fit);
+    /// - Adam lr 1e-4 (SB3's DQN default) instead of the paper's 1e-5;
+    /// - `explore_default_prob` 0.9 towards action 0 ("apply nothing"): uniform epsilon
+    ///   actions would apply ~100 kg/ha on nearly every day (~15 000 kg/ha a season) and teach
+    ///   only saturated-N states;
+    /// - `n_step` 5: the harvest reward reaches early decisions five times faster.
     pub fn paper(obs_dim: usize, num_actions: usize) -> Self {
+        DqnConfig {
+            adam: AdamConfig::with_lr(1e-4),
+            reward_scale: 0.01,
+            explore_default_prob: 0.9,
+            explore_default_action: 0,
+            n_step: 5,
+            ..Self::paper_exact(obs_dim, num_actions)
+        }
+    }
+
+    /// The paper's stated settings (Adam lr 1e-5, batch 640, GRU 64 -> 64 -> actions) and
+    /// the documented defaults above for the rest, without reward scaling, with uniform
+    /// exploration and one-step targets (`cropcrl train --preset paper`).
+    pub fn paper_exact(obs_dim: usize, num_actions: usize) -> Self {
         DqnConfig {
             net: NetConfig::paper(obs_dim, num_actions),
             backend: GruBackend::Fused,
@@ -87,6 +134,10 @@ impl DqnConfig {
             double_dqn: false,
             max_grad_norm: Some(10.0),
             seed: 0,
+            reward_scale: 1.0,
+            explore_default_prob: 0.0,
+            explore_default_action: 0,
+            n_step: 1,
         }
     }
 
@@ -111,12 +162,32 @@ impl DqnConfig {
             ("train_freq", self.train_freq),
             ("target_update_interval", self.target_update_interval),
             ("threads", self.threads as u64),
+            ("n_step", self.n_step as u64),
         ] {
             if v == 0 {
                 return Err(AgentError::config(field, "must be at least 1"));
             }
         }
-        for (field, e) in [("eps_start", self.eps_start), ("eps_end", self.eps_end)] {
+        if !(self.reward_scale.is_finite() && self.reward_scale > 0.0) {
+            return Err(AgentError::config(
+                "reward_scale",
+                format!("must be a finite number > 0, got {}", self.reward_scale),
+            ));
+        }
+        if self.explore_default_action >= self.net.outputs {
+            return Err(AgentError::config(
+                "explore_default_action",
+                format!(
+                    "must be an action below {}, got {}",
+                    self.net.outputs, self.explore_default_action
+                ),
+            ));
+        }
+        for (field, e) in [
+            ("eps_start", self.eps_start),
+            ("eps_end", self.eps_end),
+            ("explore_default_prob", self.explore_default_prob),
+        ] {
             if !(0.0..=1.0).contains(&e) {
                 return Err(AgentError::config(
                     field,
@@ -153,6 +224,8 @@ pub struct DqnAgent {
     device: Device,
     /// Continual-learning hook (extra gradient, batch composition); not checkpointed.
     hook: Option<Box<dyn UpdateHook>>,
+    /// Decisions waiting for their n-step return (n_step > 1); emptied at each segment start.
+    nstep: nstep::NStepQueue,
 }
 
 /// TD targets y = r + γ (1 - terminated) Q_target(o', a'), with a' = argmax Q_target (DQN) or
@@ -217,6 +290,7 @@ impl DqnAgent {
         let adam = Adam::new(cfg.adam.clone(), &[online.params()])?;
         let replay = ReplayBuffer::new(cfg.buffer_size, cfg.net.window_size())?;
         let rng = ChaCha8Rng::seed_from_u64(segment_seed(cfg.seed, u64::MAX));
+        let (n_step, gamma) = (cfg.n_step, cfg.gamma);
         Ok(DqnAgent {
             cfg,
             online,
@@ -230,6 +304,7 @@ impl DqnAgent {
             },
             device: device.clone(),
             hook: None,
+            nstep: nstep::NStepQueue::new(n_step, gamma),
         })
     }
 
@@ -292,10 +367,20 @@ impl DqnAgent {
         let mut actions = self.greedy(windows, n)?;
         for a in actions.iter_mut() {
             if self.rng.random::<f64>() < eps {
-                *a = self.rng.random_range(0..self.cfg.net.outputs);
+                *a = self.random_action();
             }
         }
         Ok(actions)
+    }
+
+    /// An exploratory action: the default action with probability `explore_default_prob`,
+    /// otherwise uniform. With the prior off, the RNG is drawn exactly as before.
+    fn random_action(&mut self) -> usize {
+        let c = &self.cfg;
+        if c.explore_default_prob > 0.0 && self.rng.random::<f64>() < c.explore_default_prob {
+            return c.explore_default_action;
+        }
+        self.rng.random_range(0..self.cfg.net.outputs)
     }
 
     /// Stores the transitions of one vector step, then trains and updates the target as due.
@@ -308,13 +393,26 @@ impl DqnAgent {
         }
         for i in 0..n {
             // terminated: no bootstrap; truncated: bootstrap from the true next window
-            self.replay.push(
-                &windows[i * w..(i + 1) * w],
-                actions[i],
-                step.rewards[i],
-                &step.next_windows[i * w..(i + 1) * w],
-                step.terminated[i],
-            )?;
+            if self.cfg.n_step > 1 {
+                self.nstep.push(
+                    i,
+                    &windows[i * w..(i + 1) * w],
+                    actions[i],
+                    step.rewards[i],
+                    &step.next_windows[i * w..(i + 1) * w],
+                    step.terminated[i],
+                    step.truncated[i],
+                    &mut self.replay,
+                )?;
+            } else {
+                self.replay.push(
+                    &windows[i * w..(i + 1) * w],
+                    actions[i],
+                    step.rewards[i],
+                    &step.next_windows[i * w..(i + 1) * w],
+                    step.terminated[i],
+                )?;
+            }
             self.counters.transitions += 1;
             self.maybe_train()?;
         }
@@ -325,6 +423,7 @@ impl DqnAgent {
         let c = &self.counters;
         if c.transitions >= self.cfg.learning_starts
             && c.transitions.is_multiple_of(self.cfg.train_freq)
+            && !self.replay.is_empty()
         {
             for _ in 0..self.cfg.gradient_steps {
                 self.train_step()?;
@@ -380,13 +479,22 @@ impl DqnAgent {
         } else {
             None
         };
+        let scaled: Vec<f32>;
+        let rewards = if self.cfg.reward_scale == 1.0 {
+            &batch.rewards
+        } else {
+            let k = self.cfg.reward_scale as f32;
+            scaled = batch.rewards.iter().map(|r| r * k).collect();
+            &scaled
+        };
         let y = td_targets(
-            &batch.rewards,
+            rewards,
             &batch.terminated,
             &q_next_t,
             q_next_o.as_deref(),
             a_n,
-            self.cfg.gamma,
+            // n-step transitions bootstrap n steps on
+            self.cfg.gamma.powi(self.cfg.n_step as i32),
         );
         let net = &self.cfg.net;
         let x = Tensor::from_slice(
@@ -455,6 +563,7 @@ impl DqnAgent {
         let n = env.num_envs();
         let seed = segment_seed(self.cfg.seed, self.counters.segments);
         self.counters.segments += 1;
+        self.nstep.clear();
         let mut windows = env.reset(seed).map_err(AgentError::Env)?;
         let mut tracker = EpisodeTracker::new(n);
         let mut done = 0;
@@ -535,6 +644,8 @@ impl DqnAgent {
         Ok(agent)
     }
 }
+
+mod nstep;
 
 #[cfg(test)]
 mod tests;

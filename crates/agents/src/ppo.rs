@@ -45,12 +45,32 @@ pub struct PpoConfig {
     pub normalize_advantage: bool,
     pub adam: AdamConfig,
     pub seed: u64,
+    /// Rewards are multiplied by this before GAE and the value targets (reward scaling,
+    /// Engstrom et al. 2020; Henderson et al. 2018): a positive factor leaves the optimal
+    /// policy unchanged but keeps the critic's targets of order 1. Default 1 (none).
+    #[serde(default = "one")]
+    pub reward_scale: f64,
+}
+
+fn one() -> f64 {
+    1.0
 }
 
 impl PpoConfig {
-    /// GRU(64) + Linear(64) + ReLU actor and critic (paper), SB3 defaults otherwise
-    /// (lr 3e-4, 2048 steps, batch 64, 10 epochs, γ 0.99, λ 0.95, clip 0.2, vf 0.5, grad 0.5).
+    /// The defaults of `cropcrl train`: [`PpoConfig::paper_exact`] with the rewards scaled
+    /// by 0.01, so that the critic fits returns of order 1 instead of ~700 (whose value loss
+    /// would dominate the clipped gradient).
     pub fn paper(obs_dim: usize, num_actions: usize) -> Self {
+        PpoConfig {
+            reward_scale: 0.01,
+            ..Self::paper_exact(obs_dim, num_actions)
+        }
+    }
+
+    /// GRU(64) + Linear(64) + ReLU actor and critic (paper), SB3 defaults otherwise
+    /// (lr 3e-4, 2048 steps, batch 64, 10 epochs, γ 0.99, λ 0.95, clip 0.2, vf 0.5, grad 0.5),
+    /// no reward scaling (`cropcrl train --preset paper`).
+    pub fn paper_exact(obs_dim: usize, num_actions: usize) -> Self {
         PpoConfig {
             actor: NetConfig::paper(obs_dim, num_actions),
             critic: NetConfig::paper(obs_dim, 1),
@@ -69,6 +89,7 @@ impl PpoConfig {
             normalize_advantage: true,
             adam: AdamConfig::with_lr(3e-4),
             seed: 0,
+            reward_scale: 1.0,
         }
     }
 
@@ -97,6 +118,12 @@ impl PpoConfig {
                     format!("must be in [0, 1], got {v}"),
                 ));
             }
+        }
+        if !(self.reward_scale.is_finite() && self.reward_scale > 0.0) {
+            return Err(AgentError::config(
+                "reward_scale",
+                format!("must be a finite number > 0, got {}", self.reward_scale),
+            ));
         }
         if self.clip_range <= 0.0 {
             return Err(AgentError::config("clip_range", "must be > 0"));
@@ -323,7 +350,8 @@ impl PpoAgent {
                 let values = self.values(&windows, n)?;
                 let step = env.step(&actions).map_err(AgentError::Env)?;
                 check_step(&step, n, w)?;
-                let mut rewards = step.rewards.clone();
+                let scale = self.cfg.reward_scale as f32;
+                let mut rewards: Vec<f32> = step.rewards.iter().map(|r| r * scale).collect();
                 let trunc: Vec<usize> = (0..n)
                     .filter(|&i| step.truncated[i] && !step.terminated[i])
                     .collect();

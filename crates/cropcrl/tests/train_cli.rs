@@ -153,6 +153,9 @@ fn dqn_trains_resumes_exactly_and_its_policy_evaluates_and_simulates() {
         w(&b),
         "resumed weights differ from the uninterrupted run"
     );
+    // the learning curve is redrawn at each checkpoint
+    let png = std::fs::read(a.join("curve.png")).unwrap();
+    assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
     let last: Vec<&str> = log_a.lines().last().unwrap().split(',').collect();
     let loss: f64 = last[8].parse().unwrap();
     assert!(loss.is_finite(), "updates happened by episode 4: {last:?}");
@@ -292,4 +295,83 @@ fn bad_arguments_are_explained() {
     assert!(err.contains("not a training run directory"), "{err}");
     let err = failure(&["simulate", "--policy", dir.path().to_str().unwrap()]);
     assert!(err.contains("run.json"), "{err}");
+}
+
+#[test]
+fn defaults_learn_settings_the_paper_preset_is_exact_and_old_runs_still_load() {
+    let dir = tempfile::tempdir().unwrap();
+    let (d, p) = (dir.path().join("default"), dir.path().join("paper"));
+    train_dqn(&d, "1", &[]);
+    train_dqn(&p, "1", &["--preset", "paper"]);
+    let agent = |dir: &Path| -> Value {
+        serde_json::from_str::<Value>(&read(&dir.join("run.json"))).unwrap()["agent"].clone()
+    };
+    let (a, b) = (agent(&d), agent(&p));
+    assert_eq!(
+        (
+            &a["adam"]["lr"],
+            &a["reward_scale"],
+            &a["n_step"],
+            &a["explore_default_prob"]
+        ),
+        (
+            &Value::from(1e-4),
+            &Value::from(0.01),
+            &Value::from(5),
+            &Value::from(0.9)
+        )
+    );
+    assert_eq!(
+        (
+            &b["adam"]["lr"],
+            &b["reward_scale"],
+            &b["n_step"],
+            &b["explore_default_prob"]
+        ),
+        (
+            &Value::from(1e-5),
+            &Value::from(1.0),
+            &Value::from(1),
+            &Value::from(0.0)
+        )
+    );
+    // a run written before these options existed (no such fields) still evaluates
+    for file in ["run.json", "checkpoint/config.json"] {
+        let path = p.join(file);
+        let mut v: Value = serde_json::from_str(&read(&path)).unwrap();
+        let cfg = if file == "run.json" {
+            &mut v["agent"]
+        } else {
+            &mut v
+        };
+        let map = cfg.as_object_mut().unwrap();
+        for key in [
+            "reward_scale",
+            "n_step",
+            "explore_default_prob",
+            "explore_default_action",
+        ] {
+            assert!(map.remove(key).is_some(), "{file}: {key}");
+        }
+        std::fs::write(&path, serde_json::to_string(&v).unwrap()).unwrap();
+    }
+    ok(&[
+        "evaluate",
+        "--policy",
+        p.to_str().unwrap(),
+        "--weather",
+        WEATHER_1999,
+        "--fill-missing",
+        "--episodes",
+        "1",
+    ]);
+    ok(&[
+        "train",
+        "--quiet",
+        "--resume",
+        "--episodes",
+        "1",
+        "--out",
+        p.to_str().unwrap(),
+    ]);
 }

@@ -3,7 +3,7 @@ use crate::episode::evaluate;
 use crate::toy::{ConstantReward, Identity, MemoryCue, VecOf};
 
 fn small_cfg(obs_dim: usize, actions: usize, window_len: usize) -> DqnConfig {
-    let mut cfg = DqnConfig::paper(obs_dim, actions);
+    let mut cfg = DqnConfig::paper_exact(obs_dim, actions);
     cfg.net = NetConfig {
         obs_dim,
         window_len,
@@ -246,4 +246,101 @@ fn fused_and_candle_backends_give_the_same_update() {
         .map(|(a, b)| (a - b).abs())
         .fold(0.0, f32::max);
     assert!(worst < 1e-6, "weights differ by {worst}");
+}
+
+fn constant_reward_values(cfg: DqnConfig) -> Vec<f32> {
+    let mut agent = DqnAgent::new(cfg, &Device::Cpu).unwrap();
+    let mut env = VecOf::new(ConstantReward::new(5), 1, 1);
+    agent.train_episodes(&mut env, 600, |_| {}).unwrap();
+    agent.q_values(&[1.0], 1).unwrap()
+}
+
+#[test]
+fn reward_scale_scales_the_learned_values() {
+    let mut cfg = small_cfg(1, 2, 1);
+    cfg.gamma = 0.5;
+    cfg.loss = TdLoss::Mse;
+    cfg.reward_scale = 0.1;
+    // 0.1 * 1 / (1 - 0.5); the argmax of scaled values is the argmax of the unscaled ones
+    for v in constant_reward_values(cfg) {
+        assert!((v - 0.2).abs() < 0.01, "Q = {v}, expected 0.2");
+    }
+}
+
+#[test]
+fn n_step_targets_learn_the_same_values_through_truncation() {
+    let mut cfg = small_cfg(1, 2, 1);
+    cfg.gamma = 0.5;
+    cfg.loss = TdLoss::Mse;
+    cfg.n_step = 3;
+    // Q = 1 + 0.5 + 0.25 + 0.125 Q  =>  Q = 2, as with one-step targets
+    for v in constant_reward_values(cfg) {
+        assert!((v - 2.0).abs() < 0.1, "Q = {v}, expected 2");
+    }
+}
+
+#[test]
+fn n_step_agent_stores_discounted_sums() {
+    let mut cfg = small_cfg(1, 2, 1);
+    cfg.gamma = 0.5;
+    cfg.n_step = 2;
+    cfg.learning_starts = 1_000_000;
+    let mut agent = DqnAgent::new(cfg, &Device::Cpu).unwrap();
+    let mut env = VecOf::new(ConstantReward::new(5), 1, 1);
+    agent.train_episodes(&mut env, 1, |_| {}).unwrap();
+    // 5 steps, truncated: the decisions of steps 0..=3 have a full 2-step return
+    let b = agent.replay().latest(10);
+    assert_eq!(b.rewards, vec![1.5; 4]);
+    assert_eq!(b.terminated, vec![0.0; 4]);
+    assert_eq!(agent.counters().transitions, 5);
+}
+
+#[test]
+fn exploration_prior_picks_the_default_action_at_its_rate() {
+    let mut cfg = small_cfg(1, 21, 1);
+    cfg.eps_start = 1.0;
+    cfg.eps_end = 1.0;
+    cfg.explore_default_prob = 0.8;
+    cfg.explore_default_action = 0;
+    let mut agent = DqnAgent::new(cfg, &Device::Cpu).unwrap();
+    let n = 20_000;
+    let actions = agent.act(&vec![0.5; n], n).unwrap();
+    let zero = actions.iter().filter(|&&a| a == 0).count() as f64 / n as f64;
+    let top = actions.iter().filter(|&&a| a == 20).count() as f64 / n as f64;
+    // 0.8 + 0.2 / 21 and 0.2 / 21
+    assert!((zero - 0.8095).abs() < 0.01, "share of action 0: {zero}");
+    assert!((top - 0.0095).abs() < 0.004, "share of action 20: {top}");
+}
+
+#[test]
+fn configs_written_before_the_learning_options_still_load() {
+    let cfg = small_cfg(2, 3, 2);
+    let mut json = serde_json::to_value(&cfg).unwrap();
+    let map = json.as_object_mut().unwrap();
+    for key in [
+        "reward_scale",
+        "explore_default_prob",
+        "explore_default_action",
+        "n_step",
+    ] {
+        assert!(map.remove(key).is_some(), "{key}");
+    }
+    let old: DqnConfig = serde_json::from_value(json).unwrap();
+    assert_eq!(old.reward_scale, 1.0);
+    assert_eq!(old.explore_default_prob, 0.0);
+    assert_eq!(old.n_step, 1);
+    let mut bad = small_cfg(2, 3, 2);
+    bad.explore_default_action = 3;
+    assert!(bad
+        .validate()
+        .unwrap_err()
+        .to_string()
+        .contains("explore_default_action"));
+    bad.explore_default_action = 0;
+    bad.reward_scale = 0.0;
+    assert!(bad
+        .validate()
+        .unwrap_err()
+        .to_string()
+        .contains("reward_scale"));
 }

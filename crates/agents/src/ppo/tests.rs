@@ -3,7 +3,7 @@ use crate::episode::evaluate;
 use crate::toy::{Identity, MemoryCue, VecOf};
 
 fn small_cfg(obs_dim: usize, actions: usize, window_len: usize) -> PpoConfig {
-    let mut cfg = PpoConfig::paper(obs_dim, actions);
+    let mut cfg = PpoConfig::paper_exact(obs_dim, actions);
     let net = |outputs| NetConfig {
         obs_dim,
         window_len,
@@ -122,4 +122,38 @@ fn rejects_critic_with_several_outputs() {
     cfg.critic.outputs = 2;
     let err = PpoAgent::new(cfg, &Device::Cpu).err().unwrap().to_string();
     assert!(err.contains("critic.outputs"), "{err}");
+}
+
+#[test]
+fn reward_scale_scales_the_critic_values() {
+    // ConstantReward: reward 1 for 5 steps, then truncated (bootstrapped); with gamma 0.5 the
+    // value is 1 / (1 - 0.5) = 2 unscaled, 0.2 with the rewards scaled by 0.1
+    let mut cfg = small_cfg(1, 2, 1);
+    cfg.gamma = 0.5;
+    cfg.reward_scale = 0.1;
+    let mut agent = PpoAgent::new(cfg, &Device::Cpu).unwrap();
+    let mut env = VecOf::new(crate::toy::ConstantReward::new(5), 1, 1);
+    agent.train_episodes(&mut env, 400, |_| {}).unwrap();
+    let v = agent.values(&[1.0], 1).unwrap()[0];
+    assert!((v - 0.2).abs() < 0.03, "V = {v}, expected 0.2");
+}
+
+#[test]
+fn configs_without_reward_scale_still_load_and_bad_scales_are_refused() {
+    let cfg = small_cfg(2, 3, 2);
+    let mut json = serde_json::to_value(&cfg).unwrap();
+    assert!(json
+        .as_object_mut()
+        .unwrap()
+        .remove("reward_scale")
+        .is_some());
+    let old: PpoConfig = serde_json::from_value(json).unwrap();
+    assert_eq!(old.reward_scale, 1.0);
+    let mut bad = cfg;
+    bad.reward_scale = f64::NAN;
+    assert!(bad
+        .validate()
+        .unwrap_err()
+        .to_string()
+        .contains("reward_scale"));
 }

@@ -1,6 +1,8 @@
 //! `cropcrl train`: train a GRU-DQN or GRU-PPO fertilization policy on one task.
 
-use crate::commands::simulate::{build_tasks, TaskArgs};
+mod curve;
+
+use crate::commands::simulate::{build_tasks, SimulateArgs, TaskArgs};
 use crate::rl_bridge::{AgentEnv, SeasonOutcome};
 use crate::trained_run::{
     learner_env, Algo, LearnerEnv, RunConfig, CHECKPOINT_DIR, EPISODES_CSV, EVAL_CSV, EVAL_SEED,
@@ -19,8 +21,10 @@ use std::path::{Path, PathBuf};
 /// Train a GRU-DQN or GRU-PPO policy on one task (the task options of `cropcrl simulate`).
 ///
 /// Writes into --out: run.json (the resolved settings, seed and cropcrl version),
-/// episodes.csv (one row per episode), and checkpoint/ (the agent: weights, optimiser,
-/// replay, RNG and counters), saved every --checkpoint-every episodes and at the end.
+/// episodes.csv (one row per episode), checkpoint/ (the agent: weights, optimiser,
+/// replay, RNG and counters), saved every --checkpoint-every episodes and at the end, and
+/// curve.png (training returns, their moving average, the greedy evaluations of eval.csv and
+/// the no-N and farmer:150 baselines on the evaluation seed; --curve-oracle adds the oracle).
 /// --resume continues a run exactly from its last checkpoint with the settings of its
 /// run.json, for --episodes more episodes.
 ///
@@ -67,15 +71,26 @@ pub struct TrainArgs {
     pub task_args: TaskArgs,
     #[command(flatten)]
     pub hyper: HyperArgs,
+    /// Also draw the oracle's best open-loop schedule in curve.png (a search of seconds).
+    #[arg(long)]
+    pub curve_oracle: bool,
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
 }
 
+/// File of the learning curve in a run directory.
+pub const CURVE_PNG: &str = "curve.png";
+
 /// Agent settings; unset ones keep the documented defaults (`DqnConfig::paper`, `PpoConfig::paper`).
 #[derive(Args, Debug, Default, PartialEq)]
 pub struct HyperArgs {
-    /// Adam learning rate (DQN 1e-5, PPO 3e-4).
+    /// Starting settings: `default` (the paper's network and batch with reward scaling, and
+    /// for DQN lr 1e-4, no-op-biased exploration and 5-step returns) or `paper` (exactly the
+    /// paper's lr 1e-5 and batch 640, unscaled rewards, uniform exploration, one-step DQN).
+    #[arg(long, value_enum)]
+    pub preset: Option<Preset>,
+    /// Adam learning rate (DQN 1e-4, paper preset 1e-5; PPO 3e-4).
     #[arg(long)]
     pub lr: Option<f64>,
     /// Discount factor (0.99).
@@ -102,12 +117,37 @@ pub struct HyperArgs {
     /// DQN: Double DQN targets.
     #[arg(long)]
     pub double_dqn: bool,
+    /// DQN: final exploration rate (0.05).
+    #[arg(long)]
+    pub eps_end: Option<f64>,
+    /// Rewards are multiplied by this in the TD / value targets (0.01; paper preset 1).
+    #[arg(long)]
+    pub reward_scale: Option<f64>,
+    /// PPO: entropy bonus coefficient (0).
+    #[arg(long)]
+    pub ent_coef: Option<f64>,
+    /// DQN: a random (epsilon) action is "apply nothing" with this probability, else uniform
+    /// (0.9; paper preset 0).
+    #[arg(long)]
+    pub explore_noop_prob: Option<f64>,
+    /// DQN: steps of the TD return (5; paper preset 1 = one-step targets).
+    #[arg(long)]
+    pub n_step: Option<usize>,
     /// PPO: steps per environment per rollout (2048).
     #[arg(long)]
     pub n_steps: Option<usize>,
     /// PPO: passes over each rollout (10).
     #[arg(long)]
     pub n_epochs: Option<usize>,
+}
+
+/// Starting agent settings of `cropcrl train` (options given on top override them).
+#[derive(Copy, Clone, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum Preset {
+    /// `DqnConfig::paper` / `PpoConfig::paper`: settings that learn the task in budget.
+    Default,
+    /// `DqnConfig::paper_exact` / `PpoConfig::paper_exact`: the paper's stated settings.
+    Paper,
 }
 
 /// Either learner, behind what training needs.
@@ -190,10 +230,13 @@ fn agent_config(
     let window = args.history;
     Ok(match algo {
         Algo::Dqn => {
-            if h.n_steps.is_some() || h.n_epochs.is_some() {
-                bail!("--n-steps and --n-epochs are PPO settings (--algo ppo)");
+            if h.n_steps.is_some() || h.n_epochs.is_some() || h.ent_coef.is_some() {
+                bail!("--n-steps, --n-epochs and --ent-coef are PPO settings (--algo ppo)");
             }
-            let mut c = DqnConfig::paper(obs_dim, actions);
+            let mut c = match h.preset {
+                Some(Preset::Paper) => DqnConfig::paper_exact(obs_dim, actions),
+                _ => DqnConfig::paper(obs_dim, actions),
+            };
             c.net.window_len = window;
             c.seed = args.seed;
             c.threads = args.threads;
@@ -206,6 +249,14 @@ fn agent_config(
             c.eps_decay_steps = h.eps_decay_steps.unwrap_or(c.eps_decay_steps);
             c.target_update_interval = h.target_update_interval.unwrap_or(c.target_update_interval);
             c.double_dqn = h.double_dqn;
+            c.eps_end = h.eps_end.unwrap_or(c.eps_end);
+            c.reward_scale = h.reward_scale.unwrap_or(c.reward_scale);
+            c.n_step = h.n_step.unwrap_or(c.n_step);
+            if let Some(p) = h.explore_noop_prob {
+                // action 0 is the zero dose of the paper's Discrete(21) doses
+                c.explore_default_action = 0;
+                c.explore_default_prob = p;
+            }
             c.validate()?;
             serde_json::to_value(c)?
         }
@@ -216,13 +267,20 @@ fn agent_config(
                 || h.eps_decay_steps.is_some()
                 || h.target_update_interval.is_some()
                 || h.double_dqn
+                || h.eps_end.is_some()
+                || h.explore_noop_prob.is_some()
+                || h.n_step.is_some()
             {
                 bail!(
                     "--learning-starts, --train-freq, --buffer-size, --eps-decay-steps, \
-                     --target-update-interval and --double-dqn are DQN settings (--algo dqn)"
+                     --eps-end, --explore-noop-prob, --n-step, --target-update-interval and --double-dqn \
+                     are DQN settings (--algo dqn)"
                 );
             }
-            let mut c = PpoConfig::paper(obs_dim, actions);
+            let mut c = match h.preset {
+                Some(Preset::Paper) => PpoConfig::paper_exact(obs_dim, actions),
+                _ => PpoConfig::paper(obs_dim, actions),
+            };
             c.actor.window_len = window;
             c.critic.window_len = window;
             c.seed = args.seed;
@@ -232,6 +290,8 @@ fn agent_config(
             c.batch_size = h.batch_size.unwrap_or(c.batch_size);
             c.n_steps = h.n_steps.unwrap_or(c.n_steps);
             c.n_epochs = h.n_epochs.unwrap_or(c.n_epochs);
+            c.reward_scale = h.reward_scale.unwrap_or(c.reward_scale);
+            c.ent_coef = h.ent_coef.unwrap_or(c.ent_coef);
             c.validate()?;
             serde_json::to_value(c)?
         }
@@ -304,6 +364,7 @@ pub fn run(args: TrainArgs) -> Result<()> {
     let target = learner.episodes() + args.episodes;
     let outcomes = env.outcomes();
     let mut recent = VecDeque::with_capacity(RECENT);
+    let references = curve_references(&config, args.curve_oracle)?;
     let started = std::time::Instant::now();
     pool.install(|| -> Result<()> {
         while learner.episodes() < target {
@@ -330,6 +391,7 @@ pub fn run(args: TrainArgs) -> Result<()> {
                 let row = evaluate_greedy(&learner, &mut eval_env, config.eval_episodes)?;
                 append_log(&args.out.join(EVAL_CSV), &[row])?;
             }
+            write_curve(&args.out, &config, &references)?;
         }
         Ok(())
     })?;
@@ -348,6 +410,70 @@ pub fn run(args: TrainArgs) -> Result<()> {
 }
 
 const RECENT: usize = 20;
+
+/// The baselines of the learning curve: mean reward of `none` and `farmer:150` (and of the
+/// oracle when asked) on the evaluation seeds of the run's task.
+fn curve_references(config: &RunConfig, oracle: bool) -> Result<Vec<curve::Reference>> {
+    #[derive(Parser)]
+    struct Only {
+        #[command(flatten)]
+        sim: SimulateArgs,
+    }
+    let mut policies = vec!["none", "farmer:150"];
+    if oracle {
+        policies.push("oracle");
+    }
+    let episodes = config.eval_episodes.max(1).to_string();
+    let seed = EVAL_SEED.to_string();
+    let mut out = Vec::new();
+    for policy in policies {
+        let argv = [
+            "simulate",
+            "--policy",
+            policy,
+            "--episodes",
+            &episodes,
+            "--seed",
+            &seed,
+            "--actions",
+            "discrete",
+            "--quiet",
+        ];
+        let mut sim = Only::try_parse_from(argv)?.sim;
+        sim.task_args = config.task.clone();
+        let rows = crate::commands::simulate::episodes(&sim)
+            .with_context(|| format!("the {policy} baseline of the learning curve"))?;
+        let mean = rows.iter().map(|r| r.1.reward).sum::<f64>() / rows.len().max(1) as f64;
+        out.push(curve::Reference {
+            name: policy.to_uppercase(),
+            value: mean,
+        });
+    }
+    Ok(out)
+}
+
+/// Redraws curve.png from episodes.csv and eval.csv.
+fn write_curve(out: &Path, config: &RunConfig, references: &[curve::Reference]) -> Result<()> {
+    let eval_path = out.join(EVAL_CSV);
+    let eval = if eval_path.is_file() {
+        curve::read_pairs(&eval_path, "reward")?
+    } else {
+        Vec::new()
+    };
+    let task = config
+        .task
+        .weather
+        .as_ref()
+        .and_then(|w| w.file_stem())
+        .map_or("WGEN".to_string(), |s| s.to_string_lossy().into_owned());
+    let curve = curve::Curve {
+        title: format!("{:?} ON {task}", config.algo),
+        training: curve::read_pairs(&out.join(EPISODES_CSV), "return")?,
+        eval,
+        references: references.to_vec(),
+    };
+    curve::write_png(&curve, &out.join(CURVE_PNG))
+}
 
 fn fresh_config(args: &TrainArgs) -> Result<RunConfig> {
     if args.out.exists() && !args.force {
