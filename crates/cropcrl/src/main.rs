@@ -3,6 +3,7 @@
 //! Each subcommand lives in `commands/<name>.rs`; this file only parses and dispatches.
 
 mod commands;
+mod experiment;
 mod output;
 mod rl_bridge;
 mod setup;
@@ -40,6 +41,8 @@ enum Command {
     Train(commands::train::TrainArgs),
     Evaluate(commands::evaluate::EvaluateArgs),
     Crl(commands::crl::CrlArgs),
+    Run(commands::run::RunArgs),
+    Report(commands::report::ReportArgs),
     /// Throughput benchmarks (agents, simulator), printed as `name value unit` lines.
     #[command(subcommand)]
     Bench(commands::bench::BenchCommand),
@@ -56,6 +59,8 @@ fn main() -> ExitCode {
         Command::Train(args) => commands::train::run(args),
         Command::Evaluate(args) => commands::evaluate::run(args),
         Command::Crl(args) => commands::crl::run(args),
+        Command::Run(args) => commands::run::run(args),
+        Command::Report(args) => commands::report::run(args),
         Command::Bench(cmd) => commands::bench::run(cmd),
     };
     match result {

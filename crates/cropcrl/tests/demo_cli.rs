@@ -1,14 +1,22 @@
-//! `cropcrl demo`: the README's main job, on embedded defaults.
+//! `cropcrl demo`: the README's main job, on embedded defaults (the smoke profile here, so the
+//! test takes seconds), and the N-response demo of `--n-response`.
 
 use assert_cmd::Command;
 
 #[test]
-fn demo_writes_results_summary_and_plot_and_refuses_to_clobber() {
+fn n_response_demo_writes_results_summary_and_plot_and_refuses_to_clobber() {
     let dir = tempfile::tempdir().unwrap();
     let out_dir = dir.path().join("demo");
     let run = |force: bool| {
         let mut c = Command::cargo_bin("cropcrl").unwrap();
-        c.args(["demo", "--seasons", "3", "--out", out_dir.to_str().unwrap()]);
+        c.args([
+            "demo",
+            "--n-response",
+            "--seasons",
+            "3",
+            "--out",
+            out_dir.to_str().unwrap(),
+        ]);
         if force {
             c.arg("--force");
         }
@@ -45,6 +53,65 @@ fn demo_writes_results_summary_and_plot_and_refuses_to_clobber() {
     let share = summary["fixed_policy_share"].as_f64().unwrap();
     assert!(share > 0.0 && share <= 1.0 + 1e-12, "{share}");
     assert!(std::fs::read_to_string(out_dir.join("n_response.svg"))
+        .unwrap()
+        .starts_with("<svg"));
+    let again = run(false);
+    assert!(!again.status.success());
+    assert!(String::from_utf8_lossy(&again.stderr).contains("--force"));
+    assert!(run(true).status.success());
+}
+
+#[test]
+fn crl_demo_trains_fixed_and_continual_policies_and_reports_shares_of_the_oracle() {
+    let dir = tempfile::tempdir().unwrap();
+    let out_dir = dir.path().join("demo");
+    let run = |force: bool| {
+        let mut c = Command::cargo_bin("cropcrl").unwrap();
+        c.args([
+            "demo",
+            "--profile",
+            "smoke",
+            "--out",
+            out_dir.to_str().unwrap(),
+        ]);
+        if force {
+            c.arg("--force");
+        }
+        c.output().unwrap()
+    };
+    let out = run(false);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(stdout.contains("share of the oracle's reward"), "{stdout}");
+    assert!(stdout.contains("report/report.md"), "{stdout}");
+    let csv = std::fs::read_to_string(out_dir.join("report/demo.csv")).unwrap();
+    let share = |policy: &str, condition: &str| -> f64 {
+        let line = csv
+            .lines()
+            .find(|l| l.starts_with(&format!("{condition},{policy},")))
+            .unwrap_or_else(|| panic!("{policy} {condition} in\n{csv}"));
+        line.rsplit(',').next().unwrap().parse().unwrap()
+    };
+    for condition in ["normal", "hot-dry"] {
+        for policy in ["fixed", "CRL", "fine-tuned"] {
+            let v = share(policy, condition);
+            // a smoke-trained policy may well lose money: only finite shares are required
+            assert!(v.is_finite(), "{policy} {condition} {v}");
+        }
+        // no N earns less than the farmer's 150 kg, and the oracle is the best schedule
+        assert!(
+            share("none", condition) < share("farmer:150", condition),
+            "{csv}"
+        );
+        assert!(share("farmer:150", condition) <= 1.0 + 1e-9, "{csv}");
+    }
+    let md = std::fs::read_to_string(out_dir.join("report/report.md")).unwrap();
+    assert!(md.contains("R[i][j]"), "{md}");
+    assert!(std::fs::read_to_string(out_dir.join("report/demo.svg"))
         .unwrap()
         .starts_with("<svg"));
     let again = run(false);

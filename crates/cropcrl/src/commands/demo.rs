@@ -1,296 +1,112 @@
-//! `cropcrl demo`: the climate-change story on embedded defaults, in seconds.
-//!
-//! Generated Ames seasons (WGEN, common random numbers) under today's climate and a hotter,
-//! drier one; for each, the nitrogen response of maize and the best single application at
-//! planting. A policy tuned to today's climate is then scored in the new one: the gap is what
-//! continual learning has to close.
+//! `cropcrl demo`: the README's main job. The continual-learning story on embedded defaults:
+//! a policy learned for today's climate against one that keeps learning when a hot, dry
+//! season comes (the experiment `experiments/demo.toml`, built in), in minutes, with progress,
+//! ending with where its report and figures are. `--n-response` runs the first, seconds-long
+//! demo of the nitrogen response instead.
 
-use crate::output::write_atomic;
-use crate::setup;
-use anyhow::{Context, Result};
+use crate::experiment::runner::{self, RunOptions};
+use crate::experiment::shard::Shard;
+use crate::experiment::spec::Spec;
+use anyhow::{bail, Result};
 use clap::Args;
-use cropcrl_crop::{run_season, Management, SimConfig, SoilProfile};
-use cropcrl_weather::scenario::Scenario;
-use cropcrl_weather::{wgen, Site};
-use plotters::prelude::*;
-use rayon::prelude::*;
-use serde::Serialize;
-use std::fmt::Write as _;
 use std::path::PathBuf;
-use std::sync::Arc;
 
-/// Paper Eq. 2 weights: profit = W_YIELD * yield - W_N * N - W_LEACH * leaching.
-const W_YIELD: f64 = 0.07087;
-const W_N: f64 = 0.39;
-const W_LEACH: f64 = 1.95;
+/// The demo experiment, built into the binary (a fresh clone needs no file).
+pub const DEMO_SPEC: &str = include_str!("../../../../experiments/demo.toml");
 
-/// Run the demo: N response of maize under today's and a changed climate, on generated weather.
+/// Run the demo: fixed vs continually learned nitrogen policy on generated Ames seasons.
 ///
-///   cropcrl demo                       # 30 seasons per climate, results in cropcrl-demo/
+/// A generated Ames season under today's climate ("normal") and the same season under
+/// +3 °C and -50 % rain ("hot-dry"). A GRU-DQN policy learns the normal season (the fixed
+/// policy), then keeps learning on the hot-dry one with EWC (CRL-EQ) and, for contrast,
+/// without it (fine-tuning). Every policy and the baselines (no N, farmer 150 kg at planting,
+/// the oracle schedule) are scored on both seasons; the report (report.md, CSV, SVG) is written
+/// into --out/report/. About 5-10 minutes on 2 cores (--profile smoke: seconds).
 ///
-///   cropcrl demo --seasons 100 --scenario t+3,p-50 --out demo-t3 --force
+///   cropcrl demo                                  # results in cropcrl-demo/
+///
+///   cropcrl demo --out demo2 --force
+///
+///   cropcrl demo --n-response --seasons 100 --scenario t+3,p-50 --out demo-n
 #[derive(Args, Debug)]
 #[command(verbatim_doc_comment)]
 pub struct DemoArgs {
-    /// Generated seasons per climate (the same seeds in both: common random numbers).
-    #[arg(long, default_value_t = 30, value_parser = clap::value_parser!(u32).range(1..=2000))]
-    pub seasons: u32,
-    /// The changed climate, applied to the generator's monthly statistics.
-    #[arg(long, default_value = "t+2,p-35")]
-    pub scenario: String,
-    /// First seed; season k uses seed + k.
-    #[arg(long, default_value_t = 1)]
-    pub seed: u64,
-    /// Output folder (results.csv, summary.json, n_response.svg).
+    /// Output folder.
     #[arg(long, default_value = "cropcrl-demo")]
     pub out: PathBuf,
-    /// Overwrite existing result files in --out.
+    /// Replace the results in --out.
     #[arg(long)]
     pub force: bool,
-}
-
-/// N rates of the response curve, kg N/ha at planting.
-const N_LEVELS: [f64; 11] = [
-    0.0, 25.0, 50.0, 75.0, 100.0, 125.0, 150.0, 175.0, 200.0, 225.0, 250.0,
-];
-
-#[derive(Debug, Clone, Serialize)]
-struct CurvePoint {
-    climate: String,
-    n_kg_ha: f64,
-    mean_yield_kg_ha: f64,
-    mean_leached_kg_ha: f64,
-    mean_profit: f64,
-}
-
-#[derive(Debug, Serialize)]
-struct Summary {
-    seasons_per_climate: u32,
-    first_seed: u64,
-    scenario: String,
-    best_n_today_kg_ha: f64,
-    best_n_changed_kg_ha: f64,
-    profit_today_policy_in_changed_climate: f64,
-    profit_changed_optimum: f64,
-    /// Share of the changed climate's best profit that the policy tuned today keeps.
-    fixed_policy_share: f64,
-    version: &'static str,
-    curve: Vec<CurvePoint>,
+    /// Budget: demo (the default, minutes), smoke (seconds), quick, paper.
+    #[arg(long, default_value = "demo")]
+    pub profile: String,
+    /// Units run at the same time (default: the profile's).
+    #[arg(long)]
+    pub jobs: Option<usize>,
+    /// The N-response demo instead: yield and profit vs N at planting under two climates.
+    #[arg(long)]
+    pub n_response: bool,
+    /// --n-response: generated seasons per climate (the same seeds in both).
+    #[arg(long, default_value_t = 30, value_parser = clap::value_parser!(u32).range(1..=2000))]
+    pub seasons: u32,
+    /// --n-response: the changed climate, applied to the generator's monthly statistics.
+    #[arg(long, default_value = "t+2,p-35")]
+    pub scenario: String,
+    /// --n-response: first seed; season k uses seed + k.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
 }
 
 pub fn run(args: DemoArgs) -> Result<()> {
-    let scenario = setup::parse_scenario(&args.scenario)?.unwrap_or(Scenario {
-        dtemp_c: 0.0,
-        rain_change_pct: 0.0,
-    });
-    let today = wgen::WgenParams::ames();
-    let changed = scenario.apply_to_params(&today);
-    let climates = [("today", today), (args.scenario.as_str(), changed)];
-    let files = ["results.csv", "summary.json", "n_response.svg"].map(|f| args.out.join(f));
-    if !args.force {
-        if let Some(f) = files.iter().find(|f| f.exists()) {
-            anyhow::bail!(
-                "{} already exists; pass --force to overwrite it",
-                f.display()
-            );
-        }
+    if args.n_response {
+        return super::demo_n_response::run(super::demo_n_response::NResponseArgs {
+            seasons: args.seasons,
+            scenario: args.scenario,
+            seed: args.seed,
+            out: args.out,
+            force: args.force,
+        });
     }
-    let jobs: Vec<(usize, u64, usize)> = (0..climates.len())
-        .flat_map(|c| {
-            (0..args.seasons as u64).flat_map(move |k| (0..N_LEVELS.len()).map(move |n| (c, k, n)))
-        })
-        .collect();
-    let bar = indicatif::ProgressBar::new(jobs.len() as u64);
-    bar.set_style(
-        indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} seasons {elapsed} eta {eta}")
-            .expect("valid template"),
-    );
-    let soil = SoilProfile::isuv950008();
-    let (cultivar, ecotype) = setup::load_cultivar(None, None)?;
-    let rows: Vec<(usize, u64, usize, f64, f64)> = jobs
-        .par_iter()
-        .map(|&(c, k, n)| {
-            let seed = args.seed + k;
-            let weather = wgen::generate(&climates[c].1, &Site::ames(), setup::WGEN_YEAR, 1, seed);
-            let mut m = Management::ames_reference(setup::WGEN_YEAR, setup::DEFAULT_POPULATION);
-            if N_LEVELS[n] > 0.0 {
-                m = m.with_fertilizer_at_dap(0, N_LEVELS[n]);
-            }
-            let config = SimConfig {
-                site: weather.site.clone(),
-                soil: soil.clone(),
-                cultivar: cultivar.clone(),
-                ecotype: ecotype.clone(),
-                management: m,
-                co2_ppm: None,
-            };
-            let r = run_season(Arc::new(config), Arc::new(weather))
-                .with_context(|| format!("season seed {seed}"));
-            bar.inc(1);
-            r.map(|r| (c, seed, n, r.yield_kg_ha, r.n_leached_kg_ha))
-        })
-        .collect::<Result<_>>()?;
-    bar.finish_and_clear();
-
-    let mut csv = String::from("climate,seed,n_kg_ha,yield_kg_ha,n_leached_kg_ha,profit\n");
-    for &(c, seed, n, y, l) in &rows {
-        let _ = writeln!(
-            csv,
-            "{},{seed},{},{y:.1},{l:.3},{:.2}",
-            climates[c].0,
-            N_LEVELS[n],
-            profit(y, N_LEVELS[n], l)
+    let spec = Spec::parse(DEMO_SPEC, "experiments/demo.toml (built in)")?;
+    let not_empty = std::fs::read_dir(&args.out).is_ok_and(|mut d| d.next().is_some());
+    if not_empty && !args.force {
+        bail!(
+            "{} already exists; pass --force to overwrite it (or --out another folder)",
+            args.out.display()
         );
     }
-    let curve: Vec<CurvePoint> = (0..climates.len())
-        .flat_map(|c| (0..N_LEVELS.len()).map(move |n| (c, n)))
-        .map(|(c, n)| {
-            let sel: Vec<_> = rows.iter().filter(|r| r.0 == c && r.2 == n).collect();
-            let k = sel.len() as f64;
-            let y = sel.iter().map(|r| r.3).sum::<f64>() / k;
-            let l = sel.iter().map(|r| r.4).sum::<f64>() / k;
-            CurvePoint {
-                climate: climates[c].0.to_string(),
-                n_kg_ha: N_LEVELS[n],
-                mean_yield_kg_ha: y,
-                mean_leached_kg_ha: l,
-                mean_profit: profit(y, N_LEVELS[n], l),
-            }
-        })
-        .collect();
-    let best = |c: &str| {
-        curve
-            .iter()
-            .filter(|p| p.climate == c)
-            .max_by(|a, b| a.mean_profit.total_cmp(&b.mean_profit))
-            .expect("non-empty curve")
+    eprintln!(
+        "cropcrl demo: DQN on a generated normal Ames season, then EWC / fine-tuning on the \
+         same season at +3 °C and -50 % rain (profile {})",
+        args.profile
+    );
+    let opts = RunOptions {
+        spec_file: PathBuf::from("experiments/demo.toml"),
+        spec,
+        out: args.out.clone(),
+        profile: args.profile,
+        shard: Shard::ALL,
+        data_dir: None,
+        force: args.force,
+        jobs: args.jobs,
+        reuse: Vec::new(),
+        quiet: false,
     };
-    let (best_today, best_changed) = (best(climates[0].0), best(climates[1].0));
-    let fixed_in_changed = curve
-        .iter()
-        .find(|p| p.climate == climates[1].0 && p.n_kg_ha == best_today.n_kg_ha)
-        .expect("same levels");
-    let summary = Summary {
-        seasons_per_climate: args.seasons,
-        first_seed: args.seed,
-        scenario: args.scenario.clone(),
-        best_n_today_kg_ha: best_today.n_kg_ha,
-        best_n_changed_kg_ha: best_changed.n_kg_ha,
-        profit_today_policy_in_changed_climate: fixed_in_changed.mean_profit,
-        profit_changed_optimum: best_changed.mean_profit,
-        fixed_policy_share: fixed_in_changed.mean_profit / best_changed.mean_profit,
-        version: env!("CARGO_PKG_VERSION"),
-        curve,
-    };
-    write_atomic(&files[0], csv.as_bytes(), args.force)?;
-    write_atomic(
-        &files[1],
-        serde_json::to_string_pretty(&summary)?.as_bytes(),
-        args.force,
-    )?;
-    write_atomic(
-        &files[2],
-        plot_svg(&summary, &climates.map(|c| c.0))?.as_bytes(),
-        args.force,
-    )?;
-    print!("{}", report(&summary));
-    println!("results: {}", args.out.display());
-    for f in &files {
-        println!("  {}", f.display());
+    let summary = runner::run(&opts)?;
+    let written = crate::experiment::report::write(&args.out)?;
+    let res = crate::experiment::report::load(&args.out)?;
+    let fig = &res.resolved.spec.report.figures[0];
+    println!("share of the oracle's reward ({:.0} s):", summary.wall_s);
+    println!("{:<12} {:>8} {:>8}", "policy", "normal", "hot-dry");
+    for p in &fig.policies {
+        let v = |c: &str| {
+            res.normalised(fig, p, c)
+                .map(|x| format!("{x:.3}"))
+                .unwrap_or_else(|| "n/a".into())
+        };
+        println!("{p:<12} {:>8} {:>8}", v("normal"), v("hot-dry"));
     }
+    println!("report: {}", written.report_md.display());
+    println!("figures and tables: {}", written.dir.display());
     Ok(())
-}
-
-fn profit(yield_kg_ha: f64, n_kg_ha: f64, leached_kg_ha: f64) -> f64 {
-    W_YIELD * yield_kg_ha - W_N * n_kg_ha - W_LEACH * leached_kg_ha
-}
-
-fn report(s: &Summary) -> String {
-    let mut t = format!(
-        "Maize N response at Ames, {} generated seasons per climate (seeds {}..{}):\n\n{:>8}",
-        s.seasons_per_climate,
-        s.first_seed,
-        s.first_seed + s.seasons_per_climate as u64 - 1,
-        "N kg/ha"
-    );
-    let climates: Vec<&str> = {
-        let mut v: Vec<&str> = s.curve.iter().map(|p| p.climate.as_str()).collect();
-        v.dedup();
-        v
-    };
-    for c in &climates {
-        let _ = write!(t, " {:>12} {:>9}", format!("{c} yield"), "profit");
-    }
-    t.push('\n');
-    for n in N_LEVELS {
-        let _ = write!(t, "{n:>8}");
-        for c in &climates {
-            let p = s
-                .curve
-                .iter()
-                .find(|p| p.climate == *c && p.n_kg_ha == n)
-                .expect("point");
-            let _ = write!(t, " {:>12.0} {:>9.1}", p.mean_yield_kg_ha, p.mean_profit);
-        }
-        t.push('\n');
-    }
-    let _ = writeln!(
-        t,
-        "\nbest N today: {} kg/ha; best N under {}: {} kg/ha",
-        s.best_n_today_kg_ha, s.scenario, s.best_n_changed_kg_ha
-    );
-    let _ = writeln!(
-        t,
-        "today's best rate applied under {} keeps {:.1} % of that climate's best profit",
-        s.scenario,
-        100.0 * s.fixed_policy_share
-    );
-    t
-}
-
-fn plot_svg(s: &Summary, climates: &[&str; 2]) -> Result<String> {
-    let mut svg = String::new();
-    {
-        let root = SVGBackend::with_string(&mut svg, (720, 450)).into_drawing_area();
-        root.fill(&WHITE)?;
-        let (lo, hi) = s.curve.iter().fold((f64::MAX, f64::MIN), |(lo, hi), p| {
-            (lo.min(p.mean_profit), hi.max(p.mean_profit))
-        });
-        let pad = 0.05 * (hi - lo).max(1.0);
-        let mut chart = ChartBuilder::on(&root)
-            .caption(
-                "Profit vs N at planting (paper Eq. 2 weights)",
-                ("sans-serif", 20),
-            )
-            .margin(15)
-            .x_label_area_size(40)
-            .y_label_area_size(60)
-            .build_cartesian_2d(0.0..250.0, (lo - pad)..(hi + pad))?;
-        chart
-            .configure_mesh()
-            .x_desc("N applied at planting, kg/ha")
-            .y_desc("mean profit, $/ha")
-            .draw()?;
-        for (i, c) in climates.iter().enumerate() {
-            let color = Palette99::pick(i).to_rgba();
-            let pts: Vec<(f64, f64)> = s
-                .curve
-                .iter()
-                .filter(|p| p.climate == *c)
-                .map(|p| (p.n_kg_ha, p.mean_profit))
-                .collect();
-            chart
-                .draw_series(LineSeries::new(pts.clone(), color.stroke_width(2)))?
-                .label(*c)
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color));
-            chart.draw_series(pts.iter().map(|&p| Circle::new(p, 3, color.filled())))?;
-        }
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.8))
-            .border_style(BLACK)
-            .draw()?;
-        root.present()?;
-    }
-    Ok(svg)
 }

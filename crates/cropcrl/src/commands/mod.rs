@@ -3,8 +3,11 @@
 pub mod bench;
 pub mod crl;
 pub mod demo;
+pub mod demo_n_response;
 pub mod evaluate;
 pub mod filex_run;
+pub mod report;
+pub mod run;
 pub mod season;
 pub mod simulate;
 pub mod train;

@@ -177,14 +177,25 @@ struct Report {
 }
 
 pub fn run(args: SimulateArgs) -> Result<()> {
+    let rows = episodes(&args)?
+        .into_iter()
+        .map(|(task, s)| row_of(&task, s))
+        .collect();
+    print_report(&args, rows);
+    Ok(())
+}
+
+/// The episodes `run` prints, returned instead (for `cropcrl run` experiments): each with
+/// its task, tasks in order, episodes in seed order.
+pub fn episodes(args: &SimulateArgs) -> Result<Vec<(Arc<Task>, EpisodeSummary)>> {
     if PathBuf::from(&args.policy).is_dir() {
-        return run_trained(&args);
+        return run_trained(args);
     }
     let baseline: Baseline = args.policy.parse()?;
     if args.episodes == 0 {
         bail!("--episodes must be at least 1");
     }
-    let grid = oracle_grid(&args)?;
+    let grid = oracle_grid(args)?;
     let tasks = build_tasks(&args.task_args)?;
     let space = match args.actions {
         Actions::Discrete => ActionSpace::default(),
@@ -205,7 +216,7 @@ pub fn run(args: SimulateArgs) -> Result<()> {
     for task in tasks {
         let summaries = match args.backend {
             BackendKind::Native => {
-                run_task(NativeBackend, &task, &config, &baseline, &grid, &args, &bar)?
+                run_task(NativeBackend, &task, &config, &baseline, &grid, args, &bar)?
             }
             BackendKind::Dssat => run_task(
                 DssatBackend::locate()?,
@@ -213,20 +224,19 @@ pub fn run(args: SimulateArgs) -> Result<()> {
                 &config,
                 &baseline,
                 &grid,
-                &args,
+                args,
                 &bar,
             )?,
         };
-        rows.extend(summaries.into_iter().map(|s| row_of(&task, s)));
+        rows.extend(summaries.into_iter().map(|s| (task.clone(), s)));
     }
     bar.finish_and_clear();
-    print_report(&args, rows);
-    Ok(())
+    Ok(rows)
 }
 
 /// `--policy runs/NAME`: a policy trained by `cropcrl train`, acting greedily in the
-/// discrete action space it was trained in (native simulator).
-fn run_trained(args: &SimulateArgs) -> Result<()> {
+/// discrete action space it was trained in (native simulator, or DSSAT with --backend dssat).
+fn run_trained(args: &SimulateArgs) -> Result<Vec<(Arc<Task>, EpisodeSummary)>> {
     if args.episodes == 0 {
         bail!("--episodes must be at least 1");
     }
@@ -255,10 +265,9 @@ fn run_trained(args: &SimulateArgs) -> Result<()> {
                 args.episodes,
             )?,
         };
-        rows.extend(summaries.into_iter().map(|s| row_of(&task, s)));
+        rows.extend(summaries.into_iter().map(|s| (task.clone(), s)));
     }
-    print_report(args, rows);
-    Ok(())
+    Ok(rows)
 }
 
 fn row_of(task: &Task, s: EpisodeSummary) -> EpisodeRow {

@@ -1,0 +1,240 @@
+//! The weather inputs of an experiment: real years of a DSSAT data folder, or generated
+//! stand-ins on embedded defaults, and the task options each condition gives the commands.
+//!
+//! Without `--data-dir`, every year of a spec is a WGEN Ames season (embedded parameters,
+//! its `standin` seed and calendar year, the stand-in scenario applied to the generator as
+//! `cropcrl weather generate --scenario` does): e.g. the 1983 heat wave is the generator's
+//! season under `t+3,p-50`. Generated (`wgen`) conditions draw a new season per episode from
+//! WGEN parameters fitted to the real year (`cropcrl weather fit`), or from the embedded Ames
+//! parameters on embedded defaults. The files are written under `<out>/weather/`; the same
+//! spec always writes the same bytes, so shards may write them concurrently.
+
+use super::spec::{ConditionSpec, Spec};
+use anyhow::{bail, Context, Result};
+use clap::Parser;
+use cropcrl_weather::scenario::Scenario;
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+/// A year ready to use: the weather file and how to read it.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct ResolvedYear {
+    pub wth: PathBuf,
+    pub fill_missing: bool,
+    /// Where it comes from, for the report.
+    pub source: String,
+    /// WGEN parameters fitted to it (only for years that `wgen` conditions use).
+    pub wgen_params: Option<PathBuf>,
+    /// Scenario of the stand-in (added to every condition on a generated `wgen` year).
+    pub standin_scenario: Scenario,
+    pub calendar_year: i32,
+}
+
+/// Folder of the prepared weather inside an experiment's output.
+pub const WEATHER_DIR: &str = "weather";
+
+/// Calls `cropcrl weather ...` through its own argument parser.
+#[derive(Parser)]
+struct WeatherCli {
+    #[command(subcommand)]
+    cmd: crate::commands::weather::WeatherCommand,
+}
+
+fn weather_command(argv: &[String]) -> Result<()> {
+    let cli = WeatherCli::try_parse_from(
+        std::iter::once("weather".to_string()).chain(argv.iter().cloned()),
+    )
+    .map_err(|e| anyhow::anyhow!("cropcrl weather {}: {e}", argv.join(" ")))?;
+    crate::commands::weather::run(cli.cmd)
+}
+
+/// Prepare every year of the spec under `out/weather/`.
+pub fn prepare_years(
+    spec: &Spec,
+    data_dir: Option<&Path>,
+    out: &Path,
+) -> Result<BTreeMap<String, ResolvedYear>> {
+    let dir = out.join(WEATHER_DIR);
+    std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
+    let mut years = BTreeMap::new();
+    for (key, y) in &spec.years {
+        let needs_wgen = spec.conditions.iter().any(|c| c.wgen && &c.year == key);
+        let standin_scenario: Scenario = y
+            .standin
+            .scenario
+            .parse()
+            .map_err(|e| anyhow::anyhow!("years.{key}.standin.scenario: {e}"))?;
+        let resolved = match data_dir {
+            Some(data) => {
+                let wth = data.join(&y.file);
+                if !wth.is_file() {
+                    bail!(
+                        "years.{key}.file: {} does not exist (--data-dir {})",
+                        wth.display(),
+                        data.display()
+                    );
+                }
+                let wgen_params = if needs_wgen {
+                    let p = dir.join(format!("{key}.wgen.toml"));
+                    if !p.is_file() {
+                        let mut argv = vec![
+                            "fit".to_string(),
+                            wth.display().to_string(),
+                            "--out".into(),
+                            p.display().to_string(),
+                            "--force".into(),
+                        ];
+                        if y.fill_missing {
+                            argv.push("--fill-missing".into());
+                        }
+                        weather_command(&argv)
+                            .with_context(|| format!("fitting WGEN to year {key}"))?;
+                    }
+                    Some(p)
+                } else {
+                    None
+                };
+                ResolvedYear {
+                    wth,
+                    fill_missing: y.fill_missing,
+                    source: format!("{} (real weather)", y.file.display()),
+                    wgen_params,
+                    standin_scenario: Scenario::NONE,
+                    calendar_year: y.standin.calendar_year,
+                }
+            }
+            None => {
+                let wth = dir.join(format!("{key}.WTH"));
+                if !wth.is_file() {
+                    weather_command(&[
+                        "generate".into(),
+                        "--years".into(),
+                        "1".into(),
+                        "--seed".into(),
+                        y.standin.wgen_seed.to_string(),
+                        "--first-year".into(),
+                        y.standin.calendar_year.to_string(),
+                        "--scenario".into(),
+                        standin_scenario.to_string(),
+                        "--out".into(),
+                        wth.display().to_string(),
+                        "--force".into(),
+                    ])
+                    .with_context(|| format!("generating the stand-in of year {key}"))?;
+                }
+                ResolvedYear {
+                    wth,
+                    fill_missing: false,
+                    source: format!(
+                        "WGEN Ames season, seed {}, {}, scenario {} (stand-in for {})",
+                        y.standin.wgen_seed,
+                        y.standin.calendar_year,
+                        standin_scenario,
+                        y.file.display()
+                    ),
+                    wgen_params: None,
+                    standin_scenario,
+                    calendar_year: y.standin.calendar_year,
+                }
+            }
+        };
+        years.insert(key.clone(), resolved);
+    }
+    Ok(years)
+}
+
+/// A condition's scenario in its canonical text (`none`, `t+2`, `p-35`, `t+2,p-35`).
+pub fn canonical_scenario(text: &str) -> Result<Scenario> {
+    Ok(cropcrl_env::task::parse_scenario(text)
+        .map_err(|e| anyhow::anyhow!("{e}"))?
+        .unwrap_or(Scenario::NONE))
+}
+
+/// A short key naming what a condition simulates (equal keys, equal tasks): `1999`,
+/// `1999_t+2`, `wgen1999_p-35`.
+pub fn condition_key(c: &ConditionSpec) -> Result<String> {
+    let sc = canonical_scenario(&c.scenario)?;
+    let base = if c.wgen {
+        format!("wgen{}", c.year)
+    } else {
+        c.year.clone()
+    };
+    Ok(if sc.is_none() {
+        base
+    } else {
+        format!("{base}_{}", sc.to_string().replace(',', "_"))
+    })
+}
+
+/// The task options (of `train`, `evaluate`, `simulate`) that give one condition.
+pub fn task_argv(
+    c: &ConditionSpec,
+    years: &BTreeMap<String, ResolvedYear>,
+    out: &Path,
+) -> Result<Vec<String>> {
+    let y = years
+        .get(&c.year)
+        .with_context(|| format!("condition {:?}: year {:?} not prepared", c.name, c.year))?;
+    let sc = canonical_scenario(&c.scenario)?;
+    if !c.wgen {
+        let mut v = vec![
+            "--weather".into(),
+            y.wth.display().to_string(),
+            "--scenario".into(),
+            sc.to_string(),
+        ];
+        if y.fill_missing {
+            v.push("--fill-missing".into());
+        }
+        return Ok(v);
+    }
+    let file = out
+        .join(WEATHER_DIR)
+        .join(format!("{}.task.toml", condition_key(c)?));
+    let scenario = y.standin_scenario.then(&sc);
+    let source = match &y.wgen_params {
+        Some(p) => format!(
+            "wgen_params = {:?}",
+            std::fs::canonicalize(p)
+                .unwrap_or_else(|_| p.clone())
+                .display()
+                .to_string()
+        ),
+        None => "wgen = true".into(),
+    };
+    let text = format!(
+        "# written by cropcrl run: condition {:?}\n[[task]]\nname = {:?}\n{source}\nwgen_year = {}\nscenario = {:?}\n",
+        c.name,
+        c.name,
+        y.calendar_year,
+        scenario.to_string()
+    );
+    if std::fs::read_to_string(&file).ok().as_deref() != Some(text.as_str()) {
+        crate::output::write_atomic(&file, text.as_bytes(), true)?;
+    }
+    Ok(vec!["--task".into(), file.display().to_string()])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn cond(year: &str, scenario: &str, wgen: bool) -> ConditionSpec {
+        ConditionSpec {
+            name: "c".into(),
+            year: year.into(),
+            scenario: scenario.into(),
+            wgen,
+        }
+    }
+
+    #[test]
+    fn equal_tasks_get_equal_keys() {
+        let k = |y, s, w| condition_key(&cond(y, s, w)).unwrap();
+        assert_eq!(k("1999", "t+0", false), "1999");
+        assert_eq!(k("1999", "p-0", false), "1999");
+        assert_eq!(k("1999", "none", false), "1999");
+        assert_eq!(k("1999", "t+2", false), "1999_t+2");
+        assert_eq!(k("1999", "t+2,p-35", true), "wgen1999_t+2_p-35");
+    }
+}

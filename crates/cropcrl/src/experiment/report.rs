@@ -1,0 +1,701 @@
+//! `cropcrl report`: merges the finished units of an experiment (of every shard) into CSV and
+//! Markdown tables, SVG figures and `report.md`, which puts our numbers beside the paper's.
+//!
+//! - per policy and condition: mean reward, yield, N applied and N leached (`policies.csv`);
+//! - per figure: each policy's reward divided by the reference policy's reward in the same
+//!   condition (ratio of means over training seeds and episodes), as the paper's Fig. 2-5;
+//! - per table: relative differences of a policy from a reference policy, paired by training
+//!   seed and episode seed (common random numbers), with a Student-t 95 % interval of the
+//!   mean paired difference divided by the reference mean (as Tables 3-4).
+
+use super::plots::{bars_with_intervals, grouped_bars, Series};
+use super::runner::{unit_dir, unit_home, Resolved, EPISODES_FILE};
+use super::spec::{FigureSpec, TableSpec};
+use super::units::UnitKind;
+use crate::commands::evaluate::Interval;
+use crate::output::write_atomic;
+use anyhow::{Context, Result};
+use serde::Serialize;
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+/// Sub-folder of the results folder the report is (re)written into.
+pub const REPORT_DIR: &str = "report";
+
+/// One evaluation episode.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Episode {
+    pub seed: u64,
+    pub reward: f64,
+    pub yield_kg_ha: f64,
+    pub n_applied_kg_ha: f64,
+    pub n_leached_kg_ha: f64,
+}
+
+/// Reads one outcome of an episode.
+pub type Metric = fn(&Episode) -> f64;
+
+/// The four outcomes of the paper's tables.
+pub const METRICS: [(&str, Metric); 4] = [
+    ("reward", |e| e.reward),
+    ("yield_kg_ha", |e| e.yield_kg_ha),
+    ("n_applied_kg_ha", |e| e.n_applied_kg_ha),
+    ("n_leached_kg_ha", |e| e.n_leached_kg_ha),
+];
+
+/// Episodes of a policy on a condition, by training seed.
+#[derive(Debug, Clone, Default)]
+pub struct Cell {
+    pub by_seed: BTreeMap<u64, Vec<Episode>>,
+}
+
+impl Cell {
+    pub fn mean(&self, f: fn(&Episode) -> f64) -> Option<f64> {
+        let all: Vec<f64> = self.by_seed.values().flatten().map(f).collect();
+        (!all.is_empty()).then(|| all.iter().sum::<f64>() / all.len() as f64)
+    }
+    fn episodes(&self) -> usize {
+        self.by_seed.values().map(|v| v.len()).sum()
+    }
+}
+
+/// Everything the report reads.
+pub struct Results {
+    pub resolved: Resolved,
+    pub cells: BTreeMap<(String, String), Cell>,
+    pub missing: Vec<String>,
+    pub unit_seconds: BTreeMap<String, f64>,
+}
+
+fn read_episodes(path: &Path) -> Result<Vec<Episode>> {
+    let mut reader =
+        csv::Reader::from_path(path).with_context(|| format!("cannot read {}", path.display()))?;
+    let mut out = Vec::new();
+    for (i, row) in reader.records().enumerate() {
+        let row = row.with_context(|| format!("{}: line {}", path.display(), i + 2))?;
+        let num = |k: usize, name: &str| -> Result<f64> {
+            row.get(k)
+                .and_then(|v| v.parse().ok())
+                .with_context(|| format!("{}: line {}: bad {name}", path.display(), i + 2))
+        };
+        out.push(Episode {
+            seed: num(1, "seed")? as u64,
+            reward: num(2, "reward")?,
+            yield_kg_ha: num(3, "yield_kg_ha")?,
+            n_applied_kg_ha: num(4, "n_applied_kg_ha")?,
+            n_leached_kg_ha: num(5, "n_leached_kg_ha")?,
+        });
+    }
+    Ok(out)
+}
+
+/// Read every finished evaluation of a results folder.
+pub fn load(out: &Path) -> Result<Results> {
+    let resolved = Resolved::read(out)?;
+    let mut cells: BTreeMap<(String, String), Cell> = BTreeMap::new();
+    let mut missing = Vec::new();
+    for e in &resolved.plan.evaluations {
+        let path = unit_dir(out, &e.unit).join(EPISODES_FILE);
+        if !unit_dir(out, &e.unit)
+            .join(super::runner::DONE_FILE)
+            .is_file()
+        {
+            if !missing.contains(&e.unit) {
+                missing.push(e.unit.clone());
+            }
+            continue;
+        }
+        let episodes = read_episodes(&path)?;
+        cells
+            .entry((e.policy.clone(), e.condition.clone()))
+            .or_default()
+            .by_seed
+            .insert(e.seed, episodes);
+    }
+    let mut unit_seconds = BTreeMap::new();
+    for u in &resolved.plan.units {
+        let done = unit_dir(out, &u.id).join(super::runner::DONE_FILE);
+        if let Ok(text) = std::fs::read_to_string(&done) {
+            if let Ok(d) = serde_json::from_str::<super::runner::Done>(&text) {
+                let kind = match (u.kind, d.reused_from.is_some()) {
+                    (_, true) => "reused",
+                    (UnitKind::Train, _) => "train",
+                    (UnitKind::Crl, _) => "crl",
+                    (UnitKind::Evaluate, _) => "evaluate",
+                };
+                *unit_seconds.entry(kind.to_string()).or_default() += if d.reused_from.is_some() {
+                    0.0
+                } else {
+                    d.seconds
+                };
+            }
+        } else if !missing.contains(&u.id) {
+            missing.push(u.id.clone());
+        }
+    }
+    Ok(Results {
+        resolved,
+        cells,
+        missing,
+        unit_seconds,
+    })
+}
+
+impl Results {
+    pub fn cell(&self, policy: &str, condition: &str) -> Option<&Cell> {
+        self.cells.get(&(policy.to_string(), condition.to_string()))
+    }
+
+    pub fn mean_reward(&self, policy: &str, condition: &str) -> Option<f64> {
+        self.cell(policy, condition)?.mean(|e| e.reward)
+    }
+
+    /// Reward of `policy` divided by the reference policy's, on one condition of a figure.
+    pub fn normalised(&self, f: &FigureSpec, policy: &str, condition: &str) -> Option<f64> {
+        let reference = f.normalise_to.policy_for(condition)?;
+        let r = self.mean_reward(reference, condition)?;
+        let p = self.mean_reward(policy, condition)?;
+        // a share of a loss means nothing: no ratio when the reference earns nothing
+        (r > 1e-9).then(|| p / r)
+    }
+
+    /// Mean over the figure's conditions of the normalised reward.
+    pub fn normalised_mean(&self, f: &FigureSpec, policy: &str) -> Option<f64> {
+        let v: Vec<f64> = f
+            .conditions
+            .iter()
+            .map(|c| self.normalised(f, policy, c))
+            .collect::<Option<_>>()?;
+        Some(v.iter().sum::<f64>() / v.len() as f64)
+    }
+
+    /// Paired relative difference (percent) of `policy` from `reference` on one metric,
+    /// with its 95 % interval.
+    pub fn paired(
+        &self,
+        policy: &str,
+        reference: &str,
+        condition: &str,
+        f: fn(&Episode) -> f64,
+    ) -> Option<Paired> {
+        let p = self.cell(policy, condition)?;
+        let r = self.cell(reference, condition)?;
+        let mut diffs = Vec::new();
+        let mut refs = Vec::new();
+        for (seed, eps) in &p.by_seed {
+            let Some(ref_eps) = r.by_seed.get(seed) else {
+                continue;
+            };
+            for e in eps {
+                if let Some(b) = ref_eps.iter().find(|b| b.seed == e.seed) {
+                    diffs.push(f(e) - f(b));
+                    refs.push(f(b));
+                }
+            }
+        }
+        if diffs.is_empty() {
+            return None;
+        }
+        let d = Interval::of(&diffs);
+        let ref_mean = refs.iter().sum::<f64>() / refs.len() as f64;
+        let pct = |x: f64| 100.0 * x / ref_mean;
+        Some(Paired {
+            pairs: diffs.len(),
+            policy_mean: ref_mean + d.mean,
+            reference_mean: ref_mean,
+            pct: pct(d.mean),
+            ci_low_pct: pct(d.ci95_low).min(pct(d.ci95_high)),
+            ci_high_pct: pct(d.ci95_low).max(pct(d.ci95_high)),
+        })
+    }
+}
+
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct Paired {
+    pub pairs: usize,
+    pub policy_mean: f64,
+    pub reference_mean: f64,
+    pub pct: f64,
+    pub ci_low_pct: f64,
+    pub ci_high_pct: f64,
+}
+
+fn fmt(v: Option<f64>, digits: usize) -> String {
+    match v {
+        Some(x) if x.is_finite() => format!("{x:.digits$}"),
+        _ => "n/a".into(),
+    }
+}
+
+fn pct_text(p: &Paired) -> String {
+    if p.pct.is_finite() {
+        format!(
+            "{:+.2} % [{:+.2}, {:+.2}]",
+            p.pct, p.ci_low_pct, p.ci_high_pct
+        )
+    } else {
+        "n/a (reference is 0)".into()
+    }
+}
+
+/// Every policy and baseline of the spec, in spec order.
+fn all_policies(res: &Results) -> Vec<String> {
+    let spec = &res.resolved.spec;
+    spec.policies
+        .iter()
+        .map(|p| p.name.clone())
+        .chain(spec.evaluation.baselines.iter().cloned())
+        .collect()
+}
+
+/// What a report wrote.
+pub struct Written {
+    pub dir: PathBuf,
+    pub report_md: PathBuf,
+    pub missing_units: usize,
+    /// Every file written.
+    pub files: Vec<PathBuf>,
+}
+
+/// Write the report of a results folder into `<out>/report/`.
+pub fn write(out: &Path) -> Result<Written> {
+    let res = load(out)?;
+    let dir = out.join(REPORT_DIR);
+    std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
+    let mut files = Vec::new();
+    let mut save = |name: &str, text: &str| -> Result<()> {
+        let p = dir.join(name);
+        write_atomic(&p, text.as_bytes(), true)?;
+        files.push(p);
+        Ok(())
+    };
+    let spec = &res.resolved.spec;
+    let mut md = header(&res);
+    let (csv, table) = policies_table(&res);
+    save("policies.csv", &csv)?;
+    save("policies.md", &table)?;
+    md.push_str("## Every policy on every condition\n\n");
+    md.push_str(
+        "Mean over training seeds and evaluation episodes; reward is the paper's Eq. 2.\n\n",
+    );
+    md.push_str(&table);
+    md.push_str(&baseline_check(&res));
+    for f in &spec.report.figures {
+        let (csv, table, svg, cmp) = figure(&res, f)?;
+        save(&format!("{}.csv", f.name), &csv)?;
+        save(&format!("{}.md", f.name), &table)?;
+        save(&format!("{}.svg", f.name), &svg)?;
+        let _ = writeln!(
+            md,
+            "## {} ({})\n\n![{}]({}.svg)\n",
+            f.title, f.name, f.name, f.name
+        );
+        md.push_str(&table);
+        md.push_str(&cmp);
+    }
+    for t in &spec.report.tables {
+        let (csv, table, svg) = paired_table(&res, t)?;
+        save(&format!("{}.csv", t.name), &csv)?;
+        save(&format!("{}.md", t.name), &table)?;
+        save(&format!("{}.svg", t.name), &svg)?;
+        let _ = writeln!(
+            md,
+            "## {} ({})\n\n![{}]({}.svg)\n",
+            t.title, t.name, t.name, t.name
+        );
+        md.push_str(&table);
+    }
+    md.push_str(&crl_matrices(out, &res));
+    md.push_str(&timings(out, &res));
+    save("report.md", &md)?;
+    Ok(Written {
+        report_md: dir.join("report.md"),
+        dir,
+        missing_units: res.missing.len(),
+        files,
+    })
+}
+
+fn header(res: &Results) -> String {
+    let r = &res.resolved;
+    let mut md = format!(
+        "# {} (paper Section {})\n\n{}\n\n",
+        r.spec.experiment.title, r.spec.experiment.section, r.spec.experiment.description
+    );
+    let _ = writeln!(
+        md,
+        "- spec: `{}`, profile **{}** ({} episodes for a single task or a sequence's first task, {} per later task; training seeds {:?}; {} episodes per generated condition)",
+        r.spec_file,
+        r.profile_name,
+        r.profile.first_task_episodes,
+        r.profile.later_task_episodes,
+        r.profile.seeds,
+        r.profile.wgen_eval_episodes
+    );
+    let _ = writeln!(
+        md,
+        "- weather: {}",
+        match &r.data_dir {
+            Some(d) => format!("real DSSAT files of `{d}`"),
+            None => "embedded defaults (generated Ames seasons stand in for the real years)".into(),
+        }
+    );
+    for (k, s) in &r.years {
+        let _ = writeln!(md, "  - year {k}: {s}");
+    }
+    if !res.missing.is_empty() {
+        let _ = writeln!(
+            md,
+            "- **incomplete**: {} units are not finished (other shards still running, or failed): {}",
+            res.missing.len(),
+            res.missing.join(", ")
+        );
+    }
+    md.push('\n');
+    md
+}
+
+fn policies_table(res: &Results) -> (String, String) {
+    let spec = &res.resolved.spec;
+    let mut csv = String::from(
+        "policy,condition,episodes,reward,yield_kg_ha,n_applied_kg_ha,n_leached_kg_ha\n",
+    );
+    let mut md = String::from(
+        "| policy | condition | episodes | reward | yield kg/ha | N kg/ha | leached kg/ha |\n|---|---|---:|---:|---:|---:|---:|\n",
+    );
+    for p in all_policies(res) {
+        for c in &spec.evaluation.conditions {
+            let Some(cell) = res.cell(&p, c) else {
+                continue;
+            };
+            let m: Vec<Option<f64>> = METRICS.iter().map(|(_, f)| cell.mean(*f)).collect();
+            let _ = writeln!(
+                csv,
+                "{p},{c},{},{},{},{},{}",
+                cell.episodes(),
+                fmt(m[0], 4),
+                fmt(m[1], 1),
+                fmt(m[2], 1),
+                fmt(m[3], 3)
+            );
+            let _ = writeln!(
+                md,
+                "| {p} | {c} | {} | {} | {} | {} | {} |",
+                cell.episodes(),
+                fmt(m[0], 2),
+                fmt(m[1], 0),
+                fmt(m[2], 1),
+                fmt(m[3], 2)
+            );
+        }
+    }
+    md.push('\n');
+    (csv, md)
+}
+
+/// Whether learning pays: none < farmer <= oracle on every condition.
+fn baseline_check(res: &Results) -> String {
+    let spec = &res.resolved.spec;
+    let find = |prefix: &str| {
+        spec.evaluation
+            .baselines
+            .iter()
+            .find(|b| b.starts_with(prefix))
+            .cloned()
+    };
+    let (Some(none), Some(farmer), Some(oracle)) = (find("none"), find("farmer"), find("oracle"))
+    else {
+        return String::new();
+    };
+    let mut md = format!("Baseline ordering `{none}` < `{farmer}` <= `{oracle}` (reward):\n\n");
+    for c in &spec.evaluation.conditions {
+        let r = |p: &str| res.mean_reward(p, c);
+        if let (Some(a), Some(b), Some(o)) = (r(&none), r(&farmer), r(&oracle)) {
+            let ok = a < b && b <= o + 1e-9;
+            let _ = writeln!(
+                md,
+                "- {c}: {a:.1} < {b:.1} <= {o:.1}: {}",
+                if ok { "holds" } else { "**does not hold**" }
+            );
+        }
+    }
+    md.push('\n');
+    md
+}
+
+type FigureOut = (String, String, String, String);
+
+fn figure(res: &Results, f: &FigureSpec) -> Result<FigureOut> {
+    let mut csv = String::from("condition,policy,reward,reference,reference_reward,normalised\n");
+    let mut md = format!(
+        "Reward normalised to {} in each condition.\n\n| policy |",
+        match &f.normalise_to {
+            super::spec::Normaliser::Policy(p) => format!("`{p}`"),
+            super::spec::Normaliser::PerCondition(m) => m
+                .iter()
+                .map(|(c, p)| format!("`{p}` in {c}"))
+                .collect::<Vec<_>>()
+                .join(", "),
+        }
+    );
+    for c in &f.conditions {
+        let _ = write!(md, " {c} |");
+    }
+    md.push_str(" mean |\n|---|");
+    md.push_str(&"---:|".repeat(f.conditions.len() + 1));
+    md.push('\n');
+    let mut series = Vec::new();
+    for p in &f.policies {
+        let _ = write!(md, "| {p} |");
+        let mut values = Vec::new();
+        for c in &f.conditions {
+            let reference = f.normalise_to.policy_for(c).unwrap_or_default();
+            let v = res.normalised(f, p, c);
+            let _ = writeln!(
+                csv,
+                "{c},{p},{},{reference},{},{}",
+                fmt(res.mean_reward(p, c), 4),
+                fmt(res.mean_reward(reference, c), 4),
+                fmt(v, 4)
+            );
+            let _ = write!(md, " {} |", fmt(v, 3));
+            values.push(v);
+        }
+        let _ = writeln!(md, " {} |", fmt(res.normalised_mean(f, p), 3));
+        series.push(Series {
+            name: p.clone(),
+            values,
+        });
+    }
+    md.push('\n');
+    let svg = grouped_bars(
+        &f.title,
+        "reward / reference reward",
+        &f.conditions,
+        &series,
+        Some(1.0),
+    )?;
+    Ok((csv, md, svg, figure_comparison(res, f)))
+}
+
+/// The figure's published numbers and stated orderings next to ours.
+fn figure_comparison(res: &Results, f: &FigureSpec) -> String {
+    let mut md = String::new();
+    if !f.published.is_empty() {
+        md.push_str("Paper vs ours:\n\n| what | paper | ours | verdict |\n|---|---:|---:|---|\n");
+        for p in &f.published {
+            let ours = res
+                .normalised(f, &p.policy, &p.condition)
+                .and_then(|a| match &p.minus {
+                    Some(b) => res.normalised(f, b, &p.condition).map(|b| a - b),
+                    None => Some(a),
+                });
+            let what = match &p.minus {
+                Some(b) => format!("{} - {} in {}", p.policy, b, p.condition),
+                None => format!("{} in {}", p.policy, p.condition),
+            };
+            let _ = writeln!(
+                md,
+                "| {what} ({}) | {:.3} | {} | {} |",
+                p.source,
+                p.value,
+                fmt(ours, 3),
+                verdict(p.value, ours, p.minus.is_some())
+            );
+        }
+        md.push('\n');
+    }
+    if !f.claim.is_empty() {
+        md.push_str("Orderings the paper states:\n\n| claim | source | ours | holds here |\n|---|---|---|---|\n");
+        for c in &f.claim {
+            let value = |p: &str| {
+                if c.on == "mean" {
+                    res.normalised_mean(f, p)
+                } else {
+                    res.normalised(f, p, &c.on)
+                }
+            };
+            let (a, b) = (value(&c.better), value(&c.than));
+            let holds = match (a, b) {
+                (Some(a), Some(b)) if a > b => "yes",
+                (Some(_), Some(_)) => "**no**",
+                _ => "n/a",
+            };
+            let _ = writeln!(
+                md,
+                "| {} > {} on {} | {} | {} vs {} | {holds} |",
+                c.better,
+                c.than,
+                c.on,
+                c.source,
+                fmt(a, 3),
+                fmt(b, 3)
+            );
+        }
+        md.push('\n');
+    }
+    md
+}
+
+/// Agreement of one number with the paper's: within 0.05 (5 points of normalised reward).
+pub fn verdict(paper: f64, ours: Option<f64>, is_gap: bool) -> String {
+    let Some(ours) = ours.filter(|v| v.is_finite()) else {
+        return "not computed".into();
+    };
+    let diff = ours - paper;
+    if diff.abs() <= 0.05 {
+        "agrees (within 0.05)".into()
+    } else if is_gap && ours.signum() == paper.signum() {
+        format!("same sign, size differs by {diff:+.3}")
+    } else if is_gap {
+        "opposite sign".into()
+    } else {
+        format!("differs by {diff:+.3}")
+    }
+}
+
+fn paired_table(res: &Results, t: &TableSpec) -> Result<(String, String, String)> {
+    let mut csv = String::from(
+        "condition,metric,pairs,policy_mean,reference_mean,relative_pct,ci95_low_pct,ci95_high_pct,paper_pct\n",
+    );
+    let mut md = format!(
+        "Relative difference of `{}` from `{}` (paired by seed; 95 % CI), ours / paper:\n\n| condition | reward | corn yield | N inputs | nitrate leaching | reward sign vs paper |\n|---|---|---|---|---|---|\n",
+        t.policy, t.relative_to
+    );
+    let mut ours_reward = Vec::new();
+    let mut paper_reward = Vec::new();
+    for c in &t.conditions {
+        let published = t.published.iter().find(|r| &r.condition == c);
+        let paper_values = published.map(|r| [r.reward_pct, r.yield_pct, r.n_pct, r.leaching_pct]);
+        let _ = write!(md, "| {c} |");
+        let mut reward_pct = None;
+        for (k, (name, f)) in METRICS.iter().enumerate() {
+            let p = res.paired(&t.policy, &t.relative_to, c, *f);
+            let paper = paper_values.map(|v| v[k]);
+            if let Some(p) = &p {
+                let _ = writeln!(
+                    csv,
+                    "{c},{name},{},{:.4},{:.4},{},{},{},{}",
+                    p.pairs,
+                    p.policy_mean,
+                    p.reference_mean,
+                    fmt(Some(p.pct), 3),
+                    fmt(Some(p.ci_low_pct), 3),
+                    fmt(Some(p.ci_high_pct), 3),
+                    fmt(paper, 2)
+                );
+                if k == 0 && p.pct.is_finite() {
+                    reward_pct = Some((p.pct, p.ci_low_pct, p.ci_high_pct));
+                }
+            }
+            let _ = write!(
+                md,
+                " {} / {} |",
+                p.as_ref().map(pct_text).unwrap_or_else(|| "n/a".into()),
+                paper
+                    .map(|v| format!("{v:+.2} %"))
+                    .unwrap_or_else(|| "-".into())
+            );
+        }
+        let paper_r = paper_values.map(|v| v[0]);
+        let sign = match (reward_pct, paper_r) {
+            (Some((m, lo, hi)), Some(pr)) => {
+                let same = (m >= 0.0) == (pr >= 0.0);
+                let sig = lo > 0.0 || hi < 0.0;
+                format!(
+                    "{}{}",
+                    if same { "same" } else { "opposite" },
+                    if sig { "" } else { " (our CI includes 0)" }
+                )
+            }
+            _ => "-".into(),
+        };
+        let _ = writeln!(md, " {sign} |");
+        ours_reward.push(reward_pct);
+        paper_reward.push(paper_r);
+    }
+    md.push('\n');
+    let svg = bars_with_intervals(
+        &format!("{} (reward, % of {})", t.title, t.relative_to),
+        "reward difference, %",
+        &t.conditions,
+        &ours_reward,
+        &paper_reward,
+    )?;
+    Ok((csv, md, svg))
+}
+
+/// The accuracy matrix R[i][j] of each finished continual-learning unit.
+fn crl_matrices(out: &Path, res: &Results) -> String {
+    let mut md = String::new();
+    for u in &res.resolved.plan.units {
+        if u.kind != UnitKind::Crl {
+            continue;
+        }
+        let path = unit_home(out, &u.id).join("run").join("matrix.csv");
+        let Ok(text) = std::fs::read_to_string(&path) else {
+            continue;
+        };
+        if md.is_empty() {
+            md.push_str("## Continual-learning sequences: R[i][j] (reward on task j after training task i)\n\n");
+        }
+        let _ = writeln!(md, "`{}`:\n", u.id);
+        for (i, line) in text.lines().enumerate() {
+            let cells: Vec<&str> = line.split(',').collect();
+            let _ = writeln!(md, "| {} |", cells.join(" | "));
+            if i == 0 {
+                let _ = writeln!(md, "|{}", "---|".repeat(cells.len()));
+            }
+        }
+        md.push('\n');
+    }
+    md
+}
+
+fn timings(out: &Path, res: &Results) -> String {
+    let mut md = String::from("## Compute\n\n");
+    for (kind, s) in &res.unit_seconds {
+        let _ = writeln!(md, "- {kind} units: {s:.0} s in total");
+    }
+    if let Ok(entries) = std::fs::read_dir(out.join("runs")) {
+        let mut rows: Vec<String> = entries
+            .flatten()
+            .filter_map(|e| {
+                let text = std::fs::read_to_string(e.path()).ok()?;
+                let v: serde_json::Value = serde_json::from_str(&text).ok()?;
+                Some(format!(
+                    "- last `cropcrl run` of {}: {:.0} s wall, {} units run, {} skipped, {} jobs, git {}",
+                    v["shard"].as_str()?,
+                    v["wall_s"].as_f64()?,
+                    v["units_run"].as_array()?.len(),
+                    v["units_skipped"].as_u64()?,
+                    v["jobs"].as_u64()?,
+                    v["provenance"]["git_commit"].as_str()?
+                ))
+            })
+            .collect();
+        rows.sort();
+        for r in rows {
+            let _ = writeln!(md, "{r}");
+        }
+    }
+    md
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn verdicts_compare_within_five_points() {
+        assert_eq!(verdict(0.66, Some(0.70), false), "agrees (within 0.05)");
+        assert_eq!(verdict(0.66, Some(0.80), false), "differs by +0.140");
+        assert_eq!(
+            verdict(0.265, Some(0.1), true),
+            "same sign, size differs by -0.165"
+        );
+        assert_eq!(verdict(0.265, Some(-0.1), true), "opposite sign");
+        assert_eq!(verdict(0.5, None, false), "not computed");
+    }
+}

@@ -1,0 +1,564 @@
+//! Resolving a spec + profile into independent units of work: single-task trainings
+//! (`cropcrl train`), continual-learning sequences (`cropcrl crl`) and evaluations
+//! (`cropcrl simulate`, for baselines and trained policies alike).
+//!
+//! A unit is named by what it computes (algorithm, task key, seed), so equal work in two
+//! policies or two specs is one unit: the 1999 policy of Section 3.2 is both the fixed policy
+//! and the per-condition optimum of t+0 and p-0, and Section 3.3 can reuse Section 3.2's
+//! trainings (`cropcrl run --reuse results/sec32_climate`).
+
+use super::inputs::{condition_key, task_argv, ResolvedYear};
+use super::spec::{ConditionSpec, PolicySpec, Profile, Spec};
+use anyhow::{Context, Result};
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use std::path::Path;
+
+/// Placeholder in an evaluation's argv for the policy folder, resolved when it runs (the
+/// training may live in a reused results folder).
+pub const POLICY_PLACEHOLDER: &str = "@POLICY@";
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum UnitKind {
+    /// `cropcrl train`: its run folder is `<unit>/run`.
+    Train,
+    /// `cropcrl crl`: its output folder is `<unit>/run`, one policy per `task-<i>/`.
+    Crl,
+    /// `cropcrl simulate`: per-episode results in `<unit>/episodes.csv`.
+    Evaluate,
+}
+
+/// One independent piece of work.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Unit {
+    pub id: String,
+    pub kind: UnitKind,
+    /// The command line (without the program name); `@OUT@` stands for the experiment's
+    /// output folder, [`POLICY_PLACEHOLDER`] for the evaluated policy.
+    pub argv: Vec<String>,
+    /// Units (trainings) this one needs, with the sub-folder of their output it reads.
+    pub policy: Option<PolicyRef>,
+    /// Shards keep a training and its evaluations together.
+    pub group: String,
+    /// Rough cost, in seconds of one core, for progress and shard balance.
+    pub cost: f64,
+}
+
+/// The folder of a trained policy: a training unit and the path inside its output.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct PolicyRef {
+    pub unit: String,
+    pub sub: String,
+}
+
+/// Which evaluation unit gives (policy or baseline, condition, training seed).
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+pub struct EvalKey {
+    pub policy: String,
+    pub condition: String,
+    pub seed: u64,
+    pub unit: String,
+}
+
+/// All units of an experiment, in execution order (trainings first).
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+pub struct Plan {
+    pub units: Vec<Unit>,
+    pub evaluations: Vec<EvalKey>,
+}
+
+/// Seconds per training episode on one core (measured: ~0.3-0.5 s with the paper's
+/// network); evaluation and baseline episodes are far cheaper, the oracle searches.
+const TRAIN_EPISODE_S: f64 = 0.4;
+const EVAL_EPISODE_S: f64 = 0.02;
+const ORACLE_EPISODE_S: f64 = 1.0;
+
+/// The output folder placeholder in argv.
+pub const OUT_PLACEHOLDER: &str = "@OUT@";
+
+struct Builder<'a> {
+    spec: &'a Spec,
+    profile: &'a Profile,
+    years: &'a BTreeMap<String, ResolvedYear>,
+    out: &'a Path,
+    units: BTreeMap<String, Unit>,
+    order: Vec<String>,
+    evaluations: Vec<EvalKey>,
+}
+
+/// Resolve the spec under `profile` (weather already prepared in `out`).
+pub fn plan(
+    spec: &Spec,
+    profile: &Profile,
+    years: &BTreeMap<String, ResolvedYear>,
+    out: &Path,
+) -> Result<Plan> {
+    let mut b = Builder {
+        spec,
+        profile,
+        years,
+        out,
+        units: BTreeMap::new(),
+        order: Vec::new(),
+        evaluations: Vec::new(),
+    };
+    for seed in &profile.seeds {
+        for p in &spec.policies {
+            b.policy(p, *seed)
+                .with_context(|| format!("policy {:?}", p.name))?;
+        }
+    }
+    for base in &spec.evaluation.baselines {
+        for c in &spec.evaluation.conditions {
+            let cond = spec.condition(c).expect("checked");
+            let unit = b.evaluation(
+                None,
+                &format!("base-{}", sanitize(base)),
+                base,
+                cond,
+                EVAL_EPISODE_S,
+            )?;
+            for seed in &profile.seeds {
+                b.evaluations.push(EvalKey {
+                    policy: base.clone(),
+                    condition: c.clone(),
+                    seed: *seed,
+                    unit: unit.clone(),
+                });
+            }
+        }
+    }
+    let mut units: Vec<Unit> = b.order.iter().map(|id| b.units[id].clone()).collect();
+    units.sort_by_key(|u| u.kind == UnitKind::Evaluate);
+    Ok(Plan {
+        units,
+        evaluations: b.evaluations,
+    })
+}
+
+fn sanitize(name: &str) -> String {
+    name.chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || "+-.".contains(c) {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect()
+}
+
+impl Builder<'_> {
+    fn add(&mut self, unit: Unit) -> String {
+        let id = unit.id.clone();
+        if !self.units.contains_key(&id) {
+            self.order.push(id.clone());
+            self.units.insert(id.clone(), unit);
+        }
+        id
+    }
+
+    fn cond(&self, name: &str) -> &ConditionSpec {
+        self.spec.condition(name).expect("checked by the spec")
+    }
+
+    fn task_argv(&self, c: &ConditionSpec) -> Result<Vec<String>> {
+        Ok(task_argv(c, self.years, self.out)?
+            .into_iter()
+            .map(|a| self.placeholder(a))
+            .collect())
+    }
+
+    /// Paths under the output folder as `@OUT@/...`, so that equal work compares equal
+    /// across output folders.
+    fn placeholder(&self, arg: String) -> String {
+        let out = self.out.display().to_string();
+        match arg.strip_prefix(&out) {
+            Some(rest) if rest.starts_with('/') || rest.is_empty() => {
+                format!("{OUT_PLACEHOLDER}{rest}")
+            }
+            _ => arg,
+        }
+    }
+
+    fn hyper(&self, algo: &str) -> Vec<String> {
+        match algo {
+            "ppo" | "crl-ep" => self.profile.ppo.argv(),
+            _ => self.profile.dqn.argv(),
+        }
+    }
+
+    fn train_unit(&mut self, algo: &str, c: &ConditionSpec, seed: u64) -> Result<String> {
+        let id = format!("train-{algo}-{}-s{seed}", condition_key(c)?);
+        let episodes = self.profile.first_task_episodes;
+        let mut argv: Vec<String> = [
+            "train",
+            "--algo",
+            algo,
+            "--episodes",
+            &episodes.to_string(),
+            "--seed",
+            &seed.to_string(),
+            "--threads",
+            &self.profile.threads.to_string(),
+            "--quiet",
+            "--force",
+            "--out",
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+        argv.push(format!("{OUT_PLACEHOLDER}/units/{id}/run"));
+        if let Some(k) = self.profile.checkpoint_every {
+            argv.extend(["--checkpoint-every".into(), k.to_string()]);
+        }
+        argv.extend(self.task_argv(c)?);
+        argv.extend(self.hyper(algo));
+        Ok(self.add(Unit {
+            id: id.clone(),
+            kind: UnitKind::Train,
+            argv,
+            policy: None,
+            group: id,
+            cost: episodes as f64 * TRAIN_EPISODE_S,
+        }))
+    }
+
+    fn crl_unit(&mut self, method: &str, conditions: &[String], seed: u64) -> Result<String> {
+        let conds: Vec<&ConditionSpec> = conditions.iter().map(|n| self.cond(n)).collect();
+        let keys = conds
+            .iter()
+            .map(|c| condition_key(c))
+            .collect::<Result<Vec<_>>>()?;
+        let id = format!("crl-{method}-{}-s{seed}", keys.join("."));
+        let p = self.profile;
+        let budgets: Vec<String> = (0..conds.len())
+            .map(|i| {
+                if i == 0 {
+                    p.first_task_episodes
+                } else {
+                    p.later_task_episodes
+                }
+                .to_string()
+            })
+            .collect();
+        let mut argv: Vec<String> = vec![
+            "crl".into(),
+            "--method".into(),
+            method.into(),
+            "--episodes".into(),
+            budgets.join(","),
+            "--seed".into(),
+            seed.to_string(),
+            "--threads".into(),
+            p.threads.to_string(),
+            "--eval-episodes".into(),
+            "1".into(),
+            "--quiet".into(),
+            "--force".into(),
+            "--out".into(),
+            format!("{OUT_PLACEHOLDER}/units/{id}/run"),
+        ];
+        argv.extend(self.crl_tasks(&conds)?);
+        argv.extend(self.hyper(method));
+        argv.extend(p.crl_args.iter().cloned());
+        let episodes: u64 = budgets.iter().map(|b| b.parse::<u64>().unwrap_or(0)).sum();
+        Ok(self.add(Unit {
+            id: id.clone(),
+            kind: UnitKind::Crl,
+            argv,
+            policy: None,
+            group: id,
+            cost: episodes as f64 * TRAIN_EPISODE_S,
+        }))
+    }
+
+    /// `cropcrl crl` task options: scenarios on one base year (`--base F --tasks t+0,t+1`),
+    /// or weather files (`--tasks A.WTH,B.WTH`).
+    fn crl_tasks(&self, conds: &[&ConditionSpec]) -> Result<Vec<String>> {
+        if conds.iter().any(|c| c.wgen) {
+            anyhow::bail!("crl.conditions: generated (wgen) conditions cannot be crl tasks");
+        }
+        let year = |c: &ConditionSpec| &self.years[&c.year];
+        let same_year = conds.iter().all(|c| c.year == conds[0].year);
+        let scenarios: Vec<String> = conds
+            .iter()
+            .map(|c| Ok(super::inputs::canonical_scenario(&c.scenario)?.to_string()))
+            .collect::<Result<_>>()?;
+        let mut v = Vec::new();
+        let y0 = year(conds[0]);
+        if same_year && conds.len() > 1 && scenarios.iter().any(|s| s != "none") {
+            // `cropcrl crl` separates tasks with ',' and the parts of one scenario with ';'
+            let tokens: Vec<String> = scenarios
+                .iter()
+                .map(|s| {
+                    if s == "none" {
+                        "t+0".into()
+                    } else {
+                        s.replace(',', ";")
+                    }
+                })
+                .collect();
+            v.extend([
+                "--base".into(),
+                self.placeholder(y0.wth.display().to_string()),
+                "--tasks".into(),
+                tokens.join(","),
+            ]);
+        } else {
+            if scenarios.iter().any(|s| s != "none") {
+                anyhow::bail!(
+                    "crl.conditions: scenarios are supported on one base year only \
+                     (all conditions of the sequence on the same year)"
+                );
+            }
+            let files: Vec<String> = conds
+                .iter()
+                .map(|c| self.placeholder(year(c).wth.display().to_string()))
+                .collect();
+            v.extend(["--tasks".into(), files.join(",")]);
+        }
+        if conds.iter().any(|c| year(c).fill_missing) {
+            v.push("--fill-missing".into());
+        }
+        Ok(v)
+    }
+
+    /// An evaluation of a policy folder (or a baseline when `policy` is None) on one condition.
+    fn evaluation(
+        &mut self,
+        policy: Option<PolicyRef>,
+        what: &str,
+        policy_arg: &str,
+        c: &ConditionSpec,
+        per_episode_s: f64,
+    ) -> Result<String> {
+        let key = condition_key(c)?;
+        let id = format!("eval-{what}@{key}");
+        let episodes = if c.wgen {
+            self.profile.wgen_eval_episodes
+        } else {
+            1
+        };
+        let per_episode_s = if policy_arg == "oracle" {
+            ORACLE_EPISODE_S
+        } else {
+            per_episode_s
+        };
+        let mut argv: Vec<String> = vec![
+            "simulate".into(),
+            "--policy".into(),
+            policy_arg.into(),
+            "--episodes".into(),
+            episodes.to_string(),
+            "--seed".into(),
+            self.spec.evaluation.seed.to_string(),
+            "--quiet".into(),
+        ];
+        argv.extend(self.task_argv(c)?);
+        if policy_arg == "oracle" {
+            argv.extend(self.profile.oracle.argv());
+        }
+        let group = match &policy {
+            Some(p) => p.unit.clone(),
+            None => id.clone(),
+        };
+        Ok(self.add(Unit {
+            id,
+            kind: UnitKind::Evaluate,
+            argv,
+            policy,
+            group,
+            cost: episodes as f64 * per_episode_s,
+        }))
+    }
+
+    fn evaluate_policy(
+        &mut self,
+        name: &str,
+        seed: u64,
+        source: PolicyRef,
+        conditions: &[String],
+    ) -> Result<()> {
+        let what = if source.sub == "run" {
+            source.unit.clone()
+        } else {
+            format!("{}-{}", source.unit, source.sub.trim_start_matches("run/"))
+        };
+        for cname in conditions {
+            let c = self.cond(cname).clone();
+            let unit = self.evaluation(
+                Some(source.clone()),
+                &what,
+                POLICY_PLACEHOLDER,
+                &c,
+                EVAL_EPISODE_S,
+            )?;
+            self.evaluations.push(EvalKey {
+                policy: name.into(),
+                condition: cname.clone(),
+                seed,
+                unit,
+            });
+        }
+        Ok(())
+    }
+
+    fn policy(&mut self, p: &PolicySpec, seed: u64) -> Result<()> {
+        let all = self.spec.evaluation.conditions.clone();
+        if let Some(t) = &p.train {
+            let c = self.cond(&t.condition).clone();
+            let unit = self.train_unit(&t.algo, &c, seed)?;
+            return self.evaluate_policy(
+                &p.name,
+                seed,
+                PolicyRef {
+                    unit,
+                    sub: "run".into(),
+                },
+                &all,
+            );
+        }
+        if let Some(t) = &p.train_each {
+            for cname in &all {
+                let c = self.cond(cname).clone();
+                let unit = self.train_unit(&t.algo, &c, seed)?;
+                self.evaluate_policy(
+                    &p.name,
+                    seed,
+                    PolicyRef {
+                        unit,
+                        sub: "run".into(),
+                    },
+                    std::slice::from_ref(cname),
+                )?;
+            }
+            return Ok(());
+        }
+        let (crl, task) = match (&p.crl, &p.stage) {
+            (Some(c), _) => (c.clone(), c.conditions.len() - 1),
+            (None, Some(s)) => {
+                let of = self.spec.policy(&s.of).and_then(|o| o.crl.clone());
+                (of.expect("checked by the spec"), s.task)
+            }
+            _ => unreachable!("the spec checks one kind per policy"),
+        };
+        let unit = self.crl_unit(&crl.method, &crl.conditions, seed)?;
+        self.evaluate_policy(
+            &p.name,
+            seed,
+            PolicyRef {
+                unit,
+                sub: format!("run/task-{task}"),
+            },
+            &all,
+        )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::experiment::inputs::prepare_years;
+
+    const SPEC: &str = r#"
+[experiment]
+name = "t"
+section = "3.2"
+title = "t"
+[years.base]
+file = "Weather/IUAF9901.WTH"
+standin = { wgen_seed = 3, calendar_year = 1999 }
+[[condition]]
+name = "t+0"
+year = "base"
+scenario = "t+0"
+[[condition]]
+name = "t+2"
+year = "base"
+scenario = "t+2"
+[[condition]]
+name = "p-0"
+year = "base"
+scenario = "p-0"
+[[policy]]
+name = "fixed"
+train = { algo = "dqn", condition = "t+0" }
+[[policy]]
+name = "optimal"
+train_each = { algo = "dqn" }
+[[policy]]
+name = "EQT"
+crl = { method = "crl-eq", conditions = ["t+0", "t+2"] }
+[[policy]]
+name = "after-first"
+stage = { of = "EQT", task = 0 }
+[evaluation]
+conditions = ["t+0", "t+2", "p-0"]
+seed = 5
+baselines = ["none", "oracle"]
+[profiles.smoke]
+first_task_episodes = 4
+later_task_episodes = 2
+wgen_eval_episodes = 3
+seeds = [0, 1]
+dqn = { eps_decay_steps = 100 }
+"#;
+
+    #[test]
+    fn equal_work_is_one_unit_and_every_cell_has_an_evaluation() {
+        let spec = Spec::parse(SPEC, "t.toml").unwrap();
+        let dir = tempfile::tempdir().unwrap();
+        let years = prepare_years(&spec, None, dir.path()).unwrap();
+        let plan = plan(&spec, spec.profile("smoke").unwrap(), &years, dir.path()).unwrap();
+        let trains: Vec<&Unit> = plan
+            .units
+            .iter()
+            .filter(|u| u.kind == UnitKind::Train)
+            .collect();
+        // per seed: base (fixed = optimal t+0 = optimal p-0) and base_t+2
+        assert_eq!(trains.len(), 4, "{trains:#?}");
+        let crls = plan
+            .units
+            .iter()
+            .filter(|u| u.kind == UnitKind::Crl)
+            .count();
+        assert_eq!(crls, 2);
+        // trainings come before evaluations
+        let first_eval = plan
+            .units
+            .iter()
+            .position(|u| u.kind == UnitKind::Evaluate)
+            .unwrap();
+        assert!(plan.units[first_eval..]
+            .iter()
+            .all(|u| u.kind == UnitKind::Evaluate));
+        // 4 policies x 3 conditions x 2 seeds, minus optimal (1 condition each) ... + baselines
+        let cells = |p: &str| plan.evaluations.iter().filter(|e| e.policy == p).count();
+        assert_eq!(cells("fixed"), 6);
+        assert_eq!(cells("optimal"), 6);
+        assert_eq!(cells("EQT"), 6);
+        assert_eq!(cells("oracle"), 6);
+        // fixed and optimal on t+0 read the same evaluation
+        let unit = |p: &str, c: &str| {
+            plan.evaluations
+                .iter()
+                .find(|e| e.policy == p && e.condition == c && e.seed == 0)
+                .unwrap()
+                .unit
+                .clone()
+        };
+        assert_eq!(unit("fixed", "t+0"), unit("optimal", "p-0"));
+        assert_ne!(unit("EQT", "t+0"), unit("after-first", "t+0"));
+        let crl = plan.units.iter().find(|u| u.kind == UnitKind::Crl).unwrap();
+        let argv = crl.argv.join(" ");
+        assert!(argv.contains("--tasks t+0,t+2"), "{argv}");
+        assert!(argv.contains("--base @OUT@/weather/base.WTH"), "{argv}");
+        assert!(argv.contains("--episodes 4,2"), "{argv}");
+        assert!(argv.contains("--eps-decay-steps 100"), "{argv}");
+        assert!(std::fs::read_to_string(dir.path().join("weather/base.WTH"))
+            .unwrap()
+            .contains("*WEATHER"));
+    }
+}

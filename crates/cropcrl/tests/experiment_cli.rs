@@ -1,0 +1,402 @@
+//! `cropcrl run` and `cropcrl report` on a miniature experiment: real trainings, baselines
+//! and paired evaluations in seconds, checked for real values, resumability and sharding.
+
+use assert_cmd::Command;
+use std::collections::BTreeMap;
+use std::path::Path;
+
+const MINI: &str = r#"
+[experiment]
+name = "mini"
+section = "test"
+title = "miniature"
+
+[years.base]
+file = "Weather/IUAF9901.WTH"
+standin = { wgen_seed = 11, calendar_year = 1999 }
+
+[[condition]]
+name = "normal"
+year = "base"
+
+[[condition]]
+name = "hot"
+year = "base"
+scenario = "t+3"
+
+[[condition]]
+name = "gen-normal"
+year = "base"
+wgen = true
+
+[[condition]]
+name = "gen-hot"
+year = "base"
+scenario = "t+3"
+wgen = true
+
+[[policy]]
+name = "fixed"
+train = { algo = "dqn", condition = "normal" }
+
+[[policy]]
+name = "hot-DQN"
+train = { algo = "dqn", condition = "hot" }
+
+[evaluation]
+conditions = ["normal", "hot", "gen-normal", "gen-hot"]
+seed = 3
+baselines = ["none", "farmer:150", "oracle"]
+
+[[report.figure]]
+name = "fig"
+title = "mini figure"
+conditions = ["normal", "hot"]
+policies = ["fixed", "hot-DQN", "none", "farmer:150", "oracle"]
+normalise_to = { "normal" = "farmer:150", "hot" = "oracle" }
+published = [{ condition = "hot", policy = "farmer:150", value = 0.66, source = "test" }]
+claim = [{ better = "oracle", than = "none", on = "mean", source = "test" }]
+
+[[report.table]]
+name = "tab"
+title = "mini table"
+policy = "hot-DQN"
+relative_to = "fixed"
+conditions = ["gen-normal", "gen-hot"]
+published = [{ condition = "gen-hot", reward_pct = 8.77, yield_pct = 2.5, n_pct = -21.28, leaching_pct = -50.0 }]
+
+[profiles.smoke]
+first_task_episodes = 2
+later_task_episodes = 1
+wgen_eval_episodes = 3
+seeds = [0]
+jobs = 2
+dqn = { learning_starts = 30, batch_size = 8, buffer_size = 1000, eps_decay_steps = 100 }
+oracle = { days = "0,35", amounts = "50,100,150", max_applications = 2 }
+"#;
+
+fn cropcrl(args: &[&str]) -> std::process::Output {
+    Command::cargo_bin("cropcrl")
+        .unwrap()
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+fn ok(out: &std::process::Output) -> String {
+    assert!(
+        out.status.success(),
+        "stdout: {}\nstderr: {}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8_lossy(&out.stdout).into_owned()
+}
+
+/// `policies.csv` as (policy, condition) -> [episodes, reward, yield, N, leached].
+fn policies(dir: &Path) -> BTreeMap<(String, String), Vec<f64>> {
+    let text = std::fs::read_to_string(dir.join("report/policies.csv")).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(
+        lines.next().unwrap(),
+        "policy,condition,episodes,reward,yield_kg_ha,n_applied_kg_ha,n_leached_kg_ha"
+    );
+    lines
+        .map(|l| {
+            let f: Vec<&str> = l.split(',').collect();
+            let v = f[2..].iter().map(|x| x.parse::<f64>().unwrap()).collect();
+            ((f[0].to_string(), f[1].to_string()), v)
+        })
+        .collect()
+}
+
+#[test]
+fn a_miniature_experiment_runs_resumes_shards_and_reports_real_values() {
+    let tmp = tempfile::tempdir().unwrap();
+    let spec = tmp.path().join("mini.toml");
+    std::fs::write(&spec, MINI).unwrap();
+    let out = tmp.path().join("res");
+    let (spec_s, out_s) = (spec.to_str().unwrap(), out.to_str().unwrap());
+    let stdout = ok(&cropcrl(&[
+        "run",
+        spec_s,
+        "--out",
+        out_s,
+        "--profile",
+        "smoke",
+    ]));
+    assert!(stdout.contains("report:"), "{stdout}");
+
+    let table = policies(&out);
+    // 2 policies + 3 baselines on 4 conditions
+    assert_eq!(table.len(), 5 * 4, "{table:?}");
+    for ((p, c), v) in &table {
+        let episodes = if c.starts_with("gen") { 3.0 } else { 1.0 };
+        assert_eq!(v[0], episodes, "{p} {c}");
+        // Eq. 2: 0.07087 * yield - 0.39 * N - 1.95 * leaching; a barely trained policy may
+        // apply far too much N, so only the upper end is bounded for it
+        assert!(v[1].is_finite() && v[1] < 1200.0, "{p} {c} reward {}", v[1]);
+        assert!((0.0..20000.0).contains(&v[2]), "{p} {c} yield {}", v[2]);
+        assert!(v[3] >= 0.0 && v[4] >= 0.0, "{p} {c}");
+        let recomputed = 0.07087 * v[2] - 0.39 * v[3] - 1.95 * v[4];
+        assert!(
+            (recomputed - v[1]).abs() < 0.01 * v[1].abs() + 1.0,
+            "{p} {c}"
+        );
+    }
+    for c in ["normal", "hot", "gen-normal", "gen-hot"] {
+        let r = |p: &str| table[&(p.to_string(), c.to_string())][1];
+        assert!(r("none") > 0.0 && r("none") < r("farmer:150"), "{c}");
+        assert!(r("farmer:150") <= r("oracle") + 1e-6, "{c}");
+        assert!(r("oracle") < 1200.0, "{c}");
+        assert_eq!(table[&("none".to_string(), c.to_string())][3], 0.0);
+        assert_eq!(table[&("farmer:150".to_string(), c.to_string())][3], 150.0);
+    }
+    // the reference policy of each condition is 1; the others are shares of it
+    let fig = std::fs::read_to_string(out.join("report/fig.csv")).unwrap();
+    let norm = |p: &str, c: &str| -> String {
+        let line = fig
+            .lines()
+            .find(|l| l.starts_with(&format!("{c},{p},")))
+            .unwrap_or_else(|| panic!("{p} {c} in\n{fig}"));
+        line.rsplit(',').next().unwrap().to_string()
+    };
+    assert_eq!(norm("farmer:150", "normal"), "1.0000");
+    assert_eq!(norm("oracle", "hot"), "1.0000");
+    for (p, c, reference) in [
+        ("none", "normal", "farmer:150"),
+        ("fixed", "hot", "oracle"),
+        ("hot-DQN", "normal", "farmer:150"),
+    ] {
+        let want = table[&(p.into(), c.into())][1] / table[&(reference.into(), c.into())][1];
+        let got: f64 = norm(p, c).parse().unwrap();
+        assert!((got - want).abs() < 1e-3, "{p} {c}: {got} vs {want}\n{fig}");
+    }
+    // the paired table has its 4 metrics per condition and the paper's row beside ours
+    let tab = std::fs::read_to_string(out.join("report/tab.csv")).unwrap();
+    assert_eq!(tab.lines().count(), 1 + 2 * 4, "{tab}");
+    assert!(
+        tab.lines()
+            .any(|l| l.starts_with("gen-hot,reward,3,") && l.ends_with(",8.77")),
+        "{tab}"
+    );
+    let md = std::fs::read_to_string(out.join("report/report.md")).unwrap();
+    for want in [
+        "Paper vs ours",
+        "| farmer:150 in hot (test) | 0.660 |",
+        "oracle > none on mean",
+        "holds",
+        "WGEN Ames season, seed 11",
+    ] {
+        assert!(md.contains(want), "{want:?} missing in\n{md}");
+    }
+    assert!(std::fs::read_to_string(out.join("report/fig.svg"))
+        .unwrap()
+        .starts_with("<svg"));
+    // provenance of every unit
+    let units: Vec<_> = std::fs::read_dir(out.join("units"))
+        .unwrap()
+        .flatten()
+        .collect();
+    assert!(!units.is_empty());
+    for u in &units {
+        let done: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(u.path().join("done.json")).unwrap())
+                .unwrap();
+        assert_eq!(
+            done["provenance"]["cropcrl_version"],
+            env!("CARGO_PKG_VERSION")
+        );
+        assert!(done["provenance"]["git_commit"]
+            .as_str()
+            .is_some_and(|s| !s.is_empty()));
+        assert!(done["seconds"].as_f64().unwrap() >= 0.0);
+    }
+
+    // resumable: nothing left to do
+    let again = cropcrl(&["run", spec_s, "--out", out_s, "--profile", "smoke"]);
+    ok(&again);
+    let stderr = String::from_utf8_lossy(&again.stderr);
+    assert!(
+        stderr.contains(&format!("0 units run, {} already done", units.len())),
+        "{stderr}"
+    );
+
+    // two shards + report merge to the same numbers
+    let sharded = tmp.path().join("sharded");
+    let sh = sharded.to_str().unwrap();
+    let first = ok(&cropcrl(&[
+        "run",
+        spec_s,
+        "--out",
+        sh,
+        "--profile",
+        "smoke",
+        "--shard",
+        "1/2",
+    ]));
+    assert!(first.contains("cropcrl report"), "{first}");
+    let half = ok(&cropcrl(&["report", sh]));
+    assert!(half.contains("report:"));
+    assert!(std::fs::read_to_string(sharded.join("report/report.md"))
+        .unwrap()
+        .contains("incomplete"));
+    ok(&cropcrl(&[
+        "run",
+        spec_s,
+        "--out",
+        sh,
+        "--profile",
+        "smoke",
+        "--shard",
+        "2/2",
+    ]));
+    assert_eq!(policies(&sharded), table);
+}
+
+#[test]
+fn bad_specs_and_clobbering_are_refused_with_clear_errors() {
+    let tmp = tempfile::tempdir().unwrap();
+    let spec = tmp.path().join("bad.toml");
+    std::fs::write(&spec, MINI.replace("seed = 3", "seed = 3\nepisodes = 9")).unwrap();
+    let out = tmp.path().join("r");
+    let e = cropcrl(&[
+        "run",
+        spec.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--profile",
+        "smoke",
+    ]);
+    assert!(!e.status.success());
+    let stderr = String::from_utf8_lossy(&e.stderr);
+    assert!(
+        stderr.contains("bad.toml") && stderr.contains("unknown field `episodes`"),
+        "{stderr}"
+    );
+
+    std::fs::write(&spec, MINI).unwrap();
+    let e = cropcrl(&[
+        "run",
+        spec.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--profile",
+        "paper",
+    ]);
+    assert!(String::from_utf8_lossy(&e.stderr).contains("no profile \"paper\" (known: smoke)"));
+    let e = cropcrl(&[
+        "run",
+        spec.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--profile",
+        "smoke",
+        "--shard",
+        "3/2",
+    ]);
+    assert!(String::from_utf8_lossy(&e.stderr).contains("I/N"));
+    let e = cropcrl(&[
+        "run",
+        spec.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--profile",
+        "smoke",
+        "--data-dir",
+        tmp.path().to_str().unwrap(),
+    ]);
+    assert!(
+        String::from_utf8_lossy(&e.stderr).contains("years.base.file"),
+        "{}",
+        String::from_utf8_lossy(&e.stderr)
+    );
+    let e = cropcrl(&["report", tmp.path().to_str().unwrap()]);
+    assert!(String::from_utf8_lossy(&e.stderr).contains("not an experiment results folder"));
+}
+
+const BASELINES_ONLY: &str = r#"
+[experiment]
+name = "baselines"
+section = "test"
+title = "baselines only"
+
+[years.base]
+file = "Weather/IUAF9901.WTH"
+standin = { wgen_seed = 11, calendar_year = 1999 }
+
+[[condition]]
+name = "normal"
+year = "base"
+
+[evaluation]
+conditions = ["normal"]
+seed = 0
+baselines = ["none", "farmer:150"]
+
+[[report.figure]]
+name = "fig"
+title = "t"
+conditions = ["normal"]
+policies = ["none"]
+normalise_to = "farmer:150"
+
+[profiles.smoke]
+first_task_episodes = 1
+later_task_episodes = 1
+wgen_eval_episodes = 1
+seeds = [0]
+
+[profiles.other]
+first_task_episodes = 1
+later_task_episodes = 1
+wgen_eval_episodes = 1
+seeds = [0, 1]
+"#;
+
+#[test]
+fn a_folder_of_another_profile_is_not_clobbered() {
+    let tmp = tempfile::tempdir().unwrap();
+    let spec = tmp.path().join("b.toml");
+    std::fs::write(&spec, BASELINES_ONLY).unwrap();
+    let out = tmp.path().join("r");
+    let run = |profile: &str, force: bool| {
+        let mut args = vec![
+            "run",
+            spec.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--profile",
+            profile,
+        ];
+        if force {
+            args.push("--force");
+        }
+        cropcrl(&args)
+    };
+    ok(&run("smoke", false));
+    let e = run("other", false);
+    assert!(!e.status.success());
+    let stderr = String::from_utf8_lossy(&e.stderr);
+    assert!(
+        stderr.contains("profile smoke (now other)") && stderr.contains("--force"),
+        "{stderr}"
+    );
+    ok(&run("other", true));
+    let resolved: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("experiment.json")).unwrap())
+            .unwrap();
+    assert_eq!(resolved["profile_name"], "other");
+    // a none policy gets less than the farmer: normalised reward below 1
+    let fig = std::fs::read_to_string(out.join("report/fig.csv")).unwrap();
+    let v: f64 = fig
+        .lines()
+        .nth(1)
+        .unwrap()
+        .rsplit(',')
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert!(v > 0.0 && v < 1.0, "{fig}");
+}
