@@ -117,6 +117,7 @@ pub enum TaskWeather {
     /// A fresh WGEN year per episode, from the episode seed.
     Wgen {
         params: Arc<WgenParams>,
+        /// The site with the generator climate's TAV and AMP (computed once per task).
         site: Site,
         year: i32,
     },
@@ -179,8 +180,8 @@ impl Task {
             name: name.into(),
             field,
             weather: TaskWeather::Wgen {
+                site: params.climate_site(&site),
                 params: Arc::new(params),
-                site,
                 year,
             },
             scenario,
@@ -249,7 +250,8 @@ impl Task {
                 Ok((c.clone(), w.clone()))
             }
             TaskWeather::Wgen { params, site, year } => {
-                let mut series = wgen::generate(params, site, *year, 1, seed);
+                let mut series = wgen::try_generate_at_climate_site(params, site, *year, 1, seed)
+                    .map_err(|e| task_err(&self.name, &e.to_string()))?;
                 if let Some(s) = &self.scenario {
                     s.apply_to_series(&mut series);
                 }

@@ -2,7 +2,9 @@
 
 mod wgen_support;
 
-use cropcrl_weather::wgen::{fit, generate, try_generate, GenerateError};
+use cropcrl_weather::wgen::{
+    fit, generate, try_generate, try_generate_at_climate_site, GenerateError, WgenParams,
+};
 use cropcrl_weather::{Site, WeatherSeries};
 use wgen_support::{month_stats, synthetic_params, M0, M1};
 
@@ -27,6 +29,21 @@ fn same_seed_gives_bit_identical_series() {
     let b = generate(&p, &Site::ames(), 2001, 3, 42);
     assert_eq!(bits(&a), bits(&b));
     assert_eq!(a, b);
+}
+
+#[test]
+fn generating_at_the_climate_site_gives_the_same_series() {
+    let params = WgenParams::ames();
+    let site = Site::ames();
+    let climate = params.climate_site(&site);
+    let (tav, amp) = params.tav_amp_c();
+    assert_eq!((climate.tav_c, climate.amp_c), (Some(tav), Some(amp)));
+    for seed in [0, 7, 123_456] {
+        let a = generate(&params, &site, 1999, 1, seed);
+        let b = try_generate_at_climate_site(&params, &climate, 1999, 1, seed).unwrap();
+        assert_eq!(a, b, "seed {seed}");
+        assert_eq!(bits(&a), bits(&b));
+    }
 }
 
 #[test]

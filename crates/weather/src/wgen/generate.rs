@@ -170,6 +170,19 @@ pub fn try_generate(
     years: u32,
     seed: u64,
 ) -> Result<WeatherSeries, GenerateError> {
+    try_generate_at_climate_site(params, &params.climate_site(site), first_year, years, seed)
+}
+
+/// [`try_generate`] at a site that already carries the generator's TAV and AMP
+/// ([`WgenParams::climate_site`]): the same series, without recomputing the climate's monthly
+/// means for every season when many seasons come from the same parameters.
+pub fn try_generate_at_climate_site(
+    params: &WgenParams,
+    climate_site: &Site,
+    first_year: i32,
+    years: u32,
+    seed: u64,
+) -> Result<WeatherSeries, GenerateError> {
     if years == 0 {
         return Err(GenerateError::NoYears);
     }
@@ -177,16 +190,12 @@ pub fn try_generate(
     if first_year < 1 || last_year > 9999 {
         return Err(GenerateError::BadYear(first_year));
     }
-    let mut gen = WgenGenerator::new(params, site.lat_deg, seed)?;
+    let mut gen = WgenGenerator::new(params, climate_site.lat_deg, seed)?;
     let mut days = Vec::with_capacity(years as usize * 366);
     let mut date = Date::new(first_year, 1).expect("day 1 exists");
     while (date.year as i64) <= last_year {
         days.push(gen.day(date));
         date = date.succ();
     }
-    let (tav, amp) = params.tav_amp_c();
-    let mut site = site.clone();
-    site.tav_c = Some(tav);
-    site.amp_c = Some(amp);
-    Ok(WeatherSeries::new(site, days).expect("generated days are consecutive"))
+    Ok(WeatherSeries::new(climate_site.clone(), days).expect("generated days are consecutive"))
 }

@@ -12,5 +12,7 @@ pub mod params;
 pub mod solar;
 
 pub use fit::{check_series, fit, fit_with, FitError, FitOptions, SeriesDefect};
-pub use generate::{generate, try_generate, GenerateError, WgenGenerator};
+pub use generate::{
+    generate, try_generate, try_generate_at_climate_site, GenerateError, WgenGenerator,
+};
 pub use params::{ConditionedCurves, MonthRain, ParamsError, ResidualModel, WgenParams};

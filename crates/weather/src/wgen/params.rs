@@ -286,6 +286,17 @@ impl WgenParams {
         out
     }
 
+    /// `site` with the TAV and AMP of the generator's climate ([`Self::tav_amp_c`]), as every
+    /// generated series carries it (so a soil-temperature model sees the climate it is given).
+    pub fn climate_site(&self, site: &Site) -> Site {
+        let (tav, amp) = self.tav_amp_c();
+        Site {
+            tav_c: Some(tav),
+            amp_c: Some(amp),
+            ..site.clone()
+        }
+    }
+
     /// DSSAT's TAV (annual mean temperature) and AMP (half the range of monthly means), °C,
     /// of the generator's climate.
     pub fn tav_amp_c(&self) -> (f64, f64) {
