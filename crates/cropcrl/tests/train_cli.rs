@@ -153,6 +153,32 @@ fn dqn_trains_resumes_exactly_and_its_policy_evaluates_and_simulates() {
         w(&b),
         "resumed weights differ from the uninterrupted run"
     );
+    // best/ is the policy of the best greedy evaluation, usable as a policy directory
+    let best_reward = rows[1..]
+        .iter()
+        .map(|r| r.split(',').nth(2).unwrap().parse::<f64>().unwrap())
+        .fold(f64::NEG_INFINITY, f64::max);
+    let best = a.join("best");
+    let out = ok(&[
+        "evaluate",
+        "--policy",
+        best.to_str().unwrap(),
+        "--weather",
+        WEATHER_1999,
+        "--fill-missing",
+        "--episodes",
+        "1",
+        "--seed",
+        "1000000",
+        "--format",
+        "json",
+    ]);
+    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let reward = v["tasks"][0]["reward"]["mean"].as_f64().unwrap();
+    assert!(
+        (reward - best_reward).abs() < 1e-4,
+        "best/ gives {reward}, eval.csv best {best_reward}"
+    );
     // the learning curve is redrawn at each checkpoint
     let png = std::fs::read(a.join("curve.png")).unwrap();
     assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");

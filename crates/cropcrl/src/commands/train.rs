@@ -25,6 +25,8 @@ use std::path::{Path, PathBuf};
 /// replay, RNG and counters), saved every --checkpoint-every episodes and at the end, and
 /// curve.png (training returns, their moving average, the greedy evaluations of eval.csv and
 /// the no-N and farmer:150 baselines on the evaluation seed; --curve-oracle adds the oracle).
+/// With --eval-episodes, best/ holds the policy of the best greedy evaluation so far
+/// (`cropcrl evaluate --policy runs/NAME/best`).
 /// --resume continues a run exactly from its last checkpoint with the settings of its
 /// run.json, for --episodes more episodes.
 ///
@@ -78,6 +80,10 @@ pub struct TrainArgs {
     #[arg(long)]
     pub quiet: bool,
 }
+
+/// Policy directory (run.json + checkpoint/) of the best greedy evaluation of a run, kept
+/// as SB3's EvalCallback keeps its best model: `evaluate --policy runs/NAME/best`.
+pub const BEST_DIR: &str = "best";
 
 /// File of the learning curve in a run directory.
 pub const CURVE_PNG: &str = "curve.png";
@@ -365,6 +371,12 @@ pub fn run(args: TrainArgs) -> Result<()> {
     let outcomes = env.outcomes();
     let mut recent = VecDeque::with_capacity(RECENT);
     let references = curve_references(&config, args.curve_oracle)?;
+    // the best greedy evaluation so far (its policy is in best/)
+    let mut best = if config.eval_episodes > 0 {
+        best_eval_reward(&args.out)?
+    } else {
+        f64::NEG_INFINITY
+    };
     let started = std::time::Instant::now();
     pool.install(|| -> Result<()> {
         while learner.episodes() < target {
@@ -390,6 +402,11 @@ pub fn run(args: TrainArgs) -> Result<()> {
             if config.eval_episodes > 0 {
                 let row = evaluate_greedy(&learner, &mut eval_env, config.eval_episodes)?;
                 append_log(&args.out.join(EVAL_CSV), &[row])?;
+                let latest = best_eval_reward(&args.out)?;
+                if latest > best {
+                    best = latest;
+                    save_best(&learner, &args.out)?;
+                }
             }
             write_curve(&args.out, &config, &references)?;
         }
@@ -564,6 +581,36 @@ fn resumed_config(args: &TrainArgs) -> Result<RunConfig> {
         threads: args.threads,
         ..config
     })
+}
+
+/// The highest mean reward of eval.csv (minus infinity without rows); ties keep the earliest.
+fn best_eval_reward(out: &Path) -> Result<f64> {
+    let path = out.join(EVAL_CSV);
+    if !path.is_file() {
+        return Ok(f64::NEG_INFINITY);
+    }
+    Ok(curve::read_pairs(&path, "reward")?
+        .into_iter()
+        .map(|p| p.1)
+        .fold(f64::NEG_INFINITY, f64::max))
+}
+
+/// Writes the learner as the policy directory best/ (its run.json and checkpoint/), built
+/// next to the old one and swapped in.
+fn save_best(learner: &Learner, out: &Path) -> Result<()> {
+    let fresh = out.join(format!("{BEST_DIR}.new"));
+    let current = out.join(BEST_DIR);
+    if fresh.exists() {
+        std::fs::remove_dir_all(&fresh)?;
+    }
+    std::fs::create_dir_all(&fresh)?;
+    std::fs::copy(out.join(RUN_FILE), fresh.join(RUN_FILE))?;
+    learner.save(&fresh.join(CHECKPOINT_DIR))?;
+    if current.exists() {
+        std::fs::remove_dir_all(&current)?;
+    }
+    std::fs::rename(&fresh, &current)
+        .with_context(|| format!("moving the best policy to {}", current.display()))
 }
 
 /// Writes the checkpoint next to the old one, then swaps them, so an interruption always
