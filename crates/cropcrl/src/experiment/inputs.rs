@@ -74,6 +74,7 @@ pub fn prepare_years(
                         data.display()
                     );
                 }
+                let mut source = format!("{} (real weather)", y.file.display());
                 let wgen_params = if needs_wgen {
                     let p = dir.join(format!("{key}.wgen.toml"));
                     if !p.is_file() {
@@ -87,17 +88,31 @@ pub fn prepare_years(
                         if y.fill_missing {
                             argv.push("--fill-missing".into());
                         }
-                        weather_command(&argv)
-                            .with_context(|| format!("fitting WGEN to year {key}"))?;
+                        if let Err(e) = weather_command(&argv) {
+                            // one year may hold too few wet days in a month to fit rain
+                            eprintln!(
+                                "note: WGEN cannot be fitted to year {key} alone ({e:#}); \
+                                 its generated seasons use the embedded Ames parameters (1980-1999)"
+                            );
+                        }
                     }
-                    Some(p)
+                    if p.is_file() {
+                        source.push_str("; generated seasons from WGEN fitted to it");
+                        Some(p)
+                    } else {
+                        source.push_str(
+                            "; generated seasons from the embedded Ames WGEN parameters \
+                             (this year alone cannot be fitted)",
+                        );
+                        None
+                    }
                 } else {
                     None
                 };
                 ResolvedYear {
                     wth,
                     fill_missing: y.fill_missing,
-                    source: format!("{} (real weather)", y.file.display()),
+                    source,
                     wgen_params,
                     standin_scenario: Scenario::NONE,
                     calendar_year: y.standin.calendar_year,
