@@ -1,7 +1,6 @@
 //! The accuracy matrix as a heat map PNG: one cell per (after task i = row, task j =
 //! column), coloured from the lowest (dark blue) to the highest (yellow) value of the
-//! matrix, with the value written in the cell. A self-contained PNG writer (stored
-//! deflate blocks) and a 3x5 pixel font keep the crate free of image dependencies.
+//! matrix, with the value written in the cell (a 3x5 pixel font), encoded by the `png` crate.
 
 const CELL_W: usize = 84;
 const CELL_H: usize = 40;
@@ -96,77 +95,24 @@ fn draw_text(img: &mut [u8], w: usize, x0: usize, y0: usize, text: &str, ink: [u
     }
 }
 
-fn crc32(data: &[u8]) -> u32 {
-    let mut crc = 0xFFFF_FFFFu32;
-    for &b in data {
-        crc ^= b as u32;
-        for _ in 0..8 {
-            crc = if crc & 1 != 0 {
-                (crc >> 1) ^ 0xEDB8_8320
-            } else {
-                crc >> 1
-            };
-        }
-    }
-    !crc
-}
-
-fn adler32(data: &[u8]) -> u32 {
-    let (mut a, mut b) = (1u32, 0u32);
-    for &x in data {
-        a = (a + x as u32) % 65_521;
-        b = (b + a) % 65_521;
-    }
-    (b << 16) | a
-}
-
-fn chunk(out: &mut Vec<u8>, kind: &[u8; 4], data: &[u8]) {
-    out.extend_from_slice(&(data.len() as u32).to_be_bytes());
-    let start = out.len();
-    out.extend_from_slice(kind);
-    out.extend_from_slice(data);
-    let crc = crc32(&out[start..]);
-    out.extend_from_slice(&crc.to_be_bytes());
-}
-
-/// An 8-bit RGB PNG, uncompressed (stored deflate blocks).
+/// An 8-bit RGB PNG (the `png` crate).
 pub fn encode_png(w: usize, h: usize, rgb: &[u8]) -> Vec<u8> {
-    let mut raw = Vec::with_capacity(h * (w * 3 + 1));
-    for y in 0..h {
-        raw.push(0); // filter: none
-        raw.extend_from_slice(&rgb[y * w * 3..(y + 1) * w * 3]);
+    let mut out = Vec::new();
+    {
+        let mut enc = png::Encoder::new(&mut out, w as u32, h as u32);
+        enc.set_color(png::ColorType::Rgb);
+        enc.set_depth(png::BitDepth::Eight);
+        let mut writer = enc.write_header().expect("PNG header into memory");
+        writer
+            .write_image_data(rgb)
+            .expect("PNG data of the declared size into memory");
     }
-    let mut z = vec![0x78, 0x01];
-    let blocks: Vec<&[u8]> = raw.chunks(65_535).collect();
-    for (k, block) in blocks.iter().enumerate() {
-        z.push(u8::from(k + 1 == blocks.len()));
-        let len = block.len() as u16;
-        z.extend_from_slice(&len.to_le_bytes());
-        z.extend_from_slice(&(!len).to_le_bytes());
-        z.extend_from_slice(block);
-    }
-    z.extend_from_slice(&adler32(&raw).to_be_bytes());
-    let mut ihdr = Vec::new();
-    ihdr.extend_from_slice(&(w as u32).to_be_bytes());
-    ihdr.extend_from_slice(&(h as u32).to_be_bytes());
-    ihdr.extend_from_slice(&[8, 2, 0, 0, 0]);
-    let mut out = vec![0x89, b'P', b'N', b'G', 0x0D, 0x0A, 0x1A, 0x0A];
-    chunk(&mut out, b"IHDR", &ihdr);
-    chunk(&mut out, b"IDAT", &z);
-    chunk(&mut out, b"IEND", &[]);
     out
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn crc_and_adler_match_known_values() {
-        // standard check values of CRC-32 and Adler-32
-        assert_eq!(crc32(b"123456789"), 0xCBF4_3926);
-        assert_eq!(adler32(b"Wikipedia"), 0x11E6_0398);
-    }
 
     #[test]
     fn png_has_signature_size_and_end_chunk() {
@@ -176,6 +122,11 @@ mod tests {
         let h = u32::from_be_bytes(png[20..24].try_into().unwrap()) as usize;
         assert_eq!((w, h), (2 * MARGIN + 2 * CELL_W, 2 * MARGIN + 2 * CELL_H));
         assert_eq!(&png[png.len() - 8..png.len() - 4], b"IEND");
+        // decodes back to the declared size
+        let decoder = png::Decoder::new(std::io::Cursor::new(&png));
+        let reader = decoder.read_info().unwrap();
+        assert_eq!(reader.info().width as usize, w);
+        assert_eq!(reader.info().height as usize, h);
         // lowest and highest cells get the two ends of the palette
         assert_eq!(palette(0.0), [68, 1, 84]);
         assert_eq!(palette(1.0), [253, 231, 37]);
