@@ -5,8 +5,8 @@ use serde::{Deserialize, Serialize};
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 pub struct Provenance {
     pub cropcrl_version: String,
-    /// `git rev-parse HEAD` of the working directory (suffix `-dirty` with local changes),
-    /// or the commit given at build time in `CROPCRL_GIT_COMMIT`, or `unknown`.
+    /// The commit the binary was built from (build.rs: `git rev-parse HEAD`, suffix `-dirty`
+    /// with local changes), else the working directory's, else `unknown`.
     pub git_commit: String,
     /// Seconds since the Unix epoch.
     pub started_unix_s: u64,
@@ -45,9 +45,12 @@ fn git_in(dir: &std::path::Path, args: &[&str]) -> Option<String> {
         .then(|| String::from_utf8_lossy(&out.stdout).trim().to_string())
 }
 
-/// The commit of the working directory's repository, else of the executable's (a build
-/// inside its checkout).
+/// The commit the binary was built from (recorded by build.rs), else that of the working
+/// directory's repository or of the executable's (a build inside its checkout).
 fn git_commit() -> String {
+    if let Some(built) = option_env!("CROPCRL_GIT_COMMIT").filter(|c| !c.is_empty()) {
+        return built.to_string();
+    }
     let exe_dir = std::env::current_exe()
         .ok()
         .and_then(|p| p.parent().map(|d| d.to_path_buf()));
@@ -59,7 +62,5 @@ fn git_commit() -> String {
             return if dirty { format!("{head}-dirty") } else { head };
         }
     }
-    option_env!("CROPCRL_GIT_COMMIT")
-        .unwrap_or("unknown")
-        .to_string()
+    "unknown".to_string()
 }
