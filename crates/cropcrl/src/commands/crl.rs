@@ -11,7 +11,7 @@ use crate::setup;
 use crate::trained_run::{learner_env, Algo, RunConfig, EVAL_SEED};
 use anyhow::{bail, Context, Result};
 use clap::Args;
-use cropcrl_agents::{DqnConfig, EpisodeRecord, PolicyKind, PpoConfig, VecEnvLike};
+use cropcrl_agents::{EpisodeRecord, PolicyKind, VecEnvLike};
 use cropcrl_continual::sequence::{finished_tasks, run_sequence, SequenceSpec};
 use cropcrl_continual::{
     DqnFisherObjective, Learner, Method, Observer, Plugins, SequenceResult, StrategySettings,
@@ -328,9 +328,12 @@ fn fresh_config(args: &CrlArgs) -> Result<CrlConfig> {
         1,
         args.history,
     )?;
-    let agent = agent_config(
+    let agent = crate::commands::train::agent_config(
         &args.hyper,
-        method.algo(),
+        match method.algo() {
+            PolicyKind::Dqn => Algo::Dqn,
+            PolicyKind::Ppo => Algo::Ppo,
+        },
         args.seed,
         args.threads,
         args.history,
@@ -513,66 +516,6 @@ fn year_file(dir: &Path, year: &str) -> Result<PathBuf> {
                 .join(", ")
         ),
     }
-}
-
-/// The agent's configuration from the options (as `cropcrl train` builds it).
-fn agent_config(
-    h: &HyperArgs,
-    algo: PolicyKind,
-    seed: u64,
-    threads: usize,
-    window: usize,
-    obs_dim: usize,
-    actions: usize,
-) -> Result<serde_json::Value> {
-    Ok(match algo {
-        PolicyKind::Dqn => {
-            if h.n_steps.is_some() || h.n_epochs.is_some() {
-                bail!("--n-steps and --n-epochs are PPO settings (crl-ep, ppo)");
-            }
-            let mut c = DqnConfig::paper(obs_dim, actions);
-            c.net.window_len = window;
-            c.seed = seed;
-            c.threads = threads;
-            c.adam.lr = h.lr.unwrap_or(c.adam.lr);
-            c.gamma = h.gamma.unwrap_or(c.gamma);
-            c.batch_size = h.batch_size.unwrap_or(c.batch_size);
-            c.learning_starts = h.learning_starts.unwrap_or(c.learning_starts);
-            c.train_freq = h.train_freq.unwrap_or(c.train_freq);
-            c.buffer_size = h.buffer_size.unwrap_or(c.buffer_size);
-            c.eps_decay_steps = h.eps_decay_steps.unwrap_or(c.eps_decay_steps);
-            c.target_update_interval = h.target_update_interval.unwrap_or(c.target_update_interval);
-            c.double_dqn = h.double_dqn;
-            c.validate()?;
-            serde_json::to_value(c)?
-        }
-        PolicyKind::Ppo => {
-            if h.learning_starts.is_some()
-                || h.train_freq.is_some()
-                || h.buffer_size.is_some()
-                || h.eps_decay_steps.is_some()
-                || h.target_update_interval.is_some()
-                || h.double_dqn
-            {
-                bail!(
-                    "--learning-starts, --train-freq, --buffer-size, --eps-decay-steps, \
-                     --target-update-interval and --double-dqn are DQN settings (dqn, crl-eq, crl-rq)"
-                );
-            }
-            let mut c = PpoConfig::paper(obs_dim, actions);
-            c.actor.window_len = window;
-            c.critic.window_len = window;
-            c.seed = seed;
-            c.threads = threads;
-            c.adam.lr = h.lr.unwrap_or(c.adam.lr);
-            c.gamma = h.gamma.unwrap_or(c.gamma);
-            c.batch_size = h.batch_size.unwrap_or(c.batch_size);
-            c.n_steps = h.n_steps.unwrap_or(c.n_steps);
-            c.n_epochs = h.n_epochs.unwrap_or(c.n_epochs);
-            c.validate()?;
-            serde_json::to_value(c)?
-        }
-    })
 }
 
 /// The tasks' environments (the learner's view of the native simulator).

@@ -225,27 +225,29 @@ impl Learner {
     }
 }
 
-/// The agent's configuration from the options.
-fn agent_config(
-    args: &TrainArgs,
+/// The agent's configuration from the options (also `cropcrl crl`'s): the defaults of
+/// `--preset`, then every option given.
+pub(crate) fn agent_config(
+    h: &HyperArgs,
     algo: Algo,
+    seed: u64,
+    threads: usize,
+    window: usize,
     obs_dim: usize,
     actions: usize,
 ) -> Result<serde_json::Value> {
-    let h = &args.hyper;
-    let window = args.history;
     Ok(match algo {
         Algo::Dqn => {
             if h.n_steps.is_some() || h.n_epochs.is_some() || h.ent_coef.is_some() {
-                bail!("--n-steps, --n-epochs and --ent-coef are PPO settings (--algo ppo)");
+                bail!("--n-steps, --n-epochs and --ent-coef are PPO settings (--algo ppo; crl methods crl-ep, ppo)");
             }
             let mut c = match h.preset {
                 Some(Preset::Paper) => DqnConfig::paper_exact(obs_dim, actions),
                 _ => DqnConfig::paper(obs_dim, actions),
             };
             c.net.window_len = window;
-            c.seed = args.seed;
-            c.threads = args.threads;
+            c.seed = seed;
+            c.threads = threads;
             c.adam.lr = h.lr.unwrap_or(c.adam.lr);
             c.gamma = h.gamma.unwrap_or(c.gamma);
             c.batch_size = h.batch_size.unwrap_or(c.batch_size);
@@ -280,7 +282,7 @@ fn agent_config(
                 bail!(
                     "--learning-starts, --train-freq, --buffer-size, --eps-decay-steps, \
                      --eps-end, --explore-noop-prob, --n-step, --target-update-interval and --double-dqn \
-                     are DQN settings (--algo dqn)"
+                     are DQN settings (--algo dqn; crl methods dqn, crl-eq, crl-rq)"
                 );
             }
             let mut c = match h.preset {
@@ -289,8 +291,8 @@ fn agent_config(
             };
             c.actor.window_len = window;
             c.critic.window_len = window;
-            c.seed = args.seed;
-            c.threads = args.threads;
+            c.seed = seed;
+            c.threads = threads;
             c.adam.lr = h.lr.unwrap_or(c.adam.lr);
             c.gamma = h.gamma.unwrap_or(c.gamma);
             c.batch_size = h.batch_size.unwrap_or(c.batch_size);
@@ -516,7 +518,15 @@ fn fresh_config(args: &TrainArgs) -> Result<RunConfig> {
         eval_episodes: args.eval_episodes,
         threads: args.threads,
         task: absolute_paths(&args.task_args),
-        agent: agent_config(args, algo, probe.obs_dim(), probe.num_actions())?,
+        agent: agent_config(
+            &args.hyper,
+            algo,
+            args.seed,
+            args.threads,
+            args.history,
+            probe.obs_dim(),
+            probe.num_actions(),
+        )?,
     };
     // the old run is removed only once the new settings are known to be valid
     if args.out.exists() {
