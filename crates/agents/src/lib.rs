@@ -33,5 +33,5 @@ pub use network::{GruBackend, GruMlp, NetConfig, WindowNet};
 pub use optim::AdamConfig;
 pub use params::ParamSet;
 pub use policy::{GreedyPolicy, PolicyKind};
-pub use ppo::{PpoAgent, PpoConfig};
+pub use ppo::{LrAnneal, PpoAgent, PpoConfig};
 pub use vec_env::{ObsWindow, VecEnvLike, VecStep};

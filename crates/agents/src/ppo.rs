@@ -50,10 +50,48 @@ pub struct PpoConfig {
     /// policy unchanged but keeps the critic's targets of order 1. Default 1 (none).
     #[serde(default = "one")]
     pub reward_scale: f64,
+    /// Linear decay of the learning rate over a span of episodes (CleanRL's `anneal_lr`);
+    /// `None` keeps `adam.lr` constant (SB3's default).
+    #[serde(default)]
+    pub lr_anneal: Option<LrAnneal>,
+    /// Stop an update's epochs once a mini-batch's approximate KL to the rollout policy
+    /// exceeds 1.5 x this (SB3's `target_kl`); `None` = always run `n_epochs`.
+    #[serde(default)]
+    pub target_kl: Option<f64>,
 }
 
 fn one() -> f64 {
     1.0
+}
+
+/// Learning rate falling linearly from `adam.lr` at `from_episode` to
+/// `final_fraction * adam.lr` at `to_episode` (and staying there), evaluated before each
+/// update from the episodes finished so far.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct LrAnneal {
+    pub from_episode: u64,
+    pub to_episode: u64,
+    /// Fraction of the initial rate left at the end (0 = CleanRL's decay to zero).
+    #[serde(default)]
+    pub final_fraction: f64,
+}
+
+impl LrAnneal {
+    /// Linear decay over the next `episodes` episodes after `from_episode`, to zero.
+    pub fn over(from_episode: u64, episodes: u64) -> Self {
+        LrAnneal {
+            from_episode,
+            to_episode: from_episode + episodes,
+            final_fraction: 0.0,
+        }
+    }
+
+    /// Multiplier of the initial learning rate after `episodes_done` episodes.
+    pub fn factor(&self, episodes_done: u64) -> f64 {
+        let span = self.to_episode.saturating_sub(self.from_episode).max(1) as f64;
+        let progress = episodes_done.saturating_sub(self.from_episode) as f64 / span;
+        1.0 - progress.min(1.0) * (1.0 - self.final_fraction)
+    }
 }
 
 impl PpoConfig {
@@ -90,6 +128,8 @@ impl PpoConfig {
             adam: AdamConfig::with_lr(3e-4),
             seed: 0,
             reward_scale: 1.0,
+            lr_anneal: None,
+            target_kl: None,
         }
     }
 
@@ -127,6 +167,24 @@ impl PpoConfig {
         }
         if self.clip_range <= 0.0 {
             return Err(AgentError::config("clip_range", "must be > 0"));
+        }
+        if let Some(kl) = self.target_kl {
+            if !(kl.is_finite() && kl > 0.0) {
+                return Err(AgentError::config(
+                    "target_kl",
+                    format!("must be a finite number > 0, got {kl}"),
+                ));
+            }
+        }
+        if let Some(a) = &self.lr_anneal {
+            if a.to_episode <= a.from_episode || !(0.0..=1.0).contains(&a.final_fraction) {
+                return Err(AgentError::config(
+                    "lr_anneal",
+                    format!(
+                        "needs to_episode > from_episode and final_fraction in [0, 1], got {a:?}"
+                    ),
+                ));
+            }
         }
         for (field, v) in [
             ("n_steps", self.n_steps),
@@ -254,6 +312,37 @@ impl PpoAgent {
         })
     }
 
+    /// Sets (or removes) the learning-rate decay; checkpointed with the config.
+    pub fn set_lr_anneal(&mut self, anneal: Option<LrAnneal>) -> Result<()> {
+        let mut cfg = self.cfg.clone();
+        cfg.lr_anneal = anneal;
+        cfg.validate()?;
+        self.cfg = cfg;
+        Ok(())
+    }
+
+    /// Restarts an active learning-rate decay over the next `episodes` episodes (a new task
+    /// of a sequence); a constant rate stays constant.
+    pub fn restart_lr_anneal(&mut self, episodes: u64) -> Result<()> {
+        match self.cfg.lr_anneal {
+            Some(a) => self.set_lr_anneal(Some(LrAnneal {
+                from_episode: self.counters.episodes,
+                to_episode: self.counters.episodes + episodes.max(1),
+                ..a
+            })),
+            None => Ok(()),
+        }
+    }
+
+    /// The learning rate of the next rollout's update.
+    pub fn current_lr(&self) -> f64 {
+        let base = self.cfg.adam.lr;
+        match &self.cfg.lr_anneal {
+            Some(a) => base * a.factor(self.counters.episodes),
+            None => base,
+        }
+    }
+
     /// Installs (or removes) the update hook; returns the previous one.
     pub fn set_hook(&mut self, hook: Option<Box<dyn UpdateHook>>) -> Option<Box<dyn UpdateHook>> {
         std::mem::replace(&mut self.hook, hook)
@@ -344,6 +433,8 @@ impl PpoAgent {
         let mut tracker = EpisodeTracker::new(n);
         let mut done = 0u64;
         while done < episodes {
+            // the rate of this rollout's update, from the episodes before it (CleanRL)
+            self.adam.set_lr(self.current_lr());
             let mut ro = Rollout::default();
             for _ in 0..self.cfg.n_steps {
                 let (actions, logps) = self.sample(&windows, n)?;
@@ -409,16 +500,20 @@ impl PpoAgent {
         let mut order: Vec<usize> = (0..total).collect();
         let mut stats = PpoStats::default();
         let mut count = 0.0;
-        for _ in 0..self.cfg.n_epochs {
+        let kl_limit = self.cfg.target_kl.map(|kl| 1.5 * kl);
+        'epochs: for _ in 0..self.cfg.n_epochs {
             order.shuffle(&mut self.rng);
             for mb in order.chunks(self.cfg.batch_size) {
-                let s = self.minibatch_step(ro, mb, w)?;
+                let (s, stepped) = self.minibatch_step(ro, mb, w, kl_limit)?;
                 stats.policy_loss += s.policy_loss;
                 stats.value_loss += s.value_loss;
                 stats.entropy += s.entropy;
                 stats.approx_kl += s.approx_kl;
                 stats.clip_fraction += s.clip_fraction;
                 count += 1.0;
+                if !stepped {
+                    break 'epochs;
+                }
             }
         }
         for v in [
@@ -434,7 +529,16 @@ impl PpoAgent {
         Ok(stats)
     }
 
-    fn minibatch_step(&mut self, ro: &Rollout, idx: &[usize], w: usize) -> Result<PpoStats> {
+    /// One gradient step on the mini-batch `idx`, unless its approximate KL to the rollout
+    /// policy exceeds `kl_limit` (SB3's early stop, checked before the step); returns the
+    /// mini-batch's statistics and whether the step was taken.
+    fn minibatch_step(
+        &mut self,
+        ro: &Rollout,
+        idx: &[usize],
+        w: usize,
+        kl_limit: Option<f64>,
+    ) -> Result<(PpoStats, bool)> {
         let b = idx.len();
         let net = &self.cfg.actor;
         let dev = &self.device;
@@ -497,18 +601,6 @@ impl PpoAgent {
                 updates: self.counters.updates,
             });
         }
-        let grads = loss.backward()?;
-        let sets = [self.actor.params(), self.critic.params()];
-        let mut flat = collect_grads(&sets, &grads)?;
-        if let Some(hook) = self.hook.as_mut() {
-            hook.add_gradients(&sets, &mut flat)?;
-        }
-        if let Some(max) = self.cfg.max_grad_norm {
-            clip_grad_norm(&mut flat, max);
-        }
-        self.adam.step(&sets, &flat)?;
-        self.counters.updates += 1;
-
         let ratio_v = ratio.to_vec1::<f32>()?;
         let log_ratio_v = log_ratio.to_vec1::<f32>()?;
         let clipped = ratio_v
@@ -522,13 +614,28 @@ impl PpoAgent {
             .map(|(r, lr)| ((r - 1.0) - lr) as f64)
             .sum::<f64>()
             / b as f64;
-        Ok(PpoStats {
+        let stats = PpoStats {
             policy_loss: policy_loss.to_scalar::<f32>()? as f64,
             value_loss: value_loss.to_scalar::<f32>()? as f64,
             entropy: entropy.to_scalar::<f32>()? as f64,
             approx_kl: kl,
             clip_fraction: clipped as f64 / b as f64,
-        })
+        };
+        if kl_limit.is_some_and(|limit| kl > limit) {
+            return Ok((stats, false));
+        }
+        let grads = loss.backward()?;
+        let sets = [self.actor.params(), self.critic.params()];
+        let mut flat = collect_grads(&sets, &grads)?;
+        if let Some(hook) = self.hook.as_mut() {
+            hook.add_gradients(&sets, &mut flat)?;
+        }
+        if let Some(max) = self.cfg.max_grad_norm {
+            clip_grad_norm(&mut flat, max);
+        }
+        self.adam.step(&sets, &flat)?;
+        self.counters.updates += 1;
+        Ok((stats, true))
     }
 
     /// Writes config, actor, critic, optimiser, RNG and counters.

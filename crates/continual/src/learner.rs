@@ -74,6 +74,15 @@ impl Learner {
         }
     }
 
+    /// Prepares the agent for a task of `episodes` episodes: a PPO learning-rate decay
+    /// restarts over the task.
+    pub fn begin_task(&mut self, episodes: u64) -> Result<()> {
+        if let Learner::Ppo(a) = self {
+            a.restart_lr_anneal(episodes)?;
+        }
+        Ok(())
+    }
+
     pub fn train(
         &mut self,
         env: &mut dyn VecEnvLike,

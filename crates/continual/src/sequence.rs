@@ -217,6 +217,7 @@ fn train_task(
     observer.task_started(task, name, episodes);
     let mut env = envs.train_env(task)?;
     let mut log = String::from("episode,return,length,epsilon,loss,transitions\n");
+    learner.begin_task(episodes)?;
     learner.set_hook(plugins.hook());
     let trained = learner.train(env.as_mut(), episodes, |rec| {
         log.push_str(&format!(

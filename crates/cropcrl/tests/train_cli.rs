@@ -260,11 +260,21 @@ fn ppo_trains_a_rollout_and_writes_a_loadable_policy() {
         "1",
         "--num-envs",
         "2",
+        "--anneal-lr",
+        "--target-kl",
+        "0.02",
         "--out",
         out.to_str().unwrap(),
     ]);
     let log = read(&out.join("episodes.csv"));
     assert!(log.lines().count() >= 2, "{log}");
+    // the decay spans the run's episodes and is recorded with the run and its checkpoint
+    for file in ["run.json", "checkpoint/config.json"] {
+        let v: Value = serde_json::from_str(&read(&out.join(file))).unwrap();
+        let agent = if file == "run.json" { &v["agent"] } else { &v };
+        assert_eq!(agent["lr_anneal"]["to_episode"], Value::from(1), "{file}");
+        assert_eq!(agent["target_kl"], Value::from(0.02), "{file}");
+    }
     assert!(out.join("checkpoint/actor.safetensors").is_file());
     let out = ok(&[
         "evaluate",
@@ -305,6 +315,28 @@ fn bad_arguments_are_explained() {
         m,
     ]);
     assert!(err.contains("DQN settings"), "{err}");
+    let err = failure(&[
+        "train",
+        "--algo",
+        "dqn",
+        "--anneal-lr",
+        "--episodes",
+        "1",
+        "--out",
+        m,
+    ]);
+    assert!(err.contains("PPO settings"), "{err}");
+    let err = failure(&[
+        "train",
+        "--algo",
+        "ppo",
+        "--target-kl=-1",
+        "--episodes",
+        "1",
+        "--out",
+        m,
+    ]);
+    assert!(err.contains("target_kl"), "{err}");
     let err = failure(&["train", "--algo", "dqn", "--episodes", "0", "--out", m]);
     assert!(err.contains("--episodes"), "{err}");
     assert!(

@@ -157,3 +157,95 @@ fn configs_without_reward_scale_still_load_and_bad_scales_are_refused() {
         .to_string()
         .contains("reward_scale"));
 }
+
+#[test]
+fn lr_anneal_falls_linearly_and_then_stays() {
+    let a = LrAnneal::over(100, 200);
+    assert_eq!(a.factor(0), 1.0);
+    assert_eq!(a.factor(100), 1.0);
+    assert!((a.factor(200) - 0.5).abs() < 1e-12);
+    assert_eq!(a.factor(300), 0.0);
+    assert_eq!(a.factor(10_000), 0.0);
+    let floor = LrAnneal {
+        final_fraction: 0.1,
+        ..a
+    };
+    assert!((floor.factor(200) - 0.55).abs() < 1e-12);
+    assert!((floor.factor(900) - 0.1).abs() < 1e-12);
+}
+
+#[test]
+fn an_annealed_rate_of_zero_freezes_the_networks() {
+    let mut cfg = small_cfg(3, 2, 5);
+    cfg.lr_anneal = Some(LrAnneal::over(0, 20));
+    let mut agent = PpoAgent::new(cfg, &Device::Cpu).unwrap();
+    let mut env = VecOf::new(MemoryCue::new(4), 2, 5);
+    let w0 = agent.actor().params().flat_values().unwrap();
+    agent.train_episodes(&mut env, 20, |_| {}).unwrap();
+    let w1 = agent.actor().params().flat_values().unwrap();
+    assert!(w0 != w1, "the first 20 episodes train");
+    assert_eq!(agent.current_lr(), 0.0);
+    agent.train_episodes(&mut env, 40, |_| {}).unwrap();
+    let w2 = agent.actor().params().flat_values().unwrap();
+    assert!(w1 == w2, "past to_episode the rate is 0");
+    // a new task of a sequence restarts the decay from the full rate
+    agent.restart_lr_anneal(100).unwrap();
+    assert_eq!(agent.current_lr(), 3e-3);
+    let from = agent.counters().episodes;
+    assert_eq!(
+        agent.config().lr_anneal,
+        Some(LrAnneal::over(from, 100)),
+        "decay over the next 100 episodes"
+    );
+    let mut constant = PpoAgent::new(small_cfg(3, 2, 5), &Device::Cpu).unwrap();
+    constant.restart_lr_anneal(100).unwrap();
+    assert_eq!(constant.config().lr_anneal, None);
+}
+
+#[test]
+fn target_kl_stops_the_epochs_early() {
+    let updates = |target_kl: Option<f64>| {
+        let mut cfg = small_cfg(3, 2, 5);
+        cfg.adam = AdamConfig::with_lr(3e-2);
+        cfg.n_epochs = 10;
+        cfg.batch_size = 16;
+        cfg.target_kl = target_kl;
+        let mut agent = PpoAgent::new(cfg, &Device::Cpu).unwrap();
+        let mut env = VecOf::new(MemoryCue::new(4), 2, 5);
+        agent.train_episodes(&mut env, 30, |_| {}).unwrap();
+        (agent.counters().updates, agent.counters().rollouts)
+    };
+    let (free, rollouts) = updates(None);
+    assert_eq!(free, rollouts * 10 * 8, "10 epochs of 128/16 mini-batches");
+    let (limited, _) = updates(Some(1e-4));
+    assert!(limited < free / 2, "{limited} of {free} steps");
+    let bad = PpoConfig {
+        target_kl: Some(-1.0),
+        ..small_cfg(3, 2, 5)
+    };
+    assert!(bad
+        .validate()
+        .unwrap_err()
+        .to_string()
+        .contains("target_kl"));
+}
+
+#[test]
+fn resume_is_exact_with_an_annealed_rate() {
+    let train = |save_between: bool| {
+        let mut cfg = small_cfg(3, 2, 5);
+        cfg.lr_anneal = Some(LrAnneal::over(0, 80));
+        cfg.target_kl = Some(0.02);
+        let mut agent = PpoAgent::new(cfg, &Device::Cpu).unwrap();
+        let mut env = VecOf::new(MemoryCue::new(4), 2, 5);
+        agent.train_episodes(&mut env, 40, |_| {}).unwrap();
+        if save_between {
+            let dir = tempfile::tempdir().unwrap();
+            agent.save(dir.path()).unwrap();
+            agent = PpoAgent::load(dir.path(), &Device::Cpu).unwrap();
+        }
+        agent.train_episodes(&mut env, 40, |_| {}).unwrap();
+        agent.actor().params().flat_values().unwrap()
+    };
+    assert!(train(false) == train(true), "resumed weights differ");
+}

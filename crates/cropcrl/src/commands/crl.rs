@@ -336,9 +336,9 @@ fn fresh_config(args: &CrlArgs) -> Result<CrlConfig> {
         },
         args.seed,
         args.threads,
-        args.history,
-        probe.obs_dim(),
-        probe.num_actions(),
+        crate::commands::train::EnvShape::of(&probe, args.history),
+        // a PPO learning-rate decay restarts over each task's budget (`Learner::begin_task`)
+        episodes[0],
     )?;
     Ok(CrlConfig {
         cropcrl_version: env!("CARGO_PKG_VERSION").into(),

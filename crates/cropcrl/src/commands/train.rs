@@ -11,7 +11,9 @@ use crate::trained_run::{
 use anyhow::{bail, Context, Result};
 use candle_core::Device;
 use clap::{Args, Parser};
-use cropcrl_agents::{DqnAgent, DqnConfig, EpisodeRecord, PpoAgent, PpoConfig, VecEnvLike};
+use cropcrl_agents::{
+    DqnAgent, DqnConfig, EpisodeRecord, LrAnneal, PpoAgent, PpoConfig, VecEnvLike,
+};
 use cropcrl_env::{Action, Env};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::collections::VecDeque;
@@ -145,6 +147,14 @@ pub struct HyperArgs {
     /// PPO: passes over each rollout (10).
     #[arg(long)]
     pub n_epochs: Option<usize>,
+    /// PPO: decay the learning rate linearly to 0 over the run's --episodes (over each
+    /// task's episodes in `crl`), as CleanRL's anneal_lr; a resumed run keeps its schedule.
+    #[arg(long)]
+    pub anneal_lr: bool,
+    /// PPO: stop an update's epochs once a mini-batch's approximate KL divergence from the
+    /// rollout policy exceeds 1.5 x this (SB3's target_kl; e.g. 0.02).
+    #[arg(long)]
+    pub target_kl: Option<f64>,
 }
 
 /// Starting agent settings of `cropcrl train` (options given on top override them).
@@ -225,6 +235,25 @@ impl Learner {
     }
 }
 
+/// What the networks see and choose from.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct EnvShape {
+    /// Observations per input window (`--history`).
+    pub window: usize,
+    pub obs_dim: usize,
+    pub actions: usize,
+}
+
+impl EnvShape {
+    pub(crate) fn of(env: &dyn VecEnvLike, window: usize) -> Self {
+        EnvShape {
+            window,
+            obs_dim: env.obs_dim(),
+            actions: env.num_actions(),
+        }
+    }
+}
+
 /// The agent's configuration from the options (also `cropcrl crl`'s): the defaults of
 /// `--preset`, then every option given.
 pub(crate) fn agent_config(
@@ -232,14 +261,23 @@ pub(crate) fn agent_config(
     algo: Algo,
     seed: u64,
     threads: usize,
-    window: usize,
-    obs_dim: usize,
-    actions: usize,
+    shape: EnvShape,
+    episodes: u64,
 ) -> Result<serde_json::Value> {
+    let EnvShape {
+        window,
+        obs_dim,
+        actions,
+    } = shape;
     Ok(match algo {
         Algo::Dqn => {
-            if h.n_steps.is_some() || h.n_epochs.is_some() || h.ent_coef.is_some() {
-                bail!("--n-steps, --n-epochs and --ent-coef are PPO settings (--algo ppo; crl methods crl-ep, ppo)");
+            if h.n_steps.is_some()
+                || h.n_epochs.is_some()
+                || h.ent_coef.is_some()
+                || h.anneal_lr
+                || h.target_kl.is_some()
+            {
+                bail!("--n-steps, --n-epochs, --ent-coef, --anneal-lr and --target-kl are PPO settings (--algo ppo; crl methods crl-ep, ppo)");
             }
             let mut c = match h.preset {
                 Some(Preset::Paper) => DqnConfig::paper_exact(obs_dim, actions),
@@ -300,6 +338,10 @@ pub(crate) fn agent_config(
             c.n_epochs = h.n_epochs.unwrap_or(c.n_epochs);
             c.reward_scale = h.reward_scale.unwrap_or(c.reward_scale);
             c.ent_coef = h.ent_coef.unwrap_or(c.ent_coef);
+            c.target_kl = h.target_kl.or(c.target_kl);
+            if h.anneal_lr {
+                c.lr_anneal = Some(LrAnneal::over(0, episodes));
+            }
             c.validate()?;
             serde_json::to_value(c)?
         }
@@ -523,9 +565,8 @@ fn fresh_config(args: &TrainArgs) -> Result<RunConfig> {
             algo,
             args.seed,
             args.threads,
-            args.history,
-            probe.obs_dim(),
-            probe.num_actions(),
+            EnvShape::of(&probe, args.history),
+            args.episodes,
         )?,
     };
     // the old run is removed only once the new settings are known to be valid
