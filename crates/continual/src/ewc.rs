@@ -6,13 +6,16 @@
 //!
 //! Empirical Fisher = mean over samples of the squared per-sample gradient of an objective
 //! (agents' `fisher::diagonal_fisher`, one sample per backward pass):
-//! - DQN (CRL-EQ), default [`DqnFisherObjective::TdLoss`]: the agent's own TD loss
-//!   (Huber or MSE) of each replay transition, with targets from the target network. It is
-//!   the empirical Fisher of the objective DQN actually minimises, and it does not vanish
-//!   when the Q-values of the actions are far apart, which the log-softmax alternatives do
-//!   (softmax(Q) saturates at the greedy action when Q spans tens of reward units, as in
-//!   the maize task). Alternatives: `greedy-log-softmax` (log-softmax of Q at the greedy
-//!   action: Q as policy logits) and `taken-log-softmax` (at the replayed action).
+//! - DQN (CRL-EQ), default [`DqnFisherObjective::QValue`]: the Q-value of the replayed
+//!   action, F = E[(dQ(o, a)/dθ)^2] (the Fisher of a unit-variance Gaussian around Q): how
+//!   sensitive the network's outputs are to each weight on the task's own states. It does
+//!   not vanish when the Q-values of the actions are far apart, which the log-softmax
+//!   alternatives do (softmax(Q) saturates at the greedy action when Q spans tens of reward
+//!   units, as in the maize task), nor when the TD errors are small at convergence.
+//!   Alternatives: `td-loss` (the agent's own Huber/MSE TD loss of each transition, with
+//!   targets from the target network and gamma^n for n-step returns), `greedy-log-softmax`
+//!   (log-softmax of Q at the greedy action: Q as policy logits) and `taken-log-softmax`
+//!   (at the replayed action).
 //! - PPO (CRL-EP): the actor's log-likelihood `log π(a|o)` of the sampled actions and the
 //!   critic's value loss `(V(o) - y)^2` with the TD(0) target `y = r + γ V(o')`; both
 //!   networks are penalised, each with its own Fisher (as the paper does).
@@ -292,7 +295,8 @@ pub fn dqn_fisher(
                 &q_next,
                 q_next_online.as_deref(),
                 a_n,
-                cfg.gamma,
+                // replayed rewards are n-step returns, bootstrapped n steps later
+                cfg.gamma.powi(cfg.n_step as i32),
             );
             let q = agent.online().forward_values(&samples.windows, n)?;
             // dLoss/dQ(o, a) of each sample: the per-sample gradient is this times dQ/dθ

@@ -90,7 +90,8 @@ pub struct CrlArgs {
     /// EWC: samples of a finished task the Fisher information is estimated on (10000).
     #[arg(long)]
     pub fisher_samples: Option<usize>,
-    /// EWC with DQN: td-loss (default), greedy-log-softmax or taken-log-softmax.
+    /// EWC with DQN: q-value (default: squared gradients of the replayed action's Q), td-loss,
+    /// greedy-log-softmax or taken-log-softmax.
     #[arg(long, value_parser = parse_objective)]
     pub fisher_objective: Option<DqnFisherObjective>,
     /// Online EWC: one running Fisher decayed by this factor per task (default: one penalty per task).
