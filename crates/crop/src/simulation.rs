@@ -307,10 +307,30 @@ pub struct Simulation {
     plant: Plant,
     totals: Totals,
     status: SeasonStatus,
-    state: DailyState,
+    /// Weather and flows of the last simulated day (`None` before the first step): with the
+    /// components they make the [`DailyState`], built on demand instead of stored.
+    last_day: Option<LastDay>,
     /// Yesterday's evaporative upward flow per layer, mm: DSSAT's soil N (SOIL) runs before
     /// SPAM, so NFLUX moves nitrate with the UPFLOW of the day before (DSSAT 4.8 LAND.for).
     upflow_yesterday_mm: [f64; MAX_LAYERS],
+}
+
+/// What the [`DailyState`] of the last simulated day needs beyond the components' state.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct LastDay {
+    date: Date,
+    dap: i32,
+    rain_mm: f64,
+    srad_mj_m2: f64,
+    tmax_c: f64,
+    tmin_c: f64,
+    ep_mm: f64,
+    es_mm: f64,
+    eo_mm: f64,
+    runoff_mm: f64,
+    drain_mm: f64,
+    leached_kg_ha: f64,
+    denitrified_kg_ha: f64,
 }
 
 /// Why a simulation cannot be built.
@@ -363,7 +383,6 @@ impl Simulation {
         let temperature = SoilTemperature::new(&layers, tav_c, amp_c, lat_deg, start.doy);
         let nitrogen = SoilNitrogen::new(&layers, &m.initial_layers, m.initial_root_residue_kg_ha);
         let co2_ppm = config.co2_ppm.unwrap_or_else(|| mauna_loa_ppm(start.year));
-        let state = initial_state(start, m.plant_date, &layers, &water, &nitrogen);
         // The weather covers the start (checked above) and its days are consecutive.
         let next_index = weather.first_date().days_until(start) as u32;
         let setup = Setup {
@@ -390,7 +409,7 @@ impl Simulation {
             plant: Plant::new(),
             totals: Totals::default(),
             status: SeasonStatus::Running,
-            state,
+            last_day: None,
             upflow_yesterday_mm: [0.0; MAX_LAYERS],
         })
     }
@@ -398,14 +417,21 @@ impl Simulation {
     /// Simulate one day, with `extra_n_kg_ha` of fertilizer applied that day on top of the
     /// scheduled events (default material and depth; zero, negative or non-finite amounts are
     /// ignored). Returns the new state. Once the season is over this changes nothing.
-    pub fn step(&mut self, extra_n_kg_ha: f64) -> &DailyState {
+    pub fn step(&mut self, extra_n_kg_ha: f64) -> DailyState {
+        self.advance(extra_n_kg_ha);
+        self.state()
+    }
+
+    /// [`Simulation::step`] without building the day's [`DailyState`] (for season runs that
+    /// only need the result; [`Simulation::state`] gives it afterwards).
+    pub fn advance(&mut self, extra_n_kg_ha: f64) {
         if self.status != SeasonStatus::Running {
-            return &self.state;
+            return;
         }
         let date = self.next_date;
         let Some(weather) = self.weather.days().get(self.next_index as usize).copied() else {
             self.status = SeasonStatus::WeatherEnded;
-            return &self.state;
+            return;
         };
         let setup: &Setup = &self.setup;
         let layers = &setup.layers;
@@ -503,11 +529,24 @@ impl Simulation {
         t.leached_kg_ha += nday.leached_kg_ha;
         t.denit_kg_ha += nday.denitrified_kg_ha;
 
-        self.fill_state(&weather, dap, &fluxes, &et, &nday);
+        self.last_day = Some(LastDay {
+            date: weather.date,
+            dap,
+            rain_mm: weather.rain_mm,
+            srad_mj_m2: weather.srad_mj_m2,
+            tmax_c: weather.tmax_c,
+            tmin_c: weather.tmin_c,
+            ep_mm: et.ep_mm,
+            es_mm: et.es_mm,
+            eo_mm: et.eo_mm,
+            runoff_mm: fluxes.runoff_mm,
+            drain_mm: fluxes.drainage_mm,
+            leached_kg_ha: nday.leached_kg_ha,
+            denitrified_kg_ha: nday.denitrified_kg_ha,
+        });
         self.next_date = date.succ();
         self.next_index += 1;
         self.status = self.status_after_day();
-        &self.state
     }
 
     /// Phenology, growth, N uptake and roots of one day.
@@ -692,20 +731,26 @@ impl Simulation {
         SeasonStatus::Running
     }
 
-    fn fill_state(
-        &mut self,
-        w: &DailyWeather,
-        dap: i32,
-        fluxes: &crate::soil_water::WaterFluxes,
-        et: &crate::evapotranspiration::EtDay,
-        nday: &crate::soil_nitrogen::NitrogenDay,
-    ) {
+    /// The current daily state: the start-of-simulation state before the first step, then
+    /// that of the last simulated day (built from the components on each call).
+    pub fn state(&self) -> DailyState {
+        let setup = &self.setup;
+        let m = &setup.config.management;
+        let mut s = initial_state(
+            m.start_date,
+            m.plant_date,
+            &setup.layers,
+            &self.water,
+            &self.nitrogen,
+        );
+        let Some(d) = self.last_day else {
+            return s;
+        };
         let p = &self.plant;
-        let planted = dap >= 0;
-        let s = &mut self.state;
         let t = &self.totals;
-        s.date = w.date;
-        s.dap = dap;
+        let planted = d.dap >= 0;
+        s.date = d.date;
+        s.dap = d.dap;
         s.istage = if p.phenology.is_mature() {
             6
         } else {
@@ -727,22 +772,19 @@ impl Simulation {
         } else {
             1.0
         };
-        s.rain = w.rain_mm;
-        s.srad = w.srad_mj_m2;
-        s.tmax = w.tmax_c;
-        s.tmin = w.tmin_c;
-        s.ep = et.ep_mm;
-        s.es = et.es_mm;
-        s.eop = et.eo_mm;
-        s.runoff = fluxes.runoff_mm;
-        s.drain = fluxes.drainage_mm;
-        s.sw = self.water.sw;
-        s.no3 = self.nitrogen.no3_kg_ha;
-        s.nh4 = self.nitrogen.nh4_kg_ha;
+        s.rain = d.rain_mm;
+        s.srad = d.srad_mj_m2;
+        s.tmax = d.tmax_c;
+        s.tmin = d.tmin_c;
+        s.ep = d.ep_mm;
+        s.es = d.es_mm;
+        s.eop = d.eo_mm;
+        s.runoff = d.runoff_mm;
+        s.drain = d.drain_mm;
         s.cumsumfert = t.fert_kg_ha;
-        s.tleachd = nday.leached_kg_ha;
+        s.tleachd = d.leached_kg_ha;
         s.cleach = t.leached_kg_ha;
-        s.tnoxd = nday.denitrified_kg_ha;
+        s.tnoxd = d.denitrified_kg_ha;
         s.trnu = p.n_uptake_today_kg_ha;
         s.wtnup = p.n_uptake_cum_kg_ha;
         s.cum_rain = t.rain_mm;
@@ -750,11 +792,7 @@ impl Simulation {
         s.cum_runoff = t.runoff_mm;
         s.cum_drain = t.drain_mm;
         s.cum_denit = t.denit_kg_ha;
-    }
-
-    /// The current daily state.
-    pub fn state(&self) -> &DailyState {
-        &self.state
+        s
     }
 
     pub fn status(&self) -> SeasonStatus {
@@ -798,7 +836,9 @@ impl Simulation {
             tops_n_kg_ha: p.tops_n_kg_ha(),
             grain_n_kg_ha: p.grain_n_kg_ha(),
             n_applied_kg_ha: t.fert_kg_ha,
-            last_date: self.state.date,
+            last_date: self
+                .last_day
+                .map_or(self.setup.config.management.start_date, |d| d.date),
         }
     }
 }
@@ -889,7 +929,7 @@ pub fn run_season(
 ) -> Result<SeasonResult, SimError> {
     let mut sim = Simulation::new(config, weather)?;
     while !sim.is_done() {
-        sim.step(0.0);
+        sim.advance(0.0);
     }
     Ok(sim.result())
 }

@@ -12,7 +12,7 @@ fn compare_daily(year: i32, n: f64) -> ([f64; 4], cropcrl_crop::SeasonResult) {
     let mut sim = Simulation::new(reference_config(&w, year, 7.5, n), w).unwrap();
     let mut ours = HashMap::new();
     while !sim.is_done() {
-        let s = *sim.step(0.0);
+        let s = sim.step(0.0);
         ours.insert(s.date.doy, (s, sim.plant().tops_n_kg_ha()));
     }
     let csv = Csv::read(&format!(

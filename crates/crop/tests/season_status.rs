@@ -37,9 +37,9 @@ fn weather_1991_ends_before_maturity() {
     assert!(r.yield_kg_ha > 0.0);
     // Stepping a finished simulation changes nothing.
     let mut again = sim.clone();
-    let before = *again.state();
+    let before = again.state();
     again.step(50.0);
-    assert_eq!(*again.state(), before);
+    assert_eq!(again.state(), before);
 }
 
 #[test]
@@ -51,8 +51,8 @@ fn extra_n_through_step_is_applied_and_counted() {
     }
     let mut b = a.clone();
     let mineral = |s: &DailyState| s.no3.iter().chain(s.nh4.iter()).sum::<f64>();
-    let na = mineral(a.step(0.0));
-    let nb = mineral(b.step(60.0));
+    let na = mineral(&a.step(0.0));
+    let nb = mineral(&b.step(60.0));
     assert!((b.state().cumsumfert - 60.0).abs() < 1e-9);
     assert!(
         (nb - na - 60.0).abs() < 1.0,

@@ -1,7 +1,8 @@
 //! The per-step state stays small, so cloning a simulation to branch a rollout is cheap:
-//! everything static lives in the shared, `Arc`'d set-up. Issue 3 asks for <= 4 KiB; this pins
-//! what is reached (4896 bytes: the 920-byte `DailyState` copy, fixed `MAX_LAYERS` = 20 arrays
-//! of which ISUV950008 uses 11, yesterday's upward flow for soil N, the soil N pools with their
+//! everything static lives in the shared, `Arc`'d set-up, and the `DailyState` is built on
+//! demand from the components (only the last day's weather and flows are kept). Issue 3 asks
+//! for <= 4 KiB; this pins what is reached (4088 bytes: fixed `MAX_LAYERS` = 20 arrays of which
+//! ISUV950008 uses 11, yesterday's upward flow for soil N, the soil N pools with their
 //! pending-fertilizer arrays, and the plant take most of it).
 
 use cropcrl_crop::nitrification::RainPulse;
@@ -14,7 +15,7 @@ use cropcrl_crop::{DailyState, Simulation};
 use std::mem::size_of;
 
 #[test]
-fn simulation_state_stays_within_4900_bytes() {
+fn simulation_state_stays_within_4_kib() {
     let sizes = [
         ("Simulation", size_of::<Simulation>()),
         ("DailyState", size_of::<DailyState>()),
@@ -29,7 +30,7 @@ fn simulation_state_stays_within_4900_bytes() {
         println!("{name}: {bytes} bytes");
     }
     assert!(
-        size_of::<Simulation>() <= 4900,
+        size_of::<Simulation>() <= 4096,
         "Simulation is {} bytes",
         size_of::<Simulation>()
     );

@@ -463,9 +463,9 @@ impl DssatModel {
 }
 
 impl CropModel for DssatModel {
-    fn step(&mut self, n_kg_ha: f64) -> Result<&DailyState, EnvError> {
+    fn step(&mut self, n_kg_ha: f64) -> Result<DailyState, EnvError> {
         if self.is_done() {
-            return Ok(&self.run.daily[self.day]);
+            return Ok(self.run.daily[self.day]);
         }
         let next = self.day + 1;
         if n_kg_ha > 0.0 {
@@ -488,11 +488,11 @@ impl CropModel for DssatModel {
             self.runs += 1;
         }
         self.day = next;
-        Ok(&self.run.daily[self.day])
+        Ok(self.run.daily[self.day])
     }
 
-    fn state(&self) -> &DailyState {
-        &self.run.daily[self.day]
+    fn state(&self) -> DailyState {
+        self.run.daily[self.day]
     }
 
     fn status(&self) -> SeasonStatus {

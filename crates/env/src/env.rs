@@ -298,7 +298,7 @@ impl<B: Backend> Env for CropEnv<B> {
                 model
             }
         };
-        observation::observe(&self.fields, model.state(), obs);
+        observation::observe(&self.fields, &model.state(), obs);
         self.model = Some(model);
         self.episode = Episode {
             seed,
@@ -316,7 +316,7 @@ impl<B: Backend> Env for CropEnv<B> {
         }
         let state = model.step(n_kg_ha)?;
         let leached = state.tleachd;
-        observation::observe(&self.fields, state, obs);
+        observation::observe(&self.fields, &state, obs);
         let ep = &mut self.episode;
         ep.steps += 1;
         ep.n_today_kg_ha = n_kg_ha;
@@ -341,7 +341,7 @@ impl<B: Backend> Env for CropEnv<B> {
 
     fn info(&self) -> Result<Info, EnvError> {
         let model = self.model.as_ref().ok_or(EnvError::NotReset)?;
-        let state = *model.state();
+        let state = model.state();
         let ep = &self.episode;
         let result = if ep.done { Some(model.result()) } else { None };
         let status = if ep.truncated_by_limit {

@@ -12,9 +12,9 @@ use std::sync::Arc;
 pub trait CropModel: Clone + Send + Sync {
     /// Simulate one day with `n_kg_ha` of fertilizer N applied that day; returns the new state
     /// (an error where an external backend fails).
-    fn step(&mut self, n_kg_ha: f64) -> Result<&DailyState, EnvError>;
+    fn step(&mut self, n_kg_ha: f64) -> Result<DailyState, EnvError>;
     /// State of the last simulated day (the start state before any step).
-    fn state(&self) -> &DailyState;
+    fn state(&self) -> DailyState;
     /// Whether the season is still running, and why not.
     fn status(&self) -> SeasonStatus;
     /// Season summary so far (final once `status() != Running`).
@@ -38,10 +38,10 @@ pub trait Backend: Clone + Send + Sync {
 }
 
 impl CropModel for Simulation {
-    fn step(&mut self, n_kg_ha: f64) -> Result<&DailyState, EnvError> {
+    fn step(&mut self, n_kg_ha: f64) -> Result<DailyState, EnvError> {
         Ok(Simulation::step(self, n_kg_ha))
     }
-    fn state(&self) -> &DailyState {
+    fn state(&self) -> DailyState {
         Simulation::state(self)
     }
     fn status(&self) -> SeasonStatus {

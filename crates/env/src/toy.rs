@@ -98,9 +98,9 @@ impl ToyCrop {
 }
 
 impl CropModel for ToyCrop {
-    fn step(&mut self, n_kg_ha: f64) -> Result<&DailyState, EnvError> {
+    fn step(&mut self, n_kg_ha: f64) -> Result<DailyState, EnvError> {
         if self.status != SeasonStatus::Running {
-            return Ok(&self.state);
+            return Ok(self.state);
         }
         let w = self.weather.days()[self.next];
         self.next += 1;
@@ -145,11 +145,11 @@ impl CropModel for ToyCrop {
         } else if self.next >= self.weather.days().len() {
             self.status = SeasonStatus::WeatherEnded;
         }
-        Ok(&self.state)
+        Ok(self.state)
     }
 
-    fn state(&self) -> &DailyState {
-        &self.state
+    fn state(&self) -> DailyState {
+        self.state
     }
 
     fn status(&self) -> SeasonStatus {

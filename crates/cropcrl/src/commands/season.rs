@@ -157,7 +157,7 @@ pub fn simulate(
     while !sim.is_done() {
         let s = sim.step(0.0);
         if keep_daily {
-            daily.push(*s);
+            daily.push(s);
         }
     }
     Ok((sim.result(), daily))
