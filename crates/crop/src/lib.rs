@@ -13,6 +13,7 @@ pub mod co2;
 pub mod daylight;
 pub mod denitrification;
 pub mod evapotranspiration;
+pub mod fast_math;
 pub mod fertilizer;
 pub mod grain;
 pub mod growth;

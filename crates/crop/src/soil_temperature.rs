@@ -3,6 +3,7 @@
 //! depth over a damping depth that depends on bulk density and profile water.
 
 use crate::daylight::DayCurve;
+use crate::fast_math;
 use crate::simulation::MAX_LAYERS;
 use crate::soil_constants::SoilConstants;
 use crate::soil_layers::SoilLayers;
@@ -111,10 +112,12 @@ impl SoilTemperature {
         let dd_mm = profile.damping_depth_mm();
         let mut wave = [0.0; MAX_LAYERS];
         let mut damping = [0.0; MAX_LAYERS];
+        // The inline kernels (within 1 ulp of std) cannot move a temperature across the
+        // 0.001 °C rounding below except within ~1e-14 °C of a rounding boundary.
         for l in 0..layers.n {
             let zd = consts.st_neg_mid_mm[l] / dd_mm;
-            wave[l] = (alx + zd).cos();
-            damping[l] = zd.exp();
+            wave[l] = fast_math::cos(alx + zd);
+            damping[l] = fast_math::exp(zd);
         }
         let waves = DayWaves {
             cos_alx: alx.cos(),
@@ -195,7 +198,7 @@ impl ProfileDamping {
     }
 
     fn damping_depth_mm(&self) -> f64 {
-        let f = (self.b * ((1.0 - self.wc) / (1.0 + self.wc)).powi(2)).exp();
+        let f = fast_math::exp(self.b * ((1.0 - self.wc) / (1.0 + self.wc)).powi(2));
         f * self.dp_mm
     }
 }
