@@ -30,6 +30,10 @@ pub struct DayCurve {
     weight: [f64; 24],
     /// Bit h-1 set: hour h is on the daytime sine.
     daytime: u32,
+    /// TAVG as a linear function of the day's extremes: `tavg = tmax_weight TMAX +
+    /// tmin_weight TMIN` (every hourly value is linear in TMAX and TMIN).
+    tmax_weight: f64,
+    tmin_weight: f64,
 }
 
 impl DayCurve {
@@ -58,13 +62,26 @@ impl DayCurve {
                 *w = (-NIGHT_DECAY * t / hdecay).exp();
             }
         }
-        DayCurve {
+        let mut curve = DayCurve {
             dayl_h,
             twilen_h,
             sin_sunset,
             weight,
             daytime,
-        }
+            tmax_weight: 0.0,
+            tmin_weight: 0.0,
+        };
+        // The mean of a linear function of (TMAX, TMIN): its values at (1, 0) and (0, 1).
+        curve.tmax_weight = curve.hourly_mean_air_temperature_c(1.0, 0.0);
+        curve.tmin_weight = curve.hourly_mean_air_temperature_c(0.0, 1.0);
+        curve
+    }
+
+    /// [`DayCurve::hourly_mean_air_temperature_c`] from the precomputed weights of TMAX and
+    /// TMIN: the same linear function, summed in another order, so it can differ in the last
+    /// bits (below 5e-14 °C for |T| < 60 °C). For STEMP, which keeps TAVG to 0.0001 °C.
+    pub fn stemp_tavg_c(&self, tmax_c: f64, tmin_c: f64) -> f64 {
+        self.tmax_weight * tmax_c + self.tmin_weight * tmin_c
     }
 
     /// Daily mean of the 24 hourly air temperatures, °C (DSSAT TAVG): a sine from TMIN one
@@ -115,6 +132,14 @@ impl SolarYear {
         match self.days.get(usize::from(doy)) {
             Some(d) => d.hourly_mean_air_temperature_c(tmax_c, tmin_c),
             None => DayCurve::new(doy, self.lat_deg).hourly_mean_air_temperature_c(tmax_c, tmin_c),
+        }
+    }
+
+    /// [`DayCurve::stemp_tavg_c`] of day-of-year `doy`.
+    pub fn stemp_tavg_c(&self, doy: u16, tmax_c: f64, tmin_c: f64) -> f64 {
+        match self.days.get(usize::from(doy)) {
+            Some(d) => d.stemp_tavg_c(tmax_c, tmin_c),
+            None => DayCurve::new(doy, self.lat_deg).stemp_tavg_c(tmax_c, tmin_c),
         }
     }
 
@@ -206,5 +231,25 @@ mod tests {
         let year = solar_year(42.02);
         assert!(Arc::ptr_eq(&year, &solar_year(42.02)));
         assert!(!Arc::ptr_eq(&year, &solar_year(-10.0)));
+    }
+
+    #[test]
+    fn linear_tavg_is_within_5e_14_of_the_hourly_mean() {
+        for lat in [42.02, -33.5, 0.0, 66.0] {
+            let year = solar_year(lat);
+            for doy in 1u16..=366 {
+                let mut tmin = -25.0;
+                while tmin < 35.0 {
+                    for range in [0.0, 0.7, 8.3, 17.9] {
+                        let tmax = tmin + range;
+                        let direct = direct_tavg(tmax, tmin, doy, lat);
+                        let linear = year.stemp_tavg_c(doy, tmax, tmin);
+                        let err = (linear - direct).abs();
+                        assert!(err < 5e-14, "lat {lat} doy {doy} {tmax} {tmin}: {err:e}");
+                    }
+                    tmin += 3.7;
+                }
+            }
+        }
     }
 }

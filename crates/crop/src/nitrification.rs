@@ -16,7 +16,7 @@ pub fn nitrification_fraction(st_c: f64, sw: f64, dul: f64, sat: f64, ph: f64) -
 
 /// [`nitrification_fraction`] with the pH factor precomputed (`min(1, 0.33 pH - 1.36)`).
 pub fn nitrification_fraction_with(st_c: f64, sw: f64, dul: f64, sat: f64, ph_factor: f64) -> f64 {
-    let t_factor = (-6572.0 / (st_c + 273.0) + 21.4).exp();
+    let t_factor = temperature_factor(st_c);
     let wfpl = sw / sat;
     let w_factor = if sw > dul {
         -2.5 * wfpl + 2.55
@@ -27,6 +27,39 @@ pub fn nitrification_fraction_with(st_c: f64, sw: f64, dul: f64, sat: f64, ph_fa
     }
     .clamp(0.0, 1.0);
     (t_factor * w_factor * ph_factor).clamp(0.0, 1.0)
+}
+
+/// TFACTOR = exp(-6572 / (ST + 273) + 21.4).
+fn temperature_factor_direct(st_c: f64) -> f64 {
+    (-6572.0 / (st_c + 273.0) + 21.4).exp()
+}
+
+/// Soil temperatures come from STEMP rounded to 0.001 °C (`k / 1000`); TFACTOR of those in
+/// -60..80 °C is cached, lazily, per grid value. An entry is the very expression evaluated on
+/// `k as f64 / 1000.0`, the temperature bit for bit, so the lookup changes no result.
+const T_GRID_MIN_MILLI: i64 = -60_000;
+const T_GRID_LEN: usize = 140_001;
+
+/// [`temperature_factor_direct`], from the cache for temperatures on the 0.001 °C grid.
+#[inline]
+pub fn temperature_factor(st_c: f64) -> f64 {
+    use std::sync::atomic::{AtomicU64, Ordering};
+    // Zero bits: not computed yet (TFACTOR is never +0.0 on the grid).
+    static CACHE: [AtomicU64; T_GRID_LEN] = [const { AtomicU64::new(0) }; T_GRID_LEN];
+    // Nearest 0.001 °C step (1.5 * 2^52 rounds |x| < 2^51 to an integer).
+    const SHIFT: f64 = 6755399441055744.0;
+    let milli = (st_c * 1000.0 + SHIFT) - SHIFT;
+    let index = (milli as i64).wrapping_sub(T_GRID_MIN_MILLI) as usize;
+    if index >= T_GRID_LEN || milli / 1000.0 != st_c {
+        return temperature_factor_direct(st_c);
+    }
+    let cached = CACHE[index].load(Ordering::Relaxed);
+    if cached != 0 {
+        return f64::from_bits(cached);
+    }
+    let value = temperature_factor_direct(st_c);
+    CACHE[index].store(value.to_bits(), Ordering::Relaxed);
+    value
 }
 
 /// Fraction of nitrified N emitted as N2O (SoilNi `pN2Onitrif`, DayCent calibration).
@@ -200,5 +233,32 @@ impl RainPulse {
             }
         };
         value(0).max(value(1)).max(value(2))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn cached_temperature_factor_is_the_direct_one_bit_for_bit() {
+        let mut values: Vec<f64> = Vec::new();
+        // STEMP's rounding (0.001 °C, half away from zero) over the cached range and beyond.
+        let mut x = -61.2345;
+        while x < 81.0 {
+            values.push((x * 1000.0_f64).round() / 1000.0);
+            values.push(x);
+            x += 0.0137;
+        }
+        values.extend([0.0, -0.0, 25.0, -60.0, 80.0, 80.001, -60.001, 1e300, -273.0]);
+        for _ in 0..2 {
+            // The second round reads what the first one cached.
+            for &st in &values {
+                let st = std::hint::black_box(st);
+                let (a, b) = (temperature_factor(st), temperature_factor_direct(st));
+                assert_eq!(a.to_bits(), b.to_bits(), "{st}");
+            }
+        }
+        assert!(temperature_factor(f64::NAN).is_nan());
     }
 }

@@ -71,6 +71,8 @@ pub fn potential_uptake(
 ) -> [f64; MAX_LAYERS] {
     const SWCON1: f64 = 1.32e-3;
     const SWCON3: f64 = 7.01;
+    const LN_8: f64 = 2.0794415416798357;
+    let ln_rwumx_per_swcon1 = (params.rwumx / SWCON1).ln();
     let mut rwu_mm = [0.0; MAX_LAYERS];
     for l in 0..layers.n {
         let rlv = rlv_cm_cm3[l];
@@ -87,7 +89,17 @@ pub fn potential_uptake(
         } else {
             SWCON3 - crate::rlv_grid::ln_rlv(rlv)
         };
-        let per_root = SWCON1 * (swcon2 * (sw[l] - layers.ll[l])).min(40.0).exp() / denominator;
+        let exponent = (swcon2 * (sw[l] - layers.ll[l])).min(40.0);
+        // Where SWCON1 exp(exponent) / denominator >= RWUMX the uptake per root is RWUMX (times
+        // the aeration factor) whatever its exact value: the exp is skipped. ln is concave, so
+        // ln(d) <= ln 8 + (d - 8) / 8 and the test below implies that inequality with a margin
+        // of e^1e-6 (far above rounding).
+        let saturated = exponent >= ln_rwumx_per_swcon1 + LN_8 + (denominator - 8.0) / 8.0 + 1e-6;
+        let per_root = if saturated {
+            f64::INFINITY
+        } else {
+            SWCON1 * exponent.exp() / denominator
+        };
         // Aeration: days with air-filled porosity below PORMIN.
         if layers.sat[l] - sw[l] >= params.pormin || params.pormin < 1e-6 {
             saturated_days[l].reset();

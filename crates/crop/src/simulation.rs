@@ -468,11 +468,10 @@ impl Simulation {
             &setup.consts,
             &self.water.sw,
             weather.date.doy,
-            setup.solar.hourly_mean_air_temperature_c(
-                weather.date.doy,
-                weather.tmax_c,
-                weather.tmin_c,
-            ),
+            // TAVG, kept by STEMP to 0.0001 °C (the linear form differs by < 5e-14 °C).
+            setup
+                .solar
+                .stemp_tavg_c(weather.date.doy, weather.tmax_c, weather.tmin_c),
             setup.tav_c,
             setup.amp_c,
             setup.lat_deg,
