@@ -1,12 +1,13 @@
-//! Inline `exp` and `cos` for the soil temperature wave, where the libm calls (one of each
-//! per soil layer per day) cost more than the process around them.
+//! Inline `exp` and `cos` for the soil temperature wave and the root mineral-N factor, where
+//! the libm calls (per soil layer per day) cost more than the process around them.
 //!
 //! They are the classic table/polynomial kernels, accurate to about 1 ulp (relative error
 //! below 5e-16 for `exp`, absolute below 3e-16 for `cos`) over the argument ranges stated on
 //! each function; outside them they fall back to `std`. The tests below check the bounds
 //! against `std`. Results can differ from `std` in the last bit, so they are only used where
-//! the result is rounded right after (STEMP keeps 0.001 °C): there a last-bit difference
-//! changes nothing unless the value lies within ~1e-14 °C of a rounding boundary. Elsewhere
+//! the result is rounded right after (STEMP keeps 0.001 °C, MZ_ROOTGR truncates RLV to 0.001
+//! cm/cm3): there a last-bit difference changes nothing unless the value lies within a few
+//! ulp of a rounding boundary. Elsewhere
 //! such differences reach the thresholds of the model (drainage at DUL + 0.003, RLV rounded
 //! to 0.001 ...) and move season results by up to ~1e-3, so other processes keep `std`.
 //!

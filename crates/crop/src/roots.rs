@@ -1,5 +1,6 @@
 //! CERES-Maize root depth and root length density (DSSAT 4.8 `MZ_ROOTGR`).
 
+use crate::fast_math;
 use crate::simulation::MAX_LAYERS;
 use crate::soil_layers::SoilLayers;
 
@@ -82,8 +83,9 @@ impl Roots {
             } else {
                 1.0
             };
-            // Mineral N factor (Jones & Kiniry 1986, min 0.01).
-            let rnfac = (1.0 - 1.17 * (-0.15 * soil.mineral_n_ppm[l]).exp()).max(0.01);
+            // Mineral N factor (Jones & Kiniry 1986, min 0.01). The inline exp (within 1 ulp of
+            // std) only reaches the RLV, which is truncated to 0.001 below.
+            let rnfac = (1.0 - 1.17 * fast_math::exp(-0.15 * soil.mineral_n_ppm[l])).max(0.01);
             rldf[l] = swdf.min(rnfac) * layers.srgf[l] * layers.thickness_cm[l];
             last = l;
             l += 1;

@@ -59,10 +59,8 @@ pub struct SoilNitrogen {
     pub urea_kg_ha: [f64; MAX_LAYERS],
     /// Fresh organic matter and humus.
     pub organic: OrganicMatter,
-    /// Fertilizer applied but not yet taken into the layers by `daily`, kg N/ha.
-    pub pending_no3_kg_ha: [f64; MAX_LAYERS],
-    pub pending_nh4_kg_ha: [f64; MAX_LAYERS],
-    pub pending_urea_kg_ha: [f64; MAX_LAYERS],
+    /// Fertilizer applied but not yet taken into the layers by `daily`.
+    pub pending: PendingFertilizer,
     /// Consecutive days each layer has been wetter than DUL (denitrification lag).
     pub wet_days: [u16; MAX_LAYERS],
     /// Wet days (water-filled pore space >= 0.8) counted for the N2:N2O ratio of denitrification.
@@ -75,6 +73,83 @@ pub struct SoilNitrogen {
     pub n_layers: usize,
     /// Cumulative flows.
     pub totals: NitrogenTotals,
+}
+
+/// Most layers that can receive fertilizer between two `daily` calls (one per application
+/// depth of the day; a further layer's N goes into its pools at once).
+pub const MAX_PENDING_LAYERS: usize = 4;
+
+/// Fertilizer N applied but not yet taken into the layers, kg N/ha: NO3, NH4 and urea of each
+/// fertilized layer (a few layers instead of full `MAX_LAYERS` arrays: a smaller state).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct PendingFertilizer {
+    /// Layer index of each entry, in order of first application.
+    layer: [u8; MAX_PENDING_LAYERS],
+    /// [NO3, NH4, urea] of each entry.
+    n_kg_ha: [[f64; 3]; MAX_PENDING_LAYERS],
+    len: u8,
+}
+
+impl PendingFertilizer {
+    /// [NO3, NH4, urea] pending in layer `l`, kg N/ha.
+    pub fn layer_kg_ha(&self, l: usize) -> [f64; 3] {
+        self.entries()
+            .find(|&(layer, _)| layer == l)
+            .map_or([0.0; 3], |(_, n)| n)
+    }
+
+    /// Whether nothing is pending.
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+
+    /// (layer, [NO3, NH4, urea]) per entry, in order of first application.
+    fn entries(&self) -> impl Iterator<Item = (usize, [f64; 3])> + '_ {
+        (0..usize::from(self.len)).map(|i| (usize::from(self.layer[i]), self.n_kg_ha[i]))
+    }
+
+    /// The entries ordered by layer, as the per-layer sums of `daily` and the totals visit
+    /// them (so every sum is the one over full per-layer arrays: adding zeros changes nothing).
+    fn by_layer(&self) -> ([(usize, [f64; 3]); MAX_PENDING_LAYERS], usize) {
+        let mut out = [(0, [0.0; 3]); MAX_PENDING_LAYERS];
+        let len = usize::from(self.len);
+        for (i, e) in self.entries().enumerate() {
+            out[i] = e;
+        }
+        out[..len].sort_unstable_by_key(|&(l, _)| l);
+        (out, len)
+    }
+
+    /// Add [NO3, NH4, urea] to layer `l`; false when `l` would be a new entry and all are used.
+    fn add(&mut self, l: usize, n: [f64; 3]) -> bool {
+        let len = usize::from(self.len);
+        let i = match self.layer[..len].iter().position(|&x| usize::from(x) == l) {
+            Some(i) => i,
+            None if len < MAX_PENDING_LAYERS => {
+                self.layer[len] = l as u8;
+                self.n_kg_ha[len] = [0.0; 3];
+                self.len += 1;
+                len
+            }
+            None => return false,
+        };
+        for (pending, add) in self.n_kg_ha[i].iter_mut().zip(n) {
+            *pending += add;
+        }
+        true
+    }
+
+    /// `acc` plus, one by one, the entries of each form of `forms` (0 NO3, 1 NH4, 2 urea) in
+    /// layer order: the running sum over full per-layer arrays, bit for bit.
+    fn add_in_layer_order(&self, mut acc: f64, forms: &[usize]) -> f64 {
+        let (entries, len) = self.by_layer();
+        for &form in forms {
+            for (_, n) in &entries[..len] {
+                acc += n[form];
+            }
+        }
+        acc
+    }
 }
 
 /// N fluxes of one day, kg N/ha.
@@ -124,9 +199,7 @@ impl SoilNitrogen {
             nh4_kg_ha: nh4,
             urea_kg_ha: [0.0; MAX_LAYERS],
             organic: OrganicMatter::new(layers, root_residue_kg_ha, &mineral),
-            pending_no3_kg_ha: [0.0; MAX_LAYERS],
-            pending_nh4_kg_ha: [0.0; MAX_LAYERS],
-            pending_urea_kg_ha: [0.0; MAX_LAYERS],
+            pending: PendingFertilizer::default(),
             wet_days: [0; MAX_LAYERS],
             wet80_days: [0; MAX_LAYERS],
             rain_pulse: RainPulse::default(),
@@ -157,9 +230,21 @@ impl SoilNitrogen {
             urea_frac: 0.0,
         });
         let l = fertilizer::placement_layer(layers, depth_cm);
-        self.pending_no3_kg_ha[l] += n_kg_ha * forms.no3_frac;
-        self.pending_nh4_kg_ha[l] += n_kg_ha * forms.nh4_frac;
-        self.pending_urea_kg_ha[l] += n_kg_ha * forms.urea_frac;
+        let n = [
+            n_kg_ha * forms.no3_frac,
+            n_kg_ha * forms.nh4_frac,
+            n_kg_ha * forms.urea_frac,
+        ];
+        if !self.pending.add(l, n) {
+            // More fertilized layers than MAX_PENDING_LAYERS before one `daily`: this one's N
+            // enters its pools now (it then also takes part in today's transformations).
+            self.no3_kg_ha[l] += n[0];
+            self.nh4_kg_ha[l] += n[1];
+            self.urea_kg_ha[l] += n[2];
+            if n[2] > 1e-4 {
+                self.days_since_urea = Some(0);
+            }
+        }
         self.totals.fertilizer_kg_ha += n_kg_ha;
     }
 
@@ -277,27 +362,21 @@ impl SoilNitrogen {
     }
 
     fn add_pending_fertilizer(&mut self, n: usize, d: &mut Deltas, day: &mut NitrogenDay) {
-        // Most days nothing is pending: adding the zeros would change nothing.
-        let pending = [
-            &self.pending_no3_kg_ha,
-            &self.pending_nh4_kg_ha,
-            &self.pending_urea_kg_ha,
-        ];
-        if pending.iter().all(|p| p.iter().all(|&x| x == 0.0)) {
+        // Most days nothing is pending.
+        if self.pending.is_empty() {
             return;
         }
         let mut urea_added = false;
-        for l in 0..n {
-            d.no3[l] += self.pending_no3_kg_ha[l];
-            d.nh4[l] += self.pending_nh4_kg_ha[l];
-            d.urea[l] += self.pending_urea_kg_ha[l];
-            day.fertilizer_kg_ha +=
-                self.pending_no3_kg_ha[l] + self.pending_nh4_kg_ha[l] + self.pending_urea_kg_ha[l];
-            urea_added |= self.pending_urea_kg_ha[l] > 1e-4;
+        // In layer order, as over full per-layer arrays (the other layers would add zeros).
+        let (entries, len) = self.pending.by_layer();
+        for &(l, [no3, nh4, urea]) in entries[..len].iter().filter(|(l, _)| *l < n) {
+            d.no3[l] += no3;
+            d.nh4[l] += nh4;
+            d.urea[l] += urea;
+            day.fertilizer_kg_ha += no3 + nh4 + urea;
+            urea_added |= urea > 1e-4;
         }
-        self.pending_no3_kg_ha = [0.0; MAX_LAYERS];
-        self.pending_nh4_kg_ha = [0.0; MAX_LAYERS];
-        self.pending_urea_kg_ha = [0.0; MAX_LAYERS];
+        self.pending = PendingFertilizer::default();
         if urea_added {
             self.days_since_urea = Some(0);
         }
@@ -507,19 +586,14 @@ impl SoilNitrogen {
 
     /// Mineral N (NO3 + NH4, including fertilizer applied but not yet integrated), kg N/ha.
     pub fn mineral_n_kg_ha(&self) -> f64 {
-        let pending: f64 = self.pending_no3_kg_ha[..self.n_layers]
-            .iter()
-            .chain(&self.pending_nh4_kg_ha[..self.n_layers])
-            .sum();
+        let pending = self.pending.add_in_layer_order(-0.0, &[0, 1]);
         self.no3_total_kg_ha() + self.nh4_total_kg_ha() + pending
     }
 
     /// Urea in the profile (including pending fertilizer urea), kg N/ha.
     pub fn urea_total_kg_ha(&self) -> f64 {
-        self.urea_kg_ha[..self.n_layers]
-            .iter()
-            .chain(&self.pending_urea_kg_ha[..self.n_layers])
-            .sum()
+        let pools: f64 = self.urea_kg_ha[..self.n_layers].iter().sum();
+        self.pending.add_in_layer_order(pools, &[2])
     }
 
     /// All N in the soil (mineral + urea + organic), kg N/ha, for mass balance.

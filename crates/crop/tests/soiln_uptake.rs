@@ -95,10 +95,13 @@ fn fertilizer_materials_and_placement() {
     let mut soil_n = SoilNitrogen::new(&layers, &initial_layers(), 0.0);
     soil_n.apply_fertilizer(&layers, 100.0, "FE004", 20.0);
     // Anhydrous ammonia injected at 20 cm: all NH4, in the 18-31 cm layer.
-    assert_eq!(soil_n.pending_nh4_kg_ha[3], 100.0);
-    assert_eq!(soil_n.pending_no3_kg_ha.iter().sum::<f64>(), 0.0);
+    assert_eq!(soil_n.pending.layer_kg_ha(3), [0.0, 100.0, 0.0]);
+    let pending_no3: f64 = (0..layers.n)
+        .map(|l| soil_n.pending.layer_kg_ha(l)[0])
+        .sum();
+    assert_eq!(pending_no3, 0.0);
     soil_n.apply_fertilizer(&layers, 40.0, "fe001", 0.0);
-    assert_eq!(soil_n.pending_no3_kg_ha[0], 20.0);
+    assert_eq!(soil_n.pending.layer_kg_ha(0)[0], 20.0);
     assert!(
         (soil_n.mineral_n_kg_ha() - soil_n.no3_total_kg_ha() - soil_n.nh4_total_kg_ha() - 140.0)
             .abs()
@@ -109,7 +112,7 @@ fn fertilizer_materials_and_placement() {
     soil_n.apply_fertilizer(&layers, f64::NAN, "FE004", 20.0);
     soil_n.apply_fertilizer(&layers, 10.0, "FE004", f64::NAN);
     assert_eq!(
-        soil_n.pending_nh4_kg_ha[0],
+        soil_n.pending.layer_kg_ha(0)[1],
         10.0 + 20.0,
         "NaN depth goes to the surface layer"
     );
@@ -117,4 +120,23 @@ fn fertilizer_materials_and_placement() {
     let err = check_material("FE999").unwrap_err();
     assert!(err.contains("FE999"), "{err}");
     assert!(check_material("FE010").is_ok());
+}
+
+#[test]
+fn fertilizer_in_more_layers_than_pending_entries_keeps_every_kg() {
+    let layers = reference_layers();
+    let mut soil_n = SoilNitrogen::new(&layers, &initial_layers(), 0.0);
+    let before = soil_n.total_n_kg_ha();
+    // Six depths in six layers: the first MAX_PENDING_LAYERS wait for `daily`, the others
+    // enter their pools at once; none is lost or counted twice.
+    let depths = [2.0, 10.0, 20.0, 40.0, 60.0, 100.0];
+    for (i, depth) in depths.iter().enumerate() {
+        soil_n.apply_fertilizer(&layers, 10.0 + i as f64, "FE005", *depth);
+    }
+    let applied: f64 = (0..depths.len()).map(|i| 10.0 + i as f64).sum();
+    assert!((soil_n.total_n_kg_ha() - before - applied).abs() < 1e-9);
+    assert_eq!(soil_n.totals.fertilizer_kg_ha, applied);
+    let first = soil_n.pending.layer_kg_ha(layers.layer_at(2.0));
+    assert!(first.iter().sum::<f64>() > 9.99, "{first:?}");
+    assert_eq!(soil_n.pending.layer_kg_ha(layers.layer_at(100.0)), [0.0; 3]);
 }

@@ -1,9 +1,9 @@
 //! The per-step state stays small, so cloning a simulation to branch a rollout is cheap:
-//! everything static lives in the shared, `Arc`'d set-up, and the `DailyState` is built on
-//! demand from the components (only the last day's weather and flows are kept). Issue 3 asks
-//! for <= 4 KiB; this pins what is reached (4088 bytes: fixed `MAX_LAYERS` = 20 arrays of which
-//! ISUV950008 uses 11, yesterday's upward flow for soil N, the soil N pools with their
-//! pending-fertilizer arrays, and the plant take most of it).
+//! everything static lives in the shared, `Arc`'d set-up, the `DailyState` is built on demand
+//! from the components (only the last day's weather and flows are kept), and fertilizer waiting
+//! for the day's soil N step is kept per fertilized layer. Issue 3 asks for <= 4 KiB; this pins
+//! what is reached (3712 bytes: fixed `MAX_LAYERS` = 20 arrays of which ISUV950008 uses 11,
+//! yesterday's upward flow for soil N, the soil N and organic pools, and the plant take most).
 
 use cropcrl_crop::nitrification::RainPulse;
 use cropcrl_crop::organic_matter::OrganicMatter;
@@ -30,7 +30,7 @@ fn simulation_state_stays_within_4_kib() {
         println!("{name}: {bytes} bytes");
     }
     assert!(
-        size_of::<Simulation>() <= 4096,
+        size_of::<Simulation>() <= 3712,
         "Simulation is {} bytes",
         size_of::<Simulation>()
     );
