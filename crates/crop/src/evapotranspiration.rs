@@ -107,7 +107,7 @@ impl SoilWater {
         }
         let drain_delta = self.drain_delta();
         self.drained_today = false;
-        let n = layers.n;
+        let n = layers.n.min(MAX_LAYERS);
         let sw0 = self.sw_start;
         let lai = canopy.lai.max(0.0);
         let kep = canopy.kep();
@@ -194,7 +194,7 @@ impl SoilWater {
         eos_mm: f64,
         drain_delta: &[f64; MAX_LAYERS],
     ) -> ([f64; MAX_LAYERS], [f64; MAX_LAYERS], [f64; MAX_LAYERS]) {
-        let n = layers.n;
+        let n = layers.n.min(MAX_LAYERS);
         let sw0 = self.sw_start;
         if !self.stages_initialized {
             self.initialize_stages(layers, surface);
@@ -406,7 +406,7 @@ pub fn suleiman_ritchie_evaporation_with(
     drain_delta: &[f64; MAX_LAYERS],
     eos_mm: f64,
 ) -> [f64; MAX_LAYERS] {
-    let n = layers.n;
+    let n = layers.n.min(MAX_LAYERS);
     let mut sw_now = [0.0; MAX_LAYERS];
     let mid_cm = &consts.mid_cm;
     let mut wet = false;

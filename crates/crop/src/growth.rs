@@ -63,7 +63,7 @@ pub fn saturation_factor(
 ) -> f64 {
     let mut sum_ex = 0.0;
     let mut sum_rl = 0.0;
-    for l in 0..layers.n {
+    for l in 0..layers.n.min(MAX_LAYERS) {
         if layers.sat[l] - sw[l] >= pormin {
             saturated_days[l] = 0.0;
         } else {

@@ -49,7 +49,7 @@ impl SoilNitrogen {
         rlv_cm_cm3: &[f64; MAX_LAYERS],
     ) -> NUptake {
         let mut pot = NUptake::ZERO;
-        for l in 0..layers.n {
+        for l in 0..layers.n.min(MAX_LAYERS) {
             if rlv_cm_cm3[l] <= 0.0 {
                 continue;
             }
@@ -82,7 +82,7 @@ impl SoilNitrogen {
         }
         let scale = demand_kg_ha.min(pot.total_kg_ha) / pot.total_kg_ha;
         let mut taken = NUptake::ZERO;
-        for l in 0..layers.n {
+        for l in 0..layers.n.min(MAX_LAYERS) {
             let kg_per_ppm = layers.kg_ha_per_ppm(l);
             let no3 = (pot.no3_kg_ha[l] * scale)
                 .min(self.no3_kg_ha[l] - NO3_RESIDUAL_PPM * kg_per_ppm)

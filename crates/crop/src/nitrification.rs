@@ -48,8 +48,11 @@ pub fn temperature_factor(st_c: f64) -> f64 {
     static CACHE: [AtomicU64; T_GRID_LEN] = [const { AtomicU64::new(0) }; T_GRID_LEN];
     // Nearest 0.001 °C step (1.5 * 2^52 rounds |x| < 2^51 to an integer).
     const SHIFT: f64 = 6755399441055744.0;
-    let milli = (st_c * 1000.0 + SHIFT) - SHIFT;
-    let index = (milli as i64).wrapping_sub(T_GRID_MIN_MILLI) as usize;
+    let shifted = st_c * 1000.0 + SHIFT;
+    let milli = shifted - SHIFT;
+    // The integer is in the low bits of the shifted sum (|st_c| < 2^40 °C; else out of range).
+    let k = (shifted.to_bits() as i64).wrapping_sub(SHIFT.to_bits() as i64);
+    let index = k.wrapping_sub(T_GRID_MIN_MILLI) as usize;
     if index >= T_GRID_LEN || milli / 1000.0 != st_c {
         return temperature_factor_direct(st_c);
     }
@@ -197,8 +200,8 @@ impl RainPulse {
         self.rain_mm[i_rain] = rain_mm;
         // The 14 days before today, oldest first.
         let (newer, older) = self.rain_mm.split_at(i_rain);
-        let earlier: f64 = older[1..].iter().chain(newer).sum();
-        let m = if earlier <= 1.0 && rain_mm > 0.1 {
+        // (The 14-day sum only matters on a day with rain.)
+        let m = if rain_mm > 0.1 && older[1..].iter().chain(newer).sum::<f64>() <= 1.0 {
             let kind = if rain_mm < 0.5 {
                 0
             } else if rain_mm <= 1.5 {

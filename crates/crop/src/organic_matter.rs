@@ -86,7 +86,7 @@ impl OrganicMatter {
             humus_n_kg_ha: [0.0; MAX_LAYERS],
             mineralization_factor: mineralization_factor.clamp(0.0, 1.0),
         };
-        for l in 0..layers.n {
+        for l in 0..layers.n.min(MAX_LAYERS) {
             // SoilOrg_init: SSOMC = OC% * 1000 * BD * DLAYR (kg C/ha); N at C:N 10 (min 0.01).
             let c = layers.org_carbon_pct[l].max(0.0)
                 * 1000.0
@@ -184,7 +184,7 @@ impl OrganicMatter {
         net_n_kg_ha: &mut [f64; MAX_LAYERS],
     ) {
         *net_n_kg_ha = [0.0; MAX_LAYERS];
-        for l in 0..layers.n {
+        for l in 0..layers.n.min(MAX_LAYERS) {
             let f = DecayFactors {
                 water: decay_water_factor(layers, l, sw[l]),
                 temperature: decay_temperature_factor(st_c[l]),

@@ -74,7 +74,7 @@ pub fn potential_uptake(
     const LN_8: f64 = 2.0794415416798357;
     let ln_rwumx_per_swcon1 = (params.rwumx / SWCON1).ln();
     let mut rwu_mm = [0.0; MAX_LAYERS];
-    for l in 0..layers.n {
+    for l in 0..layers.n.min(MAX_LAYERS) {
         let rlv = rlv_cm_cm3[l];
         if rlv <= 0.00001 || sw[l] <= layers.ll[l] {
             continue;
@@ -138,7 +138,7 @@ pub fn extract_water(
     } else {
         1.0
     };
-    for l in 0..layers.n {
+    for l in 0..layers.n.min(MAX_LAYERS) {
         if sw_start[l] > layers.ll[l] {
             let limit_mm = (available[l] - layers.ll[l]).max(0.0) * layers.thickness_cm[l] * 10.0;
             uptake[l] = (potential_mm[l] * scale).min(limit_mm);

@@ -36,7 +36,7 @@ impl Roots {
     pub fn initialize_at_emergence(&mut self, layers: &SoilLayers, plants_m2: f64) {
         self.rlv_cm_cm3 = [0.0; MAX_LAYERS];
         let mut cumdep = 0.0;
-        for l in 0..layers.n {
+        for l in 0..layers.n.min(MAX_LAYERS) {
             let dlayr = layers.thickness_cm[l];
             cumdep += dlayr;
             self.rlv_cm_cm3[l] = 0.20 * plants_m2 / dlayr;

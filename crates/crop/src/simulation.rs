@@ -4,13 +4,13 @@
 //! 1. weather of the day (a missing next day ends the season: [`SeasonStatus::WeatherEnded`]);
 //! 2. fertilizer events of the day plus the `extra_n_kg_ha` of [`Simulation::step`]
 //!    (default material FE004 at 20 cm);
-//! 3. soil temperature; infiltration, runoff and drainage; ET and root water uptake with the
-//!    plant's RLV and yesterday's LAI;
+//! 3. infiltration, runoff and drainage; soil N transformations and nitrate transport with the
+//!    day's water fluxes (rates from the start-of-day water and yesterday's soil temperature);
+//!    soil temperature; ET and root water uptake with the plant's RLV and yesterday's LAI;
 //! 4. the plant from the planting day on: phenology (`MZ_PHENOL`), growth (`MZ_GROSUB`), N demand
 //!    -> [`SoilNitrogen::uptake`](crate::soil_nitrogen::SoilNitrogen) -> plant N, senesced root N
 //!    back to the soil, then root growth (`MZ_ROOTGR`);
-//! 5. soil N transformations and nitrate transport with the day's water fluxes;
-//! 6. totals and the [`DailyState`].
+//! 5. totals and the last day's record ([`Simulation::state`] builds the [`DailyState`]).
 //!
 //! The season ends at maturity (including DSSAT's slowed-grain-filling rule; a drought crop
 //! failure, DSSAT CropStatus 33, also ends as `Matured` since DSSAT reports an MDAT for it),
@@ -460,13 +460,32 @@ impl Simulation {
         }
         self.totals.fert_kg_ha += fert_today;
 
-        // Soil temperature, then water: infiltration/runoff/drainage, then ET and root uptake.
-        // DSSAT's soil N rates use yesterday's soil temperature (SOIL runs before STEMP).
-        let st_yesterday = self.temperature.st_c;
+        // Water first: infiltration, runoff and drainage (the start-of-day water stays in
+        // `sw_start` until the ET of the day).
+        let fluxes = self.water.infiltrate_and_drain(
+            layers,
+            &setup.surface,
+            weather.rain_mm,
+            self.plant.lai,
+        );
+        // Soil N transformations and nitrate transport with the day's water fluxes: its rates
+        // use the start-of-day water and yesterday's soil temperature (DSSAT's SOIL runs
+        // before STEMP and SPAM), and nothing of today's ET, so it runs before both; and before
+        // the plant: DSSAT's uptake sees the day's transformed N.
+        let nday = self.nitrogen.daily_with(
+            layers,
+            &setup.consts,
+            &self.water.sw_start,
+            &self.water.sw,
+            &self.temperature.st_c,
+            &fluxes,
+            &self.upflow_yesterday_mm,
+        );
+        // Soil temperature with the start-of-day water, then ET and root uptake.
         self.temperature.update_with(
             layers,
             &setup.consts,
-            &self.water.sw,
+            &self.water.sw_start,
             weather.date.doy,
             // TAVG, kept by STEMP to 0.0001 °C (the linear form differs by < 5e-14 °C).
             setup
@@ -476,13 +495,6 @@ impl Simulation {
             setup.amp_c,
             setup.lat_deg,
         );
-        let sw_before = self.water.sw;
-        let fluxes = self.water.infiltrate_and_drain(
-            layers,
-            &setup.surface,
-            weather.rain_mm,
-            self.plant.lai,
-        );
         let canopy = Canopy::new(self.plant.lai, setup.config.ecotype.kcan, setup.co2_ppm);
         let et = self.water.evapotranspire_with(
             layers,
@@ -491,18 +503,6 @@ impl Simulation {
             &weather,
             &canopy,
             &self.plant.roots.rlv_cm_cm3,
-        );
-
-        // Soil N transformations and nitrate transport with the day's water fluxes, before the
-        // plant: DSSAT's uptake sees the day's transformed N.
-        let nday = self.nitrogen.daily_with(
-            layers,
-            &setup.consts,
-            &sw_before,
-            &self.water.sw,
-            &st_yesterday,
-            &fluxes,
-            &self.upflow_yesterday_mm,
         );
         self.upflow_yesterday_mm = et.flux_up_mm;
 

@@ -61,7 +61,7 @@ impl SoilConstants {
             st_ww: 0.0,
             st_tll_cm: 0.0,
         };
-        let n = layers.n;
+        let n = layers.n.min(MAX_LAYERS);
         let mut depth_mid_mm = 0.0;
         for l in 0..n {
             let dul = layers.dul[l];

@@ -189,7 +189,7 @@ impl SoilNitrogen {
         let mut no3 = [0.0; MAX_LAYERS];
         let mut nh4 = [0.0; MAX_LAYERS];
         let mut mineral = [0.0; MAX_LAYERS];
-        for l in 0..layers.n {
+        for l in 0..layers.n.min(MAX_LAYERS) {
             no3[l] = no3_ppm[l].max(0.0) * layers.kg_ha_per_ppm(l);
             nh4[l] = nh4_ppm[l].max(0.0) * layers.kg_ha_per_ppm(l);
             mineral[l] = no3[l] + nh4[l];
@@ -296,7 +296,7 @@ impl SoilNitrogen {
     ) -> NitrogenDay {
         // DSSAT computes all soil N rates with the start-of-day water content.
         let _ = sw_after;
-        let n = layers.n.min(self.n_layers);
+        let n = layers.n.min(self.n_layers).min(MAX_LAYERS);
         let sw = sw_before;
         let mut day = NitrogenDay::default();
         let mut d = Deltas {
@@ -395,7 +395,7 @@ impl SoilNitrogen {
         let Some(days) = self.days_since_urea else {
             return;
         };
-        let n = layers.n.min(self.n_layers);
+        let n = layers.n.min(self.n_layers).min(MAX_LAYERS);
         if days >= UREA_FULL_HYDROLYSIS_DAYS {
             // Everything applied 21 days ago has hydrolysed (SoilNi IUOF).
             for l in 0..n {
@@ -440,7 +440,7 @@ impl SoilNitrogen {
         d: &mut Deltas,
         day: &mut NitrogenDay,
     ) {
-        let n = layers.n.min(self.n_layers);
+        let n = layers.n.min(self.n_layers).min(MAX_LAYERS);
         let mut mineral = [0.0; MAX_LAYERS];
         for l in 0..n {
             mineral[l] = self.no3_kg_ha[l] + self.nh4_kg_ha[l];
@@ -490,7 +490,7 @@ impl SoilNitrogen {
         d: &mut Deltas,
         day: &mut NitrogenDay,
     ) {
-        for l in 0..layers.n.min(self.n_layers) {
+        for l in 0..layers.n.min(self.n_layers).min(MAX_LAYERS) {
             let nh4 = self.nh4_kg_ha[l].max(0.0);
             if nh4 == 0.0 {
                 // Nothing to nitrify: every term below would be 0.
@@ -539,7 +539,7 @@ impl SoilNitrogen {
         d: &mut Deltas,
         day: &mut NitrogenDay,
     ) {
-        for l in 0..layers.n.min(self.n_layers) {
+        for l in 0..layers.n.min(self.n_layers).min(MAX_LAYERS) {
             let layer = DenitLayer {
                 no3_kg_ha: self.no3_kg_ha[l],
                 kg_ha_per_ppm: layers.kg_ha_per_ppm(l),

@@ -114,7 +114,7 @@ impl SoilTemperature {
         let mut damping = [0.0; MAX_LAYERS];
         // The inline kernels (within 1 ulp of std) cannot move a temperature across the
         // 0.001 °C rounding below except within ~1e-14 °C of a rounding boundary.
-        for l in 0..layers.n {
+        for l in 0..layers.n.min(MAX_LAYERS) {
             let zd = consts.st_neg_mid_mm[l] / dd_mm;
             wave[l] = fast_math::cos(alx + zd);
             damping[l] = fast_math::exp(zd);
@@ -150,7 +150,7 @@ impl SoilTemperature {
 
         let ta = day.tav_c + day.amp_c * waves.cos_alx / 2.0;
         let dt = self.recent_sum_c / 5.0 - ta;
-        for l in 0..layers.n {
+        for l in 0..layers.n.min(MAX_LAYERS) {
             let st = day.tav_c + (day.amp_c / 2.0 * waves.wave[l] + dt) * waves.damping[l];
             self.st_c[l] = round_to(st, 1e3);
         }
@@ -184,7 +184,7 @@ struct ProfileDamping {
 
 impl ProfileDamping {
     fn new(layers: &SoilLayers, consts: &SoilConstants, sw: &[f64; MAX_LAYERS]) -> ProfileDamping {
-        let n = layers.n;
+        let n = layers.n.min(MAX_LAYERS);
         let tsw: f64 = (0..n).map(|l| sw[l] * layers.thickness_cm[l]).sum();
         let depth_cm = layers.depth_cm();
         let pesw_cm = (tsw - consts.st_tll_cm).max(0.0);

@@ -134,7 +134,7 @@ impl SoilWater {
     /// raised to it, except in the top layer, which may be as dry as air dry (0.3 * LL).
     pub fn new(layers: &SoilLayers, initial_sw: &[f64; MAX_LAYERS]) -> SoilWater {
         let mut sw = [0.0; MAX_LAYERS];
-        for l in 0..layers.n {
+        for l in 0..layers.n.min(MAX_LAYERS) {
             let floor = if l == 0 {
                 AIR_DRY_FRACTION_OF_LL * layers.ll[0]
             } else {
@@ -209,26 +209,24 @@ impl SoilWater {
         let mut runoff_mm = scs_runoff_mm(layers, &self.sw, surface.runoff_curve, rain_mm);
         self.winf_mm = rain_mm - runoff_mm;
         let infiltration_cm = (rain_mm - runoff_mm) * 0.1;
-        let mut sw_new = self.sw;
         let mut drn_cm = [0.0; MAX_LAYERS];
         if infiltration_cm > 0.0001 {
             let excess_cm = infiltrate(
                 layers,
                 surface.drainage_rate,
                 infiltration_cm,
-                &mut sw_new,
+                &mut self.sw,
                 &mut drn_cm,
             );
             runoff_mm += excess_cm * 10.0;
         } else {
-            saturated_flow(layers, surface.drainage_rate, &mut sw_new, &mut drn_cm);
+            saturated_flow(layers, surface.drainage_rate, &mut self.sw, &mut drn_cm);
         }
-        let n = layers.n;
+        let n = layers.n.min(MAX_LAYERS);
         let mut flux_down_mm = [0.0; MAX_LAYERS];
         for l in 0..n {
             flux_down_mm[l] = drn_cm[l] * 10.0;
         }
-        self.sw = sw_new;
         self.drained_today = true;
         let drainage_mm = flux_down_mm[n - 1];
         self.rain_cum_mm += rain_mm;
@@ -324,7 +322,7 @@ fn infiltrate(
 ) -> f64 {
     let mut pinf = inflow_cm;
     let mut excess_cm = 0.0;
-    for l in 0..layers.n {
+    for l in 0..layers.n.min(MAX_LAYERS) {
         let dlayr = layers.thickness_cm[l];
         let top_factor = if l == 0 { 0.9 } else { 1.0 };
         let hold = (layers.sat[l] - sw[l]) * dlayr;
@@ -384,7 +382,7 @@ fn saturated_flow(
     sw: &mut [f64; MAX_LAYERS],
     drn_cm: &mut [f64; MAX_LAYERS],
 ) {
-    let n = layers.n;
+    let n = layers.n.min(MAX_LAYERS);
     for l in 0..n {
         let dlayr = layers.thickness_cm[l];
         let drmx = if sw[l] >= layers.dul[l] + 0.003 {
@@ -429,7 +427,7 @@ pub fn unsaturated_flow(
     sw: &[f64; MAX_LAYERS],
     available: &[f64; MAX_LAYERS],
 ) -> ([f64; MAX_LAYERS], [f64; MAX_LAYERS]) {
-    let n = layers.n;
+    let n = layers.n.min(MAX_LAYERS);
     let dl = &layers.thickness_cm;
     let mut swtemp = *sw;
     let mut sw_inf = *available;
@@ -516,7 +514,7 @@ pub fn initial_layer_values(
     let Some(last) = initial.last() else {
         return (sw, nh4, no3);
     };
-    for l in 0..layers.n {
+    for l in 0..layers.n.min(MAX_LAYERS) {
         let (top, bottom) = (layers.top_cm[l], layers.bottom_cm[l]);
         let mut acc = [0.0; 3];
         let mut covered = 0.0;
