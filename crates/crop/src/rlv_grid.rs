@@ -41,10 +41,13 @@ fn table() -> &'static RlvTable {
 /// The grid index of `rlv` when it is exactly a grid value.
 #[inline]
 fn grid_index(rlv: f64) -> Option<usize> {
-    // The nearest step for 0 <= rlv (the cast saturates: negative and NaN give 0, which the
-    // exact check below then rejects unless rlv is 0).
-    let k = (rlv * STEPS_PER_UNIT + 0.5) as usize;
-    (k < GRID_LEN && k as f64 / STEPS_PER_UNIT == rlv).then_some(k)
+    // The nearest step: adding 1.5 * 2^52 rounds |x| < 2^51 to an integer, held in the low
+    // bits of the sum (a larger, negative or NaN rlv gives an index out of range or fails the
+    // exact check below, which alone decides).
+    const SHIFT: f64 = 6755399441055744.0;
+    let shifted = rlv * STEPS_PER_UNIT + SHIFT;
+    let k = (shifted.to_bits() as i64).wrapping_sub(SHIFT.to_bits() as i64) as usize;
+    (k < GRID_LEN && (shifted - SHIFT) / STEPS_PER_UNIT == rlv).then_some(k)
 }
 
 /// `ln(rlv)`, from the table on the grid.

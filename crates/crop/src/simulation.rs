@@ -279,6 +279,10 @@ struct Setup {
     lat_deg: f64,
     /// Layer holding the seed and the one below (germination water check).
     seed_layers: [usize; 2],
+    /// Index of the start date in the (consecutive) weather days, and the days from the start
+    /// to planting: day counts by index instead of calendar arithmetic in the daily loop.
+    start_index: u32,
+    start_to_plant_days: i64,
 }
 
 /// Running totals that are not part of a component.
@@ -397,6 +401,8 @@ impl Simulation {
             amp_c,
             lat_deg,
             seed_layers,
+            start_index: next_index,
+            start_to_plant_days: start.days_until(m.plant_date),
         };
         Ok(Simulation {
             setup: Arc::new(setup),
@@ -436,7 +442,9 @@ impl Simulation {
         let setup: &Setup = &self.setup;
         let layers = &setup.layers;
         let m = &setup.config.management;
-        let dap = m.plant_date.days_until(date) as i32;
+        // Days after planting (the weather days are consecutive from the start).
+        let dap =
+            (i64::from(self.next_index - setup.start_index) - setup.start_to_plant_days) as i32;
 
         // Fertilizer of the day (scheduled + the agent's), placed before the day's water flow.
         let mut fert_today = 0.0;
@@ -720,8 +728,8 @@ impl Simulation {
                 }
             };
         }
-        let m = &self.setup.config.management;
-        if m.start_date.days_until(self.next_date) >= MAX_SEASON_DAYS {
+        // Days from the start to the next day (consecutive weather days).
+        if i64::from(self.next_index - self.setup.start_index) >= MAX_SEASON_DAYS {
             return SeasonStatus::Truncated;
         }
         if self.weather.days().get(self.next_index as usize).is_none() {

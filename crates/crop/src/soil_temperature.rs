@@ -239,20 +239,23 @@ fn round_to(x: f64, scale: f64) -> f64 {
     round_half_away(x * scale) / scale
 }
 
-/// `f64::round` (half away from zero) without the libm call for |x| < 2^52: truncation by
-/// integer conversion and the fraction `x - trunc(x)`, both exact there.
+/// `f64::round` (half away from zero) without the libm call for |x| < 2^51: adding and
+/// subtracting 1.5 * 2^52 rounds to the nearest integer (ties to even, exactly), then a tie
+/// that went towards zero is moved away from it; the sign of a zero result follows `x`.
 fn round_half_away(x: f64) -> f64 {
-    if x.abs() < 4_503_599_627_370_496.0 {
-        let t = (x as i64) as f64;
-        let frac = x - t;
-        if frac >= 0.5 {
-            t + 1.0
-        } else if frac <= -0.5 {
-            t - 1.0
+    const SHIFT: f64 = 6755399441055744.0;
+    if x.abs() < 2_251_799_813_685_248.0 {
+        let nearest = (x + SHIFT) - SHIFT;
+        let rest = x - nearest;
+        let rounded = if rest == 0.5 && x > 0.0 {
+            nearest + 1.0
+        } else if rest == -0.5 && x < 0.0 {
+            nearest - 1.0
         } else {
-            // keeps the sign of zero like `round` (-0.3 -> -0.0)
-            t.copysign(x)
-        }
+            nearest
+        };
+        // keeps the sign of zero like `round` (-0.3 -> -0.0)
+        rounded.copysign(x)
     } else {
         x.round()
     }
@@ -278,6 +281,13 @@ mod tests {
             4_503_599_627_370_495.5,
             -4_503_599_627_370_495.5,
             4_503_599_627_370_497.0,
+            2_251_799_813_685_247.5,
+            -2_251_799_813_685_247.5,
+            2_251_799_813_685_248.5,
+            2.5,
+            -3.5,
+            0.5000000000000001,
+            -1e-300,
             1e300,
             -1e300,
         ];
