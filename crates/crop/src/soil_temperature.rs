@@ -107,38 +107,49 @@ impl SoilTemperature {
             amp_c,
             tavg_c,
         };
-        // The depth terms of the day's wave, shared by the spin-up iterations.
         let alx = annual_phase(day.doy, day.lat_deg);
         let dd_mm = profile.damping_depth_mm();
-        let mut wave = [0.0; MAX_LAYERS];
-        let mut damping = [0.0; MAX_LAYERS];
-        // The inline kernels (within 1 ulp of std) cannot move a temperature across the
-        // 0.001 °C rounding below except within ~1e-14 °C of a rounding boundary.
-        for l in 0..layers.n.min(MAX_LAYERS) {
+        let cos_alx = alx.cos();
+        // The depth terms of the day's wave: cos(phase + z/D) and exp(z/D) per layer. The
+        // inline kernels (within 1 ulp of std) cannot move a temperature across the 0.001 °C
+        // rounding of `step` except within ~1e-14 °C of a rounding boundary.
+        let depth_terms = |l: usize| {
             let zd = consts.st_neg_mid_mm[l] / dd_mm;
-            wave[l] = fast_math::cos(alx + zd);
-            damping[l] = fast_math::exp(zd);
-        }
-        let waves = DayWaves {
-            cos_alx: alx.cos(),
-            wave,
-            damping,
+            (fast_math::cos(alx + zd), fast_math::exp(zd))
         };
+        let n = layers.n.min(MAX_LAYERS);
         if !self.initialized {
-            // STEMP seasonal initialization: memory set to today's mean, then 8 iterations.
+            // STEMP seasonal initialization: memory set to today's mean, then 8 iterations,
+            // sharing the depth terms.
+            let mut waves = DayWaves {
+                cos_alx,
+                wave: [0.0; MAX_LAYERS],
+                damping: [0.0; MAX_LAYERS],
+            };
+            for l in 0..n {
+                (waves.wave[l], waves.damping[l]) = depth_terms(l);
+            }
             let t0 = round_to(tavg_c, 1e4);
             self.recent_mean_c = [t0; 5];
             self.recent_sum_c = 5.0 * t0;
-            for _ in 0..8 {
+            for _ in 0..9 {
                 self.step(layers, &waves, &day);
             }
             self.initialized = true;
+            return;
         }
-        self.step(layers, &waves, &day);
+        // A day after the first: one SOILT call, the depth terms used as they come.
+        let dt = self.advance_memory(&day, cos_alx);
+        for l in 0..n {
+            let (wave, damping) = depth_terms(l);
+            self.st_c[l] = layer_temperature_c(&day, wave, damping, dt);
+        }
+        self.surface_c = day.tav_c + (day.amp_c / 2.0 * cos_alx + dt);
     }
 
-    /// One SOILT call.
-    fn step(&mut self, layers: &SoilLayers, waves: &DayWaves, day: &Day) {
+    /// The 5-day memory of SOILT with today's surface temperature; returns its anomaly DT
+    /// from the annual wave.
+    fn advance_memory(&mut self, day: &Day, cos_alx: f64) -> f64 {
         self.recent_sum_c -= self.recent_mean_c[4];
         self.recent_mean_c.copy_within(0..4, 1);
         // Surface temperature of the day from air temperature and radiation.
@@ -147,15 +158,25 @@ impl SoilTemperature {
         let surface = day.tavg_c;
         self.recent_mean_c[0] = round_to(surface, 1e4);
         self.recent_sum_c += self.recent_mean_c[0];
+        let ta = day.tav_c + day.amp_c * cos_alx / 2.0;
+        self.recent_sum_c / 5.0 - ta
+    }
 
-        let ta = day.tav_c + day.amp_c * waves.cos_alx / 2.0;
-        let dt = self.recent_sum_c / 5.0 - ta;
+    /// One SOILT call.
+    fn step(&mut self, layers: &SoilLayers, waves: &DayWaves, day: &Day) {
+        let dt = self.advance_memory(day, waves.cos_alx);
         for l in 0..layers.n.min(MAX_LAYERS) {
-            let st = day.tav_c + (day.amp_c / 2.0 * waves.wave[l] + dt) * waves.damping[l];
-            self.st_c[l] = round_to(st, 1e3);
+            self.st_c[l] = layer_temperature_c(day, waves.wave[l], waves.damping[l], dt);
         }
         self.surface_c = day.tav_c + (day.amp_c / 2.0 * waves.cos_alx + dt);
     }
+}
+
+/// A layer's temperature from its wave and damping terms, kept to 0.001 °C (STEMP SOILT).
+#[inline]
+fn layer_temperature_c(day: &Day, wave: f64, damping: f64, dt: f64) -> f64 {
+    let st = day.tav_c + (day.amp_c / 2.0 * wave + dt) * damping;
+    round_to(st, 1e3)
 }
 
 /// cos of the annual phase, and per layer cos(phase + z/D) and exp(z/D) (STEMP SOILT).
