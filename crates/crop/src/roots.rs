@@ -1,5 +1,6 @@
 //! CERES-Maize root depth and root length density (DSSAT 4.8 `MZ_ROOTGR`).
 
+use crate::fast_math;
 use crate::simulation::MAX_LAYERS;
 use crate::soil_layers::SoilLayers;
 
@@ -35,7 +36,7 @@ impl Roots {
     pub fn initialize_at_emergence(&mut self, layers: &SoilLayers, plants_m2: f64) {
         self.rlv_cm_cm3 = [0.0; MAX_LAYERS];
         let mut cumdep = 0.0;
-        for l in 0..layers.n {
+        for l in 0..layers.n.min(MAX_LAYERS) {
             let dlayr = layers.thickness_cm[l];
             cumdep += dlayr;
             self.rlv_cm_cm3[l] = 0.20 * plants_m2 / dlayr;
@@ -82,8 +83,9 @@ impl Roots {
             } else {
                 1.0
             };
-            // Mineral N factor (Jones & Kiniry 1986, min 0.01).
-            let rnfac = (1.0 - 1.17 * (-0.15 * soil.mineral_n_ppm[l]).exp()).max(0.01);
+            // Mineral N factor (Jones & Kiniry 1986, min 0.01). The inline exp (within 1 ulp of
+            // std) only reaches the RLV, which is truncated to 0.001 below.
+            let rnfac = (1.0 - 1.17 * fast_math::exp(-0.15 * soil.mineral_n_ppm[l])).max(0.01);
             rldf[l] = swdf.min(rnfac) * layers.srgf[l] * layers.thickness_cm[l];
             last = l;
             l += 1;

@@ -4,13 +4,13 @@
 //! 1. weather of the day (a missing next day ends the season: [`SeasonStatus::WeatherEnded`]);
 //! 2. fertilizer events of the day plus the `extra_n_kg_ha` of [`Simulation::step`]
 //!    (default material FE004 at 20 cm);
-//! 3. soil temperature; infiltration, runoff and drainage; ET and root water uptake with the
-//!    plant's RLV and yesterday's LAI;
+//! 3. infiltration, runoff and drainage; soil N transformations and nitrate transport with the
+//!    day's water fluxes (rates from the start-of-day water and yesterday's soil temperature);
+//!    soil temperature; ET and root water uptake with the plant's RLV and yesterday's LAI;
 //! 4. the plant from the planting day on: phenology (`MZ_PHENOL`), growth (`MZ_GROSUB`), N demand
 //!    -> [`SoilNitrogen::uptake`](crate::soil_nitrogen::SoilNitrogen) -> plant N, senesced root N
 //!    back to the soil, then root growth (`MZ_ROOTGR`);
-//! 5. soil N transformations and nitrate transport with the day's water fluxes;
-//! 6. totals and the [`DailyState`].
+//! 5. totals and the last day's record ([`Simulation::state`] builds the [`DailyState`]).
 //!
 //! The season ends at maturity (including DSSAT's slowed-grain-filling rule; a drought crop
 //! failure, DSSAT CropStatus 33, also ends as `Matured` since DSSAT reports an MDAT for it),
@@ -279,6 +279,10 @@ struct Setup {
     lat_deg: f64,
     /// Layer holding the seed and the one below (germination water check).
     seed_layers: [usize; 2],
+    /// Index of the start date in the (consecutive) weather days, and the days from the start
+    /// to planting: day counts by index instead of calendar arithmetic in the daily loop.
+    start_index: u32,
+    start_to_plant_days: i64,
 }
 
 /// Running totals that are not part of a component.
@@ -307,10 +311,30 @@ pub struct Simulation {
     plant: Plant,
     totals: Totals,
     status: SeasonStatus,
-    state: DailyState,
+    /// Weather and flows of the last simulated day (`None` before the first step): with the
+    /// components they make the [`DailyState`], built on demand instead of stored.
+    last_day: Option<LastDay>,
     /// Yesterday's evaporative upward flow per layer, mm: DSSAT's soil N (SOIL) runs before
     /// SPAM, so NFLUX moves nitrate with the UPFLOW of the day before (DSSAT 4.8 LAND.for).
     upflow_yesterday_mm: [f64; MAX_LAYERS],
+}
+
+/// What the [`DailyState`] of the last simulated day needs beyond the components' state.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct LastDay {
+    date: Date,
+    dap: i32,
+    rain_mm: f64,
+    srad_mj_m2: f64,
+    tmax_c: f64,
+    tmin_c: f64,
+    ep_mm: f64,
+    es_mm: f64,
+    eo_mm: f64,
+    runoff_mm: f64,
+    drain_mm: f64,
+    leached_kg_ha: f64,
+    denitrified_kg_ha: f64,
 }
 
 /// Why a simulation cannot be built.
@@ -363,7 +387,6 @@ impl Simulation {
         let temperature = SoilTemperature::new(&layers, tav_c, amp_c, lat_deg, start.doy);
         let nitrogen = SoilNitrogen::new(&layers, &m.initial_layers, m.initial_root_residue_kg_ha);
         let co2_ppm = config.co2_ppm.unwrap_or_else(|| mauna_loa_ppm(start.year));
-        let state = initial_state(start, m.plant_date, &layers, &water, &nitrogen);
         // The weather covers the start (checked above) and its days are consecutive.
         let next_index = weather.first_date().days_until(start) as u32;
         let setup = Setup {
@@ -378,6 +401,8 @@ impl Simulation {
             amp_c,
             lat_deg,
             seed_layers,
+            start_index: next_index,
+            start_to_plant_days: start.days_until(m.plant_date),
         };
         Ok(Simulation {
             setup: Arc::new(setup),
@@ -390,7 +415,7 @@ impl Simulation {
             plant: Plant::new(),
             totals: Totals::default(),
             status: SeasonStatus::Running,
-            state,
+            last_day: None,
             upflow_yesterday_mm: [0.0; MAX_LAYERS],
         })
     }
@@ -398,19 +423,28 @@ impl Simulation {
     /// Simulate one day, with `extra_n_kg_ha` of fertilizer applied that day on top of the
     /// scheduled events (default material and depth; zero, negative or non-finite amounts are
     /// ignored). Returns the new state. Once the season is over this changes nothing.
-    pub fn step(&mut self, extra_n_kg_ha: f64) -> &DailyState {
+    pub fn step(&mut self, extra_n_kg_ha: f64) -> DailyState {
+        self.advance(extra_n_kg_ha);
+        self.state()
+    }
+
+    /// [`Simulation::step`] without building the day's [`DailyState`] (for season runs that
+    /// only need the result; [`Simulation::state`] gives it afterwards).
+    pub fn advance(&mut self, extra_n_kg_ha: f64) {
         if self.status != SeasonStatus::Running {
-            return &self.state;
+            return;
         }
         let date = self.next_date;
         let Some(weather) = self.weather.days().get(self.next_index as usize).copied() else {
             self.status = SeasonStatus::WeatherEnded;
-            return &self.state;
+            return;
         };
         let setup: &Setup = &self.setup;
         let layers = &setup.layers;
         let m = &setup.config.management;
-        let dap = m.plant_date.days_until(date) as i32;
+        // Days after planting (the weather days are consecutive from the start).
+        let dap =
+            (i64::from(self.next_index - setup.start_index) - setup.start_to_plant_days) as i32;
 
         // Fertilizer of the day (scheduled + the agent's), placed before the day's water flow.
         let mut fert_today = 0.0;
@@ -434,29 +468,40 @@ impl Simulation {
         }
         self.totals.fert_kg_ha += fert_today;
 
-        // Soil temperature, then water: infiltration/runoff/drainage, then ET and root uptake.
-        // DSSAT's soil N rates use yesterday's soil temperature (SOIL runs before STEMP).
-        let st_yesterday = self.temperature.st_c;
-        self.temperature.update_with(
-            layers,
-            &setup.consts,
-            &self.water.sw,
-            weather.date.doy,
-            setup.solar.hourly_mean_air_temperature_c(
-                weather.date.doy,
-                weather.tmax_c,
-                weather.tmin_c,
-            ),
-            setup.tav_c,
-            setup.amp_c,
-            setup.lat_deg,
-        );
-        let sw_before = self.water.sw;
+        // Water first: infiltration, runoff and drainage (the start-of-day water stays in
+        // `sw_start` until the ET of the day).
         let fluxes = self.water.infiltrate_and_drain(
             layers,
             &setup.surface,
             weather.rain_mm,
             self.plant.lai,
+        );
+        // Soil N transformations and nitrate transport with the day's water fluxes: its rates
+        // use the start-of-day water and yesterday's soil temperature (DSSAT's SOIL runs
+        // before STEMP and SPAM), and nothing of today's ET, so it runs before both; and before
+        // the plant: DSSAT's uptake sees the day's transformed N.
+        let nday = self.nitrogen.daily_with(
+            layers,
+            &setup.consts,
+            &self.water.sw_start,
+            &self.water.sw,
+            &self.temperature.st_c,
+            &fluxes,
+            &self.upflow_yesterday_mm,
+        );
+        // Soil temperature with the start-of-day water, then ET and root uptake.
+        self.temperature.update_with(
+            layers,
+            &setup.consts,
+            &self.water.sw_start,
+            weather.date.doy,
+            // TAVG, kept by STEMP to 0.0001 °C (the linear form differs by < 5e-14 °C).
+            setup
+                .solar
+                .stemp_tavg_c(weather.date.doy, weather.tmax_c, weather.tmin_c),
+            setup.tav_c,
+            setup.amp_c,
+            setup.lat_deg,
         );
         let canopy = Canopy::new(self.plant.lai, setup.config.ecotype.kcan, setup.co2_ppm);
         let et = self.water.evapotranspire_with(
@@ -466,18 +511,6 @@ impl Simulation {
             &weather,
             &canopy,
             &self.plant.roots.rlv_cm_cm3,
-        );
-
-        // Soil N transformations and nitrate transport with the day's water fluxes, before the
-        // plant: DSSAT's uptake sees the day's transformed N.
-        let nday = self.nitrogen.daily_with(
-            layers,
-            &setup.consts,
-            &sw_before,
-            &self.water.sw,
-            &st_yesterday,
-            &fluxes,
-            &self.upflow_yesterday_mm,
         );
         self.upflow_yesterday_mm = et.flux_up_mm;
 
@@ -503,11 +536,24 @@ impl Simulation {
         t.leached_kg_ha += nday.leached_kg_ha;
         t.denit_kg_ha += nday.denitrified_kg_ha;
 
-        self.fill_state(&weather, dap, &fluxes, &et, &nday);
+        self.last_day = Some(LastDay {
+            date: weather.date,
+            dap,
+            rain_mm: weather.rain_mm,
+            srad_mj_m2: weather.srad_mj_m2,
+            tmax_c: weather.tmax_c,
+            tmin_c: weather.tmin_c,
+            ep_mm: et.ep_mm,
+            es_mm: et.es_mm,
+            eo_mm: et.eo_mm,
+            runoff_mm: fluxes.runoff_mm,
+            drain_mm: fluxes.drainage_mm,
+            leached_kg_ha: nday.leached_kg_ha,
+            denitrified_kg_ha: nday.denitrified_kg_ha,
+        });
         self.next_date = date.succ();
         self.next_index += 1;
         self.status = self.status_after_day();
-        &self.state
     }
 
     /// Phenology, growth, N uptake and roots of one day.
@@ -682,8 +728,8 @@ impl Simulation {
                 }
             };
         }
-        let m = &self.setup.config.management;
-        if m.start_date.days_until(self.next_date) >= MAX_SEASON_DAYS {
+        // Days from the start to the next day (consecutive weather days).
+        if i64::from(self.next_index - self.setup.start_index) >= MAX_SEASON_DAYS {
             return SeasonStatus::Truncated;
         }
         if self.weather.days().get(self.next_index as usize).is_none() {
@@ -692,20 +738,26 @@ impl Simulation {
         SeasonStatus::Running
     }
 
-    fn fill_state(
-        &mut self,
-        w: &DailyWeather,
-        dap: i32,
-        fluxes: &crate::soil_water::WaterFluxes,
-        et: &crate::evapotranspiration::EtDay,
-        nday: &crate::soil_nitrogen::NitrogenDay,
-    ) {
+    /// The current daily state: the start-of-simulation state before the first step, then
+    /// that of the last simulated day (built from the components on each call).
+    pub fn state(&self) -> DailyState {
+        let setup = &self.setup;
+        let m = &setup.config.management;
+        let mut s = initial_state(
+            m.start_date,
+            m.plant_date,
+            &setup.layers,
+            &self.water,
+            &self.nitrogen,
+        );
+        let Some(d) = self.last_day else {
+            return s;
+        };
         let p = &self.plant;
-        let planted = dap >= 0;
-        let s = &mut self.state;
         let t = &self.totals;
-        s.date = w.date;
-        s.dap = dap;
+        let planted = d.dap >= 0;
+        s.date = d.date;
+        s.dap = d.dap;
         s.istage = if p.phenology.is_mature() {
             6
         } else {
@@ -727,22 +779,19 @@ impl Simulation {
         } else {
             1.0
         };
-        s.rain = w.rain_mm;
-        s.srad = w.srad_mj_m2;
-        s.tmax = w.tmax_c;
-        s.tmin = w.tmin_c;
-        s.ep = et.ep_mm;
-        s.es = et.es_mm;
-        s.eop = et.eo_mm;
-        s.runoff = fluxes.runoff_mm;
-        s.drain = fluxes.drainage_mm;
-        s.sw = self.water.sw;
-        s.no3 = self.nitrogen.no3_kg_ha;
-        s.nh4 = self.nitrogen.nh4_kg_ha;
+        s.rain = d.rain_mm;
+        s.srad = d.srad_mj_m2;
+        s.tmax = d.tmax_c;
+        s.tmin = d.tmin_c;
+        s.ep = d.ep_mm;
+        s.es = d.es_mm;
+        s.eop = d.eo_mm;
+        s.runoff = d.runoff_mm;
+        s.drain = d.drain_mm;
         s.cumsumfert = t.fert_kg_ha;
-        s.tleachd = nday.leached_kg_ha;
+        s.tleachd = d.leached_kg_ha;
         s.cleach = t.leached_kg_ha;
-        s.tnoxd = nday.denitrified_kg_ha;
+        s.tnoxd = d.denitrified_kg_ha;
         s.trnu = p.n_uptake_today_kg_ha;
         s.wtnup = p.n_uptake_cum_kg_ha;
         s.cum_rain = t.rain_mm;
@@ -750,11 +799,7 @@ impl Simulation {
         s.cum_runoff = t.runoff_mm;
         s.cum_drain = t.drain_mm;
         s.cum_denit = t.denit_kg_ha;
-    }
-
-    /// The current daily state.
-    pub fn state(&self) -> &DailyState {
-        &self.state
+        s
     }
 
     pub fn status(&self) -> SeasonStatus {
@@ -798,7 +843,9 @@ impl Simulation {
             tops_n_kg_ha: p.tops_n_kg_ha(),
             grain_n_kg_ha: p.grain_n_kg_ha(),
             n_applied_kg_ha: t.fert_kg_ha,
-            last_date: self.state.date,
+            last_date: self
+                .last_day
+                .map_or(self.setup.config.management.start_date, |d| d.date),
         }
     }
 }
@@ -889,7 +936,7 @@ pub fn run_season(
 ) -> Result<SeasonResult, SimError> {
     let mut sim = Simulation::new(config, weather)?;
     while !sim.is_done() {
-        sim.step(0.0);
+        sim.advance(0.0);
     }
     Ok(sim.result())
 }

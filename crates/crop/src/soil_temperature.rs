@@ -3,6 +3,7 @@
 //! depth over a damping depth that depends on bulk density and profile water.
 
 use crate::daylight::DayCurve;
+use crate::fast_math;
 use crate::simulation::MAX_LAYERS;
 use crate::soil_constants::SoilConstants;
 use crate::soil_layers::SoilLayers;
@@ -106,36 +107,49 @@ impl SoilTemperature {
             amp_c,
             tavg_c,
         };
-        // The depth terms of the day's wave, shared by the spin-up iterations.
         let alx = annual_phase(day.doy, day.lat_deg);
         let dd_mm = profile.damping_depth_mm();
-        let mut wave = [0.0; MAX_LAYERS];
-        let mut damping = [0.0; MAX_LAYERS];
-        for l in 0..layers.n {
+        let cos_alx = alx.cos();
+        // The depth terms of the day's wave: cos(phase + z/D) and exp(z/D) per layer. The
+        // inline kernels (within 1 ulp of std) cannot move a temperature across the 0.001 °C
+        // rounding of `step` except within ~1e-14 °C of a rounding boundary.
+        let depth_terms = |l: usize| {
             let zd = consts.st_neg_mid_mm[l] / dd_mm;
-            wave[l] = (alx + zd).cos();
-            damping[l] = zd.exp();
-        }
-        let waves = DayWaves {
-            cos_alx: alx.cos(),
-            wave,
-            damping,
+            (fast_math::cos(alx + zd), fast_math::exp(zd))
         };
+        let n = layers.n.min(MAX_LAYERS);
         if !self.initialized {
-            // STEMP seasonal initialization: memory set to today's mean, then 8 iterations.
+            // STEMP seasonal initialization: memory set to today's mean, then 8 iterations,
+            // sharing the depth terms.
+            let mut waves = DayWaves {
+                cos_alx,
+                wave: [0.0; MAX_LAYERS],
+                damping: [0.0; MAX_LAYERS],
+            };
+            for l in 0..n {
+                (waves.wave[l], waves.damping[l]) = depth_terms(l);
+            }
             let t0 = round_to(tavg_c, 1e4);
             self.recent_mean_c = [t0; 5];
             self.recent_sum_c = 5.0 * t0;
-            for _ in 0..8 {
+            for _ in 0..9 {
                 self.step(layers, &waves, &day);
             }
             self.initialized = true;
+            return;
         }
-        self.step(layers, &waves, &day);
+        // A day after the first: one SOILT call, the depth terms used as they come.
+        let dt = self.advance_memory(&day, cos_alx);
+        for l in 0..n {
+            let (wave, damping) = depth_terms(l);
+            self.st_c[l] = layer_temperature_c(&day, wave, damping, dt);
+        }
+        self.surface_c = day.tav_c + (day.amp_c / 2.0 * cos_alx + dt);
     }
 
-    /// One SOILT call.
-    fn step(&mut self, layers: &SoilLayers, waves: &DayWaves, day: &Day) {
+    /// The 5-day memory of SOILT with today's surface temperature; returns its anomaly DT
+    /// from the annual wave.
+    fn advance_memory(&mut self, day: &Day, cos_alx: f64) -> f64 {
         self.recent_sum_c -= self.recent_mean_c[4];
         self.recent_mean_c.copy_within(0..4, 1);
         // Surface temperature of the day from air temperature and radiation.
@@ -144,15 +158,25 @@ impl SoilTemperature {
         let surface = day.tavg_c;
         self.recent_mean_c[0] = round_to(surface, 1e4);
         self.recent_sum_c += self.recent_mean_c[0];
+        let ta = day.tav_c + day.amp_c * cos_alx / 2.0;
+        self.recent_sum_c / 5.0 - ta
+    }
 
-        let ta = day.tav_c + day.amp_c * waves.cos_alx / 2.0;
-        let dt = self.recent_sum_c / 5.0 - ta;
-        for l in 0..layers.n {
-            let st = day.tav_c + (day.amp_c / 2.0 * waves.wave[l] + dt) * waves.damping[l];
-            self.st_c[l] = round_to(st, 1e3);
+    /// One SOILT call.
+    fn step(&mut self, layers: &SoilLayers, waves: &DayWaves, day: &Day) {
+        let dt = self.advance_memory(day, waves.cos_alx);
+        for l in 0..layers.n.min(MAX_LAYERS) {
+            self.st_c[l] = layer_temperature_c(day, waves.wave[l], waves.damping[l], dt);
         }
         self.surface_c = day.tav_c + (day.amp_c / 2.0 * waves.cos_alx + dt);
     }
+}
+
+/// A layer's temperature from its wave and damping terms, kept to 0.001 °C (STEMP SOILT).
+#[inline]
+fn layer_temperature_c(day: &Day, wave: f64, damping: f64, dt: f64) -> f64 {
+    let st = day.tav_c + (day.amp_c / 2.0 * wave + dt) * damping;
+    round_to(st, 1e3)
 }
 
 /// cos of the annual phase, and per layer cos(phase + z/D) and exp(z/D) (STEMP SOILT).
@@ -181,7 +205,7 @@ struct ProfileDamping {
 
 impl ProfileDamping {
     fn new(layers: &SoilLayers, consts: &SoilConstants, sw: &[f64; MAX_LAYERS]) -> ProfileDamping {
-        let n = layers.n;
+        let n = layers.n.min(MAX_LAYERS);
         let tsw: f64 = (0..n).map(|l| sw[l] * layers.thickness_cm[l]).sum();
         let depth_cm = layers.depth_cm();
         let pesw_cm = (tsw - consts.st_tll_cm).max(0.0);
@@ -195,7 +219,7 @@ impl ProfileDamping {
     }
 
     fn damping_depth_mm(&self) -> f64 {
-        let f = (self.b * ((1.0 - self.wc) / (1.0 + self.wc)).powi(2)).exp();
+        let f = fast_math::exp(self.b * ((1.0 - self.wc) / (1.0 + self.wc)).powi(2));
         f * self.dp_mm
     }
 }
@@ -236,20 +260,23 @@ fn round_to(x: f64, scale: f64) -> f64 {
     round_half_away(x * scale) / scale
 }
 
-/// `f64::round` (half away from zero) without the libm call for |x| < 2^52: truncation by
-/// integer conversion and the fraction `x - trunc(x)`, both exact there.
+/// `f64::round` (half away from zero) without the libm call for |x| < 2^51: adding and
+/// subtracting 1.5 * 2^52 rounds to the nearest integer (ties to even, exactly), then a tie
+/// that went towards zero is moved away from it; the sign of a zero result follows `x`.
 fn round_half_away(x: f64) -> f64 {
-    if x.abs() < 4_503_599_627_370_496.0 {
-        let t = (x as i64) as f64;
-        let frac = x - t;
-        if frac >= 0.5 {
-            t + 1.0
-        } else if frac <= -0.5 {
-            t - 1.0
+    const SHIFT: f64 = 6755399441055744.0;
+    if x.abs() < 2_251_799_813_685_248.0 {
+        let nearest = (x + SHIFT) - SHIFT;
+        let rest = x - nearest;
+        let rounded = if rest == 0.5 && x > 0.0 {
+            nearest + 1.0
+        } else if rest == -0.5 && x < 0.0 {
+            nearest - 1.0
         } else {
-            // keeps the sign of zero like `round` (-0.3 -> -0.0)
-            t.copysign(x)
-        }
+            nearest
+        };
+        // keeps the sign of zero like `round` (-0.3 -> -0.0)
+        rounded.copysign(x)
     } else {
         x.round()
     }
@@ -275,6 +302,13 @@ mod tests {
             4_503_599_627_370_495.5,
             -4_503_599_627_370_495.5,
             4_503_599_627_370_497.0,
+            2_251_799_813_685_247.5,
+            -2_251_799_813_685_247.5,
+            2_251_799_813_685_248.5,
+            2.5,
+            -3.5,
+            0.5000000000000001,
+            -1e-300,
             1e300,
             -1e300,
         ];
