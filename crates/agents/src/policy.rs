@@ -62,6 +62,31 @@ impl GreedyPolicy {
         let out = self.net.forward_values(windows, n)?;
         Ok(argmax_rows(&out, self.net.config().outputs))
     }
+
+    /// One action per window drawn from the PPO actor's categorical distribution, by
+    /// inverting its CDF at `uniforms[i]` in [0, 1) (as `PpoAgent::sample` does in training).
+    /// A DQN has no action distribution: error.
+    pub fn sample(&self, windows: &[f32], n: usize, uniforms: &[f32]) -> Result<Vec<usize>> {
+        if self.kind != PolicyKind::Ppo {
+            return Err(AgentError::config(
+                "policy",
+                "only a PPO policy has an action distribution to sample (a DQN acts greedily)",
+            ));
+        }
+        if uniforms.len() != n {
+            return Err(AgentError::config(
+                "uniforms",
+                format!("one per window: {} for {n}", uniforms.len()),
+            ));
+        }
+        let a = self.net.config().outputs;
+        let logits = self.net.forward_values(windows, n)?;
+        Ok(logits
+            .chunks(a)
+            .zip(uniforms)
+            .map(|(row, &u)| crate::ppo::inverse_cdf(&crate::ppo::softmax_row(row), u))
+            .collect())
+    }
 }
 
 #[cfg(test)]
@@ -105,6 +130,25 @@ mod tests {
         let p = GreedyPolicy::load(&dir.path().join("ppo"), &Device::Cpu).unwrap();
         assert_eq!(p.kind(), PolicyKind::Ppo);
         assert_eq!(p.act(&w, 30).unwrap(), ppo.greedy(&w, 30).unwrap());
+        // sampling inverts the actor's CDF: u -> 0 gives the first action with mass, and
+        // the frequencies follow the probabilities
+        let probs = ppo.probabilities(&w[..net.window_size()], 1).unwrap();
+        let draws = 2000;
+        let u: Vec<f32> = (0..draws)
+            .map(|i| (i as f32 + 0.5) / draws as f32)
+            .collect();
+        let one = w[..net.window_size()].repeat(draws);
+        let picks = p.sample(&one, draws, &u).unwrap();
+        for (k, &pk) in probs.iter().enumerate() {
+            let freq = picks.iter().filter(|&&x| x == k).count() as f32 / draws as f32;
+            assert!((freq - pk).abs() < 2e-3, "action {k}: {freq} vs {pk}");
+        }
+        let dqn_policy = GreedyPolicy::load(&dir.path().join("dqn"), &Device::Cpu).unwrap();
+        let err = dqn_policy
+            .sample(&w, 30, &[0.5; 30])
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("PPO"), "{err}");
         let err = GreedyPolicy::load(&dir.path().join("missing"), &Device::Cpu)
             .err()
             .unwrap()

@@ -279,11 +279,24 @@ pub struct PpoAgent {
     hook: Option<Box<dyn UpdateHook>>,
 }
 
-fn softmax_row(logits: &[f32]) -> Vec<f32> {
+pub(crate) fn softmax_row(logits: &[f32]) -> Vec<f32> {
     let m = logits.iter().cloned().fold(f32::NEG_INFINITY, f32::max);
     let e: Vec<f32> = logits.iter().map(|v| (v - m).exp()).collect();
     let s: f32 = e.iter().sum();
     e.into_iter().map(|v| v / s).collect()
+}
+
+/// The action whose cumulative probability first exceeds `u` (the last one if rounding
+/// leaves `u` beyond the total).
+pub(crate) fn inverse_cdf(probs: &[f32], u: f32) -> usize {
+    let mut acc = 0.0;
+    for (j, &p) in probs.iter().enumerate() {
+        acc += p;
+        if u < acc {
+            return j;
+        }
+    }
+    probs.len() - 1
 }
 
 impl PpoAgent {
@@ -387,15 +400,7 @@ impl PpoAgent {
         let mut logps = Vec::with_capacity(n);
         for row in probs.chunks_exact(a) {
             let u: f32 = self.rng.random();
-            let mut acc = 0.0;
-            let mut pick = a - 1;
-            for (j, &p) in row.iter().enumerate() {
-                acc += p;
-                if u < acc {
-                    pick = j;
-                    break;
-                }
-            }
+            let pick = inverse_cdf(row, u);
             actions.push(pick);
             logps.push(row[pick].max(1e-30).ln());
         }

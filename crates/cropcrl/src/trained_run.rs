@@ -5,11 +5,13 @@
 use crate::commands::simulate::{env_config, TaskArgs};
 use anyhow::{bail, Context, Result};
 use candle_core::Device;
-use cropcrl_agents::GreedyPolicy;
+use cropcrl_agents::{GreedyPolicy, PolicyKind};
 use cropcrl_env::{
     Action, ActionSpace, Backend, CropEnv, EnvError, EpisodeContext, History, NativeBackend,
     Normalize, Policy, Task,
 };
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -114,6 +116,8 @@ pub struct TrainedRun {
     pub config: RunConfig,
     pub policy: Arc<GreedyPolicy>,
     pub name: String,
+    /// Actions drawn from a PPO policy's distribution instead of its most probable one.
+    pub sample_actions: bool,
 }
 
 impl TrainedRun {
@@ -126,7 +130,21 @@ impl TrainedRun {
             config,
             policy: Arc::new(policy),
             name: run_dir.display().to_string(),
+            sample_actions: false,
         })
+    }
+
+    /// Acts by sampling the policy's action distribution (PPO only), each episode's draws
+    /// seeded by its episode seed, so equal seeds give equal episodes.
+    pub fn with_sampled_actions(mut self) -> Result<TrainedRun> {
+        if self.policy.kind() != PolicyKind::Ppo {
+            bail!(
+                "{} is a DQN policy: it acts greedily and has no action distribution to sample (leave out --sample-actions)",
+                self.name
+            );
+        }
+        self.sample_actions = true;
+        Ok(self)
     }
 
     /// The environment the policy acts in, on the crop model of `backend`.
@@ -143,25 +161,41 @@ impl TrainedRun {
         TrainedPolicy {
             name: self.name.clone(),
             policy: self.policy.clone(),
+            sampler: self.sample_actions.then(|| ChaCha8Rng::seed_from_u64(0)),
         }
     }
 }
 
-/// Greedy actions of a trained network on history windows.
+/// Actions of a trained network on history windows: greedy, or sampled from a PPO policy.
 pub struct TrainedPolicy {
     name: String,
     policy: Arc<GreedyPolicy>,
+    /// Draws of the sampled actions, reseeded at each episode start.
+    sampler: Option<ChaCha8Rng>,
 }
+
+/// Mixed into episode seeds so the action draws are not the weather generator's stream.
+const ACTION_SEED_SALT: u64 = 0x5A3D_1E0F_AC71_0000;
 
 impl Policy for TrainedPolicy {
     fn name(&self) -> String {
         self.name.clone()
     }
-    fn begin_episode(&mut self, _ctx: &EpisodeContext<'_>) -> Result<(), EnvError> {
+    fn begin_episode(&mut self, ctx: &EpisodeContext<'_>) -> Result<(), EnvError> {
+        if let Some(rng) = self.sampler.as_mut() {
+            *rng = ChaCha8Rng::seed_from_u64(ctx.seed ^ ACTION_SEED_SALT);
+        }
         Ok(())
     }
     fn act(&mut self, obs: &[f32]) -> Result<Action, EnvError> {
-        let actions = self.policy.act(obs, 1).map_err(|e| EnvError::Policy {
+        let actions = match self.sampler.as_mut() {
+            Some(rng) => {
+                let u: f32 = rng.random();
+                self.policy.sample(obs, 1, &[u])
+            }
+            None => self.policy.act(obs, 1),
+        }
+        .map_err(|e| EnvError::Policy {
             policy: self.name.clone(),
             message: e.to_string(),
         })?;

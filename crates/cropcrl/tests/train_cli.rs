@@ -294,6 +294,41 @@ fn ppo_trains_a_rollout_and_writes_a_loadable_policy() {
         "{text}"
     );
     assert_eq!(text.lines().count(), 5, "{text}");
+    // --sample-actions: the policy's own distribution, reproducible per episode seed
+    let run = dir.path().join("ppo");
+    let sampled = |seed: &str| -> Value {
+        let out = ok(&[
+            "evaluate",
+            "--policy",
+            run.to_str().unwrap(),
+            "--weather",
+            WEATHER_1999,
+            "--fill-missing",
+            "--episodes",
+            "2",
+            "--seed",
+            seed,
+            "--sample-actions",
+            "--format",
+            "json",
+        ]);
+        serde_json::from_slice(&out.stdout).unwrap()
+    };
+    let (a, b, c) = (sampled("0"), sampled("0"), sampled("7"));
+    assert_eq!(a["actions"], "sampled");
+    for metric in ["reward", "n_applied_kg_ha", "yield_kg_ha"] {
+        assert_eq!(
+            a["tasks"][0][metric], b["tasks"][0][metric],
+            "same seeds, same draws"
+        );
+    }
+    // an untrained actor is near uniform over 21 doses: ~100 kg/ha a day, never the same
+    // season twice
+    assert_ne!(
+        a["tasks"][0]["n_applied_kg_ha"],
+        c["tasks"][0]["n_applied_kg_ha"]
+    );
+    assert!(a["tasks"][0]["n_applied_kg_ha"]["mean"].as_f64().unwrap() > 1000.0);
 }
 
 #[test]
@@ -339,6 +374,20 @@ fn bad_arguments_are_explained() {
     assert!(err.contains("target_kl"), "{err}");
     let err = failure(&["train", "--algo", "dqn", "--episodes", "0", "--out", m]);
     assert!(err.contains("--episodes"), "{err}");
+    let dqn = dir.path().join("dqn");
+    train_dqn(&dqn, "1", &[]);
+    let err = failure(&[
+        "evaluate",
+        "--policy",
+        dqn.to_str().unwrap(),
+        "--weather",
+        WEATHER_1999,
+        "--fill-missing",
+        "--episodes",
+        "1",
+        "--sample-actions",
+    ]);
+    assert!(err.contains("DQN policy"), "{err}");
     assert!(
         !missing.exists(),
         "a refused run must not create its directory"

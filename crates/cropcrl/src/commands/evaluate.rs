@@ -45,6 +45,10 @@ pub struct EvaluateArgs {
     /// Output format.
     #[arg(long, value_enum, default_value_t = EvalFormat::Text)]
     pub format: EvalFormat,
+    /// PPO policies: draw each day's action from the policy's distribution (seeded by the
+    /// episode seed) instead of taking the most probable one, i.e. the policy PPO trains.
+    #[arg(long)]
+    pub sample_actions: bool,
 }
 
 #[derive(Copy, Clone, Debug, PartialEq, Eq, ValueEnum)]
@@ -118,6 +122,8 @@ struct TaskEvaluation {
 #[derive(Debug, Serialize)]
 struct Evaluation {
     policy: String,
+    /// `greedy` (most probable action / argmax Q) or `sampled` (--sample-actions).
+    actions: &'static str,
     algo: crate::trained_run::Algo,
     backend: &'static str,
     seed: u64,
@@ -129,7 +135,10 @@ pub fn run(args: EvaluateArgs) -> Result<()> {
     if args.episodes == 0 {
         bail!("--episodes must be at least 1");
     }
-    let trained = TrainedRun::open(&args.policy)?;
+    let mut trained = TrainedRun::open(&args.policy)?;
+    if args.sample_actions {
+        trained = trained.with_sampled_actions()?;
+    }
     let dssat = match args.backend {
         BackendKind::Native => None,
         BackendKind::Dssat => Some(DssatBackend::locate()?),
@@ -164,6 +173,11 @@ pub fn run(args: EvaluateArgs) -> Result<()> {
     }
     let report = Evaluation {
         policy: args.policy.display().to_string(),
+        actions: if trained.sample_actions {
+            "sampled"
+        } else {
+            "greedy"
+        },
         algo: trained.config.algo,
         backend: match args.backend {
             BackendKind::Native => "native",
@@ -233,8 +247,8 @@ fn format_evaluation(r: &Evaluation, format: EvalFormat) -> String {
         }
         EvalFormat::Text => {
             let mut out = format!(
-                "policy {} ({:?}, {} backend)\n",
-                r.policy, r.algo, r.backend
+                "policy {} ({:?}, {} actions, {} backend)\n",
+                r.policy, r.algo, r.actions, r.backend
             );
             for t in &r.tasks {
                 out.push_str(&format!(
