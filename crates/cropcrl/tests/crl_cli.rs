@@ -2,33 +2,11 @@
 //! it; its task folders are policies that `evaluate` accepts and that score what matrix.csv
 //! says; refusing to clobber, exact resume, clear errors.
 
-use assert_cmd::Command;
 use serde_json::Value;
 use std::path::Path;
 
-fn cropcrl(args: &[&str]) -> std::process::Output {
-    Command::cargo_bin("cropcrl")
-        .unwrap()
-        .args(args)
-        .output()
-        .unwrap()
-}
-
-fn ok(args: &[&str]) -> String {
-    let out = cropcrl(args);
-    assert!(
-        out.status.success(),
-        "cropcrl {args:?}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8_lossy(&out.stdout).into_owned()
-}
-
-fn failure(args: &[&str]) -> String {
-    let out = cropcrl(args);
-    assert!(!out.status.success(), "cropcrl {args:?} should fail");
-    String::from_utf8_lossy(&out.stderr).into_owned()
-}
+mod common;
+use common::{cropcrl, failure, ok};
 
 /// One generated Ames year (no shared data needed).
 fn weather(dir: &Path) -> String {

@@ -7,28 +7,13 @@ use assert_cmd::Command;
 use serde_json::Value;
 use std::path::Path;
 
+mod common;
+use common::ok;
+
 const WEATHER_1999: &str = concat!(
     env!("CARGO_MANIFEST_DIR"),
     "/../../../shared/data/dssat/Weather/IUAF9901.WTH"
 );
-
-fn cropcrl(args: &[&str]) -> std::process::Output {
-    Command::cargo_bin("cropcrl")
-        .unwrap()
-        .args(args)
-        .output()
-        .unwrap()
-}
-
-fn ok(args: &[&str]) -> String {
-    let out = cropcrl(args);
-    assert!(
-        out.status.success(),
-        "cropcrl {args:?}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8(out.stdout).unwrap()
-}
 
 fn dssat_available() -> bool {
     match cropcrl_env::dssat::DssatBackend::locate() {

@@ -1,37 +1,15 @@
 //! `cropcrl train`, `evaluate`, `simulate --policy runs/NAME`: tiny runs on the 1999 weather.
 
-use assert_cmd::Command;
 use serde_json::Value;
 use std::path::Path;
+
+mod common;
+use common::{failure, ok_output as ok};
 
 const WEATHER_1999: &str = concat!(
     env!("CARGO_MANIFEST_DIR"),
     "/../../../shared/data/dssat/Weather/IUAF9901.WTH"
 );
-
-fn cropcrl(args: &[&str]) -> std::process::Output {
-    Command::cargo_bin("cropcrl")
-        .unwrap()
-        .args(args)
-        .output()
-        .unwrap()
-}
-
-fn ok(args: &[&str]) -> std::process::Output {
-    let out = cropcrl(args);
-    assert!(
-        out.status.success(),
-        "cropcrl {args:?}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    out
-}
-
-fn failure(args: &[&str]) -> String {
-    let out = cropcrl(args);
-    assert!(!out.status.success(), "cropcrl {args:?} should fail");
-    String::from_utf8_lossy(&out.stderr).into_owned()
-}
 
 /// A tiny DQN run: few transitions before learning, small batches, checkpoints every 2 episodes.
 fn train_dqn(out: &Path, episodes: &str, extra: &[&str]) -> std::process::Output {
