@@ -17,7 +17,53 @@ pub fn day_angle(year: i32, doy: u16) -> f64 {
     2.0 * std::f64::consts::PI * (doy as f64 - 0.5) / days_in_year(year) as f64
 }
 
+/// Most harmonics a [`DayBasis`] holds; a curve with more computes its own.
+pub const MAX_BASIS_HARMONICS: usize = 8;
+
+/// `[cos w, sin w, cos 2w, sin 2w, ...]` of one day's phase angle, computed once and shared
+/// by every curve evaluated that day (a generated day evaluates six); [`SeasonalCurve::at_basis`]
+/// gives exactly [`SeasonalCurve::at_angle`]'s value, bit for bit.
+#[derive(Debug, Clone, Copy)]
+pub struct DayBasis {
+    angle: f64,
+    harmonics: usize,
+    cos_sin: [f64; 2 * MAX_BASIS_HARMONICS],
+}
+
+impl DayBasis {
+    /// The first `harmonics` (at most [`MAX_BASIS_HARMONICS`]) harmonics at `angle`.
+    pub fn new(angle: f64, harmonics: usize) -> DayBasis {
+        let harmonics = harmonics.min(MAX_BASIS_HARMONICS);
+        let mut cos_sin = [0.0; 2 * MAX_BASIS_HARMONICS];
+        for k in 1..=harmonics {
+            let kw = k as f64 * angle;
+            cos_sin[2 * k - 2] = kw.cos();
+            cos_sin[2 * k - 1] = kw.sin();
+        }
+        DayBasis {
+            angle,
+            harmonics,
+            cos_sin,
+        }
+    }
+}
+
 impl SeasonalCurve {
+    /// Value at the day of `basis`: the same sum as [`SeasonalCurve::at_angle`] in the same
+    /// order, with the shared cosines and sines.
+    pub fn at_basis(&self, basis: &DayBasis) -> f64 {
+        let h = self.harmonics();
+        if h > basis.harmonics {
+            return self.at_angle(basis.angle);
+        }
+        let c = &self.coefficients;
+        let mut v = c.first().copied().unwrap_or(0.0);
+        for k in 1..=h {
+            v += c[2 * k - 1] * basis.cos_sin[2 * k - 2] + c[2 * k] * basis.cos_sin[2 * k - 1];
+        }
+        v
+    }
+
     /// A curve that is `value` all year.
     pub fn constant(value: f64) -> SeasonalCurve {
         SeasonalCurve {
@@ -187,6 +233,32 @@ fn solve_linear(mut a: Vec<f64>, mut b: Vec<f64>, n: usize) -> Option<Vec<f64>> 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_shared_day_basis_gives_each_curve_exactly_its_own_value() {
+        let six = SeasonalCurve {
+            coefficients: (0..13).map(|i| (i as f64 * 0.731).sin() * 7.0).collect(),
+        };
+        let two = SeasonalCurve {
+            coefficients: vec![3.0, -1.25, 0.5, 0.125, -2.0],
+        };
+        let flat = SeasonalCurve::constant(4.5);
+        for year in [1999, 2000] {
+            for doy in 1..=crate::date::days_in_year(year) {
+                let angle = day_angle(year, doy);
+                let basis = DayBasis::new(angle, 6);
+                for c in [&six, &two, &flat] {
+                    assert_eq!(c.at_basis(&basis).to_bits(), c.at_angle(angle).to_bits());
+                }
+                // a curve with more harmonics than the basis computes its own
+                let short = DayBasis::new(angle, 2);
+                assert_eq!(
+                    six.at_basis(&short).to_bits(),
+                    six.at_angle(angle).to_bits()
+                );
+            }
+        }
+    }
 
     #[test]
     fn recovers_known_two_harmonic_curve() {

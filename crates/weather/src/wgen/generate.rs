@@ -10,6 +10,7 @@
 //! scenario that shifts means or scales amounts consumes the streams identically: the same seed
 //! gives the same wet days and the same residuals under any scenario (common random numbers).
 
+use super::fourier::{day_angle, DayBasis};
 use super::matrix3::{cholesky, mul_vec};
 use super::params::{ParamsError, WgenParams};
 use super::solar::extraterrestrial_mj_m2;
@@ -45,6 +46,8 @@ pub struct WgenGenerator<'p> {
     residuals: ChaCha8Rng,
     chi: [f64; 3],
     wet: bool,
+    /// Harmonics of the daily cosine/sine basis the curves share.
+    harmonics: usize,
 }
 
 fn stream(seed: u64, id: u64) -> ChaCha8Rng {
@@ -90,6 +93,11 @@ impl<'p> WgenGenerator<'p> {
             residuals,
             chi,
             wet,
+            harmonics: [&params.tmax_c, &params.tmin_c, &params.srad_mj_m2]
+                .iter()
+                .map(|c| c.max_harmonics())
+                .max()
+                .unwrap_or(0),
         })
     }
 
@@ -120,9 +128,11 @@ impl<'p> WgenGenerator<'p> {
             a_chi[1] + b_eps[1],
             a_chi[2] + b_eps[2],
         ];
-        let (y, doy, wet) = (date.year, date.doy, self.wet);
+        let (doy, wet) = (date.doy, self.wet);
+        // one set of cosines and sines for the day's six curves
+        let basis = DayBasis::new(day_angle(date.year, doy), self.harmonics);
         let value = |c: &super::params::ConditionedCurves, chi: f64| {
-            c.mean(y, doy, wet) + c.sd(y, doy, wet, MIN_SD) * chi
+            c.mean_on(&basis, wet) + c.sd_on(&basis, wet, MIN_SD) * chi
         };
         let mut tmax_c = value(&p.tmax_c, self.chi[0]);
         let mut tmin_c = value(&p.tmin_c, self.chi[1]);

@@ -1,7 +1,7 @@
 //! The parameters of the WGEN generator (Richardson 1981; Richardson & Wright 1984), as they
 //! are fitted, stored (TOML) and read back.
 
-use super::fourier::SeasonalCurve;
+use super::fourier::{DayBasis, SeasonalCurve};
 use super::matrix3::{cholesky, Mat3};
 use crate::date::{days_in_month, Date};
 use crate::Site;
@@ -66,6 +66,34 @@ impl ConditionedCurves {
             self.sd_dry.at(year, doy)
         };
         sd.max(floor)
+    }
+
+    /// [`ConditionedCurves::mean`] on the day of `basis`.
+    pub fn mean_on(&self, basis: &DayBasis, wet: bool) -> f64 {
+        if wet {
+            self.mean_wet.at_basis(basis)
+        } else {
+            self.mean_dry.at_basis(basis)
+        }
+    }
+
+    /// [`ConditionedCurves::sd`] on the day of `basis`.
+    pub fn sd_on(&self, basis: &DayBasis, wet: bool, floor: f64) -> f64 {
+        let sd = if wet {
+            self.sd_wet.at_basis(basis)
+        } else {
+            self.sd_dry.at_basis(basis)
+        };
+        sd.max(floor)
+    }
+
+    /// Most harmonics of the four curves.
+    pub fn max_harmonics(&self) -> usize {
+        self.curves()
+            .iter()
+            .map(|(_, c)| c.harmonics())
+            .max()
+            .unwrap_or(0)
     }
 
     fn curves(&self) -> [(&'static str, &SeasonalCurve); 4] {
