@@ -87,6 +87,37 @@ pub struct Series {
 }
 
 /// Grouped bars: categories along x, one bar per series in each; a dashed line at `reference`.
+/// Axes of a category chart: `n` category slots on x, `y` on y, a horizontal mesh only,
+/// `legend_px` on the right for the legend; the text is drawn by [`Overlay`].
+fn category_chart<'a, 'b>(
+    root: &'a DrawingArea<SVGBackend<'b>, plotters::coord::Shift>,
+    n: f64,
+    y: std::ops::Range<f64>,
+    legend_px: u32,
+) -> Result<
+    ChartContext<
+        'a,
+        SVGBackend<'b>,
+        Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+    >,
+> {
+    let mut chart = ChartBuilder::on(root)
+        .margin_top(40)
+        .margin_right(legend_px)
+        .margin_left(15)
+        .margin_bottom(10)
+        .x_label_area_size(30)
+        .y_label_area_size(60)
+        .build_cartesian_2d(0.0..n, y)?;
+    chart
+        .configure_mesh()
+        .disable_x_mesh()
+        .x_labels(0)
+        .y_labels(0)
+        .draw()?;
+    Ok(chart)
+}
+
 pub fn grouped_bars(
     title: &str,
     y_desc: &str,
@@ -110,20 +141,7 @@ pub fn grouped_bars(
     {
         let root = SVGBackend::with_string(&mut svg, size).into_drawing_area();
         root.fill(&WHITE)?;
-        let mut chart = ChartBuilder::on(&root)
-            .margin_top(40)
-            .margin_right(170)
-            .margin_left(15)
-            .margin_bottom(10)
-            .x_label_area_size(30)
-            .y_label_area_size(60)
-            .build_cartesian_2d(0.0..n, y0..y1)?;
-        chart
-            .configure_mesh()
-            .disable_x_mesh()
-            .x_labels(0)
-            .y_labels(0)
-            .draw()?;
+        let mut chart = category_chart(&root, n, y0..y1, 170)?;
         let width = 0.8 / series.len().max(1) as f64;
         for (i, s) in series.iter().enumerate() {
             let color = Palette99::pick(i).to_rgba();
@@ -187,20 +205,7 @@ pub fn bars_with_intervals(
     {
         let root = SVGBackend::with_string(&mut svg, size).into_drawing_area();
         root.fill(&WHITE)?;
-        let mut chart = ChartBuilder::on(&root)
-            .margin_top(40)
-            .margin_right(190)
-            .margin_left(15)
-            .margin_bottom(10)
-            .x_label_area_size(30)
-            .y_label_area_size(60)
-            .build_cartesian_2d(0.0..n, y0..y1)?;
-        chart
-            .configure_mesh()
-            .disable_x_mesh()
-            .x_labels(0)
-            .y_labels(0)
-            .draw()?;
+        let mut chart = category_chart(&root, n, y0..y1, 190)?;
         let color = Palette99::pick(0).to_rgba();
         chart.draw_series(ours.iter().enumerate().filter_map(|(k, v)| {
             let (m, _, _) = (*v)?;
