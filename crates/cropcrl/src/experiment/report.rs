@@ -258,6 +258,23 @@ pub struct Written {
     pub files: Vec<PathBuf>,
 }
 
+/// Writes `<name>.csv|md|svg` of a figure or table; returns its section of report.md.
+fn save_figure(
+    save: &mut impl FnMut(&str, &str) -> Result<()>,
+    name: &str,
+    title: &str,
+    csv: &str,
+    table: &str,
+    svg: &str,
+) -> Result<String> {
+    save(&format!("{name}.csv"), csv)?;
+    save(&format!("{name}.md"), table)?;
+    save(&format!("{name}.svg"), svg)?;
+    Ok(format!(
+        "## {title} ({name})\n\n![{name}]({name}.svg)\n\n{table}"
+    ))
+}
+
 /// Write the report of a results folder into `<out>/report/`.
 pub fn write(out: &Path) -> Result<Written> {
     let res = load(out)?;
@@ -283,28 +300,16 @@ pub fn write(out: &Path) -> Result<Written> {
     md.push_str(&baseline_check(&res));
     for f in &spec.report.figures {
         let (csv, table, svg, cmp) = figure(&res, f)?;
-        save(&format!("{}.csv", f.name), &csv)?;
-        save(&format!("{}.md", f.name), &table)?;
-        save(&format!("{}.svg", f.name), &svg)?;
-        let _ = writeln!(
-            md,
-            "## {} ({})\n\n![{}]({}.svg)\n",
-            f.title, f.name, f.name, f.name
-        );
-        md.push_str(&table);
+        md.push_str(&save_figure(
+            &mut save, &f.name, &f.title, &csv, &table, &svg,
+        )?);
         md.push_str(&cmp);
     }
     for t in &spec.report.tables {
         let (csv, table, svg) = paired_table(&res, t)?;
-        save(&format!("{}.csv", t.name), &csv)?;
-        save(&format!("{}.md", t.name), &table)?;
-        save(&format!("{}.svg", t.name), &svg)?;
-        let _ = writeln!(
-            md,
-            "## {} ({})\n\n![{}]({}.svg)\n",
-            t.title, t.name, t.name, t.name
-        );
-        md.push_str(&table);
+        md.push_str(&save_figure(
+            &mut save, &t.name, &t.title, &csv, &table, &svg,
+        )?);
     }
     md.push_str(&crl_matrices(out, &res));
     md.push_str(&timings(out, &res));
