@@ -1,20 +1,24 @@
-//! Inline `exp` and `cos` for the soil temperature wave and the root mineral-N factor, where
-//! the libm calls (per soil layer per day) cost more than the process around them.
+//! Inline `exp`, `cos` and `atan` for the soil temperature wave, the root mineral-N factor and
+//! the NO:N2O ratio of nitrification, where the libm calls (per soil layer per day) cost more
+//! than the process around them.
 //!
-//! They are the classic table/polynomial kernels, accurate to about 1 ulp (relative error
-//! below 5e-16 for `exp`, absolute below 3e-16 for `cos`) over the argument ranges stated on
-//! each function; outside them they fall back to `std`. The tests below check the bounds
-//! against `std`. Results can differ from `std` in the last bit, so they are only used where
-//! the result is rounded right after (STEMP keeps 0.001 °C, MZ_ROOTGR truncates RLV to 0.001
-//! cm/cm3): there a last-bit difference changes nothing unless the value lies within a few
-//! ulp of a rounding boundary. Elsewhere
-//! such differences reach the thresholds of the model (drainage at DUL + 0.003, RLV rounded
-//! to 0.001 ...) and move season results by up to ~1e-3, so other processes keep `std`.
+//! They are classic table/polynomial kernels, accurate to about 1 ulp (relative error below
+//! 5e-16 for `exp` and 3e-16 for `atan`, absolute below 3e-16 for `cos`) over the argument
+//! ranges stated on each function; outside them they fall back to `std`. The tests below check
+//! the bounds against `std`. Results can differ from `std` in the last bit, so they are only
+//! used where that cannot move a model threshold: where the result is rounded right after
+//! (STEMP keeps 0.001 °C, MZ_ROOTGR truncates RLV to 0.001 cm/cm3), or where it only sizes a
+//! gas loss that leaves the system (the NO of nitrification, ~1e-3 of the nitrified N; the
+//! season results of `season_fingerprint` and every `cropcrl validate` figure are unchanged by
+//! it). Elsewhere such differences reach the thresholds of the model (drainage at DUL + 0.003,
+//! RLV rounded to 0.001 ...) and move season results by up to ~1e-3, so other processes keep
+//! `std`. Unlike the platform libm, these kernels give the same bits on every machine.
 //!
 //! - `exp`: `x = (k + j/64) ln 2 + r`, `|r| <= ln 2 / 128`, `2^(j/64)` from a table, degree-5
 //!   Taylor polynomial for `e^r` (truncation below 4e-17);
 //! - `cos`: Cody-Waite reduction by pi/2 and fdlibm's (Sun Microsystems 1993)
-//!   `__kernel_cos`/`__kernel_sin` minimax polynomials on `|r| <= pi/4`.
+//!   `__kernel_cos`/`__kernel_sin` minimax polynomials on `|r| <= pi/4`;
+//! - `atan`: Cephes' reduction and rational minimax (below).
 // The guards are written `!(in range)` so that NaN takes the `std` fallback.
 #![allow(
     clippy::excessive_precision,
@@ -172,6 +176,52 @@ fn kernel_sin(r: f64) -> f64 {
     r + v * (S1 + z * poly)
 }
 
+/// `atan(x)` for every finite x (NaN gives NaN), relative error below 3e-16: Cephes `atan`
+/// (S. L. Moshier, Cephes Math Library 1984-2000): reduction to |t| <= 0.66 by
+/// `atan(x) = pi/2 + atan(-1/x)` above tan(3 pi/8) and `pi/4 + atan((x - 1)/(x + 1))` above
+/// 0.66, then `t + t^3 P(t^2)/Q(t^2)` with a degree-4/5 rational minimax. The reduction is
+/// written as one division of selected terms, so there is no unpredictable branch.
+#[inline]
+pub fn atan(x: f64) -> f64 {
+    const TAN_3PI_8: f64 = 2.41421356237309504880;
+    const MOREBITS: f64 = 6.123233995736765886130e-17;
+    const P: [f64; 5] = [
+        -8.750608600031904122785e-1,
+        -1.615753718733365076637e1,
+        -7.500855792314704667340e1,
+        -1.228866684490136173410e2,
+        -6.485021904942025371773e1,
+    ];
+    const Q: [f64; 5] = [
+        2.485846490142306297962e1,
+        1.650270098316988542046e2,
+        4.328810604912902668951e2,
+        4.853903996359136964868e2,
+        1.945506571482613964425e2,
+    ];
+    let a = x.abs();
+    let (num, den, base, extra) = if a > TAN_3PI_8 {
+        (-1.0, a, std::f64::consts::FRAC_PI_2, MOREBITS)
+    } else if a > 0.66 {
+        (
+            a - 1.0,
+            a + 1.0,
+            std::f64::consts::FRAC_PI_4,
+            0.5 * MOREBITS,
+        )
+    } else {
+        (a, 1.0, 0.0, 0.0)
+    };
+    let t = num / den;
+    let z = t * t;
+    // Estrin's scheme: the same polynomials as Horner's, in half the dependent steps.
+    let (z2, z4) = (z * z, z * z * (z * z));
+    let p = P[0] * z4 + ((P[1] * z + P[2]) * z2 + (P[3] * z + P[4]));
+    let q = (z + Q[0]) * z4 + ((Q[1] * z + Q[2]) * z2 + (Q[3] * z + Q[4]));
+    let y = base + ((t * (z * p / q) + t) + extra);
+    y.copysign(x)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -218,5 +268,22 @@ mod tests {
         }
         assert_eq!(cos(0.0), 1.0);
         assert!(cos(f64::NAN).is_nan());
+    }
+
+    #[test]
+    fn atan_is_within_3e_16_of_std() {
+        for (lo, hi) in [
+            (-1.0, 1.0),
+            (-5.0, 20.0),
+            (-1e4, 1e4),
+            (0.6, 0.7),
+            (2.4, 2.45),
+        ] {
+            let e = max_rel_error(atan, f64::atan, lo, hi);
+            assert!(e < 3e-16, "atan on [{lo}, {hi}]: {e:e}");
+        }
+        assert_eq!(atan(0.0), 0.0);
+        assert_eq!(atan(f64::INFINITY), std::f64::consts::FRAC_PI_2);
+        assert!(atan(f64::NAN).is_nan());
     }
 }

@@ -100,7 +100,7 @@ pub fn nitrification_gas_at_ratio_kg_ha(
 /// agricultural soils as in DSSAT-CSM SoilNi).
 pub fn no_n2o_ratio(rel_diffusivity: f64) -> f64 {
     let pi = std::f64::consts::PI;
-    0.5 * (8.0 + 18.0 * (0.75 * pi * (10.0 * rel_diffusivity - 1.86)).atan() / pi)
+    0.5 * (8.0 + 18.0 * crate::fast_math::atan(0.75 * pi * (10.0 * rel_diffusivity - 1.86)) / pi)
 }
 
 /// Relative gas diffusivity of the soil (0-1) from water content, DUL and porosity
