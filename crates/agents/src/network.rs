@@ -151,6 +151,28 @@ impl GruMlp {
         })
     }
 
+    /// Gives a categorical head an action prior: the output layer's weights are multiplied by
+    /// `weight_scale` (so the logits hardly depend on the input) and its biases set so that
+    /// their softmax is `prob` for `action` and `(1 - prob) / (outputs - 1)` for each other.
+    pub fn set_softmax_prior(&self, action: usize, prob: f64, weight_scale: f64) -> Result<()> {
+        let k = self.cfg.outputs;
+        if k < 2 || action >= k || !(prob > 0.0 && prob < 1.0) {
+            return Err(AgentError::config(
+                "softmax prior",
+                format!("needs 2+ outputs, an action below {k} and a probability in (0, 1), got action {action}, p {prob}"),
+            ));
+        }
+        let last = self.cfg.mlp_hidden.len();
+        let weight = self.params.expect(&layer_name(last, "weight"))?;
+        weight.set(&(weight.as_tensor() * weight_scale)?)?;
+        // softmax(b)_a = e^b / (e^b + k - 1) = prob
+        let mut bias = vec![0f32; k];
+        bias[action] = (prob * (k - 1) as f64 / (1.0 - prob)).ln() as f32;
+        let b = self.params.expect(&layer_name(last, "bias"))?;
+        b.set(&Tensor::from_vec(bias, k, &self.device)?)?;
+        Ok(())
+    }
+
     /// Chooses how the GRU is computed (the fused kernel needs the CPU).
     pub fn with_backend(mut self, backend: GruBackend) -> Self {
         self.backend = backend;
@@ -487,5 +509,32 @@ mod tests {
             err.contains("gru.weight_ih_l0") && err.contains("net.safetensors"),
             "{err}"
         );
+    }
+
+    #[test]
+    fn softmax_prior_sets_the_initial_policy_for_any_input() {
+        let c = NetConfig::paper(18, 21);
+        let net = GruMlp::new(c.clone(), 5, &Device::Cpu).unwrap();
+        let n = 50;
+        let w = windows(n, &c);
+        let before = net.forward_values(&w, n).unwrap();
+        let p0 = |logits: &[f32]| {
+            let m = logits.iter().cloned().fold(f32::MIN, f32::max);
+            let z: f32 = logits.iter().map(|l| (l - m).exp()).sum();
+            (logits[0] - m).exp() / z
+        };
+        // PyTorch's initialisation is near uniform (1/21) and input-dependent.
+        assert!(before.chunks(21).all(|l| p0(l) < 0.2));
+        net.set_softmax_prior(0, 0.99, 0.01).unwrap();
+        let after = net.forward_values(&w, n).unwrap();
+        for l in after.chunks(21) {
+            assert!((p0(l) - 0.99).abs() < 2e-3, "{}", p0(l));
+        }
+        let err = net
+            .set_softmax_prior(21, 0.5, 0.01)
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("action below 21"), "{err}");
+        assert!(net.set_softmax_prior(0, 1.0, 0.01).is_err());
     }
 }

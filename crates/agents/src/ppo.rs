@@ -58,6 +58,15 @@ pub struct PpoConfig {
     /// exceeds 1.5 x this (SB3's `target_kl`); `None` = always run `n_epochs`.
     #[serde(default)]
     pub target_kl: Option<f64>,
+    /// Action prior of the initial policy (Rosman & Ramamoorthy 2012, the policy-side twin of
+    /// DQN's `explore_default_prob`): the untrained actor picks `initial_default_action` with
+    /// this probability and the others equally, whatever it observes (its head's weights are
+    /// scaled by 0.01 as in CleanRL/SB3, its biases set to give these probabilities).
+    /// `None` = PyTorch's default initialisation (near-uniform, input-dependent).
+    #[serde(default)]
+    pub initial_default_prob: Option<f64>,
+    #[serde(default)]
+    pub initial_default_action: usize,
 }
 
 fn one() -> f64 {
@@ -130,6 +139,8 @@ impl PpoConfig {
             reward_scale: 1.0,
             lr_anneal: None,
             target_kl: None,
+            initial_default_prob: None,
+            initial_default_action: 0,
         }
     }
 
@@ -173,6 +184,17 @@ impl PpoConfig {
                 return Err(AgentError::config(
                     "target_kl",
                     format!("must be a finite number > 0, got {kl}"),
+                ));
+            }
+        }
+        if let Some(p) = self.initial_default_prob {
+            if !(p > 0.0 && p < 1.0) || self.initial_default_action >= self.actor.outputs {
+                return Err(AgentError::config(
+                    "initial_default_prob",
+                    format!(
+                        "needs a probability in (0, 1) and an action below {}, got {p} for action {}",
+                        self.actor.outputs, self.initial_default_action
+                    ),
                 ));
             }
         }
@@ -305,6 +327,9 @@ impl PpoAgent {
         let actor = GruMlp::new(cfg.actor.clone(), cfg.seed, device)?
             .with_backend(cfg.backend)
             .with_threads(cfg.threads);
+        if let Some(prob) = cfg.initial_default_prob {
+            actor.set_softmax_prior(cfg.initial_default_action, prob, 0.01)?;
+        }
         let critic = GruMlp::new(cfg.critic.clone(), cfg.seed ^ 0xC41_71C, device)?
             .with_backend(cfg.backend)
             .with_threads(cfg.threads);

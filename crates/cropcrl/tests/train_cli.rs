@@ -339,6 +339,20 @@ fn bad_arguments_are_explained() {
         m,
     ]);
     assert!(err.contains("PPO settings"), "{err}");
+    for (flag, value) in [("--gae-lambda", "1.0"), ("--initial-noop-prob", "0.99")] {
+        let err = failure(&[
+            "train",
+            "--algo",
+            "dqn",
+            flag,
+            value,
+            "--episodes",
+            "1",
+            "--out",
+            m,
+        ]);
+        assert!(err.contains("PPO settings") && err.contains(flag), "{err}");
+    }
     let err = failure(&[
         "train",
         "--algo",

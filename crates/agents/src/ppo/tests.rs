@@ -249,3 +249,27 @@ fn resume_is_exact_with_an_annealed_rate() {
     };
     assert!(train(false) == train(true), "resumed weights differ");
 }
+
+#[test]
+fn initial_action_prior_sets_the_untrained_policy_and_is_validated() {
+    let mut cfg = small_cfg(3, 5, 2);
+    cfg.initial_default_prob = Some(0.9);
+    cfg.initial_default_action = 4;
+    let mut agent = PpoAgent::new(cfg.clone(), &Device::Cpu).unwrap();
+    let n = 2000;
+    let windows: Vec<f32> = (0..n * 6)
+        .map(|i| ((i as f32) * 0.37).sin() * 2.0)
+        .collect();
+    let (actions, _) = agent.sample(&windows, n).unwrap();
+    let share = actions.iter().filter(|&&a| a == 4).count() as f64 / n as f64;
+    assert!((share - 0.9).abs() < 0.03, "{share}");
+    // Without the prior the same seed's policy is near uniform.
+    let mut plain = PpoAgent::new(small_cfg(3, 5, 2), &Device::Cpu).unwrap();
+    let (actions, _) = plain.sample(&windows, n).unwrap();
+    let share = actions.iter().filter(|&&a| a == 4).count() as f64 / n as f64;
+    assert!(share < 0.5, "{share}");
+    let mut bad = cfg;
+    bad.initial_default_action = 5;
+    let err = bad.validate().unwrap_err().to_string();
+    assert!(err.contains("initial_default_prob"), "{err}");
+}

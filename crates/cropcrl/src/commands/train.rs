@@ -144,6 +144,10 @@ pub struct HyperArgs {
     /// PPO: steps per environment per rollout (2048).
     #[arg(long)]
     pub n_steps: Option<usize>,
+    /// PPO: lambda of the generalized advantage estimate (0.95; 1 = Monte Carlo returns minus
+    /// the critic's value).
+    #[arg(long)]
+    pub gae_lambda: Option<f64>,
     /// PPO: passes over each rollout (10).
     #[arg(long)]
     pub n_epochs: Option<usize>,
@@ -155,6 +159,10 @@ pub struct HyperArgs {
     /// rollout policy exceeds 1.5 x this (SB3's target_kl; e.g. 0.02).
     #[arg(long)]
     pub target_kl: Option<f64>,
+    /// PPO: the untrained policy applies nothing with this probability on every day (an action
+    /// prior; e.g. 0.99 starts near one application a season instead of a random dose daily).
+    #[arg(long)]
+    pub initial_noop_prob: Option<f64>,
 }
 
 /// Starting agent settings of `cropcrl train` (options given on top override them).
@@ -276,8 +284,10 @@ pub(crate) fn agent_config(
                 || h.ent_coef.is_some()
                 || h.anneal_lr
                 || h.target_kl.is_some()
+                || h.initial_noop_prob.is_some()
+                || h.gae_lambda.is_some()
             {
-                bail!("--n-steps, --n-epochs, --ent-coef, --anneal-lr and --target-kl are PPO settings (--algo ppo; crl methods crl-ep, ppo)");
+                bail!("--n-steps, --n-epochs, --gae-lambda, --ent-coef, --anneal-lr, --target-kl and --initial-noop-prob are PPO settings (--algo ppo; crl methods crl-ep, ppo)");
             }
             let mut c = match h.preset {
                 Some(Preset::Paper) => DqnConfig::paper_exact(obs_dim, actions),
@@ -336,11 +346,17 @@ pub(crate) fn agent_config(
             c.batch_size = h.batch_size.unwrap_or(c.batch_size);
             c.n_steps = h.n_steps.unwrap_or(c.n_steps);
             c.n_epochs = h.n_epochs.unwrap_or(c.n_epochs);
+            c.gae_lambda = h.gae_lambda.unwrap_or(c.gae_lambda);
             c.reward_scale = h.reward_scale.unwrap_or(c.reward_scale);
             c.ent_coef = h.ent_coef.unwrap_or(c.ent_coef);
             c.target_kl = h.target_kl.or(c.target_kl);
             if h.anneal_lr {
                 c.lr_anneal = Some(LrAnneal::over(0, episodes));
+            }
+            if let Some(p) = h.initial_noop_prob {
+                // action 0 is the zero dose of the paper's Discrete(21) doses
+                c.initial_default_action = 0;
+                c.initial_default_prob = Some(p);
             }
             c.validate()?;
             serde_json::to_value(c)?
