@@ -104,12 +104,21 @@ impl LrAnneal {
 }
 
 impl PpoConfig {
-    /// The defaults of `cropcrl train`: [`PpoConfig::paper_exact`] with the rewards scaled
-    /// by 0.01, so that the critic fits returns of order 1 instead of ~700 (whose value loss
-    /// would dominate the clipped gradient).
+    /// The defaults of `cropcrl train`: [`PpoConfig::paper_exact`] with
+    /// - the rewards scaled by 0.01, so that the critic fits returns of order 1 instead of
+    ///   ~700 (whose value loss would dominate the clipped gradient);
+    /// - γ = 1 and λ = 1: an episode is a finite season scored by its undiscounted return, so
+    ///   the advantage of a day's action is the season's return from that day minus the
+    ///   critic's value. With SB3's γ 0.99 / λ 0.95 a harvest reward 100+ days away reaches an
+    ///   early decision only through the critic's bootstrapped values, whose errors drove the
+    ///   policy to over- or under-fertilise (README, "Agents").
+    ///
+    /// (`cropcrl train` also decays the learning rate over the run by default.)
     pub fn paper(obs_dim: usize, num_actions: usize) -> Self {
         PpoConfig {
             reward_scale: 0.01,
+            gamma: 1.0,
+            gae_lambda: 1.0,
             ..Self::paper_exact(obs_dim, num_actions)
         }
     }

@@ -474,3 +474,57 @@ fn defaults_learn_settings_the_paper_preset_is_exact_and_old_runs_still_load() {
         p.to_str().unwrap(),
     ]);
 }
+
+#[test]
+fn ppo_defaults_are_undiscounted_monte_carlo_with_a_decaying_rate() {
+    let dir = tempfile::tempdir().unwrap();
+    let agent = |name: &str, extra: &[&str]| -> Value {
+        let out = dir.path().join(name);
+        let mut args = vec![
+            "train",
+            "--quiet",
+            "--algo",
+            "ppo",
+            "--weather",
+            WEATHER_1999,
+            "--fill-missing",
+            "--episodes",
+            "1",
+            "--n-steps",
+            "32",
+            "--batch-size",
+            "32",
+            "--n-epochs",
+            "1",
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        args.extend_from_slice(extra);
+        ok(&args);
+        serde_json::from_str::<Value>(&read(&out.join("run.json"))).unwrap()["agent"].clone()
+    };
+    let settings = |a: &Value| {
+        (
+            a["gamma"].clone(),
+            a["gae_lambda"].clone(),
+            a["lr_anneal"].is_null(),
+        )
+    };
+    let d = agent("default", &[]);
+    assert_eq!(settings(&d), (Value::from(1.0), Value::from(1.0), false));
+    assert_eq!(d["lr_anneal"]["to_episode"], Value::from(1));
+    let p = agent("paper", &["--preset", "paper"]);
+    assert_eq!(settings(&p), (Value::from(0.99), Value::from(0.95), true));
+    let c = agent("constant", &["--constant-lr", "--gamma", "0.99"]);
+    assert_eq!(settings(&c), (Value::from(0.99), Value::from(1.0), true));
+    let err = failure(&[
+        "train",
+        "--algo",
+        "ppo",
+        "--anneal-lr",
+        "--constant-lr",
+        "--out",
+        dir.path().join("both").to_str().unwrap(),
+    ]);
+    assert!(err.contains("--constant-lr"), "{err}");
+}

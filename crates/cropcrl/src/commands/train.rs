@@ -94,14 +94,15 @@ pub const CURVE_PNG: &str = "curve.png";
 #[derive(Args, Debug, Default, PartialEq)]
 pub struct HyperArgs {
     /// Starting settings: `default` (the paper's network and batch with reward scaling, and
-    /// for DQN lr 1e-4, no-op-biased exploration and 5-step returns) or `paper` (exactly the
-    /// paper's lr 1e-5 and batch 640, unscaled rewards, uniform exploration, one-step DQN).
+    /// for DQN lr 1e-4, no-op-biased exploration and 5-step returns, for PPO undiscounted
+    /// Monte Carlo advantages (γ 1, λ 1) and a decaying lr) or `paper` (exactly the paper's lr
+    /// 1e-5 and batch 640, unscaled rewards, uniform exploration, one-step DQN; SB3's PPO).
     #[arg(long, value_enum)]
     pub preset: Option<Preset>,
     /// Adam learning rate (DQN 1e-4, paper preset 1e-5; PPO 3e-4).
     #[arg(long)]
     pub lr: Option<f64>,
-    /// Discount factor (0.99).
+    /// Discount factor (DQN 0.99, PPO 1; paper preset 0.99).
     #[arg(long)]
     pub gamma: Option<f64>,
     /// Mini-batch size (DQN 640, PPO 64).
@@ -144,8 +145,8 @@ pub struct HyperArgs {
     /// PPO: steps per environment per rollout (2048).
     #[arg(long)]
     pub n_steps: Option<usize>,
-    /// PPO: lambda of the generalized advantage estimate (0.95; 1 = Monte Carlo returns minus
-    /// the critic's value).
+    /// PPO: lambda of the generalized advantage estimate (1 = Monte Carlo returns minus the
+    /// critic's value; paper preset 0.95).
     #[arg(long)]
     pub gae_lambda: Option<f64>,
     /// PPO: passes over each rollout (10).
@@ -153,8 +154,12 @@ pub struct HyperArgs {
     pub n_epochs: Option<usize>,
     /// PPO: decay the learning rate linearly to 0 over the run's --episodes (over each
     /// task's episodes in `crl`), as CleanRL's anneal_lr; a resumed run keeps its schedule.
-    #[arg(long)]
+    /// On by default; off with --constant-lr or --preset paper.
+    #[arg(long, conflicts_with = "constant_lr")]
     pub anneal_lr: bool,
+    /// PPO: keep the learning rate constant (SB3's default; --preset paper does).
+    #[arg(long)]
+    pub constant_lr: bool,
     /// PPO: stop an update's epochs once a mini-batch's approximate KL divergence from the
     /// rollout policy exceeds 1.5 x this (SB3's target_kl; e.g. 0.02).
     #[arg(long)]
@@ -283,11 +288,12 @@ pub(crate) fn agent_config(
                 || h.n_epochs.is_some()
                 || h.ent_coef.is_some()
                 || h.anneal_lr
+                || h.constant_lr
                 || h.target_kl.is_some()
                 || h.initial_noop_prob.is_some()
                 || h.gae_lambda.is_some()
             {
-                bail!("--n-steps, --n-epochs, --gae-lambda, --ent-coef, --anneal-lr, --target-kl and --initial-noop-prob are PPO settings (--algo ppo; crl methods crl-ep, ppo)");
+                bail!("--n-steps, --n-epochs, --gae-lambda, --ent-coef, --anneal-lr, --constant-lr, --target-kl and --initial-noop-prob are PPO settings (--algo ppo; crl methods crl-ep, ppo)");
             }
             let mut c = match h.preset {
                 Some(Preset::Paper) => DqnConfig::paper_exact(obs_dim, actions),
@@ -350,7 +356,11 @@ pub(crate) fn agent_config(
             c.reward_scale = h.reward_scale.unwrap_or(c.reward_scale);
             c.ent_coef = h.ent_coef.unwrap_or(c.ent_coef);
             c.target_kl = h.target_kl.or(c.target_kl);
-            if h.anneal_lr {
+            let anneal = match h.preset {
+                Some(Preset::Paper) => h.anneal_lr,
+                _ => !h.constant_lr,
+            };
+            if anneal {
                 c.lr_anneal = Some(LrAnneal::over(0, episodes));
             }
             if let Some(p) = h.initial_noop_prob {
