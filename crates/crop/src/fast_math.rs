@@ -1,6 +1,6 @@
-//! Inline `exp`, `cos` and `atan` for the soil temperature wave, the root mineral-N factor and
-//! the NO:N2O ratio of nitrification, where the libm calls (per soil layer per day) cost more
-//! than the process around them.
+//! Inline `exp`, `cos`, `atan`, `ln` and `pow` for the soil temperature wave, the root
+//! mineral-N factor and the gas diffusivity and NO:N2O ratio of nitrification, where the libm
+//! calls (per soil layer per day) cost more than the process around them.
 //!
 //! They are classic table/polynomial kernels, accurate to about 1 ulp (relative error below
 //! 5e-16 for `exp` and 3e-16 for `atan`, absolute below 3e-16 for `cos`) over the argument
@@ -8,9 +8,9 @@
 //! the bounds against `std`. Results can differ from `std` in the last bit, so they are only
 //! used where that cannot move a model threshold: where the result is rounded right after
 //! (STEMP keeps 0.001 °C, MZ_ROOTGR truncates RLV to 0.001 cm/cm3), or where it only sizes a
-//! gas loss that leaves the system (the NO of nitrification, ~1e-3 of the nitrified N; the
-//! season results of `season_fingerprint` and every `cropcrl validate` figure are unchanged by
-//! it). Elsewhere such differences reach the thresholds of the model (drainage at DUL + 0.003,
+//! gas loss that leaves the system (the soil gas diffusivity and NO:N2O ratio, which only size
+//! the NO of nitrification, ~1e-3 of the nitrified N; the season results of
+//! `season_fingerprint` and every `cropcrl validate` figure are unchanged by it). Elsewhere such differences reach the thresholds of the model (drainage at DUL + 0.003,
 //! RLV rounded to 0.001 ...) and move season results by up to ~1e-3, so other processes keep
 //! `std`. Unlike the platform libm, these kernels give the same bits on every machine.
 //!
@@ -18,7 +18,8 @@
 //!   Taylor polynomial for `e^r` (truncation below 4e-17);
 //! - `cos`: Cody-Waite reduction by pi/2 and fdlibm's (Sun Microsystems 1993)
 //!   `__kernel_cos`/`__kernel_sin` minimax polynomials on `|r| <= pi/4`;
-//! - `atan`: Cephes' reduction and rational minimax (below).
+//! - `atan`: Cephes' reduction and rational minimax (below);
+//! - `ln`: fdlibm's `__ieee754_log`; `pow(x, y) = exp(y ln x)`.
 // The guards are written `!(in range)` so that NaN takes the `std` fallback.
 #![allow(
     clippy::excessive_precision,
@@ -222,6 +223,54 @@ pub fn atan(x: f64) -> f64 {
     y.copysign(x)
 }
 
+/// `ln(x)` for finite x > 0 (`f64::ln` elsewhere), relative error below 3e-16 away from x = 1
+/// (absolute below 1e-16 near it): fdlibm's `__ieee754_log` (Sun Microsystems 1993),
+/// `x = 2^k (1 + f)` with `sqrt(2)/2 <= 1 + f < sqrt(2)`, `s = f / (2 + f)` and
+/// `ln(1 + f) = f - s (f - R(s^2))` with its degree-14 minimax `R`.
+#[inline]
+pub fn ln(x: f64) -> f64 {
+    const LG: [f64; 7] = [
+        6.666666666666735130e-01,
+        3.999999999940941908e-01,
+        2.857142874366239149e-01,
+        2.222219843214978396e-01,
+        1.818357216161805012e-01,
+        1.531383769920937332e-01,
+        1.479819860511658591e-01,
+    ];
+    if !(x >= f64::MIN_POSITIVE && x < f64::INFINITY) {
+        return x.ln();
+    }
+    // Split off the exponent so that the mantissa m lies in [sqrt(2)/2, sqrt(2)).
+    let bits = x.to_bits();
+    let mut k = ((bits >> 52) as i64) - 1023;
+    let mut m = f64::from_bits((bits & 0x000f_ffff_ffff_ffff) | 0x3ff0_0000_0000_0000);
+    if m >= std::f64::consts::SQRT_2 {
+        m *= 0.5;
+        k += 1;
+    }
+    let f = m - 1.0;
+    let s = f / (2.0 + f);
+    let z = s * s;
+    let w = z * z;
+    let t1 = w * (LG[1] + w * (LG[3] + w * LG[5]));
+    let t2 = z * (LG[0] + w * (LG[2] + w * (LG[4] + w * LG[6])));
+    let r = t2 + t1;
+    let hfsq = 0.5 * f * f;
+    let kd = k as f64;
+    kd * LN2_HI - ((hfsq - (s * (hfsq + r) + kd * LN2_LO)) - f)
+}
+
+/// `x^y` as `exp(y ln x)` for x > 0 and |y ln x| < 700 (`f64::powf` elsewhere), relative
+/// error below `4e-16 (1 + |y ln x|)` (the rounding of `y ln x` is magnified by its size).
+#[inline]
+pub fn pow(x: f64, y: f64) -> f64 {
+    if !(x > 0.0) {
+        return x.powf(y);
+    }
+    exp(y * ln(x))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -285,5 +334,36 @@ mod tests {
         assert_eq!(atan(0.0), 0.0);
         assert_eq!(atan(f64::INFINITY), std::f64::consts::FRAC_PI_2);
         assert!(atan(f64::NAN).is_nan());
+    }
+
+    #[test]
+    fn ln_is_within_3e_16_of_std() {
+        for (lo, hi) in [(1e-6, 0.9), (1.1, 50.0), (1e-300, 1e-290), (0.5, 2.0)] {
+            let n = 200_000;
+            for i in 0..=n {
+                let x = lo + (hi - lo) * (i as f64 / n as f64);
+                let (a, b) = (ln(x), x.ln());
+                // relative error, or absolute near ln(1) = 0
+                let err = (a - b).abs() / b.abs().max(1.0);
+                assert!(err < 3e-16, "ln({x}): {a} vs {b}");
+            }
+        }
+        assert_eq!(ln(1.0), 0.0);
+        assert!(ln(0.0) == f64::NEG_INFINITY && ln(-1.0).is_nan() && ln(f64::NAN).is_nan());
+    }
+
+    #[test]
+    fn pow_is_within_4e_16_times_the_exponent_of_std() {
+        for y in [0.5, 1.16, 1.3, 1.66, 3.75, -0.7] {
+            let n = 100_000;
+            for i in 1..=n {
+                let x = 1e-4 + (2.0 - 1e-4) * (i as f64 / n as f64);
+                let (a, b) = (pow(x, y), x.powf(y));
+                let bound = 4e-16 * (1.0 + (y * x.ln()).abs());
+                assert!(((a - b) / b).abs() < bound, "{x}^{y}: {a} vs {b}");
+            }
+        }
+        assert_eq!(pow(0.0, 1.2), 0.0);
+        assert!(pow(-1.0, 0.5).is_nan());
     }
 }

@@ -131,7 +131,7 @@ pub fn relative_diffusivity_with(sw: f64, dul: f64, inter_por: f64, inter_por_po
     let tp2 = (dul - theta_a) / (1.0 - inter_por);
     // 0^x = 0 for the positive exponents here: no powf at or above DUL.
     let tp3 = if tp2 > 0.0 {
-        tp2.powf(0.5 * tp2 + 1.16)
+        crate::fast_math::pow(tp2, 0.5 * tp2 + 1.16)
     } else {
         0.0
     };
@@ -141,7 +141,7 @@ pub fn relative_diffusivity_with(sw: f64, dul: f64, inter_por: f64, inter_por_po
     let tp6 = if theta_p == 0.0 {
         inter_por_pow
     } else {
-        tp5.max(0.0).powf(0.5 * tp5 + 1.16).max(0.0)
+        crate::fast_math::pow(tp5.max(0.0), 0.5 * tp5 + 1.16).max(0.0)
     };
     let tp7 = (1.0 - sw_p).powi(2);
     let tp8 =
