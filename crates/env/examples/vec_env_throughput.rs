@@ -1,16 +1,18 @@
 //! Env-steps per second of the vectorized env on one fixed generated year (the `vec_env`
 //! bench's `fixed` task and action pattern) without criterion, for profilers:
-//! `cargo run --release -p cropcrl-env --example vec_env_throughput -- 64 20000`
-//! (N envs, steps of the whole vector); threads from `RAYON_NUM_THREADS`.
+//! `cargo run --release -p cropcrl-env --example vec_env_throughput -- 64 20000 [wgen]`
+//! (N envs, steps of the whole vector; `wgen`: a fresh WGEN year per episode, the default
+//! task, instead of the fixed year); threads from `RAYON_NUM_THREADS`.
 
 use cropcrl_env::{Action, CropEnv, EnvConfig, NativeBackend, Task, VecEnv};
 use std::sync::Arc;
 use std::time::Instant;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let mut args = std::env::args().skip(1).map(|a| a.parse::<usize>());
-    let n = args.next().transpose()?.unwrap_or(64);
-    let steps = args.next().transpose()?.unwrap_or(2000);
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let n = args.first().map(|a| a.parse()).transpose()?.unwrap_or(64);
+    let steps: usize = args.get(1).map(|a| a.parse()).transpose()?.unwrap_or(2000);
+    let wgen = args.get(2).is_some_and(|a| a == "wgen");
     let year = cropcrl_weather::wgen::generate(
         &cropcrl_weather::wgen::WgenParams::ames(),
         &cropcrl_weather::Site::ames(),
@@ -18,7 +20,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         1,
         1,
     );
-    let task = Arc::new(Task::years("fixed", vec![year], None, Default::default())?);
+    let task = Arc::new(if wgen {
+        Task::ames_wgen()
+    } else {
+        Task::years("fixed", vec![year], None, Default::default())?
+    });
     let env = CropEnv::new(task, NativeBackend, &EnvConfig::default())?;
     let mut venv = VecEnv::new(env, n)?;
     venv.reset(1)?;

@@ -30,7 +30,7 @@
 use crate::error::EnvError;
 use cropcrl_crop::{Cultivar, Ecotype, Management, SimConfig, SoilProfile};
 pub use cropcrl_weather::scenario::Scenario;
-use cropcrl_weather::wgen::{self, WgenParams};
+use cropcrl_weather::wgen::{WgenClimate, WgenParams};
 use cropcrl_weather::wth::{self, MissingPolicy, ReadOptions};
 use cropcrl_weather::{Date, Site, WeatherSeries};
 use rand::{Rng, SeedableRng};
@@ -116,9 +116,9 @@ pub enum TaskWeather {
     Years(Vec<Arc<WeatherSeries>>),
     /// A fresh WGEN year per episode, from the episode seed.
     Wgen {
-        params: Arc<WgenParams>,
-        /// The site with the generator climate's TAV and AMP (computed once per task).
-        site: Site,
+        /// The generator at the site, with its seed-independent daily terms computed once
+        /// per task (so a reset only draws the random numbers).
+        climate: Arc<WgenClimate>,
         year: i32,
     },
 }
@@ -173,15 +173,18 @@ impl Task {
         scenario: Option<Scenario>,
         field: FieldSetup,
     ) -> Result<Task, EnvError> {
+        let climate =
+            WgenClimate::new(&params, &site).map_err(|e| task_err(name, &e.to_string()))?;
         // Check the field once, on a first generated season.
-        let probe = wgen::generate(&params, &site, year, 1, 0);
+        let probe = climate
+            .generate(year, 1, 0)
+            .map_err(|e| task_err(name, &e.to_string()))?;
         Self::config_for(name, &field, &probe)?;
         Ok(Task {
             name: name.into(),
             field,
             weather: TaskWeather::Wgen {
-                site: params.climate_site(&site),
-                params: Arc::new(params),
+                climate: Arc::new(climate),
                 year,
             },
             scenario,
@@ -249,8 +252,9 @@ impl Task {
                 let (c, w) = &self.prepared[i];
                 Ok((c.clone(), w.clone()))
             }
-            TaskWeather::Wgen { params, site, year } => {
-                let mut series = wgen::try_generate_at_climate_site(params, site, *year, 1, seed)
+            TaskWeather::Wgen { climate, year } => {
+                let mut series = climate
+                    .generate(*year, 1, seed)
                     .map_err(|e| task_err(&self.name, &e.to_string()))?;
                 if let Some(s) = &self.scenario {
                     s.apply_to_series(&mut series);

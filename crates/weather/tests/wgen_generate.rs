@@ -3,7 +3,8 @@
 mod wgen_support;
 
 use cropcrl_weather::wgen::{
-    fit, generate, try_generate, try_generate_at_climate_site, GenerateError, WgenParams,
+    fit, generate, try_generate, try_generate_at_climate_site, GenerateError, WgenClimate,
+    WgenParams,
 };
 use cropcrl_weather::{Site, WeatherSeries};
 use wgen_support::{month_stats, synthetic_params, M0, M1};
@@ -190,4 +191,28 @@ fn monthly_statistics_follow_the_parameters() {
         "{} vs {tmax}",
         st.tmax_mean_c[6]
     );
+}
+
+#[test]
+fn a_precomputed_climate_generates_the_same_bits_and_checks_its_inputs() {
+    for params in [WgenParams::ames(), synthetic_params()] {
+        let climate = WgenClimate::new(&params, &Site::ames()).unwrap();
+        assert_eq!(climate.site(), &params.climate_site(&Site::ames()));
+        for (first_year, years, seed) in [(2001, 1, 7), (2003, 3, 42), (2000, 1, 0)] {
+            // 2000 and 2004 are leap years: both day tables are used
+            let a = try_generate(&params, &Site::ames(), first_year, years, seed).unwrap();
+            let b = climate.generate(first_year, years, seed).unwrap();
+            assert_eq!(bits(&a), bits(&b), "{first_year}+{years} seed {seed}");
+            assert_eq!(a, b);
+        }
+    }
+    let climate = WgenClimate::new(&WgenParams::ames(), &Site::ames()).unwrap();
+    assert_eq!(climate.generate(2001, 0, 1), Err(GenerateError::NoYears));
+    assert_eq!(climate.generate(0, 1, 1), Err(GenerateError::BadYear(0)));
+    let mut bad = WgenParams::ames();
+    bad.months[0].p_wet_after_dry = 1.5;
+    assert!(matches!(
+        WgenClimate::new(&bad, &Site::ames()),
+        Err(GenerateError::Params(_))
+    ));
 }

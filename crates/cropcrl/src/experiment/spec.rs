@@ -281,6 +281,7 @@ pub struct PpoHyper {
     pub batch_size: Option<usize>,
     pub n_steps: Option<usize>,
     pub n_epochs: Option<usize>,
+    pub gae_lambda: Option<f64>,
 }
 
 /// The oracle's search grid (`cropcrl simulate --oracle-*`).
@@ -319,6 +320,7 @@ impl PpoHyper {
         push_opt(&mut v, "--batch-size", &self.batch_size);
         push_opt(&mut v, "--n-steps", &self.n_steps);
         push_opt(&mut v, "--n-epochs", &self.n_epochs);
+        push_opt(&mut v, "--gae-lambda", &self.gae_lambda);
         v
     }
 }

@@ -48,6 +48,134 @@ pub struct WgenGenerator<'p> {
     wet: bool,
     /// Harmonics of the daily cosine/sine basis the curves share.
     harmonics: usize,
+    /// Each day's seed-independent terms, precomputed (see [`WgenClimate`]); `None`: computed
+    /// day by day.
+    days: Option<&'p ClimateDays>,
+}
+
+/// The part of a generated day that no random number touches: the seasonal mean and sd of
+/// Tmax, Tmin and Srad for a dry and a wet day, and the extraterrestrial radiation that bounds
+/// Srad. It depends only on the day of year, the year's length and the latitude.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct DayTerms {
+    /// `[mean dry, mean wet, sd dry, sd wet]` (sds at least `MIN_SD`) of Tmax, Tmin, Srad.
+    curves: [[f64; 4]; 3],
+    ra_mj_m2: f64,
+}
+
+impl DayTerms {
+    fn of(params: &WgenParams, lat_deg: f64, harmonics: usize, year: i32, doy: u16) -> Self {
+        let basis = DayBasis::new(day_angle(year, doy), harmonics);
+        let terms = |c: &super::params::ConditionedCurves| {
+            [
+                c.mean_on(&basis, false),
+                c.mean_on(&basis, true),
+                c.sd_on(&basis, false, MIN_SD),
+                c.sd_on(&basis, true, MIN_SD),
+            ]
+        };
+        DayTerms {
+            curves: [
+                terms(&params.tmax_c),
+                terms(&params.tmin_c),
+                terms(&params.srad_mj_m2),
+            ],
+            ra_mj_m2: extraterrestrial_mj_m2(lat_deg, doy),
+        }
+    }
+
+    /// The variable's value for a wet or dry day with standardized residual `chi`.
+    fn value(&self, variable: usize, wet: bool, chi: f64) -> f64 {
+        let c = &self.curves[variable];
+        let w = usize::from(wet);
+        c[w] + c[2 + w] * chi
+    }
+}
+
+/// [`DayTerms`] of every day of a common (365-day) and a leap year.
+#[derive(Debug, Clone, PartialEq)]
+struct ClimateDays {
+    common: Vec<DayTerms>,
+    leap: Vec<DayTerms>,
+}
+
+impl ClimateDays {
+    fn get(&self, date: Date) -> &DayTerms {
+        let year = if crate::date::days_in_year(date.year) == 366 {
+            &self.leap
+        } else {
+            &self.common
+        };
+        &year[usize::from(date.doy) - 1]
+    }
+}
+
+/// WGEN parameters at a site, with each day's seed-independent terms computed once
+/// ([`WgenClimate::generate`] gives exactly [`try_generate`]'s series, bit for bit): for
+/// callers that generate many seasons from one climate, such as an RL task drawing a fresh
+/// year per episode, where these terms (a dozen cosines and sines a day) would otherwise cost
+/// more than the random draws.
+#[derive(Debug, Clone, PartialEq)]
+pub struct WgenClimate {
+    params: WgenParams,
+    site: Site,
+    days: ClimateDays,
+}
+
+impl WgenClimate {
+    /// `site`'s TAV and AMP are replaced by the climate's, as [`try_generate`] does.
+    pub fn new(params: &WgenParams, site: &Site) -> Result<Self, GenerateError> {
+        params.validate()?;
+        let site = params.climate_site(site);
+        let harmonics = max_harmonics(params);
+        // 2001 is a common year, 2004 a leap year (only the length of the year matters).
+        let year_terms = |year: i32, len: u16| {
+            (1..=len)
+                .map(|doy| DayTerms::of(params, site.lat_deg, harmonics, year, doy))
+                .collect()
+        };
+        Ok(WgenClimate {
+            params: params.clone(),
+            days: ClimateDays {
+                common: year_terms(2001, 365),
+                leap: year_terms(2004, 366),
+            },
+            site,
+        })
+    }
+
+    pub fn params(&self) -> &WgenParams {
+        &self.params
+    }
+
+    /// The site with the climate's TAV and AMP.
+    pub fn site(&self) -> &Site {
+        &self.site
+    }
+
+    /// `years` whole calendar years from 1 January `first_year` from `seed`.
+    pub fn generate(
+        &self,
+        first_year: i32,
+        years: u32,
+        seed: u64,
+    ) -> Result<WeatherSeries, GenerateError> {
+        check_years(first_year, years)?;
+        let gen = WgenGenerator::new(&self.params, self.site.lat_deg, seed)?;
+        let gen = WgenGenerator {
+            days: Some(&self.days),
+            ..gen
+        };
+        Ok(run_years(gen, &self.site, first_year, years))
+    }
+}
+
+fn max_harmonics(params: &WgenParams) -> usize {
+    [&params.tmax_c, &params.tmin_c, &params.srad_mj_m2]
+        .iter()
+        .map(|c| c.max_harmonics())
+        .max()
+        .unwrap_or(0)
 }
 
 fn stream(seed: u64, id: u64) -> ChaCha8Rng {
@@ -93,11 +221,8 @@ impl<'p> WgenGenerator<'p> {
             residuals,
             chi,
             wet,
-            harmonics: [&params.tmax_c, &params.tmin_c, &params.srad_mj_m2]
-                .iter()
-                .map(|c| c.max_harmonics())
-                .max()
-                .unwrap_or(0),
+            harmonics: max_harmonics(params),
+            days: None,
         })
     }
 
@@ -128,20 +253,24 @@ impl<'p> WgenGenerator<'p> {
             a_chi[1] + b_eps[1],
             a_chi[2] + b_eps[2],
         ];
-        let (doy, wet) = (date.doy, self.wet);
-        // one set of cosines and sines for the day's six curves
-        let basis = DayBasis::new(day_angle(date.year, doy), self.harmonics);
-        let value = |c: &super::params::ConditionedCurves, chi: f64| {
-            c.mean_on(&basis, wet) + c.sd_on(&basis, wet, MIN_SD) * chi
+        let wet = self.wet;
+        let computed;
+        let terms = match self.days {
+            Some(days) => days.get(date),
+            None => {
+                computed = DayTerms::of(p, self.lat_deg, self.harmonics, date.year, date.doy);
+                &computed
+            }
         };
-        let mut tmax_c = value(&p.tmax_c, self.chi[0]);
-        let mut tmin_c = value(&p.tmin_c, self.chi[1]);
+        let mut tmax_c = terms.value(0, wet, self.chi[0]);
+        let mut tmin_c = terms.value(1, wet, self.chi[1]);
         if tmin_c > tmax_c {
             // independent draws can cross; swapping keeps both values and their mean
             std::mem::swap(&mut tmax_c, &mut tmin_c);
         }
-        let ra = extraterrestrial_mj_m2(self.lat_deg, doy);
-        let srad_mj_m2 = value(&p.srad_mj_m2, self.chi[2])
+        let ra = terms.ra_mj_m2;
+        let srad_mj_m2 = terms
+            .value(2, wet, self.chi[2])
             .clamp(p.srad_min_fraction * ra, p.srad_max_fraction * ra);
         DailyWeather {
             date,
@@ -193,6 +322,13 @@ pub fn try_generate_at_climate_site(
     years: u32,
     seed: u64,
 ) -> Result<WeatherSeries, GenerateError> {
+    check_years(first_year, years)?;
+    let gen = WgenGenerator::new(params, climate_site.lat_deg, seed)?;
+    Ok(run_years(gen, climate_site, first_year, years))
+}
+
+/// At least one year, all within 1..=9999.
+fn check_years(first_year: i32, years: u32) -> Result<(), GenerateError> {
     if years == 0 {
         return Err(GenerateError::NoYears);
     }
@@ -200,12 +336,22 @@ pub fn try_generate_at_climate_site(
     if first_year < 1 || last_year > 9999 {
         return Err(GenerateError::BadYear(first_year));
     }
-    let mut gen = WgenGenerator::new(params, climate_site.lat_deg, seed)?;
+    Ok(())
+}
+
+/// Days of `years` calendar years from 1 January `first_year` (checked by `check_years`).
+fn run_years(
+    mut gen: WgenGenerator<'_>,
+    site: &Site,
+    first_year: i32,
+    years: u32,
+) -> WeatherSeries {
+    let last_year = first_year as i64 + years as i64 - 1;
     let mut days = Vec::with_capacity(years as usize * 366);
     let mut date = Date::new(first_year, 1).expect("day 1 exists");
     while (date.year as i64) <= last_year {
         days.push(gen.day(date));
         date = date.succ();
     }
-    Ok(WeatherSeries::new(climate_site.clone(), days).expect("generated days are consecutive"))
+    WeatherSeries::new(site.clone(), days).expect("generated days are consecutive")
 }

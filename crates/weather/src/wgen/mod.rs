@@ -13,6 +13,6 @@ pub mod solar;
 
 pub use fit::{check_series, fit, fit_with, FitError, FitOptions, SeriesDefect};
 pub use generate::{
-    generate, try_generate, try_generate_at_climate_site, GenerateError, WgenGenerator,
+    generate, try_generate, try_generate_at_climate_site, GenerateError, WgenClimate, WgenGenerator,
 };
 pub use params::{ConditionedCurves, MonthRain, ParamsError, ResidualModel, WgenParams};
