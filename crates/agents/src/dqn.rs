@@ -98,9 +98,13 @@ impl DqnConfig {
     /// - `explore_default_prob` 0.9 towards action 0 ("apply nothing"): uniform epsilon
     ///   actions would apply ~100 kg/ha on nearly every day (~15 000 kg/ha a season) and teach
     ///   only saturated-N states;
-    /// - `n_step` 5: the harvest reward reaches early decisions five times faster.
+    /// - `n_step` 5: the harvest reward reaches early decisions five times faster;
+    /// - `gamma` 1: an episode is one finite season scored by its undiscounted return; with
+    ///   0.99 a dose at planting is charged in full while the yield it buys ~150 days later
+    ///   counts ~22 %, so the discounted optimum is not the season's.
     pub fn paper(obs_dim: usize, num_actions: usize) -> Self {
         DqnConfig {
+            gamma: 1.0,
             adam: AdamConfig::with_lr(1e-4),
             reward_scale: 0.01,
             explore_default_prob: 0.9,

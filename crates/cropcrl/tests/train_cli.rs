@@ -407,6 +407,10 @@ fn defaults_learn_settings_the_paper_preset_is_exact_and_old_runs_still_load() {
     };
     let (a, b) = (agent(&d), agent(&p));
     assert_eq!(
+        (&a["gamma"], &b["gamma"]),
+        (&Value::from(1.0), &Value::from(0.99))
+    );
+    assert_eq!(
         (
             &a["adam"]["lr"],
             &a["reward_scale"],

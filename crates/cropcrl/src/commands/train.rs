@@ -94,15 +94,16 @@ pub const CURVE_PNG: &str = "curve.png";
 #[derive(Args, Debug, Default, PartialEq)]
 pub struct HyperArgs {
     /// Starting settings: `default` (the paper's network and batch with reward scaling, and
-    /// for DQN lr 1e-4, no-op-biased exploration and 5-step returns, for PPO undiscounted
-    /// Monte Carlo advantages (γ 1, λ 1) and a decaying lr) or `paper` (exactly the paper's lr
-    /// 1e-5 and batch 640, unscaled rewards, uniform exploration, one-step DQN; SB3's PPO).
+    /// no discounting (gamma 1), for DQN lr 1e-4, no-op-biased exploration and 5-step returns,
+    /// for PPO Monte Carlo advantages (lambda 1) and a decaying lr) or `paper` (exactly the
+    /// paper's lr 1e-5 and batch 640, unscaled rewards, uniform exploration, one-step DQN,
+    /// gamma 0.99; SB3's PPO).
     #[arg(long, value_enum)]
     pub preset: Option<Preset>,
     /// Adam learning rate (DQN 1e-4, paper preset 1e-5; PPO 3e-4).
     #[arg(long)]
     pub lr: Option<f64>,
-    /// Discount factor (DQN 0.99, PPO 1; paper preset 0.99).
+    /// Discount factor (1: the undiscounted season return; paper preset 0.99).
     #[arg(long)]
     pub gamma: Option<f64>,
     /// Mini-batch size (DQN 640, PPO 64).
