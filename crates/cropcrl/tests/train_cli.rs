@@ -42,6 +42,29 @@ fn train_dqn(out: &Path, episodes: &str, extra: &[&str]) -> std::process::Output
     ok(&args)
 }
 
+/// One short PPO run (one episode, 1-epoch updates of 32-window batches) into `out`.
+fn train_ppo(out: &Path, extra: &[&str]) -> std::process::Output {
+    let mut args = vec![
+        "train",
+        "--quiet",
+        "--algo",
+        "ppo",
+        "--weather",
+        WEATHER_1999,
+        "--fill-missing",
+        "--episodes",
+        "1",
+        "--batch-size",
+        "32",
+        "--n-epochs",
+        "1",
+        "--out",
+        out.to_str().unwrap(),
+    ];
+    args.extend_from_slice(extra);
+    ok(&args)
+}
+
 fn read(path: &Path) -> String {
     std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
 }
@@ -220,30 +243,18 @@ fn dqn_trains_resumes_exactly_and_its_policy_evaluates_and_simulates() {
 fn ppo_trains_a_rollout_and_writes_a_loadable_policy() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("ppo");
-    ok(&[
-        "train",
-        "--quiet",
-        "--algo",
-        "ppo",
-        "--weather",
-        WEATHER_1999,
-        "--fill-missing",
-        "--episodes",
-        "1",
-        "--n-steps",
-        "64",
-        "--batch-size",
-        "32",
-        "--n-epochs",
-        "1",
-        "--num-envs",
-        "2",
-        "--anneal-lr",
-        "--target-kl",
-        "0.02",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    train_ppo(
+        &out,
+        &[
+            "--n-steps",
+            "64",
+            "--num-envs",
+            "2",
+            "--anneal-lr",
+            "--target-kl",
+            "0.02",
+        ],
+    );
     let log = read(&out.join("episodes.csv"));
     assert!(log.lines().count() >= 2, "{log}");
     // the decay spans the run's episodes and is recorded with the run and its checkpoint
@@ -484,27 +495,7 @@ fn ppo_defaults_are_undiscounted_monte_carlo_with_a_decaying_rate() {
     let dir = tempfile::tempdir().unwrap();
     let agent = |name: &str, extra: &[&str]| -> Value {
         let out = dir.path().join(name);
-        let mut args = vec![
-            "train",
-            "--quiet",
-            "--algo",
-            "ppo",
-            "--weather",
-            WEATHER_1999,
-            "--fill-missing",
-            "--episodes",
-            "1",
-            "--n-steps",
-            "32",
-            "--batch-size",
-            "32",
-            "--n-epochs",
-            "1",
-            "--out",
-            out.to_str().unwrap(),
-        ];
-        args.extend_from_slice(extra);
-        ok(&args);
+        train_ppo(&out, &[&["--n-steps", "32"], extra].concat());
         serde_json::from_str::<Value>(&read(&out.join("run.json"))).unwrap()["agent"].clone()
     };
     let settings = |a: &Value| {
