@@ -65,6 +65,22 @@ fn train_ppo(out: &Path, extra: &[&str]) -> std::process::Output {
     ok(&args)
 }
 
+/// `cropcrl evaluate --policy POLICY` on the 1999 weather for `episodes` episodes, then `extra`.
+fn evaluate_1999<'a>(policy: &'a Path, episodes: &'a str, extra: &[&'a str]) -> Vec<&'a str> {
+    let mut args = vec![
+        "evaluate",
+        "--policy",
+        policy.to_str().unwrap(),
+        "--weather",
+        WEATHER_1999,
+        "--fill-missing",
+        "--episodes",
+        episodes,
+    ];
+    args.extend_from_slice(extra);
+    args
+}
+
 fn read(path: &Path) -> String {
     std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
 }
@@ -160,20 +176,11 @@ fn dqn_trains_resumes_exactly_and_its_policy_evaluates_and_simulates() {
         .map(|r| r.split(',').nth(2).unwrap().parse::<f64>().unwrap())
         .fold(f64::NEG_INFINITY, f64::max);
     let best = a.join("best");
-    let out = ok(&[
-        "evaluate",
-        "--policy",
-        best.to_str().unwrap(),
-        "--weather",
-        WEATHER_1999,
-        "--fill-missing",
-        "--episodes",
+    let out = ok(&evaluate_1999(
+        &best,
         "1",
-        "--seed",
-        "1000000",
-        "--format",
-        "json",
-    ]);
+        &["--seed", "1000000", "--format", "json"],
+    ));
     let v: Value = serde_json::from_slice(&out.stdout).unwrap();
     let reward = v["tasks"][0]["reward"]["mean"].as_f64().unwrap();
     assert!(
@@ -188,18 +195,7 @@ fn dqn_trains_resumes_exactly_and_its_policy_evaluates_and_simulates() {
     assert!(loss.is_finite(), "updates happened by episode 4: {last:?}");
 
     // evaluate: mean and CI of reward, yield, N and leaching
-    let out = ok(&[
-        "evaluate",
-        "--policy",
-        a.to_str().unwrap(),
-        "--weather",
-        WEATHER_1999,
-        "--fill-missing",
-        "--episodes",
-        "2",
-        "--format",
-        "json",
-    ]);
+    let out = ok(&evaluate_1999(&a, "2", &["--format", "json"]));
     let v: Value = serde_json::from_slice(&out.stdout).unwrap();
     let task = &v["tasks"][0];
     assert_eq!(task["episodes"], 2);
@@ -265,18 +261,7 @@ fn ppo_trains_a_rollout_and_writes_a_loadable_policy() {
         assert_eq!(agent["target_kl"], Value::from(0.02), "{file}");
     }
     assert!(out.join("checkpoint/actor.safetensors").is_file());
-    let out = ok(&[
-        "evaluate",
-        "--policy",
-        out.to_str().unwrap(),
-        "--weather",
-        WEATHER_1999,
-        "--fill-missing",
-        "--episodes",
-        "1",
-        "--format",
-        "csv",
-    ]);
+    let out = ok(&evaluate_1999(&out, "1", &["--format", "csv"]));
     let text = String::from_utf8_lossy(&out.stdout);
     assert!(
         text.starts_with("task,episodes,metric,mean,ci95_low,ci95_high,std\n"),
@@ -286,21 +271,11 @@ fn ppo_trains_a_rollout_and_writes_a_loadable_policy() {
     // --sample-actions: the policy's own distribution, reproducible per episode seed
     let run = dir.path().join("ppo");
     let sampled = |seed: &str| -> Value {
-        let out = ok(&[
-            "evaluate",
-            "--policy",
-            run.to_str().unwrap(),
-            "--weather",
-            WEATHER_1999,
-            "--fill-missing",
-            "--episodes",
+        let out = ok(&evaluate_1999(
+            &run,
             "2",
-            "--seed",
-            seed,
-            "--sample-actions",
-            "--format",
-            "json",
-        ]);
+            &["--seed", seed, "--sample-actions", "--format", "json"],
+        ));
         serde_json::from_slice(&out.stdout).unwrap()
     };
     let (a, b, c) = (sampled("0"), sampled("0"), sampled("7"));
@@ -379,17 +354,7 @@ fn bad_arguments_are_explained() {
     assert!(err.contains("--episodes"), "{err}");
     let dqn = dir.path().join("dqn");
     train_dqn(&dqn, "1", &[]);
-    let err = failure(&[
-        "evaluate",
-        "--policy",
-        dqn.to_str().unwrap(),
-        "--weather",
-        WEATHER_1999,
-        "--fill-missing",
-        "--episodes",
-        "1",
-        "--sample-actions",
-    ]);
+    let err = failure(&evaluate_1999(&dqn, "1", &["--sample-actions"]));
     assert!(err.contains("DQN policy"), "{err}");
     assert!(
         !missing.exists(),
@@ -469,16 +434,7 @@ fn defaults_learn_settings_the_paper_preset_is_exact_and_old_runs_still_load() {
         }
         std::fs::write(&path, serde_json::to_string(&v).unwrap()).unwrap();
     }
-    ok(&[
-        "evaluate",
-        "--policy",
-        p.to_str().unwrap(),
-        "--weather",
-        WEATHER_1999,
-        "--fill-missing",
-        "--episodes",
-        "1",
-    ]);
+    ok(&evaluate_1999(&p, "1", &[]));
     ok(&[
         "train",
         "--quiet",
