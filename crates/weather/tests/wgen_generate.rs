@@ -198,13 +198,19 @@ fn a_precomputed_climate_generates_the_same_bits_and_checks_its_inputs() {
     for params in [WgenParams::ames(), synthetic_params()] {
         let climate = WgenClimate::new(&params, &Site::ames()).unwrap();
         assert_eq!(climate.site(), &params.climate_site(&Site::ames()));
-        for (first_year, years, seed) in [(2001, 1, 7), (2003, 3, 42), (2000, 1, 0)] {
+        // (years > 2 use the table in `try_generate` too: compare those year by year with
+        // the day-by-day path, which one- and two-year calls take)
+        for (first_year, years, seed) in [(2001, 1, 7), (2003, 2, 42), (2000, 1, 0)] {
             // 2000 and 2004 are leap years: both day tables are used
             let a = try_generate(&params, &Site::ames(), first_year, years, seed).unwrap();
             let b = climate.generate(first_year, years, seed).unwrap();
             assert_eq!(bits(&a), bits(&b), "{first_year}+{years} seed {seed}");
             assert_eq!(a, b);
         }
+        // a long series (table in both) equals its years generated as one run day by day
+        let long = try_generate(&params, &Site::ames(), 2003, 3, 42).unwrap();
+        let head = try_generate(&params, &Site::ames(), 2003, 2, 42).unwrap();
+        assert_eq!(bits(&head), bits(&long)[..head.days().len()]);
     }
     let climate = WgenClimate::new(&WgenParams::ames(), &Site::ames()).unwrap();
     assert_eq!(climate.generate(2001, 0, 1), Err(GenerateError::NoYears));

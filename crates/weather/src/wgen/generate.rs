@@ -126,7 +126,12 @@ impl WgenClimate {
     /// `site`'s TAV and AMP are replaced by the climate's, as [`try_generate`] does.
     pub fn new(params: &WgenParams, site: &Site) -> Result<Self, GenerateError> {
         params.validate()?;
-        let site = params.climate_site(site);
+        Ok(Self::at_climate_site(params, params.climate_site(site)))
+    }
+
+    /// [`WgenClimate::new`] for validated `params` at a site that already carries their TAV
+    /// and AMP.
+    fn at_climate_site(params: &WgenParams, site: Site) -> Self {
         let harmonics = max_harmonics(params);
         // 2001 is a common year, 2004 a leap year (only the length of the year matters).
         let year_terms = |year: i32, len: u16| {
@@ -134,14 +139,14 @@ impl WgenClimate {
                 .map(|doy| DayTerms::of(params, site.lat_deg, harmonics, year, doy))
                 .collect()
         };
-        Ok(WgenClimate {
+        WgenClimate {
             params: params.clone(),
             days: ClimateDays {
                 common: year_terms(2001, 365),
                 leap: year_terms(2004, 366),
             },
             site,
-        })
+        }
     }
 
     pub fn params(&self) -> &WgenParams {
@@ -323,6 +328,13 @@ pub fn try_generate_at_climate_site(
     seed: u64,
 ) -> Result<WeatherSeries, GenerateError> {
     check_years(first_year, years)?;
+    if years > 2 {
+        // The day table (two years of terms) pays for itself over more than two years; the
+        // day-by-day path computes a dry and a wet day's terms for every day.
+        params.validate()?;
+        return WgenClimate::at_climate_site(params, climate_site.clone())
+            .generate(first_year, years, seed);
+    }
     let gen = WgenGenerator::new(params, climate_site.lat_deg, seed)?;
     Ok(run_years(gen, climate_site, first_year, years))
 }
