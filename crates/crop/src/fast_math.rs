@@ -29,6 +29,9 @@
     clippy::approx_constant
 )]
 
+#[cfg(target_arch = "x86_64")]
+pub(crate) mod avx2;
+
 /// `2^(j/64)`, j = 0..64, correctly rounded (computed at 60 digits).
 const EXP2_TABLE: [u64; 64] = [
     0x3ff0000000000000,
@@ -102,6 +105,35 @@ const ROUND_SHIFT: f64 = 6755399441055744.0;
 /// ln 2 split so that `k * LN2_HI` is exact for |k| < 2^21 (fdlibm).
 const LN2_HI: f64 = 6.93147180369123816490e-01;
 const LN2_LO: f64 = 1.90821492927058770002e-10;
+
+/// Cephes `atan` constants: tan(3 pi/8), the low bits of pi/4, and the rational minimax.
+const TAN_3PI_8: f64 = 2.41421356237309504880;
+const ATAN_MOREBITS: f64 = 6.123233995736765886130e-17;
+const ATAN_P: [f64; 5] = [
+    -8.750608600031904122785e-1,
+    -1.615753718733365076637e1,
+    -7.500855792314704667340e1,
+    -1.228866684490136173410e2,
+    -6.485021904942025371773e1,
+];
+const ATAN_Q: [f64; 5] = [
+    2.485846490142306297962e1,
+    1.650270098316988542046e2,
+    4.328810604912902668951e2,
+    4.853903996359136964868e2,
+    1.945506571482613964425e2,
+];
+
+/// fdlibm `__ieee754_log` minimax coefficients Lg1..Lg7.
+const LG: [f64; 7] = [
+    6.666666666666735130e-01,
+    3.999999999940941908e-01,
+    2.857142874366239149e-01,
+    2.222219843214978396e-01,
+    1.818357216161805012e-01,
+    1.531383769920937332e-01,
+    1.479819860511658591e-01,
+];
 
 /// `e^x`, relative error < 5e-16 for |x| < 700 (`f64::exp` elsewhere, NaN included).
 #[inline]
@@ -184,31 +216,15 @@ fn kernel_sin(r: f64) -> f64 {
 /// written as one division of selected terms, so there is no unpredictable branch.
 #[inline]
 pub fn atan(x: f64) -> f64 {
-    const TAN_3PI_8: f64 = 2.41421356237309504880;
-    const MOREBITS: f64 = 6.123233995736765886130e-17;
-    const P: [f64; 5] = [
-        -8.750608600031904122785e-1,
-        -1.615753718733365076637e1,
-        -7.500855792314704667340e1,
-        -1.228866684490136173410e2,
-        -6.485021904942025371773e1,
-    ];
-    const Q: [f64; 5] = [
-        2.485846490142306297962e1,
-        1.650270098316988542046e2,
-        4.328810604912902668951e2,
-        4.853903996359136964868e2,
-        1.945506571482613964425e2,
-    ];
     let a = x.abs();
     let (num, den, base, extra) = if a > TAN_3PI_8 {
-        (-1.0, a, std::f64::consts::FRAC_PI_2, MOREBITS)
+        (-1.0, a, std::f64::consts::FRAC_PI_2, ATAN_MOREBITS)
     } else if a > 0.66 {
         (
             a - 1.0,
             a + 1.0,
             std::f64::consts::FRAC_PI_4,
-            0.5 * MOREBITS,
+            0.5 * ATAN_MOREBITS,
         )
     } else {
         (a, 1.0, 0.0, 0.0)
@@ -217,8 +233,9 @@ pub fn atan(x: f64) -> f64 {
     let z = t * t;
     // Estrin's scheme: the same polynomials as Horner's, in half the dependent steps.
     let (z2, z4) = (z * z, z * z * (z * z));
-    let p = P[0] * z4 + ((P[1] * z + P[2]) * z2 + (P[3] * z + P[4]));
-    let q = (z + Q[0]) * z4 + ((Q[1] * z + Q[2]) * z2 + (Q[3] * z + Q[4]));
+    let (p, q) = (ATAN_P, ATAN_Q);
+    let p = p[0] * z4 + ((p[1] * z + p[2]) * z2 + (p[3] * z + p[4]));
+    let q = (z + q[0]) * z4 + ((q[1] * z + q[2]) * z2 + (q[3] * z + q[4]));
     let y = base + ((t * (z * p / q) + t) + extra);
     y.copysign(x)
 }
@@ -229,15 +246,6 @@ pub fn atan(x: f64) -> f64 {
 /// `ln(1 + f) = f - s (f - R(s^2))` with its degree-14 minimax `R`.
 #[inline]
 pub fn ln(x: f64) -> f64 {
-    const LG: [f64; 7] = [
-        6.666666666666735130e-01,
-        3.999999999940941908e-01,
-        2.857142874366239149e-01,
-        2.222219843214978396e-01,
-        1.818357216161805012e-01,
-        1.531383769920937332e-01,
-        1.479819860511658591e-01,
-    ];
     if !(x >= f64::MIN_POSITIVE && x < f64::INFINITY) {
         return x.ln();
     }

@@ -17,8 +17,7 @@ use crate::fertilizer;
 use crate::inputs::management::InitialLayer;
 use crate::nitrate_transport::move_with_water;
 use crate::nitrification::{
-    nitrification_fraction_with, nitrification_gas_at_ratio_kg_ha, no_n2o_ratio,
-    relative_diffusivity_with, RainPulse,
+    nitrification_fraction_with, nitrification_gas_at_ratio_kg_ha, no_n2o_ratios, RainPulse,
 };
 use crate::organic_matter::{decay_water_factor, OrganicMatter};
 use crate::simulation::MAX_LAYERS;
@@ -490,7 +489,18 @@ impl SoilNitrogen {
         d: &mut Deltas,
         day: &mut NitrogenDay,
     ) {
-        for l in 0..layers.n.min(self.n_layers).min(MAX_LAYERS) {
+        let n = layers.n.min(self.n_layers).min(MAX_LAYERS);
+        // The NO:N2O ratio of every layer at once (one call, so the layers' long division
+        // chains overlap; see `nitrification::no_n2o_ratios`); kept where N is nitrified.
+        let mut ratios = [0.0; MAX_LAYERS];
+        no_n2o_ratios(
+            &sw[..n],
+            &layers.dul[..n],
+            &consts.inter_por[..n],
+            &consts.inter_por_pow[..n],
+            &mut ratios[..n],
+        );
+        for l in 0..n {
             let nh4 = self.nh4_kg_ha[l].max(0.0);
             if nh4 == 0.0 {
                 // Nothing to nitrify: every term below would be 0.
@@ -505,17 +515,10 @@ impl SoilNitrogen {
             );
             let avail = (self.nh4_kg_ha[l] + d.nh4[l]).max(0.0);
             let nitrified = (frac * nh4).min(avail);
-            // Gas losses (and the diffusivity they need) only when N was nitrified.
+            // Gas losses only when N was nitrified.
             let (n2o, no) = if nitrified > 1e-6 {
-                let diffusivity = relative_diffusivity_with(
-                    sw[l],
-                    layers.dul[l],
-                    consts.inter_por[l],
-                    consts.inter_por_pow[l],
-                );
-                let ratio = no_n2o_ratio(diffusivity);
-                no_n2o_ratio_out[l] = ratio;
-                nitrification_gas_at_ratio_kg_ha(nitrified, ratio, rain_pulse)
+                no_n2o_ratio_out[l] = ratios[l];
+                nitrification_gas_at_ratio_kg_ha(nitrified, ratios[l], rain_pulse)
             } else {
                 (0.0, 0.0)
             };
