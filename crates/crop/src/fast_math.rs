@@ -153,13 +153,28 @@ pub fn exp(x: f64) -> f64 {
     scale + scale * p
 }
 
+/// pi/2 in two parts (fdlibm rem_pio2: PIO2_1 has 33 bits, so k * PIO2_1 is exact).
+const PIO2_1: f64 = 1.57079632673412561417e+00;
+const PIO2_1T: f64 = 6.07710050650619224932e-11;
+const TWO_OVER_PI: f64 = 6.36619772367581382433e-01;
+/// fdlibm `__kernel_cos` coefficients.
+const C1: f64 = 4.16666666666666019037e-02;
+const C2: f64 = -1.38888888888741095749e-03;
+const C3: f64 = 2.48015872894767294178e-05;
+const C4: f64 = -2.75573143513906633035e-07;
+const C5: f64 = 2.08757232129817482790e-09;
+const C6: f64 = -1.13596475577881948265e-11;
+/// fdlibm `__kernel_sin` coefficients.
+const S1: f64 = -1.66666666666666324348e-01;
+const S2: f64 = 8.33333333332248946124e-03;
+const S3: f64 = -1.98412698298579493134e-04;
+const S4: f64 = 2.75573137070700676789e-06;
+const S5: f64 = -2.50507602534068634195e-08;
+const S6: f64 = 1.58969099521155010221e-10;
+
 /// `cos(x)`, absolute error < 3e-16 for |x| < 1e4 (`f64::cos` elsewhere).
 #[inline]
 pub fn cos(x: f64) -> f64 {
-    // pi/2 in two parts (fdlibm rem_pio2: PIO2_1 has 33 bits, so k * PIO2_1 is exact).
-    const PIO2_1: f64 = 1.57079632673412561417e+00;
-    const PIO2_1T: f64 = 6.07710050650619224932e-11;
-    const TWO_OVER_PI: f64 = 6.36619772367581382433e-01;
     if !(x.abs() < 1e4) {
         return x.cos();
     }
@@ -178,12 +193,6 @@ pub fn cos(x: f64) -> f64 {
 /// fdlibm `__kernel_cos` on |r| <= pi/4 (tail-free form: the argument is one double).
 #[inline]
 fn kernel_cos(r: f64) -> f64 {
-    const C1: f64 = 4.16666666666666019037e-02;
-    const C2: f64 = -1.38888888888741095749e-03;
-    const C3: f64 = 2.48015872894767294178e-05;
-    const C4: f64 = -2.75573143513906633035e-07;
-    const C5: f64 = 2.08757232129817482790e-09;
-    const C6: f64 = -1.13596475577881948265e-11;
     let z = r * r;
     let w = z * z;
     let poly = z * (C1 + z * (C2 + z * C3)) + w * w * (C4 + z * (C5 + z * C6));
@@ -196,12 +205,6 @@ fn kernel_cos(r: f64) -> f64 {
 /// fdlibm `__kernel_sin` on |r| <= pi/4.
 #[inline]
 fn kernel_sin(r: f64) -> f64 {
-    const S1: f64 = -1.66666666666666324348e-01;
-    const S2: f64 = 8.33333333332248946124e-03;
-    const S3: f64 = -1.98412698298579493134e-04;
-    const S4: f64 = 2.75573137070700676789e-06;
-    const S5: f64 = -2.50507602534068634195e-08;
-    const S6: f64 = 1.58969099521155010221e-10;
     let z = r * r;
     let w = z * z;
     let poly = S2 + z * (S3 + z * S4) + z * w * (S5 + z * S6);

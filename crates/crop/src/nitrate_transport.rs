@@ -46,7 +46,9 @@ pub fn move_with_water(
         // Saturated downward flow, with what arrived from above today.
         let drain_cm = flux_down_mm[l].max(0.0) / 10.0;
         let carried = (own + if l > 0 { down_sat_above } else { 0.0 }).max(0.0);
-        let down_sat = if water_cm + drain_cm > 0.001 {
+        // (Without drainage the share is 0: skipping the division keeps this layer-to-layer
+        // chain short on the many days without drainage.)
+        let down_sat = if drain_cm != 0.0 && water_cm + drain_cm > 0.001 {
             carried * drain_cm / (water_cm + drain_cm)
         } else {
             0.0

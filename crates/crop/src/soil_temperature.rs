@@ -9,6 +9,9 @@ use crate::soil_constants::SoilConstants;
 use crate::soil_layers::SoilLayers;
 use cropcrl_weather::DailyWeather;
 
+#[cfg(target_arch = "x86_64")]
+mod avx2;
+
 /// DSSAT's substitutes when the weather file gives no TAV/AMP (WEATHR: TAV 20 °C, AMP 5 °C).
 pub const DEFAULT_TAV_C: f64 = 20.0;
 pub const DEFAULT_AMP_C: f64 = 5.0;
@@ -140,10 +143,14 @@ impl SoilTemperature {
         }
         // A day after the first: one SOILT call, the depth terms used as they come.
         let dt = self.advance_memory(&day, cos_alx);
-        for l in 0..n {
-            let (wave, damping) = depth_terms(l);
-            self.st_c[l] = layer_temperature_c(&day, wave, damping, dt);
-        }
+        let wave = LayerWave {
+            dd_mm,
+            alx,
+            tav_c: day.tav_c,
+            half_amp_c: day.amp_c / 2.0,
+            dt_c: dt,
+        };
+        layer_temperatures(&consts.st_neg_mid_mm[..n], &wave, &mut self.st_c[..n]);
         self.surface_c = day.tav_c + (day.amp_c / 2.0 * cos_alx + dt);
     }
 
@@ -170,6 +177,46 @@ impl SoilTemperature {
         }
         self.surface_c = day.tav_c + (day.amp_c / 2.0 * waves.cos_alx + dt);
     }
+}
+
+/// The day's wave: damping depth, annual phase, and the surface terms of SOILT.
+struct LayerWave {
+    dd_mm: f64,
+    alx: f64,
+    tav_c: f64,
+    /// AMP / 2, °C.
+    half_amp_c: f64,
+    /// The 5-day surface anomaly DT, °C.
+    dt_c: f64,
+}
+
+/// Today's temperature of each layer whose centre lies `-neg_mid_mm[l]` deep (STEMP SOILT):
+/// `TAV + (AMP/2 cos(ALX + ZD) + DT) exp(ZD)` with `ZD = -depth / DD`, kept to 0.001 °C. On
+/// x86-64 CPUs with AVX2 four layers at a time (same bits; see `fast_math::avx2`).
+fn layer_temperatures(neg_mid_mm: &[f64], wave: &LayerWave, out: &mut [f64]) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU supports AVX2 (checked just above).
+            unsafe { avx2::layer_temperatures(neg_mid_mm, wave, out) };
+            return;
+        }
+    }
+    for (st, &mid) in out.iter_mut().zip(neg_mid_mm) {
+        *st = layer_temperature_scalar(mid, wave);
+    }
+}
+
+/// One layer of [`layer_temperatures`]. The inline kernels (within 1 ulp of std) cannot move
+/// a temperature across the 0.001 °C rounding except within ~1e-14 °C of a rounding boundary.
+fn layer_temperature_scalar(neg_mid_mm: f64, wave: &LayerWave) -> f64 {
+    let zd = neg_mid_mm / wave.dd_mm;
+    let cos_wave = fast_math::cos(wave.alx + zd);
+    let damping = fast_math::exp(zd);
+    round_to(
+        wave.tav_c + (wave.half_amp_c * cos_wave + wave.dt_c) * damping,
+        1e3,
+    )
 }
 
 /// A layer's temperature from its wave and damping terms, kept to 0.001 °C (STEMP SOILT).
@@ -284,7 +331,36 @@ fn round_half_away(x: f64) -> f64 {
 
 #[cfg(test)]
 mod tests {
-    use super::round_half_away;
+    use super::{layer_temperature_scalar, layer_temperatures, round_half_away, LayerWave};
+
+    #[test]
+    fn batched_layer_temperatures_are_the_per_layer_ones_bit_for_bit() {
+        // Centres of 20 layers down to 2 m, and one too deep for the fast exp.
+        let mut neg_mid_mm: Vec<f64> = (0..20).map(|l| -25.0 - 97.5 * f64::from(l)).collect();
+        neg_mid_mm.push(-1e9);
+        let mut checked = 0;
+        for dd_mm in [150.0, 487.3, 1000.0, 2345.6] {
+            for k in 0..40 {
+                let wave = LayerWave {
+                    dd_mm,
+                    alx: -7.0 + 0.37 * f64::from(k),
+                    tav_c: 9.4 + 0.1 * f64::from(k),
+                    half_amp_c: 14.2 - 0.2 * f64::from(k),
+                    dt_c: -6.0 + 0.3 * f64::from(k),
+                };
+                for len in [neg_mid_mm.len(), 11, 3] {
+                    let mut out = vec![f64::NAN; len];
+                    layer_temperatures(&neg_mid_mm[..len], &wave, &mut out);
+                    for (l, st) in out.iter().enumerate() {
+                        let want = layer_temperature_scalar(neg_mid_mm[l], &wave);
+                        assert_eq!(st.to_bits(), want.to_bits(), "layer {l}: {st} vs {want}");
+                        checked += 1;
+                    }
+                }
+            }
+        }
+        assert!(checked > 5000);
+    }
 
     #[test]
     fn round_half_away_is_f64_round_bit_for_bit() {

@@ -1,10 +1,11 @@
-//! AVX2 versions of the [`fast_math`](super) kernels `ln`, `exp` and `atan`, four lanes per
+//! AVX2 versions of the [`fast_math`](super) kernels `ln`, `exp`, `cos` and `atan`, four lanes per
 //! register.
 //!
 //! Each lane performs exactly the IEEE operations of the scalar kernel, in the same order
 //! (a branch of the scalar code becomes a per-lane blend; Rust and these intrinsics never fuse
 //! a multiply and an add), so every lane gives the scalar result bit for bit; the tests check
-//! that. The kernels assume their fast range (`ln`: normal positive x; `exp`: |x| < 700);
+//! that. The kernels assume their fast range (`ln`: normal positive x; `exp`: |x| < 700; `cos`:
+//! |x| < 1e4);
 //! callers send other lanes to the scalar code.
 //!
 //! Why: the NO:N2O ratio of nitrification chains about six divisions and fifty dependent
@@ -15,7 +16,8 @@
 //! (`is_x86_feature_detected!("avx2")`).
 
 use super::{
-    ATAN_MOREBITS, ATAN_P, ATAN_Q, EXP2_TABLE, LG, LN2_HI, LN2_LO, ROUND_SHIFT, TAN_3PI_8,
+    ATAN_MOREBITS, ATAN_P, ATAN_Q, C1, C2, C3, C4, C5, C6, EXP2_TABLE, LG, LN2_HI, LN2_LO, PIO2_1,
+    PIO2_1T, ROUND_SHIFT, S1, S2, S3, S4, S5, S6, TAN_3PI_8, TWO_OVER_PI,
 };
 use std::arch::x86_64::*;
 
@@ -101,6 +103,58 @@ pub(crate) unsafe fn exp(x: __m256d) -> __m256d {
     let scale_bits = _mm256_add_epi64(table, _mm256_slli_epi64(_mm256_srli_epi64(k, 6), 52));
     let scale = _mm256_castsi256_pd(scale_bits);
     _mm256_add_pd(scale, _mm256_mul_pd(scale, p))
+}
+
+/// [`super::cos`] for lanes with |x| < 1e4: both fdlibm kernels, the quadrant's one picked
+/// and negated per lane.
+#[inline(always)]
+pub(crate) unsafe fn cos(x: __m256d) -> __m256d {
+    let shifted = _mm256_add_pd(_mm256_mul_pd(x, splat(TWO_OVER_PI)), splat(ROUND_SHIFT));
+    let k = _mm256_sub_epi64(
+        _mm256_castpd_si256(shifted),
+        _mm256_set1_epi64x(ROUND_SHIFT.to_bits() as i64),
+    );
+    let kd = _mm256_sub_pd(shifted, splat(ROUND_SHIFT));
+    let r = _mm256_sub_pd(
+        _mm256_sub_pd(x, _mm256_mul_pd(kd, splat(PIO2_1))),
+        _mm256_mul_pd(kd, splat(PIO2_1T)),
+    );
+    let z = _mm256_mul_pd(r, r);
+    let w = _mm256_mul_pd(z, z);
+    // kernel_cos: z (C1 + z (C2 + z C3)) + w^2 (C4 + z (C5 + z C6)), then
+    // (1 - hz) + (((1 - (1 - hz)) - hz) + z poly).
+    let c_low = _mm256_mul_pd(z, mul_add(z, mul_add(z, splat(C3), splat(C2)), splat(C1)));
+    let c_high = _mm256_mul_pd(
+        _mm256_mul_pd(w, w),
+        mul_add(z, mul_add(z, splat(C6), splat(C5)), splat(C4)),
+    );
+    let c_poly = _mm256_add_pd(c_low, c_high);
+    let hz = _mm256_mul_pd(splat(0.5), z);
+    let one_minus_hz = _mm256_sub_pd(splat(1.0), hz);
+    let tail = _mm256_add_pd(
+        _mm256_sub_pd(_mm256_sub_pd(splat(1.0), one_minus_hz), hz),
+        _mm256_mul_pd(z, c_poly),
+    );
+    let kc = _mm256_add_pd(one_minus_hz, tail);
+    // kernel_sin: r + z r (S1 + z ((S2 + z (S3 + z S4)) + z w (S5 + z S6))).
+    let s_poly = _mm256_add_pd(
+        mul_add(z, mul_add(z, splat(S4), splat(S3)), splat(S2)),
+        _mm256_mul_pd(_mm256_mul_pd(z, w), mul_add(z, splat(S6), splat(S5))),
+    );
+    let v = _mm256_mul_pd(z, r);
+    let ks = _mm256_add_pd(r, _mm256_mul_pd(v, mul_add(z, s_poly, splat(S1))));
+    // Quadrant k & 3: 0 cos, 1 -sin, 2 -cos, 3 sin.
+    let q = _mm256_and_si256(k, _mm256_set1_epi64x(3));
+    let odd = _mm256_castsi256_pd(_mm256_cmpeq_epi64(
+        _mm256_and_si256(q, _mm256_set1_epi64x(1)),
+        _mm256_set1_epi64x(1),
+    ));
+    let one_or_two = _mm256_castsi256_pd(_mm256_or_si256(
+        _mm256_cmpeq_epi64(q, _mm256_set1_epi64x(1)),
+        _mm256_cmpeq_epi64(q, _mm256_set1_epi64x(2)),
+    ));
+    let y = _mm256_blendv_pd(kc, ks, odd);
+    _mm256_xor_pd(y, _mm256_and_pd(one_or_two, splat(-0.0)))
 }
 
 /// [`super::atan`] for any lanes (NaN gives NaN).
@@ -216,5 +270,16 @@ mod tests {
             .flat_map(|&x| [x, -x, x - 1.0, f64::NAN, 0.0, -0.0])
             .collect();
         check("atan", atan, super::super::atan, &atan_args);
+        let cos_args: Vec<f64> = positive
+            .iter()
+            .flat_map(|&x| {
+                [
+                    x % 9999.0,
+                    -(x % 9999.0),
+                    (x % 7.0) * std::f64::consts::FRAC_PI_4,
+                ]
+            })
+            .collect();
+        check("cos", cos, super::super::cos, &cos_args);
     }
 }
