@@ -9,6 +9,11 @@
 //! - pH `PHFACT = min(1, 0.33 pH - 1.36)`,
 //!   all limited to 0-1.
 
+use crate::simulation::MAX_LAYERS;
+
+#[cfg(target_arch = "x86_64")]
+mod avx2;
+
 /// Fraction of the layer's ammonium nitrified in one day, 0-1.
 pub fn nitrification_fraction(st_c: f64, sw: f64, dul: f64, sat: f64, ph: f64) -> f64 {
     nitrification_fraction_with(st_c, sw, dul, sat, (0.33 * ph - 1.36).min(1.0))
@@ -149,264 +154,35 @@ pub fn relative_diffusivity_with(sw: f64, dul: f64, inter_por: f64, inter_por_po
     (tp8 / 1e7 + tp7 * tp6).max(0.0)
 }
 
-/// [`no_n2o_ratio`] of [`relative_diffusivity_with`] for each layer `l < out.len()`, into
-/// `out[l]`. The same bits as the per-layer calls; on x86-64 CPUs with AVX2 four layers at a
-/// time (see `fast_math::avx2`: one layer after the other, this chain of divisions bounded
-/// the whole simulated day).
+/// [`no_n2o_ratio`] of [`relative_diffusivity_with`] for layers `0..n` (`n <= MAX_LAYERS`;
+/// the entries from `n` on are unspecified). The same bits as the per-layer calls; on x86-64
+/// CPUs with AVX2 four layers at a time, all groups stage by stage (see `fast_math::avx2`: one
+/// layer after the other, this chain of divisions bounded the whole simulated day).
 pub fn no_n2o_ratios(
-    sw: &[f64],
-    dul: &[f64],
-    inter_por: &[f64],
-    inter_por_pow: &[f64],
-    out: &mut [f64],
-) {
+    n: usize,
+    sw: &[f64; MAX_LAYERS],
+    dul: &[f64; MAX_LAYERS],
+    inter_por: &[f64; MAX_LAYERS],
+    inter_por_pow: &[f64; MAX_LAYERS],
+) -> [f64; MAX_LAYERS] {
+    let n = n.min(MAX_LAYERS);
     #[cfg(target_arch = "x86_64")]
     {
         if std::is_x86_feature_detected!("avx2") {
             // SAFETY: the CPU supports AVX2 (checked just above).
-            unsafe { avx2_ratios::no_n2o_ratios(sw, dul, inter_por, inter_por_pow, out) };
-            return;
+            return unsafe { avx2::no_n2o_ratios(n, sw, dul, inter_por, inter_por_pow) };
         }
     }
-    for (l, ratio) in out.iter_mut().enumerate() {
-        *ratio = no_n2o_ratio(relative_diffusivity_with(
+    let mut out = [0.0; MAX_LAYERS];
+    for l in 0..n {
+        out[l] = no_n2o_ratio(relative_diffusivity_with(
             sw[l],
             dul[l],
             inter_por[l],
             inter_por_pow[l],
         ));
     }
-}
-
-/// The AVX2 form of [`no_n2o_ratios`]: [`relative_diffusivity_with`] and [`no_n2o_ratio`]
-/// lane by lane, each branch a blend. A layer needs one power (tp3 below DUL, tp6 above it,
-/// none at DUL), so each lane raises the one it needs; a lane whose power leaves the fast
-/// range of `fast_math` is recomputed by the scalar code.
-#[cfg(target_arch = "x86_64")]
-mod avx2_ratios {
-    use super::{no_n2o_ratio, relative_diffusivity_with};
-    use crate::fast_math::avx2::{atan, exp, ln, splat};
-    use std::arch::x86_64::*;
-
-    /// Most groups of four layers (20 layers).
-    const MAX_GROUPS: usize = crate::simulation::MAX_LAYERS.div_ceil(4);
-
-    #[target_feature(enable = "avx2")]
-    pub unsafe fn no_n2o_ratios(
-        sw: &[f64],
-        dul: &[f64],
-        inter_por: &[f64],
-        inter_por_pow: &[f64],
-        out: &mut [f64],
-    ) {
-        let n = out.len();
-        if n > 4 * MAX_GROUPS {
-            // More layers than the engine allows: in pieces.
-            let (head, tail) = out.split_at_mut(4 * MAX_GROUPS);
-            let m = 4 * MAX_GROUPS;
-            no_n2o_ratios(sw, dul, inter_por, inter_por_pow, head);
-            no_n2o_ratios(
-                &sw[m..],
-                &dul[m..],
-                &inter_por[m..],
-                &inter_por_pow[m..],
-                tail,
-            );
-            return;
-        }
-        let groups = n.div_ceil(4);
-        // Stage by stage over all groups, so that the groups' chains overlap.
-        let mut pre = [Prepared::default(); MAX_GROUPS];
-        for (g, p) in pre.iter_mut().enumerate().take(groups) {
-            // A partial group is padded with a plain layer (its lanes are dropped).
-            let load = |a: &[f64], pad: f64| {
-                let mut v = [pad; 4];
-                for (i, x) in v.iter_mut().enumerate() {
-                    if let Some(&y) = a.get(4 * g + i) {
-                        *x = y;
-                    }
-                }
-                _mm256_loadu_pd(v.as_ptr())
-            };
-            *p = prepare(
-                load(sw, 0.2),
-                load(dul, 0.3),
-                load(inter_por, 0.2),
-                load(inter_por_pow, 0.1),
-            );
-        }
-        let mut ln_base = [_mm256_setzero_pd(); MAX_GROUPS];
-        for g in 0..groups {
-            ln_base[g] = ln(pre[g].base);
-        }
-        let mut power = [_mm256_setzero_pd(); MAX_GROUPS];
-        let mut slow = [0; MAX_GROUPS];
-        for g in 0..groups {
-            (power[g], slow[g]) = raise(&pre[g], ln_base[g]);
-        }
-        let mut arg = [_mm256_setzero_pd(); MAX_GROUPS];
-        for g in 0..groups {
-            arg[g] = atan_argument(&pre[g], power[g]);
-        }
-        let mut ratio = [[0.0; 4]; MAX_GROUPS];
-        for g in 0..groups {
-            _mm256_storeu_pd(ratio[g].as_mut_ptr(), ratio_of_atan(atan(arg[g])));
-        }
-        for (l, r) in out.iter_mut().enumerate() {
-            *r = if slow[l / 4] & (1 << (l % 4)) != 0 {
-                no_n2o_ratio(relative_diffusivity_with(
-                    sw[l],
-                    dul[l],
-                    inter_por[l],
-                    inter_por_pow[l],
-                ))
-            } else {
-                ratio[l / 4][l % 4]
-            };
-        }
-    }
-
-    /// The terms of four layers before the power (`relative_diffusivity_with`'s names).
-    #[derive(Clone, Copy)]
-    struct Prepared {
-        valid: __m256d,
-        need_tp3: __m256d,
-        need_tp6: __m256d,
-        theta_p_zero: __m256d,
-        base: __m256d,
-        exponent: __m256d,
-        ipp: __m256d,
-        tp1: __m256d,
-        tp5: __m256d,
-        tp7: __m256d,
-    }
-
-    impl Default for Prepared {
-        fn default() -> Self {
-            // SAFETY: `_mm256_setzero_pd` only needs AVX, implied by the AVX2 caller.
-            let z = unsafe { _mm256_setzero_pd() };
-            Prepared {
-                valid: z,
-                need_tp3: z,
-                need_tp6: z,
-                theta_p_zero: z,
-                base: z,
-                exponent: z,
-                ipp: z,
-                tp1: z,
-                tp5: z,
-                tp7: z,
-            }
-        }
-    }
-
-    /// Everything up to the power: which power each lane needs, its base and exponent.
-    #[inline(always)]
-    unsafe fn prepare(sw: __m256d, dul: __m256d, ip: __m256d, ipp: __m256d) -> Prepared {
-        let zero = _mm256_setzero_pd();
-        let one = splat(1.0);
-        // Not (inter_por <= 0 or DUL <= 0): the scalar early return gives 0.
-        let valid = _mm256_and_pd(
-            _mm256_cmp_pd(ip, zero, _CMP_NLE_UQ),
-            _mm256_cmp_pd(dul, zero, _CMP_NLE_UQ),
-        );
-        let wet = _mm256_cmp_pd(sw, dul, _CMP_GE_OQ);
-        let above = _mm256_mul_pd(
-            _mm256_min_pd(_mm256_div_pd(_mm256_sub_pd(sw, dul), ip), one),
-            ip,
-        );
-        let theta_v = _mm256_blendv_pd(sw, _mm256_add_pd(dul, above), wet);
-        let theta_p = _mm256_max_pd(_mm256_sub_pd(theta_v, dul), zero);
-        let theta_a = _mm256_min_pd(dul, theta_v);
-        let s_wat = _mm256_min_pd(_mm256_div_pd(sw, dul), one);
-        let sw_p = _mm256_min_pd(_mm256_div_pd(theta_p, ip), one);
-        let dry = _mm256_sub_pd(one, s_wat);
-        let wet_p = _mm256_sub_pd(one, sw_p);
-        let tp2 = _mm256_div_pd(_mm256_sub_pd(dul, theta_a), _mm256_sub_pd(one, ip));
-        let tp5 = _mm256_sub_pd(ip, theta_p);
-        let need_tp3 = _mm256_and_pd(valid, _mm256_cmp_pd(tp2, zero, _CMP_GT_OQ));
-        let theta_p_nonzero = _mm256_cmp_pd(theta_p, zero, _CMP_NEQ_UQ);
-        let need_tp6 = _mm256_andnot_pd(need_tp3, _mm256_and_pd(valid, theta_p_nonzero));
-        let pick = |tp3_case: __m256d, tp6_case: __m256d| {
-            _mm256_blendv_pd(
-                _mm256_blendv_pd(one, tp6_case, need_tp6),
-                tp3_case,
-                need_tp3,
-            )
-        };
-        let half = splat(0.5);
-        Prepared {
-            valid,
-            need_tp3,
-            need_tp6,
-            theta_p_zero: _mm256_cmp_pd(theta_p, zero, _CMP_EQ_OQ),
-            base: pick(tp2, _mm256_max_pd(tp5, zero)),
-            exponent: pick(
-                _mm256_add_pd(_mm256_mul_pd(half, tp2), splat(1.16)),
-                _mm256_add_pd(_mm256_mul_pd(half, tp5), splat(1.16)),
-            ),
-            ipp,
-            tp1: _mm256_mul_pd(dry, dry),
-            tp5,
-            tp7: _mm256_mul_pd(wet_p, wet_p),
-        }
-    }
-
-    /// `base ^ exponent` as `exp(exponent ln base)`, and the mask of lanes that need a power
-    /// outside the kernels' fast range (to be recomputed by the scalar code).
-    #[inline(always)]
-    unsafe fn raise(p: &Prepared, ln_base: __m256d) -> (__m256d, i32) {
-        let y_ln_x = _mm256_mul_pd(p.exponent, ln_base);
-        let abs = _mm256_andnot_pd(splat(-0.0), y_ln_x);
-        let fast = _mm256_and_pd(
-            _mm256_and_pd(
-                _mm256_cmp_pd(p.base, splat(f64::MIN_POSITIVE), _CMP_GE_OQ),
-                _mm256_cmp_pd(p.base, splat(f64::INFINITY), _CMP_LT_OQ),
-            ),
-            _mm256_cmp_pd(abs, splat(700.0), _CMP_LT_OQ),
-        );
-        let power = exp(_mm256_blendv_pd(_mm256_setzero_pd(), y_ln_x, fast));
-        let needs_power = _mm256_or_pd(p.need_tp3, p.need_tp6);
-        (
-            power,
-            _mm256_movemask_pd(_mm256_andnot_pd(fast, needs_power)),
-        )
-    }
-
-    /// The diffusivity D from the power, and the ratio's atan argument `0.75 pi (10 D - 1.86)`.
-    #[inline(always)]
-    unsafe fn atan_argument(p: &Prepared, power: __m256d) -> __m256d {
-        let zero = _mm256_setzero_pd();
-        let one = splat(1.0);
-        let tp3 = _mm256_and_pd(p.need_tp3, power);
-        let tp4 = _mm256_sub_pd(one, p.ipp);
-        let tp6 = _mm256_blendv_pd(_mm256_max_pd(power, zero), p.ipp, p.theta_p_zero);
-        let a = _mm256_mul_pd(_mm256_mul_pd(p.tp1, tp3), tp4);
-        let gap = _mm256_sub_pd(p.tp5, tp6);
-        let den = _mm256_sub_pd(_mm256_add_pd(_mm256_add_pd(splat(1e-6), a), p.tp5), tp6);
-        let tp8 = _mm256_max_pd(
-            _mm256_mul_pd(_mm256_div_pd(_mm256_mul_pd(a, gap), den), splat(1e7)),
-            zero,
-        );
-        let d = _mm256_max_pd(
-            _mm256_add_pd(_mm256_div_pd(tp8, splat(1e7)), _mm256_mul_pd(p.tp7, tp6)),
-            zero,
-        );
-        let d = _mm256_and_pd(p.valid, d);
-        let pi = std::f64::consts::PI;
-        _mm256_mul_pd(
-            splat(0.75 * pi),
-            _mm256_sub_pd(_mm256_mul_pd(splat(10.0), d), splat(1.86)),
-        )
-    }
-
-    /// `0.5 (8 + 18 atan / pi)`.
-    #[inline(always)]
-    unsafe fn ratio_of_atan(at: __m256d) -> __m256d {
-        let pi = splat(std::f64::consts::PI);
-        let scaled = _mm256_div_pd(_mm256_mul_pd(splat(18.0), at), pi);
-        _mm256_mul_pd(splat(0.5), _mm256_add_pd(splat(8.0), scaled))
-    }
+    out
 }
 
 /// Soil porosity as DSSAT SOILDYN sets it: `1 - BD / 2.65`, or SAT when that is below DUL.
@@ -544,22 +320,36 @@ mod tests {
                 v.push(x);
             }
         }
-        for len in [sw.len(), 11, 3, 1, 0] {
-            let mut out = vec![f64::NAN; len];
-            no_n2o_ratios(&sw, &dul, &ip, &ipp, &mut out);
-            for l in 0..len {
-                let want = no_n2o_ratio(relative_diffusivity_with(sw[l], dul[l], ip[l], ipp[l]));
-                assert_eq!(
-                    out[l].to_bits(),
-                    want.to_bits(),
-                    "sw {} dul {} inter_por {}: {} vs {want}",
-                    sw[l],
-                    dul[l],
-                    ip[l],
-                    out[l]
+        // In profiles of up to MAX_LAYERS layers, 0 to 20 of them used.
+        let mut checked = 0;
+        for start in (0..sw.len()).step_by(7) {
+            for n in [MAX_LAYERS, 11, 3, 1, 0] {
+                let take = |v: &[f64], pad: f64| {
+                    std::array::from_fn(|i| v.get(start + i).copied().unwrap_or(pad))
+                };
+                let (s, d, i, p) = (
+                    take(&sw, 0.2),
+                    take(&dul, 0.3),
+                    take(&ip, 0.2),
+                    take(&ipp, 0.1),
                 );
+                let out = no_n2o_ratios(n, &s, &d, &i, &p);
+                for l in 0..n {
+                    let want = no_n2o_ratio(relative_diffusivity_with(s[l], d[l], i[l], p[l]));
+                    assert_eq!(
+                        out[l].to_bits(),
+                        want.to_bits(),
+                        "sw {} dul {} inter_por {}: {} vs {want}",
+                        s[l],
+                        d[l],
+                        i[l],
+                        out[l]
+                    );
+                    checked += 1;
+                }
             }
         }
+        assert!(checked > 2000, "{checked}");
     }
 
     #[test]

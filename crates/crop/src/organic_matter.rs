@@ -15,6 +15,9 @@ use crate::simulation::MAX_LAYERS;
 use crate::soil_constants::SoilConstants;
 use crate::soil_layers::SoilLayers;
 
+#[cfg(target_arch = "x86_64")]
+mod avx2;
+
 /// Potential daily decay rates of the FOM fractions (carbohydrate, cellulose, lignin), 1/d
 /// (SoilOrg: RDCHO, RDCEL, RDLIG).
 const FOM_DECAY_RATE: [f64; 3] = [0.2, 0.05, 0.0095];
@@ -42,8 +45,10 @@ pub const MAIZE_ROOT_N_PCT: f64 = 0.9;
 /// Organic pools per layer, kg/ha (fixed arrays).
 #[derive(Debug, Clone, PartialEq)]
 pub struct OrganicMatter {
-    /// FOM dry matter per fraction: [carbohydrate, cellulose, lignin], kg DM/ha.
-    pub fom_kg_ha: [[f64; 3]; MAX_LAYERS],
+    /// FOM dry matter per fraction and layer: `fom_kg_ha[i][l]`, fraction i = carbohydrate,
+    /// cellulose, lignin, kg DM/ha (fraction-major, so a fraction of consecutive layers is
+    /// one vector load).
+    pub fom_kg_ha: [[f64; MAX_LAYERS]; 3],
     /// N in FOM, kg N/ha.
     pub fom_n_kg_ha: [f64; MAX_LAYERS],
     /// Humus carbon, kg C/ha.
@@ -52,6 +57,23 @@ pub struct OrganicMatter {
     pub humus_n_kg_ha: [f64; MAX_LAYERS],
     /// Soil mineralisation factor SLNF (DSSAT DMOD), 0-1.
     pub mineralization_factor: f64,
+}
+
+/// [`DecayFactors`] of every layer.
+struct LayerFactors {
+    water: [f64; MAX_LAYERS],
+    temperature: [f64; MAX_LAYERS],
+    ph: [f64; MAX_LAYERS],
+}
+
+impl LayerFactors {
+    fn of(&self, l: usize) -> DecayFactors {
+        DecayFactors {
+            water: self.water[l],
+            temperature: self.temperature[l],
+            ph: self.ph[l],
+        }
+    }
 }
 
 /// Environmental factors of one layer for decomposition (SoilOrg WFSOM, TFSOM, PHMIN).
@@ -80,7 +102,7 @@ impl OrganicMatter {
     ) -> OrganicMatter {
         let mineralization_factor = layers.mineralization_factor;
         let mut om = OrganicMatter {
-            fom_kg_ha: [[0.0; 3]; MAX_LAYERS],
+            fom_kg_ha: [[0.0; MAX_LAYERS]; 3],
             fom_n_kg_ha: [0.0; MAX_LAYERS],
             humus_c_kg_ha: [0.0; MAX_LAYERS],
             humus_n_kg_ha: [0.0; MAX_LAYERS],
@@ -140,15 +162,24 @@ impl OrganicMatter {
         n_kg_ha: f64,
         fractions: [f64; 3],
     ) {
-        for (pool, frac) in self.fom_kg_ha[l].iter_mut().zip(fractions) {
-            *pool += dry_matter_kg_ha.max(0.0) * frac;
+        for (pool, frac) in self.fom_kg_ha.iter_mut().zip(fractions) {
+            pool[l] += dry_matter_kg_ha.max(0.0) * frac;
         }
         self.fom_n_kg_ha[l] += n_kg_ha.max(0.0);
     }
 
     /// FOM dry matter of layer `l`, kg/ha.
     pub fn fom_total_kg_ha(&self, l: usize) -> f64 {
-        self.fom_kg_ha[l].iter().sum()
+        self.pools(l).iter().sum()
+    }
+
+    /// FOM dry matter of layer `l` per fraction (carbohydrate, cellulose, lignin), kg/ha.
+    pub fn pools(&self, l: usize) -> [f64; 3] {
+        [
+            self.fom_kg_ha[0][l],
+            self.fom_kg_ha[1][l],
+            self.fom_kg_ha[2][l],
+        ]
     }
 
     /// Organic N (FOM + humus) in the first `n` layers, kg N/ha.
@@ -184,13 +215,40 @@ impl OrganicMatter {
         net_n_kg_ha: &mut [f64; MAX_LAYERS],
     ) {
         *net_n_kg_ha = [0.0; MAX_LAYERS];
-        for l in 0..layers.n.min(MAX_LAYERS) {
-            let f = DecayFactors {
-                water: decay_water_factor(layers, l, sw[l]),
-                temperature: decay_temperature_factor(st_c[l]),
-                ph: consts.decay_ph_factor[l],
-            };
-            net_n_kg_ha[l] = self.decompose_layer(l, f, mineral_n_kg_ha[l].max(0.0));
+        let n = layers.n.min(MAX_LAYERS);
+        let mut f = LayerFactors {
+            water: [0.0; MAX_LAYERS],
+            temperature: [0.0; MAX_LAYERS],
+            ph: consts.decay_ph_factor,
+        };
+        let mut mineral = [0.0; MAX_LAYERS];
+        for l in 0..n {
+            f.water[l] = decay_water_factor(layers, l, sw[l]);
+            f.temperature[l] = decay_temperature_factor(st_c[l]);
+            mineral[l] = mineral_n_kg_ha[l].max(0.0);
+        }
+        self.decompose_layers(n, &f, &mineral, net_n_kg_ha);
+    }
+
+    /// [`OrganicMatter::decompose_layer`] for layers `0..n`; with AVX2 four layers at a time
+    /// (the same bits; see `organic_matter::avx2`).
+    fn decompose_layers(
+        &mut self,
+        n: usize,
+        f: &LayerFactors,
+        mineral: &[f64; MAX_LAYERS],
+        net: &mut [f64; MAX_LAYERS],
+    ) {
+        #[cfg(target_arch = "x86_64")]
+        {
+            if std::is_x86_feature_detected!("avx2") {
+                // SAFETY: the CPU supports AVX2 (checked just above).
+                unsafe { avx2::decompose(self, n, f, mineral, net) };
+                return;
+            }
+        }
+        for l in 0..n {
+            net[l] = self.decompose_layer(l, f.of(l), mineral[l]);
         }
     }
 
@@ -222,7 +280,7 @@ impl OrganicMatter {
             } else {
                 f.temperature * f.water * cn_factor
             };
-            let pools = self.fom_kg_ha[l];
+            let pools = self.pools(l);
             fom_frac = decay * (0..3).map(|i| pools[i] * FOM_DECAY_RATE[i]).sum::<f64>() / fom;
             // Immobilization when the residue holds less than 2 % N, limited to mineral N.
             immobilized = (fom_frac * fom * (FOM_N_REQUIRED - fon / fom)).max(0.0);
@@ -246,8 +304,8 @@ impl OrganicMatter {
             -humus_frac * self.humus_c_kg_ha[l] + FOM_TO_HUMUS * FOM_C_FRACTION * fom_lost;
         let d_humus_n = -humus_frac * self.humus_n_kg_ha[l] + FOM_TO_HUMUS * fom_frac * fon;
 
-        for (pool, lost) in self.fom_kg_ha[l].iter_mut().zip(fom_decomposed) {
-            *pool = (*pool - lost).max(0.0);
+        for (pool, lost) in self.fom_kg_ha.iter_mut().zip(fom_decomposed) {
+            pool[l] = (pool[l] - lost).max(0.0);
         }
         self.fom_n_kg_ha[l] += d_fon;
         self.humus_c_kg_ha[l] += d_humus_c;
@@ -280,5 +338,78 @@ pub fn decay_temperature_factor(st_c: f64) -> f64 {
         0.0
     } else {
         ((st_c - 5.0) / 30.0).clamp(0.0, 1.0)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Layer states covering the branches of `decompose_layer`: no FOM, too little to decay,
+    /// C:N below and above the critical 25 (the exp), immobilization above the mineral N.
+    fn states(seed: u64) -> (OrganicMatter, LayerFactors, [f64; MAX_LAYERS]) {
+        let mut x = seed;
+        let mut next = || {
+            x = x
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (x >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mut om = OrganicMatter {
+            fom_kg_ha: [[0.0; MAX_LAYERS]; 3],
+            fom_n_kg_ha: [0.0; MAX_LAYERS],
+            humus_c_kg_ha: [0.0; MAX_LAYERS],
+            humus_n_kg_ha: [0.0; MAX_LAYERS],
+            mineralization_factor: 0.7,
+        };
+        let mut f = LayerFactors {
+            water: [0.0; MAX_LAYERS],
+            temperature: [0.0; MAX_LAYERS],
+            ph: [0.0; MAX_LAYERS],
+        };
+        let mut mineral = [0.0; MAX_LAYERS];
+        for l in 0..MAX_LAYERS {
+            let scale = [0.0, 1e-4, 3.0, 40.0, 800.0][(next() * 5.0) as usize];
+            for pool in om.fom_kg_ha.iter_mut() {
+                pool[l] = scale * next();
+            }
+            om.fom_n_kg_ha[l] = om.pools(l).iter().sum::<f64>() * 0.03 * next();
+            om.humus_c_kg_ha[l] = 5e4 * next();
+            om.humus_n_kg_ha[l] = 5e3 * next();
+            f.water[l] = (1.2 * next() - 0.1).clamp(0.0, 1.0);
+            f.temperature[l] = next();
+            f.ph[l] = next();
+            mineral[l] = [0.0, 1e-7, 0.3, 30.0][(next() * 4.0) as usize] * next();
+        }
+        (om, f, mineral)
+    }
+
+    #[test]
+    fn batched_decomposition_is_the_per_layer_one_bit_for_bit() {
+        for seed in 0..300 {
+            let (om, f, mineral) = states(seed);
+            for n in [MAX_LAYERS, 11, 6, 1] {
+                let (mut batched, mut scalar) = (om.clone(), om.clone());
+                let mut net = [f64::NAN; MAX_LAYERS];
+                batched.decompose_layers(n, &f, &mineral, &mut net);
+                for l in 0..MAX_LAYERS {
+                    if l < n {
+                        let want = scalar.decompose_layer(l, f.of(l), mineral[l]);
+                        assert_eq!(net[l].to_bits(), want.to_bits(), "seed {seed} layer {l}");
+                    } else {
+                        assert!(net[l].is_nan(), "layer {l} >= {n} written");
+                    }
+                }
+                let bits = |o: &OrganicMatter| {
+                    let mut v: Vec<u64> =
+                        o.fom_kg_ha.iter().flatten().map(|x| x.to_bits()).collect();
+                    for a in [&o.fom_n_kg_ha, &o.humus_c_kg_ha, &o.humus_n_kg_ha] {
+                        v.extend(a.iter().map(|x| x.to_bits()));
+                    }
+                    v
+                };
+                assert_eq!(bits(&batched), bits(&scalar), "seed {seed}, n {n}");
+            }
+        }
     }
 }

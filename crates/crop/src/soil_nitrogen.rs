@@ -492,14 +492,7 @@ impl SoilNitrogen {
         let n = layers.n.min(self.n_layers).min(MAX_LAYERS);
         // The NO:N2O ratio of every layer at once (one call, so the layers' long division
         // chains overlap; see `nitrification::no_n2o_ratios`); kept where N is nitrified.
-        let mut ratios = [0.0; MAX_LAYERS];
-        no_n2o_ratios(
-            &sw[..n],
-            &layers.dul[..n],
-            &consts.inter_por[..n],
-            &consts.inter_por_pow[..n],
-            &mut ratios[..n],
-        );
+        let ratios = no_n2o_ratios(n, sw, &layers.dul, &consts.inter_por, &consts.inter_por_pow);
         for l in 0..n {
             let nh4 = self.nh4_kg_ha[l].max(0.0);
             if nh4 == 0.0 {

@@ -150,7 +150,7 @@ impl SoilTemperature {
             half_amp_c: day.amp_c / 2.0,
             dt_c: dt,
         };
-        layer_temperatures(&consts.st_neg_mid_mm[..n], &wave, &mut self.st_c[..n]);
+        layer_temperatures(n, &consts.st_neg_mid_mm, &wave, &mut self.st_c);
         self.surface_c = day.tav_c + (day.amp_c / 2.0 * cos_alx + dt);
     }
 
@@ -190,20 +190,25 @@ struct LayerWave {
     dt_c: f64,
 }
 
-/// Today's temperature of each layer whose centre lies `-neg_mid_mm[l]` deep (STEMP SOILT):
+/// Today's temperature of each layer `l < n` whose centre lies `-neg_mid_mm[l]` deep (STEMP SOILT):
 /// `TAV + (AMP/2 cos(ALX + ZD) + DT) exp(ZD)` with `ZD = -depth / DD`, kept to 0.001 °C. On
 /// x86-64 CPUs with AVX2 four layers at a time (same bits; see `fast_math::avx2`).
-fn layer_temperatures(neg_mid_mm: &[f64], wave: &LayerWave, out: &mut [f64]) {
+fn layer_temperatures(
+    n: usize,
+    neg_mid_mm: &[f64; MAX_LAYERS],
+    wave: &LayerWave,
+    out: &mut [f64; MAX_LAYERS],
+) {
     #[cfg(target_arch = "x86_64")]
     {
         if std::is_x86_feature_detected!("avx2") {
             // SAFETY: the CPU supports AVX2 (checked just above).
-            unsafe { avx2::layer_temperatures(neg_mid_mm, wave, out) };
+            unsafe { avx2::layer_temperatures(n, neg_mid_mm, wave, out) };
             return;
         }
     }
-    for (st, &mid) in out.iter_mut().zip(neg_mid_mm) {
-        *st = layer_temperature_scalar(mid, wave);
+    for l in 0..n.min(MAX_LAYERS) {
+        out[l] = layer_temperature_scalar(neg_mid_mm[l], wave);
     }
 }
 
@@ -332,12 +337,13 @@ fn round_half_away(x: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::{layer_temperature_scalar, layer_temperatures, round_half_away, LayerWave};
+    use crate::simulation::MAX_LAYERS;
 
     #[test]
     fn batched_layer_temperatures_are_the_per_layer_ones_bit_for_bit() {
-        // Centres of 20 layers down to 2 m, and one too deep for the fast exp.
-        let mut neg_mid_mm: Vec<f64> = (0..20).map(|l| -25.0 - 97.5 * f64::from(l)).collect();
-        neg_mid_mm.push(-1e9);
+        // Centres of 20 layers down to 2 m, one of them too deep for the fast exp.
+        let mut neg_mid_mm: [f64; MAX_LAYERS] = std::array::from_fn(|l| -25.0 - 97.5 * l as f64);
+        neg_mid_mm[13] = -1e9;
         let mut checked = 0;
         for dd_mm in [150.0, 487.3, 1000.0, 2345.6] {
             for k in 0..40 {
@@ -348,10 +354,14 @@ mod tests {
                     half_amp_c: 14.2 - 0.2 * f64::from(k),
                     dt_c: -6.0 + 0.3 * f64::from(k),
                 };
-                for len in [neg_mid_mm.len(), 11, 3] {
-                    let mut out = vec![f64::NAN; len];
-                    layer_temperatures(&neg_mid_mm[..len], &wave, &mut out);
+                for n in [MAX_LAYERS, 14, 11, 3] {
+                    let mut out = [f64::NAN; MAX_LAYERS];
+                    layer_temperatures(n, &neg_mid_mm, &wave, &mut out);
                     for (l, st) in out.iter().enumerate() {
+                        if l >= n {
+                            assert!(st.is_nan(), "layer {l} >= {n} written");
+                            continue;
+                        }
                         let want = layer_temperature_scalar(neg_mid_mm[l], &wave);
                         assert_eq!(st.to_bits(), want.to_bits(), "layer {l}: {st} vs {want}");
                         checked += 1;

@@ -5,21 +5,29 @@
 
 use super::{layer_temperature_scalar, LayerWave};
 use crate::fast_math::avx2::{cos, exp, splat};
+use crate::simulation::MAX_LAYERS;
 use std::arch::x86_64::*;
 
 /// # Safety
 /// Needs AVX2.
 #[target_feature(enable = "avx2")]
-pub(super) unsafe fn layer_temperatures(neg_mid_mm: &[f64], wave: &LayerWave, out: &mut [f64]) {
-    let n = out.len();
+pub(super) unsafe fn layer_temperatures(
+    n: usize,
+    neg_mid_mm: &[f64; MAX_LAYERS],
+    wave: &LayerWave,
+    out: &mut [f64; MAX_LAYERS],
+) {
+    const { assert!(MAX_LAYERS.is_multiple_of(4)) };
+    let n = n.min(MAX_LAYERS);
     for first in (0..n).step_by(4) {
+        // Whole groups from the fixed array; only layers below `n` are written.
+        let mid = _mm256_loadu_pd(neg_mid_mm[first..first + 4].as_ptr());
+        let (st, slow) = group(mid, wave);
         let lanes = (n - first).min(4);
-        // (Element by element: a `copy_from_slice` of a variable length is a memcpy call.)
-        let mut mid = [-100.0; 4];
-        for (i, m) in mid.iter_mut().enumerate().take(lanes) {
-            *m = neg_mid_mm[first + i];
+        if lanes == 4 && slow == 0 {
+            _mm256_storeu_pd(out[first..first + 4].as_mut_ptr(), st);
+            continue;
         }
-        let (st, slow) = group(_mm256_loadu_pd(mid.as_ptr()), wave);
         let mut v = [0.0; 4];
         _mm256_storeu_pd(v.as_mut_ptr(), st);
         for i in 0..lanes {
