@@ -468,6 +468,11 @@ impl Simulation {
         }
         self.totals.fert_kg_ha += fert_today;
 
+        // The NO:N2O ratios of nitrification depend only on the start-of-day water: started
+        // first, their long division chain overlaps with the water flows below.
+        let no_n2o_ratios = self
+            .nitrogen
+            .no_n2o_ratios(layers, &setup.consts, &self.water.sw);
         // Water first: infiltration, runoff and drainage (the start-of-day water stays in
         // `sw_start` until the ET of the day).
         let fluxes = self.water.infiltrate_and_drain(
@@ -484,7 +489,7 @@ impl Simulation {
             layers,
             &setup.consts,
             &self.water.sw_start,
-            &self.water.sw,
+            &no_n2o_ratios,
             &self.temperature.st_c,
             &fluxes,
             &self.upflow_yesterday_mm,

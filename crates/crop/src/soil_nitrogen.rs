@@ -274,27 +274,49 @@ impl SoilNitrogen {
         fluxes: &WaterFluxes,
         flux_up_mm: &[f64; MAX_LAYERS],
     ) -> NitrogenDay {
+        // DSSAT computes all soil N rates with the start-of-day water content.
+        let _ = sw_after;
         let consts = SoilConstants::new(layers);
+        let ratios = self.no_n2o_ratios(layers, &consts, sw_before);
         self.daily_with(
-            layers, &consts, sw_before, sw_after, st_c, fluxes, flux_up_mm,
+            layers, &consts, sw_before, &ratios, st_c, fluxes, flux_up_mm,
+        )
+    }
+
+    /// The NO:N2O ratio of nitrification of each layer at start-of-day water `sw_before`
+    /// (DayCent; [`no_n2o_ratios`]), as [`SoilNitrogen::daily_with`] needs it.
+    pub fn no_n2o_ratios(
+        &self,
+        layers: &SoilLayers,
+        consts: &SoilConstants,
+        sw_before: &[f64; MAX_LAYERS],
+    ) -> [f64; MAX_LAYERS] {
+        let n = layers.n.min(self.n_layers).min(MAX_LAYERS);
+        no_n2o_ratios(
+            n,
+            sw_before,
+            &layers.dul,
+            &consts.inter_por,
+            &consts.inter_por_pow,
         )
     }
 
     /// [`SoilNitrogen::daily`] with the layers' precomputed constants (`consts` must be
-    /// `SoilConstants::new(layers)`).
+    /// `SoilConstants::new(layers)`) and the day's NO:N2O ratios
+    /// ([`SoilNitrogen::no_n2o_ratios`] of `sw_before`). The ratios are a long chain of
+    /// divisions that depends only on the start-of-day water: the engine computes them first
+    /// thing in the day, so that the CPU overlaps them with the water flows.
     #[allow(clippy::too_many_arguments)]
     pub fn daily_with(
         &mut self,
         layers: &SoilLayers,
         consts: &SoilConstants,
         sw_before: &[f64; MAX_LAYERS],
-        sw_after: &[f64; MAX_LAYERS],
+        ratios: &[f64; MAX_LAYERS],
         st_c: &[f64; MAX_LAYERS],
         fluxes: &WaterFluxes,
         flux_up_mm: &[f64; MAX_LAYERS],
     ) -> NitrogenDay {
-        // DSSAT computes all soil N rates with the start-of-day water content.
-        let _ = sw_after;
         let n = layers.n.min(self.n_layers).min(MAX_LAYERS);
         let sw = sw_before;
         let mut day = NitrogenDay::default();
@@ -318,6 +340,7 @@ impl SoilNitrogen {
             consts,
             sw,
             st_c,
+            ratios,
             rain_pulse,
             &mut no_n2o_ratios,
             &mut d,
@@ -484,15 +507,14 @@ impl SoilNitrogen {
         consts: &SoilConstants,
         sw: &[f64; MAX_LAYERS],
         st_c: &[f64; MAX_LAYERS],
+        ratios: &[f64; MAX_LAYERS],
         rain_pulse: f64,
         no_n2o_ratio_out: &mut [f64; MAX_LAYERS],
         d: &mut Deltas,
         day: &mut NitrogenDay,
     ) {
         let n = layers.n.min(self.n_layers).min(MAX_LAYERS);
-        // The NO:N2O ratio of every layer at once (one call, so the layers' long division
-        // chains overlap; see `nitrification::no_n2o_ratios`); kept where N is nitrified.
-        let ratios = no_n2o_ratios(n, sw, &layers.dul, &consts.inter_por, &consts.inter_por_pow);
+        // The day's NO:N2O ratios (computed up front), kept where N is nitrified.
         for l in 0..n {
             let nh4 = self.nh4_kg_ha[l].max(0.0);
             if nh4 == 0.0 {
