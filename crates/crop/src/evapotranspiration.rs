@@ -108,12 +108,12 @@ impl SoilWater {
         let drain_delta = self.drain_delta();
         self.drained_today = false;
         let n = layers.n.min(MAX_LAYERS);
-        let sw0 = self.sw_start;
+        // (`self.sw_start` is the start-of-day water throughout; read in place, not copied.)
         let lai = canopy.lai.max(0.0);
         let kep = canopy.kep();
         let params = RootParams::maize();
 
-        let albedo = surface.wet_albedo(sw0[0], layers.dul[0]);
+        let albedo = surface.wet_albedo(self.sw_start[0], layers.dul[0]);
         let eo_mm = priestley_taylor_eo_mm(
             albedo,
             weather.srad_mj_m2,
@@ -122,7 +122,13 @@ impl SoilWater {
             lai,
         );
         let potential = if lai > 0.0 {
-            potential_uptake(layers, &sw0, rlv_cm_cm3, &mut self.saturated_days, &params)
+            potential_uptake(
+                layers,
+                &self.sw_start,
+                rlv_cm_cm3,
+                &mut self.saturated_days,
+                &params,
+            )
         } else {
             [0.0; MAX_LAYERS]
         };
@@ -150,20 +156,23 @@ impl SoilWater {
         let mut available = [0.0; MAX_LAYERS];
         for l in 0..n {
             let dl_mm = layers.thickness_cm[l] * 10.0;
-            available[l] =
-                (sw0[l] + drain_delta[l] + upflow_delta[l] - es_layer_mm[l] / dl_mm).max(0.0);
+            available[l] = (self.sw_start[l] + drain_delta[l] + upflow_delta[l]
+                - es_layer_mm[l] / dl_mm)
+                .max(0.0);
         }
-        let uptake_mm = extract_water(layers, &sw0, &available, &potential, ep_demand_mm);
+        let uptake_mm = extract_water(layers, &self.sw_start, &available, &potential, ep_demand_mm);
         let ep_mm: f64 = uptake_mm[..n].iter().sum();
 
-        // Integration (WATBAL INTEGR): start-of-day water + drainage + evaporation + uptake.
+        // Integration (WATBAL INTEGR): start-of-day water + drainage + evaporation + uptake;
+        // the result is also the next start of day (layers below `n` are equal in both).
         for l in 0..n {
             let dl_mm = layers.thickness_cm[l] * 10.0;
-            self.sw[l] = sw0[l] + drain_delta[l] + upflow_delta[l]
+            let sw = self.sw_start[l] + drain_delta[l] + upflow_delta[l]
                 - es_layer_mm[l] / dl_mm
                 - uptake_mm[l] / dl_mm;
+            self.sw[l] = sw;
+            self.sw_start[l] = sw;
         }
-        self.sw_start = self.sw;
 
         let flux_up_mm = upflow_mm;
         self.es_cum_mm += es_mm;
@@ -195,14 +204,14 @@ impl SoilWater {
         drain_delta: &[f64; MAX_LAYERS],
     ) -> ([f64; MAX_LAYERS], [f64; MAX_LAYERS], [f64; MAX_LAYERS]) {
         let n = layers.n.min(MAX_LAYERS);
-        let sw0 = self.sw_start;
         if !self.stages_initialized {
             self.initialize_stages(layers, surface);
         }
+        let sw0 = &self.sw_start;
         match self.evaporation_method {
             EvaporationMethod::SuleimanRitchie => {
                 let es = if eos_mm > 1e-6 {
-                    suleiman_ritchie_evaporation_with(layers, consts, &sw0, drain_delta, eos_mm)
+                    suleiman_ritchie_evaporation_with(layers, consts, sw0, drain_delta, eos_mm)
                 } else {
                     [0.0; MAX_LAYERS]
                 };
@@ -224,7 +233,7 @@ impl SoilWater {
                 for l in 0..n {
                     after_drain[l] = (sw0[l] + drain_delta[l]).max(0.0);
                 }
-                let (delta, flux_up) = unsaturated_flow(layers, &sw0, &after_drain);
+                let (delta, flux_up) = unsaturated_flow(layers, sw0, &after_drain);
                 let avail1 = (sw0[0] + drain_delta[0] + delta[0]).max(0.0);
                 let mut es = [0.0; MAX_LAYERS];
                 if eos_mm > 1e-6 {
