@@ -127,10 +127,21 @@ impl Roots {
                 let mut rlv = *rlv_l + df * rnlf / layers.thickness_cm[l] - 0.005 * *rlv_l;
                 rlv *= survival;
                 // DSSAT rounds RLV down to 0.001 and keeps it within 0..4 cm/cm3.
-                rlv = (rlv * 1000.0).trunc() / 1000.0;
+                rlv = trunc(rlv * 1000.0) / 1000.0;
                 *rlv_l = rlv.clamp(0.0, MAX_RLV_CM_CM3);
             }
         }
+    }
+}
+
+/// `f64::trunc` without the libm call (x86-64's baseline has no rounding instruction): the
+/// conversion to an integer truncates toward zero, exactly for |x| < 2^52 (larger values are
+/// integers already); the sign of a zero result follows `x`, as `trunc` keeps it.
+fn trunc(x: f64) -> f64 {
+    if x.abs() < 4_503_599_627_370_496.0 {
+        ((x as i64) as f64).copysign(x)
+    } else {
+        x
     }
 }
 
@@ -143,6 +154,28 @@ impl Default for Roots {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn inline_trunc_is_f64_trunc_bit_for_bit() {
+        let mut x = 1e-310_f64;
+        while x < 1e300 {
+            for v in [x, -x, x + 0.5, -(x + 0.5), x * 1000.0 + 0.999] {
+                assert_eq!(trunc(v).to_bits(), v.trunc().to_bits(), "{v}");
+            }
+            x *= 1.37;
+        }
+        for v in [
+            0.0,
+            -0.0,
+            4503599627370495.5,
+            -4503599627370495.5,
+            f64::INFINITY,
+            f64::MIN,
+        ] {
+            assert_eq!(trunc(v).to_bits(), v.trunc().to_bits(), "{v}");
+        }
+        assert!(trunc(f64::NAN).is_nan());
+    }
     use crate::inputs::soil_profile::{SoilLayerInput, SoilProfile};
 
     fn layers() -> SoilLayers {

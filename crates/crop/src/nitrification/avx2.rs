@@ -29,37 +29,17 @@ pub(super) unsafe fn no_n2o_ratios(
     inter_por_pow: &[f64; MAX_LAYERS],
 ) -> [f64; MAX_LAYERS] {
     const { assert!(MAX_LAYERS.is_multiple_of(4)) };
-    let groups = n.min(MAX_LAYERS).div_ceil(4);
-    // Stage by stage over all groups, so that the groups' chains overlap. Whole groups are
-    // read from the fixed arrays; lanes past `n` are computed and left unspecified.
-    let mut pre = [Prepared::default(); MAX_GROUPS];
-    for (g, p) in pre.iter_mut().enumerate().take(groups) {
-        *p = prepare(
-            load(sw, g),
-            load(dul, g),
-            load(inter_por, g),
-            load(inter_por_pow, g),
-        );
-    }
-    let mut ln_base = [_mm256_setzero_pd(); MAX_GROUPS];
-    for g in 0..groups {
-        ln_base[g] = ln(pre[g].base);
-    }
-    let mut power = [_mm256_setzero_pd(); MAX_GROUPS];
-    let mut slow = [0; MAX_GROUPS];
-    for g in 0..groups {
-        (power[g], slow[g]) = raise(&pre[g], ln_base[g]);
-    }
-    let mut arg = [_mm256_setzero_pd(); MAX_GROUPS];
-    for g in 0..groups {
-        arg[g] = atan_argument(&pre[g], power[g]);
-    }
-    let mut out = [0.0; MAX_LAYERS];
-    for g in 0..groups {
-        let ratio = ratio_of_atan(atan(arg[g]));
-        _mm256_storeu_pd(out[4 * g..4 * g + 4].as_mut_ptr(), ratio);
-    }
-    for (g, &slow) in slow.iter().enumerate().take(groups) {
+    let inputs = [sw, dul, inter_por, inter_por_pow];
+    // The number of groups as a constant, so that each stage is unrolled over them.
+    let (mut out, slow) = match n.min(MAX_LAYERS).div_ceil(4) {
+        0 => return [0.0; MAX_LAYERS],
+        1 => groups::<1>(inputs),
+        2 => groups::<2>(inputs),
+        3 => groups::<3>(inputs),
+        4 => groups::<4>(inputs),
+        _ => groups::<MAX_GROUPS>(inputs),
+    };
+    for (g, &slow) in slow.iter().enumerate() {
         if slow == 0 {
             continue;
         }
@@ -75,6 +55,45 @@ pub(super) unsafe fn no_n2o_ratios(
         }
     }
     out
+}
+
+/// Ratios of the first `G` groups of four layers (lanes past the profile unspecified) and
+/// each group's mask of lanes to recompute with the scalar code. Stage by stage over all
+/// groups, so that the groups' dependency chains overlap.
+#[inline(always)]
+unsafe fn groups<const G: usize>(
+    [sw, dul, inter_por, inter_por_pow]: [&[f64; MAX_LAYERS]; 4],
+) -> ([f64; MAX_LAYERS], [i32; MAX_GROUPS]) {
+    // (Loops, not `array::from_fn`: a closure would not inherit the AVX2 target feature.)
+    let mut pre = [Prepared::default(); G];
+    for (g, p) in pre.iter_mut().enumerate() {
+        *p = prepare(
+            load(sw, g),
+            load(dul, g),
+            load(inter_por, g),
+            load(inter_por_pow, g),
+        );
+    }
+    let mut ln_base = [_mm256_setzero_pd(); G];
+    for g in 0..G {
+        ln_base[g] = ln(pre[g].base);
+    }
+    let mut raised = [(_mm256_setzero_pd(), 0); G];
+    for g in 0..G {
+        raised[g] = raise(&pre[g], ln_base[g]);
+    }
+    let mut arg = [_mm256_setzero_pd(); G];
+    for g in 0..G {
+        arg[g] = atan_argument(&pre[g], raised[g].0);
+    }
+    let mut out = [0.0; MAX_LAYERS];
+    let mut slow = [0; MAX_GROUPS];
+    for g in 0..G {
+        let ratio = ratio_of_atan(atan(arg[g]));
+        _mm256_storeu_pd(out[4 * g..4 * g + 4].as_mut_ptr(), ratio);
+        slow[g] = raised[g].1;
+    }
+    (out, slow)
 }
 
 /// The terms of four layers before the power (`relative_diffusivity_with`'s names).
