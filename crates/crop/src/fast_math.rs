@@ -32,6 +32,46 @@
 #[cfg(target_arch = "x86_64")]
 pub(crate) mod avx2;
 
+use std::sync::atomic::{AtomicU8, Ordering};
+
+/// Whether the AVX2 layer kernels run: 0 not decided yet, 1 yes, 2 no.
+static AVX2_STATE: AtomicU8 = AtomicU8::new(0);
+
+/// Whether the per-layer processes use their AVX2 kernels (four layers at a time): on x86-64
+/// CPUs with AVX2, unless the environment variable `CROPCRL_SIMD` is `off` (read once) or
+/// [`set_simd_enabled`] said otherwise. Both paths give the same bits; only the speed differs.
+#[inline]
+pub fn avx2_enabled() -> bool {
+    match AVX2_STATE.load(Ordering::Relaxed) {
+        1 => true,
+        2 => false,
+        _ => {
+            let on = avx2_supported() && std::env::var("CROPCRL_SIMD").map_or(true, |v| v != "off");
+            AVX2_STATE.store(if on { 1 } else { 2 }, Ordering::Relaxed);
+            on
+        }
+    }
+}
+
+/// Turn the AVX2 kernels on (where the CPU has AVX2) or off, for the whole process: to time
+/// or compare the scalar path. Returns whether they are now on.
+pub fn set_simd_enabled(on: bool) -> bool {
+    let on = on && avx2_supported();
+    AVX2_STATE.store(if on { 1 } else { 2 }, Ordering::Relaxed);
+    on
+}
+
+fn avx2_supported() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        std::is_x86_feature_detected!("avx2")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
+}
+
 /// `2^(j/64)`, j = 0..64, correctly rounded (computed at 60 digits).
 const EXP2_TABLE: [u64; 64] = [
     0x3ff0000000000000,

@@ -168,8 +168,8 @@ pub fn no_n2o_ratios(
     let n = n.min(MAX_LAYERS);
     #[cfg(target_arch = "x86_64")]
     {
-        if std::is_x86_feature_detected!("avx2") {
-            // SAFETY: the CPU supports AVX2 (checked just above).
+        if crate::fast_math::avx2_enabled() {
+            // SAFETY: `avx2_enabled` implies the CPU supports AVX2.
             return unsafe { avx2::no_n2o_ratios(n, sw, dul, inter_por, inter_por_pow) };
         }
     }

@@ -201,8 +201,8 @@ fn layer_temperatures(
 ) {
     #[cfg(target_arch = "x86_64")]
     {
-        if std::is_x86_feature_detected!("avx2") {
-            // SAFETY: the CPU supports AVX2 (checked just above).
+        if crate::fast_math::avx2_enabled() {
+            // SAFETY: `avx2_enabled` implies the CPU supports AVX2.
             unsafe { avx2::layer_temperatures(n, neg_mid_mm, wave, out) };
             return;
         }
