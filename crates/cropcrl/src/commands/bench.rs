@@ -34,6 +34,10 @@ pub struct SeasonBenchArgs {
     /// Seasons to time (WGEN Ames years, seeds 0..N).
     #[arg(long, default_value_t = 200)]
     pub seasons: u32,
+    /// Time the scalar code instead of the AVX2 layer kernels (same results; also
+    /// `CROPCRL_SIMD=off`).
+    #[arg(long)]
+    pub scalar: bool,
 }
 
 pub fn run(cmd: BenchCommand) -> Result<()> {
@@ -52,6 +56,14 @@ pub fn run(cmd: BenchCommand) -> Result<()> {
         }
         BenchCommand::Season(args) => {
             bench::configure_cpu_threads(1);
+            if args.scalar {
+                cropcrl_crop::fast_math::set_simd_enabled(false);
+            }
+            let simd = if cropcrl_crop::fast_math::avx2_enabled() {
+                "avx2"
+            } else {
+                "scalar"
+            };
             let task = Task::ames_wgen();
             let seasons = args.seasons.max(1);
             let inputs = (0..seasons as u64)
@@ -68,6 +80,7 @@ pub fn run(cmd: BenchCommand) -> Result<()> {
                 std::hint::black_box(sim.result());
             }
             let secs = start.elapsed().as_secs_f64();
+            println!("layer_kernels {simd} -");
             println!("seasons_per_s {:.3} seasons/s", seasons as f64 / secs);
             println!("step_us {:.3} us", secs * 1e6 / days.max(1) as f64);
         }
