@@ -383,6 +383,11 @@ fn saturated_flow(
     drn_cm: &mut [f64; MAX_LAYERS],
 ) {
     let n = layers.n.min(MAX_LAYERS);
+    // Without a layer to drain (none at DUL + 0.003 or wetter, none above saturation) every
+    // flux below is 0 and the water unchanged: most dry days.
+    if (0..n).all(|l| sw[l] < layers.dul[l] + 0.003 && sw[l] <= layers.sat[l]) {
+        return;
+    }
     for l in 0..n {
         let dlayr = layers.thickness_cm[l];
         let drmx = if sw[l] >= layers.dul[l] + 0.003 {
