@@ -60,13 +60,13 @@ pub struct OrganicMatter {
 }
 
 /// [`DecayFactors`] of every layer.
-struct LayerFactors {
+struct LayerFactors<'a> {
     water: [f64; MAX_LAYERS],
     temperature: [f64; MAX_LAYERS],
-    ph: [f64; MAX_LAYERS],
+    ph: &'a [f64; MAX_LAYERS],
 }
 
-impl LayerFactors {
+impl LayerFactors<'_> {
     fn of(&self, l: usize) -> DecayFactors {
         DecayFactors {
             water: self.water[l],
@@ -219,7 +219,7 @@ impl OrganicMatter {
         let mut f = LayerFactors {
             water: [0.0; MAX_LAYERS],
             temperature: [0.0; MAX_LAYERS],
-            ph: consts.decay_ph_factor,
+            ph: &consts.decay_ph_factor,
         };
         let mut mineral = [0.0; MAX_LAYERS];
         for l in 0..n {
@@ -347,7 +347,7 @@ mod tests {
 
     /// Layer states covering the branches of `decompose_layer`: no FOM, too little to decay,
     /// C:N below and above the critical 25 (the exp), immobilization above the mineral N.
-    fn states(seed: u64) -> (OrganicMatter, LayerFactors, [f64; MAX_LAYERS]) {
+    fn states(seed: u64) -> (OrganicMatter, [[f64; MAX_LAYERS]; 3], [f64; MAX_LAYERS]) {
         let mut x = seed;
         let mut next = || {
             x = x
@@ -362,11 +362,8 @@ mod tests {
             humus_n_kg_ha: [0.0; MAX_LAYERS],
             mineralization_factor: 0.7,
         };
-        let mut f = LayerFactors {
-            water: [0.0; MAX_LAYERS],
-            temperature: [0.0; MAX_LAYERS],
-            ph: [0.0; MAX_LAYERS],
-        };
+        // Water, temperature and pH factors per layer.
+        let mut f = [[0.0; MAX_LAYERS]; 3];
         let mut mineral = [0.0; MAX_LAYERS];
         for l in 0..MAX_LAYERS {
             let scale = [0.0, 1e-4, 3.0, 40.0, 800.0][(next() * 5.0) as usize];
@@ -376,9 +373,9 @@ mod tests {
             om.fom_n_kg_ha[l] = om.pools(l).iter().sum::<f64>() * 0.03 * next();
             om.humus_c_kg_ha[l] = 5e4 * next();
             om.humus_n_kg_ha[l] = 5e3 * next();
-            f.water[l] = (1.2 * next() - 0.1).clamp(0.0, 1.0);
-            f.temperature[l] = next();
-            f.ph[l] = next();
+            f[0][l] = (1.2 * next() - 0.1).clamp(0.0, 1.0);
+            f[1][l] = next();
+            f[2][l] = next();
             mineral[l] = [0.0, 1e-7, 0.3, 30.0][(next() * 4.0) as usize] * next();
         }
         (om, f, mineral)
@@ -387,7 +384,12 @@ mod tests {
     #[test]
     fn batched_decomposition_is_the_per_layer_one_bit_for_bit() {
         for seed in 0..300 {
-            let (om, f, mineral) = states(seed);
+            let (om, [water, temperature, ph], mineral) = states(seed);
+            let f = LayerFactors {
+                water,
+                temperature,
+                ph: &ph,
+            };
             for n in [MAX_LAYERS, 11, 6, 1] {
                 let (mut batched, mut scalar) = (om.clone(), om.clone());
                 let mut net = [f64::NAN; MAX_LAYERS];

@@ -116,10 +116,10 @@ impl Roots {
         let total: f64 = rldf[..=last].iter().sum();
         if total >= rl_new * 0.00001 {
             let rnlf = rl_new / total;
-            for (l, (rlv_l, df)) in self
+            for (l, (rlv_l, &df)) in self
                 .rlv_cm_cm3
                 .iter_mut()
-                .zip(rldf)
+                .zip(&rldf)
                 .enumerate()
                 .take(last + 1)
             {

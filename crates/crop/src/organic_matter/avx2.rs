@@ -56,7 +56,7 @@ pub(super) unsafe fn decompose(
             load(&om.humus_n_kg_ha, first),
             load(&f.water, first),
             load(&f.temperature, first),
-            load(&f.ph, first),
+            load(f.ph, first),
             load(mineral, first),
             splat(om.mineralization_factor),
         );
