@@ -558,6 +558,13 @@ impl SoilNitrogen {
         day: &mut NitrogenDay,
     ) {
         for l in 0..layers.n.min(self.n_layers).min(MAX_LAYERS) {
+            let wet = sw[l] > layers.dul[l];
+            if !wet {
+                // Not wet: no denitrification, and the wet-day count restarts (the first
+                // test of `denitrification_kg_ha`, made here before building its inputs).
+                self.wet_days[l] = 0;
+                continue;
+            }
             let layer = DenitLayer {
                 no3_kg_ha: self.no3_kg_ha[l],
                 kg_ha_per_ppm: layers.kg_ha_per_ppm(l),
