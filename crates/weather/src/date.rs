@@ -61,15 +61,24 @@ impl Date {
 
     /// Month (1-12) and day of month.
     pub fn month_day(self) -> (u8, u8) {
-        let mut left = self.doy;
-        for m in 1..=12u8 {
-            let n = days_in_month(self.year, m);
-            if left <= n {
-                return (m, left as u8);
+        // Days before the end of each month, common and leap years (one leap-year test per
+        // call instead of one per month: the weather generator asks every simulated day).
+        const fn month_ends(leap: bool) -> [u16; 12] {
+            let mut ends = [0; 12];
+            let mut sum = 0;
+            let mut m = 0;
+            while m < 12 {
+                sum += MONTH_DAYS[m] + if leap && m == 1 { 1 } else { 0 };
+                ends[m] = sum;
+                m += 1;
             }
-            left -= n;
+            ends
         }
-        unreachable!("doy is validated at construction")
+        const ENDS: [[u16; 12]; 2] = [month_ends(false), month_ends(true)];
+        let ends = &ENDS[usize::from(is_leap(self.year))];
+        let m = ends.iter().position(|&end| self.doy <= end).unwrap_or(11);
+        let before = if m == 0 { 0 } else { ends[m - 1] };
+        (m as u8 + 1, (self.doy - before) as u8)
     }
 
     /// Month 1-12.
@@ -144,6 +153,23 @@ impl fmt::Display for Date {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn month_day_walks_the_months_of_common_and_leap_years() {
+        for year in [1999, 2000, 2024, 1900] {
+            let mut date = Date::new(year, 1).unwrap();
+            let (mut month, mut day) = (1u8, 1u8);
+            for _ in 0..days_in_year(year) {
+                assert_eq!(date.month_day(), (month, day), "{year} doy {}", date.doy);
+                if u16::from(day) == days_in_month(year, month) {
+                    (month, day) = (month + 1, 1);
+                } else {
+                    day += 1;
+                }
+                date = date.succ();
+            }
+        }
+    }
 
     #[test]
     fn calendar_round_trips() {
