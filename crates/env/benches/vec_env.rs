@@ -1,11 +1,12 @@
 //! Env-steps per second of the vectorized env, N = 1, 64, 1024 (criterion reports the
 //! throughput in elements/s = env-steps/s). Default observation (Table 1), Discrete(21),
-//! WGEN Ames years, auto-reset included.
+//! auto-reset included, for two tasks: one fixed year (`vec_env_native_fixed`, like the
+//! paper's single-year tasks) and a fresh WGEN Ames year per episode (`vec_env_native_wgen`,
+//! the default task; each auto-reset also generates a year of weather).
 //!
 //! `cargo bench -p cropcrl-env --bench vec_env` (native simulator);
 //! `CROPCRL_BENCH_BACKEND=toy cargo bench ...` for the env machinery alone;
-//! `CROPCRL_BENCH_TASK=fixed` for one fixed (generated) year instead of a fresh WGEN year per
-//! episode (which costs a year of weather generation at every auto-reset).
+//! `CROPCRL_BENCH_TASK=fixed` or `=wgen` for one of the two tasks only.
 //! Threads: rayon's default (all cores), or `RAYON_NUM_THREADS=2`.
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
@@ -13,8 +14,11 @@ use cropcrl_env::toy::ToyBackend;
 use cropcrl_env::{Action, Backend, CropEnv, EnvConfig, NativeBackend, Task, VecEnv};
 use std::sync::Arc;
 
-fn task() -> (Task, &'static str) {
-    if std::env::var("CROPCRL_BENCH_TASK").as_deref() == Ok("fixed") {
+/// The benchmarked tasks (both unless `CROPCRL_BENCH_TASK` names one).
+fn tasks() -> Vec<(Task, &'static str)> {
+    let only = std::env::var("CROPCRL_BENCH_TASK").ok();
+    let mut tasks = Vec::new();
+    if only.as_deref() != Some("wgen") {
         let year = cropcrl_weather::wgen::generate(
             &cropcrl_weather::wgen::WgenParams::ames(),
             &cropcrl_weather::Site::ames(),
@@ -23,15 +27,21 @@ fn task() -> (Task, &'static str) {
             1,
         );
         let t = Task::years("fixed", vec![year], None, Default::default()).expect("task");
-        (t, "fixed")
-    } else {
-        (Task::ames_wgen(), "wgen")
+        tasks.push((t, "fixed"));
     }
+    if only.as_deref() != Some("fixed") {
+        tasks.push((Task::ames_wgen(), "wgen"));
+    }
+    tasks
 }
 
 fn bench_backend<B: Backend + 'static>(c: &mut Criterion, backend: B) {
-    let (task, kind) = task();
-    let task = Arc::new(task);
+    for (task, kind) in tasks() {
+        bench_task(c, backend.clone(), Arc::new(task), kind);
+    }
+}
+
+fn bench_task<B: Backend + 'static>(c: &mut Criterion, backend: B, task: Arc<Task>, kind: &str) {
     let env = CropEnv::new(task, backend.clone(), &EnvConfig::default()).expect("env");
     let mut group = c.benchmark_group(format!("vec_env_{}_{kind}", backend.name()));
     for n in [1usize, 64, 1024] {
