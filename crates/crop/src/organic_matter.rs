@@ -59,20 +59,18 @@ pub struct OrganicMatter {
     pub mineralization_factor: f64,
 }
 
-/// [`DecayFactors`] of every layer.
-struct LayerFactors<'a> {
-    water: [f64; MAX_LAYERS],
-    temperature: [f64; MAX_LAYERS],
-    ph: &'a [f64; MAX_LAYERS],
-}
-
-impl LayerFactors<'_> {
-    fn of(&self, l: usize) -> DecayFactors {
-        DecayFactors {
-            water: self.water[l],
-            temperature: self.temperature[l],
-            ph: self.ph[l],
-        }
+/// The decay factors of layer `l` (WFSOM, TFSOM, PHMIN).
+fn layer_factors(
+    layers: &SoilLayers,
+    consts: &SoilConstants,
+    sw: &[f64; MAX_LAYERS],
+    st_c: &[f64; MAX_LAYERS],
+    l: usize,
+) -> DecayFactors {
+    DecayFactors {
+        water: decay_water_factor(layers, l, sw[l]),
+        temperature: decay_temperature_factor(st_c[l]),
+        ph: consts.decay_ph_factor[l],
     }
 }
 
@@ -216,39 +214,23 @@ impl OrganicMatter {
     ) {
         *net_n_kg_ha = [0.0; MAX_LAYERS];
         let n = layers.n.min(MAX_LAYERS);
-        let mut f = LayerFactors {
-            water: [0.0; MAX_LAYERS],
-            temperature: [0.0; MAX_LAYERS],
-            ph: &consts.decay_ph_factor,
-        };
-        let mut mineral = [0.0; MAX_LAYERS];
-        for l in 0..n {
-            f.water[l] = decay_water_factor(layers, l, sw[l]);
-            f.temperature[l] = decay_temperature_factor(st_c[l]);
-            mineral[l] = mineral_n_kg_ha[l].max(0.0);
-        }
-        self.decompose_layers(n, &f, &mineral, net_n_kg_ha);
-    }
-
-    /// [`OrganicMatter::decompose_layer`] for layers `0..n`; with AVX2 four layers at a time
-    /// (the same bits; see `organic_matter::avx2`).
-    fn decompose_layers(
-        &mut self,
-        n: usize,
-        f: &LayerFactors,
-        mineral: &[f64; MAX_LAYERS],
-        net: &mut [f64; MAX_LAYERS],
-    ) {
         #[cfg(target_arch = "x86_64")]
         {
             if crate::fast_math::avx2_enabled() {
+                let soil = avx2::LayerSoil {
+                    layers,
+                    consts,
+                    sw,
+                    st_c,
+                };
                 // SAFETY: `avx2_enabled` implies the CPU supports AVX2.
-                unsafe { avx2::decompose(self, n, f, mineral, net) };
+                unsafe { avx2::decompose(self, n, &soil, mineral_n_kg_ha, net_n_kg_ha) };
                 return;
             }
         }
         for l in 0..n {
-            net[l] = self.decompose_layer(l, f.of(l), mineral[l]);
+            let f = layer_factors(layers, consts, sw, st_c, l);
+            net_n_kg_ha[l] = self.decompose_layer(l, f, mineral_n_kg_ha[l].max(0.0));
         }
     }
 
@@ -317,19 +299,25 @@ impl OrganicMatter {
 /// WFSOM: 0 at air dry, 1 at DUL, falling to 0.5 at saturation. The top layer's air-dry water
 /// content is below LL (SWEF = 0.9 - 0.00038 (DLAYR1 - 30)^2).
 pub fn decay_water_factor(layers: &SoilLayers, l: usize, sw: f64) -> f64 {
-    let (ll, dul, sat) = (layers.ll[l], layers.dul[l], layers.sat[l]);
+    let (dul, sat) = (layers.dul[l], layers.sat[l]);
     let wf = if sw <= dul {
-        let air_dry = if l == 0 {
-            let swef = 0.9 - 0.00038 * (layers.thickness_cm[0] - 30.0).powi(2);
-            ll * swef
-        } else {
-            ll
-        };
+        let air_dry = decay_air_dry(layers, l);
         (sw - air_dry) / (dul - air_dry)
     } else {
         1.0 - 0.5 * (sw - dul) / (sat - dul)
     };
     wf.clamp(0.0, 1.0)
+}
+
+/// The air-dry water content of WFSOM: LL, and SWEF LL in the top layer.
+pub fn decay_air_dry(layers: &SoilLayers, l: usize) -> f64 {
+    let ll = layers.ll[l];
+    if l == 0 {
+        let swef = 0.9 - 0.00038 * (layers.thickness_cm[0] - 30.0).powi(2);
+        ll * swef
+    } else {
+        ll
+    }
 }
 
 /// TFSOM = (ST - 5) / 30, 0 below 5 °C, at most 1.
@@ -344,10 +332,13 @@ pub fn decay_temperature_factor(st_c: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::inputs::soil_profile::SoilProfile;
 
-    /// Layer states covering the branches of `decompose_layer`: no FOM, too little to decay,
-    /// C:N below and above the critical 25 (the exp), immobilization above the mineral N.
-    fn states(seed: u64) -> (OrganicMatter, [[f64; MAX_LAYERS]; 3], [f64; MAX_LAYERS]) {
+    /// Layer states covering the branches of `decompose_layer` (no FOM, too little to decay,
+    /// C:N below and above the critical 25, immobilization above the mineral N) and of the
+    /// decay factors (dry, wet, saturated, cold, hot).
+    #[allow(clippy::type_complexity)]
+    fn states(seed: u64) -> (OrganicMatter, [[f64; MAX_LAYERS]; 3]) {
         let mut x = seed;
         let mut next = || {
             x = x
@@ -362,9 +353,8 @@ mod tests {
             humus_n_kg_ha: [0.0; MAX_LAYERS],
             mineralization_factor: 0.7,
         };
-        // Water, temperature and pH factors per layer.
-        let mut f = [[0.0; MAX_LAYERS]; 3];
-        let mut mineral = [0.0; MAX_LAYERS];
+        // Soil water, temperature and mineral N per layer.
+        let mut soil = [[0.0; MAX_LAYERS]; 3];
         for l in 0..MAX_LAYERS {
             let scale = [0.0, 1e-4, 3.0, 40.0, 800.0][(next() * 5.0) as usize];
             for pool in om.fom_kg_ha.iter_mut() {
@@ -373,45 +363,39 @@ mod tests {
             om.fom_n_kg_ha[l] = om.pools(l).iter().sum::<f64>() * 0.03 * next();
             om.humus_c_kg_ha[l] = 5e4 * next();
             om.humus_n_kg_ha[l] = 5e3 * next();
-            f[0][l] = (1.2 * next() - 0.1).clamp(0.0, 1.0);
-            f[1][l] = next();
-            f[2][l] = next();
-            mineral[l] = [0.0, 1e-7, 0.3, 30.0][(next() * 4.0) as usize] * next();
+            soil[0][l] = 0.5 * next();
+            soil[1][l] = 45.0 * next() - 5.0;
+            soil[2][l] = [0.0, 1e-7, 0.3, 30.0][(next() * 4.0) as usize] * next() - 1e-3;
         }
-        (om, f, mineral)
+        (om, soil)
     }
 
     #[test]
     fn batched_decomposition_is_the_per_layer_one_bit_for_bit() {
-        for seed in 0..300 {
-            let (om, [water, temperature, ph], mineral) = states(seed);
-            let f = LayerFactors {
-                water,
-                temperature,
-                ph: &ph,
-            };
-            for n in [MAX_LAYERS, 11, 6, 1] {
-                let (mut batched, mut scalar) = (om.clone(), om.clone());
-                let mut net = [f64::NAN; MAX_LAYERS];
-                batched.decompose_layers(n, &f, &mineral, &mut net);
-                for l in 0..MAX_LAYERS {
-                    if l < n {
-                        let want = scalar.decompose_layer(l, f.of(l), mineral[l]);
-                        assert_eq!(net[l].to_bits(), want.to_bits(), "seed {seed} layer {l}");
-                    } else {
-                        assert!(net[l].is_nan(), "layer {l} >= {n} written");
-                    }
+        let layers = SoilLayers::from_profile(&SoilProfile::isuv950008()).unwrap();
+        let consts = SoilConstants::new(&layers);
+        for seed in 0..400 {
+            let (om, [sw, st_c, mineral]) = states(seed);
+            let (mut batched, mut scalar) = (om.clone(), om.clone());
+            let mut net = [f64::NAN; MAX_LAYERS];
+            batched.decompose_with(&layers, &consts, &sw, &st_c, &mineral, &mut net);
+            for l in 0..MAX_LAYERS {
+                if l < layers.n {
+                    let f = layer_factors(&layers, &consts, &sw, &st_c, l);
+                    let want = scalar.decompose_layer(l, f, mineral[l].max(0.0));
+                    assert_eq!(net[l].to_bits(), want.to_bits(), "seed {seed} layer {l}");
+                } else {
+                    assert_eq!(net[l], 0.0, "layer {l} >= {}", layers.n);
                 }
-                let bits = |o: &OrganicMatter| {
-                    let mut v: Vec<u64> =
-                        o.fom_kg_ha.iter().flatten().map(|x| x.to_bits()).collect();
-                    for a in [&o.fom_n_kg_ha, &o.humus_c_kg_ha, &o.humus_n_kg_ha] {
-                        v.extend(a.iter().map(|x| x.to_bits()));
-                    }
-                    v
-                };
-                assert_eq!(bits(&batched), bits(&scalar), "seed {seed}, n {n}");
             }
+            let bits = |o: &OrganicMatter| {
+                let mut v: Vec<u64> = o.fom_kg_ha.iter().flatten().map(|x| x.to_bits()).collect();
+                for a in [&o.fom_n_kg_ha, &o.humus_c_kg_ha, &o.humus_n_kg_ha] {
+                    v.extend(a.iter().map(|x| x.to_bits()));
+                }
+                v
+            };
+            assert_eq!(bits(&batched), bits(&scalar), "seed {seed}");
         }
     }
 }

@@ -24,6 +24,9 @@ pub struct SoilConstants {
     pub nitrification_ph_factor: [f64; MAX_LAYERS],
     /// Organic matter decomposition pH factor (SoilOrg PHMIN).
     pub decay_ph_factor: [f64; MAX_LAYERS],
+    /// Air-dry water content of the decomposition water factor
+    /// ([`decay_air_dry`](crate::organic_matter::decay_air_dry)).
+    pub decay_air_dry: [f64; MAX_LAYERS],
     /// Layer mid depth, cm (`bottom - thickness / 2`).
     pub mid_cm: [f64; MAX_LAYERS],
     /// Suleiman-Ritchie evaporation coefficient of a wet profile, `0.26 mid^-0.70`.
@@ -51,6 +54,7 @@ impl SoilConstants {
             inter_por_pow: z,
             nitrification_ph_factor: z,
             decay_ph_factor: z,
+            decay_air_dry: z,
             mid_cm: z,
             esr_wet_coef: z,
             esr_dry_coef: z,
@@ -71,6 +75,7 @@ impl SoilConstants {
             c.inter_por_pow[l] = c.inter_por[l].max(0.0).powf(0.5 * c.inter_por[l] + 1.16);
             c.nitrification_ph_factor[l] = (0.33 * layers.ph[l] - 1.36).min(1.0);
             c.decay_ph_factor[l] = (layers.ph[l] / 3.0 - 1.1).clamp(0.0, 1.0);
+            c.decay_air_dry[l] = crate::organic_matter::decay_air_dry(layers, l);
             let mid = layers.bottom_cm[l] - layers.thickness_cm[l] / 2.0;
             c.mid_cm[l] = mid;
             c.esr_wet_coef[l] = 0.26 * mid.powf(-0.70);

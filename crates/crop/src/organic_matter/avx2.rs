@@ -4,11 +4,13 @@
 //! `exp` (libm) and is decomposed by the scalar code, as is any lane past the last layer.
 
 use super::{
-    LayerFactors, OrganicMatter, CRITICAL_CN, FOM_C_FRACTION, FOM_DECAY_RATE,
+    layer_factors, OrganicMatter, CRITICAL_CN, FOM_C_FRACTION, FOM_DECAY_RATE,
     FOM_MIN_DECOMPOSING_KG_HA, FOM_N_REQUIRED, FOM_TO_HUMUS, HUMUS_DECAY_RATE,
 };
 use crate::fast_math::avx2::splat;
 use crate::simulation::MAX_LAYERS;
+use crate::soil_constants::SoilConstants;
+use crate::soil_layers::SoilLayers;
 use std::arch::x86_64::*;
 
 /// Rust's `f64::clamp(x, lo, hi)`: `lo` where x < lo, then `hi` where x > hi.
@@ -32,9 +34,52 @@ unsafe fn lanes(v: __m256d) -> [f64; 4] {
     a
 }
 
-/// Decompose layers `0..n` with their factors and start-of-day mineral N (>= 0), writing
-/// each layer's net N release into `net`. Groups of four layers are read whole from the
-/// fixed arrays (`MAX_LAYERS` is a multiple of 4); lanes past `n` are computed and dropped.
+/// What the decay factors of a layer are computed from.
+pub(super) struct LayerSoil<'a> {
+    pub layers: &'a SoilLayers,
+    pub consts: &'a SoilConstants,
+    pub sw: &'a [f64; MAX_LAYERS],
+    pub st_c: &'a [f64; MAX_LAYERS],
+}
+
+/// `decay_water_factor` and `decay_temperature_factor` of a group, lane by lane.
+#[inline(always)]
+unsafe fn factors(soil: &LayerSoil, first: usize) -> (__m256d, __m256d) {
+    let sw = load(soil.sw, first);
+    let dul = load(&soil.layers.dul, first);
+    let sat = load(&soil.layers.sat, first);
+    let air_dry = load(&soil.consts.decay_air_dry, first);
+    let below = _mm256_div_pd(_mm256_sub_pd(sw, air_dry), _mm256_sub_pd(dul, air_dry));
+    let above = _mm256_sub_pd(
+        splat(1.0),
+        _mm256_div_pd(
+            _mm256_mul_pd(splat(0.5), _mm256_sub_pd(sw, dul)),
+            _mm256_sub_pd(sat, dul),
+        ),
+    );
+    let water = clamp(
+        _mm256_blendv_pd(above, below, _mm256_cmp_pd(sw, dul, _CMP_LE_OQ)),
+        0.0,
+        1.0,
+    );
+    let st = load(soil.st_c, first);
+    let warm = clamp(
+        _mm256_div_pd(_mm256_sub_pd(st, splat(5.0)), splat(30.0)),
+        0.0,
+        1.0,
+    );
+    let temperature = _mm256_blendv_pd(
+        warm,
+        _mm256_setzero_pd(),
+        _mm256_cmp_pd(st, splat(5.0), _CMP_LT_OQ),
+    );
+    (water, temperature)
+}
+
+/// Decompose layers `0..n` with the decay factors of `soil` and the start-of-day mineral N,
+/// writing each layer's net N release into `net`. Groups of four layers are read whole from
+/// the fixed arrays (`MAX_LAYERS` is a multiple of 4); lanes past `n` are computed and
+/// dropped.
 ///
 /// # Safety
 /// Needs AVX2.
@@ -42,22 +87,24 @@ unsafe fn lanes(v: __m256d) -> [f64; 4] {
 pub(super) unsafe fn decompose(
     om: &mut OrganicMatter,
     n: usize,
-    f: &LayerFactors,
-    mineral: &[f64; MAX_LAYERS],
+    soil: &LayerSoil,
+    mineral_n_kg_ha: &[f64; MAX_LAYERS],
     net: &mut [f64; MAX_LAYERS],
 ) {
     const { assert!(MAX_LAYERS.is_multiple_of(4)) };
     for first in (0..n.min(MAX_LAYERS)).step_by(4) {
         let lanes_used = (n - first).min(4);
+        let (water, temperature) = factors(soil, first);
+        let mineral = _mm256_max_pd(load(mineral_n_kg_ha, first), _mm256_setzero_pd());
         let out = Lanes::compute(
             [0, 1, 2].map(|i| load(&om.fom_kg_ha[i], first)),
             load(&om.fom_n_kg_ha, first),
             load(&om.humus_c_kg_ha, first),
             load(&om.humus_n_kg_ha, first),
-            load(&f.water, first),
-            load(&f.temperature, first),
-            load(f.ph, first),
-            load(mineral, first),
+            water,
+            temperature,
+            load(&soil.consts.decay_ph_factor, first),
+            mineral,
             splat(om.mineralization_factor),
         );
         if lanes_used == 4 && out.slow == 0 {
@@ -83,7 +130,8 @@ pub(super) unsafe fn decompose(
         for i in 0..lanes_used {
             let l = first + i;
             if out.slow & (1 << i) != 0 {
-                net[l] = om.decompose_layer(l, f.of(l), mineral[l]);
+                let f = layer_factors(soil.layers, soil.consts, soil.sw, soil.st_c, l);
+                net[l] = om.decompose_layer(l, f, mineral_n_kg_ha[l].max(0.0));
             } else {
                 for (pool, v) in om.fom_kg_ha.iter_mut().zip(&pools) {
                     pool[l] = v[i];
