@@ -4,6 +4,9 @@ use crate::fast_math;
 use crate::simulation::MAX_LAYERS;
 use crate::soil_layers::SoilLayers;
 
+#[cfg(target_arch = "x86_64")]
+mod avx2;
+
 /// Largest root length density, cm/cm3 (CERES-Maize MZ_ROOTS.for, `AMIN1(RLV(L), 4.0)`).
 pub const MAX_RLV_CM_CM3: f64 = 4.0;
 
@@ -69,6 +72,7 @@ impl Roots {
         let layers = soil.layers;
         // New root length, cm root / cm2 ground.
         let rl_new = root_growth_g * rlwr * plants_m2;
+        let (swdf_all, rldf_all) = growth_factors(layers, soil.sw, soil.mineral_n_ppm);
         let mut rldf = [0.0; MAX_LAYERS];
         let mut cumdep = 0.0;
         let mut last = 0;
@@ -76,17 +80,8 @@ impl Roots {
         let mut l = 0;
         while cumdep < self.depth_cm && l < layers.n {
             cumdep += layers.thickness_cm[l];
-            let esw = layers.dul[l] - layers.ll[l];
-            // Dry-soil factor: roots slow below 25 % of extractable water.
-            swdf = if soil.sw[l] - layers.ll[l] < 0.25 * esw {
-                (4.0 * (soil.sw[l] - layers.ll[l]) / esw).max(0.0)
-            } else {
-                1.0
-            };
-            // Mineral N factor (Jones & Kiniry 1986, min 0.01). The inline exp (within 1 ulp of
-            // std) only reaches the RLV, which is truncated to 0.001 below.
-            let rnfac = (1.0 - 1.17 * fast_math::exp(-0.15 * soil.mineral_n_ppm[l])).max(0.01);
-            rldf[l] = swdf.min(rnfac) * layers.srgf[l] * layers.thickness_cm[l];
+            swdf = swdf_all[l];
+            rldf[l] = rldf_all[l];
             last = l;
             l += 1;
         }
@@ -116,21 +111,87 @@ impl Roots {
         let total: f64 = rldf[..=last].iter().sum();
         if total >= rl_new * 0.00001 {
             let rnlf = rl_new / total;
-            for (l, (rlv_l, &df)) in self
-                .rlv_cm_cm3
-                .iter_mut()
-                .zip(&rldf)
-                .enumerate()
-                .take(last + 1)
-            {
-                // New length less 0.5 %/day turnover, in every stage (MZ_ROOTS.for).
-                let mut rlv = *rlv_l + df * rnlf / layers.thickness_cm[l] - 0.005 * *rlv_l;
-                rlv *= survival;
-                // DSSAT rounds RLV down to 0.001 and keeps it within 0..4 cm/cm3.
-                rlv = trunc(rlv * 1000.0) / 1000.0;
-                *rlv_l = rlv.clamp(0.0, MAX_RLV_CM_CM3);
-            }
+            update_rlv(
+                &mut self.rlv_cm_cm3,
+                &rldf,
+                &layers.thickness_cm,
+                last,
+                rnlf,
+                survival,
+            );
         }
+    }
+}
+
+/// Dry-soil factor SWDF and root length distribution factor RLDF of every layer (MZ_ROOTGR):
+/// roots slow below 25 % of the extractable water, and with little mineral N (Jones & Kiniry
+/// 1986, min 0.01); RLDF = min(SWDF, RNFAC) * SRGF * DLAYR. Four layers at a time with AVX2.
+fn growth_factors(
+    layers: &SoilLayers,
+    sw: &[f64; MAX_LAYERS],
+    mineral_n_ppm: &[f64; MAX_LAYERS],
+) -> ([f64; MAX_LAYERS], [f64; MAX_LAYERS]) {
+    let n = layers.n.min(MAX_LAYERS);
+    #[cfg(target_arch = "x86_64")]
+    {
+        if fast_math::avx2_enabled() {
+            // SAFETY: `avx2_enabled` implies the CPU supports AVX2.
+            return unsafe { avx2::growth_factors(n, layers, sw, mineral_n_ppm) };
+        }
+    }
+    let (mut swdf, mut rldf) = ([0.0; MAX_LAYERS], [0.0; MAX_LAYERS]);
+    for l in 0..n {
+        (swdf[l], rldf[l]) = layer_growth_factors_scalar(layers, sw[l], mineral_n_ppm[l], l);
+    }
+    (swdf, rldf)
+}
+
+/// One layer of [`growth_factors`].
+fn layer_growth_factors_scalar(
+    layers: &SoilLayers,
+    sw: f64,
+    mineral_n_ppm: f64,
+    l: usize,
+) -> (f64, f64) {
+    let esw = layers.dul[l] - layers.ll[l];
+    let swdf = if sw - layers.ll[l] < 0.25 * esw {
+        (4.0 * (sw - layers.ll[l]) / esw).max(0.0)
+    } else {
+        1.0
+    };
+    // The inline exp (within 1 ulp of std) only reaches the RLV, truncated to 0.001 below.
+    let rnfac = (1.0 - 1.17 * fast_math::exp(-0.15 * mineral_n_ppm)).max(0.01);
+    (
+        swdf,
+        swdf.min(rnfac) * layers.srgf[l] * layers.thickness_cm[l],
+    )
+}
+
+/// The day's RLV of layers `0..=last` (MZ_ROOTS): new length `rldf * rnlf / DLAYR` less
+/// 0.5 %/day turnover, in every stage, times `survival`; DSSAT rounds RLV down to 0.001 and
+/// keeps it within 0..4 cm/cm3. Four layers at a time with AVX2.
+fn update_rlv(
+    rlv: &mut [f64; MAX_LAYERS],
+    rldf: &[f64; MAX_LAYERS],
+    thickness_cm: &[f64; MAX_LAYERS],
+    last: usize,
+    rnlf: f64,
+    survival: f64,
+) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if fast_math::avx2_enabled() {
+            // SAFETY: `avx2_enabled` implies the CPU supports AVX2.
+            unsafe { avx2::update_rlv(rlv, rldf, thickness_cm, last, rnlf, survival) };
+            return;
+        }
+    }
+    for l in 0..(last + 1).min(MAX_LAYERS) {
+        let old = rlv[l];
+        let mut v = old + rldf[l] * rnlf / thickness_cm[l] - 0.005 * old;
+        v *= survival;
+        v = trunc(v * 1000.0) / 1000.0;
+        rlv[l] = v.clamp(0.0, MAX_RLV_CM_CM3);
     }
 }
 
@@ -154,6 +215,54 @@ impl Default for Roots {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn avx2_root_growth_is_the_scalar_one_bit_for_bit() {
+        if !std::is_x86_feature_detected!("avx2") {
+            eprintln!("no AVX2 on this CPU: the AVX2 root kernels are not used here");
+            return;
+        }
+        let layers =
+            SoilLayers::from_profile(&crate::inputs::soil_profile::SoilProfile::isuv950008())
+                .unwrap();
+        let mut x = 7u64;
+        let mut next = || {
+            x = x
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (x >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for _ in 0..2000 {
+            let sw: [f64; MAX_LAYERS] = std::array::from_fn(|_| 0.5 * next());
+            // Mineral N from none to far beyond the fast exp range.
+            let ppm: [f64; MAX_LAYERS] =
+                std::array::from_fn(|_| [0.0, 3.0, 80.0, 9e3][(next() * 4.0) as usize] * next());
+            // SAFETY: AVX2 is available (checked above).
+            let (swdf, rldf) = unsafe { avx2::growth_factors(layers.n, &layers, &sw, &ppm) };
+            for l in 0..layers.n {
+                let (s, r) = layer_growth_factors_scalar(&layers, sw[l], ppm[l], l);
+                assert_eq!(
+                    (swdf[l].to_bits(), rldf[l].to_bits()),
+                    (s.to_bits(), r.to_bits())
+                );
+            }
+            let rlv0: [f64; MAX_LAYERS] = std::array::from_fn(|_| 4.5 * next() - 0.2);
+            let (last, rnlf, survival) =
+                ((next() * 11.0) as usize, 3.0 * next(), 0.9 + 0.1 * next());
+            let (mut a, mut b) = (rlv0, rlv0);
+            // SAFETY: AVX2 is available (checked above).
+            unsafe { avx2::update_rlv(&mut a, &rldf, &layers.thickness_cm, last, rnlf, survival) };
+            for l in 0..=last {
+                let old = b[l];
+                let mut v = old + rldf[l] * rnlf / layers.thickness_cm[l] - 0.005 * old;
+                v *= survival;
+                v = trunc(v * 1000.0) / 1000.0;
+                b[l] = v.clamp(0.0, MAX_RLV_CM_CM3);
+            }
+            assert_eq!(a.map(f64::to_bits), b.map(f64::to_bits), "last {last}");
+        }
+    }
 
     #[test]
     fn inline_trunc_is_f64_trunc_bit_for_bit() {
