@@ -8,6 +8,13 @@
 //! - `inputs/`: soil profiles (`.SOL`), cultivars (`.CUL`/`.ECO`), management, FileX.
 //! - plant: `phenology`, `leaf_area`, `growth`, `grain`, `plant_nitrogen`, `roots`.
 //! - soil: `soil_layers`, `soil_water`, `evapotranspiration`, `soil_temperature`, `soil_nitrogen`.
+//!
+//! Speed: the per-layer processes with long arithmetic chains (the NO:N2O ratio of
+//! nitrification, soil temperature, organic matter decomposition, root growth) have AVX2
+//! kernels in a `avx2.rs` beside their scalar code, used on x86-64 CPUs that have AVX2 (runtime
+//! detection; `CROPCRL_SIMD=off` or [`fast_math::set_simd_enabled`] turn them off). They
+//! perform the scalar code's IEEE operations lane by lane, so both paths give the same bits;
+//! tests compare each kernel and whole seasons.
 
 pub mod co2;
 pub mod daylight;
