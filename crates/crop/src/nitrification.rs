@@ -174,15 +174,26 @@ pub fn no_n2o_ratios(
         }
     }
     let mut out = [0.0; MAX_LAYERS];
-    for l in 0..n {
-        out[l] = no_n2o_ratio(relative_diffusivity_with(
-            sw[l],
-            dul[l],
-            inter_por[l],
-            inter_por_pow[l],
-        ));
+    for (l, ratio) in out.iter_mut().enumerate().take(n) {
+        *ratio = layer_no_n2o_ratio(l, sw, dul, inter_por, inter_por_pow);
     }
     out
+}
+
+/// [`no_n2o_ratios`] of layer `l` alone (the scalar code).
+fn layer_no_n2o_ratio(
+    l: usize,
+    sw: &[f64; MAX_LAYERS],
+    dul: &[f64; MAX_LAYERS],
+    inter_por: &[f64; MAX_LAYERS],
+    inter_por_pow: &[f64; MAX_LAYERS],
+) -> f64 {
+    no_n2o_ratio(relative_diffusivity_with(
+        sw[l],
+        dul[l],
+        inter_por[l],
+        inter_por_pow[l],
+    ))
 }
 
 /// Soil porosity as DSSAT SOILDYN sets it: `1 - BD / 2.65`, or SAT when that is below DUL.

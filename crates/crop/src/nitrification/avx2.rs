@@ -1,10 +1,11 @@
 //! The AVX2 form of [`no_n2o_ratios`](super::no_n2o_ratios):
-//! [`relative_diffusivity_with`] and [`no_n2o_ratio`] lane by lane, each branch a blend. A
+//! [`relative_diffusivity_with`](super::relative_diffusivity_with) and
+//! [`no_n2o_ratio`](super::no_n2o_ratio) lane by lane, each branch a blend. A
 //! layer needs one power (tp3 below DUL, tp6 above it, none at DUL), so each lane raises the
 //! one it needs; a lane whose power leaves the fast range of `fast_math` is recomputed by the
 //! scalar code.
 
-use super::{no_n2o_ratio, relative_diffusivity_with};
+use super::layer_no_n2o_ratio;
 use crate::fast_math::avx2::{atan, exp, ln, splat};
 use crate::simulation::MAX_LAYERS;
 use std::arch::x86_64::*;
@@ -45,12 +46,7 @@ pub(super) unsafe fn no_n2o_ratios(
         }
         for l in 4 * g..(4 * g + 4).min(n) {
             if slow & (1 << (l % 4)) != 0 {
-                out[l] = no_n2o_ratio(relative_diffusivity_with(
-                    sw[l],
-                    dul[l],
-                    inter_por[l],
-                    inter_por_pow[l],
-                ));
+                out[l] = layer_no_n2o_ratio(l, sw, dul, inter_por, inter_por_pow);
             }
         }
     }
