@@ -44,9 +44,14 @@ pub(super) unsafe fn no_n2o_ratios(
         if slow == 0 {
             continue;
         }
-        for l in 4 * g..(4 * g + 4).min(n) {
+        let group = out
+            .iter_mut()
+            .enumerate()
+            .take((4 * g + 4).min(n))
+            .skip(4 * g);
+        for (l, ratio) in group {
             if slow & (1 << (l % 4)) != 0 {
-                out[l] = layer_no_n2o_ratio(l, sw, dul, inter_por, inter_por_pow);
+                *ratio = layer_no_n2o_ratio(l, sw, dul, inter_por, inter_por_pow);
             }
         }
     }
