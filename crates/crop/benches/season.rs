@@ -2,20 +2,16 @@
 //! Run with `cargo bench -p cropcrl-crop --bench season`.
 
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
-use cropcrl_crop::{run_season, Cultivar, Ecotype, Management, SimConfig, Simulation, SoilProfile};
+use cropcrl_crop::{run_season, Management, SimConfig, Simulation};
 use cropcrl_weather::{wgen, Site};
 use std::sync::Arc;
 
 fn setup() -> (Arc<SimConfig>, Arc<cropcrl_weather::WeatherSeries>) {
     let weather = wgen::generate(&wgen::WgenParams::ames(), &Site::ames(), 2001, 1, 7);
-    let config = SimConfig {
-        site: Site::ames(),
-        soil: SoilProfile::isuv950008(),
-        cultivar: Cultivar::ib1052(),
-        ecotype: Ecotype::ib0001(),
-        management: Management::ames_reference(2001, 7.5).with_fertilizer_at_dap(0, 150.0),
-        co2_ppm: None,
-    };
+    let config = SimConfig::ames_reference(
+        Site::ames(),
+        Management::ames_reference(2001, 7.5).with_fertilizer_at_dap(0, 150.0),
+    );
     (Arc::new(config), Arc::new(weather))
 }
 

@@ -5,7 +5,7 @@
 //!
 //! `cargo run --release -p cropcrl-crop --example season_fingerprint > fp.txt`
 
-use cropcrl_crop::{Cultivar, Ecotype, Management, SimConfig, Simulation, SoilProfile};
+use cropcrl_crop::{Management, SimConfig, Simulation};
 use cropcrl_weather::{wgen, Site};
 use std::collections::hash_map::DefaultHasher;
 use std::hash::{Hash, Hasher};
@@ -24,15 +24,10 @@ fn main() {
         for pop in [4.7, 7.5] {
             for n_kg_ha in [0.0, 60.0, 150.0, 250.0] {
                 for topdress in [false, true] {
-                    let config = SimConfig {
-                        site: Site::ames(),
-                        soil: SoilProfile::isuv950008(),
-                        cultivar: Cultivar::ib1052(),
-                        ecotype: Ecotype::ib0001(),
-                        management: Management::ames_reference(year, pop)
-                            .with_fertilizer_at_dap(0, n_kg_ha),
-                        co2_ppm: None,
-                    };
+                    let config = SimConfig::ames_reference(
+                        Site::ames(),
+                        Management::ames_reference(year, pop).with_fertilizer_at_dap(0, n_kg_ha),
+                    );
                     let mut sim = Simulation::new(Arc::new(config), weather.clone()).unwrap();
                     let mut h = DefaultHasher::new();
                     let mut day = 0;

@@ -2,7 +2,7 @@
 //! `cargo run --release -p cropcrl-crop --example season_throughput -- 2000`.
 //! With `perf stat -e instructions:u` it gives a load-independent work measure.
 
-use cropcrl_crop::{run_season, Cultivar, Ecotype, Management, SimConfig, SoilProfile};
+use cropcrl_crop::{run_season, Management, SimConfig};
 use cropcrl_weather::{wgen, Site};
 use std::sync::Arc;
 use std::time::Instant;
@@ -19,14 +19,10 @@ fn main() {
         1,
         7,
     ));
-    let config = Arc::new(SimConfig {
-        site: Site::ames(),
-        soil: SoilProfile::isuv950008(),
-        cultivar: Cultivar::ib1052(),
-        ecotype: Ecotype::ib0001(),
-        management: Management::ames_reference(2001, 7.5).with_fertilizer_at_dap(0, 150.0),
-        co2_ppm: None,
-    });
+    let config = Arc::new(SimConfig::ames_reference(
+        Site::ames(),
+        Management::ames_reference(2001, 7.5).with_fertilizer_at_dap(0, 150.0),
+    ));
     let start = Instant::now();
     let mut yield_sum = 0.0;
     for _ in 0..seasons {

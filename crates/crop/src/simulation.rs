@@ -55,6 +55,21 @@ pub struct SimConfig {
     pub co2_ppm: Option<f64>,
 }
 
+impl SimConfig {
+    /// The embedded Ames field of the reference set-up (Clarion loam ISUV950008, cultivar
+    /// IB1052 with ecotype IB0001, Mauna Loa CO2) at `site` with `management`.
+    pub fn ames_reference(site: Site, management: Management) -> SimConfig {
+        SimConfig {
+            site,
+            soil: SoilProfile::isuv950008(),
+            cultivar: Cultivar::ib1052(),
+            ecotype: Ecotype::ib0001(),
+            management,
+            co2_ppm: None,
+        }
+    }
+}
+
 /// Why a season ended (or that it has not).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]

@@ -1,7 +1,7 @@
 //! Conservation of water and nitrogen over whole seasons, on every shared weather year, at 0
 //! and 200 kg N/ha (issue 3, item 6). Reads ../shared; skipped with a message when it is absent.
 
-use cropcrl_crop::{Balances, Cultivar, Ecotype, Management, SimConfig, Simulation, SoilProfile};
+use cropcrl_crop::{Balances, Management, SimConfig, Simulation};
 use cropcrl_weather::wth::{read_file, MissingPolicy, ReadOptions};
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -70,14 +70,7 @@ fn water_and_nitrogen_are_conserved_every_year_at_0_and_200_kg_n() {
             if n_kg_ha > 0.0 {
                 management = management.with_fertilizer_at_dap(0, n_kg_ha);
             }
-            let config = SimConfig {
-                site: weather.site.clone(),
-                soil: SoilProfile::isuv950008(),
-                cultivar: Cultivar::ib1052(),
-                ecotype: Ecotype::ib0001(),
-                management,
-                co2_ppm: None,
-            };
+            let config = SimConfig::ames_reference(weather.site.clone(), management);
             let mut sim = Simulation::new(Arc::new(config), weather.clone()).unwrap();
             let start = sim.balances();
             let mut days = 0;

@@ -3,7 +3,7 @@
 //! top-dressings) with the kernels on and off. (Its own test binary: the switch is global.)
 
 use cropcrl_crop::fast_math::{avx2_enabled, set_simd_enabled};
-use cropcrl_crop::{Cultivar, Ecotype, Management, SimConfig, Simulation, SoilProfile};
+use cropcrl_crop::{Management, SimConfig, Simulation};
 use cropcrl_weather::{wgen, Site};
 use std::sync::Arc;
 
@@ -20,15 +20,10 @@ fn seasons() -> Vec<String> {
     for year in 2001..2004 {
         for (pop, n_kg_ha, topdress) in [(7.5, 0.0, false), (7.5, 150.0, true), (4.7, 250.0, false)]
         {
-            let config = SimConfig {
-                site: Site::ames(),
-                soil: SoilProfile::isuv950008(),
-                cultivar: Cultivar::ib1052(),
-                ecotype: Ecotype::ib0001(),
-                management: Management::ames_reference(year, pop)
-                    .with_fertilizer_at_dap(0, n_kg_ha),
-                co2_ppm: None,
-            };
+            let config = SimConfig::ames_reference(
+                Site::ames(),
+                Management::ames_reference(year, pop).with_fertilizer_at_dap(0, n_kg_ha),
+            );
             let mut sim = Simulation::new(Arc::new(config), weather.clone()).unwrap();
             let mut text = String::new();
             let mut day = 0;

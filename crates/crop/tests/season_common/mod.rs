@@ -1,7 +1,7 @@
 //! Test support for whole-season runs of the engine on the reference set-up.
 #![allow(dead_code)]
 
-use cropcrl_crop::{Cultivar, Ecotype, Management, SimConfig, SoilProfile};
+use cropcrl_crop::{Management, SimConfig};
 use cropcrl_weather::WeatherSeries;
 use std::sync::Arc;
 
@@ -15,14 +15,7 @@ pub fn reference_config(w: &WeatherSeries, year: i32, pop: f64, n_at_plant: f64)
     if n_at_plant > 0.0 {
         management = management.with_fertilizer_at_dap(0, n_at_plant);
     }
-    Arc::new(SimConfig {
-        site: w.site.clone(),
-        soil: SoilProfile::isuv950008(),
-        cultivar: Cultivar::ib1052(),
-        ecotype: Ecotype::ib0001(),
-        management,
-        co2_ppm: None,
-    })
+    Arc::new(SimConfig::ames_reference(w.site.clone(), management))
 }
 
 pub fn rmse(pairs: &[(f64, f64)]) -> f64 {
