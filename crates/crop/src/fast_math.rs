@@ -10,9 +10,11 @@
 //! (STEMP keeps 0.001 °C, MZ_ROOTGR truncates RLV to 0.001 cm/cm3), or where it only sizes a
 //! gas loss that leaves the system (the soil gas diffusivity and NO:N2O ratio, which only size
 //! the NO of nitrification, ~1e-3 of the nitrified N; the season results of
-//! `season_fingerprint` and every `cropcrl validate` figure are unchanged by it). Elsewhere such differences reach the thresholds of the model (drainage at DUL + 0.003,
-//! RLV rounded to 0.001 ...) and move season results by up to ~1e-3, so other processes keep
-//! `std`. Unlike the platform libm, these kernels give the same bits on every machine.
+//! `season_fingerprint` and every `cropcrl validate` figure are unchanged by it). Elsewhere
+//! such differences reach the thresholds of the model (drainage at DUL + 0.003, RLV rounded to
+//! 0.001 ...) and move season results by up to ~1e-3, so other processes keep `std`. Unlike
+//! the platform libm, these kernels give the same bits on every machine. [`avx2`] has
+//! four-lane versions with the same bits, for the per-layer kernels of the processes.
 //!
 //! - `exp`: `x = (k + j/64) ln 2 + r`, `|r| <= ln 2 / 128`, `2^(j/64)` from a table, degree-5
 //!   Taylor polynomial for `e^r` (truncation below 4e-17);

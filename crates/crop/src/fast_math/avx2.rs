@@ -4,22 +4,62 @@
 //! Each lane performs exactly the IEEE operations of the scalar kernel, in the same order
 //! (a branch of the scalar code becomes a per-lane blend; Rust and these intrinsics never fuse
 //! a multiply and an add), so every lane gives the scalar result bit for bit; the tests check
-//! that. The kernels assume their fast range (`ln`: normal positive x; `exp`: |x| < 700; `cos`:
-//! |x| < 1e4);
-//! callers send other lanes to the scalar code.
+//! that. The kernels assume their fast range (`ln`: normal positive x; `exp`: |x| < 700;
+//! `cos`: |x| < 1e4); callers send other lanes to the scalar code. The helpers below move
+//! groups of four consecutive layers between the simulator's fixed per-layer arrays and
+//! registers.
 //!
 //! Why: the NO:N2O ratio of nitrification chains about six divisions and fifty dependent
 //! flops per soil layer. One layer after the other, that chain is longer than the CPU's
 //! reorder window can overlap, and it bounded the whole simulated day.
 //!
 //! Every function here is `unsafe`: call it only when AVX2 is available
-//! (`is_x86_feature_detected!("avx2")`).
+//! ([`super::avx2_enabled`]).
 
 use super::{
     ATAN_MOREBITS, ATAN_P, ATAN_Q, C1, C2, C3, C4, C5, C6, EXP2_TABLE, LG, LN2_HI, LN2_LO, PIO2_1,
     PIO2_1T, ROUND_SHIFT, S1, S2, S3, S4, S5, S6, TAN_3PI_8, TWO_OVER_PI,
 };
+use crate::simulation::MAX_LAYERS;
 use std::arch::x86_64::*;
+
+// Groups of four layers tile the fixed per-layer arrays.
+const _: () = assert!(MAX_LAYERS.is_multiple_of(4));
+
+/// Layers `first..first + 4` of a per-layer array (`first` a multiple of 4 below
+/// `MAX_LAYERS`; lanes past the profile hold whatever the array holds there).
+#[inline(always)]
+pub(crate) unsafe fn load_layers(a: &[f64; MAX_LAYERS], first: usize) -> __m256d {
+    _mm256_loadu_pd(a[first..first + 4].as_ptr())
+}
+
+/// Store `v` into layers `first..first + 4` of a per-layer array.
+#[inline(always)]
+pub(crate) unsafe fn store_layers(a: &mut [f64; MAX_LAYERS], first: usize, v: __m256d) {
+    _mm256_storeu_pd(a[first..first + 4].as_mut_ptr(), v);
+}
+
+/// The four lanes of `v`.
+#[inline(always)]
+pub(crate) unsafe fn lanes(v: __m256d) -> [f64; 4] {
+    let mut a = [0.0; 4];
+    _mm256_storeu_pd(a.as_mut_ptr(), v);
+    a
+}
+
+/// `|x|` lane by lane.
+#[inline(always)]
+pub(crate) unsafe fn abs(x: __m256d) -> __m256d {
+    _mm256_andnot_pd(splat(-0.0), x)
+}
+
+/// Rust's `f64::clamp(x, lo, hi)` lane by lane: `lo` where x < lo, then `hi` where x > hi
+/// (NaN stays NaN).
+#[inline(always)]
+pub(crate) unsafe fn clamp(x: __m256d, lo: f64, hi: f64) -> __m256d {
+    let x = _mm256_blendv_pd(x, splat(lo), _mm256_cmp_pd(x, splat(lo), _CMP_LT_OQ));
+    _mm256_blendv_pd(x, splat(hi), _mm256_cmp_pd(x, splat(hi), _CMP_GT_OQ))
+}
 
 /// Four copies of `x`.
 #[inline(always)]
@@ -31,6 +71,18 @@ pub(crate) unsafe fn splat(x: f64) -> __m256d {
 #[inline(always)]
 unsafe fn mul_add(a: __m256d, b: __m256d, c: __m256d) -> __m256d {
     _mm256_add_pd(_mm256_mul_pd(a, b), c)
+}
+
+/// `x * scale` rounded to the nearest integer k (ties to even), as the integer and as a
+/// double: the low bits of `x * scale + 1.5 * 2^52` hold it (the scalar kernels' reduction).
+#[inline(always)]
+unsafe fn nearest_multiple(x: __m256d, scale: f64) -> (__m256i, __m256d) {
+    let shifted = _mm256_add_pd(_mm256_mul_pd(x, splat(scale)), splat(ROUND_SHIFT));
+    let k = _mm256_sub_epi64(
+        _mm256_castpd_si256(shifted),
+        _mm256_set1_epi64x(ROUND_SHIFT.to_bits() as i64),
+    );
+    (k, _mm256_sub_pd(shifted, splat(ROUND_SHIFT)))
 }
 
 /// [`super::ln`] for lanes with normal positive x.
@@ -80,13 +132,7 @@ pub(crate) unsafe fn ln(x: __m256d) -> __m256d {
 /// [`super::exp`] for lanes with |x| < 700.
 #[inline(always)]
 pub(crate) unsafe fn exp(x: __m256d) -> __m256d {
-    const INV_LN2_64: f64 = 64.0 / std::f64::consts::LN_2;
-    let shifted = _mm256_add_pd(_mm256_mul_pd(x, splat(INV_LN2_64)), splat(ROUND_SHIFT));
-    let k = _mm256_sub_epi64(
-        _mm256_castpd_si256(shifted),
-        _mm256_set1_epi64x(ROUND_SHIFT.to_bits() as i64),
-    );
-    let kd = _mm256_sub_pd(shifted, splat(ROUND_SHIFT));
+    let (k, kd) = nearest_multiple(x, 64.0 / std::f64::consts::LN_2);
     let r = _mm256_sub_pd(
         _mm256_sub_pd(x, _mm256_mul_pd(kd, splat(LN2_HI / 64.0))),
         _mm256_mul_pd(kd, splat(LN2_LO / 64.0)),
@@ -109,12 +155,7 @@ pub(crate) unsafe fn exp(x: __m256d) -> __m256d {
 /// and negated per lane.
 #[inline(always)]
 pub(crate) unsafe fn cos(x: __m256d) -> __m256d {
-    let shifted = _mm256_add_pd(_mm256_mul_pd(x, splat(TWO_OVER_PI)), splat(ROUND_SHIFT));
-    let k = _mm256_sub_epi64(
-        _mm256_castpd_si256(shifted),
-        _mm256_set1_epi64x(ROUND_SHIFT.to_bits() as i64),
-    );
-    let kd = _mm256_sub_pd(shifted, splat(ROUND_SHIFT));
+    let (k, kd) = nearest_multiple(x, TWO_OVER_PI);
     let r = _mm256_sub_pd(
         _mm256_sub_pd(x, _mm256_mul_pd(kd, splat(PIO2_1))),
         _mm256_mul_pd(kd, splat(PIO2_1T)),
@@ -162,7 +203,7 @@ pub(crate) unsafe fn cos(x: __m256d) -> __m256d {
 pub(crate) unsafe fn atan(x: __m256d) -> __m256d {
     use std::f64::consts::{FRAC_PI_2, FRAC_PI_4};
     let sign_mask = splat(-0.0);
-    let a = _mm256_andnot_pd(sign_mask, x);
+    let a = abs(x);
     let large = _mm256_cmp_pd(a, splat(TAN_3PI_8), _CMP_GT_OQ);
     let mid = _mm256_andnot_pd(large, _mm256_cmp_pd(a, splat(0.66), _CMP_GT_OQ));
     let pick = |l: __m256d, m: __m256d, small: __m256d| {

@@ -6,18 +6,12 @@
 //! scalar code.
 
 use super::layer_no_n2o_ratio;
-use crate::fast_math::avx2::{atan, exp, ln, splat};
+use crate::fast_math::avx2::{abs, atan, exp, ln, load_layers, splat, store_layers};
 use crate::simulation::MAX_LAYERS;
 use std::arch::x86_64::*;
 
 /// Most groups of four layers (`MAX_LAYERS` is a multiple of 4).
 const MAX_GROUPS: usize = MAX_LAYERS / 4;
-
-/// Layers `4g..4g + 4` of a per-layer array.
-#[inline(always)]
-unsafe fn load(a: &[f64; MAX_LAYERS], g: usize) -> __m256d {
-    _mm256_loadu_pd(a[4 * g..4 * g + 4].as_ptr())
-}
 
 /// # Safety
 /// Needs AVX2.
@@ -29,7 +23,6 @@ pub(super) unsafe fn no_n2o_ratios(
     inter_por: &[f64; MAX_LAYERS],
     inter_por_pow: &[f64; MAX_LAYERS],
 ) -> [f64; MAX_LAYERS] {
-    const { assert!(MAX_LAYERS.is_multiple_of(4)) };
     let inputs = [sw, dul, inter_por, inter_por_pow];
     // The number of groups as a constant, so that each stage is unrolled over them.
     let (mut out, slow) = match n.min(MAX_LAYERS).div_ceil(4) {
@@ -69,10 +62,10 @@ unsafe fn groups<const G: usize>(
     let mut pre = [Prepared::default(); G];
     for (g, p) in pre.iter_mut().enumerate() {
         *p = prepare(
-            load(sw, g),
-            load(dul, g),
-            load(inter_por, g),
-            load(inter_por_pow, g),
+            load_layers(sw, 4 * g),
+            load_layers(dul, 4 * g),
+            load_layers(inter_por, 4 * g),
+            load_layers(inter_por_pow, 4 * g),
         );
     }
     let mut ln_base = [_mm256_setzero_pd(); G];
@@ -91,7 +84,7 @@ unsafe fn groups<const G: usize>(
     let mut slow = [0; MAX_GROUPS];
     for g in 0..G {
         let ratio = ratio_of_atan(atan(arg[g]));
-        _mm256_storeu_pd(out[4 * g..4 * g + 4].as_mut_ptr(), ratio);
+        store_layers(&mut out, 4 * g, ratio);
         slow[g] = raised[g].1;
     }
     (out, slow)
@@ -188,7 +181,7 @@ unsafe fn prepare(sw: __m256d, dul: __m256d, ip: __m256d, ipp: __m256d) -> Prepa
 #[inline(always)]
 unsafe fn raise(p: &Prepared, ln_base: __m256d) -> (__m256d, i32) {
     let y_ln_x = _mm256_mul_pd(p.exponent, ln_base);
-    let abs = _mm256_andnot_pd(splat(-0.0), y_ln_x);
+    let abs = abs(y_ln_x);
     let fast = _mm256_and_pd(
         _mm256_and_pd(
             _mm256_cmp_pd(p.base, splat(f64::MIN_POSITIVE), _CMP_GE_OQ),

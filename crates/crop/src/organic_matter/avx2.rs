@@ -7,32 +7,11 @@ use super::{
     layer_factors, OrganicMatter, CRITICAL_CN, FOM_C_FRACTION, FOM_DECAY_RATE,
     FOM_MIN_DECOMPOSING_KG_HA, FOM_N_REQUIRED, FOM_TO_HUMUS, HUMUS_DECAY_RATE,
 };
-use crate::fast_math::avx2::splat;
+use crate::fast_math::avx2::{clamp, lanes, load_layers as load, splat, store_layers};
 use crate::simulation::MAX_LAYERS;
 use crate::soil_constants::SoilConstants;
 use crate::soil_layers::SoilLayers;
 use std::arch::x86_64::*;
-
-/// Rust's `f64::clamp(x, lo, hi)`: `lo` where x < lo, then `hi` where x > hi.
-#[inline(always)]
-unsafe fn clamp(x: __m256d, lo: f64, hi: f64) -> __m256d {
-    let x = _mm256_blendv_pd(x, splat(lo), _mm256_cmp_pd(x, splat(lo), _CMP_LT_OQ));
-    _mm256_blendv_pd(x, splat(hi), _mm256_cmp_pd(x, splat(hi), _CMP_GT_OQ))
-}
-
-/// Layers `first..first + 4` of a per-layer array (`first + 4 <= MAX_LAYERS`).
-#[inline(always)]
-unsafe fn load(a: &[f64; MAX_LAYERS], first: usize) -> __m256d {
-    _mm256_loadu_pd(a[first..first + 4].as_ptr())
-}
-
-/// The lanes of `v`.
-#[inline(always)]
-unsafe fn lanes(v: __m256d) -> [f64; 4] {
-    let mut a = [0.0; 4];
-    _mm256_storeu_pd(a.as_mut_ptr(), v);
-    a
-}
 
 /// What the decay factors of a layer are computed from.
 pub(super) struct LayerSoil<'a> {
@@ -91,7 +70,6 @@ pub(super) unsafe fn decompose(
     mineral_n_kg_ha: &[f64; MAX_LAYERS],
     net: &mut [f64; MAX_LAYERS],
 ) {
-    const { assert!(MAX_LAYERS.is_multiple_of(4)) };
     for first in (0..n.min(MAX_LAYERS)).step_by(4) {
         let lanes_used = (n - first).min(4);
         let (water, temperature) = factors(soil, first);
@@ -108,9 +86,7 @@ pub(super) unsafe fn decompose(
             splat(om.mineralization_factor),
         );
         if lanes_used == 4 && out.slow == 0 {
-            let store = |a: &mut [f64; MAX_LAYERS], v: __m256d| {
-                _mm256_storeu_pd(a[first..first + 4].as_mut_ptr(), v);
-            };
+            let store = |a: &mut [f64; MAX_LAYERS], v: __m256d| store_layers(a, first, v);
             for (pool, v) in om.fom_kg_ha.iter_mut().zip(out.pools) {
                 store(pool, v);
             }

@@ -4,16 +4,10 @@
 //! scalar code.
 
 use super::{layer_growth_factors_scalar, MAX_RLV_CM_CM3};
-use crate::fast_math::avx2::{exp, splat};
+use crate::fast_math::avx2::{abs, clamp, exp, lanes, load_layers as load, splat, store_layers};
 use crate::simulation::MAX_LAYERS;
 use crate::soil_layers::SoilLayers;
 use std::arch::x86_64::*;
-
-/// Layers `first..first + 4` of a per-layer array.
-#[inline(always)]
-unsafe fn load(a: &[f64; MAX_LAYERS], first: usize) -> __m256d {
-    _mm256_loadu_pd(a[first..first + 4].as_ptr())
-}
 
 /// Dry-soil factor SWDF and root length distribution factor RLDF of layers `0..n` (entries
 /// from `n` on unspecified).
@@ -27,7 +21,6 @@ pub(super) unsafe fn growth_factors(
     sw: &[f64; MAX_LAYERS],
     mineral_n_ppm: &[f64; MAX_LAYERS],
 ) -> ([f64; MAX_LAYERS], [f64; MAX_LAYERS]) {
-    const { assert!(MAX_LAYERS.is_multiple_of(4)) };
     let (mut swdf_out, mut rldf_out) = ([0.0; MAX_LAYERS], [0.0; MAX_LAYERS]);
     for first in (0..n.min(MAX_LAYERS)).step_by(4) {
         let ll = load(&layers.ll, first);
@@ -40,7 +33,7 @@ pub(super) unsafe fn growth_factors(
         );
         let swdf = _mm256_blendv_pd(splat(1.0), slowed, dry);
         let arg = _mm256_mul_pd(splat(-0.15), load(mineral_n_ppm, first));
-        let fast = _mm256_cmp_pd(_mm256_andnot_pd(splat(-0.0), arg), splat(700.0), _CMP_LT_OQ);
+        let fast = _mm256_cmp_pd(abs(arg), splat(700.0), _CMP_LT_OQ);
         let e = exp(_mm256_blendv_pd(_mm256_setzero_pd(), arg, fast));
         let rnfac = _mm256_max_pd(
             _mm256_sub_pd(splat(1.0), _mm256_mul_pd(splat(1.17), e)),
@@ -50,8 +43,8 @@ pub(super) unsafe fn growth_factors(
             _mm256_mul_pd(_mm256_min_pd(swdf, rnfac), load(&layers.srgf, first)),
             load(&layers.thickness_cm, first),
         );
-        _mm256_storeu_pd(swdf_out[first..first + 4].as_mut_ptr(), swdf);
-        _mm256_storeu_pd(rldf_out[first..first + 4].as_mut_ptr(), rldf);
+        store_layers(&mut swdf_out, first, swdf);
+        store_layers(&mut rldf_out, first, rldf);
         let slow = _mm256_movemask_pd(fast) ^ 0b1111;
         if slow != 0 {
             for i in 0..4 {
@@ -96,23 +89,11 @@ pub(super) unsafe fn update_rlv(
             )),
             splat(1000.0),
         );
-        // clamp(0, 4): 0 where below 0, 4 where above 4 (NaN stays NaN, like f64::clamp).
-        let v = _mm256_blendv_pd(
-            v,
-            _mm256_setzero_pd(),
-            _mm256_cmp_pd(v, _mm256_setzero_pd(), _CMP_LT_OQ),
-        );
-        let v = _mm256_blendv_pd(
-            v,
-            splat(MAX_RLV_CM_CM3),
-            _mm256_cmp_pd(v, splat(MAX_RLV_CM_CM3), _CMP_GT_OQ),
-        );
+        let v = clamp(v, 0.0, MAX_RLV_CM_CM3);
         if first + 4 <= used {
-            _mm256_storeu_pd(rlv[first..first + 4].as_mut_ptr(), v);
+            store_layers(rlv, first, v);
         } else {
-            let mut a = [0.0; 4];
-            _mm256_storeu_pd(a.as_mut_ptr(), v);
-            rlv[first..used].copy_from_slice(&a[..used - first]);
+            rlv[first..used].copy_from_slice(&lanes(v)[..used - first]);
         }
     }
 }

@@ -4,7 +4,7 @@
 //! are recomputed by the scalar code.
 
 use super::{layer_temperature_scalar, LayerWave};
-use crate::fast_math::avx2::{cos, exp, splat};
+use crate::fast_math::avx2::{abs, cos, exp, lanes, load_layers, splat, store_layers};
 use crate::simulation::MAX_LAYERS;
 use std::arch::x86_64::*;
 
@@ -17,20 +17,18 @@ pub(super) unsafe fn layer_temperatures(
     wave: &LayerWave,
     out: &mut [f64; MAX_LAYERS],
 ) {
-    const { assert!(MAX_LAYERS.is_multiple_of(4)) };
     let n = n.min(MAX_LAYERS);
     for first in (0..n).step_by(4) {
         // Whole groups from the fixed array; only layers below `n` are written.
-        let mid = _mm256_loadu_pd(neg_mid_mm[first..first + 4].as_ptr());
+        let mid = load_layers(neg_mid_mm, first);
         let (st, slow) = group(mid, wave);
-        let lanes = (n - first).min(4);
-        if lanes == 4 && slow == 0 {
-            _mm256_storeu_pd(out[first..first + 4].as_mut_ptr(), st);
+        let used = (n - first).min(4);
+        if used == 4 && slow == 0 {
+            store_layers(out, first, st);
             continue;
         }
-        let mut v = [0.0; 4];
-        _mm256_storeu_pd(v.as_mut_ptr(), st);
-        for i in 0..lanes {
+        let v = lanes(st);
+        for i in 0..used {
             out[first + i] = if slow & (1 << i) != 0 {
                 layer_temperature_scalar(neg_mid_mm[first + i], wave)
             } else {
@@ -43,7 +41,6 @@ pub(super) unsafe fn layer_temperatures(
 /// Four layers' temperatures and the mask of lanes to recompute with the scalar code.
 #[inline(always)]
 unsafe fn group(neg_mid_mm: __m256d, wave: &LayerWave) -> (__m256d, i32) {
-    let abs = |x: __m256d| _mm256_andnot_pd(splat(-0.0), x);
     let zd = _mm256_div_pd(neg_mid_mm, splat(wave.dd_mm));
     let phase = _mm256_add_pd(splat(wave.alx), zd);
     let fast_terms = _mm256_and_pd(
