@@ -13,7 +13,7 @@
 //! `season_fingerprint` and every `cropcrl validate` figure are unchanged by it). Elsewhere
 //! such differences reach the thresholds of the model (drainage at DUL + 0.003, RLV rounded to
 //! 0.001 ...) and move season results by up to ~1e-3, so other processes keep `std`. Unlike
-//! the platform libm, these kernels give the same bits on every machine. [`avx2`] has
+//! the platform libm, these kernels give the same bits on every machine. `avx2` has
 //! four-lane versions with the same bits, for the per-layer kernels of the processes.
 //!
 //! - `exp`: `x = (k + j/64) ln 2 + r`, `|r| <= ln 2 / 128`, `2^(j/64)` from a table, degree-5

@@ -11,23 +11,17 @@
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use cropcrl_env::toy::ToyBackend;
-use cropcrl_env::{Action, Backend, CropEnv, EnvConfig, NativeBackend, Task, VecEnv};
+use cropcrl_env::{Backend, CropEnv, EnvConfig, NativeBackend, Task, VecEnv};
 use std::sync::Arc;
+
+mod common;
 
 /// The benchmarked tasks (both unless `CROPCRL_BENCH_TASK` names one).
 fn tasks() -> Vec<(Task, &'static str)> {
     let only = std::env::var("CROPCRL_BENCH_TASK").ok();
     let mut tasks = Vec::new();
     if only.as_deref() != Some("wgen") {
-        let year = cropcrl_weather::wgen::generate(
-            &cropcrl_weather::wgen::WgenParams::ames(),
-            &cropcrl_weather::Site::ames(),
-            2001,
-            1,
-            1,
-        );
-        let t = Task::years("fixed", vec![year], None, Default::default()).expect("task");
-        tasks.push((t, "fixed"));
+        tasks.push((common::fixed_year_task(), "fixed"));
     }
     if only.as_deref() != Some("fixed") {
         tasks.push((Task::ames_wgen(), "wgen"));
@@ -47,14 +41,7 @@ fn bench_task<B: Backend + 'static>(c: &mut Criterion, backend: B, task: Arc<Tas
     for n in [1usize, 64, 1024] {
         let mut venv = VecEnv::new(env.clone(), n).expect("vec env");
         venv.reset(1).expect("reset");
-        // a dose now and then, like an exploring agent
-        let actions: Vec<Vec<Action>> = (0..16)
-            .map(|t| {
-                (0..n)
-                    .map(|i| Action::Discrete(if (i + t) % 16 == 0 { 6 } else { 0 }))
-                    .collect()
-            })
-            .collect();
+        let actions = common::exploring_actions(n);
         let mut t = 0;
         group.throughput(Throughput::Elements(n as u64));
         group.bench_with_input(BenchmarkId::from_parameter(n), &n, |b, _| {

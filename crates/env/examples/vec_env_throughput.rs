@@ -4,41 +4,31 @@
 //! (N envs, steps of the whole vector; `wgen`: a fresh WGEN year per episode, the default
 //! task, instead of the fixed year); threads from `RAYON_NUM_THREADS`.
 
-use cropcrl_env::{Action, CropEnv, EnvConfig, NativeBackend, Task, VecEnv};
+use cropcrl_env::{CropEnv, EnvConfig, NativeBackend, Task, VecEnv};
 use std::sync::Arc;
 use std::time::Instant;
+
+#[path = "../benches/common/mod.rs"]
+mod common;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let n = args.first().map(|a| a.parse()).transpose()?.unwrap_or(64);
     let steps: usize = args.get(1).map(|a| a.parse()).transpose()?.unwrap_or(2000);
     let wgen = args.get(2).is_some_and(|a| a == "wgen");
-    let year = cropcrl_weather::wgen::generate(
-        &cropcrl_weather::wgen::WgenParams::ames(),
-        &cropcrl_weather::Site::ames(),
-        2001,
-        1,
-        1,
-    );
     let task = Arc::new(if wgen {
         Task::ames_wgen()
     } else {
-        Task::years("fixed", vec![year], None, Default::default())?
+        common::fixed_year_task()
     });
     let env = CropEnv::new(task, NativeBackend, &EnvConfig::default())?;
     let mut venv = VecEnv::new(env, n)?;
     venv.reset(1)?;
-    let actions: Vec<Vec<Action>> = (0..16)
-        .map(|t| {
-            (0..n)
-                .map(|i| Action::Discrete(if (i + t) % 16 == 0 { 6 } else { 0 }))
-                .collect()
-        })
-        .collect();
+    let actions = common::exploring_actions(n);
     let start = Instant::now();
     let mut reward_sum = 0.0;
     for t in 0..steps {
-        reward_sum += venv.step(&actions[t % 16])?.rewards[0];
+        reward_sum += venv.step(&actions[t % actions.len()])?.rewards[0];
     }
     let s = start.elapsed().as_secs_f64();
     let env_steps = (n * steps) as f64;
