@@ -113,36 +113,33 @@ impl SoilTemperature {
         let alx = annual_phase(day.doy, day.lat_deg);
         let dd_mm = profile.damping_depth_mm();
         let cos_alx = alx.cos();
-        // The depth terms of the day's wave: cos(phase + z/D) and exp(z/D) per layer. The
-        // inline kernels (within 1 ulp of std) cannot move a temperature across the 0.001 °C
-        // rounding of `step` except within ~1e-14 °C of a rounding boundary.
-        let depth_terms = |l: usize| {
-            let zd = consts.st_neg_mid_mm[l] / dd_mm;
-            (fast_math::cos(alx + zd), fast_math::exp(zd))
-        };
         let n = layers.n.min(MAX_LAYERS);
         if !self.initialized {
-            // STEMP seasonal initialization: memory set to today's mean, then 8 iterations,
-            // sharing the depth terms.
-            let mut waves = DayWaves {
-                cos_alx,
-                wave: [0.0; MAX_LAYERS],
-                damping: [0.0; MAX_LAYERS],
-            };
-            for l in 0..n {
-                (waves.wave[l], waves.damping[l]) = depth_terms(l);
-            }
+            // STEMP seasonal initialization: memory set to today's mean, then 8 iterations.
             let t0 = round_to(tavg_c, 1e4);
             self.recent_mean_c = [t0; 5];
             self.recent_sum_c = 5.0 * t0;
             for _ in 0..9 {
-                self.step(layers, &waves, &day);
+                self.soilt(n, consts, &day, alx, cos_alx, dd_mm);
             }
             self.initialized = true;
             return;
         }
-        // A day after the first: one SOILT call, the depth terms used as they come.
-        let dt = self.advance_memory(&day, cos_alx);
+        // A day after the first: one SOILT call.
+        self.soilt(n, consts, &day, alx, cos_alx, dd_mm);
+    }
+
+    /// One SOILT call: the 5-day memory advances and the layers follow the day's wave.
+    fn soilt(
+        &mut self,
+        n: usize,
+        consts: &SoilConstants,
+        day: &Day,
+        alx: f64,
+        cos_alx: f64,
+        dd_mm: f64,
+    ) {
+        let dt = self.advance_memory(day, cos_alx);
         let wave = LayerWave {
             dd_mm,
             alx,
@@ -167,15 +164,6 @@ impl SoilTemperature {
         self.recent_sum_c += self.recent_mean_c[0];
         let ta = day.tav_c + day.amp_c * cos_alx / 2.0;
         self.recent_sum_c / 5.0 - ta
-    }
-
-    /// One SOILT call.
-    fn step(&mut self, layers: &SoilLayers, waves: &DayWaves, day: &Day) {
-        let dt = self.advance_memory(day, waves.cos_alx);
-        for l in 0..layers.n.min(MAX_LAYERS) {
-            self.st_c[l] = layer_temperature_c(day, waves.wave[l], waves.damping[l], dt);
-        }
-        self.surface_c = day.tav_c + (day.amp_c / 2.0 * waves.cos_alx + dt);
     }
 }
 
@@ -222,20 +210,6 @@ fn layer_temperature_scalar(neg_mid_mm: f64, wave: &LayerWave) -> f64 {
         wave.tav_c + (wave.half_amp_c * cos_wave + wave.dt_c) * damping,
         1e3,
     )
-}
-
-/// A layer's temperature from its wave and damping terms, kept to 0.001 °C (STEMP SOILT).
-#[inline]
-fn layer_temperature_c(day: &Day, wave: f64, damping: f64, dt: f64) -> f64 {
-    let st = day.tav_c + (day.amp_c / 2.0 * wave + dt) * damping;
-    round_to(st, 1e3)
-}
-
-/// cos of the annual phase, and per layer cos(phase + z/D) and exp(z/D) (STEMP SOILT).
-struct DayWaves {
-    cos_alx: f64,
-    wave: [f64; MAX_LAYERS],
-    damping: [f64; MAX_LAYERS],
 }
 
 #[derive(Clone, Copy)]
