@@ -333,19 +333,14 @@ pub fn decay_temperature_factor(st_c: f64) -> f64 {
 mod tests {
     use super::*;
     use crate::inputs::soil_profile::SoilProfile;
+    use rand::{Rng, SeedableRng};
 
     /// Layer states covering the branches of `decompose_layer` (no FOM, too little to decay,
     /// C:N below and above the critical 25, immobilization above the mineral N) and of the
     /// decay factors (dry, wet, saturated, cold, hot).
-    #[allow(clippy::type_complexity)]
     fn states(seed: u64) -> (OrganicMatter, [[f64; MAX_LAYERS]; 3]) {
-        let mut x = seed;
-        let mut next = || {
-            x = x
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (x >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut rng = rand::rngs::StdRng::seed_from_u64(seed);
+        let mut next = || rng.random::<f64>();
         let mut om = OrganicMatter {
             fom_kg_ha: [[0.0; MAX_LAYERS]; 3],
             fom_n_kg_ha: [0.0; MAX_LAYERS],

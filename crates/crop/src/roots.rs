@@ -215,6 +215,7 @@ impl Default for Roots {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use rand::{Rng, SeedableRng};
 
     #[cfg(target_arch = "x86_64")]
     #[test]
@@ -226,13 +227,8 @@ mod tests {
         let layers =
             SoilLayers::from_profile(&crate::inputs::soil_profile::SoilProfile::isuv950008())
                 .unwrap();
-        let mut x = 7u64;
-        let mut next = || {
-            x = x
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (x >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut rng = rand::rngs::StdRng::seed_from_u64(7u64);
+        let mut next = || rng.random::<f64>();
         for _ in 0..2000 {
             let sw: [f64; MAX_LAYERS] = std::array::from_fn(|_| 0.5 * next());
             // Mineral N from none to far beyond the fast exp range.
