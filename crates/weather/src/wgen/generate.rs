@@ -11,13 +11,14 @@
 //! gives the same wet days and the same residuals under any scenario (common random numbers).
 
 use super::fourier::{day_angle, DayBasis};
-use super::matrix3::{cholesky, mul_vec};
+use super::matrix3::{cholesky, mul_vec, Mat3};
 use super::params::{ParamsError, WgenParams};
 use super::solar::extraterrestrial_mj_m2;
 use crate::{DailyWeather, Date, Site, WeatherSeries};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Gamma, StandardNormal};
+use std::borrow::Cow;
 
 const OCCURRENCE_STREAM: u64 = 1;
 const AMOUNT_STREAM: u64 = 2;
@@ -40,17 +41,47 @@ pub enum GenerateError {
 pub struct WgenGenerator<'p> {
     params: &'p WgenParams,
     lat_deg: f64,
-    gammas: Vec<Gamma<f64>>,
+    checked: Cow<'p, Checked>,
     occurrence: ChaCha8Rng,
     amounts: ChaCha8Rng,
     residuals: ChaCha8Rng,
     chi: [f64; 3],
     wet: bool,
-    /// Harmonics of the daily cosine/sine basis the curves share.
-    harmonics: usize,
     /// Each day's seed-independent terms, precomputed (see [`WgenClimate`]); `None`: computed
     /// day by day.
     days: Option<&'p ClimateDays>,
+}
+
+/// What every generator of validated parameters needs, computed once: the monthly rain-amount
+/// gamma distributions, the Cholesky factor of the residuals' stationary covariance M0 (for
+/// the first day's previous state) and the harmonics of the daily basis the curves share.
+#[derive(Debug, Clone, PartialEq)]
+struct Checked {
+    gammas: Vec<Gamma<f64>>,
+    lag0_cholesky: Mat3,
+    harmonics: usize,
+}
+
+impl Checked {
+    /// Validates `params` first.
+    fn new(params: &WgenParams) -> Result<Self, ParamsError> {
+        params.validate()?;
+        let gammas = params
+            .months
+            .iter()
+            .map(|m| Gamma::new(m.gamma_shape, 1.0))
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(|e| ParamsError::Invalid {
+                field: "months.gamma_shape".into(),
+                message: e.to_string(),
+            })?;
+        Ok(Checked {
+            gammas,
+            lag0_cholesky: cholesky(&params.residuals.lag0)
+                .expect("validated: lag0 is positive definite"),
+            harmonics: max_harmonics(params),
+        })
+    }
 }
 
 /// The part of a generated day that no random number touches: the seasonal mean and sd of
@@ -119,20 +150,25 @@ impl ClimateDays {
 pub struct WgenClimate {
     params: WgenParams,
     site: Site,
+    checked: Checked,
     days: ClimateDays,
 }
 
 impl WgenClimate {
     /// `site`'s TAV and AMP are replaced by the climate's, as [`try_generate`] does.
     pub fn new(params: &WgenParams, site: &Site) -> Result<Self, GenerateError> {
-        params.validate()?;
-        Ok(Self::at_climate_site(params, params.climate_site(site)))
+        let checked = Checked::new(params)?;
+        Ok(Self::at_climate_site(
+            params,
+            checked,
+            params.climate_site(site),
+        ))
     }
 
-    /// [`WgenClimate::new`] for validated `params` at a site that already carries their TAV
+    /// [`WgenClimate::new`] for checked `params` at a site that already carries their TAV
     /// and AMP.
-    fn at_climate_site(params: &WgenParams, site: Site) -> Self {
-        let harmonics = max_harmonics(params);
+    fn at_climate_site(params: &WgenParams, checked: Checked, site: Site) -> Self {
+        let harmonics = checked.harmonics;
         // 2001 is a common year, 2004 a leap year (only the length of the year matters).
         let year_terms = |year: i32, len: u16| {
             (1..=len)
@@ -141,6 +177,7 @@ impl WgenClimate {
         };
         WgenClimate {
             params: params.clone(),
+            checked,
             days: ClimateDays {
                 common: year_terms(2001, 365),
                 leap: year_terms(2004, 366),
@@ -166,11 +203,14 @@ impl WgenClimate {
         seed: u64,
     ) -> Result<WeatherSeries, GenerateError> {
         check_years(first_year, years)?;
-        let gen = WgenGenerator::new(&self.params, self.site.lat_deg, seed)?;
-        let gen = WgenGenerator {
-            days: Some(&self.days),
-            ..gen
-        };
+        // The parameters were checked once, at construction.
+        let gen = WgenGenerator::start(
+            &self.params,
+            Cow::Borrowed(&self.checked),
+            Some(&self.days),
+            self.site.lat_deg,
+            seed,
+        );
         Ok(run_years(gen, &self.site, first_year, years))
     }
 }
@@ -202,33 +242,34 @@ impl<'p> WgenGenerator<'p> {
     /// day's previous state is drawn from the January long-run wet fraction and the stationary
     /// residual distribution (covariance M0).
     pub fn new(params: &'p WgenParams, lat_deg: f64, seed: u64) -> Result<Self, ParamsError> {
-        params.validate()?;
-        let gammas = params
-            .months
-            .iter()
-            .map(|m| Gamma::new(m.gamma_shape, 1.0))
-            .collect::<Result<Vec<_>, _>>()
-            .map_err(|e| ParamsError::Invalid {
-                field: "months.gamma_shape".into(),
-                message: e.to_string(),
-            })?;
+        let checked = Cow::Owned(Checked::new(params)?);
+        Ok(Self::start(params, checked, None, lat_deg, seed))
+    }
+
+    /// A generator of `params` (already `checked`), with each day's terms from `days` or
+    /// computed day by day.
+    fn start(
+        params: &'p WgenParams,
+        checked: Cow<'p, Checked>,
+        days: Option<&'p ClimateDays>,
+        lat_deg: f64,
+        seed: u64,
+    ) -> Self {
         let mut occurrence = stream(seed, OCCURRENCE_STREAM);
         let mut residuals = stream(seed, RESIDUAL_STREAM);
         let wet = occurrence.random::<f64>() < params.months[0].wet_fraction();
-        let l0 = cholesky(&params.residuals.lag0).expect("validated: lag0 is positive definite");
-        let chi = mul_vec(&l0, &normals(&mut residuals));
-        Ok(WgenGenerator {
+        let chi = mul_vec(&checked.lag0_cholesky, &normals(&mut residuals));
+        WgenGenerator {
             params,
             lat_deg,
-            gammas,
+            checked,
             occurrence,
             amounts: stream(seed, AMOUNT_STREAM),
             residuals,
             chi,
             wet,
-            harmonics: max_harmonics(params),
-            days: None,
-        })
+            days,
+        }
     }
 
     /// The weather of `date` (call with consecutive dates).
@@ -245,7 +286,7 @@ impl<'p> WgenGenerator<'p> {
         let u: f64 = self.occurrence.random();
         self.wet = u < p_wet;
         let rain_mm = if self.wet {
-            let g = self.gammas[m].sample(&mut self.amounts);
+            let g = self.checked.gammas[m].sample(&mut self.amounts);
             (g * month.gamma_scale_mm).max(p.wet_threshold_mm)
         } else {
             0.0
@@ -263,7 +304,8 @@ impl<'p> WgenGenerator<'p> {
         let terms = match self.days {
             Some(days) => days.get(date),
             None => {
-                computed = DayTerms::of(p, self.lat_deg, self.harmonics, date.year, date.doy);
+                computed =
+                    DayTerms::of(p, self.lat_deg, self.checked.harmonics, date.year, date.doy);
                 &computed
             }
         };
@@ -331,8 +373,8 @@ pub fn try_generate_at_climate_site(
     if years > 2 {
         // The day table (two years of terms) pays for itself over more than two years; the
         // day-by-day path computes a dry and a wet day's terms for every day.
-        params.validate()?;
-        return WgenClimate::at_climate_site(params, climate_site.clone())
+        let checked = Checked::new(params)?;
+        return WgenClimate::at_climate_site(params, checked, climate_site.clone())
             .generate(first_year, years, seed);
     }
     let gen = WgenGenerator::new(params, climate_site.lat_deg, seed)?;
