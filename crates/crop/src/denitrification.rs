@@ -37,7 +37,6 @@ pub fn denitrification_kg_ha(layer: &DenitLayer, wet_days: &mut u16) -> Option<f
     }
     let ppm_per_kg = 1.0 / layer.kg_ha_per_ppm;
     let cw_ppm = 24.5 + 0.0031 * (layer.humus_c_kg_ha + 0.2 * layer.fom_c_kg_ha) * ppm_per_kg;
-    let t_factor = (0.1 * (0.046 * layer.st_c).exp()).clamp(0.0, 1.0);
     let mut w_factor = (1.0 - (layer.sat - layer.sw) / (layer.sat - layer.dul)).clamp(0.0, 1.0);
     if w_factor > 0.0 {
         *wet_days = wet_days.saturating_add(1);
@@ -47,6 +46,13 @@ pub fn denitrification_kg_ha(layer: &DenitLayer, wet_days: &mut u16) -> Option<f
     if *wet_days < WET_DAYS_NEEDED {
         w_factor = 0.0;
     }
+    // Without the water factor the rate is a zero of the same sign whatever the (positive,
+    // finite) temperature factor, so its exp is skipped.
+    let t_factor = if w_factor > 0.0 {
+        (0.1 * (0.046 * layer.st_c).exp()).clamp(0.0, 1.0)
+    } else {
+        1.0
+    };
     Some((6.0e-4 * cw_ppm * no3_ppm * w_factor * t_factor * layer.kg_ha_per_ppm).max(0.0))
 }
 

@@ -134,8 +134,9 @@ impl SoilWater {
         };
         let trwup_mm: f64 = potential[..n].iter().sum();
 
-        // PSE with KSEVAP = KEP: EOS = EO exp(-KEP LAI).
-        let eos_mm = (eo_mm * (-kep * lai).exp()).max(0.0);
+        // PSE with KSEVAP = KEP: EOS = EO exp(-KEP LAI); TRANS intercepts the rest.
+        let transmitted = (-kep * lai).exp();
+        let eos_mm = (eo_mm * transmitted).max(0.0);
         let (es_layer_mm, upflow_delta, upflow_mm) =
             self.soil_evaporation(layers, consts, surface, eos_mm, &drain_delta);
         let es_mm: f64 = es_layer_mm[..n].iter().sum();
@@ -143,7 +144,8 @@ impl SoilWater {
         let eop_mm = if lai > 1e-6 {
             let tavg_c = 0.5 * (weather.tmax_c + weather.tmin_c);
             let wind_km_d = weather.wind_km_d.filter(|w| *w > 0.0);
-            potential_transpiration_mm(eo_mm, es_mm, lai, kep, canopy.co2_ppm, tavg_c, wind_km_d)
+            let trat = transpiration_ratio(canopy.co2_ppm, tavg_c, wind_km_d, lai);
+            potential_transpiration_at_mm(eo_mm, es_mm, transmitted, trat)
         } else {
             0.0
         };
@@ -470,7 +472,13 @@ pub fn potential_transpiration_mm(
     wind_km_d: Option<f64>,
 ) -> f64 {
     let trat = transpiration_ratio(co2_ppm, tavg_c, wind_km_d, lai);
-    let intercepted = eo_mm * (1.0 - (-kep * lai).exp());
+    potential_transpiration_at_mm(eo_mm, es_mm, (-kep * lai).exp(), trat)
+}
+
+/// [`potential_transpiration_mm`] from the canopy's transmitted share of energy
+/// `exp(-KEP LAI)` and the CO2 ratio `trat`, both already computed.
+pub fn potential_transpiration_at_mm(eo_mm: f64, es_mm: f64, transmitted: f64, trat: f64) -> f64 {
+    let intercepted = eo_mm * (1.0 - transmitted);
     let reduction = intercepted * (1.0 - trat);
     let eop = intercepted * trat;
     eop.min(eo_mm - reduction - es_mm).max(0.0)

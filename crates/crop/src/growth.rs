@@ -19,7 +19,9 @@ pub struct AssimilationInput {
     pub tmin_c: f64,
     pub lai: f64,
     pub plants_m2: f64,
-    pub row_spacing_cm: f64,
+    /// Light interception coefficient LIFAC ([`light_extinction`] of the row spacing and
+    /// population, computed once per season).
+    pub lifac: f64,
     pub rue_g_mj: f64,
     pub co2_factor: f64,
     pub swfac: f64,
@@ -33,9 +35,8 @@ pub fn assimilation(species: &Species, a: &AssimilationInput) -> (f64, f64) {
         return (0.0, 0.0);
     }
     let par = a.srad_mj_m2 * species.par_fraction;
-    let lifac = light_extinction(a.row_spacing_cm, a.plants_m2);
     // Intercepted PAR, MJ/plant/day (Beer's law).
-    let ipar = par / a.plants_m2 * (1.0 - (-lifac * a.lai).exp());
+    let ipar = par / a.plants_m2 * (1.0 - (-a.lifac * a.lai).exp());
     let pcarb = ipar * a.rue_g_mj * a.co2_factor;
     // Temperature response on a day-weighted temperature.
     let prft = species
@@ -96,7 +97,7 @@ mod tests {
             tmin_c: 16.0,
             lai: 4.0,
             plants_m2: 7.5,
-            row_spacing_cm: 76.0,
+            lifac: light_extinction(76.0, 7.5),
             rue_g_mj: 4.2,
             co2_factor: 1.0,
             swfac: 1.0,

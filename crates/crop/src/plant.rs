@@ -114,7 +114,9 @@ pub struct PlantDay {
     pub co2_ppm: f64,
     pub swfac: f64,
     pub turfac: f64,
-    pub row_spacing_cm: f64,
+    /// Light interception coefficient LIFAC of the row spacing and population
+    /// ([`light_extinction`](crate::growth::light_extinction)).
+    pub lifac: f64,
     pub slpf: f64,
     pub dap: i32,
 }
@@ -344,7 +346,7 @@ impl Plant {
                 tmin_c: day.tmin_c,
                 lai: self.lai,
                 plants_m2: self.plants_m2,
-                row_spacing_cm: day.row_spacing_cm,
+                lifac: day.lifac,
                 rue_g_mj: p.ecotype.rue_g_mj,
                 co2_factor: co2_effect(sp, day.co2_ppm),
                 swfac: self.swfac,

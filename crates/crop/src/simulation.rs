@@ -25,6 +25,7 @@ mod balance;
 use crate::co2::mauna_loa_ppm;
 use crate::daylight::{solar_year, SolarYear};
 use crate::evapotranspiration::Canopy;
+use crate::growth::light_extinction;
 use crate::inputs::cultivar::{Cultivar, Ecotype};
 use crate::inputs::management::{Management, DEFAULT_FERT_DEPTH_CM, DEFAULT_FERT_MATERIAL};
 use crate::inputs::soil_profile::SoilProfile;
@@ -289,6 +290,8 @@ struct Setup {
     solar: Arc<SolarYear>,
     surface: SoilSurface,
     co2_ppm: f64,
+    /// Light interception coefficient LIFAC of the row spacing and population.
+    lifac: f64,
     tav_c: f64,
     amp_c: f64,
     lat_deg: f64,
@@ -412,6 +415,7 @@ impl Simulation {
             layers,
             surface,
             co2_ppm,
+            lifac: light_extinction(m.row_spacing_cm, m.population_pl_m2),
             tav_c,
             amp_c,
             lat_deg,
@@ -621,7 +625,7 @@ impl Simulation {
             co2_ppm: setup.co2_ppm,
             swfac,
             turfac,
-            row_spacing_cm: m.row_spacing_cm,
+            lifac: setup.lifac,
             slpf: cfg.soil.fertility_factor,
             dap,
         };

@@ -142,7 +142,7 @@ pub fn potential_season(w: &WeatherSeries, year: i32, plants_m2: f64) -> Potenti
             co2_ppm: mauna_loa_ppm(year),
             swfac: 1.0,
             turfac: 1.0,
-            row_spacing_cm: 76.0,
+            lifac: cropcrl_crop::growth::light_extinction(76.0, 7.5),
             slpf: 1.0,
             dap,
         };
