@@ -264,18 +264,16 @@ impl SoilNitrogen {
     }
 
     /// One day of mineralization, nitrification, denitrification, urea hydrolysis and
-    /// nitrate transport.
+    /// nitrate transport. DSSAT computes all soil N rates with the start-of-day water content
+    /// `sw_before`.
     pub fn daily(
         &mut self,
         layers: &SoilLayers,
         sw_before: &[f64; MAX_LAYERS],
-        sw_after: &[f64; MAX_LAYERS],
         st_c: &[f64; MAX_LAYERS],
         fluxes: &WaterFluxes,
         flux_up_mm: &[f64; MAX_LAYERS],
     ) -> NitrogenDay {
-        // DSSAT computes all soil N rates with the start-of-day water content.
-        let _ = sw_after;
         let consts = SoilConstants::new(layers);
         let ratios = self.no_n2o_ratios(layers, &consts, sw_before);
         self.daily_with(

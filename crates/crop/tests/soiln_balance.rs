@@ -81,7 +81,7 @@ fn soil_n_mass_balance_holds_daily_and_over_a_season() {
             _ => {}
         }
         let (sw, st, fluxes, up) = drivers(&layers, d);
-        let day = soil_n.daily(&layers, &sw_prev, &sw, &st, &fluxes, &up);
+        let day = soil_n.daily(&layers, &sw_prev, &st, &fluxes, &up);
         // Roots grow from day 40, take up to 4 kg N/ha/day and shed residue.
         if d >= 40 {
             for (l, r) in rlv.iter_mut().enumerate().take(layers.n) {

@@ -61,7 +61,7 @@ fn run_with(file: &str, tav_c: f64, amp_c: f64, source: Temperature) -> Comparis
             soil_n.apply_fertilizer(&layers, fert, "FE004", 20.0);
         }
         let (fluxes, up) = fluxes_from_reference(&layers, before, day);
-        soil_n.daily(&layers, &before.sw, &day.sw, &temp.st_c, &fluxes, &up);
+        soil_n.daily(&layers, &before.sw, &temp.st_c, &fluxes, &up);
         match source {
             Temperature::AirMean => temp.update(&layers, day, &day.sw, 0.09),
             Temperature::Crate => {

@@ -123,7 +123,7 @@ fn daily_leaching_is_reported_and_zero_without_drainage() {
         drainage_mm: 0.0,
         flux_down_mm: [0.0; MAX_LAYERS],
     };
-    let day = soil_n.daily(&layers, &sw, &sw, &st, &none, &[0.0; MAX_LAYERS]);
+    let day = soil_n.daily(&layers, &sw, &st, &none, &[0.0; MAX_LAYERS]);
     assert_eq!(day.leached_kg_ha, 0.0);
     let mut down = [0.0; MAX_LAYERS];
     down[n - 1] = 40.0;
@@ -134,7 +134,7 @@ fn daily_leaching_is_reported_and_zero_without_drainage() {
         flux_down_mm: down,
     };
     let before = soil_n.no3_kg_ha[n - 1];
-    let day = soil_n.daily(&layers, &sw, &sw, &st, &drain, &[0.0; MAX_LAYERS]);
+    let day = soil_n.daily(&layers, &sw, &st, &drain, &[0.0; MAX_LAYERS]);
     let expected = before * 4.0 / (sw[n - 1] * layers.thickness_cm[n - 1] + 4.0);
     assert!(
         (day.leached_kg_ha - expected).abs() < 1e-9,

@@ -94,7 +94,7 @@ fn urea_hydrolyses_and_is_gone_after_21_days() {
     let st = [2.0; MAX_LAYERS];
     let mut hydrolysed = 0.0;
     for day in 1..=21 {
-        let d = soil_n.daily(&layers, &sw, &sw, &st, &NO_FLOW, &[0.0; MAX_LAYERS]);
+        let d = soil_n.daily(&layers, &sw, &st, &NO_FLOW, &[0.0; MAX_LAYERS]);
         hydrolysed += d.urea_hydrolyzed_kg_ha;
         if day == 1 {
             assert!(d.urea_hydrolyzed_kg_ha > 5.0 && d.urea_hydrolyzed_kg_ha < 100.0);
@@ -104,7 +104,7 @@ fn urea_hydrolyses_and_is_gone_after_21_days() {
         soil_n.urea_total_kg_ha() > 1e-6,
         "some urea left before the cut-off"
     );
-    let d = soil_n.daily(&layers, &sw, &sw, &st, &NO_FLOW, &[0.0; MAX_LAYERS]);
+    let d = soil_n.daily(&layers, &sw, &st, &NO_FLOW, &[0.0; MAX_LAYERS]);
     hydrolysed += d.urea_hydrolyzed_kg_ha;
     assert_eq!(soil_n.urea_total_kg_ha(), 0.0);
     assert!((hydrolysed - 100.0).abs() < 1e-9);

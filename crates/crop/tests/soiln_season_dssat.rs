@@ -39,7 +39,7 @@ fn run(file: &str) -> Season {
             soil_n.apply_fertilizer(&layers, fert, "FE004", 20.0);
         }
         let (fluxes, up) = fluxes_from_reference(&layers, before, day);
-        let nday = soil_n.daily(&layers, &before.sw, &day.sw, &temp.st_c, &fluxes, &up);
+        let nday = soil_n.daily(&layers, &before.sw, &temp.st_c, &fluxes, &up);
         temp.update(&layers, day, &day.sw, 0.09);
         // DSSAT removes a day's plant uptake from the soil at the start of the next day, so its
         // soil N of a day is the state before that day's uptake.
