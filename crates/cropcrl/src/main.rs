@@ -49,6 +49,10 @@ enum Command {
 }
 
 fn main() -> ExitCode {
+    if let Err(message) = check_cpu() {
+        eprintln!("error: {message}");
+        return ExitCode::FAILURE;
+    }
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Demo(args) => commands::demo::run(args),
@@ -70,4 +74,26 @@ fn main() -> ExitCode {
             ExitCode::FAILURE
         }
     }
+}
+
+/// A build for x86-64-v3 (`.cargo/config.toml`) on a CPU without AVX2/FMA would die of an
+/// illegal instruction somewhere; this says why, first thing (README, "CPU"). CPUID is read
+/// directly: `is_x86_feature_detected!` is constant true in such a build.
+#[inline(never)]
+fn check_cpu() -> Result<(), &'static str> {
+    #[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
+    {
+        use std::arch::x86_64::{__cpuid, __cpuid_count};
+        let ecx1 = __cpuid(1).ecx;
+        let (fma, osxsave, avx) = (ecx1 >> 12 & 1, ecx1 >> 27 & 1, ecx1 >> 28 & 1);
+        let avx2 = __cpuid(0).eax >= 7 && __cpuid_count(7, 0).ebx >> 5 & 1 == 1;
+        if !(avx2 && fma == 1 && osxsave == 1 && avx == 1) {
+            return Err(
+                "this cropcrl was built for x86-64-v3 CPUs (AVX2, FMA) and this CPU \
+                        lacks them; rebuild it for baseline x86-64: \
+                        RUSTFLAGS=\"-C target-cpu=x86-64\" cargo build --release",
+            );
+        }
+    }
+    Ok(())
 }
