@@ -293,6 +293,32 @@ fn ppo_trains_a_rollout_and_writes_a_loadable_policy() {
         c["tasks"][0]["n_applied_kg_ha"]
     );
     assert!(a["tasks"][0]["n_applied_kg_ha"]["mean"].as_f64().unwrap() > 1000.0);
+    // simulate --sample-actions: the same draws as evaluate's, episode by episode
+    let simulated = |extra: &[&str]| -> Value {
+        let mut args = vec![
+            "simulate",
+            "--quiet",
+            "--policy",
+            run.to_str().unwrap(),
+            "--weather",
+            WEATHER_1999,
+            "--fill-missing",
+            "--episodes",
+            "2",
+            "--format",
+            "json",
+        ];
+        args.extend_from_slice(extra);
+        serde_json::from_slice(&ok(&args).stdout).unwrap()
+    };
+    let (sampled_sim, greedy_sim) = (simulated(&["--sample-actions"]), simulated(&[]));
+    let mean_reward = sampled_sim["mean"]["reward"].as_f64().unwrap();
+    let evaluated = a["tasks"][0]["reward"]["mean"].as_f64().unwrap();
+    assert!(
+        (mean_reward - evaluated).abs() < 1e-9,
+        "simulate {mean_reward} vs evaluate {evaluated}"
+    );
+    assert_ne!(sampled_sim["mean"], greedy_sim["mean"]);
 }
 
 #[test]
@@ -356,6 +382,11 @@ fn bad_arguments_are_explained() {
     train_dqn(&dqn, "1", &[]);
     let err = failure(&evaluate_1999(&dqn, "1", &["--sample-actions"]));
     assert!(err.contains("DQN policy"), "{err}");
+    let dqn_dir = dqn.to_str().unwrap();
+    let err = failure(&["simulate", "--policy", dqn_dir, "--sample-actions"]);
+    assert!(err.contains("DQN policy"), "{err}");
+    let err = failure(&["simulate", "--policy", "farmer:150", "--sample-actions"]);
+    assert!(err.contains("\"farmer:150\" is a baseline"), "{err}");
     assert!(
         !missing.exists(),
         "a refused run must not create its directory"

@@ -26,7 +26,8 @@ use std::sync::Arc;
 /// POLICY: none, farmer[:KG] (one application at planting, default 150), iuaf56, iuaf224
 /// (the IUAF9901 rates, at planting), split[:P:S[:V]] (P at planting + S when VSTAGE reaches V;
 /// default 40:80:6), oracle (the best open-loop schedule of <= 3 applications, knowing the weather),
-/// or a run directory written by `cropcrl train` (its trained policy, acting greedily).
+/// or a run directory written by `cropcrl train` (its trained policy, acting greedily; a PPO
+/// policy samples its actions instead with --sample-actions).
 ///
 ///   cropcrl simulate --policy farmer:150 --episodes 100 --seed 1 --scenario t+2 --format json
 ///
@@ -68,6 +69,10 @@ pub struct SimulateArgs {
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
+    /// A trained PPO policy: draw each day's action from its distribution (seeded by the
+    /// episode seed) instead of taking the most probable one, as `evaluate --sample-actions`.
+    #[arg(long)]
+    pub sample_actions: bool,
 }
 
 /// The task options shared by `simulate`, `train` and `evaluate`: weather, field set-up,
@@ -192,6 +197,12 @@ pub fn episodes(args: &SimulateArgs) -> Result<Vec<(Arc<Task>, EpisodeSummary)>>
         return run_trained(args);
     }
     let baseline: Baseline = args.policy.parse()?;
+    if args.sample_actions {
+        bail!(
+            "--sample-actions samples a trained PPO policy's actions; {:?} is a baseline",
+            args.policy
+        );
+    }
     if args.episodes == 0 {
         bail!("--episodes must be at least 1");
     }
@@ -234,14 +245,18 @@ pub fn episodes(args: &SimulateArgs) -> Result<Vec<(Arc<Task>, EpisodeSummary)>>
     Ok(rows)
 }
 
-/// `--policy runs/NAME`: a policy trained by `cropcrl train`, acting greedily in the
-/// discrete action space it was trained in (native simulator, or DSSAT with --backend dssat).
+/// `--policy runs/NAME`: a policy trained by `cropcrl train`, acting greedily (or sampling, PPO
+/// with --sample-actions) in the discrete action space it was trained in (native simulator, or
+/// DSSAT with --backend dssat).
 fn run_trained(args: &SimulateArgs) -> Result<Vec<(Arc<Task>, EpisodeSummary)>> {
     if args.episodes == 0 {
         bail!("--episodes must be at least 1");
     }
     cropcrl_agents::bench::configure_cpu_threads(1);
-    let trained = crate::trained_run::TrainedRun::open(std::path::Path::new(&args.policy))?;
+    let mut trained = crate::trained_run::TrainedRun::open(std::path::Path::new(&args.policy))?;
+    if args.sample_actions {
+        trained = trained.with_sampled_actions()?;
+    }
     let dssat = match args.backend {
         BackendKind::Native => None,
         BackendKind::Dssat => Some(DssatBackend::locate()?),

@@ -93,6 +93,20 @@ pub struct PolicySpec {
     pub crl: Option<CrlSpec>,
     /// The policy of another (crl) policy after one of its tasks, e.g. after task 0.
     pub stage: Option<StageSpec>,
+    /// How the trained policy acts when it is evaluated: `greedy` (default: argmax Q, or a
+    /// PPO policy's most probable action) or `sampled` (PPO only: drawn from the policy's
+    /// distribution, seeded by the episode seed; `simulate --sample-actions`).
+    #[serde(default)]
+    pub actions: PolicyActions,
+}
+
+/// How an evaluated policy picks its actions ([`PolicySpec::actions`]).
+#[derive(Debug, Clone, Copy, Default, Serialize, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+pub enum PolicyActions {
+    #[default]
+    Greedy,
+    Sampled,
 }
 
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
@@ -545,6 +559,12 @@ impl Spec {
                 cond(&format!("{what}: crl.conditions"), n)?;
             }
         }
+        if p.actions == PolicyActions::Sampled && !self.is_ppo(p) {
+            bail!(
+                "{what}: actions = \"sampled\" needs a PPO policy (train algo \"ppo\", crl \
+                 method \"crl-ep\" or \"ppo\"); a DQN acts greedily"
+            );
+        }
         if let Some(s) = &p.stage {
             let Some(crl) = self.policy(&s.of).and_then(|o| o.crl.as_ref()) else {
                 bail!("{what}: stage.of: {:?} is not a crl policy", s.of);
@@ -560,6 +580,23 @@ impl Spec {
             }
         }
         Ok(())
+    }
+}
+
+impl Spec {
+    /// Whether the policy `p` is trained by PPO (a stage: its sequence's method).
+    fn is_ppo(&self, p: &PolicySpec) -> bool {
+        let crl_is_ppo = |c: &CrlSpec| matches!(c.method.as_str(), "crl-ep" | "ppo");
+        match (&p.train, &p.train_each, &p.crl, &p.stage) {
+            (Some(t), ..) => t.algo == "ppo",
+            (_, Some(t), ..) => t.algo == "ppo",
+            (_, _, Some(c), _) => crl_is_ppo(c),
+            (_, _, _, Some(s)) => self
+                .policy(&s.of)
+                .and_then(|o| o.crl.as_ref())
+                .is_some_and(crl_is_ppo),
+            _ => false,
+        }
     }
 }
 
@@ -669,6 +706,47 @@ seeds = [0]
             let e = Spec::parse(&text, "x.toml").unwrap_err().to_string();
             assert!(e.contains(want), "{e}\nwanted: {want}");
         }
+    }
+
+    #[test]
+    fn sampled_actions_need_a_ppo_policy() {
+        let policy = |algo: &str, actions: &str| {
+            MINI.replace(
+                "train = { algo = \"dqn\", condition = \"a\" }",
+                &format!("train = {{ algo = \"{algo}\", condition = \"a\" }}\nactions = {actions}"),
+            )
+        };
+        let e = Spec::parse(&policy("dqn", "\"sampled\""), "x.toml")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("policy \"fixed\": actions = \"sampled\" needs a PPO policy"),
+            "{e}"
+        );
+        let ppo = Spec::parse(&policy("ppo", "\"sampled\""), "x.toml").unwrap();
+        assert_eq!(ppo.policies[0].actions, PolicyActions::Sampled);
+        let greedy = Spec::parse(&policy("dqn", "\"greedy\""), "x.toml").unwrap();
+        assert_eq!(greedy.policies[0].actions, PolicyActions::Greedy);
+        let e = Spec::parse(&policy("ppo", "\"random\""), "x.toml")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("unknown variant `random`"), "{e}");
+        // A stage inherits its sequence's method.
+        let crl = |method: &str| {
+            MINI.replace(
+                "train = { algo = \"dqn\", condition = \"a\" }",
+                &format!(
+                    "crl = {{ method = \"{method}\", conditions = [\"a\", \"a-hot\"] }}\n\n\
+                     [[policy]]\nname = \"first\"\nstage = {{ of = \"fixed\", task = 0 }}\n\
+                     actions = \"sampled\""
+                ),
+            )
+        };
+        Spec::parse(&crl("crl-ep"), "x.toml").unwrap();
+        let e = Spec::parse(&crl("crl-eq"), "x.toml")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("policy \"first\": actions"), "{e}");
     }
 
     #[test]

@@ -8,7 +8,7 @@
 //! trainings (`cropcrl run --reuse results/sec32_climate`).
 
 use super::inputs::{condition_key, task_argv, ResolvedYear};
-use super::spec::{ConditionSpec, PolicySpec, Profile, Spec};
+use super::spec::{ConditionSpec, PolicyActions, PolicySpec, Profile, Spec};
 use anyhow::{Context, Result};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
@@ -118,6 +118,7 @@ pub fn plan(
                 base,
                 cond,
                 EVAL_EPISODE_S,
+                false,
             )?;
             for seed in &profile.seeds {
                 b.evaluations.push(EvalKey {
@@ -325,7 +326,8 @@ impl Builder<'_> {
         Ok(v)
     }
 
-    /// An evaluation of a policy folder (or a baseline when `policy` is None) on one condition.
+    /// An evaluation of a policy folder (or a baseline when `policy` is None) on one condition;
+    /// `sampled`: a PPO policy drawing its actions (`simulate --sample-actions`).
     fn evaluation(
         &mut self,
         policy: Option<PolicyRef>,
@@ -333,9 +335,11 @@ impl Builder<'_> {
         policy_arg: &str,
         c: &ConditionSpec,
         per_episode_s: f64,
+        sampled: bool,
     ) -> Result<String> {
         let key = condition_key(c)?;
-        let id = format!("eval-{what}@{key}");
+        let suffix = if sampled { "-sampled" } else { "" };
+        let id = format!("eval-{what}{suffix}@{key}");
         let episodes = if c.wgen {
             self.profile.wgen_eval_episodes
         } else {
@@ -357,6 +361,9 @@ impl Builder<'_> {
             "--quiet".into(),
         ];
         argv.extend(self.task_argv(c)?);
+        if sampled {
+            argv.push("--sample-actions".into());
+        }
         if policy_arg == "oracle" {
             argv.extend(self.profile.oracle.argv());
         }
@@ -376,11 +383,12 @@ impl Builder<'_> {
 
     fn evaluate_policy(
         &mut self,
-        name: &str,
+        p: &PolicySpec,
         seed: u64,
         source: PolicyRef,
         conditions: &[String],
     ) -> Result<()> {
+        let sampled = p.actions == PolicyActions::Sampled;
         let what = if source.sub == "run" {
             source.unit.clone()
         } else {
@@ -394,9 +402,10 @@ impl Builder<'_> {
                 POLICY_PLACEHOLDER,
                 &c,
                 EVAL_EPISODE_S,
+                sampled,
             )?;
             self.evaluations.push(EvalKey {
-                policy: name.into(),
+                policy: p.name.clone(),
                 condition: cname.clone(),
                 seed,
                 unit,
@@ -411,7 +420,7 @@ impl Builder<'_> {
             let c = self.cond(&t.condition).clone();
             let unit = self.train_unit(&t.algo, &c, seed)?;
             return self.evaluate_policy(
-                &p.name,
+                p,
                 seed,
                 PolicyRef {
                     unit,
@@ -425,7 +434,7 @@ impl Builder<'_> {
                 let c = self.cond(cname).clone();
                 let unit = self.train_unit(&t.algo, &c, seed)?;
                 self.evaluate_policy(
-                    &p.name,
+                    p,
                     seed,
                     PolicyRef {
                         unit,
@@ -446,7 +455,7 @@ impl Builder<'_> {
         };
         let unit = self.crl_unit(&crl.method, &crl.conditions, seed)?;
         self.evaluate_policy(
-            &p.name,
+            p,
             seed,
             PolicyRef {
                 unit,
@@ -560,5 +569,40 @@ dqn = { eps_decay_steps = 100 }
         assert!(std::fs::read_to_string(dir.path().join("weather/base.WTH"))
             .unwrap()
             .contains("*WEATHER"));
+    }
+
+    #[test]
+    fn a_sampled_ppo_policy_is_its_own_evaluation_with_sample_actions() {
+        let text = SPEC.replace(
+            "[evaluation]",
+            "[[policy]]\nname = \"EP\"\ncrl = { method = \"crl-ep\", conditions = [\"t+0\", \"t+2\"] }\n\
+             [[policy]]\nname = \"EP-sampled\"\ncrl = { method = \"crl-ep\", conditions = [\"t+0\", \"t+2\"] }\n\
+             actions = \"sampled\"\n[evaluation]",
+        );
+        let spec = Spec::parse(&text, "t.toml").unwrap();
+        let dir = tempfile::tempdir().unwrap();
+        let years = prepare_years(&spec, None, dir.path()).unwrap();
+        let plan = plan(&spec, spec.profile("smoke").unwrap(), &years, dir.path()).unwrap();
+        let unit = |p: &str| {
+            let key = plan
+                .evaluations
+                .iter()
+                .find(|e| e.policy == p && e.condition == "t+2" && e.seed == 0)
+                .unwrap();
+            plan.units.iter().find(|u| u.id == key.unit).unwrap()
+        };
+        let (greedy, sampled) = (unit("EP"), unit("EP-sampled"));
+        // the same trained sequence, evaluated twice
+        assert_eq!(greedy.policy, sampled.policy);
+        assert_ne!(greedy.id, sampled.id);
+        assert!(
+            sampled.argv.contains(&"--sample-actions".to_string()),
+            "{sampled:?}"
+        );
+        assert!(
+            !greedy.argv.contains(&"--sample-actions".to_string()),
+            "{greedy:?}"
+        );
+        assert!(!unit("EQT").argv.contains(&"--sample-actions".to_string()));
     }
 }
