@@ -289,6 +289,8 @@ struct Setup {
     /// Day lengths and hourly temperature curves of the site's latitude (shared cache).
     solar: Arc<SolarYear>,
     surface: SoilSurface,
+    /// Initial volumetric water per layer (the start-of-season profile).
+    sw0: [f64; MAX_LAYERS],
     co2_ppm: f64,
     /// Light interception coefficient LIFAC of the row spacing and population.
     lifac: f64,
@@ -301,6 +303,91 @@ struct Setup {
     /// to planting: day counts by index instead of calendar arithmetic in the daily loop.
     start_index: u32,
     start_to_plant_days: i64,
+}
+
+impl Setup {
+    /// Everything derived once from the configuration and the weather's site and first day.
+    fn new(config: Arc<SimConfig>, weather: &WeatherSeries) -> Result<Setup, SimError> {
+        let m = &config.management;
+        validate(&config)?;
+        check_weather_covers(&config, weather)?;
+        let start = m.start_date;
+        let layers = SoilLayers::from_profile(&config.soil).map_err(|message| {
+            SimError::InvalidParameter {
+                name: "soil".into(),
+                message,
+            }
+        })?;
+        let surface = SoilSurface::from_profile(&config.soil);
+        let (sw0, _, _) = initial_layer_values(&layers, &m.initial_layers);
+        let (tav_c, amp_c, lat_deg) = site_terms(&weather.site);
+        let seed = layers.layer_at(m.sowing_depth_cm);
+        let seed_layers = [seed, (seed + 1).min(layers.n - 1)];
+        let co2_ppm = config.co2_ppm.unwrap_or_else(|| mauna_loa_ppm(start.year));
+        Ok(Setup {
+            species: Species::mzcer048(),
+            consts: SoilConstants::new(&layers),
+            solar: solar_year(lat_deg),
+            layers,
+            surface,
+            sw0,
+            co2_ppm,
+            lifac: light_extinction(m.row_spacing_cm, m.population_pl_m2),
+            tav_c,
+            amp_c,
+            lat_deg,
+            seed_layers,
+            start_index: start_index(&config, weather),
+            start_to_plant_days: start.days_until(m.plant_date),
+            config,
+        })
+    }
+
+    /// Whether this set-up is also that of `weather` (same site terms and first day).
+    fn fits(&self, weather: &WeatherSeries) -> bool {
+        let (tav_c, amp_c, lat_deg) = site_terms(&weather.site);
+        let same = |a: f64, b: f64| a.to_bits() == b.to_bits();
+        same(tav_c, self.tav_c)
+            && same(amp_c, self.amp_c)
+            && same(lat_deg, self.lat_deg)
+            && weather.get(self.config.management.start_date).is_some()
+            && start_index(&self.config, weather) == self.start_index
+    }
+}
+
+/// The site's annual mean temperature and amplitude (DSSAT's defaults when missing), °C, and
+/// latitude, degrees.
+fn site_terms(site: &cropcrl_weather::Site) -> (f64, f64, f64) {
+    (
+        site.tav_c.unwrap_or(DEFAULT_TAV_C),
+        site.amp_c.unwrap_or(DEFAULT_AMP_C),
+        site.lat_deg,
+    )
+}
+
+/// Index of the start date in the weather's (consecutive) days; the weather covers it.
+fn start_index(config: &SimConfig, weather: &WeatherSeries) -> u32 {
+    weather
+        .first_date()
+        .days_until(config.management.start_date) as u32
+}
+
+/// The weather must cover the start date and last until planting.
+fn check_weather_covers(config: &SimConfig, weather: &WeatherSeries) -> Result<(), SimError> {
+    let m = &config.management;
+    if weather.get(m.start_date).is_none() {
+        return Err(SimError::WeatherStartsLate {
+            weather_start: weather.first_date(),
+            start: m.start_date,
+        });
+    }
+    if weather.last_date() < m.plant_date {
+        return Err(SimError::WeatherEndsEarly {
+            weather_end: weather.last_date(),
+            plant: m.plant_date,
+        });
+    }
+    Ok(())
 }
 
 /// Running totals that are not part of a component.
@@ -372,62 +459,41 @@ impl Simulation {
         config: Arc<SimConfig>,
         weather: Arc<WeatherSeries>,
     ) -> Result<Simulation, SimError> {
-        let m = &config.management;
-        validate(&config)?;
+        let setup = Setup::new(config, &weather)?;
+        Ok(Simulation::start(Arc::new(setup), weather))
+    }
+
+    /// [`Simulation::new`], sharing `previous`'s set-up (soil layers and their constants,
+    /// species, day curves) instead of deriving it again when `previous` was built from this
+    /// very `config` (the same `Arc`) and the weather has the same site terms and first day:
+    /// successive episodes on fresh generated years of one task. The same simulation either way.
+    pub fn new_like(
+        previous: &Simulation,
+        config: Arc<SimConfig>,
+        weather: Arc<WeatherSeries>,
+    ) -> Result<Simulation, SimError> {
+        let setup = &previous.setup;
+        if !(Arc::ptr_eq(&setup.config, &config) && setup.fits(&weather)) {
+            return Simulation::new(config, weather);
+        }
+        check_weather_covers(&config, &weather)?;
+        Ok(Simulation::start(Arc::clone(setup), weather))
+    }
+
+    /// The state at the start date, from the set-up.
+    fn start(setup: Arc<Setup>, weather: Arc<WeatherSeries>) -> Simulation {
+        let m = &setup.config.management;
+        let layers = &setup.layers;
         let start = m.start_date;
-        if weather.get(start).is_none() {
-            return Err(SimError::WeatherStartsLate {
-                weather_start: weather.first_date(),
-                start,
-            });
-        }
-        if weather.last_date() < m.plant_date {
-            return Err(SimError::WeatherEndsEarly {
-                weather_end: weather.last_date(),
-                plant: m.plant_date,
-            });
-        }
-        let layers = SoilLayers::from_profile(&config.soil).map_err(|message| {
-            SimError::InvalidParameter {
-                name: "soil".into(),
-                message,
-            }
-        })?;
-        let surface = SoilSurface::from_profile(&config.soil);
-        let (sw0, _, _) = initial_layer_values(&layers, &m.initial_layers);
-        let site = &weather.site;
-        let tav_c = site.tav_c.unwrap_or(DEFAULT_TAV_C);
-        let amp_c = site.amp_c.unwrap_or(DEFAULT_AMP_C);
-        let lat_deg = site.lat_deg;
-        let seed = layers.layer_at(m.sowing_depth_cm);
-        let seed_layers = [seed, (seed + 1).min(layers.n - 1)];
-        let water = SoilWater::new(&layers, &sw0);
-        let temperature = SoilTemperature::new(&layers, tav_c, amp_c, lat_deg, start.doy);
-        let nitrogen = SoilNitrogen::new(&layers, &m.initial_layers, m.initial_root_residue_kg_ha);
-        let co2_ppm = config.co2_ppm.unwrap_or_else(|| mauna_loa_ppm(start.year));
-        // The weather covers the start (checked above) and its days are consecutive.
-        let next_index = weather.first_date().days_until(start) as u32;
-        let setup = Setup {
-            config: Arc::clone(&config),
-            species: Species::mzcer048(),
-            consts: SoilConstants::new(&layers),
-            solar: solar_year(lat_deg),
-            layers,
-            surface,
-            co2_ppm,
-            lifac: light_extinction(m.row_spacing_cm, m.population_pl_m2),
-            tav_c,
-            amp_c,
-            lat_deg,
-            seed_layers,
-            start_index: next_index,
-            start_to_plant_days: start.days_until(m.plant_date),
-        };
-        Ok(Simulation {
-            setup: Arc::new(setup),
+        let water = SoilWater::new(layers, &setup.sw0);
+        let temperature =
+            SoilTemperature::new(layers, setup.tav_c, setup.amp_c, setup.lat_deg, start.doy);
+        let nitrogen = SoilNitrogen::new(layers, &m.initial_layers, m.initial_root_residue_kg_ha);
+        Simulation {
+            next_index: setup.start_index,
+            setup,
             weather,
             next_date: start,
-            next_index,
             water,
             temperature,
             nitrogen,
@@ -436,7 +502,7 @@ impl Simulation {
             status: SeasonStatus::Running,
             last_day: None,
             upflow_yesterday_mm: [0.0; MAX_LAYERS],
-        })
+        }
     }
 
     /// Simulate one day, with `extra_n_kg_ha` of fertilizer applied that day on top of the

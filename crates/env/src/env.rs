@@ -242,7 +242,13 @@ impl<B: Backend> CropEnv<B> {
             .management
             .start_date
             .days_until(config.management.plant_date);
-        let mut model = self.backend.start(config.clone(), weather.clone())?;
+        let mut model = match &self.model {
+            Some(previous) => {
+                self.backend
+                    .start_after(previous, config.clone(), weather.clone())?
+            }
+            None => self.backend.start(config.clone(), weather.clone())?,
+        };
         for _ in 0..pre_plant_days {
             if model.is_done() {
                 break;

@@ -35,6 +35,16 @@ pub trait Backend: Clone + Send + Sync {
         config: Arc<SimConfig>,
         weather: Arc<WeatherSeries>,
     ) -> Result<Self::Model, EnvError>;
+    /// [`Backend::start`] of the next episode, given the model of the one before (a backend
+    /// may reuse what does not change between them); the same model either way.
+    fn start_after(
+        &self,
+        _previous: &Self::Model,
+        config: Arc<SimConfig>,
+        weather: Arc<WeatherSeries>,
+    ) -> Result<Self::Model, EnvError> {
+        self.start(config, weather)
+    }
 }
 
 impl CropModel for Simulation {
@@ -67,5 +77,16 @@ impl Backend for NativeBackend {
         weather: Arc<WeatherSeries>,
     ) -> Result<Simulation, EnvError> {
         Simulation::new(config, weather).map_err(|e| EnvError::Simulator(e.to_string()))
+    }
+    /// Shares the previous simulation's set-up (soil layers, constants) when the task hands
+    /// out the same configuration again, as a WGEN task does with each fresh year.
+    fn start_after(
+        &self,
+        previous: &Simulation,
+        config: Arc<SimConfig>,
+        weather: Arc<WeatherSeries>,
+    ) -> Result<Simulation, EnvError> {
+        Simulation::new_like(previous, config, weather)
+            .map_err(|e| EnvError::Simulator(e.to_string()))
     }
 }

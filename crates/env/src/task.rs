@@ -131,6 +131,9 @@ pub struct Task {
     scenario: Option<Scenario>,
     /// Years with the scenario applied, each with its simulator configuration.
     prepared: Vec<(Arc<SimConfig>, Arc<WeatherSeries>)>,
+    /// WGEN tasks: the configuration every generated year shares (the same site and dates),
+    /// so that simulations of successive episodes can share what they derive from it.
+    wgen_config: Option<Arc<SimConfig>>,
 }
 
 impl Task {
@@ -161,6 +164,7 @@ impl Task {
             weather: TaskWeather::Years(stored),
             scenario,
             prepared,
+            wgen_config: None,
         })
     }
 
@@ -179,7 +183,7 @@ impl Task {
         let probe = climate
             .generate(year, 1, 0)
             .map_err(|e| task_err(name, &e.to_string()))?;
-        Self::config_for(name, &field, &probe)?;
+        let config = Self::config_for(name, &field, &probe)?;
         Ok(Task {
             name: name.into(),
             field,
@@ -189,6 +193,7 @@ impl Task {
             },
             scenario,
             prepared: Vec::new(),
+            wgen_config: Some(Arc::new(config)),
         })
     }
 
@@ -259,8 +264,12 @@ impl Task {
                 if let Some(s) = &self.scenario {
                     s.apply_to_series(&mut series);
                 }
-                let config = Self::config_for(&self.name, &self.field, &series)?;
-                Ok((Arc::new(config), Arc::new(series)))
+                // Every generated year has the probe's site and dates, so its configuration.
+                let config = match &self.wgen_config {
+                    Some(c) => Arc::clone(c),
+                    None => Arc::new(Self::config_for(&self.name, &self.field, &series)?),
+                };
+                Ok((config, Arc::new(series)))
             }
         }
     }
