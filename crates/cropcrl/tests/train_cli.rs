@@ -293,7 +293,7 @@ fn ppo_trains_a_rollout_and_writes_a_loadable_policy() {
         c["tasks"][0]["n_applied_kg_ha"]
     );
     assert!(a["tasks"][0]["n_applied_kg_ha"]["mean"].as_f64().unwrap() > 1000.0);
-    // simulate --sample-actions: the same draws as evaluate's, episode by episode
+    // simulate --sample-actions: the same draws as evaluate's (the same mean reward)
     let simulated = |extra: &[&str]| -> Value {
         let mut args = vec![
             "simulate",
