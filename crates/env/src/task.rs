@@ -258,9 +258,14 @@ impl Task {
                 Ok((c.clone(), w.clone()))
             }
             TaskWeather::Wgen { climate, year } => {
-                let mut series = climate
-                    .generate(*year, 1, seed)
-                    .map_err(|e| task_err(&self.name, &e.to_string()))?;
+                // The season needs the days from its start on (the generator still runs the
+                // year from 1 January, so they are the same days).
+                let keep_from = self.wgen_config.as_ref().map(|c| c.management.start_date);
+                let generated = match keep_from {
+                    Some(start) => climate.generate_from(*year, 1, seed, start),
+                    None => climate.generate(*year, 1, seed),
+                };
+                let mut series = generated.map_err(|e| task_err(&self.name, &e.to_string()))?;
                 if let Some(s) = &self.scenario {
                     s.apply_to_series(&mut series);
                 }

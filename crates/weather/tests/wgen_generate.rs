@@ -222,3 +222,28 @@ fn a_precomputed_climate_generates_the_same_bits_and_checks_its_inputs() {
         Err(GenerateError::Params(_))
     ));
 }
+
+#[test]
+fn generating_from_a_day_keeps_the_same_days_from_it_on() {
+    use cropcrl_weather::Date;
+    let climate = WgenClimate::new(&WgenParams::ames(), &Site::ames()).unwrap();
+    let whole = climate.generate(2003, 2, 9).unwrap();
+    for (year, doy) in [(2003, 115), (2004, 1), (2004, 366), (2003, 1)] {
+        let keep_from = Date::new(year, doy).unwrap();
+        let part = climate.generate_from(2003, 2, 9, keep_from).unwrap();
+        assert_eq!(part.first_date(), keep_from);
+        let skipped = whole.first_date().days_until(keep_from) as usize;
+        assert_eq!(bits(&part), bits(&whole)[skipped..], "from {keep_from}");
+        assert_eq!(part.site, whole.site);
+    }
+    // Before the first year: everything; after the last: refused.
+    let all = climate
+        .generate_from(2003, 2, 9, Date::new(1999, 200).unwrap())
+        .unwrap();
+    assert_eq!(all, whole);
+    let late = Date::new(2005, 1).unwrap();
+    assert_eq!(
+        climate.generate_from(2003, 2, 9, late),
+        Err(GenerateError::KeepFromAfterEnd(late))
+    );
+}

@@ -33,6 +33,8 @@ pub enum GenerateError {
     NoYears,
     #[error("first year {0} is outside 1..=9999")]
     BadYear(i32),
+    #[error("the first day to keep, {0}, is after the last generated year")]
+    KeepFromAfterEnd(Date),
     #[error(transparent)]
     Params(#[from] ParamsError),
 }
@@ -211,7 +213,39 @@ impl WgenClimate {
             self.site.lat_deg,
             seed,
         );
-        Ok(run_years(gen, &self.site, first_year, years))
+        Ok(run_years(gen, &self.site, first_year, years, None))
+    }
+
+    /// [`WgenClimate::generate`] keeping only the days from `keep_from` on: the generator still
+    /// runs from 1 January (the same random stream, so the same days), but a season that
+    /// starts in spring does not store, and a reader does not touch, the winter before it.
+    /// All days are kept when `keep_from` is before 1 January `first_year`; none is dropped
+    /// after it, so `keep_from` must lie in the generated years.
+    pub fn generate_from(
+        &self,
+        first_year: i32,
+        years: u32,
+        seed: u64,
+        keep_from: Date,
+    ) -> Result<WeatherSeries, GenerateError> {
+        check_years(first_year, years)?;
+        if keep_from.year as i64 > first_year as i64 + years as i64 - 1 {
+            return Err(GenerateError::KeepFromAfterEnd(keep_from));
+        }
+        let gen = WgenGenerator::start(
+            &self.params,
+            Cow::Borrowed(&self.checked),
+            Some(&self.days),
+            self.site.lat_deg,
+            seed,
+        );
+        Ok(run_years(
+            gen,
+            &self.site,
+            first_year,
+            years,
+            Some(keep_from),
+        ))
     }
 }
 
@@ -378,7 +412,7 @@ pub fn try_generate_at_climate_site(
             .generate(first_year, years, seed);
     }
     let gen = WgenGenerator::new(params, climate_site.lat_deg, seed)?;
-    Ok(run_years(gen, climate_site, first_year, years))
+    Ok(run_years(gen, climate_site, first_year, years, None))
 }
 
 /// At least one year, all within 1..=9999.
@@ -394,17 +428,25 @@ fn check_years(first_year: i32, years: u32) -> Result<(), GenerateError> {
 }
 
 /// Days of `years` calendar years from 1 January `first_year` (checked by `check_years`).
+/// The days of `years` calendar years from 1 January `first_year`, those before `keep_from`
+/// generated but not kept.
 fn run_years(
     mut gen: WgenGenerator<'_>,
     site: &Site,
     first_year: i32,
     years: u32,
+    keep_from: Option<Date>,
 ) -> WeatherSeries {
     let last_year = first_year as i64 + years as i64 - 1;
-    let mut days = Vec::with_capacity(years as usize * 366);
     let mut date = Date::new(first_year, 1).expect("day 1 exists");
+    let keep_from = keep_from.map_or(date, |k| k.max(date));
+    let skipped = date.days_until(keep_from).max(0) as usize;
+    let mut days = Vec::with_capacity((years as usize * 366).saturating_sub(skipped));
     while (date.year as i64) <= last_year {
-        days.push(gen.day(date));
+        let day = gen.day(date);
+        if date >= keep_from {
+            days.push(day);
+        }
         date = date.succ();
     }
     WeatherSeries::new(site.clone(), days).expect("generated days are consecutive")
