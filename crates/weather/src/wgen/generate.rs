@@ -204,16 +204,7 @@ impl WgenClimate {
         years: u32,
         seed: u64,
     ) -> Result<WeatherSeries, GenerateError> {
-        check_years(first_year, years)?;
-        // The parameters were checked once, at construction.
-        let gen = WgenGenerator::start(
-            &self.params,
-            Cow::Borrowed(&self.checked),
-            Some(&self.days),
-            self.site.lat_deg,
-            seed,
-        );
-        Ok(run_years(gen, &self.site, first_year, years, None))
+        self.generate_kept(first_year, years, seed, None)
     }
 
     /// [`WgenClimate::generate`] keeping only the days from `keep_from` on: the generator still
@@ -228,10 +219,22 @@ impl WgenClimate {
         seed: u64,
         keep_from: Date,
     ) -> Result<WeatherSeries, GenerateError> {
+        self.generate_kept(first_year, years, seed, Some(keep_from))
+    }
+
+    fn generate_kept(
+        &self,
+        first_year: i32,
+        years: u32,
+        seed: u64,
+        keep_from: Option<Date>,
+    ) -> Result<WeatherSeries, GenerateError> {
         check_years(first_year, years)?;
-        if keep_from.year as i64 > first_year as i64 + years as i64 - 1 {
-            return Err(GenerateError::KeepFromAfterEnd(keep_from));
+        if let Some(k) = keep_from.filter(|k| k.year as i64 > first_year as i64 + years as i64 - 1)
+        {
+            return Err(GenerateError::KeepFromAfterEnd(k));
         }
+        // The parameters were checked once, at construction.
         let gen = WgenGenerator::start(
             &self.params,
             Cow::Borrowed(&self.checked),
@@ -239,13 +242,7 @@ impl WgenClimate {
             self.site.lat_deg,
             seed,
         );
-        Ok(run_years(
-            gen,
-            &self.site,
-            first_year,
-            years,
-            Some(keep_from),
-        ))
+        Ok(run_years(gen, &self.site, first_year, years, keep_from))
     }
 }
 
