@@ -120,6 +120,10 @@ pub enum TaskWeather {
         /// per task (so a reset only draws the random numbers).
         climate: Arc<WgenClimate>,
         year: i32,
+        /// The configuration every generated year shares (the same site and dates, checked
+        /// once on a probe season), so successive episodes' simulations share what they
+        /// derive from it.
+        config: Arc<SimConfig>,
     },
 }
 
@@ -131,9 +135,6 @@ pub struct Task {
     scenario: Option<Scenario>,
     /// Years with the scenario applied, each with its simulator configuration.
     prepared: Vec<(Arc<SimConfig>, Arc<WeatherSeries>)>,
-    /// WGEN tasks: the configuration every generated year shares (the same site and dates),
-    /// so that simulations of successive episodes can share what they derive from it.
-    wgen_config: Option<Arc<SimConfig>>,
 }
 
 impl Task {
@@ -164,7 +165,6 @@ impl Task {
             weather: TaskWeather::Years(stored),
             scenario,
             prepared,
-            wgen_config: None,
         })
     }
 
@@ -190,10 +190,10 @@ impl Task {
             weather: TaskWeather::Wgen {
                 climate: Arc::new(climate),
                 year,
+                config: Arc::new(config),
             },
             scenario,
             prepared: Vec::new(),
-            wgen_config: Some(Arc::new(config)),
         })
     }
 
@@ -257,24 +257,21 @@ impl Task {
                 let (c, w) = &self.prepared[i];
                 Ok((c.clone(), w.clone()))
             }
-            TaskWeather::Wgen { climate, year } => {
+            TaskWeather::Wgen {
+                climate,
+                year,
+                config,
+            } => {
                 // The season needs the days from its start on (the generator still runs the
                 // year from 1 January, so they are the same days).
-                let keep_from = self.wgen_config.as_ref().map(|c| c.management.start_date);
-                let generated = match keep_from {
-                    Some(start) => climate.generate_from(*year, 1, seed, start),
-                    None => climate.generate(*year, 1, seed),
-                };
-                let mut series = generated.map_err(|e| task_err(&self.name, &e.to_string()))?;
+                let start = config.management.start_date;
+                let mut series = climate
+                    .generate_from(*year, 1, seed, start)
+                    .map_err(|e| task_err(&self.name, &e.to_string()))?;
                 if let Some(s) = &self.scenario {
                     s.apply_to_series(&mut series);
                 }
-                // Every generated year has the probe's site and dates, so its configuration.
-                let config = match &self.wgen_config {
-                    Some(c) => Arc::clone(c),
-                    None => Arc::new(Self::config_for(&self.name, &self.field, &series)?),
-                };
-                Ok((config, Arc::new(series)))
+                Ok((Arc::clone(config), Arc::new(series)))
             }
         }
     }
