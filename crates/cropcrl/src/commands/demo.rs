@@ -21,7 +21,7 @@ pub const DEMO_SPEC: &str = include_str!("../../../../experiments/demo.toml");
 /// policy), then keeps learning on the hot-dry one with EWC (CRL-EQ) and, for contrast,
 /// without it (fine-tuning). Every policy and the baselines (no N, farmer 150 kg at planting,
 /// the oracle schedule) are scored on both seasons; the report (report.md, CSV, SVG) is written
-/// into --out/report/. About 5-10 minutes on 2 cores (--profile smoke: seconds).
+/// into --out/report/. About 3 minutes on 2 cores (--profile smoke: seconds).
 ///
 ///   cropcrl demo                                  # results in cropcrl-demo/
 ///
