@@ -9,7 +9,7 @@ use cropcrl_crop::{Cultivar, Ecotype, FertilizerEvent, Management, SimConfig, So
 use cropcrl_weather::scenario::Scenario;
 use cropcrl_weather::wth::{self, MissingPolicy, ReadOptions};
 use cropcrl_weather::{wgen, Date, Site, WeatherSeries};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 /// Day of year on which simulations start by default (the reference set-up).
 pub const DEFAULT_START_DOY: u16 = 115;
@@ -79,6 +79,45 @@ pub fn parse_scenario(text: &str) -> Result<Option<Scenario>> {
         .parse()
         .map_err(|e| anyhow::anyhow!("scenario {t:?}: {e}"))?;
     Ok(Some(s))
+}
+
+/// The soil and cultivar options of every command that simulates seasons (`season`,
+/// `validate`, `simulate`, `train`, `evaluate`, `crl`); stored flat in a run's `run.json`.
+#[derive(clap::Args, Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct FieldArgs {
+    /// Soil profile file (.SOL). Default: the embedded Clarion loam ISUV950008.
+    #[arg(long)]
+    pub soil: Option<PathBuf>,
+    /// Profile id inside --soil.
+    #[arg(long)]
+    pub profile: Option<String>,
+    /// Cultivar id (with --genotype-dir). Default: the embedded IB1052 "DK 611".
+    #[arg(long)]
+    pub cultivar: Option<String>,
+    /// Folder holding MZCER048.CUL and MZCER048.ECO.
+    #[arg(long)]
+    pub genotype_dir: Option<PathBuf>,
+}
+
+impl FieldArgs {
+    /// The soil profile these options name ([`load_soil`]).
+    pub fn load_soil(&self) -> Result<SoilProfile> {
+        load_soil(self.soil.as_deref(), self.profile.as_deref())
+    }
+
+    /// The cultivar and ecotype these options name ([`load_cultivar`]).
+    pub fn load_cultivar(&self) -> Result<(Cultivar, Ecotype)> {
+        load_cultivar(self.cultivar.as_deref(), self.genotype_dir.as_deref())
+    }
+
+    /// The same options with their two paths passed through `f` (e.g. made absolute).
+    pub fn map_paths(&self, f: impl Fn(&Path) -> PathBuf) -> Self {
+        FieldArgs {
+            soil: self.soil.as_deref().map(&f),
+            genotype_dir: self.genotype_dir.as_deref().map(&f),
+            ..self.clone()
+        }
+    }
 }
 
 /// The soil profile: `id` from `file`, or the embedded ISUV950008.

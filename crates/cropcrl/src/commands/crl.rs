@@ -464,8 +464,7 @@ pub fn resolve_tasks(
         let task = TaskArgs {
             weather: Some(weather),
             scenario,
-            soil: template.soil.as_ref().map(|p| canonical(p)),
-            genotype_dir: template.genotype_dir.as_ref().map(|p| canonical(p)),
+            field: template.field.map_paths(canonical),
             ..template.clone()
         };
         // fail now, naming the task, rather than after hours of training

@@ -34,18 +34,9 @@ pub struct SeasonArgs {
     /// Repair missing or duplicated weather records (each repair is reported) instead of failing.
     #[arg(long)]
     pub fill_missing: bool,
-    /// Soil profile file (.SOL). Default: the embedded Clarion loam ISUV950008.
-    #[arg(long)]
-    pub soil: Option<PathBuf>,
-    /// Profile id inside --soil.
-    #[arg(long)]
-    pub profile: Option<String>,
-    /// Cultivar id (with --genotype-dir). Default: the embedded IB1052 "DK 611".
-    #[arg(long)]
-    pub cultivar: Option<String>,
-    /// Folder holding MZCER048.CUL and MZCER048.ECO.
-    #[arg(long)]
-    pub genotype_dir: Option<PathBuf>,
+    /// Soil profile and cultivar.
+    #[command(flatten)]
+    pub field: setup::FieldArgs,
     /// Simulation start (initial conditions), YYYY-MM-DD. Default: day 115 of the weather year.
     #[arg(long, value_parser = parse_date)]
     pub start_date: Option<Date>,
@@ -105,8 +96,8 @@ fn parse_date(s: &str) -> std::result::Result<Date, String> {
 }
 
 pub fn run(args: SeasonArgs) -> Result<()> {
-    let soil = setup::load_soil(args.soil.as_deref(), args.profile.as_deref())?;
-    let cultivar = setup::load_cultivar(args.cultivar.as_deref(), args.genotype_dir.as_deref())?;
+    let soil = args.field.load_soil()?;
+    let cultivar = args.field.load_cultivar()?;
     if let Some(batch) = &args.batch {
         return run_batch(&args, batch, &soil, &cultivar);
     }

@@ -91,18 +91,10 @@ pub struct TaskArgs {
     /// Repair missing or duplicated weather records instead of failing.
     #[arg(long)]
     pub fill_missing: bool,
-    /// Soil profile file (.SOL). Default: the embedded Clarion loam ISUV950008.
-    #[arg(long)]
-    pub soil: Option<PathBuf>,
-    /// Profile id inside --soil.
-    #[arg(long)]
-    pub profile: Option<String>,
-    /// Cultivar id (with --genotype-dir). Default: the embedded IB1052 "DK 611".
-    #[arg(long)]
-    pub cultivar: Option<String>,
-    /// Folder holding MZCER048.CUL and MZCER048.ECO.
-    #[arg(long)]
-    pub genotype_dir: Option<PathBuf>,
+    /// Soil profile and cultivar.
+    #[command(flatten)]
+    #[serde(flatten)]
+    pub field: setup::FieldArgs,
     /// Simulation start, YYYY-MM-DD (its day of year is used for every season). Default: day 115.
     #[arg(long, value_parser = parse_date)]
     pub start_date: Option<Date>,
@@ -405,9 +397,8 @@ pub fn env_config(args: &TaskArgs, action: ActionSpace) -> EnvConfig {
 
 /// The tasks of the task options: one fixed-weather or WGEN task, or those of `--task`.
 pub fn build_tasks(args: &TaskArgs) -> Result<Vec<Arc<Task>>> {
-    let soil = setup::load_soil(args.soil.as_deref(), args.profile.as_deref())?;
-    let (cultivar, ecotype) =
-        setup::load_cultivar(args.cultivar.as_deref(), args.genotype_dir.as_deref())?;
+    let soil = args.field.load_soil()?;
+    let (cultivar, ecotype) = args.field.load_cultivar()?;
     let field = FieldSetup {
         soil,
         cultivar,

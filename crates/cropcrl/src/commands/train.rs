@@ -613,8 +613,9 @@ fn absolute_paths(task: &TaskArgs) -> TaskArgs {
     TaskArgs {
         weather: abs(&task.weather),
         task_file: abs(&task.task_file),
-        soil: abs(&task.soil),
-        genotype_dir: abs(&task.genotype_dir),
+        field: task
+            .field
+            .map_paths(|p| std::fs::canonicalize(p).unwrap_or_else(|_| p.to_path_buf())),
         ..task.clone()
     }
 }

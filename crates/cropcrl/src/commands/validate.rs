@@ -28,14 +28,9 @@ pub struct ValidateArgs {
     /// next to the reference file (the layout of the shared folder).
     #[arg(long)]
     pub weather_dir: Option<PathBuf>,
-    /// Soil file (.SOL) and profile; default the embedded ISUV950008.
-    #[arg(long)]
-    pub soil: Option<PathBuf>,
-    #[arg(long)]
-    pub profile: Option<String>,
-    /// Folder with MZCER048.CUL/.ECO; default the embedded IB1052.
-    #[arg(long)]
-    pub genotype_dir: Option<PathBuf>,
+    /// Soil profile and cultivar (the reference set-up's by default).
+    #[command(flatten)]
+    pub field: setup::FieldArgs,
     /// text: per-row table then summary; json: the summary (and targets) as JSON.
     #[arg(long, value_enum, default_value_t = Format::Text)]
     pub format: Format,
@@ -79,8 +74,8 @@ pub fn run(args: ValidateArgs) -> Result<()> {
             d
         }
     };
-    let soil = setup::load_soil(args.soil.as_deref(), args.profile.as_deref())?;
-    let cultivar = setup::load_cultivar(None, args.genotype_dir.as_deref())?;
+    let soil = args.field.load_soil()?;
+    let cultivar = args.field.load_cultivar()?;
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(args.threads.unwrap_or(0))
         .build()
