@@ -98,8 +98,18 @@ fn dqn_trains_resumes_exactly_and_its_policy_evaluates_and_simulates() {
     // The soil/cultivar options sit flat beside the other task options, as in runs written
     // before they became one struct, so those runs still load.
     let task = run["task"].as_object().unwrap();
-    for key in ["soil", "profile", "cultivar", "genotype_dir", "weather", "population"] {
-        assert!(task.contains_key(key), "run.json task lacks {key}: {task:?}");
+    for key in [
+        "soil",
+        "profile",
+        "cultivar",
+        "genotype_dir",
+        "weather",
+        "population",
+    ] {
+        assert!(
+            task.contains_key(key),
+            "run.json task lacks {key}: {task:?}"
+        );
     }
     assert!(!task.contains_key("field"), "{task:?}");
     assert!(a.join("checkpoint/online.safetensors").is_file());

@@ -284,6 +284,9 @@ pub struct DqnHyper {
     pub buffer_size: Option<usize>,
     pub eps_decay_steps: Option<u64>,
     pub target_update_interval: Option<u64>,
+    /// Double DQN targets (van Hasselt et al. 2016; `--double-dqn`).
+    #[serde(default)]
+    pub double_dqn: bool,
 }
 
 /// `cropcrl train --algo ppo` options.
@@ -322,6 +325,9 @@ impl DqnHyper {
             "--target-update-interval",
             &self.target_update_interval,
         );
+        if self.double_dqn {
+            v.push("--double-dqn".to_string());
+        }
         v
     }
 }
@@ -667,6 +673,19 @@ seeds = [0]
         );
         let e = s.profile("paper").unwrap_err().to_string();
         assert!(e.contains("known: smoke"), "{e}");
+    }
+
+    #[test]
+    fn a_profile_dqn_table_becomes_train_options() {
+        let spec = MINI.replace(
+            "seeds = [0]\n",
+            "seeds = [0]\ndqn = { batch_size = 128, double_dqn = true }\n",
+        );
+        let s = Spec::parse(&spec, "mini.toml").unwrap();
+        let argv = s.profile("smoke").unwrap().dqn.argv();
+        assert_eq!(argv, ["--batch-size", "128", "--double-dqn"]);
+        let plain = Spec::parse(MINI, "mini.toml").unwrap();
+        assert!(plain.profile("smoke").unwrap().dqn.argv().is_empty());
     }
 
     #[test]
