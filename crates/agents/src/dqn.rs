@@ -214,6 +214,9 @@ pub struct DqnCounters {
     pub train_rounds: u64,
     pub target_updates: u64,
     pub last_loss: f64,
+    /// The update hook's penalty at the last update (0 without one; absent in old checkpoints).
+    #[serde(default)]
+    pub last_penalty: f64,
 }
 
 /// A DQN agent: networks, optimiser, replay, RNG and counters.
@@ -529,9 +532,10 @@ impl DqnAgent {
         let g = Tensor::from_vec(g, (b, a_n), &self.device)?;
         let grads = (q * g)?.sum_all()?.backward()?;
         let mut flat = collect_grads(&[self.online.params()], &grads)?;
-        if let Some(hook) = self.hook.as_mut() {
-            hook.add_gradients(&[self.online.params()], &mut flat)?;
-        }
+        self.counters.last_penalty = match self.hook.as_mut() {
+            Some(hook) => hook.add_gradients(&[self.online.params()], &mut flat)?,
+            None => 0.0,
+        };
         if let Some(max) = self.cfg.max_grad_norm {
             clip_grad_norm(&mut flat, max);
         }
@@ -589,6 +593,7 @@ impl DqnAgent {
                     transitions: self.counters.transitions,
                     epsilon: self.epsilon(),
                     last_loss: self.counters.last_loss,
+                    last_penalty: self.counters.last_penalty,
                 });
             }
             windows = step.windows;

@@ -18,6 +18,9 @@ pub struct EpisodeRecord {
     pub epsilon: f64,
     /// Most recent training loss (NaN before the first update).
     pub last_loss: f64,
+    /// Value of the update hook's penalty at the most recent update (e.g. EWC's
+    /// `lambda/2 sum F (theta - theta*)^2`, in the loss's units); 0 without a hook.
+    pub last_penalty: f64,
 }
 
 /// Running returns and lengths per environment.

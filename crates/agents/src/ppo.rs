@@ -240,6 +240,9 @@ pub struct PpoCounters {
     pub episodes: u64,
     pub segments: u64,
     pub last_loss: f64,
+    /// The update hook's penalty at the last update (0 without one; absent in old checkpoints).
+    #[serde(default)]
+    pub last_penalty: f64,
 }
 
 /// Statistics of one rollout's update (means over mini-batches).
@@ -514,6 +517,7 @@ impl PpoAgent {
                         transitions: self.counters.transitions,
                         epsilon: 0.0,
                         last_loss: self.counters.last_loss,
+                        last_penalty: self.counters.last_penalty,
                     });
                 }
                 windows = step.windows;
@@ -666,9 +670,10 @@ impl PpoAgent {
         let grads = loss.backward()?;
         let sets = [self.actor.params(), self.critic.params()];
         let mut flat = collect_grads(&sets, &grads)?;
-        if let Some(hook) = self.hook.as_mut() {
-            hook.add_gradients(&sets, &mut flat)?;
-        }
+        self.counters.last_penalty = match self.hook.as_mut() {
+            Some(hook) => hook.add_gradients(&sets, &mut flat)?,
+            None => 0.0,
+        };
         if let Some(max) = self.cfg.max_grad_norm {
             clip_grad_norm(&mut flat, max);
         }

@@ -216,13 +216,19 @@ fn train_task(
     let episodes = spec.episodes[task];
     observer.task_started(task, name, episodes);
     let mut env = envs.train_env(task)?;
-    let mut log = String::from("episode,return,length,epsilon,loss,transitions\n");
+    let mut log = String::from("episode,return,length,epsilon,loss,transitions,penalty\n");
     learner.begin_task(episodes)?;
     learner.set_hook(plugins.hook());
     let trained = learner.train(env.as_mut(), episodes, |rec| {
         log.push_str(&format!(
-            "{},{:.6},{},{:.5},{:.6e},{}\n",
-            rec.episode, rec.total_reward, rec.length, rec.epsilon, rec.last_loss, rec.transitions
+            "{},{:.6},{},{:.5},{:.6e},{},{:.6e}\n",
+            rec.episode,
+            rec.total_reward,
+            rec.length,
+            rec.epsilon,
+            rec.last_loss,
+            rec.transitions,
+            rec.last_penalty
         ));
         observer.episode(task, rec);
     });

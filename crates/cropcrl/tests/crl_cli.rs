@@ -76,6 +76,19 @@ fn crl_writes_policies_matrix_and_metrics_and_resumes_exactly() {
     let bwt = rows[1][0] - rows[0][0];
     assert!((metrics["bwt"].as_f64().unwrap() - bwt).abs() < 1e-4);
     assert!(read(&out.join("task-0/checkpoint/continual/ewc/ewc.json")).contains("lambda"));
+    // The EWC penalty is logged per episode: none while the first task trains (no finished
+    // task to anchor to), positive once the second task's updates move the weights.
+    let penalties = |task: &str| -> Vec<f64> {
+        let log = read(&out.join(task).join("episodes.csv"));
+        let mut lines = log.lines();
+        let header = lines.next().unwrap();
+        assert!(header.ends_with(",loss,transitions,penalty"), "{header}");
+        lines
+            .map(|l| l.rsplit(',').next().unwrap().parse().unwrap())
+            .collect()
+    };
+    assert!(penalties("task-0").iter().all(|&p| p == 0.0));
+    assert!(penalties("task-1").last().is_some_and(|&p| p > 0.0));
     assert_eq!(
         &std::fs::read(out.join("heatmap.png")).unwrap()[1..4],
         b"PNG"
