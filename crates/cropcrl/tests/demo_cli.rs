@@ -109,6 +109,20 @@ fn crl_demo_trains_fixed_and_continual_policies_and_reports_shares_of_the_oracle
         );
         assert!(share("farmer:150", condition) <= 1.0 + 1e-9, "{csv}");
     }
+    // The story's two claims, each printed with the verdict its shares give.
+    for (better, than, on) in [("CRL", "fixed", "hot-dry"), ("CRL", "fine-tuned", "normal")] {
+        let holds = share(better, on) > share(than, on);
+        let line = stdout
+            .lines()
+            .find(|l| l.starts_with(&format!("{better} > {than} on {on} (")))
+            .unwrap_or_else(|| panic!("no claim line {better} > {than} on {on} in\n{stdout}"));
+        let verdict = if holds {
+            "): holds ("
+        } else {
+            "): does not hold ("
+        };
+        assert!(line.contains(verdict), "{line} vs {csv}");
+    }
     let md = std::fs::read_to_string(out_dir.join("report/report.md")).unwrap();
     assert!(md.contains("R[i][j]"), "{md}");
     assert!(std::fs::read_to_string(out_dir.join("report/demo.svg"))

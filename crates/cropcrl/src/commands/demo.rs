@@ -106,6 +106,24 @@ pub fn run(args: DemoArgs) -> Result<()> {
         };
         println!("{p:<12} {:>8} {:>8}", v("normal"), v("hot-dry"));
     }
+    for c in &fig.claim {
+        let (a, b, holds) = crate::experiment::report::claim_outcome(&res, fig, c);
+        let holds = match holds {
+            Some(true) => "holds",
+            Some(false) => "does not hold",
+            None => "n/a",
+        };
+        let v = |x: Option<f64>| x.map_or("n/a".into(), |x| format!("{x:.3}"));
+        println!(
+            "{} > {} on {} ({}): {holds} ({} vs {})",
+            c.better,
+            c.than,
+            c.on,
+            c.source,
+            v(a),
+            v(b)
+        );
+    }
     println!("report: {}", written.report_md.display());
     println!("figures and tables: {}", written.dir.display());
     Ok(())

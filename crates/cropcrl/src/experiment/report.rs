@@ -10,7 +10,7 @@
 
 use super::plots::{bars_with_intervals, grouped_bars, Series};
 use super::runner::{unit_dir, unit_home, Resolved, EPISODES_FILE};
-use super::spec::{FigureSpec, TableSpec};
+use super::spec::{Claim, FigureSpec, TableSpec};
 use super::units::UnitKind;
 use crate::commands::evaluate::Interval;
 use crate::output::write_atomic;
@@ -514,18 +514,11 @@ fn figure_comparison(res: &Results, f: &FigureSpec) -> String {
     if !f.claim.is_empty() {
         md.push_str("Orderings the paper states:\n\n| claim | source | ours | holds here |\n|---|---|---|---|\n");
         for c in &f.claim {
-            let value = |p: &str| {
-                if c.on == "mean" {
-                    res.normalised_mean(f, p)
-                } else {
-                    res.normalised(f, p, &c.on)
-                }
-            };
-            let (a, b) = (value(&c.better), value(&c.than));
-            let holds = match (a, b) {
-                (Some(a), Some(b)) if a > b => "yes",
-                (Some(_), Some(_)) => "**no**",
-                _ => "n/a",
+            let (a, b, holds) = claim_outcome(res, f, c);
+            let holds = match holds {
+                Some(true) => "yes",
+                Some(false) => "**no**",
+                None => "n/a",
             };
             let _ = writeln!(
                 md,
@@ -544,6 +537,25 @@ fn figure_comparison(res: &Results, f: &FigureSpec) -> String {
 }
 
 /// Agreement of one number with the paper's: within 0.05 (5 points of normalised reward).
+/// A claim's two normalised values (`better`, `than`) and whether it holds (`None` when a
+/// value is missing).
+pub fn claim_outcome(
+    res: &Results,
+    f: &FigureSpec,
+    c: &Claim,
+) -> (Option<f64>, Option<f64>, Option<bool>) {
+    let value = |p: &str| {
+        if c.on == "mean" {
+            res.normalised_mean(f, p)
+        } else {
+            res.normalised(f, p, &c.on)
+        }
+    };
+    let (a, b) = (value(&c.better), value(&c.than));
+    let holds = a.zip(b).map(|(a, b)| a > b);
+    (a, b, holds)
+}
+
 pub fn verdict(paper: f64, ours: Option<f64>, is_gap: bool) -> String {
     let Some(ours) = ours.filter(|v| v.is_finite()) else {
         return "not computed".into();
