@@ -6,7 +6,7 @@ use serde_json::Value;
 use std::path::Path;
 
 mod common;
-use common::{cropcrl, failure, ok};
+use common::{cropcrl, failure, ok, read};
 
 /// One generated Ames year (no shared data needed).
 fn weather(dir: &Path) -> String {
@@ -47,10 +47,6 @@ fn crl(method: &str, base: &str, out: &Path, extra: &[&str]) -> std::process::Ou
     ];
     args.extend_from_slice(extra);
     cropcrl(&args)
-}
-
-fn read(path: &Path) -> String {
-    std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
 }
 
 #[test]

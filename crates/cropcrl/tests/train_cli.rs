@@ -4,7 +4,7 @@ use serde_json::Value;
 use std::path::Path;
 
 mod common;
-use common::{failure, ok_output as ok};
+use common::{failure, ok_output as ok, read};
 
 const WEATHER_1999: &str = concat!(
     env!("CARGO_MANIFEST_DIR"),
@@ -79,10 +79,6 @@ fn evaluate_1999<'a>(policy: &'a Path, episodes: &'a str, extra: &[&'a str]) -> 
     ];
     args.extend_from_slice(extra);
     args
-}
-
-fn read(path: &Path) -> String {
-    std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
 }
 
 #[test]

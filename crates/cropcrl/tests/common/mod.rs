@@ -5,6 +5,7 @@
 #![allow(dead_code)]
 
 use assert_cmd::Command;
+use std::path::Path;
 use std::process::Output;
 
 /// Runs `cropcrl ARGS`.
@@ -37,4 +38,9 @@ pub fn failure(args: &[&str]) -> String {
     let out = cropcrl(args);
     assert!(!out.status.success(), "cropcrl {args:?} should fail");
     String::from_utf8_lossy(&out.stderr).into_owned()
+}
+
+/// The text of `path`; panics naming the file when it cannot be read.
+pub fn read(path: &Path) -> String {
+    std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
 }
