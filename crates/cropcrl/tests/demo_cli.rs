@@ -133,3 +133,45 @@ fn crl_demo_trains_fixed_and_continual_policies_and_reports_shares_of_the_oracle
     assert!(String::from_utf8_lossy(&again.stderr).contains("--force"));
     assert!(run(true).status.success());
 }
+
+#[test]
+fn crl_demo_trains_once_per_given_seed_and_refuses_repeated_seeds() {
+    let dir = tempfile::tempdir().unwrap();
+    let out_dir = dir.path().join("demo");
+    let run = |seeds: &str| {
+        Command::cargo_bin("cropcrl")
+            .unwrap()
+            .args(["demo", "--profile", "smoke", "--training-seeds", seeds])
+            .args(["--out", out_dir.to_str().unwrap()])
+            .output()
+            .unwrap()
+    };
+    let bad = run("4,4");
+    assert!(!bad.status.success());
+    let e = String::from_utf8_lossy(&bad.stderr);
+    assert!(
+        e.contains("--training-seeds") && e.contains("distinct"),
+        "{e}"
+    );
+    assert!(!out_dir.exists(), "a refused run writes nothing");
+    let out = run("4,5");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let exp: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out_dir.join("experiment.json")).unwrap())
+            .unwrap();
+    assert_eq!(exp["profile"]["seeds"], serde_json::json!([4, 5]));
+    // both sequences (CRL and fine-tuning) are trained once per seed
+    let units = std::fs::read_dir(out_dir.join("units")).unwrap();
+    let trainings: Vec<String> = units
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.starts_with("crl-"))
+        .collect();
+    assert_eq!(trainings.len(), 4, "{trainings:?}");
+    assert!(trainings
+        .iter()
+        .all(|n| n.ends_with("-s4") || n.ends_with("-s5")));
+}

@@ -27,6 +27,8 @@ pub const DEMO_SPEC: &str = include_str!("../../../../experiments/demo.toml");
 ///
 ///   cropcrl demo --out demo2 --force
 ///
+///   cropcrl demo --training-seeds 0,1,2 --out demo3     # means over three trainings
+///
 ///   cropcrl demo --n-response --seasons 100 --scenario t+3,p-50 --out demo-n
 #[derive(Args, Debug)]
 #[command(verbatim_doc_comment)]
@@ -43,6 +45,10 @@ pub struct DemoArgs {
     /// Units run at the same time (default: the profile's).
     #[arg(long)]
     pub jobs: Option<usize>,
+    /// Training seeds, comma-separated (default: the profile's, 0). Every learned policy is
+    /// trained once per seed and the shares are means over the seeds (one seed is a sample).
+    #[arg(long, value_delimiter = ',')]
+    pub training_seeds: Option<Vec<u64>>,
     /// The N-response demo instead: yield and profit vs N at planting under two climates.
     #[arg(long)]
     pub n_response: bool,
@@ -67,7 +73,10 @@ pub fn run(args: DemoArgs) -> Result<()> {
             force: args.force,
         });
     }
-    let spec = Spec::parse(DEMO_SPEC, "experiments/demo.toml (built in)")?;
+    let mut spec = Spec::parse(DEMO_SPEC, "experiments/demo.toml (built in)")?;
+    if let Some(seeds) = &args.training_seeds {
+        set_training_seeds(&mut spec, &args.profile, seeds)?;
+    }
     let not_empty = std::fs::read_dir(&args.out).is_ok_and(|mut d| d.next().is_some());
     if not_empty && !args.force {
         bail!(
@@ -126,5 +135,18 @@ pub fn run(args: DemoArgs) -> Result<()> {
     }
     println!("report: {}", written.report_md.display());
     println!("figures and tables: {}", written.dir.display());
+    Ok(())
+}
+
+/// Replaces the training seeds of `profile` (distinct, at least one).
+fn set_training_seeds(spec: &mut Spec, profile: &str, seeds: &[u64]) -> Result<()> {
+    spec.profile(profile)?;
+    let distinct: std::collections::BTreeSet<u64> = seeds.iter().copied().collect();
+    if seeds.is_empty() || distinct.len() != seeds.len() {
+        bail!("--training-seeds: give distinct seeds, e.g. 0,1,2 (got {seeds:?})");
+    }
+    if let Some(p) = spec.profiles.get_mut(profile) {
+        p.seeds = seeds.to_vec();
+    }
     Ok(())
 }
