@@ -343,14 +343,14 @@ impl Setup {
         })
     }
 
-    /// Whether this set-up is also that of `weather` (same site terms and first day).
+    /// Whether this set-up is also that of `weather` (same site terms and first day), which
+    /// covers the start date (`check_weather_covers`).
     fn fits(&self, weather: &WeatherSeries) -> bool {
         let (tav_c, amp_c, lat_deg) = site_terms(&weather.site);
         let same = |a: f64, b: f64| a.to_bits() == b.to_bits();
         same(tav_c, self.tav_c)
             && same(amp_c, self.amp_c)
             && same(lat_deg, self.lat_deg)
-            && weather.get(self.config.management.start_date).is_some()
             && start_index(&self.config, weather) == self.start_index
     }
 }
@@ -473,10 +473,14 @@ impl Simulation {
         weather: Arc<WeatherSeries>,
     ) -> Result<Simulation, SimError> {
         let setup = &previous.setup;
-        if !(Arc::ptr_eq(&setup.config, &config) && setup.fits(&weather)) {
+        if !Arc::ptr_eq(&setup.config, &config) {
             return Simulation::new(config, weather);
         }
+        // The config is the previous one's, so it is valid; only the weather is new.
         check_weather_covers(&config, &weather)?;
+        if !setup.fits(&weather) {
+            return Simulation::new(config, weather);
+        }
         Ok(Simulation::start(Arc::clone(setup), weather))
     }
 

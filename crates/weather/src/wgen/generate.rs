@@ -424,9 +424,8 @@ fn check_years(first_year: i32, years: u32) -> Result<(), GenerateError> {
     Ok(())
 }
 
-/// Days of `years` calendar years from 1 January `first_year` (checked by `check_years`).
-/// The days of `years` calendar years from 1 January `first_year`, those before `keep_from`
-/// generated but not kept.
+/// The days of `years` calendar years from 1 January `first_year` (checked by
+/// `check_years`), those before `keep_from` generated but not kept.
 fn run_years(
     mut gen: WgenGenerator<'_>,
     site: &Site,
