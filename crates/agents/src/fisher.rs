@@ -87,6 +87,7 @@ mod tests {
             gru_hidden: 4,
             mlp_hidden: vec![3],
             outputs: 2,
+            dueling: false,
         };
         let net = GruMlp::new(cfg, 0, &Device::Cpu).unwrap();
         let windows: Vec<f32> = (0..5 * 6).map(|i| i as f32 * 0.1).collect();

@@ -52,6 +52,12 @@ pub struct NetConfig {
     pub mlp_hidden: Vec<usize>,
     /// Outputs: Q-values or logits per action (paper: 21), or 1 for a critic.
     pub outputs: usize,
+    /// Dueling head (Wang et al. 2016, "Dueling network architectures"): the last layer gives
+    /// a state value V and one advantage A(a) per output, and the network returns
+    /// `Q(a) = V + A(a) - mean(A)`. The same function class; it separates the small
+    /// differences between actions from the large common value. Off in the paper.
+    #[serde(default)]
+    pub dueling: bool,
 }
 
 impl NetConfig {
@@ -63,6 +69,7 @@ impl NetConfig {
             gru_hidden: 64,
             mlp_hidden: vec![64],
             outputs,
+            dueling: false,
         }
     }
 
@@ -89,6 +96,20 @@ impl NetConfig {
     /// Scalars in one window.
     pub fn window_size(&self) -> usize {
         self.window_len * self.obs_dim
+    }
+
+    /// Width of the last linear layer: the outputs, plus the value unit of a dueling head.
+    pub fn head_width(&self) -> usize {
+        self.outputs + usize::from(self.dueling)
+    }
+}
+
+/// The dueling aggregation of one row: `[V, A(0..k)]` -> `Q(a) = V + A(a) - mean(A)`.
+fn dueling_row(head: &[f32], q: &mut [f32]) {
+    let (value, adv) = (head[0], &head[1..]);
+    let mean = adv.iter().sum::<f32>() / adv.len() as f32;
+    for (q, a) in q.iter_mut().zip(adv) {
+        *q = value + (a - mean);
     }
 }
 
@@ -128,7 +149,7 @@ impl GruMlp {
             .mlp_hidden
             .iter()
             .copied()
-            .chain([cfg.outputs])
+            .chain([cfg.head_width()])
             .collect();
         for (i, &w) in widths.iter().enumerate() {
             let bound = 1.0 / (fan_in as f32).sqrt();
@@ -156,6 +177,12 @@ impl GruMlp {
     /// their softmax is `prob` for `action` and `(1 - prob) / (outputs - 1)` for each other.
     pub fn set_softmax_prior(&self, action: usize, prob: f64, weight_scale: f64) -> Result<()> {
         let k = self.cfg.outputs;
+        if self.cfg.dueling {
+            return Err(AgentError::config(
+                "softmax prior",
+                "a dueling head gives Q-values, not logits",
+            ));
+        }
         if k < 2 || action >= k || !(prob > 0.0 && prob < 1.0) {
             return Err(AgentError::config(
                 "softmax prior",
@@ -283,7 +310,14 @@ impl GruMlp {
             act = next;
             fan_in = width;
         }
-        out.copy_from_slice(&act);
+        if self.cfg.dueling {
+            let (head, k) = (self.cfg.head_width(), self.cfg.outputs);
+            for (row, q) in act.chunks_exact(head).zip(out.chunks_exact_mut(k)) {
+                dueling_row(row, q);
+            }
+        } else {
+            out.copy_from_slice(&act);
+        }
     }
 }
 
@@ -310,6 +344,13 @@ impl WindowNet for GruMlp {
             if i + 1 < n_layers {
                 x = x.relu()?;
             }
+        }
+        if self.cfg.dueling {
+            let k = self.cfg.outputs;
+            let value = x.narrow(1, 0, 1)?;
+            let adv = x.narrow(1, 1, k)?;
+            let centred = adv.broadcast_sub(&adv.mean_keepdim(1)?)?;
+            x = centred.broadcast_add(&value)?;
         }
         Ok(x)
     }
@@ -375,6 +416,7 @@ mod tests {
             gru_hidden: 8,
             mlp_hidden: vec![6, 5],
             outputs: 3,
+            dueling: false,
         }
     }
 
@@ -536,5 +578,52 @@ mod tests {
             .to_string();
         assert!(err.contains("action below 21"), "{err}");
         assert!(net.set_softmax_prior(0, 1.0, 0.01).is_err());
+    }
+
+    #[test]
+    fn dueling_head_is_value_plus_centred_advantages_on_both_paths() {
+        // A dueling net of k outputs has the parameters of a plain net of k + 1 outputs drawn
+        // from the same seed; its Q-values are that net's [V, A] rows aggregated.
+        let plain_cfg = NetConfig {
+            outputs: 4,
+            ..cfg()
+        };
+        let duel_cfg = NetConfig {
+            outputs: 3,
+            dueling: true,
+            ..cfg()
+        };
+        let plain = GruMlp::new(plain_cfg, 9, &Device::Cpu).unwrap();
+        let duel = GruMlp::new(duel_cfg.clone(), 9, &Device::Cpu).unwrap();
+        let n = 40;
+        let w = windows(n, &duel_cfg);
+        let heads = plain.forward_values(&w, n).unwrap();
+        let fast = duel
+            .try_clone()
+            .unwrap()
+            .with_threads(3)
+            .forward_values(&w, n)
+            .unwrap();
+        let x = Tensor::from_slice(&w, (n, duel_cfg.window_len, duel_cfg.obs_dim), &Device::Cpu)
+            .unwrap();
+        let (graph, grads) = grads_of(&duel, &x);
+        assert_eq!(fast.len(), n * 3);
+        for ((head, q_fast), q_graph) in heads.chunks(4).zip(fast.chunks(3)).zip(graph.chunks(3)) {
+            let mean_adv = (head[1] + head[2] + head[3]) / 3.0;
+            for a in 0..3 {
+                let q = head[0] + head[1 + a] - mean_adv;
+                assert!((q_fast[a] - q).abs() < 1e-5, "fast {} vs {q}", q_fast[a]);
+                assert!((q_graph[a] - q).abs() < 1e-5, "graph {} vs {q}", q_graph[a]);
+            }
+            // the mean Q over actions is the value
+            let mean_q = q_fast.iter().sum::<f32>() / 3.0;
+            assert!((mean_q - head[0]).abs() < 1e-5);
+        }
+        // the value unit's bias gets a gradient through every action's Q
+        let bias = grads.last().unwrap();
+        assert_eq!(bias.len(), 4);
+        assert!(bias[0].abs() > 1e-6);
+        // a dueling head has no logits to bias
+        assert!(duel.set_softmax_prior(0, 0.5, 0.1).is_err());
     }
 }

@@ -109,6 +109,7 @@ mod tests {
             gru_hidden: 8,
             mlp_hidden: vec![8],
             outputs: 5,
+            dueling: false,
         };
         let dir = tempfile::tempdir().unwrap();
         let mut dqn_cfg = DqnConfig::paper(3, 5);
@@ -119,6 +120,7 @@ mod tests {
         ppo_cfg.actor = net.clone();
         ppo_cfg.critic = NetConfig {
             outputs: 1,
+            dueling: false,
             ..net.clone()
         };
         let ppo = PpoAgent::new(ppo_cfg, &Device::Cpu).unwrap();

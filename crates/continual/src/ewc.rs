@@ -457,6 +457,7 @@ mod tests {
             gru_hidden: 4,
             mlp_hidden: vec![5],
             outputs,
+            dueling: false,
         }
     }
 

@@ -356,6 +356,20 @@ fn bad_arguments_are_explained() {
     let err = failure(&[
         "train",
         "--algo",
+        "ppo",
+        "--dueling",
+        "--episodes",
+        "1",
+        "--out",
+        m,
+    ]);
+    assert!(
+        err.contains("DQN settings") && err.contains("--dueling"),
+        "{err}"
+    );
+    let err = failure(&[
+        "train",
+        "--algo",
         "dqn",
         "--anneal-lr",
         "--episodes",
@@ -427,6 +441,15 @@ fn defaults_learn_settings_the_paper_preset_is_exact_and_old_runs_still_load() {
     };
     let (a, b) = (agent(&d), agent(&p));
     assert_eq!(
+        (&a["net"]["dueling"], &b["net"]["dueling"]),
+        (&Value::from(false), &Value::from(false))
+    );
+    // a dueling network (21 advantages and a value) is recorded, saved and loads to act
+    let u = dir.path().join("dueling");
+    train_dqn(&u, "1", &["--dueling"]);
+    assert_eq!(agent(&u)["net"]["dueling"], Value::from(true));
+    ok(&evaluate_1999(&u, "1", &[]));
+    assert_eq!(
         (&a["gamma"], &b["gamma"]),
         (&Value::from(1.0), &Value::from(0.99))
     );
@@ -476,6 +499,8 @@ fn defaults_learn_settings_the_paper_preset_is_exact_and_old_runs_still_load() {
         ] {
             assert!(map.remove(key).is_some(), "{file}: {key}");
         }
+        let net = map.get_mut("net").unwrap().as_object_mut().unwrap();
+        assert!(net.remove("dueling").is_some(), "{file}: net.dueling");
         std::fs::write(&path, serde_json::to_string(&v).unwrap()).unwrap();
     }
     ok(&evaluate_1999(&p, "1", &[]));

@@ -10,6 +10,7 @@ fn small_cfg(obs_dim: usize, actions: usize, window_len: usize) -> DqnConfig {
         gru_hidden: 16,
         mlp_hidden: vec![16],
         outputs: actions,
+        dueling: false,
     };
     cfg.adam = AdamConfig::with_lr(3e-3);
     cfg.batch_size = 32;
@@ -54,6 +55,30 @@ fn learns_identity_bandit() {
     let returns = evaluate(&mut env, 20, 99, |w, n| agent.greedy(w, n)).unwrap();
     let mean = returns.iter().sum::<f64>() / returns.len() as f64;
     assert!(mean >= 9.5, "greedy return {mean} of 10 after training");
+}
+
+#[test]
+fn dueling_agent_learns_identity_bandit_and_its_constant_values() {
+    let mut cfg = small_cfg(3, 3, 1);
+    cfg.gamma = 0.0;
+    cfg.net.dueling = true;
+    let mut agent = DqnAgent::new(cfg, &Device::Cpu).unwrap();
+    let mut env = VecOf::new(Identity::new(3, 10), 2, 1);
+    agent.train_episodes(&mut env, 200, |_| {}).unwrap();
+    let returns = evaluate(&mut env, 20, 99, |w, n| agent.greedy(w, n)).unwrap();
+    let mean = returns.iter().sum::<f64>() / returns.len() as f64;
+    assert!(
+        mean >= 9.5,
+        "dueling greedy return {mean} of 10 after training"
+    );
+    // constant reward 1, gamma 0.5: every Q is 2, so V carries it and the advantages vanish
+    let mut cfg = small_cfg(1, 2, 1);
+    cfg.gamma = 0.5;
+    cfg.loss = TdLoss::Mse;
+    cfg.net.dueling = true;
+    for v in constant_reward_values(cfg) {
+        assert!((v - 2.0).abs() < 0.05, "dueling Q = {v}, expected 2");
+    }
 }
 
 fn memory_task_return(window_len: usize) -> f64 {
@@ -212,6 +237,7 @@ fn fused_and_candle_backends_give_the_same_update() {
         gru_hidden: 8,
         mlp_hidden: vec![8],
         outputs: 3,
+        dueling: false,
     };
     cfg.double_dqn = true;
     let fused = DqnAgent::new(cfg.clone(), &Device::Cpu).unwrap();

@@ -10,6 +10,7 @@ fn small_cfg(obs_dim: usize, actions: usize, window_len: usize) -> PpoConfig {
         gru_hidden: 16,
         mlp_hidden: vec![16],
         outputs,
+        dueling: false,
     };
     cfg.actor = net(actions);
     cfg.critic = net(1);

@@ -91,6 +91,7 @@ pub fn net(outputs: usize) -> NetConfig {
         gru_hidden: 16,
         mlp_hidden: vec![32],
         outputs,
+        dueling: false,
     }
 }
 

@@ -127,6 +127,9 @@ pub struct HyperArgs {
     /// DQN: Double DQN targets.
     #[arg(long)]
     pub double_dqn: bool,
+    /// DQN: dueling Q-network head, Q = V + A - mean(A) (Wang et al. 2016).
+    #[arg(long)]
+    pub dueling: bool,
     /// DQN: final exploration rate (0.05).
     #[arg(long)]
     pub eps_end: Option<f64>,
@@ -312,6 +315,7 @@ pub(crate) fn agent_config(
             c.eps_decay_steps = h.eps_decay_steps.unwrap_or(c.eps_decay_steps);
             c.target_update_interval = h.target_update_interval.unwrap_or(c.target_update_interval);
             c.double_dqn = h.double_dqn;
+            c.net.dueling = h.dueling;
             c.eps_end = h.eps_end.unwrap_or(c.eps_end);
             c.reward_scale = h.reward_scale.unwrap_or(c.reward_scale);
             c.n_step = h.n_step.unwrap_or(c.n_step);
@@ -330,13 +334,14 @@ pub(crate) fn agent_config(
                 || h.eps_decay_steps.is_some()
                 || h.target_update_interval.is_some()
                 || h.double_dqn
+                || h.dueling
                 || h.eps_end.is_some()
                 || h.explore_noop_prob.is_some()
                 || h.n_step.is_some()
             {
                 bail!(
                     "--learning-starts, --train-freq, --buffer-size, --eps-decay-steps, \
-                     --eps-end, --explore-noop-prob, --n-step, --target-update-interval and --double-dqn \
+                     --eps-end, --explore-noop-prob, --n-step, --target-update-interval, --double-dqn and --dueling \
                      are DQN settings (--algo dqn; crl methods dqn, crl-eq, crl-rq)"
                 );
             }

@@ -287,6 +287,9 @@ pub struct DqnHyper {
     /// Double DQN targets (van Hasselt et al. 2016; `--double-dqn`).
     #[serde(default)]
     pub double_dqn: bool,
+    /// Dueling Q-network head (Wang et al. 2016; `--dueling`).
+    #[serde(default)]
+    pub dueling: bool,
 }
 
 /// `cropcrl train --algo ppo` options.
@@ -327,6 +330,9 @@ impl DqnHyper {
         );
         if self.double_dqn {
             v.push("--double-dqn".to_string());
+        }
+        if self.dueling {
+            v.push("--dueling".to_string());
         }
         v
     }
@@ -679,11 +685,11 @@ seeds = [0]
     fn a_profile_dqn_table_becomes_train_options() {
         let spec = MINI.replace(
             "seeds = [0]\n",
-            "seeds = [0]\ndqn = { batch_size = 128, double_dqn = true }\n",
+            "seeds = [0]\ndqn = { batch_size = 128, double_dqn = true, dueling = true }\n",
         );
         let s = Spec::parse(&spec, "mini.toml").unwrap();
         let argv = s.profile("smoke").unwrap().dqn.argv();
-        assert_eq!(argv, ["--batch-size", "128", "--double-dqn"]);
+        assert_eq!(argv, ["--batch-size", "128", "--double-dqn", "--dueling"]);
         let plain = Spec::parse(MINI, "mini.toml").unwrap();
         assert!(plain.profile("smoke").unwrap().dqn.argv().is_empty());
     }
