@@ -548,3 +548,67 @@ fn ppo_defaults_are_undiscounted_monte_carlo_with_a_decaying_rate() {
     ]);
     assert!(err.contains("--constant-lr"), "{err}");
 }
+
+#[test]
+fn a_task_file_of_several_tasks_trains_one_joint_policy() {
+    let dir = tempfile::tempdir().unwrap();
+    let tasks = dir.path().join("joint.toml");
+    let table = |name: &str, scenario: &str| {
+        format!("[[task]]\nname = \"{name}\"\nweather = \"{WEATHER_1999}\"\nscenario = \"{scenario}\"\nfill_missing = true\n")
+    };
+    std::fs::write(
+        &tasks,
+        table("today", "none") + &table("hot-dry", "t+3,p-50"),
+    )
+    .unwrap();
+    let out = dir.path().join("run");
+    let args = |task: &Path, out: &Path| {
+        vec![
+            "train".to_string(),
+            "--quiet".into(),
+            "--algo".into(),
+            "dqn".into(),
+            "--task".into(),
+            task.to_str().unwrap().into(),
+            "--episodes".into(),
+            "4".into(),
+            "--learning-starts".into(),
+            "50".into(),
+            "--batch-size".into(),
+            "16".into(),
+            "--out".into(),
+            out.to_str().unwrap().into(),
+        ]
+    };
+    let a = args(&tasks, &out);
+    ok(&a.iter().map(String::as_str).collect::<Vec<_>>());
+    let episodes = read(&out.join("episodes.csv"));
+    assert_eq!(episodes.lines().count(), 5, "{episodes}");
+    // the trained policy evaluates on each task of the file
+    let sim = ok(&[
+        "simulate",
+        "--policy",
+        out.to_str().unwrap(),
+        "--task",
+        tasks.to_str().unwrap(),
+        "--episodes",
+        "1",
+        "--quiet",
+        "--format",
+        "csv",
+    ]);
+    assert_eq!(String::from_utf8_lossy(&sim.stdout).lines().count(), 3);
+    // generated weather cannot join
+    std::fs::write(
+        &tasks,
+        table("today", "none") + "[[task]]\nname = \"gen\"\nwgen = true\n",
+    )
+    .unwrap();
+    let e = failure(
+        &args(&tasks, &dir.path().join("run2"))
+            .iter()
+            .map(String::as_str)
+            .collect::<Vec<_>>(),
+    );
+    assert!(e.contains("WGEN") && e.contains("gen"), "{e}");
+}

@@ -168,6 +168,46 @@ impl Task {
         })
     }
 
+    /// Joint (multi-task) training's task: the years of several real-year tasks, each with its
+    /// own scenario and field already applied, one drawn per episode from its seed (every
+    /// year of every task equally likely). The continual-learning bar: one policy learns all
+    /// the tasks at once. The tasks must share the soil profile (the observation's layers);
+    /// WGEN tasks have no fixed years to mix.
+    pub fn joint(name: &str, tasks: &[Arc<Task>]) -> Result<Task, EnvError> {
+        let first = tasks
+            .first()
+            .ok_or_else(|| task_err(name, "joint training needs at least one task"))?;
+        let mut prepared = Vec::new();
+        for t in tasks {
+            if matches!(t.weather, TaskWeather::Wgen { .. }) {
+                return Err(task_err(
+                    name,
+                    &format!(
+                        "task `{}` generates its weather (WGEN); joint training mixes real years",
+                        t.name
+                    ),
+                ));
+            }
+            if t.field.soil != first.field.soil {
+                return Err(task_err(
+                    name,
+                    &format!(
+                        "task `{}` has another soil profile than `{}`; joint tasks share one",
+                        t.name, first.name
+                    ),
+                ));
+            }
+            prepared.extend(t.prepared.iter().cloned());
+        }
+        Ok(Task {
+            name: name.into(),
+            field: first.field.clone(),
+            weather: TaskWeather::Years(prepared.iter().map(|(_, w)| w.clone()).collect()),
+            scenario: None,
+            prepared,
+        })
+    }
+
     /// A fresh WGEN year per episode (calendar `year` at `site`).
     pub fn wgen(
         name: &str,

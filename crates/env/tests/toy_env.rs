@@ -306,6 +306,52 @@ fn scenario_shifts_the_weather_of_a_fixed_year() {
 }
 
 #[test]
+fn a_joint_task_draws_the_years_of_every_task_with_their_own_scenario() {
+    let hot: task::Scenario = "t+3,p-50".parse().unwrap();
+    let base = Arc::new(Task::years("b", vec![year(99)], None, FieldSetup::default()).unwrap());
+    let warm = Task::years("w", vec![year(99)], Some(hot), FieldSetup::default()).unwrap();
+    let warm = Arc::new(warm);
+    let two =
+        Arc::new(Task::years("2y", vec![year(82), year(83)], None, FieldSetup::default()).unwrap());
+    let joint = Task::joint("joint", &[base.clone(), warm.clone(), two]).unwrap();
+    let (_, b) = base.episode(0).unwrap();
+    let (_, w) = warm.episode(0).unwrap();
+    let d = 180;
+    let mut seen = std::collections::BTreeSet::new();
+    for seed in 0..60 {
+        let (config, series) = joint.episode(seed).unwrap();
+        assert_eq!(config.management.plant_date.year, series.first_date().year);
+        let kind = match series.first_date().year {
+            1999 if series.days()[d].tmax_c == b.days()[d].tmax_c => "1999",
+            1999 => {
+                // the warm task's own scenario, not the other 1999's
+                assert_eq!(series.days()[d].tmax_c, w.days()[d].tmax_c);
+                "1999 t+3,p-50"
+            }
+            1982 => "1982",
+            1983 => "1983",
+            y => panic!("year {y} is in no task"),
+        };
+        seen.insert(kind);
+        // the same seed draws the same year
+        assert_eq!(joint.episode(seed).unwrap().1.days(), series.days());
+    }
+    assert_eq!(seen.len(), 4, "drawn in 60 seeds: {seen:?}");
+    // generated weather has no years to mix; another soil has other observation layers
+    let wgen = Arc::new(Task::ames_wgen());
+    let e = Task::joint("j", &[base.clone(), wgen])
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("WGEN") && e.contains("j"), "{e}");
+    let mut field = FieldSetup::default();
+    field.soil.layers.pop();
+    let other = Arc::new(Task::years("thin", vec![year(99)], None, field).unwrap());
+    let e = Task::joint("j", &[base, other]).unwrap_err().to_string();
+    assert!(e.contains("soil profile") && e.contains("thin"), "{e}");
+    assert!(Task::joint("j", &[]).is_err());
+}
+
+#[test]
 fn task_files_resolve_and_report_errors_with_the_file() {
     let dir = std::env::temp_dir().join(format!("cropcrl-env-task-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();

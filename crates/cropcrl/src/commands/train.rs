@@ -14,11 +14,12 @@ use clap::{Args, Parser};
 use cropcrl_agents::{
     DqnAgent, DqnConfig, EpisodeRecord, LrAnneal, PpoAgent, PpoConfig, VecEnvLike,
 };
-use cropcrl_env::{Action, Env};
+use cropcrl_env::{Action, Env, Task};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::collections::VecDeque;
 use std::io::Write;
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 /// Train a GRU-DQN or GRU-PPO policy on one task (the task options of `cropcrl simulate`).
 ///
@@ -30,7 +31,9 @@ use std::path::{Path, PathBuf};
 /// With --eval-episodes, best/ holds the policy of the best greedy evaluation so far
 /// (`cropcrl evaluate --policy runs/NAME/best`).
 /// --resume continues a run exactly from its last checkpoint with the settings of its
-/// run.json, for --episodes more episodes.
+/// run.json, for --episodes more episodes. A --task file with several [[task]] tables
+/// (real years, one soil) trains one policy on all of them at once, one year of one task
+/// drawn per episode: joint training, the bar a continual-learning sequence is measured by.
 ///
 ///   cropcrl train --algo dqn --weather IUAF9901.WTH --episodes 6000 --seed 1 --out runs/dqn99
 ///
@@ -381,6 +384,18 @@ pub(crate) fn agent_config(
 }
 
 /// The task options as clap's defaults give them (to tell whether any were given).
+/// The task of the options; a --task file with several [[task]] tables gives their joint
+/// task (one year of one task per episode: joint training, the bar of continual learning).
+fn training_task(args: &TaskArgs) -> Result<Arc<Task>> {
+    let mut tasks = build_tasks(args)?;
+    if tasks.len() == 1 {
+        return Ok(tasks.remove(0));
+    }
+    let names: Vec<&str> = tasks.iter().map(|t| t.name.as_str()).collect();
+    let name = format!("joint: {}", names.join(" + "));
+    Ok(Arc::new(Task::joint(&name, &tasks)?))
+}
+
 fn default_task_args() -> TaskArgs {
     #[derive(Parser)]
     struct Only {
@@ -406,14 +421,7 @@ pub fn run(args: TrainArgs) -> Result<()> {
     } else {
         fresh_config(&args)?
     };
-    let tasks = build_tasks(&config.task)?;
-    if tasks.len() != 1 {
-        bail!(
-            "train takes one task; the task options give {} (train them one run at a time)",
-            tasks.len()
-        );
-    }
-    let env = learner_env(tasks[0].clone(), &config.task, config.history)?;
+    let env = learner_env(training_task(&config.task)?, &config.task, config.history)?;
     let mut eval_env = env.clone();
     let mut env = AgentEnv::new(env, config.num_envs, config.history)?;
     let ckpt = args.out.join(CHECKPOINT_DIR);
@@ -557,6 +565,7 @@ fn write_curve(out: &Path, config: &RunConfig, references: &[curve::Reference]) 
         .task
         .weather
         .as_ref()
+        .or(config.task.task_file.as_ref())
         .and_then(|w| w.file_stem())
         .map_or("WGEN".to_string(), |s| s.to_string_lossy().into_owned());
     let curve = curve::Curve {
@@ -576,11 +585,11 @@ fn fresh_config(args: &TrainArgs) -> Result<RunConfig> {
         );
     }
     let algo = args.algo.context("--algo is required")?;
-    let tasks = build_tasks(&args.task_args)?;
-    let Some(task) = tasks.first() else {
-        bail!("the task options give no task");
-    };
-    let env = learner_env(task.clone(), &args.task_args, args.history)?;
+    let env = learner_env(
+        training_task(&args.task_args)?,
+        &args.task_args,
+        args.history,
+    )?;
     let probe = AgentEnv::new(env, 1, args.history)?;
     let config = RunConfig {
         cropcrl_version: env!("CARGO_PKG_VERSION").into(),
