@@ -21,7 +21,8 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-/// Train a GRU-DQN or GRU-PPO policy on one task (the task options of `cropcrl simulate`).
+/// Train a GRU-DQN or GRU-PPO policy on one task (the task options of `cropcrl simulate`),
+/// or jointly on the tasks of a --task file.
 ///
 /// Writes into --out: run.json (the resolved settings, seed and cropcrl version),
 /// episodes.csv (one row per episode), checkpoint/ (the agent: weights, optimiser,
@@ -383,7 +384,6 @@ pub(crate) fn agent_config(
     })
 }
 
-/// The task options as clap's defaults give them (to tell whether any were given).
 /// The task of the options; a --task file with several [[task]] tables gives their joint
 /// task (one year of one task per episode: joint training, the bar of continual learning).
 fn training_task(args: &TaskArgs) -> Result<Arc<Task>> {
@@ -396,6 +396,7 @@ fn training_task(args: &TaskArgs) -> Result<Arc<Task>> {
     Ok(Arc::new(Task::joint(&name, &tasks)?))
 }
 
+/// The task options as clap's defaults give them (to tell whether any were given).
 fn default_task_args() -> TaskArgs {
     #[derive(Parser)]
     struct Only {
