@@ -562,26 +562,8 @@ fn a_task_file_of_several_tasks_trains_one_joint_policy() {
     )
     .unwrap();
     let out = dir.path().join("run");
-    let args = |task: &Path, out: &Path| {
-        vec![
-            "train".to_string(),
-            "--quiet".into(),
-            "--algo".into(),
-            "dqn".into(),
-            "--task".into(),
-            task.to_str().unwrap().into(),
-            "--episodes".into(),
-            "4".into(),
-            "--learning-starts".into(),
-            "50".into(),
-            "--batch-size".into(),
-            "16".into(),
-            "--out".into(),
-            out.to_str().unwrap().into(),
-        ]
-    };
-    let a = args(&tasks, &out);
-    ok(&a.iter().map(String::as_str).collect::<Vec<_>>());
+    let task = tasks.to_str().unwrap();
+    ok(&joint_train_args(task, out.to_str().unwrap()));
     let episodes = read(&out.join("episodes.csv"));
     assert_eq!(episodes.lines().count(), 5, "{episodes}");
     // the trained policy evaluates on each task of the file
@@ -590,7 +572,7 @@ fn a_task_file_of_several_tasks_trains_one_joint_policy() {
         "--policy",
         out.to_str().unwrap(),
         "--task",
-        tasks.to_str().unwrap(),
+        task,
         "--episodes",
         "1",
         "--quiet",
@@ -604,11 +586,27 @@ fn a_task_file_of_several_tasks_trains_one_joint_policy() {
         table("today", "none") + "[[task]]\nname = \"gen\"\nwgen = true\n",
     )
     .unwrap();
-    let e = failure(
-        &args(&tasks, &dir.path().join("run2"))
-            .iter()
-            .map(String::as_str)
-            .collect::<Vec<_>>(),
-    );
-    assert!(e.contains("WGEN") && e.contains("gen"), "{e}");
+    let refused = dir.path().join("run2");
+    let e = failure(&joint_train_args(task, refused.to_str().unwrap()));
+    assert!(e.contains("WGEN") && e.contains("task `gen`"), "{e}");
+}
+
+/// A tiny DQN run on a task file (4 episodes, learning after 50 transitions).
+fn joint_train_args<'a>(task: &'a str, out: &'a str) -> Vec<&'a str> {
+    vec![
+        "train",
+        "--quiet",
+        "--algo",
+        "dqn",
+        "--task",
+        task,
+        "--episodes",
+        "4",
+        "--learning-starts",
+        "50",
+        "--batch-size",
+        "16",
+        "--out",
+        out,
+    ]
 }

@@ -342,12 +342,12 @@ fn a_joint_task_draws_the_years_of_every_task_with_their_own_scenario() {
     let e = Task::joint("j", &[base.clone(), wgen])
         .unwrap_err()
         .to_string();
-    assert!(e.contains("WGEN") && e.contains("j"), "{e}");
+    assert!(e.starts_with("task j:") && e.contains("WGEN"), "{e}");
     let mut field = FieldSetup::default();
     field.soil.layers.pop();
     let other = Arc::new(Task::years("thin", vec![year(99)], None, field).unwrap());
     let e = Task::joint("j", &[base, other]).unwrap_err().to_string();
-    assert!(e.contains("soil profile") && e.contains("thin"), "{e}");
+    assert!(e.contains("soil profile") && e.contains("`thin`"), "{e}");
     assert!(Task::joint("j", &[]).is_err());
 }
 

@@ -536,7 +536,6 @@ fn figure_comparison(res: &Results, f: &FigureSpec) -> String {
     md
 }
 
-/// Agreement of one number with the paper's: within 0.05 (5 points of normalised reward).
 /// A claim's two normalised values (`better`, `than`) and whether it holds (`None` when a
 /// value is missing).
 pub fn claim_outcome(
@@ -556,6 +555,7 @@ pub fn claim_outcome(
     (a, b, holds)
 }
 
+/// Agreement of one number with the paper's: within 0.05 (5 points of normalised reward).
 pub fn verdict(paper: f64, ours: Option<f64>, is_gap: bool) -> String {
     let Some(ours) = ours.filter(|v| v.is_finite()) else {
         return "not computed".into();
