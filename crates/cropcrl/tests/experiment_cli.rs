@@ -43,6 +43,10 @@ train = { algo = "dqn", condition = "normal" }
 name = "hot-DQN"
 train = { algo = "dqn", condition = "hot" }
 
+[[policy]]
+name = "joint"
+joint = { algo = "dqn", conditions = ["normal", "hot"] }
+
 [evaluation]
 conditions = ["normal", "hot", "gen-normal", "gen-hot"]
 seed = 3
@@ -128,8 +132,8 @@ fn a_miniature_experiment_runs_resumes_shards_and_reports_real_values() {
     assert!(stdout.contains("report:"), "{stdout}");
 
     let table = policies(&out);
-    // 2 policies + 3 baselines on 4 conditions
-    assert_eq!(table.len(), 5 * 4, "{table:?}");
+    // 3 policies + 3 baselines on 4 conditions
+    assert_eq!(table.len(), 6 * 4, "{table:?}");
     for ((p, c), v) in &table {
         let episodes = if c.starts_with("gen") { 3.0 } else { 1.0 };
         assert_eq!(v[0], episodes, "{p} {c}");

@@ -230,6 +230,64 @@ pub fn task_argv(
     Ok(vec!["--task".into(), file.display().to_string()])
 }
 
+/// The task options of `train` for joint training on several fixed-year conditions: a task
+/// file with one `[[task]]` table per condition (its year's weather and its scenario), written
+/// next to the prepared weather as `joint-<keys>.task.toml`.
+pub fn joint_task_argv(
+    conds: &[&ConditionSpec],
+    years: &BTreeMap<String, ResolvedYear>,
+    out: &Path,
+) -> Result<Vec<String>> {
+    #[derive(serde::Serialize)]
+    struct Table {
+        name: String,
+        weather: PathBuf,
+        scenario: String,
+        fill_missing: bool,
+    }
+    #[derive(serde::Serialize)]
+    struct File {
+        task: Vec<Table>,
+    }
+    let dir = out.join(WEATHER_DIR);
+    // Paths in a task file are relative to it: the prepared weather beside it by name, other
+    // files (a data folder's) absolute.
+    let path_in_file = |wth: &Path| match (wth.parent(), wth.file_name()) {
+        (Some(parent), Some(name)) if parent == dir => PathBuf::from(name),
+        _ => std::fs::canonicalize(wth).unwrap_or_else(|_| wth.to_path_buf()),
+    };
+    let mut keys = Vec::new();
+    let mut task = Vec::new();
+    for c in conds {
+        if c.wgen {
+            bail!(
+                "condition {:?}: a generated (wgen) condition cannot join a joint training",
+                c.name
+            );
+        }
+        let y = years
+            .get(&c.year)
+            .with_context(|| format!("condition {:?}: year {:?} not prepared", c.name, c.year))?;
+        keys.push(condition_key(c)?);
+        task.push(Table {
+            name: c.name.clone(),
+            weather: path_in_file(&y.wth),
+            scenario: canonical_scenario(&c.scenario)?.to_string(),
+            fill_missing: y.fill_missing,
+        });
+    }
+    let file = dir.join(format!("joint-{}.task.toml", keys.join(".")));
+    let text = format!(
+        "# written by cropcrl run: joint training on {}\n{}",
+        keys.join(", "),
+        toml::to_string(&File { task })?
+    );
+    if std::fs::read_to_string(&file).ok().as_deref() != Some(text.as_str()) {
+        crate::output::write_atomic(&file, text.as_bytes(), true)?;
+    }
+    Ok(vec!["--task".into(), file.display().to_string()])
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -80,7 +80,7 @@ pub struct ConditionSpec {
     pub wgen: bool,
 }
 
-/// One policy: exactly one of `train`, `train_each`, `crl`, `stage`.
+/// One policy: exactly one of `train`, `train_each`, `joint`, `crl`, `stage`.
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct PolicySpec {
@@ -89,6 +89,9 @@ pub struct PolicySpec {
     pub train: Option<TrainSpec>,
     /// Single-task training on each evaluation condition: the per-condition optimum.
     pub train_each: Option<TrainEachSpec>,
+    /// One training on all its conditions at once (each episode draws one of them): the
+    /// multi-task bar a continual sequence over the same conditions is measured against.
+    pub joint: Option<JointSpec>,
     /// A continual-learning sequence (`cropcrl crl`); the policy after its last task.
     pub crl: Option<CrlSpec>,
     /// The policy of another (crl) policy after one of its tasks, e.g. after task 0.
@@ -120,6 +123,15 @@ pub struct TrainSpec {
 #[serde(deny_unknown_fields)]
 pub struct TrainEachSpec {
     pub algo: String,
+}
+
+/// Joint (multi-task) training: `cropcrl train --task FILE` on a task file of the conditions,
+/// with the episodes of a sequence over them (the first task's budget plus the later tasks').
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct JointSpec {
+    pub algo: String,
+    pub conditions: Vec<String>,
 }
 
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
@@ -534,11 +546,12 @@ impl Spec {
         let kinds = [
             p.train.is_some(),
             p.train_each.is_some(),
+            p.joint.is_some(),
             p.crl.is_some(),
             p.stage.is_some(),
         ];
         if kinds.iter().filter(|k| **k).count() != 1 {
-            bail!("{what}: give exactly one of `train`, `train_each`, `crl`, `stage`");
+            bail!("{what}: give exactly one of `train`, `train_each`, `joint`, `crl`, `stage`");
         }
         if self.evaluation.baselines.contains(&p.name) {
             bail!("{what}: the name is also a baseline");
@@ -555,6 +568,24 @@ impl Spec {
         }
         if let Some(t) = &p.train_each {
             algo(&t.algo)?;
+        }
+        if let Some(j) = &p.joint {
+            algo(&j.algo)?;
+            if j.conditions.len() < 2 {
+                bail!("{what}: joint.conditions: joint training needs at least two conditions");
+            }
+            for (i, n) in j.conditions.iter().enumerate() {
+                if j.conditions[..i].contains(n) {
+                    bail!("{what}: joint.conditions: {n:?} is listed twice");
+                }
+                cond(&format!("{what}: joint.conditions"), n)?;
+                if self.condition(n).is_some_and(|c| c.wgen) {
+                    bail!(
+                        "{what}: joint.conditions: {n:?} is generated (wgen); joint training \
+                         draws among fixed years only"
+                    );
+                }
+            }
         }
         if let Some(c) = &p.crl {
             if !CRL_METHODS.contains(&c.method.as_str()) {
@@ -599,6 +630,9 @@ impl Spec {
     /// Whether the policy `p` is trained by PPO (a stage: its sequence's method).
     fn is_ppo(&self, p: &PolicySpec) -> bool {
         let crl_is_ppo = |c: &CrlSpec| matches!(c.method.as_str(), "crl-ep" | "ppo");
+        if let Some(j) = &p.joint {
+            return j.algo == "ppo";
+        }
         match (&p.train, &p.train_each, &p.crl, &p.stage) {
             (Some(t), ..) => t.algo == "ppo",
             (_, Some(t), ..) => t.algo == "ppo",

@@ -7,7 +7,7 @@
 //! and the per-condition optimum of t+0 and p-0, and Section 3.3 can reuse Section 3.2's
 //! trainings (`cropcrl run --reuse results/sec32_climate`).
 
-use super::inputs::{condition_key, task_argv, ResolvedYear};
+use super::inputs::{condition_key, joint_task_argv, task_argv, ResolvedYear};
 use super::spec::{ConditionSpec, PolicyActions, PolicySpec, Profile, Spec};
 use anyhow::{Context, Result};
 use serde::{Deserialize, Serialize};
@@ -215,6 +215,50 @@ impl Builder<'_> {
             argv.extend(["--checkpoint-every".into(), k.to_string()]);
         }
         argv.extend(self.task_argv(c)?);
+        argv.extend(self.hyper(algo));
+        Ok(self.add(Unit {
+            id: id.clone(),
+            kind: UnitKind::Train,
+            argv,
+            policy: None,
+            group: id,
+            cost: episodes as f64 * TRAIN_EPISODE_S,
+        }))
+    }
+
+    /// Joint training on `conditions` with the episodes of a sequence over them.
+    fn joint_unit(&mut self, algo: &str, conditions: &[String], seed: u64) -> Result<String> {
+        let conds: Vec<&ConditionSpec> = conditions.iter().map(|n| self.cond(n)).collect();
+        let keys = conds
+            .iter()
+            .map(|c| condition_key(c))
+            .collect::<Result<Vec<_>>>()?;
+        let id = format!("joint-{algo}-{}-s{seed}", keys.join("."));
+        let p = self.profile;
+        let episodes = p.first_task_episodes + p.later_task_episodes * (conds.len() as u64 - 1);
+        let mut argv: Vec<String> = [
+            "train",
+            "--algo",
+            algo,
+            "--episodes",
+            &episodes.to_string(),
+            "--seed",
+            &seed.to_string(),
+            "--threads",
+            &p.threads.to_string(),
+            "--quiet",
+            "--force",
+            "--out",
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+        argv.push(format!("{OUT_PLACEHOLDER}/units/{id}/run"));
+        if let Some(k) = p.checkpoint_every {
+            argv.extend(["--checkpoint-every".into(), k.to_string()]);
+        }
+        let task = joint_task_argv(&conds, self.years, self.out)?;
+        argv.extend(task.into_iter().map(|a| self.placeholder(a)));
         argv.extend(self.hyper(algo));
         Ok(self.add(Unit {
             id: id.clone(),
@@ -445,6 +489,18 @@ impl Builder<'_> {
             }
             return Ok(());
         }
+        if let Some(j) = &p.joint {
+            let unit = self.joint_unit(&j.algo, &j.conditions, seed)?;
+            return self.evaluate_policy(
+                p,
+                seed,
+                PolicyRef {
+                    unit,
+                    sub: "run".into(),
+                },
+                &all,
+            );
+        }
         let (crl, task) = match (&p.crl, &p.stage) {
             (Some(c), _) => (c.clone(), c.conditions.len() - 1),
             (None, Some(s)) => {
@@ -569,6 +625,75 @@ dqn = { eps_decay_steps = 100 }
         assert!(std::fs::read_to_string(dir.path().join("weather/base.WTH"))
             .unwrap()
             .contains("*WEATHER"));
+    }
+
+    #[test]
+    fn a_joint_policy_trains_once_on_a_task_file_of_its_conditions() {
+        let text = SPEC.replace(
+            "[evaluation]",
+            "[[policy]]\nname = \"joint\"\njoint = { algo = \"dqn\", conditions = [\"t+0\", \"t+2\"] }\n[evaluation]",
+        );
+        let spec = Spec::parse(&text, "t.toml").unwrap();
+        let dir = tempfile::tempdir().unwrap();
+        let years = prepare_years(&spec, None, dir.path()).unwrap();
+        let plan = plan(&spec, spec.profile("smoke").unwrap(), &years, dir.path()).unwrap();
+        let joint: Vec<&Unit> = plan
+            .units
+            .iter()
+            .filter(|u| u.id.starts_with("joint-"))
+            .collect();
+        assert_eq!(joint.len(), 2, "one per seed: {joint:#?}");
+        let u = joint.iter().find(|u| u.id.ends_with("-s0")).unwrap();
+        assert_eq!(u.id, "joint-dqn-base.base_t+2-s0");
+        assert_eq!(u.kind, UnitKind::Train);
+        let argv = u.argv.join(" ");
+        // the episodes of the sequence over the same conditions: 4 + 2
+        assert!(argv.contains("--episodes 6 "), "{argv}");
+        let file = "@OUT@/weather/joint-base.base_t+2.task.toml";
+        assert!(argv.contains(&format!("--task {file}")), "{argv}");
+        assert!(argv.contains("--eps-decay-steps 100"), "{argv}");
+        // the file holds both conditions, each on its year with its scenario
+        let path = dir.path().join("weather/joint-base.base_t+2.task.toml");
+        let tasks =
+            cropcrl_env::task::read_task_file(&path, &Default::default()).expect("task file");
+        let names: Vec<&str> = tasks.iter().map(|t| t.name.as_str()).collect();
+        assert_eq!(names, ["t+0", "t+2"]);
+        let written = std::fs::read_to_string(&path).unwrap();
+        assert!(written.contains("weather = \"base.WTH\""), "{written}");
+        assert!(written.contains("scenario = \"t+2\""), "{written}");
+        // evaluated like any policy: every condition, every seed
+        let cells = plan
+            .evaluations
+            .iter()
+            .filter(|e| e.policy == "joint")
+            .count();
+        assert_eq!(cells, 3 * 2);
+    }
+
+    #[test]
+    fn joint_policies_need_two_fixed_year_conditions() {
+        let with = |joint: &str, extra: &str| {
+            let text = SPEC.replace(
+                "[evaluation]",
+                &format!("{extra}[[policy]]\nname = \"joint\"\njoint = {joint}\n[evaluation]"),
+            );
+            Spec::parse(&text, "t.toml").unwrap_err().to_string()
+        };
+        let e = with(r#"{ algo = "dqn", conditions = ["t+0"] }"#, "");
+        assert!(e.contains("at least two conditions"), "{e}");
+        let e = with(r#"{ algo = "dqn", conditions = ["t+0", "t+0"] }"#, "");
+        assert!(e.contains("\"t+0\" is listed twice"), "{e}");
+        let e = with(r#"{ algo = "sac", conditions = ["t+0", "t+2"] }"#, "");
+        assert!(e.contains("\"sac\" is not one of dqn, ppo"), "{e}");
+        let gen = "[[condition]]\nname = \"gen\"\nyear = \"base\"\nwgen = true\n";
+        let e = with(r#"{ algo = "dqn", conditions = ["t+0", "gen"] }"#, gen);
+        assert!(e.contains("\"gen\" is generated (wgen)"), "{e}");
+        let e = with(
+            r#"{ algo = "dqn", conditions = ["t+0", "t+2"] }
+train = { algo = "dqn", condition = "t+0" }"#,
+            "",
+        );
+        assert!(e.contains("exactly one of"), "{e}");
     }
 
     #[test]
