@@ -287,6 +287,39 @@ fn td_loss_and_grad(q_taken: &[f32], targets: &[f32], loss: TdLoss) -> (f64, Vec
     (total / n as f64, grads)
 }
 
+/// The batch's conservative term (CQL(H), Kumar et al. 2020; see
+/// [`ReplayBatch::conservative`]): mean over rows of `alpha (logsumexp_a Q - Q(o, a_taken))`.
+/// Adds its gradient `alpha (softmax(Q) - onehot(a_taken)) / b` to `g` (`[b, a_n]`); 0 when
+/// the batch has no weights.
+fn conservative_term(q: &[f32], batch: &ReplayBatch, a_n: usize, g: &mut [f32]) -> Result<f64> {
+    let alpha = &batch.conservative;
+    if alpha.is_empty() {
+        return Ok(0.0);
+    }
+    let b = batch.actions.len();
+    if alpha.len() != b {
+        return Err(AgentError::config(
+            "conservative weights",
+            format!("{} weights for a batch of {b}", alpha.len()),
+        ));
+    }
+    let mut total = 0.0f64;
+    for (i, (&w, &a)) in alpha.iter().zip(&batch.actions).enumerate() {
+        if w == 0.0 {
+            continue;
+        }
+        let row = &q[i * a_n..(i + 1) * a_n];
+        let max = row.iter().copied().fold(f32::NEG_INFINITY, f32::max);
+        let sum: f32 = row.iter().map(|&v| (v - max).exp()).sum();
+        total += (w * (max + sum.ln() - row[a as usize])) as f64;
+        for (j, (gj, &v)) in g[i * a_n..(i + 1) * a_n].iter_mut().zip(row).enumerate() {
+            let taken = if j == a as usize { 1.0 } else { 0.0 };
+            *gj += w * ((v - max).exp() / sum - taken) / b as f32;
+        }
+    }
+    Ok(total / b as f64)
+}
+
 impl DqnAgent {
     pub fn new(cfg: DqnConfig, device: &Device) -> Result<Self> {
         cfg.validate()?;
@@ -476,7 +509,8 @@ impl DqnAgent {
         Ok(loss)
     }
 
-    /// One gradient update on a given mini-batch (also used by rehearsal-style trainers).
+    /// One gradient update on a given mini-batch (also used by rehearsal-style trainers);
+    /// returns the TD loss plus the batch's conservative term, if it has one.
     pub fn update_on(&mut self, batch: &ReplayBatch) -> Result<f64> {
         let a_n = self.cfg.net.outputs;
         let b = batch.actions.len();
@@ -529,6 +563,7 @@ impl DqnAgent {
         for (i, (&a, d)) in batch.actions.iter().zip(dq).enumerate() {
             g[i * a_n + a as usize] = d;
         }
+        let loss = loss + conservative_term(&q_vals, batch, a_n, &mut g)?;
         let g = Tensor::from_vec(g, (b, a_n), &self.device)?;
         let grads = (q * g)?.sum_all()?.backward()?;
         let mut flat = collect_grads(&[self.online.params()], &grads)?;

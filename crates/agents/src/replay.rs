@@ -18,6 +18,12 @@ pub struct ReplayBatch {
     pub rewards: Vec<f32>,
     /// 1.0 where the transition ended in a terminal state (no bootstrap), else 0.0.
     pub terminated: Vec<f32>,
+    /// Per row, the weight alpha of a conservative term `alpha (logsumexp_a Q(o, a) -
+    /// Q(o, a_taken))` added to the DQN loss (CQL(H), Kumar et al. 2020): it pushes down the
+    /// Q-values of actions the data never took, where a greedy target would otherwise pick
+    /// over-estimated ones (extrapolation error, Fujimoto et al. 2019). Empty: no such term
+    /// (what the replay's own samples carry; a continual strategy may set it for old data).
+    pub conservative: Vec<f32>,
 }
 
 /// Ring buffer of `(window, action, reward, next_window, terminated)`.
@@ -120,6 +126,7 @@ impl ReplayBuffer {
             actions: Vec::with_capacity(batch),
             rewards: Vec::with_capacity(batch),
             terminated: Vec::with_capacity(batch),
+            conservative: Vec::new(),
         };
         for _ in 0..batch {
             let i = rng.random_range(0..self.len);

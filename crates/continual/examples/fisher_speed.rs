@@ -29,6 +29,7 @@ fn main() {
         actions: (0..n).map(|i| (i % actions) as u32).collect(),
         rewards: (0..n).map(|i| (i % 7) as f32).collect(),
         terminated: (0..n).map(|i| (i % 150 == 149) as u8 as f32).collect(),
+        conservative: Vec::new(),
     };
     for objective in [
         DqnFisherObjective::QValue,

@@ -468,6 +468,7 @@ mod tests {
             actions: (0..n).map(|i| (i % 3) as u32).collect(),
             rewards: (0..n).map(|i| i as f32 * 0.5).collect(),
             terminated: (0..n).map(|i| (i % 4 == 0) as u8 as f32).collect(),
+            conservative: Vec::new(),
         }
     }
 

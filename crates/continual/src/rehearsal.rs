@@ -28,12 +28,17 @@ pub struct RehearsalConfig {
     /// Transitions per memory pool, M (default 75 000, the paper's).
     #[serde(default = "default_pool")]
     pub pool_size: usize,
+    /// Weight of the conservative term on the old pools' rows (0 = none, the paper's
+    /// rehearsal; older configs have no such key).
+    #[serde(default)]
+    pub conservative_alpha: f64,
 }
 
 impl Default for RehearsalConfig {
     fn default() -> Self {
         RehearsalConfig {
             pool_size: default_pool(),
+            conservative_alpha: 0.0,
         }
     }
 }
@@ -55,6 +60,12 @@ impl Rehearsal {
             return Err(ContinualError::config(
                 "memory pool size",
                 "must be at least 1",
+            ));
+        }
+        if !(cfg.conservative_alpha >= 0.0 && cfg.conservative_alpha.is_finite()) {
+            return Err(ContinualError::config(
+                "conservative alpha",
+                "must be a finite number >= 0",
             ));
         }
         Ok(Rehearsal {
@@ -118,9 +129,18 @@ impl Strategy for Rehearsal {
             } else {
                 share
             };
+            let old = k > 0;
             match pool.sample(count, rng) {
                 Ok(part) => append(&mut out, part),
                 Err(e) => return Some(Err(e.into())),
+            }
+            if self.cfg.conservative_alpha > 0.0 {
+                let alpha = if old {
+                    self.cfg.conservative_alpha as f32
+                } else {
+                    0.0
+                };
+                out.conservative.resize(out.actions.len(), alpha);
             }
         }
         Some(Ok(out))
@@ -168,5 +188,49 @@ impl Strategy for Rehearsal {
             self.pools.push(ReplayBuffer::from_state(&map, &path)?);
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::SeedableRng;
+
+    /// A pool of `n` transitions of window 1 whose action is `action`.
+    fn pool(n: usize, action: usize) -> ReplayBuffer {
+        let mut p = ReplayBuffer::new(n, 1).unwrap();
+        for _ in 0..n {
+            p.push(&[0.0], action, 0.0, &[0.0], false).unwrap();
+        }
+        p
+    }
+
+    #[test]
+    fn batches_mix_pools_equally_and_weight_only_the_old_rows() {
+        let batch_of = |alpha: f64| {
+            let mut r = Rehearsal::new(RehearsalConfig {
+                pool_size: 10,
+                conservative_alpha: alpha,
+            })
+            .unwrap();
+            r.pools = vec![pool(10, 1), pool(10, 2)];
+            let mut rng = ChaCha8Rng::seed_from_u64(3);
+            r.sample_batch(&pool(10, 0), 8, &mut rng).unwrap().unwrap()
+        };
+        // 8 rows from 3 pools: 2 + 2 from the old ones, the remainder from the current one
+        let plain = batch_of(0.0);
+        assert_eq!(plain.actions, [0, 0, 0, 0, 1, 1, 2, 2]);
+        assert!(plain.conservative.is_empty(), "the paper's rehearsal");
+        let weighted = batch_of(0.5);
+        assert_eq!(weighted.actions, plain.actions);
+        assert_eq!(
+            weighted.conservative,
+            [0.0, 0.0, 0.0, 0.0, 0.5, 0.5, 0.5, 0.5]
+        );
+        let bad = Rehearsal::new(RehearsalConfig {
+            pool_size: 10,
+            conservative_alpha: -1.0,
+        });
+        assert!(bad.is_err());
     }
 }

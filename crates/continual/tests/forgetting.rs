@@ -34,7 +34,10 @@ fn settings() -> StrategySettings {
             fisher_samples: 400,
             ..EwcConfig::default()
         },
-        rehearsal: RehearsalConfig { pool_size: 400 },
+        rehearsal: RehearsalConfig {
+            pool_size: 400,
+            ..Default::default()
+        },
     }
 }
 

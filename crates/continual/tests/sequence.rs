@@ -26,7 +26,10 @@ fn settings() -> StrategySettings {
             fisher_samples: 200,
             ..EwcConfig::default()
         },
-        rehearsal: RehearsalConfig { pool_size: 150 },
+        rehearsal: RehearsalConfig {
+            pool_size: 150,
+            ..Default::default()
+        },
     }
 }
 

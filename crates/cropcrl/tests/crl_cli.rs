@@ -127,11 +127,32 @@ fn crl_rq_and_bad_tasks() {
     let dir = tempfile::tempdir().unwrap();
     let base = weather(dir.path());
     let out = dir.path().join("rq");
-    let r = crl("crl-rq", &base, &out, &["--memory-size", "100"]);
+    let r = crl(
+        "crl-rq",
+        &base,
+        &out,
+        &["--memory-size", "100", "--rehearsal-conservative", "0.5"],
+    );
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
     assert!(out
         .join("task-0/checkpoint/continual/rehearsal/pool-0.safetensors")
         .is_file());
+    let config: Value = serde_json::from_str(&read(&out.join("config.json"))).unwrap();
+    let text = config.to_string();
+    assert!(
+        text.contains(r#""conservative_alpha":0.5"#) && text.contains(r#""pool_size":100"#),
+        "{text}"
+    );
+    for (method, value, want) in [
+        ("crl-eq", "0.5", "applies to crl-rq"),
+        ("crl-rq", "-1", "finite number >= 0"),
+    ] {
+        let o = dir.path().join(format!("c-{method}"));
+        let r = crl(method, &base, &o, &["--rehearsal-conservative", value]);
+        let e = String::from_utf8_lossy(&r.stderr);
+        assert!(!r.status.success() && e.contains(want), "{method} {value}: {e}");
+        assert!(!o.exists());
+    }
     let o = dir.path().join("x");
     let o = o.to_str().unwrap();
     let e = failure(&["crl", "--method", "dqn", "--tasks", "t+2", "--out", o]);

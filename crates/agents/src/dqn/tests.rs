@@ -188,6 +188,7 @@ fn polyak_target_update_mixes_weights() {
         actions: vec![0, 1, 0, 1],
         rewards: vec![1.0; 4],
         terminated: vec![0.0; 4],
+        conservative: Vec::new(),
     };
     agent.update_on(&batch).unwrap();
     let online = agent.online().params().flat_values().unwrap();
@@ -223,6 +224,7 @@ fn non_finite_rewards_stop_training_with_a_clear_error() {
         actions: vec![0, 1],
         rewards: vec![f32::NAN, 1.0],
         terminated: vec![0.0; 2],
+        conservative: Vec::new(),
     };
     let err = agent.update_on(&batch).unwrap_err().to_string();
     assert!(err.contains("non-finite TD loss"), "{err}");
@@ -255,6 +257,7 @@ fn fused_and_candle_backends_give_the_same_update() {
         actions: (0..n).map(|i| (i % 3) as u32).collect(),
         rewards: (0..n).map(|i| (i % 5) as f32 - 2.0).collect(),
         terminated: (0..n).map(|i| if i % 7 == 0 { 1.0 } else { 0.0 }).collect(),
+        conservative: Vec::new(),
     };
     let mut agents = [fused, reference];
     let losses: Vec<f64> = agents
@@ -369,4 +372,83 @@ fn configs_written_before_the_learning_options_still_load() {
         .unwrap_err()
         .to_string()
         .contains("reward_scale"));
+}
+
+#[test]
+fn conservative_term_has_the_logsumexp_gradient_on_weighted_rows_only() {
+    // 3 rows of 4 actions; row 1 carries no weight
+    let q: Vec<f32> = vec![0.3, -1.2, 2.0, 0.5, 1.0, 1.0, 1.0, 1.0, -0.4, 0.9, 0.1, 3.1];
+    let batch = ReplayBatch {
+        windows: vec![0.0; 3],
+        next_windows: vec![0.0; 3],
+        actions: vec![2, 0, 1],
+        rewards: vec![0.0; 3],
+        terminated: vec![0.0; 3],
+        conservative: vec![0.5, 0.0, 2.0],
+    };
+    let value = |q: &[f32]| {
+        let mut g = vec![0.0; 12];
+        conservative_term(q, &batch, 4, &mut g).unwrap()
+    };
+    let mut g = vec![0.0; 12];
+    let v = conservative_term(&q, &batch, 4, &mut g).unwrap();
+    // row 0: logsumexp - Q(a=2), weight 0.5; row 2 weight 2; mean over the 3 rows
+    let lse = |r: &[f32]| r.iter().map(|x| (*x as f64).exp()).sum::<f64>().ln();
+    let want = (0.5 * (lse(&q[0..4]) - 2.0) + 2.0 * (lse(&q[8..12]) - 0.9)) / 3.0;
+    assert!((v - want).abs() < 1e-5, "{v} vs {want}");
+    // the gradient matches central differences, and is zero on the unweighted row
+    for j in 0..12 {
+        let (mut up, mut down) = (q.clone(), q.clone());
+        up[j] += 1e-2;
+        down[j] -= 1e-2;
+        let numeric = (value(&up) - value(&down)) / 2e-2;
+        assert!(
+            (g[j] as f64 - numeric).abs() < 1e-3,
+            "{j}: {} vs {numeric}",
+            g[j]
+        );
+    }
+    assert!(g[4..8].iter().all(|&x| x == 0.0));
+    // softmax minus one-hot: each weighted row's gradient sums to zero
+    assert!(g[0..4].iter().sum::<f32>().abs() < 1e-6);
+    // weights must match the batch
+    let mut bad = batch.clone();
+    bad.conservative.pop();
+    let e = conservative_term(&q, &bad, 4, &mut g)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("2 weights for a batch of 3"), "{e}");
+}
+
+#[test]
+fn conservative_updates_push_down_the_actions_the_data_never_took() {
+    // one state, always action 0 with reward 1 (terminal): the untaken actions' Q are
+    // constrained by nothing but the conservative term
+    let cfg = small_cfg(3, 4, 2);
+    let w = cfg.net.window_size();
+    let gap = |alpha: f32| {
+        let mut agent = DqnAgent::new(cfg.clone(), &Device::Cpu).unwrap();
+        let batch = ReplayBatch {
+            windows: vec![0.5; 8 * w],
+            next_windows: vec![0.5; 8 * w],
+            actions: vec![0; 8],
+            rewards: vec![1.0; 8],
+            terminated: vec![1.0; 8],
+            conservative: if alpha > 0.0 {
+                vec![alpha; 8]
+            } else {
+                Vec::new()
+            },
+        };
+        for _ in 0..300 {
+            agent.update_on(&batch).unwrap();
+        }
+        let q = agent.q_values(&vec![0.5; w], 1).unwrap();
+        q[0] - q[1..].iter().copied().fold(f32::NEG_INFINITY, f32::max)
+    };
+    let (plain, conservative) = (gap(0.0), gap(1.0));
+    assert!(
+        conservative > plain + 0.5,
+        "gap of the taken action over the best other: {conservative} vs plain {plain}"
+    );
 }

@@ -100,6 +100,10 @@ pub struct CrlArgs {
     /// Rehearsal: transitions per memory pool (75000).
     #[arg(long)]
     pub memory_size: Option<usize>,
+    /// Rehearsal, beyond the paper: weight of a conservative term (CQL) on the old pools'
+    /// rows, against the extrapolation error of their greedy targets (default 0: none).
+    #[arg(long, allow_hyphen_values = true)]
+    pub rehearsal_conservative: Option<f64>,
     /// Environments stepped together.
     #[arg(long, default_value_t = 1)]
     pub num_envs: usize,
@@ -306,6 +310,13 @@ fn fresh_config(args: &CrlArgs) -> Result<CrlConfig> {
     if r.pool_size == 0 {
         bail!("--memory-size must be at least 1");
     }
+    r.conservative_alpha = args.rehearsal_conservative.unwrap_or(r.conservative_alpha);
+    if !(r.conservative_alpha >= 0.0 && r.conservative_alpha.is_finite()) {
+        bail!(
+            "--rehearsal-conservative must be a finite number >= 0 (got {})",
+            r.conservative_alpha
+        );
+    }
     let uses_ewc = matches!(method, Method::CrlEq | Method::CrlEp);
     if !uses_ewc
         && (args.ewc_lambda.is_some()
@@ -317,6 +328,9 @@ fn fresh_config(args: &CrlArgs) -> Result<CrlConfig> {
     }
     if method != Method::CrlRq && args.memory_size.is_some() {
         bail!("--memory-size applies to crl-rq, not {method}");
+    }
+    if method != Method::CrlRq && args.rehearsal_conservative.is_some() {
+        bail!("--rehearsal-conservative applies to crl-rq, not {method}");
     }
     // the first task's environment gives the network's input and output sizes
     let first = &tasks[0];
