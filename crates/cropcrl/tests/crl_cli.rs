@@ -150,7 +150,10 @@ fn crl_rq_and_bad_tasks() {
         let o = dir.path().join(format!("c-{method}"));
         let r = crl(method, &base, &o, &["--rehearsal-conservative", value]);
         let e = String::from_utf8_lossy(&r.stderr);
-        assert!(!r.status.success() && e.contains(want), "{method} {value}: {e}");
+        assert!(
+            !r.status.success() && e.contains(want),
+            "{method} {value}: {e}"
+        );
         assert!(!o.exists());
     }
     let o = dir.path().join("x");

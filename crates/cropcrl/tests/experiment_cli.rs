@@ -404,3 +404,52 @@ fn a_folder_of_another_profile_is_not_clobbered() {
         .unwrap();
     assert!(v > 0.0 && v < 1.0, "{fig}");
 }
+
+#[test]
+fn reuse_takes_the_trainings_of_the_same_code_only() {
+    let tmp = tempfile::tempdir().unwrap();
+    let spec = tmp.path().join("mini.toml");
+    std::fs::write(&spec, MINI).unwrap();
+    let run = |out: &str, reuse: Option<&Path>| {
+        let out = tmp.path().join(out);
+        let mut args = vec![
+            "run".to_string(),
+            spec.display().to_string(),
+            "--out".into(),
+            out.display().to_string(),
+            "--profile".into(),
+            "smoke".into(),
+        ];
+        if let Some(r) = reuse {
+            args.extend(["--reuse".into(), r.display().to_string()]);
+        }
+        let argv: Vec<&str> = args.iter().map(String::as_str).collect();
+        let o = cropcrl(&argv);
+        ok(&o);
+        (out, String::from_utf8_lossy(&o.stderr).into_owned())
+    };
+    let (first, _) = run("first", None);
+    // the three trainings (fixed, hot-DQN, joint) come from the first folder, and their
+    // evaluations, run again, give the same numbers
+    let (second, stderr) = run("second", Some(&first));
+    assert!(stderr.contains(", 3 already done,"), "{stderr}");
+    assert_eq!(policies(&second), policies(&first));
+    let done: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(second.join("units/train-dqn-base-s0/done.json")).unwrap(),
+    )
+    .unwrap();
+    let from = done["reused_from"].as_str().unwrap();
+    assert!(from.ends_with("first/units/train-dqn-base-s0"), "{from}");
+    // a training of other code is redone: the command line does not hold its defaults
+    let path = first.join("units/train-dqn-base-s0/done.json");
+    let mut done: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    done["provenance"]["git_commit"] = "0123abc".into();
+    std::fs::write(&path, done.to_string()).unwrap();
+    let (_, stderr) = run("third", Some(&first));
+    assert!(
+        stderr.contains("not reusing") && stderr.contains("trained by commit 0123abc"),
+        "{stderr}"
+    );
+    assert!(stderr.contains(", 2 already done,"), "{stderr}");
+}

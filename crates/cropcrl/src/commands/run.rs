@@ -48,7 +48,8 @@ pub struct RunArgs {
     /// Units run at the same time (default: the profile's `jobs`).
     #[arg(long)]
     pub jobs: Option<usize>,
-    /// Results folders whose finished trainings with the same settings are used, not redone.
+    /// Results folders whose finished trainings with the same settings, by the same cropcrl
+    /// commit, are used, not redone.
     #[arg(long)]
     pub reuse: Vec<PathBuf>,
     /// No progress bar or unit lines.

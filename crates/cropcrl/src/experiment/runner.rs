@@ -126,14 +126,19 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
     let mine = shard::select(&plan.units, opts.shard)?;
     let mut pending = Vec::new();
     let mut skipped = 0;
+    let mut notes = Vec::new();
     for u in &mine {
-        if !opts.force && (is_done(&opts.out, u)? || reuse(&opts.out, u, &opts.reuse)?) {
+        if !opts.force && (is_done(&opts.out, u)? || reuse(&opts.out, u, &opts.reuse, &mut notes)?)
+        {
             skipped += 1;
         } else {
             pending.push(u.clone());
         }
     }
     if !opts.quiet {
+        for note in &notes {
+            eprintln!("{note}");
+        }
         eprintln!(
             "{}: {} units ({} in {}), {} already done, {} to run with {jobs} job(s); profile {}",
             opts.spec.experiment.name,
@@ -273,15 +278,26 @@ pub fn is_done(out: &Path, unit: &Unit) -> Result<bool> {
     }
 }
 
-/// Takes a finished training with the same settings from a `--reuse` folder.
-fn reuse(out: &Path, unit: &Unit, from: &[PathBuf]) -> Result<bool> {
+/// Takes a finished training with the same settings from a `--reuse` folder, if the same code
+/// trained it: the command line does not hold the defaults, which change between versions, so
+/// a training of another commit is not reused (and `notes` says why).
+fn reuse(out: &Path, unit: &Unit, from: &[PathBuf], notes: &mut Vec<String>) -> Result<bool> {
     if unit.kind == UnitKind::Evaluate {
         return Ok(false);
     }
+    let ours = Provenance::now().git_commit;
     for other in from {
         let dir = unit_dir(other, &unit.id);
         let same = read_unit(&dir).is_some_and(|u| u.argv == unit.argv && u.kind == unit.kind);
         if let (true, Some(done)) = (same, read_done(&dir)) {
+            let theirs = &done.provenance.git_commit;
+            if theirs != &ours {
+                notes.push(format!(
+                    "not reusing {}: trained by commit {theirs}, this cropcrl is {ours}",
+                    dir.display()
+                ));
+                continue;
+            }
             let home = std::fs::canonicalize(&dir).unwrap_or(dir);
             let mine = unit_dir(out, &unit.id);
             write_json(&mine.join(UNIT_FILE), unit)?;
