@@ -164,6 +164,16 @@ impl Builder<'_> {
         self.spec.condition(name).expect("checked by the spec")
     }
 
+    /// The named conditions, and their keys joined with `.` (a sequence's or joint task's name).
+    fn conditions(&self, names: &[String]) -> Result<(Vec<&ConditionSpec>, String)> {
+        let conds: Vec<&ConditionSpec> = names.iter().map(|n| self.cond(n)).collect();
+        let keys = conds
+            .iter()
+            .map(|c| condition_key(c))
+            .collect::<Result<Vec<_>>>()?;
+        Ok((conds, keys.join(".")))
+    }
+
     fn task_argv(&self, c: &ConditionSpec) -> Result<Vec<String>> {
         Ok(task_argv(c, self.years, self.out)?
             .into_iter()
@@ -192,7 +202,32 @@ impl Builder<'_> {
 
     fn train_unit(&mut self, algo: &str, c: &ConditionSpec, seed: u64) -> Result<String> {
         let id = format!("train-{algo}-{}-s{seed}", condition_key(c)?);
-        let episodes = self.profile.first_task_episodes;
+        let task = self.task_argv(c)?;
+        self.add_training(id, algo, self.profile.first_task_episodes, seed, task)
+    }
+
+    /// Joint training on `conditions` with the episodes of a sequence over them.
+    fn joint_unit(&mut self, algo: &str, conditions: &[String], seed: u64) -> Result<String> {
+        let (conds, keys) = self.conditions(conditions)?;
+        let id = format!("joint-{algo}-{keys}-s{seed}");
+        let p = self.profile;
+        let episodes = p.first_task_episodes + p.later_task_episodes * (conds.len() as u64 - 1);
+        let task: Vec<String> = joint_task_argv(&conds, self.years, self.out)?
+            .into_iter()
+            .map(|a| self.placeholder(a))
+            .collect();
+        self.add_training(id, algo, episodes, seed, task)
+    }
+
+    /// A `cropcrl train` unit on the task options `task`.
+    fn add_training(
+        &mut self,
+        id: String,
+        algo: &str,
+        episodes: u64,
+        seed: u64,
+        task: Vec<String>,
+    ) -> Result<String> {
         let mut argv: Vec<String> = [
             "train",
             "--algo",
@@ -214,51 +249,7 @@ impl Builder<'_> {
         if let Some(k) = self.profile.checkpoint_every {
             argv.extend(["--checkpoint-every".into(), k.to_string()]);
         }
-        argv.extend(self.task_argv(c)?);
-        argv.extend(self.hyper(algo));
-        Ok(self.add(Unit {
-            id: id.clone(),
-            kind: UnitKind::Train,
-            argv,
-            policy: None,
-            group: id,
-            cost: episodes as f64 * TRAIN_EPISODE_S,
-        }))
-    }
-
-    /// Joint training on `conditions` with the episodes of a sequence over them.
-    fn joint_unit(&mut self, algo: &str, conditions: &[String], seed: u64) -> Result<String> {
-        let conds: Vec<&ConditionSpec> = conditions.iter().map(|n| self.cond(n)).collect();
-        let keys = conds
-            .iter()
-            .map(|c| condition_key(c))
-            .collect::<Result<Vec<_>>>()?;
-        let id = format!("joint-{algo}-{}-s{seed}", keys.join("."));
-        let p = self.profile;
-        let episodes = p.first_task_episodes + p.later_task_episodes * (conds.len() as u64 - 1);
-        let mut argv: Vec<String> = [
-            "train",
-            "--algo",
-            algo,
-            "--episodes",
-            &episodes.to_string(),
-            "--seed",
-            &seed.to_string(),
-            "--threads",
-            &p.threads.to_string(),
-            "--quiet",
-            "--force",
-            "--out",
-        ]
-        .iter()
-        .map(|s| s.to_string())
-        .collect();
-        argv.push(format!("{OUT_PLACEHOLDER}/units/{id}/run"));
-        if let Some(k) = p.checkpoint_every {
-            argv.extend(["--checkpoint-every".into(), k.to_string()]);
-        }
-        let task = joint_task_argv(&conds, self.years, self.out)?;
-        argv.extend(task.into_iter().map(|a| self.placeholder(a)));
+        argv.extend(task);
         argv.extend(self.hyper(algo));
         Ok(self.add(Unit {
             id: id.clone(),
@@ -271,12 +262,8 @@ impl Builder<'_> {
     }
 
     fn crl_unit(&mut self, method: &str, conditions: &[String], seed: u64) -> Result<String> {
-        let conds: Vec<&ConditionSpec> = conditions.iter().map(|n| self.cond(n)).collect();
-        let keys = conds
-            .iter()
-            .map(|c| condition_key(c))
-            .collect::<Result<Vec<_>>>()?;
-        let id = format!("crl-{method}-{}-s{seed}", keys.join("."));
+        let (conds, keys) = self.conditions(conditions)?;
+        let id = format!("crl-{method}-{keys}-s{seed}");
         let p = self.profile;
         let budgets: Vec<String> = (0..conds.len())
             .map(|i| {
@@ -460,9 +447,16 @@ impl Builder<'_> {
 
     fn policy(&mut self, p: &PolicySpec, seed: u64) -> Result<()> {
         let all = self.spec.evaluation.conditions.clone();
-        if let Some(t) = &p.train {
-            let c = self.cond(&t.condition).clone();
-            let unit = self.train_unit(&t.algo, &c, seed)?;
+        // One training evaluated everywhere: single-task or joint.
+        let trained = match (&p.train, &p.joint) {
+            (Some(t), _) => {
+                let c = self.cond(&t.condition).clone();
+                Some(self.train_unit(&t.algo, &c, seed)?)
+            }
+            (_, Some(j)) => Some(self.joint_unit(&j.algo, &j.conditions, seed)?),
+            _ => None,
+        };
+        if let Some(unit) = trained {
             return self.evaluate_policy(
                 p,
                 seed,
@@ -488,18 +482,6 @@ impl Builder<'_> {
                 )?;
             }
             return Ok(());
-        }
-        if let Some(j) = &p.joint {
-            let unit = self.joint_unit(&j.algo, &j.conditions, seed)?;
-            return self.evaluate_policy(
-                p,
-                seed,
-                PolicyRef {
-                    unit,
-                    sub: "run".into(),
-                },
-                &all,
-            );
         }
         let (crl, task) = match (&p.crl, &p.stage) {
             (Some(c), _) => (c.clone(), c.conditions.len() - 1),
