@@ -452,4 +452,13 @@ fn reuse_takes_the_trainings_of_the_same_code_only() {
         "{stderr}"
     );
     assert!(stderr.contains(", 2 already done,"), "{stderr}");
+    // and a report says when its units come from several versions
+    ok(&cropcrl(&["report", first.to_str().unwrap()]));
+    let md = std::fs::read_to_string(first.join("report/report.md")).unwrap();
+    assert!(
+        md.contains("computed by 2 versions of cropcrl") && md.contains("0123abc (1 units)"),
+        "{md}"
+    );
+    let md = std::fs::read_to_string(second.join("report/report.md")).unwrap();
+    assert!(md.contains("every unit computed by cropcrl "), "{md}");
 }

@@ -66,6 +66,8 @@ pub struct Results {
     pub cells: BTreeMap<(String, String), Cell>,
     pub missing: Vec<String>,
     pub unit_seconds: BTreeMap<String, f64>,
+    /// Finished units per git commit of the cropcrl that computed them.
+    pub unit_commits: BTreeMap<String, usize>,
 }
 
 fn read_episodes(path: &Path) -> Result<Vec<Episode>> {
@@ -114,10 +116,14 @@ pub fn load(out: &Path) -> Result<Results> {
             .insert(e.seed, episodes);
     }
     let mut unit_seconds = BTreeMap::new();
+    let mut unit_commits = BTreeMap::new();
     for u in &resolved.plan.units {
         let done = unit_dir(out, &u.id).join(super::runner::DONE_FILE);
         if let Ok(text) = std::fs::read_to_string(&done) {
             if let Ok(d) = serde_json::from_str::<super::runner::Done>(&text) {
+                *unit_commits
+                    .entry(d.provenance.git_commit.clone())
+                    .or_default() += 1;
                 let kind = match (u.kind, d.reused_from.is_some()) {
                     (_, true) => "reused",
                     (UnitKind::Train, _) => "train",
@@ -139,6 +145,7 @@ pub fn load(out: &Path) -> Result<Results> {
         cells,
         missing,
         unit_seconds,
+        unit_commits,
     })
 }
 
@@ -674,6 +681,21 @@ fn timings(out: &Path, res: &Results) -> String {
     let mut md = String::from("## Compute\n\n");
     for (kind, s) in &res.unit_seconds {
         let _ = writeln!(md, "- {kind} units: {s:.0} s in total");
+    }
+    if res.unit_commits.len() > 1 {
+        let list: Vec<String> = res
+            .unit_commits
+            .iter()
+            .map(|(commit, n)| format!("{commit} ({n} units)"))
+            .collect();
+        let _ = writeln!(
+            md,
+            "- **the units were computed by {} versions of cropcrl**: {}",
+            res.unit_commits.len(),
+            list.join(", ")
+        );
+    } else if let Some(commit) = res.unit_commits.keys().next() {
+        let _ = writeln!(md, "- every unit computed by cropcrl {commit}");
     }
     if let Ok(entries) = std::fs::read_dir(out.join("runs")) {
         let mut rows: Vec<String> = entries
