@@ -54,20 +54,30 @@ struct RehearsalState {
     pools: usize,
 }
 
-impl Rehearsal {
-    pub fn new(cfg: RehearsalConfig) -> Result<Self> {
-        if cfg.pool_size == 0 {
+impl RehearsalConfig {
+    pub fn validate(&self) -> Result<()> {
+        if self.pool_size == 0 {
             return Err(ContinualError::config(
                 "memory pool size",
                 "must be at least 1",
             ));
         }
-        if !(cfg.conservative_alpha >= 0.0 && cfg.conservative_alpha.is_finite()) {
+        if !(self.conservative_alpha >= 0.0 && self.conservative_alpha.is_finite()) {
             return Err(ContinualError::config(
-                "conservative alpha",
-                "must be a finite number >= 0",
+                "rehearsal conservative alpha",
+                format!(
+                    "must be a finite number >= 0, got {}",
+                    self.conservative_alpha
+                ),
             ));
         }
+        Ok(())
+    }
+}
+
+impl Rehearsal {
+    pub fn new(cfg: RehearsalConfig) -> Result<Self> {
+        cfg.validate()?;
         Ok(Rehearsal {
             cfg,
             pools: Vec::new(),
@@ -129,13 +139,13 @@ impl Strategy for Rehearsal {
             } else {
                 share
             };
-            let old = k > 0;
             match pool.sample(count, rng) {
                 Ok(part) => append(&mut out, part),
                 Err(e) => return Some(Err(e.into())),
             }
             if self.cfg.conservative_alpha > 0.0 {
-                let alpha = if old {
+                // pool 0 is the current task's
+                let alpha = if k > 0 {
                     self.cfg.conservative_alpha as f32
                 } else {
                     0.0

@@ -311,12 +311,7 @@ fn fresh_config(args: &CrlArgs) -> Result<CrlConfig> {
         bail!("--memory-size must be at least 1");
     }
     r.conservative_alpha = args.rehearsal_conservative.unwrap_or(r.conservative_alpha);
-    if !(r.conservative_alpha >= 0.0 && r.conservative_alpha.is_finite()) {
-        bail!(
-            "--rehearsal-conservative must be a finite number >= 0 (got {})",
-            r.conservative_alpha
-        );
-    }
+    r.validate()?;
     let uses_ewc = matches!(method, Method::CrlEq | Method::CrlEp);
     if !uses_ewc
         && (args.ewc_lambda.is_some()

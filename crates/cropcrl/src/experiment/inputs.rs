@@ -258,13 +258,8 @@ pub fn joint_task_argv(
     };
     let mut keys = Vec::new();
     let mut task = Vec::new();
+    // (the spec refuses generated conditions in a joint policy, and `Task::joint` WGEN tasks)
     for c in conds {
-        if c.wgen {
-            bail!(
-                "condition {:?}: a generated (wgen) condition cannot join a joint training",
-                c.name
-            );
-        }
         let y = years
             .get(&c.year)
             .with_context(|| format!("condition {:?}: year {:?} not prepared", c.name, c.year))?;

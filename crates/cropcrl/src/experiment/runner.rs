@@ -126,9 +126,13 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
     let mine = shard::select(&plan.units, opts.shard)?;
     let mut pending = Vec::new();
     let mut skipped = 0;
+    let reuse_from = Reuse {
+        folders: &opts.reuse,
+        commit: Provenance::now().git_commit,
+    };
     let mut notes = Vec::new();
     for u in &mine {
-        if !opts.force && (is_done(&opts.out, u)? || reuse(&opts.out, u, &opts.reuse, &mut notes)?)
+        if !opts.force && (is_done(&opts.out, u)? || reuse(&opts.out, u, &reuse_from, &mut notes)?)
         {
             skipped += 1;
         } else {
@@ -278,20 +282,26 @@ pub fn is_done(out: &Path, unit: &Unit) -> Result<bool> {
     }
 }
 
+/// The `--reuse` folders, and the commit of this cropcrl (the only one whose trainings reuse).
+struct Reuse<'a> {
+    folders: &'a [PathBuf],
+    commit: String,
+}
+
 /// Takes a finished training with the same settings from a `--reuse` folder, if the same code
 /// trained it: the command line does not hold the defaults, which change between versions, so
 /// a training of another commit is not reused (and `notes` says why).
-fn reuse(out: &Path, unit: &Unit, from: &[PathBuf], notes: &mut Vec<String>) -> Result<bool> {
+fn reuse(out: &Path, unit: &Unit, from: &Reuse<'_>, notes: &mut Vec<String>) -> Result<bool> {
     if unit.kind == UnitKind::Evaluate {
         return Ok(false);
     }
-    let ours = Provenance::now().git_commit;
-    for other in from {
+    let ours = &from.commit;
+    for other in from.folders {
         let dir = unit_dir(other, &unit.id);
         let same = read_unit(&dir).is_some_and(|u| u.argv == unit.argv && u.kind == unit.kind);
         if let (true, Some(done)) = (same, read_done(&dir)) {
             let theirs = &done.provenance.git_commit;
-            if theirs != &ours {
+            if theirs != ours {
                 notes.push(format!(
                     "not reusing {}: trained by commit {theirs}, this cropcrl is {ours}",
                     dir.display()
