@@ -4,6 +4,7 @@ pub mod bench;
 pub mod crl;
 pub mod demo;
 pub mod demo_n_response;
+pub mod env_server;
 pub mod evaluate;
 pub mod filex_run;
 pub mod report;

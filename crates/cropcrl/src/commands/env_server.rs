@@ -1,0 +1,295 @@
+//! `cropcrl env-server`: the fertilization environment for other languages, as JSON lines on
+//! standard input and output. `python/cropcrl_gym.py` speaks this protocol to give Python
+//! (Gymnasium, Stable-Baselines3, CleanRL) the native simulator.
+
+use super::simulate::{build_tasks, env_config, Actions, BackendKind, TaskArgs};
+use anyhow::{bail, Context, Result};
+use clap::{Args, ValueEnum};
+use cropcrl_env::dssat::DssatBackend;
+use cropcrl_env::{
+    Action, ActionSpace, Backend, CropEnv, Env, EnvConfig, History, Info, NativeBackend, Normalize,
+    Task,
+};
+use serde::Deserialize;
+use serde_json::{json, Value};
+use std::io::{BufRead, Write};
+use std::sync::Arc;
+
+/// The protocol name and version of the hello line; a client checks it.
+pub const PROTOCOL: &str = "cropcrl-env/1";
+
+/// Serve the fertilization environment as JSON lines on standard input and output, for
+/// Gymnasium in Python (python/cropcrl_gym.py) or any other language.
+///
+/// The first line written is the hello: the protocol ("cropcrl-env/1"), the task, the
+/// observation (names, units, bounds; an infinite bound is null), the action space and the
+/// reward weights. Then every request line gets one response line:
+///
+///   {"cmd": "reset", "seed": 3}    -> {"obs": [...], "info": {...}}
+///   {"cmd": "step", "action": 15}  -> {"obs": [...], "reward": -5.85, "terminated": false,
+///                                      "truncated": false, "info": {...}}
+///   {"cmd": "spaces"}              -> the hello again
+///   {"cmd": "close"}               -> {"closed": true}, and the server exits
+///
+/// A reset without a seed takes the last seed + 1 (0 first). Episodes are those of
+/// `cropcrl simulate` with the same options and seed: a season from planting to maturity,
+/// the paper's reward (Eq. 2). A request that cannot be served gets {"error": "..."} and
+/// changes nothing; the end of the input closes the server. Messages go to standard error.
+///
+///   cropcrl env-server --weather IUAF8301.WTH --scenario t+2 --history 5
+///
+///   python3 -c 'import cropcrl_gym; env = cropcrl_gym.CropcrlEnv(scenario="t+2")'
+#[derive(Args, Debug)]
+#[command(verbatim_doc_comment)]
+pub struct EnvServerArgs {
+    #[command(flatten)]
+    pub task_args: TaskArgs,
+    /// With --task: the name of the task to serve (needed when the file has several).
+    #[arg(long)]
+    pub task_name: Option<String>,
+    /// Actions: the paper's Discrete(21) (action k applies 10 k kg N/ha), or continuous
+    /// 0..200 kg N/ha.
+    #[arg(long, value_enum, default_value_t = Actions::Discrete)]
+    pub actions: Actions,
+    /// Observation fields, comma-separated: table1 (the paper's ten variables), all, or names
+    /// of the daily state (e.g. xlai,vstage,sw).
+    #[arg(long, default_value = "table1")]
+    pub observation: String,
+    /// Divide each observed value by its field's fixed scale (typical values in 0..1).
+    #[arg(long)]
+    pub normalize: bool,
+    /// Stack the last K observations, oldest first (zeros before the episode's first day).
+    #[arg(long, default_value_t = 1)]
+    pub history: usize,
+    /// The info of each response: summary, or full (adds the simulator's whole daily state,
+    /// and the season summary once the episode is over).
+    #[arg(long, value_enum, default_value_t = InfoLevel::Summary)]
+    pub info: InfoLevel,
+    /// The crop simulator behind the environment.
+    #[arg(long, value_enum, default_value_t = BackendKind::Native)]
+    pub backend: BackendKind,
+}
+
+#[derive(Copy, Clone, Debug, PartialEq, Eq, ValueEnum)]
+pub enum InfoLevel {
+    Summary,
+    Full,
+}
+
+/// One request line.
+#[derive(Debug, Deserialize)]
+#[serde(tag = "cmd", rename_all = "snake_case", deny_unknown_fields)]
+enum Request {
+    Reset { seed: Option<u64> },
+    Step { action: Value },
+    Spaces,
+    Close,
+}
+
+pub fn run(args: EnvServerArgs) -> Result<()> {
+    if args.history == 0 {
+        bail!("--history must be at least 1");
+    }
+    let task = served_task(&args)?;
+    let space = match args.actions {
+        Actions::Discrete => ActionSpace::default(),
+        Actions::Continuous => ActionSpace::continuous(),
+    };
+    let config = EnvConfig {
+        observation: args
+            .observation
+            .split(',')
+            .map(|s| s.trim().to_string())
+            .filter(|s| !s.is_empty())
+            .collect(),
+        ..env_config(&args.task_args, space)
+    };
+    match args.backend {
+        BackendKind::Native => serve_on(NativeBackend, task, &config, &args),
+        BackendKind::Dssat => serve_on(DssatBackend::locate()?, task, &config, &args),
+    }
+}
+
+/// The one task of the options (`--task-name` picks one of a task file's).
+fn served_task(args: &EnvServerArgs) -> Result<Arc<Task>> {
+    let mut tasks = build_tasks(&args.task_args)?;
+    let names = || {
+        tasks
+            .iter()
+            .map(|t| t.name.as_str())
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    match &args.task_name {
+        Some(name) => match tasks.iter().position(|t| &t.name == name) {
+            Some(i) => Ok(tasks.swap_remove(i)),
+            None => bail!("--task-name {name:?}: the tasks are {}", names()),
+        },
+        None if tasks.len() == 1 => Ok(tasks.remove(0)),
+        None => bail!(
+            "the task file has {} tasks ({}); choose one with --task-name",
+            tasks.len(),
+            names()
+        ),
+    }
+}
+
+fn serve_on<B: Backend + 'static>(
+    backend: B,
+    task: Arc<Task>,
+    config: &EnvConfig,
+    args: &EnvServerArgs,
+) -> Result<()> {
+    let env = CropEnv::new(task.clone(), backend, config)?;
+    if args.normalize {
+        serve(Normalize::new(env), &task, config, args)
+    } else {
+        serve(env, &task, config, args)
+    }
+}
+
+fn serve<E: Env>(env: E, task: &Task, config: &EnvConfig, args: &EnvServerArgs) -> Result<()> {
+    let env = History::new(env, args.history)?;
+    let hello = hello(&env, task, config, args.history);
+    let mut session = Session {
+        env,
+        next_seed: 0,
+        info: args.info,
+    };
+    let mut out = std::io::stdout().lock();
+    send(&mut out, &hello)?;
+    for (i, line) in std::io::stdin().lock().lines().enumerate() {
+        let line = line.context("reading a request from standard input")?;
+        if line.trim().is_empty() {
+            continue;
+        }
+        let (response, close) = match session.handle(&line, &hello) {
+            Ok(reply) => reply,
+            Err(e) => (
+                json!({ "error": format!("request {}: {e:#}", i + 1) }),
+                false,
+            ),
+        };
+        send(&mut out, &response)?;
+        if close {
+            break;
+        }
+    }
+    Ok(())
+}
+
+fn send(out: &mut impl Write, value: &Value) -> Result<()> {
+    serde_json::to_writer(&mut *out, value)?;
+    out.write_all(b"\n")?;
+    out.flush().context("writing a response to standard output")
+}
+
+/// The first line: what a client needs to declare its spaces.
+fn hello(env: &impl Env, task: &Task, config: &EnvConfig, history: usize) -> Value {
+    let fields = &env.observation_space().fields;
+    // JSON has no infinity: an unbounded side is null.
+    let bound = |x: f32| x.is_finite().then_some(x);
+    json!({
+        "protocol": PROTOCOL,
+        "cropcrl": env!("CARGO_PKG_VERSION"),
+        "task": task.name,
+        "observation": {
+            "names": fields.iter().map(|f| f.name.as_str()).collect::<Vec<_>>(),
+            "units": fields.iter().map(|f| f.unit).collect::<Vec<_>>(),
+            "low": fields.iter().map(|f| bound(f.low)).collect::<Vec<_>>(),
+            "high": fields.iter().map(|f| bound(f.high)).collect::<Vec<_>>(),
+            "history": history,
+        },
+        "action": env.action_space(),
+        "reward": {
+            "w1": config.reward.yield_per_kg,
+            "w2": config.reward.n_per_kg,
+            "w3": config.reward.leach_per_kg,
+        },
+        "max_days_after_planting": config.max_days_after_planting,
+    })
+}
+
+/// The env between requests.
+struct Session<E: Env> {
+    env: E,
+    next_seed: u64,
+    info: InfoLevel,
+}
+
+impl<E: Env> Session<E> {
+    /// The response to one request line, and whether the server closes after it.
+    fn handle(&mut self, line: &str, hello: &Value) -> Result<(Value, bool)> {
+        let request: Request = serde_json::from_str(line).with_context(|| {
+            format!("{line:?} is not a request (cmd: reset, step, spaces, close)")
+        })?;
+        Ok(match request {
+            Request::Reset { seed } => (self.reset(seed.unwrap_or(self.next_seed))?, false),
+            Request::Step { action } => (self.step(&action)?, false),
+            Request::Spaces => (hello.clone(), false),
+            Request::Close => (json!({ "closed": true }), true),
+        })
+    }
+
+    fn reset(&mut self, seed: u64) -> Result<Value> {
+        let (obs, info) = self.env.reset(seed)?;
+        self.next_seed = seed.wrapping_add(1);
+        Ok(json!({ "obs": obs, "info": self.info_json(&info)? }))
+    }
+
+    fn step(&mut self, action: &Value) -> Result<Value> {
+        let action = parse_action(self.env.action_space(), action)?;
+        let step = self.env.step(action)?;
+        Ok(json!({
+            "obs": step.obs,
+            "reward": step.reward,
+            "terminated": step.terminated,
+            "truncated": step.truncated,
+            "info": self.info_json(&step.info)?,
+        }))
+    }
+
+    fn info_json(&self, info: &Info) -> Result<Value> {
+        let mut v = json!({
+            "seed": info.seed,
+            "steps": info.steps,
+            "dap": info.dap,
+            "istage": info.istage,
+            "status": info.status.as_str(),
+            "n_today_kg_ha": info.n_today_kg_ha,
+            "n_applied_kg_ha": info.n_applied_kg_ha,
+            "leached_today_kg_ha": info.leached_today_kg_ha,
+            "leached_kg_ha": info.leached_kg_ha,
+            "yield_kg_ha": info.yield_kg_ha,
+        });
+        if self.info == InfoLevel::Full {
+            v["state"] = serde_json::to_value(info.state)?;
+            v["result"] = serde_json::to_value(&info.result)?;
+        }
+        Ok(v)
+    }
+}
+
+/// A JSON action in `space`: an index (discrete) or kg N/ha (continuous); a one-element list
+/// (a NumPy array's `tolist()`) is taken as its element.
+fn parse_action(space: &ActionSpace, value: &Value) -> Result<Action> {
+    let value = match value.as_array().map(Vec::as_slice) {
+        Some([one]) => one,
+        _ => value,
+    };
+    match space {
+        ActionSpace::Discrete { n, .. } => match value.as_u64() {
+            Some(k) if k <= u64::from(u32::MAX) => Ok(Action::Discrete(k as u32)),
+            _ => bail!(
+                "action {value}: the action space is Discrete({n}), give an integer 0..={}",
+                n - 1
+            ),
+        },
+        ActionSpace::Continuous { max_kg_ha } => match value.as_f64() {
+            Some(kg) => Ok(Action::Continuous(kg)),
+            None => bail!(
+                "action {value}: the action space is continuous, give kg N/ha 0..={max_kg_ha}"
+            ),
+        },
+    }
+}

@@ -1,0 +1,244 @@
+//! `cropcrl env-server`: the JSON-lines protocol, and the Python adapter that speaks it
+//! (python/tests/test_cropcrl_gym.py, run here when python3 is there).
+
+use serde_json::{json, Value};
+use std::io::{BufRead, BufReader, Write};
+use std::path::Path;
+use std::process::{Child, ChildStdin, ChildStdout, Command, Stdio};
+
+const BIN: &str = env!("CARGO_BIN_EXE_cropcrl");
+
+struct Server {
+    child: Child,
+    input: ChildStdin,
+    output: BufReader<ChildStdout>,
+}
+
+impl Server {
+    fn start(args: &[&str]) -> (Server, Value) {
+        let mut child = Command::new(BIN)
+            .arg("env-server")
+            .args(args)
+            .stdin(Stdio::piped())
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        let input = child.stdin.take().unwrap();
+        let output = BufReader::new(child.stdout.take().unwrap());
+        let mut server = Server {
+            child,
+            input,
+            output,
+        };
+        let hello = server.read();
+        (server, hello)
+    }
+
+    fn read(&mut self) -> Value {
+        let mut line = String::new();
+        self.output.read_line(&mut line).unwrap();
+        serde_json::from_str(&line).unwrap_or_else(|e| panic!("{line:?}: {e}"))
+    }
+
+    fn send(&mut self, line: &str) -> Value {
+        writeln!(self.input, "{line}").unwrap();
+        self.input.flush().unwrap();
+        self.read()
+    }
+
+    fn request(&mut self, request: Value) -> Value {
+        self.send(&request.to_string())
+    }
+}
+
+fn error_of(reply: &Value) -> &str {
+    reply["error"]
+        .as_str()
+        .unwrap_or_else(|| panic!("no error in {reply}"))
+}
+
+#[test]
+fn hello_declares_table1_the_paper_actions_and_reward() {
+    let (mut server, hello) = Server::start(&[]);
+    assert_eq!(hello["protocol"], "cropcrl-env/1");
+    assert_eq!(hello["task"], "wgen-ames");
+    let names: Vec<&str> = hello["observation"]["names"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|n| n.as_str().unwrap())
+        .collect();
+    assert_eq!(
+        &names[..5],
+        ["cumsumfert", "dap", "istage", "pltpop", "rain"]
+    );
+    assert_eq!(
+        &names[names.len() - 4..],
+        ["tmax", "tmin", "vstage", "xlai"]
+    );
+    assert!(names.contains(&"sw1"));
+    let low = hello["observation"]["low"].as_array().unwrap();
+    assert_eq!(low.len(), names.len());
+    // an unbounded side is null (JSON has no infinity): tmax may be below zero
+    assert_eq!(low[names.len() - 4], Value::Null);
+    assert_eq!(
+        hello["action"],
+        json!({"kind": "discrete", "n": 21, "step_kg_ha": 10.0})
+    );
+    assert_eq!(
+        hello["reward"],
+        json!({"w1": 0.07087, "w2": 0.39, "w3": 1.95})
+    );
+    assert_eq!(server.request(json!({"cmd": "spaces"})), hello);
+    assert_eq!(
+        server.request(json!({"cmd": "close"})),
+        json!({"closed": true})
+    );
+    assert!(server.child.wait().unwrap().success());
+}
+
+#[test]
+fn reward_of_each_step_is_eq2_and_sums_to_the_season() {
+    let (mut server, _) = Server::start(&[]);
+    let reset = server.request(json!({"cmd": "reset", "seed": 11}));
+    assert_eq!(reset["info"]["seed"], 11);
+    let first = server.request(json!({"cmd": "step", "action": 10}));
+    // 100 kg N today: -w2 * 100, minus w3 times that day's leaching
+    let leached = first["info"]["leached_today_kg_ha"].as_f64().unwrap();
+    let want = -0.39 * 100.0 - 1.95 * leached;
+    assert!((first["reward"].as_f64().unwrap() - want).abs() < 1e-9);
+    let mut total = first["reward"].as_f64().unwrap();
+    let mut last = first;
+    while !(last["terminated"].as_bool().unwrap() || last["truncated"].as_bool().unwrap()) {
+        last = server.request(json!({"cmd": "step", "action": [0]}));
+        total += last["reward"].as_f64().unwrap();
+    }
+    let info = &last["info"];
+    let want = 0.07087 * info["yield_kg_ha"].as_f64().unwrap()
+        - 0.39 * 100.0
+        - 1.95 * info["leached_kg_ha"].as_f64().unwrap();
+    assert!((total - want).abs() < 1e-6, "{total} vs {want}");
+    assert_eq!(info["status"], "matured");
+    // the episode is over: a further step is refused, a reset without seed takes seed + 1
+    assert!(error_of(&server.request(json!({"cmd": "step", "action": 0}))).contains("reset"));
+    let next = server.request(json!({"cmd": "reset"}));
+    assert_eq!(next["info"]["seed"], 12);
+}
+
+#[test]
+fn bad_requests_get_an_error_line_and_change_nothing() {
+    let (mut server, _) = Server::start(&[]);
+    let before = server.request(json!({"cmd": "step", "action": 0}));
+    assert!(error_of(&before).contains("reset"), "{before}");
+    server.request(json!({"cmd": "reset", "seed": 4}));
+    let refused = [
+        (
+            server.send("{\"cmd\": \"step\", \"action\": 21}"),
+            "Discrete(21)",
+        ),
+        (
+            server.send("{\"cmd\": \"step\", \"action\": 2.5}"),
+            "give an integer 0..=20",
+        ),
+        (server.send("{\"cmd\": \"step\"}"), "missing field `action`"),
+        (server.send("{\"cmd\": \"fly\"}"), "unknown variant `fly`"),
+        (server.send("step 3"), "is not a request"),
+    ];
+    for (i, (reply, words)) in refused.iter().enumerate() {
+        let message = error_of(reply);
+        // numbered like the request lines (two requests came before these)
+        assert!(
+            message.starts_with(&format!("request {}:", i + 3)),
+            "{message}"
+        );
+        assert!(message.contains(words), "{message} lacks {words:?}");
+    }
+    let step = server.request(json!({"cmd": "step", "action": 0}));
+    assert_eq!(step["info"]["steps"], 1, "{step}");
+    // the end of the input closes the server
+    drop(server.input);
+    assert!(server.child.wait().unwrap().success());
+}
+
+#[test]
+fn continuous_actions_normalised_history_and_full_info() {
+    let (mut server, hello) = Server::start(&[
+        "--actions",
+        "continuous",
+        "--observation",
+        "dap,xlai",
+        "--normalize",
+        "--history",
+        "2",
+        "--info",
+        "full",
+    ]);
+    assert_eq!(
+        hello["observation"]["names"],
+        json!(["dap@t-1", "xlai@t-1", "dap", "xlai"])
+    );
+    assert_eq!(
+        hello["action"],
+        json!({"kind": "continuous", "max_kg_ha": 200.0})
+    );
+    server.request(json!({"cmd": "reset", "seed": 0}));
+    let step = server.request(json!({"cmd": "step", "action": 42.5}));
+    assert_eq!(step["info"]["n_applied_kg_ha"], 42.5);
+    assert!(step["info"]["state"]["sw"].is_array(), "{}", step["info"]);
+    let over = server.request(json!({"cmd": "step", "action": 250.0}));
+    assert!(error_of(&over).contains("0..=200"), "{over}");
+}
+
+#[test]
+fn bad_options_fail_before_the_hello() {
+    let run = |args: &[&str]| {
+        let out = Command::new(BIN)
+            .arg("env-server")
+            .args(args)
+            .stdin(Stdio::null())
+            .output()
+            .unwrap();
+        assert!(!out.status.success());
+        assert!(out.stdout.is_empty());
+        String::from_utf8(out.stderr).unwrap()
+    };
+    assert!(run(&["--history", "0"]).contains("--history must be at least 1"));
+    assert!(run(&["--observation", "lai_of_mars"]).contains("lai_of_mars"));
+    let dir = tempfile::tempdir().unwrap();
+    let tasks = dir.path().join("two.toml");
+    std::fs::write(
+        &tasks,
+        "[[task]]\nname = \"a\"\nwgen = true\n\n[[task]]\nname = \"b\"\nwgen = true\nscenario = \"t+2\"\n",
+    )
+    .unwrap();
+    let tasks = tasks.to_str().unwrap();
+    assert!(run(&["--task", tasks]).contains("choose one with --task-name"));
+    assert!(run(&["--task", tasks, "--task-name", "c"]).contains("the tasks are a, b"));
+}
+
+/// The Python adapter's own tests, against this cropcrl (Gymnasium's env checker among them
+/// when Gymnasium is installed; `CROPCRL_REQUIRE_GYMNASIUM=1` makes its absence a failure).
+#[test]
+fn python_adapter_tests_pass() {
+    let script =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../python/tests/test_cropcrl_gym.py");
+    let out = match Command::new("python3")
+        .arg(&script)
+        .env("CROPCRL", BIN)
+        .output()
+    {
+        Ok(out) => out,
+        Err(e) => {
+            assert!(
+                std::env::var("CROPCRL_REQUIRE_GYMNASIUM").is_err(),
+                "python3 is required: {e}"
+            );
+            eprintln!("skipped: no python3 ({e})");
+            return;
+        }
+    };
+    let log = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{log}");
+    assert!(log.contains("OK"), "{log}");
+}
