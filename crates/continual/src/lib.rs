@@ -17,7 +17,7 @@ pub mod strategy;
 
 pub use error::{ContinualError, Result};
 pub use ewc::{DqnFisherObjective, Ewc, EwcConfig};
-pub use learner::Learner;
+pub use learner::{Learner, TaskLearner};
 pub use method::{Method, StrategySettings};
 pub use metrics::{metrics, Metrics};
 pub use rehearsal::{Rehearsal, RehearsalConfig};

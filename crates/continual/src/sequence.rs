@@ -16,7 +16,7 @@ use cropcrl_agents::{EpisodeRecord, PolicyKind, VecEnvLike};
 use serde::{Deserialize, Serialize};
 
 use crate::error::{ContinualError, Result};
-use crate::learner::Learner;
+use crate::learner::{Learner, TaskLearner};
 use crate::metrics::{metrics, Metrics};
 use crate::store;
 use crate::strategy::Plugins;
@@ -113,7 +113,7 @@ pub fn run_sequence(
     envs: &dyn TaskEnvs,
     spec: &SequenceSpec,
     kind: PolicyKind,
-    fresh: impl FnOnce() -> Result<Learner>,
+    fresh: impl FnOnce() -> cropcrl_agents::Result<Learner>,
     plugins: &Plugins,
     observer: &mut dyn Observer,
 ) -> Result<SequenceResult> {
@@ -197,7 +197,7 @@ fn evaluate_all(learner: &Learner, envs: &dyn TaskEnvs, spec: &SequenceSpec) -> 
     (0..envs.len())
         .map(|j| {
             let mut env = envs.eval_env(j)?;
-            learner.evaluate(env.as_mut(), spec.eval_episodes, spec.eval_seed)
+            Ok(learner.evaluate(env.as_mut(), spec.eval_episodes, spec.eval_seed)?)
         })
         .collect()
 }

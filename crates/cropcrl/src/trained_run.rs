@@ -36,6 +36,16 @@ pub enum Algo {
     Ppo,
 }
 
+impl Algo {
+    /// The agents' name for the algorithm.
+    pub fn kind(self) -> PolicyKind {
+        match self {
+            Algo::Dqn => PolicyKind::Dqn,
+            Algo::Ppo => PolicyKind::Ppo,
+        }
+    }
+}
+
 /// Everything a run was made with (written as `run.json` before training starts).
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct RunConfig {

@@ -238,14 +238,7 @@ pub fn run_crl(args: CrlArgs) -> Result<SequenceResult> {
             &envs,
             &config.sequence,
             kind,
-            || match kind {
-                PolicyKind::Dqn => Learner::dqn(serde_json::from_value(agent).map_err(|e| {
-                    cropcrl_continual::ContinualError::config("agent", e.to_string())
-                })?),
-                PolicyKind::Ppo => Learner::ppo(serde_json::from_value(agent).map_err(|e| {
-                    cropcrl_continual::ContinualError::config("agent", e.to_string())
-                })?),
-            },
+            || Learner::from_config(kind, agent),
             &plugins,
             &mut observer,
         )

@@ -9,11 +9,8 @@ use crate::trained_run::{
     RUN_FILE,
 };
 use anyhow::{bail, Context, Result};
-use candle_core::Device;
 use clap::{Args, Parser};
-use cropcrl_agents::{
-    DqnAgent, DqnConfig, EpisodeRecord, LrAnneal, PpoAgent, PpoConfig, VecEnvLike,
-};
+use cropcrl_agents::{DqnConfig, EpisodeRecord, Learner, LrAnneal, PpoConfig, VecEnvLike};
 use cropcrl_env::{Action, Env, Task};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::collections::VecDeque;
@@ -187,75 +184,6 @@ pub enum Preset {
     Paper,
 }
 
-/// Either learner, behind what training needs.
-enum Learner {
-    Dqn(Box<DqnAgent>),
-    Ppo(Box<PpoAgent>),
-}
-
-impl Learner {
-    fn new(cfg: &RunConfig) -> Result<Learner> {
-        Ok(match cfg.algo {
-            Algo::Dqn => Learner::Dqn(Box::new(DqnAgent::new(
-                serde_json::from_value(cfg.agent.clone())?,
-                &Device::Cpu,
-            )?)),
-            Algo::Ppo => Learner::Ppo(Box::new(PpoAgent::new(
-                serde_json::from_value(cfg.agent.clone())?,
-                &Device::Cpu,
-            )?)),
-        })
-    }
-
-    fn load(algo: Algo, dir: &Path) -> Result<Learner> {
-        let what = || format!("loading the checkpoint {}", dir.display());
-        Ok(match algo {
-            Algo::Dqn => Learner::Dqn(Box::new(
-                DqnAgent::load(dir, &Device::Cpu).with_context(what)?,
-            )),
-            Algo::Ppo => Learner::Ppo(Box::new(
-                PpoAgent::load(dir, &Device::Cpu).with_context(what)?,
-            )),
-        })
-    }
-
-    fn episodes(&self) -> u64 {
-        match self {
-            Learner::Dqn(a) => a.counters().episodes,
-            Learner::Ppo(a) => a.counters().episodes,
-        }
-    }
-
-    fn train(
-        &mut self,
-        env: &mut dyn VecEnvLike,
-        episodes: u64,
-        on_episode: impl FnMut(&EpisodeRecord),
-    ) -> Result<()> {
-        match self {
-            Learner::Dqn(a) => a.train_episodes(env, episodes, on_episode)?,
-            Learner::Ppo(a) => a.train_episodes(env, episodes, on_episode)?,
-        }
-        Ok(())
-    }
-
-    fn greedy(&self, windows: &[f32]) -> Result<usize> {
-        let actions = match self {
-            Learner::Dqn(a) => a.greedy(windows, 1)?,
-            Learner::Ppo(a) => a.greedy(windows, 1)?,
-        };
-        Ok(actions[0])
-    }
-
-    fn save(&self, dir: &Path) -> Result<()> {
-        match self {
-            Learner::Dqn(a) => a.save(dir)?,
-            Learner::Ppo(a) => a.save(dir)?,
-        }
-        Ok(())
-    }
-}
-
 /// What the networks see and choose from.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct EnvShape {
@@ -427,9 +355,10 @@ pub fn run(args: TrainArgs) -> Result<()> {
     let mut env = AgentEnv::new(env, config.num_envs, config.history)?;
     let ckpt = args.out.join(CHECKPOINT_DIR);
     let mut learner = if args.resume {
-        Learner::load(config.algo, &ckpt)?
+        Learner::load(config.algo.kind(), &ckpt)
+            .with_context(|| format!("loading the checkpoint {}", ckpt.display()))?
     } else {
-        Learner::new(&config)?
+        Learner::from_config(config.algo.kind(), config.agent.clone())?
     };
     if args.resume {
         truncate_log(&args.out.join(EPISODES_CSV), LOG_HEADER, learner.episodes())?;
@@ -741,7 +670,7 @@ fn evaluate_greedy(learner: &Learner, env: &mut LearnerEnv, episodes: u32) -> Re
     for k in 0..episodes as u64 {
         env.reset_into(EVAL_SEED + k, &mut obs)?;
         loop {
-            let action = Action::Discrete(learner.greedy(&obs)? as u32);
+            let action = Action::Discrete(learner.greedy(&obs, 1)?[0] as u32);
             let core = env.step_into(action, &mut obs)?;
             sums[0] += core.reward;
             if core.done() {
