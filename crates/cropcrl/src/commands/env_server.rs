@@ -5,12 +5,13 @@
 use super::simulate::{build_tasks, env_config, Actions, BackendKind, TaskArgs};
 use anyhow::{bail, Context, Result};
 use clap::{Args, ValueEnum};
+use cropcrl_crop::{DailyState, SeasonResult};
 use cropcrl_env::dssat::DssatBackend;
 use cropcrl_env::{
     Action, ActionSpace, Backend, CropEnv, Env, EnvConfig, History, Info, NativeBackend, Normalize,
     Task,
 };
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 use serde_json::{json, Value};
 use std::io::{BufRead, Write};
 use std::sync::Arc;
@@ -157,7 +158,7 @@ fn serve<E: Env>(env: E, task: &Task, config: &EnvConfig, args: &EnvServerArgs) 
         info: args.info,
     };
     let mut out = std::io::stdout().lock();
-    send(&mut out, &hello)?;
+    send(&mut out, &hello.to_string())?;
     for (i, line) in std::io::stdin().lock().lines().enumerate() {
         let line = line.context("reading a request from standard input")?;
         if line.trim().is_empty() {
@@ -165,10 +166,10 @@ fn serve<E: Env>(env: E, task: &Task, config: &EnvConfig, args: &EnvServerArgs) 
         }
         let (response, close) = match session.handle(&line, &hello) {
             Ok(reply) => reply,
-            Err(e) => (
-                json!({ "error": format!("request {}: {e:#}", i + 1) }),
-                false,
-            ),
+            Err(e) => {
+                let error = json!({ "error": format!("request {}: {e:#}", i + 1) });
+                (error.to_string(), false)
+            }
         };
         send(&mut out, &response)?;
         if close {
@@ -178,8 +179,8 @@ fn serve<E: Env>(env: E, task: &Task, config: &EnvConfig, args: &EnvServerArgs) 
     Ok(())
 }
 
-fn send(out: &mut impl Write, value: &Value) -> Result<()> {
-    serde_json::to_writer(&mut *out, value)?;
+fn send(out: &mut impl Write, line: &str) -> Result<()> {
+    out.write_all(line.as_bytes())?;
     out.write_all(b"\n")?;
     out.flush().context("writing a response to standard output")
 }
@@ -218,56 +219,97 @@ struct Session<E: Env> {
 }
 
 impl<E: Env> Session<E> {
-    /// The response to one request line, and whether the server closes after it.
-    fn handle(&mut self, line: &str, hello: &Value) -> Result<(Value, bool)> {
+    /// The response line to one request line, and whether the server closes after it.
+    fn handle(&mut self, line: &str, hello: &Value) -> Result<(String, bool)> {
         let request: Request = serde_json::from_str(line).with_context(|| {
             format!("{line:?} is not a request (cmd: reset, step, spaces, close)")
         })?;
         Ok(match request {
             Request::Reset { seed } => (self.reset(seed.unwrap_or(self.next_seed))?, false),
             Request::Step { action } => (self.step(&action)?, false),
-            Request::Spaces => (hello.clone(), false),
-            Request::Close => (json!({ "closed": true }), true),
+            Request::Spaces => (hello.to_string(), false),
+            Request::Close => (json!({ "closed": true }).to_string(), true),
         })
     }
 
-    fn reset(&mut self, seed: u64) -> Result<Value> {
+    fn reset(&mut self, seed: u64) -> Result<String> {
         let (obs, info) = self.env.reset(seed)?;
         self.next_seed = seed.wrapping_add(1);
-        Ok(json!({ "obs": obs, "info": self.info_json(&info)? }))
+        let reply = ResetReply {
+            obs: &obs,
+            info: self.info_reply(&info),
+        };
+        Ok(serde_json::to_string(&reply)?)
     }
 
-    fn step(&mut self, action: &Value) -> Result<Value> {
+    fn step(&mut self, action: &Value) -> Result<String> {
         let action = parse_action(self.env.action_space(), action)?;
         let step = self.env.step(action)?;
-        Ok(json!({
-            "obs": step.obs,
-            "reward": step.reward,
-            "terminated": step.terminated,
-            "truncated": step.truncated,
-            "info": self.info_json(&step.info)?,
-        }))
+        let reply = StepReply {
+            obs: &step.obs,
+            reward: step.reward,
+            terminated: step.terminated,
+            truncated: step.truncated,
+            info: self.info_reply(&step.info),
+        };
+        Ok(serde_json::to_string(&reply)?)
     }
 
-    fn info_json(&self, info: &Info) -> Result<Value> {
-        let mut v = json!({
-            "seed": info.seed,
-            "steps": info.steps,
-            "dap": info.dap,
-            "istage": info.istage,
-            "status": info.status.as_str(),
-            "n_today_kg_ha": info.n_today_kg_ha,
-            "n_applied_kg_ha": info.n_applied_kg_ha,
-            "leached_today_kg_ha": info.leached_today_kg_ha,
-            "leached_kg_ha": info.leached_kg_ha,
-            "yield_kg_ha": info.yield_kg_ha,
-        });
-        if self.info == InfoLevel::Full {
-            v["state"] = serde_json::to_value(info.state)?;
-            v["result"] = serde_json::to_value(&info.result)?;
+    fn info_reply<'a>(&self, info: &'a Info) -> InfoReply<'a> {
+        let full = self.info == InfoLevel::Full;
+        InfoReply {
+            seed: info.seed,
+            steps: info.steps,
+            dap: info.dap,
+            istage: info.istage,
+            status: info.status.as_str(),
+            n_today_kg_ha: info.n_today_kg_ha,
+            n_applied_kg_ha: info.n_applied_kg_ha,
+            leached_today_kg_ha: info.leached_today_kg_ha,
+            leached_kg_ha: info.leached_kg_ha,
+            yield_kg_ha: info.yield_kg_ha,
+            state: full.then_some(&info.state),
+            result: full.then_some(info.result.as_ref()),
         }
-        Ok(v)
     }
+}
+
+// Replies are written from these types, not `serde_json::Value`: the observation stays f32
+// (shortest f32 digits, as NumPy float32 reads them back exactly) and no tree is built.
+
+#[derive(Serialize)]
+struct ResetReply<'a> {
+    obs: &'a [f32],
+    info: InfoReply<'a>,
+}
+
+#[derive(Serialize)]
+struct StepReply<'a> {
+    obs: &'a [f32],
+    reward: f64,
+    terminated: bool,
+    truncated: bool,
+    info: InfoReply<'a>,
+}
+
+/// The info of a reply: the summary, and with `--info full` the daily state and the season
+/// summary (null until the episode is over).
+#[derive(Serialize)]
+struct InfoReply<'a> {
+    seed: u64,
+    steps: u32,
+    dap: i32,
+    istage: u8,
+    status: &'static str,
+    n_today_kg_ha: f64,
+    n_applied_kg_ha: f64,
+    leached_today_kg_ha: f64,
+    leached_kg_ha: f64,
+    yield_kg_ha: f64,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    state: Option<&'a DailyState>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    result: Option<Option<&'a SeasonResult>>,
 }
 
 /// A JSON action in `space`: an index (discrete) or kg N/ha (continuous); a one-element list
