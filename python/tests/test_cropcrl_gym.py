@@ -131,5 +131,30 @@ class GymnasiumTest(unittest.TestCase):
             env.close()
 
 
+    def test_gymnasium_vector_env_runs_the_single_env_episodes(self):
+        from gymnasium.vector import SyncVectorEnv
+
+        envs = SyncVectorEnv([lambda: cropcrl_gym.CropcrlEnv(cropcrl=CROPCRL)] * 2)
+        try:
+            obs, _ = envs.reset(seed=[4, 9])
+            self.assertEqual(obs.shape, (2, len(envs.single_observation_space.low)))
+            totals, ended = [0.0, 0.0], [False, False]
+            while not all(ended):
+                _, rewards, terminated, truncated, _ = envs.step([3, 0])
+                for i in range(2):
+                    if not ended[i]:
+                        totals[i] += rewards[i]
+                        ended[i] = bool(terminated[i] or truncated[i])
+        finally:
+            envs.close()
+        for i, (seed, action) in enumerate([(4, 3), (9, 0)]):
+            env = cropcrl_gym.CropcrlEnv(cropcrl=CROPCRL)
+            try:
+                total, _ = run_schedule(env, seed, {k: action for k in range(400)})
+            finally:
+                env.close()
+            self.assertAlmostEqual(totals[i], total, places=6)
+
+
 if __name__ == "__main__":
     unittest.main(verbosity=2)
