@@ -9,8 +9,10 @@
 //! maturity), the episode's weather as `CRLWyy01.WTH` (scenarios are already applied to it),
 //! the soil profile as `SOIL.SOL`, and a `DSSATPRO.L48`; the cultivar (by id) and its ecotype
 //! come from DSSAT's own `Genotype/MZCER048.CUL/.ECO`. Daily states are read from `PlantGro.OUT`,
-//! `SoilWat.OUT` and `SoilNi.OUT`, the season from `Summary.OUT`; weather values are those of
-//! the series written. Not read (left 0): `ep`, `es`, `eop`, `cum_et`, `pcngrn`.
+//! `SoilWat.OUT` and `SoilNi.OUT`, the season from `Summary.OUT`, the germination day from
+//! `OVERVIEW.OUT` (PlantGro's stage GSTD is 0 from planting to emergence; `istage` is the
+//! ISTAGE the native simulator and gym-DSSAT report: 8 to germination, then 9); weather values
+//! are those of the series written. Not read (left 0): `ep`, `es`, `eop`, `cum_et`, `pcngrn`.
 //!
 //! The executable is found from `DSSAT_CSM` (the executable; its data folder from
 //! `DSSAT_HOME`, else beside it), from `DSSAT_HOME` (an install folder holding `dscsm048`), or
@@ -185,7 +187,19 @@ impl DssatBackend {
         let plant = read("PlantGro.OUT")?;
         let water = read("SoilWat.OUT")?;
         let nitrogen = read("SoilNi.OUT")?;
-        assemble(config, weather, &plant, &water, &nitrogen, &summary)
+        // The overview (written with VBOSE=Y; the other outputs are the same) dates germination.
+        let germination = ["OVERVIEW.OUT", "Overview.OUT"]
+            .iter()
+            .find_map(|name| std::fs::read_to_string(dir.join(name)).ok())
+            .and_then(|text| germination_dap(&text));
+        let outputs = Outputs {
+            plant: &plant,
+            water: &water,
+            nitrogen: &nitrogen,
+            summary: &summary,
+            germination_dap: germination,
+        };
+        assemble(config, weather, &outputs)
     }
 }
 
@@ -233,7 +247,7 @@ fn filex(config: &SimConfig, wsta: &str, events: &[(Date, f64, String, f64)]) ->
     }
     let _ = writeln!(s, "*HARVEST DETAILS\n@H HDATE  HSTG  HCOM HSIZE   HPC  HBPC HNAME\n 1 {}01 GS000   -99   -99   -99   -99\n", m.start_date.year.rem_euclid(100) + 1);
     let co2 = if config.co2_ppm.is_some() { "D" } else { "M" };
-    let _ = writeln!(s, "*SIMULATION CONTROLS\n@N GENERAL     NYERS NREPS START SDATE RSEED SNAME.................... SMODEL\n 1 GE              1     1     S {}  2150 CROPCRL\n@N OPTIONS     WATER NITRO SYMBI PHOSP POTAS DISES  CHEM  TILL   CO2\n 1 OP              Y     Y     N     N     N     N     N     Y     {co2}\n@N METHODS     WTHER INCON LIGHT EVAPO INFIL PHOTO HYDRO NSWIT MESOM MESEV MESOL\n 1 ME              M     M     E     R     S     C     R     1     G     S     2\n@N MANAGEMENT  PLANT IRRIG FERTI RESID HARVS\n 1 MA              R     N     R     R     M\n@N OUTPUTS     FNAME OVVEW SUMRY FROPT GROUT CAOUT WAOUT NIOUT MIOUT DIOUT VBOSE CHOUT OPOUT FMOPT\n 1 OU              N     N     Y     1     Y     N     Y     Y     N     N     N     N     N     A\n", yyddd(m.start_date));
+    let _ = writeln!(s, "*SIMULATION CONTROLS\n@N GENERAL     NYERS NREPS START SDATE RSEED SNAME.................... SMODEL\n 1 GE              1     1     S {}  2150 CROPCRL\n@N OPTIONS     WATER NITRO SYMBI PHOSP POTAS DISES  CHEM  TILL   CO2\n 1 OP              Y     Y     N     N     N     N     N     Y     {co2}\n@N METHODS     WTHER INCON LIGHT EVAPO INFIL PHOTO HYDRO NSWIT MESOM MESEV MESOL\n 1 ME              M     M     E     R     S     C     R     1     G     S     2\n@N MANAGEMENT  PLANT IRRIG FERTI RESID HARVS\n 1 MA              R     N     R     R     M\n@N OUTPUTS     FNAME OVVEW SUMRY FROPT GROUT CAOUT WAOUT NIOUT MIOUT DIOUT VBOSE CHOUT OPOUT FMOPT\n 1 OU              N     Y     Y     1     Y     N     Y     Y     N     N     Y     N     N     A\n", yyddd(m.start_date));
     s
 }
 
@@ -291,19 +305,47 @@ struct DssatRun {
     result: SeasonResult,
 }
 
+/// What one DSSAT run wrote that the env reads.
+struct Outputs<'a> {
+    plant: &'a str,
+    water: &'a str,
+    nitrogen: &'a str,
+    summary: &'a str,
+    /// Day after planting of germination (OVERVIEW.OUT), if the seed germinated.
+    germination_dap: Option<i32>,
+}
+
+/// The day after planting of the "Germinate" line of DSSAT's OVERVIEW.OUT stage table
+/// (` 14 JUN   18 Germinate ...`).
+fn germination_dap(overview: &str) -> Option<i32> {
+    overview.lines().find_map(|line| {
+        let tokens: Vec<&str> = line.split_whitespace().collect();
+        let at = tokens.iter().position(|t| *t == "Germinate")?;
+        tokens.get(at.checked_sub(1)?)?.parse().ok()
+    })
+}
+
+/// The env's stage numbering (DSSAT's internal ISTAGE, as gym-DSSAT and the native simulator
+/// report it) of a PlantGro.OUT day: GSTD is 0 from planting to emergence, where ISTAGE is 8
+/// until germination and 9 from germination on.
+fn istage(gstd: f64, dap: i32, germination_dap: Option<i32>) -> u8 {
+    match gstd as u8 {
+        0 if germination_dap.is_some_and(|g| dap >= g) => 9,
+        0 => 8,
+        stage => stage,
+    }
+}
+
 fn assemble(
     config: &SimConfig,
     weather: &WeatherSeries,
-    plant: &str,
-    water: &str,
-    nitrogen: &str,
-    summary: &str,
+    out: &Outputs,
 ) -> Result<DssatRun, EnvError> {
     let layers = SoilLayers::from_profile(&config.soil).map_err(EnvError::Simulator)?;
     let (pg, sw, ni) = (
-        table(plant, "PlantGro.OUT")?,
-        table(water, "SoilWat.OUT")?,
-        table(nitrogen, "SoilNi.OUT")?,
+        table(out.plant, "PlantGro.OUT")?,
+        table(out.water, "SoilWat.OUT")?,
+        table(out.nitrogen, "SoilNi.OUT")?,
     );
     let (pg, ni_by) = (by_date(&pg), by_date(&ni));
     let m = &config.management;
@@ -330,7 +372,7 @@ fn assemble(
         }
         if let Some(p) = pg.get(&date) {
             if s.dap >= 0 {
-                s.istage = get(p, "GSTD") as u8;
+                s.istage = istage(get(p, "GSTD"), s.dap, out.germination_dap);
                 s.pltpop = m.population_pl_m2;
             }
             s.vstage = get(p, "L#SD");
@@ -372,7 +414,7 @@ fn assemble(
         prev = Some(s);
         daily.push(s);
     }
-    let summary = table(summary, "Summary.OUT")?;
+    let summary = table(out.summary, "Summary.OUT")?;
     let r = summary.rows.last().expect("table is not empty");
     let get = |k: &str| r.get(k).copied().filter(|v| *v > -99.0);
     let dap_of = |k: &str| {
@@ -505,5 +547,34 @@ impl CropModel for DssatModel {
 
     fn result(&self) -> SeasonResult {
         self.run.result.clone()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const OVERVIEW: &str = "\
+ 27 MAY    0 Sowing           0   0.00   0.0    0  0.0  0.00  0.00  0.00  0.00     8
+ 14 JUN   18 Germinate        0   0.00   0.0    0  0.0  0.00  0.00  0.00  0.00     9
+ 18 JUN   22 Emergence       30   0.00   2.1    1  4.4  0.00  0.01  0.00  0.00     1
+";
+
+    #[test]
+    fn germination_is_read_from_the_overview_stage_table() {
+        assert_eq!(germination_dap(OVERVIEW), Some(18));
+        assert_eq!(germination_dap("no stage table here"), None);
+    }
+
+    #[test]
+    fn gstd_zero_becomes_istage_8_then_9() {
+        let g = germination_dap(OVERVIEW);
+        assert_eq!(istage(0.0, 0, g), 8);
+        assert_eq!(istage(0.0, 17, g), 8);
+        assert_eq!(istage(0.0, 18, g), 9);
+        assert_eq!(istage(1.0, 22, g), 1);
+        assert_eq!(istage(5.0, 150, g), 5);
+        // a seed that never germinated stays at 8
+        assert_eq!(istage(0.0, 40, None), 8);
     }
 }

@@ -126,6 +126,7 @@ fn dssat_daily_observations_match_dssat_daily_outputs() {
     })
     .unwrap();
     let mut days = 0;
+    let mut stages_to_emergence = Vec::new();
     loop {
         let s = env.step(p.act(&obs).unwrap()).unwrap();
         obs = s.obs;
@@ -137,7 +138,14 @@ fn dssat_daily_observations_match_dssat_daily_outputs() {
         assert_eq!(st.grnwt, num(r, "grain_wt_kg_ha"));
         assert_eq!(st.topwt, num(r, "tops_wt_kg_ha"));
         assert_eq!(st.cumsumfert, num(r, "n_applied_cum_kg_ha"));
-        assert_eq!(st.istage as f64, num(r, "growth_stage_gstd"));
+        // GSTD is 0 from planting to emergence; the env reports ISTAGE 8 then 9 there, as
+        // the native simulator does (checked against it below)
+        let gstd = num(r, "growth_stage_gstd");
+        if gstd > 0.0 {
+            assert_eq!(st.istage as f64, gstd, "doy {}", st.date.doy);
+        } else {
+            stages_to_emergence.push(st.istage);
+        }
         assert!((st.cleach - num(r, "n_leached_cum_kg_ha")).abs() < 1e-9);
         for l in 0..11 {
             assert_eq!(
@@ -156,4 +164,20 @@ fn dssat_daily_observations_match_dssat_daily_outputs() {
         }
     }
     assert_eq!(days, 156);
+    // DSSAT's OVERVIEW.OUT dates germination on the day after planting, as the native
+    // simulator does this year: both report 8, 9, 9, ... until emergence
+    let mut native = CropEnv::native(task_1999(), &continuous()).unwrap();
+    native.reset(0).unwrap();
+    let native_stages: Vec<u8> = (0..stages_to_emergence.len())
+        .map(|_| {
+            native
+                .step(Action::Continuous(0.0))
+                .unwrap()
+                .info
+                .state
+                .istage
+        })
+        .collect();
+    assert_eq!(stages_to_emergence[..2], [8, 9]);
+    assert_eq!(stages_to_emergence, native_stages);
 }
