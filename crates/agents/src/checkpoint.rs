@@ -8,6 +8,8 @@ use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{AgentError, Result};
+use crate::optim::Adam;
+use crate::params::ParamSet;
 
 /// Exact position of a ChaCha8 generator.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -74,4 +76,53 @@ pub(crate) fn read_json<T: DeserializeOwned>(path: &Path) -> Result<T> {
         path: path.to_path_buf(),
         message: format!("line {}, column {}: {e}", e.line(), e.column()),
     })
+}
+
+/// The files every agent checkpoint has: `config.json`, one safetensors file per network
+/// (`name.safetensors`), the optimiser's moments (of the networks it trains) and
+/// `state.json` (counters and RNG).
+pub(crate) struct AgentFiles<'a, C, K> {
+    pub config: &'a C,
+    pub nets: &'a [(&'a str, &'a ParamSet)],
+    pub adam: &'a Adam,
+    /// The parameter sets `adam` updates, in its order.
+    pub optimised: &'a [&'a ParamSet],
+    pub counters: &'a K,
+    pub rng: &'a ChaCha8Rng,
+}
+
+impl<C: Serialize, K: Serialize + Clone> AgentFiles<'_, C, K> {
+    pub(crate) fn save(&self, dir: &Path) -> Result<()> {
+        create_dir(dir)?;
+        write_json(&dir.join("config.json"), self.config)?;
+        for (name, params) in self.nets {
+            params.save_safetensors(&dir.join(format!("{name}.safetensors")))?;
+        }
+        crate::optim::save_map(
+            &self.adam.state_tensors(self.optimised)?,
+            &dir.join("optimizer.safetensors"),
+        )?;
+        let state = AgentState {
+            counters: self.counters.clone(),
+            rng: RngState::of(self.rng),
+        };
+        write_json(&dir.join("state.json"), &state)
+    }
+}
+
+/// Loads what [`AgentFiles::save`] wrote into a fresh agent's networks and optimiser;
+/// returns its counters and RNG.
+pub(crate) fn load_agent_files<K: DeserializeOwned>(
+    dir: &Path,
+    nets: &[(&str, &ParamSet)],
+    adam: &mut Adam,
+) -> Result<(K, ChaCha8Rng)> {
+    for (name, params) in nets {
+        params.load_safetensors(&dir.join(format!("{name}.safetensors")))?;
+    }
+    let opt_path = dir.join("optimizer.safetensors");
+    adam.load_state(&crate::optim::load_map(&opt_path)?, &opt_path)?;
+    let state_path = dir.join("state.json");
+    let state: AgentState<K> = read_json(&state_path)?;
+    Ok((state.counters, state.rng.restore(&state_path)?))
 }

@@ -639,52 +639,36 @@ impl DqnAgent {
     /// Writes everything needed to continue exactly: config, both networks, optimiser,
     /// replay, RNG and counters.
     pub fn save(&self, dir: &Path) -> Result<()> {
-        checkpoint::create_dir(dir)?;
-        checkpoint::write_json(&dir.join("config.json"), &self.cfg)?;
-        self.online
-            .params()
-            .save_safetensors(&dir.join("online.safetensors"))?;
-        self.target
-            .params()
-            .save_safetensors(&dir.join("target.safetensors"))?;
-        crate::optim::save_map(
-            &self.adam.state_tensors(&[self.online.params()])?,
-            &dir.join("optimizer.safetensors"),
-        )?;
+        checkpoint::AgentFiles {
+            config: &self.cfg,
+            nets: &[
+                ("online", self.online.params()),
+                ("target", self.target.params()),
+            ],
+            adam: &self.adam,
+            optimised: &[self.online.params()],
+            counters: &self.counters,
+            rng: &self.rng,
+        }
+        .save(dir)?;
         crate::optim::save_map(
             &self.replay.state_tensors()?,
             &dir.join("replay.safetensors"),
-        )?;
-        let state = checkpoint::AgentState {
-            counters: self.counters.clone(),
-            rng: checkpoint::RngState::of(&self.rng),
-        };
-        checkpoint::write_json(&dir.join("state.json"), &state)
+        )
     }
 
     /// Restores an agent written by [`DqnAgent::save`].
     pub fn load(dir: &Path, device: &Device) -> Result<Self> {
         let cfg: DqnConfig = checkpoint::read_json(&dir.join("config.json"))?;
         let mut agent = DqnAgent::new(cfg, device)?;
-        agent
-            .online
-            .params()
-            .load_safetensors(&dir.join("online.safetensors"))?;
-        agent
-            .target
-            .params()
-            .load_safetensors(&dir.join("target.safetensors"))?;
-        let opt_path = dir.join("optimizer.safetensors");
-        agent
-            .adam
-            .load_state(&crate::optim::load_map(&opt_path)?, &opt_path)?;
+        let nets = [
+            ("online", agent.online.params()),
+            ("target", agent.target.params()),
+        ];
+        (agent.counters, agent.rng) = checkpoint::load_agent_files(dir, &nets, &mut agent.adam)?;
         let replay_path = dir.join("replay.safetensors");
         agent.replay =
             ReplayBuffer::from_state(&crate::optim::load_map(&replay_path)?, &replay_path)?;
-        let state: checkpoint::AgentState<DqnCounters> =
-            checkpoint::read_json(&dir.join("state.json"))?;
-        agent.counters = state.counters;
-        agent.rng = state.rng.restore(&dir.join("state.json"))?;
         Ok(agent)
     }
 }

@@ -684,46 +684,29 @@ impl PpoAgent {
 
     /// Writes config, actor, critic, optimiser, RNG and counters.
     pub fn save(&self, dir: &Path) -> Result<()> {
-        checkpoint::create_dir(dir)?;
-        checkpoint::write_json(&dir.join("config.json"), &self.cfg)?;
-        self.actor
-            .params()
-            .save_safetensors(&dir.join("actor.safetensors"))?;
-        self.critic
-            .params()
-            .save_safetensors(&dir.join("critic.safetensors"))?;
-        let sets = [self.actor.params(), self.critic.params()];
-        crate::optim::save_map(
-            &self.adam.state_tensors(&sets)?,
-            &dir.join("optimizer.safetensors"),
-        )?;
-        let state = checkpoint::AgentState {
-            counters: self.counters.clone(),
-            rng: checkpoint::RngState::of(&self.rng),
-        };
-        checkpoint::write_json(&dir.join("state.json"), &state)
+        checkpoint::AgentFiles {
+            config: &self.cfg,
+            nets: &[
+                ("actor", self.actor.params()),
+                ("critic", self.critic.params()),
+            ],
+            adam: &self.adam,
+            optimised: &[self.actor.params(), self.critic.params()],
+            counters: &self.counters,
+            rng: &self.rng,
+        }
+        .save(dir)
     }
 
     /// Restores an agent written by [`PpoAgent::save`].
     pub fn load(dir: &Path, device: &Device) -> Result<Self> {
         let cfg: PpoConfig = checkpoint::read_json(&dir.join("config.json"))?;
         let mut agent = PpoAgent::new(cfg, device)?;
-        agent
-            .actor
-            .params()
-            .load_safetensors(&dir.join("actor.safetensors"))?;
-        agent
-            .critic
-            .params()
-            .load_safetensors(&dir.join("critic.safetensors"))?;
-        let opt_path = dir.join("optimizer.safetensors");
-        agent
-            .adam
-            .load_state(&crate::optim::load_map(&opt_path)?, &opt_path)?;
-        let state: checkpoint::AgentState<PpoCounters> =
-            checkpoint::read_json(&dir.join("state.json"))?;
-        agent.counters = state.counters;
-        agent.rng = state.rng.restore(&dir.join("state.json"))?;
+        let nets = [
+            ("actor", agent.actor.params()),
+            ("critic", agent.critic.params()),
+        ];
+        (agent.counters, agent.rng) = checkpoint::load_agent_files(dir, &nets, &mut agent.adam)?;
         Ok(agent)
     }
 }
