@@ -144,9 +144,11 @@ class CropcrlEnv(_Base):
             except subprocess.TimeoutExpired:
                 proc.kill()
                 proc.wait()
-        for stream in (proc.stdin, proc.stdout):
-            stream.close()
-        self._stderr.close()
+        for stream in (proc.stdin, proc.stdout, self._stderr):
+            try:
+                stream.close()
+            except OSError:  # a server that died leaves unflushed input behind
+                pass
 
     def __del__(self):
         try:

@@ -81,6 +81,14 @@ class AdapterTest(unittest.TestCase):
         _, _, _, _, info = self.env.step(0)
         self.assertEqual(info["steps"], 1)
 
+    def test_a_dead_server_is_an_error_and_close_still_works(self):
+        self.env.reset(seed=0)
+        self.env._proc.kill()
+        with self.assertRaisesRegex(cropcrl_gym.CropcrlError, "exited with status"):
+            self.env.step(0)
+        self.env.close()
+        self.env.close()
+
     def test_bad_option_reports_the_server_message(self):
         with self.assertRaisesRegex(cropcrl_gym.CropcrlError, r"scenario item \"q-3\""):
             cropcrl_gym.CropcrlEnv(cropcrl=CROPCRL, scenario="q-3")
