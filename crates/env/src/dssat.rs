@@ -245,7 +245,9 @@ fn filex(config: &SimConfig, wsta: &str, events: &[(Date, f64, String, f64)]) ->
         }
         s.push('\n');
     }
-    let _ = writeln!(s, "*HARVEST DETAILS\n@H HDATE  HSTG  HCOM HSIZE   HPC  HBPC HNAME\n 1 {}01 GS000   -99   -99   -99   -99\n", m.start_date.year.rem_euclid(100) + 1);
+    // Harvest at maturity (HARVS M); HDATE, 1 January of the next year, only bounds it.
+    let hdate = yyddd(Date::new(m.start_date.year + 1, 1).expect("1 January exists"));
+    let _ = writeln!(s, "*HARVEST DETAILS\n@H HDATE  HSTG  HCOM HSIZE   HPC  HBPC HNAME\n 1 {hdate} GS000   -99   -99   -99   -99\n");
     let co2 = if config.co2_ppm.is_some() { "D" } else { "M" };
     let _ = writeln!(s, "*SIMULATION CONTROLS\n@N GENERAL     NYERS NREPS START SDATE RSEED SNAME.................... SMODEL\n 1 GE              1     1     S {}  2150 CROPCRL\n@N OPTIONS     WATER NITRO SYMBI PHOSP POTAS DISES  CHEM  TILL   CO2\n 1 OP              Y     Y     N     N     N     N     N     Y     {co2}\n@N METHODS     WTHER INCON LIGHT EVAPO INFIL PHOTO HYDRO NSWIT MESOM MESEV MESOL\n 1 ME              M     M     E     R     S     C     R     1     G     S     2\n@N MANAGEMENT  PLANT IRRIG FERTI RESID HARVS\n 1 MA              R     N     R     R     M\n@N OUTPUTS     FNAME OVVEW SUMRY FROPT GROUT CAOUT WAOUT NIOUT MIOUT DIOUT VBOSE CHOUT OPOUT FMOPT\n 1 OU              N     Y     Y     1     Y     N     Y     Y     N     N     Y     N     N     A\n", yyddd(m.start_date));
     s

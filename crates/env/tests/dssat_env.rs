@@ -2,6 +2,7 @@
 //! (`DSSAT_CSM`, `DSSAT_HOME` or the DSSATTools wheel); elsewhere they say so and pass,
 //! unless `CROPCRL_REQUIRE_DSSAT=1` makes a missing DSSAT a failure.
 
+use cropcrl_crop::SeasonStatus;
 use cropcrl_env::dssat::DssatBackend;
 use cropcrl_env::policy::SchedulePolicy;
 use cropcrl_env::task::FieldSetup;
@@ -96,6 +97,23 @@ fn baseline_policies_run_closed_loop_in_dssat() {
         (n.yield_kg_ha / s.yield_kg_ha - 1.0).abs() < 0.3,
         "{n:?} vs {s:?}"
     );
+}
+
+/// A generated year (the default task's WGEN 2001): DSSAT runs it (its FileX harvest bound is
+/// a real date in any year) and the two simulators give nearly the same season.
+#[test]
+fn generated_years_run_in_dssat_like_in_the_native_simulator() {
+    let Some(b) = backend() else { return };
+    let task = Arc::new(Task::ames_wgen());
+    let mut dssat = CropEnv::new(task.clone(), b, &continuous()).unwrap();
+    let mut native = CropEnv::native(task, &continuous()).unwrap();
+    for seed in [0, 1] {
+        let mut farmer = "farmer:150".parse::<Baseline>().unwrap().policy().unwrap();
+        let d = run_episode(&mut dssat, &mut farmer, seed).unwrap();
+        let n = run_episode(&mut native, &mut farmer, seed).unwrap();
+        assert_eq!(d.status, SeasonStatus::Matured, "{d:?}");
+        assert!((n.reward / d.reward - 1.0).abs() < 0.02, "{n:?} vs {d:?}");
+    }
 }
 
 #[test]
