@@ -9,10 +9,11 @@
 //! maturity), the episode's weather as `CRLWyy01.WTH` (scenarios are already applied to it),
 //! the soil profile as `SOIL.SOL`, and a `DSSATPRO.L48`; the cultivar (by id) and its ecotype
 //! come from DSSAT's own `Genotype/MZCER048.CUL/.ECO`. Daily states are read from `PlantGro.OUT`,
-//! `SoilWat.OUT` and `SoilNi.OUT`, the season from `Summary.OUT`, the germination day from
-//! `OVERVIEW.OUT` (PlantGro's stage GSTD is 0 from planting to emergence; `istage` is the
-//! ISTAGE the native simulator and gym-DSSAT report: 8 to germination, then 9); weather values
-//! are those of the series written. Not read (left 0): `ep`, `es`, `eop`, `cum_et`, `pcngrn`.
+//! `SoilWat.OUT` and `SoilNi.OUT`, the season from `Summary.OUT`, and `istage` from the stage
+//! table of `OVERVIEW.OUT`: DSSAT's ISTAGE, as the native simulator and gym-DSSAT report it
+//! (PlantGro's GSTD is 0 from planting to emergence, where ISTAGE is 8 then 9 from germination,
+//! and stays 5 at the end of grain filling, where ISTAGE is 6); weather values are those of the
+//! series written. Not read (left 0): `ep`, `es`, `eop`, `cum_et`, `pcngrn`.
 //!
 //! The executable is found from `DSSAT_CSM` (the executable; its data folder from
 //! `DSSAT_HOME`, else beside it), from `DSSAT_HOME` (an install folder holding `dscsm048`), or
@@ -187,17 +188,18 @@ impl DssatBackend {
         let plant = read("PlantGro.OUT")?;
         let water = read("SoilWat.OUT")?;
         let nitrogen = read("SoilNi.OUT")?;
-        // The overview (written with VBOSE=Y; the other outputs are the same) dates germination.
-        let germination = ["OVERVIEW.OUT", "Overview.OUT"]
+        // The overview (written with VBOSE=Y; the other outputs are the same) dates the stages.
+        let stages = ["OVERVIEW.OUT", "Overview.OUT"]
             .iter()
             .find_map(|name| std::fs::read_to_string(dir.join(name)).ok())
-            .and_then(|text| germination_dap(&text));
+            .map(|text| stage_table(&text))
+            .unwrap_or_default();
         let outputs = Outputs {
             plant: &plant,
             water: &water,
             nitrogen: &nitrogen,
             summary: &summary,
-            germination_dap: germination,
+            stages: &stages,
         };
         assemble(config, weather, &outputs)
     }
@@ -313,28 +315,43 @@ struct Outputs<'a> {
     water: &'a str,
     nitrogen: &'a str,
     summary: &'a str,
-    /// Day after planting of germination (OVERVIEW.OUT), if the seed germinated.
-    germination_dap: Option<i32>,
+    /// (day after planting, ISTAGE) of each stage DSSAT entered, in order (OVERVIEW.OUT).
+    stages: &'a [(i32, u8)],
 }
 
-/// The day after planting of the "Germinate" line of DSSAT's OVERVIEW.OUT stage table
-/// (` 14 JUN   18 Germinate ...`).
-fn germination_dap(overview: &str) -> Option<i32> {
-    overview.lines().find_map(|line| {
-        let tokens: Vec<&str> = line.split_whitespace().collect();
-        let at = tokens.iter().position(|t| *t == "Germinate")?;
-        tokens.get(at.checked_sub(1)?)?.parse().ok()
-    })
+/// The stage table of DSSAT's OVERVIEW.OUT: for each line ` 28 MAY    1 Germinate ... 9` (date,
+/// days after planting, stage name, crop status, and last the ISTAGE entered), the day after
+/// planting and the ISTAGE.
+fn stage_table(overview: &str) -> Vec<(i32, u8)> {
+    let is_month = |t: &str| t.len() == 3 && t.bytes().all(|b| b.is_ascii_uppercase());
+    overview
+        .lines()
+        .filter_map(|line| {
+            let tokens: Vec<&str> = line.split_whitespace().collect();
+            let [day, month, dap, .., stage] = tokens.as_slice() else {
+                return None;
+            };
+            if day.len() > 2 || day.parse::<u8>().is_err() || !is_month(month) {
+                return None;
+            }
+            Some((dap.parse().ok()?, stage.parse().ok()?))
+        })
+        .collect()
 }
 
-/// The env's stage numbering (DSSAT's internal ISTAGE, as gym-DSSAT and the native simulator
-/// report it) of a PlantGro.OUT day: GSTD is 0 from planting to emergence, where ISTAGE is 8
-/// until germination and 9 from germination on.
-fn istage(gstd: f64, dap: i32, germination_dap: Option<i32>) -> u8 {
-    match gstd as u8 {
-        0 if germination_dap.is_some_and(|g| dap >= g) => 9,
-        0 => 8,
-        stage => stage,
+/// The env's stage numbering (DSSAT's ISTAGE) of a day: that of the last stage the overview
+/// shows entered by then (its 10, maturity and harvest, ends the episode and is not an ISTAGE
+/// of the season); without an overview, PlantGro's GSTD, whose 0 (planting to emergence) is
+/// taken as 8.
+fn istage(gstd: f64, dap: i32, stages: &[(i32, u8)]) -> u8 {
+    let entered = stages
+        .iter()
+        .rev()
+        .find(|(day, stage)| *day <= dap && (1..=9).contains(stage));
+    match (entered, gstd as u8) {
+        (Some(&(_, stage)), _) => stage,
+        (None, 0) => 8,
+        (None, stage) => stage,
     }
 }
 
@@ -374,7 +391,7 @@ fn assemble(
         }
         if let Some(p) = pg.get(&date) {
             if s.dap >= 0 {
-                s.istage = istage(get(p, "GSTD"), s.dap, out.germination_dap);
+                s.istage = istage(get(p, "GSTD"), s.dap, out.stages);
                 s.pltpop = m.population_pl_m2;
             }
             s.vstage = get(p, "L#SD");
@@ -557,26 +574,47 @@ mod tests {
     use super::*;
 
     const OVERVIEW: &str = "\
+   DATE  AGE STAGE        kg/ha    LAI   NUM  kg/ha  %   H2O  Nitr Phos1 Phos2  RSTG
+ ------  --- ----------   -----  -----  ----  ---  ---  ----  ----  ----  ----  ----
+ 25 APR    0 Start Sim        0   0.00   0.0    0  0.0  0.00  0.00  0.00  0.00     7
  27 MAY    0 Sowing           0   0.00   0.0    0  0.0  0.00  0.00  0.00  0.00     8
  14 JUN   18 Germinate        0   0.00   0.0    0  0.0  0.00  0.00  0.00  0.00     9
  18 JUN   22 Emergence       30   0.00   2.1    1  4.4  0.00  0.01  0.00  0.00     1
+ 18 AUG   83 Beg Gr Fil   12519   4.48  20.2  156  1.2  0.00  0.06  0.00  0.00     5
+  Crop mature on JD 300 due to slowed grain filling
+ 28 OCT  154 End Gr Fil   20376   0.00  20.2  159  0.8  0.00  0.49  0.00  0.00     6
+ 29 OCT  155 Maturity     20376   0.00  20.2  159  0.8  0.00  0.68  0.00  0.00    10
 ";
 
     #[test]
-    fn germination_is_read_from_the_overview_stage_table() {
-        assert_eq!(germination_dap(OVERVIEW), Some(18));
-        assert_eq!(germination_dap("no stage table here"), None);
+    fn stages_are_read_from_the_overview_table() {
+        assert_eq!(
+            stage_table(OVERVIEW),
+            [
+                (0, 7),
+                (0, 8),
+                (18, 9),
+                (22, 1),
+                (83, 5),
+                (154, 6),
+                (155, 10)
+            ]
+        );
+        assert!(stage_table("no stage table here\n 1 2 3").is_empty());
     }
 
     #[test]
-    fn gstd_zero_becomes_istage_8_then_9() {
-        let g = germination_dap(OVERVIEW);
-        assert_eq!(istage(0.0, 0, g), 8);
-        assert_eq!(istage(0.0, 17, g), 8);
-        assert_eq!(istage(0.0, 18, g), 9);
-        assert_eq!(istage(1.0, 22, g), 1);
-        assert_eq!(istage(5.0, 150, g), 5);
-        // a seed that never germinated stays at 8
-        assert_eq!(istage(0.0, 40, None), 8);
+    fn istage_is_the_last_stage_entered() {
+        let t = stage_table(OVERVIEW);
+        assert_eq!(istage(0.0, 0, &t), 8);
+        assert_eq!(istage(0.0, 17, &t), 8);
+        assert_eq!(istage(0.0, 18, &t), 9);
+        assert_eq!(istage(1.0, 22, &t), 1);
+        // GSTD stays 5 through maturity; ISTAGE is 6 from the end of grain filling
+        assert_eq!(istage(5.0, 154, &t), 6);
+        assert_eq!(istage(5.0, 155, &t), 6);
+        // no overview: GSTD, with 0 (not emerged) as 8
+        assert_eq!(istage(0.0, 40, &[]), 8);
+        assert_eq!(istage(3.0, 40, &[]), 3);
     }
 }

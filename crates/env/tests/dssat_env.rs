@@ -144,7 +144,7 @@ fn dssat_daily_observations_match_dssat_daily_outputs() {
     })
     .unwrap();
     let mut days = 0;
-    let mut stages_to_emergence = Vec::new();
+    let mut stages = Vec::new();
     loop {
         let s = env.step(p.act(&obs).unwrap()).unwrap();
         obs = s.obs;
@@ -156,14 +156,13 @@ fn dssat_daily_observations_match_dssat_daily_outputs() {
         assert_eq!(st.grnwt, num(r, "grain_wt_kg_ha"));
         assert_eq!(st.topwt, num(r, "tops_wt_kg_ha"));
         assert_eq!(st.cumsumfert, num(r, "n_applied_cum_kg_ha"));
-        // GSTD is 0 from planting to emergence; the env reports ISTAGE 8 then 9 there, as
-        // the native simulator does (checked against it below)
+        // ISTAGE is GSTD from emergence to grain filling (GSTD is 0 before emergence and
+        // stays 5 to the end; the whole sequence is checked against the native one below)
         let gstd = num(r, "growth_stage_gstd");
-        if gstd > 0.0 {
+        if (1.0..=5.0).contains(&gstd) && st.istage != 6 {
             assert_eq!(st.istage as f64, gstd, "doy {}", st.date.doy);
-        } else {
-            stages_to_emergence.push(st.istage);
         }
+        stages.push(st.istage);
         assert!((st.cleach - num(r, "n_leached_cum_kg_ha")).abs() < 1e-9);
         for l in 0..11 {
             assert_eq!(
@@ -182,20 +181,26 @@ fn dssat_daily_observations_match_dssat_daily_outputs() {
         }
     }
     assert_eq!(days, 156);
-    // DSSAT's OVERVIEW.OUT dates germination on the day after planting, as the native
-    // simulator does this year: both report 8, 9, 9, ... until emergence
+    // DSSAT's OVERVIEW.OUT stages this year fall on the native simulator's days: germination
+    // the day after planting, ..., the end of grain filling (6) the day before maturity
     let mut native = CropEnv::native(task_1999(), &continuous()).unwrap();
-    native.reset(0).unwrap();
-    let native_stages: Vec<u8> = (0..stages_to_emergence.len())
-        .map(|_| {
-            native
-                .step(Action::Continuous(0.0))
-                .unwrap()
-                .info
-                .state
-                .istage
-        })
-        .collect();
-    assert_eq!(stages_to_emergence[..2], [8, 9]);
-    assert_eq!(stages_to_emergence, native_stages);
+    let (mut obs, _) = native.reset(0).unwrap();
+    p.begin_episode(&EpisodeContext {
+        seed: 0,
+        observation_space: native.observation_space(),
+        action_space: &ActionSpace::continuous(),
+    })
+    .unwrap();
+    let mut native_stages = Vec::new();
+    loop {
+        let s = native.step(p.act(&obs).unwrap()).unwrap();
+        obs = s.obs;
+        native_stages.push(s.info.state.istage);
+        if s.terminated || s.truncated {
+            break;
+        }
+    }
+    assert_eq!(stages[..2], [8, 9]);
+    assert_eq!(stages[stages.len() - 2..], [6, 6]);
+    assert_eq!(stages, native_stages);
 }
