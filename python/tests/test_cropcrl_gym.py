@@ -83,7 +83,7 @@ class AdapterTest(unittest.TestCase):
 
     def test_a_dead_server_is_an_error_and_close_still_works(self):
         self.env.reset(seed=0)
-        self.env._proc.kill()
+        self.env._server.kill()
         with self.assertRaisesRegex(cropcrl_gym.CropcrlError, "exited with status"):
             self.env.step(0)
         self.env.close()
@@ -162,6 +162,40 @@ class GymnasiumTest(unittest.TestCase):
             finally:
                 env.close()
             self.assertAlmostEqual(totals[i], total, places=6)
+
+    def test_vector_env_runs_the_episodes_of_single_envs(self):
+        actions = [15, 0, 3]
+        envs = cropcrl_gym.CropcrlVectorEnv(3, cropcrl=CROPCRL)
+        try:
+            self.assertEqual(envs.action_space.shape, (3,))
+            obs, infos = envs.reset(seed=5)
+            self.assertEqual(obs.shape, (3, len(envs.observation_names)))
+            seeds = [int(s) for s in infos["seed"]]
+            self.assertEqual(len(set(seeds)), 3)
+            totals, finals = [0.0] * 3, [None] * 3
+            while any(f is None for f in finals):
+                obs, rewards, terminated, truncated, infos = envs.step(actions)
+                for i in range(3):
+                    if finals[i] is None:
+                        totals[i] += rewards[i]
+                        if terminated[i] or truncated[i]:
+                            self.assertTrue(infos["_final_obs"][i])
+                            final_info = infos["final_info"]  # Gymnasium: dict of arrays
+                            finals[i] = {k: final_info[k][i] for k in ("yield_kg_ha", "seed")}
+                            # already the next episode's first day
+                            self.assertEqual(infos["steps"][i], 0)
+                            self.assertTrue(envs.single_observation_space.contains(obs[i]))
+        finally:
+            envs.close()
+        for i, seed in enumerate(seeds):
+            env = cropcrl_gym.CropcrlEnv(cropcrl=CROPCRL)
+            try:
+                total, info = run_schedule(env, seed, {k: actions[i] for k in range(400)})
+            finally:
+                env.close()
+            self.assertAlmostEqual(totals[i], total, places=6)
+            self.assertEqual(finals[i]["yield_kg_ha"], info["yield_kg_ha"])
+            self.assertEqual(finals[i]["seed"], seed)
 
 
 if __name__ == "__main__":

@@ -141,7 +141,7 @@ fn bad_requests_get_an_error_line_and_change_nothing() {
             server.send("{\"cmd\": \"step\", \"action\": 2.5}"),
             "give an integer 0..=20",
         ),
-        (server.send("{\"cmd\": \"step\"}"), "missing field `action`"),
+        (server.send("{\"cmd\": \"step\"}"), "give \"action\""),
         (server.send("{\"cmd\": \"fly\"}"), "unknown variant `fly`"),
         (server.send("step 3"), "is not a request"),
     ];
@@ -188,6 +188,79 @@ fn continuous_actions_normalised_history_and_full_info() {
     assert!(step["info"]["state"]["sw"].is_array(), "{}", step["info"]);
     let over = server.request(json!({"cmd": "step", "action": 250.0}));
     assert!(error_of(&over).contains("0..=200"), "{over}");
+}
+
+#[test]
+fn num_envs_steps_a_vector_with_same_step_autoreset() {
+    let (mut server, hello) = Server::start(&["--num-envs", "2"]);
+    assert_eq!(hello["num_envs"], 2);
+    let reset = server.request(json!({"cmd": "reset", "seed": 3}));
+    let seeds: Vec<u64> = reset["infos"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|i| i["seed"].as_u64().unwrap())
+        .collect();
+    assert_eq!(
+        seeds,
+        [
+            cropcrl_env::episode_seed(3, 0, 0),
+            cropcrl_env::episode_seed(3, 1, 0)
+        ]
+    );
+    // one action each, in the space, or the whole step is refused
+    let refused = server.request(json!({"cmd": "step", "actions": [0]}));
+    assert!(
+        error_of(&refused).contains("1 actions for 2 envs"),
+        "{refused}"
+    );
+    let refused = server.request(json!({"cmd": "step", "actions": [0, 21]}));
+    assert!(
+        error_of(&refused).contains("env 1: invalid action"),
+        "{refused}"
+    );
+    let refused = server.request(json!({"cmd": "step", "action": 0}));
+    assert!(error_of(&refused).contains("give \"actions\""), "{refused}");
+    // env 0 gets 150 kg at planting, env 1 nothing: each episode is that of a single env
+    let mut totals = [0.0; 2];
+    let mut finals = [None, None];
+    let mut first = true;
+    while finals.iter().any(Option::is_none) {
+        let dose = if first { 15 } else { 0 };
+        first = false;
+        let step = server.request(json!({"cmd": "step", "actions": [dose, 0]}));
+        for i in 0..2 {
+            if finals[i].is_none() {
+                totals[i] += step["rewards"][i].as_f64().unwrap();
+                if !step["final"][i].is_null() {
+                    assert_eq!(step["terminated"][i], true);
+                    assert_eq!(step["infos"][i]["steps"], 0, "env {i} starts over");
+                    finals[i] = Some(step["final"][i]["info"].clone());
+                }
+            }
+        }
+    }
+    for (i, seed) in seeds.iter().enumerate() {
+        let (mut single, _) = Server::start(&[]);
+        single.request(json!({"cmd": "reset", "seed": seed}));
+        let mut total = 0.0;
+        let mut action = if i == 0 { 15 } else { 0 };
+        loop {
+            let step = single.request(json!({"cmd": "step", "action": action}));
+            action = 0;
+            total += step["reward"].as_f64().unwrap();
+            if step["terminated"].as_bool().unwrap() {
+                let last = finals[i].as_ref().unwrap();
+                assert_eq!(last["yield_kg_ha"], step["info"]["yield_kg_ha"]);
+                break;
+            }
+        }
+        assert!(
+            (totals[i] - total).abs() < 1e-9,
+            "env {i}: {} vs {total}",
+            totals[i]
+        );
+    }
 }
 
 #[test]

@@ -8,8 +8,8 @@ use clap::{Args, ValueEnum};
 use cropcrl_crop::{DailyState, SeasonResult};
 use cropcrl_env::dssat::DssatBackend;
 use cropcrl_env::{
-    Action, ActionSpace, Backend, CropEnv, Env, EnvConfig, History, Info, NativeBackend, Normalize,
-    Task,
+    Action, ActionSpace, Backend, CropEnv, Env, EnvConfig, EnvError, History, Info, NativeBackend,
+    Normalize, ObservationSpace, StepCore, Task, VecEnv,
 };
 use serde::{Deserialize, Serialize};
 use serde_json::{json, Value};
@@ -31,6 +31,13 @@ pub const PROTOCOL: &str = "cropcrl-env/1";
 ///                                      "truncated": false, "info": {...}}
 ///   {"cmd": "spaces"}              -> the hello again
 ///   {"cmd": "close"}               -> {"closed": true}, and the server exits
+///
+/// With --num-envs N the server steps N envs together (in parallel) and every field is a list
+/// of N, as Gymnasium's vector envs: {"cmd": "step", "actions": [15, 0, ...]} gets "obs",
+/// "rewards", "terminated", "truncated", "infos" and "final" (null, or the finished episode's
+/// last "obs" and "info" where an env ended: it has already started its next episode, the
+/// same-step autoreset). A reset with seed S starts env i on the seed
+/// `episode_seed(S, i, 0)` that its info shows.
 ///
 /// A reset without a seed takes the last seed + 1 (0 first). Episodes are those of
 /// `cropcrl simulate` with the same options and seed: a season from planting to maturity,
@@ -69,6 +76,9 @@ pub struct EnvServerArgs {
     /// The crop simulator behind the environment.
     #[arg(long, value_enum, default_value_t = BackendKind::Native)]
     pub backend: BackendKind,
+    /// Serve N envs stepped together, with list-valued requests and replies (see above).
+    #[arg(long)]
+    pub num_envs: Option<usize>,
 }
 
 #[derive(Copy, Clone, Debug, PartialEq, Eq, ValueEnum)]
@@ -81,8 +91,14 @@ pub enum InfoLevel {
 #[derive(Debug, Deserialize)]
 #[serde(tag = "cmd", rename_all = "snake_case", deny_unknown_fields)]
 enum Request {
-    Reset { seed: Option<u64> },
-    Step { action: Value },
+    Reset {
+        seed: Option<u64>,
+    },
+    /// `action` for one env, `actions` (one each) for a vector.
+    Step {
+        action: Option<Value>,
+        actions: Option<Vec<Value>>,
+    },
     Spaces,
     Close,
 }
@@ -135,7 +151,7 @@ fn served_task(args: &EnvServerArgs) -> Result<Arc<Task>> {
     }
 }
 
-fn serve_on<B: Backend + 'static>(
+fn serve_on<B: Backend + Clone + 'static>(
     backend: B,
     task: Arc<Task>,
     config: &EnvConfig,
@@ -149,14 +165,43 @@ fn serve_on<B: Backend + 'static>(
     }
 }
 
-fn serve<E: Env>(env: E, task: &Task, config: &EnvConfig, args: &EnvServerArgs) -> Result<()> {
+fn serve<E: Env + Clone>(
+    env: E,
+    task: &Task,
+    config: &EnvConfig,
+    args: &EnvServerArgs,
+) -> Result<()> {
     let env = History::new(env, args.history)?;
-    let hello = hello(&env, task, config, args.history);
-    let mut session = Session {
-        env,
-        next_seed: 0,
-        info: args.info,
-    };
+    let mut hello = hello(&env, task, config, args.history);
+    match args.num_envs {
+        None => serve_session(Session::new(env, args.info), &hello),
+        Some(n) => {
+            hello["num_envs"] = json!(n);
+            let vector = VecEnv::new(Finished::new(env), n)?;
+            serve_session(VecSession::new(vector, args.info), &hello)
+        }
+    }
+}
+
+/// What answers the requests: one env ([`Session`]) or a vector of them ([`VecSession`]).
+trait Handler {
+    /// The response line to one request line, and whether the server closes after it.
+    fn handle(&mut self, line: &str, hello: &Value) -> Result<(String, bool)> {
+        let request: Request = serde_json::from_str(line).with_context(|| {
+            format!("{line:?} is not a request (cmd: reset, step, spaces, close)")
+        })?;
+        Ok(match request {
+            Request::Reset { seed } => (self.reset(seed)?, false),
+            Request::Step { action, actions } => (self.step(action, actions)?, false),
+            Request::Spaces => (hello.to_string(), false),
+            Request::Close => (json!({ "closed": true }).to_string(), true),
+        })
+    }
+    fn reset(&mut self, seed: Option<u64>) -> Result<String>;
+    fn step(&mut self, action: Option<Value>, actions: Option<Vec<Value>>) -> Result<String>;
+}
+
+fn serve_session(mut session: impl Handler, hello: &Value) -> Result<()> {
     let mut out = std::io::stdout().lock();
     send(&mut out, &hello.to_string())?;
     for (i, line) in std::io::stdin().lock().lines().enumerate() {
@@ -164,7 +209,7 @@ fn serve<E: Env>(env: E, task: &Task, config: &EnvConfig, args: &EnvServerArgs) 
         if line.trim().is_empty() {
             continue;
         }
-        let (response, close) = match session.handle(&line, &hello) {
+        let (response, close) = match session.handle(&line, hello) {
             Ok(reply) => reply,
             Err(e) => {
                 let error = json!({ "error": format!("request {}: {e:#}", i + 1) });
@@ -211,7 +256,7 @@ fn hello(env: &impl Env, task: &Task, config: &EnvConfig, history: usize) -> Val
     })
 }
 
-/// The env between requests.
+/// One env between requests.
 struct Session<E: Env> {
     env: E,
     next_seed: u64,
@@ -219,58 +264,209 @@ struct Session<E: Env> {
 }
 
 impl<E: Env> Session<E> {
-    /// The response line to one request line, and whether the server closes after it.
-    fn handle(&mut self, line: &str, hello: &Value) -> Result<(String, bool)> {
-        let request: Request = serde_json::from_str(line).with_context(|| {
-            format!("{line:?} is not a request (cmd: reset, step, spaces, close)")
-        })?;
-        Ok(match request {
-            Request::Reset { seed } => (self.reset(seed.unwrap_or(self.next_seed))?, false),
-            Request::Step { action } => (self.step(&action)?, false),
-            Request::Spaces => (hello.to_string(), false),
-            Request::Close => (json!({ "closed": true }).to_string(), true),
-        })
+    fn new(env: E, info: InfoLevel) -> Self {
+        Session {
+            env,
+            next_seed: 0,
+            info,
+        }
     }
+}
 
-    fn reset(&mut self, seed: u64) -> Result<String> {
+impl<E: Env> Handler for Session<E> {
+    fn reset(&mut self, seed: Option<u64>) -> Result<String> {
+        let seed = seed.unwrap_or(self.next_seed);
         let (obs, info) = self.env.reset(seed)?;
         self.next_seed = seed.wrapping_add(1);
         let reply = ResetReply {
             obs: &obs,
-            info: self.info_reply(&info),
+            info: info_reply(&info, self.info),
         };
         Ok(serde_json::to_string(&reply)?)
     }
 
-    fn step(&mut self, action: &Value) -> Result<String> {
-        let action = parse_action(self.env.action_space(), action)?;
+    fn step(&mut self, action: Option<Value>, actions: Option<Vec<Value>>) -> Result<String> {
+        let Some(action) = action else {
+            bail!(
+                "give \"action\"{}",
+                if actions.is_some() {
+                    " (\"actions\" is for --num-envs)"
+                } else {
+                    ""
+                }
+            );
+        };
+        let action = parse_action(self.env.action_space(), &action)?;
         let step = self.env.step(action)?;
         let reply = StepReply {
             obs: &step.obs,
             reward: step.reward,
             terminated: step.terminated,
             truncated: step.truncated,
-            info: self.info_reply(&step.info),
+            info: info_reply(&step.info, self.info),
+        };
+        Ok(serde_json::to_string(&reply)?)
+    }
+}
+
+/// N envs between requests.
+struct VecSession<E: Env + Clone> {
+    vector: VecEnv<Finished<E>>,
+    next_seed: u64,
+    info: InfoLevel,
+    started: bool,
+}
+
+impl<E: Env + Clone> VecSession<E> {
+    fn new(vector: VecEnv<Finished<E>>, info: InfoLevel) -> Self {
+        VecSession {
+            vector,
+            next_seed: 0,
+            info,
+            started: false,
+        }
+    }
+
+    fn infos(&self) -> Result<Vec<Info>> {
+        (0..self.vector.num_envs())
+            .map(|i| Ok(self.vector.env(i).info()?))
+            .collect()
+    }
+
+    fn rows<'a>(&self, flat: &'a [f32]) -> Vec<&'a [f32]> {
+        flat.chunks(self.vector.obs_dim()).collect()
+    }
+}
+
+impl<E: Env + Clone> Handler for VecSession<E> {
+    fn reset(&mut self, seed: Option<u64>) -> Result<String> {
+        let seed = seed.unwrap_or(self.next_seed);
+        let obs = self.vector.reset(seed)?.to_vec();
+        self.next_seed = seed.wrapping_add(1);
+        self.started = true;
+        let infos = self.infos()?;
+        let reply = VecResetReply {
+            obs: self.rows(&obs),
+            infos: infos.iter().map(|i| info_reply(i, self.info)).collect(),
         };
         Ok(serde_json::to_string(&reply)?)
     }
 
-    fn info_reply<'a>(&self, info: &'a Info) -> InfoReply<'a> {
-        let full = self.info == InfoLevel::Full;
-        InfoReply {
-            seed: info.seed,
-            steps: info.steps,
-            dap: info.dap,
-            istage: info.istage,
-            status: info.status.as_str(),
-            n_today_kg_ha: info.n_today_kg_ha,
-            n_applied_kg_ha: info.n_applied_kg_ha,
-            leached_today_kg_ha: info.leached_today_kg_ha,
-            leached_kg_ha: info.leached_kg_ha,
-            yield_kg_ha: info.yield_kg_ha,
-            state: full.then_some(&info.state),
-            result: full.then_some(info.result.as_ref()),
+    fn step(&mut self, action: Option<Value>, actions: Option<Vec<Value>>) -> Result<String> {
+        let n = self.vector.num_envs();
+        let Some(actions) = actions else {
+            bail!(
+                "give \"actions\", one for each of the {n} envs{}",
+                if action.is_some() {
+                    " (not \"action\")"
+                } else {
+                    ""
+                }
+            );
+        };
+        if actions.len() != n {
+            bail!("{} actions for {n} envs", actions.len());
         }
+        if !self.started {
+            bail!("step() called before reset()");
+        }
+        let space = *self.vector.action_space();
+        let parsed = actions
+            .iter()
+            .enumerate()
+            .map(|(i, a)| parse_action(&space, a).with_context(|| format!("env {i}")))
+            .collect::<Result<Vec<_>>>()?;
+        let step = self.vector.step(&parsed)?;
+        let (rewards, terminated, truncated) = (
+            step.rewards.to_vec(),
+            step.terminated.to_vec(),
+            step.truncated.to_vec(),
+        );
+        let (obs, final_obs) = (step.obs.to_vec(), step.final_obs.to_vec());
+        let infos = self.infos()?;
+        let finished: Vec<Option<Info>> = (0..n)
+            .map(|i| (terminated[i] || truncated[i]).then(|| self.vector.env(i).last_finished()))
+            .map(Option::flatten)
+            .collect();
+        let final_rows = self.rows(&final_obs);
+        let reply = VecStepReply {
+            obs: self.rows(&obs),
+            rewards: &rewards,
+            terminated: &terminated,
+            truncated: &truncated,
+            infos: infos.iter().map(|i| info_reply(i, self.info)).collect(),
+            r#final: finished
+                .iter()
+                .zip(&final_rows)
+                .map(|(f, obs)| {
+                    f.as_ref().map(|info| FinalReply {
+                        obs,
+                        info: info_reply(info, self.info),
+                    })
+                })
+                .collect(),
+        };
+        Ok(serde_json::to_string(&reply)?)
+    }
+}
+
+/// The reply's info of `info`: the summary, and with `--info full` the daily state and the
+/// season summary.
+fn info_reply(info: &Info, level: InfoLevel) -> InfoReply<'_> {
+    let full = level == InfoLevel::Full;
+    InfoReply {
+        seed: info.seed,
+        steps: info.steps,
+        dap: info.dap,
+        istage: info.istage,
+        status: info.status.as_str(),
+        n_today_kg_ha: info.n_today_kg_ha,
+        n_applied_kg_ha: info.n_applied_kg_ha,
+        leached_today_kg_ha: info.leached_today_kg_ha,
+        leached_kg_ha: info.leached_kg_ha,
+        yield_kg_ha: info.yield_kg_ha,
+        state: full.then_some(&info.state),
+        result: full.then_some(info.result.as_ref()),
+    }
+}
+
+/// Keeps the info of the episode that ended last (a vector env starts the next one in the
+/// same step).
+#[derive(Clone)]
+struct Finished<E: Env> {
+    inner: E,
+    last: Option<Info>,
+}
+
+impl<E: Env> Finished<E> {
+    fn new(inner: E) -> Self {
+        Finished { inner, last: None }
+    }
+
+    fn last_finished(&self) -> Option<Info> {
+        self.last.clone()
+    }
+}
+
+impl<E: Env> Env for Finished<E> {
+    fn observation_space(&self) -> &ObservationSpace {
+        self.inner.observation_space()
+    }
+    fn action_space(&self) -> &ActionSpace {
+        self.inner.action_space()
+    }
+    fn reset_into(&mut self, seed: u64, obs: &mut [f32]) -> Result<(), EnvError> {
+        self.inner.reset_into(seed, obs)
+    }
+    fn step_into(&mut self, action: Action, obs: &mut [f32]) -> Result<StepCore, EnvError> {
+        let core = self.inner.step_into(action, obs)?;
+        if core.done() {
+            self.last = Some(self.inner.info()?);
+        }
+        Ok(core)
+    }
+    fn info(&self) -> Result<Info, EnvError> {
+        self.inner.info()
     }
 }
 
@@ -289,6 +485,29 @@ struct StepReply<'a> {
     reward: f64,
     terminated: bool,
     truncated: bool,
+    info: InfoReply<'a>,
+}
+
+#[derive(Serialize)]
+struct VecResetReply<'a> {
+    obs: Vec<&'a [f32]>,
+    infos: Vec<InfoReply<'a>>,
+}
+
+#[derive(Serialize)]
+struct VecStepReply<'a> {
+    obs: Vec<&'a [f32]>,
+    rewards: &'a [f64],
+    terminated: &'a [bool],
+    truncated: &'a [bool],
+    infos: Vec<InfoReply<'a>>,
+    r#final: Vec<Option<FinalReply<'a>>>,
+}
+
+/// The last observation and info of an episode that ended in a vector step.
+#[derive(Serialize)]
+struct FinalReply<'a> {
+    obs: &'a [f32],
     info: InfoReply<'a>,
 }
 
@@ -315,6 +534,12 @@ struct InfoReply<'a> {
 /// A JSON action in `space`: an index (discrete) or kg N/ha (continuous); a one-element list
 /// (a NumPy array's `tolist()`) is taken as its element.
 fn parse_action(space: &ActionSpace, value: &Value) -> Result<Action> {
+    let action = json_action(space, value)?;
+    space.kg_ha(action)?; // in the space, or why not
+    Ok(action)
+}
+
+fn json_action(space: &ActionSpace, value: &Value) -> Result<Action> {
     let value = match value.as_array().map(Vec::as_slice) {
         Some([one]) => one,
         _ => value,
