@@ -8,13 +8,16 @@ use clap::{Args, ValueEnum};
 use cropcrl_crop::{DailyState, SeasonResult};
 use cropcrl_env::dssat::DssatBackend;
 use cropcrl_env::{
-    Action, ActionSpace, Backend, CropEnv, Env, EnvConfig, EnvError, History, Info, NativeBackend,
-    Normalize, ObservationSpace, StepCore, Task, VecEnv,
+    Action, ActionSpace, Backend, CropEnv, Env, EnvConfig, History, Info, NativeBackend, Normalize,
+    Task, VecEnv,
 };
 use serde::{Deserialize, Serialize};
 use serde_json::{json, Value};
 use std::io::{BufRead, Write};
 use std::sync::Arc;
+use vector::{Finished, VecSession};
+
+mod vector;
 
 /// The protocol name and version of the hello line; a client checks it.
 pub const PROTOCOL: &str = "cropcrl-env/1";
@@ -309,107 +312,6 @@ impl<E: Env> Handler for Session<E> {
     }
 }
 
-/// N envs between requests.
-struct VecSession<E: Env + Clone> {
-    vector: VecEnv<Finished<E>>,
-    next_seed: u64,
-    info: InfoLevel,
-    started: bool,
-}
-
-impl<E: Env + Clone> VecSession<E> {
-    fn new(vector: VecEnv<Finished<E>>, info: InfoLevel) -> Self {
-        VecSession {
-            vector,
-            next_seed: 0,
-            info,
-            started: false,
-        }
-    }
-
-    fn infos(&self) -> Result<Vec<Info>> {
-        (0..self.vector.num_envs())
-            .map(|i| Ok(self.vector.env(i).info()?))
-            .collect()
-    }
-
-    fn rows<'a>(&self, flat: &'a [f32]) -> Vec<&'a [f32]> {
-        flat.chunks(self.vector.obs_dim()).collect()
-    }
-}
-
-impl<E: Env + Clone> Handler for VecSession<E> {
-    fn reset(&mut self, seed: Option<u64>) -> Result<String> {
-        let seed = seed.unwrap_or(self.next_seed);
-        let obs = self.vector.reset(seed)?.to_vec();
-        self.next_seed = seed.wrapping_add(1);
-        self.started = true;
-        let infos = self.infos()?;
-        let reply = VecResetReply {
-            obs: self.rows(&obs),
-            infos: infos.iter().map(|i| info_reply(i, self.info)).collect(),
-        };
-        Ok(serde_json::to_string(&reply)?)
-    }
-
-    fn step(&mut self, action: Option<Value>, actions: Option<Vec<Value>>) -> Result<String> {
-        let n = self.vector.num_envs();
-        let Some(actions) = actions else {
-            bail!(
-                "give \"actions\", one for each of the {n} envs{}",
-                if action.is_some() {
-                    " (not \"action\")"
-                } else {
-                    ""
-                }
-            );
-        };
-        if actions.len() != n {
-            bail!("{} actions for {n} envs", actions.len());
-        }
-        if !self.started {
-            bail!("step() called before reset()");
-        }
-        let space = *self.vector.action_space();
-        let parsed = actions
-            .iter()
-            .enumerate()
-            .map(|(i, a)| parse_action(&space, a).with_context(|| format!("env {i}")))
-            .collect::<Result<Vec<_>>>()?;
-        let step = self.vector.step(&parsed)?;
-        let (rewards, terminated, truncated) = (
-            step.rewards.to_vec(),
-            step.terminated.to_vec(),
-            step.truncated.to_vec(),
-        );
-        let (obs, final_obs) = (step.obs.to_vec(), step.final_obs.to_vec());
-        let infos = self.infos()?;
-        let finished: Vec<Option<Info>> = (0..n)
-            .map(|i| (terminated[i] || truncated[i]).then(|| self.vector.env(i).last_finished()))
-            .map(Option::flatten)
-            .collect();
-        let final_rows = self.rows(&final_obs);
-        let reply = VecStepReply {
-            obs: self.rows(&obs),
-            rewards: &rewards,
-            terminated: &terminated,
-            truncated: &truncated,
-            infos: infos.iter().map(|i| info_reply(i, self.info)).collect(),
-            r#final: finished
-                .iter()
-                .zip(&final_rows)
-                .map(|(f, obs)| {
-                    f.as_ref().map(|info| FinalReply {
-                        obs,
-                        info: info_reply(info, self.info),
-                    })
-                })
-                .collect(),
-        };
-        Ok(serde_json::to_string(&reply)?)
-    }
-}
-
 /// The reply's info of `info`: the summary, and with `--info full` the daily state and the
 /// season summary.
 fn info_reply(info: &Info, level: InfoLevel) -> InfoReply<'_> {
@@ -430,46 +332,6 @@ fn info_reply(info: &Info, level: InfoLevel) -> InfoReply<'_> {
     }
 }
 
-/// Keeps the info of the episode that ended last (a vector env starts the next one in the
-/// same step).
-#[derive(Clone)]
-struct Finished<E: Env> {
-    inner: E,
-    last: Option<Info>,
-}
-
-impl<E: Env> Finished<E> {
-    fn new(inner: E) -> Self {
-        Finished { inner, last: None }
-    }
-
-    fn last_finished(&self) -> Option<Info> {
-        self.last.clone()
-    }
-}
-
-impl<E: Env> Env for Finished<E> {
-    fn observation_space(&self) -> &ObservationSpace {
-        self.inner.observation_space()
-    }
-    fn action_space(&self) -> &ActionSpace {
-        self.inner.action_space()
-    }
-    fn reset_into(&mut self, seed: u64, obs: &mut [f32]) -> Result<(), EnvError> {
-        self.inner.reset_into(seed, obs)
-    }
-    fn step_into(&mut self, action: Action, obs: &mut [f32]) -> Result<StepCore, EnvError> {
-        let core = self.inner.step_into(action, obs)?;
-        if core.done() {
-            self.last = Some(self.inner.info()?);
-        }
-        Ok(core)
-    }
-    fn info(&self) -> Result<Info, EnvError> {
-        self.inner.info()
-    }
-}
-
 // Replies are written from these types, not `serde_json::Value`: the observation stays f32
 // (shortest f32 digits, as NumPy float32 reads them back exactly) and no tree is built.
 
@@ -485,29 +347,6 @@ struct StepReply<'a> {
     reward: f64,
     terminated: bool,
     truncated: bool,
-    info: InfoReply<'a>,
-}
-
-#[derive(Serialize)]
-struct VecResetReply<'a> {
-    obs: Vec<&'a [f32]>,
-    infos: Vec<InfoReply<'a>>,
-}
-
-#[derive(Serialize)]
-struct VecStepReply<'a> {
-    obs: Vec<&'a [f32]>,
-    rewards: &'a [f64],
-    terminated: &'a [bool],
-    truncated: &'a [bool],
-    infos: Vec<InfoReply<'a>>,
-    r#final: Vec<Option<FinalReply<'a>>>,
-}
-
-/// The last observation and info of an episode that ended in a vector step.
-#[derive(Serialize)]
-struct FinalReply<'a> {
-    obs: &'a [f32],
     info: InfoReply<'a>,
 }
 
