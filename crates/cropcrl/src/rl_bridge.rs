@@ -1,13 +1,13 @@
 //! The bridge between the maize environment (`cropcrl-env`) and the learners
 //! (`cropcrl-agents`), which know nothing of each other: [`AgentEnv`] presents a
-//! `VecEnv<History<...>>` as the agents' [`VecEnvLike`], and [`Outcome`] remembers the
+//! `VecEnv<History<...>>` as the agents' [`VecEnvLike`], and [`SeasonOutcome`] keeps the
 //! yield, N and leaching of each finished season for the per-episode CSV.
 //!
 //! Both crates lay a window out the same way: `k` frames of `d` values, oldest first,
 //! zeros before the episode's first frame.
 
 use cropcrl_agents::{VecEnvLike, VecStep};
-use cropcrl_env::{Action, ActionSpace, Env, EnvError, Info, ObservationSpace, StepCore, VecEnv};
+use cropcrl_env::{Action, ActionSpace, Env, EnvError, Info, LastEpisode, VecEnv};
 use std::sync::{Arc, Mutex, MutexGuard};
 
 /// What one finished season gave.
@@ -18,52 +18,14 @@ pub struct SeasonOutcome {
     pub n_leached_kg_ha: f64,
 }
 
-/// Wrapper that reads the info of an episode when it ends (once per season, outside the
-/// daily hot path), since the vector env resets it in the same step.
-#[derive(Clone)]
-pub struct Outcome<E: Env> {
-    inner: E,
-    last: SeasonOutcome,
-}
-
-impl<E: Env> Outcome<E> {
-    pub fn new(inner: E) -> Self {
-        Outcome {
-            inner,
-            last: SeasonOutcome::default(),
+impl SeasonOutcome {
+    /// The outcome in an episode's final info.
+    pub fn of(info: &Info) -> Self {
+        SeasonOutcome {
+            yield_kg_ha: info.yield_kg_ha,
+            n_applied_kg_ha: info.n_applied_kg_ha,
+            n_leached_kg_ha: info.leached_kg_ha,
         }
-    }
-
-    /// The outcome of the last episode that ended.
-    pub fn last(&self) -> SeasonOutcome {
-        self.last
-    }
-}
-
-impl<E: Env> Env for Outcome<E> {
-    fn observation_space(&self) -> &ObservationSpace {
-        self.inner.observation_space()
-    }
-    fn action_space(&self) -> &ActionSpace {
-        self.inner.action_space()
-    }
-    fn reset_into(&mut self, seed: u64, obs: &mut [f32]) -> Result<(), EnvError> {
-        self.inner.reset_into(seed, obs)
-    }
-    fn step_into(&mut self, action: Action, obs: &mut [f32]) -> Result<StepCore, EnvError> {
-        let core = self.inner.step_into(action, obs)?;
-        if core.done() {
-            let info = self.inner.info()?;
-            self.last = SeasonOutcome {
-                yield_kg_ha: info.yield_kg_ha,
-                n_applied_kg_ha: info.n_applied_kg_ha,
-                n_leached_kg_ha: info.leached_kg_ha,
-            };
-        }
-        Ok(core)
-    }
-    fn info(&self) -> Result<Info, EnvError> {
-        self.inner.info()
     }
 }
 
@@ -82,7 +44,7 @@ impl Outcomes {
 /// the episode env `i` finished last (shared, so a training callback can read it while the
 /// agent holds the env).
 pub struct AgentEnv<E: Env + Clone> {
-    vec: VecEnv<Outcome<E>>,
+    vec: VecEnv<LastEpisode<E>>,
     window_len: usize,
     num_actions: usize,
     outcomes: Outcomes,
@@ -110,7 +72,7 @@ impl<E: Env + Clone> AgentEnv<E> {
             });
         }
         Ok(AgentEnv {
-            vec: VecEnv::new(Outcome::new(env), num_envs)?,
+            vec: VecEnv::new(LastEpisode::new(env), num_envs)?,
             window_len,
             num_actions,
             outcomes: Outcomes(Arc::new(Mutex::new(vec![
@@ -165,7 +127,12 @@ impl<E: Env + Clone> VecEnvLike for AgentEnv<E> {
         );
         for (i, out) in outcomes.iter_mut().enumerate() {
             if terminated[i] || truncated[i] {
-                *out = self.vec.env(i).last();
+                *out = self
+                    .vec
+                    .env(i)
+                    .last()
+                    .map(SeasonOutcome::of)
+                    .unwrap_or_default();
             }
         }
         Ok(VecStep {

@@ -8,7 +8,8 @@
 //! - [`action`]: `Discrete(21)` = 0, 10, ..., 200 kg N/ha, or continuous 0..200.
 //! - [`reward`]: Eq. 2, `-w2*N - w3*L` each day plus `w1*Y` at harvest.
 //! - [`task`]: weather per episode (a fixed year, a scenario on it, WGEN years, a list of years).
-//! - [`wrappers`]: [`Normalize`](wrappers::Normalize), [`History`](wrappers::History) (k = 5), composable.
+//! - [`wrappers`]: [`Normalize`](wrappers::Normalize), [`History`](wrappers::History) (k = 5),
+//!   [`LastEpisode`](wrappers::LastEpisode) (the finished episode's info), composable.
 //! - [`vec_env`]: N envs stepped in parallel with auto-reset and batched arrays.
 //! - [`policy`], [`oracle`]: the [`Policy`](policy::Policy) trait and the baselines.
 //! - [`model`]: the [`CropModel`]/[`Backend`] traits the env drives: the native simulator,
@@ -52,4 +53,4 @@ pub use policy::{run_episode, Baseline, EpisodeContext, EpisodeSummary, Policy};
 pub use reward::RewardWeights;
 pub use task::{FieldSetup, Task, TaskSpec};
 pub use vec_env::{episode_seed, VecEnv};
-pub use wrappers::{History, Normalize};
+pub use wrappers::{History, LastEpisode, Normalize};

@@ -167,3 +167,50 @@ impl<E: Env> Env for History<E> {
         self.inner.info()
     }
 }
+
+/// Keeps the info of the episode that ended last. A vector env starts the next episode in the
+/// same step, so this is where the finished season (yield, N, leaching, status) stays
+/// readable: [`LastEpisode::last`] after a step that ended one.
+#[derive(Clone)]
+pub struct LastEpisode<E: Env> {
+    inner: E,
+    last: Option<Info>,
+}
+
+impl<E: Env> LastEpisode<E> {
+    pub fn new(inner: E) -> Self {
+        LastEpisode { inner, last: None }
+    }
+
+    /// The final info of the last episode that ended (`None` before the first).
+    pub fn last(&self) -> Option<&Info> {
+        self.last.as_ref()
+    }
+
+    pub fn inner(&self) -> &E {
+        &self.inner
+    }
+}
+
+impl<E: Env> Env for LastEpisode<E> {
+    fn observation_space(&self) -> &ObservationSpace {
+        self.inner.observation_space()
+    }
+    fn action_space(&self) -> &ActionSpace {
+        self.inner.action_space()
+    }
+    fn reset_into(&mut self, seed: u64, obs: &mut [f32]) -> Result<(), EnvError> {
+        self.inner.reset_into(seed, obs)
+    }
+    fn step_into(&mut self, action: Action, obs: &mut [f32]) -> Result<StepCore, EnvError> {
+        let core = self.inner.step_into(action, obs)?;
+        if core.done() {
+            // once per episode, outside the daily path
+            self.last = Some(self.inner.info()?);
+        }
+        Ok(core)
+    }
+    fn info(&self) -> Result<Info, EnvError> {
+        self.inner.info()
+    }
+}

@@ -226,7 +226,8 @@ fn history_stacks_five_frames_zero_padded_and_composes_with_normalize() {
 fn vector_env_equals_single_envs_across_auto_resets() {
     let base = toy_env(task_1999(), &EnvConfig::default());
     let n = 5;
-    let mut venv = VecEnv::new(base.clone(), n).unwrap();
+    // LastEpisode keeps each finished episode's info through the auto-reset
+    let mut venv = VecEnv::new(LastEpisode::new(base.clone()), n).unwrap();
     let mut singles: Vec<_> = (0..n).map(|_| base.clone()).collect();
     let mut episodes = vec![0u64; n];
     let d = venv.obs_dim();
@@ -243,6 +244,7 @@ fn vector_env_equals_single_envs_across_auto_resets() {
     for _ in 0..350 {
         let actions: Vec<Action> = (0..n).map(|_| random_action(&mut rng)).collect();
         let step = venv.step(&actions).unwrap();
+        let mut finished = Vec::new();
         for (i, e) in singles.iter_mut().enumerate() {
             let s = e.step(actions[i]).unwrap();
             assert_eq!(step.rewards[i], s.reward);
@@ -250,6 +252,7 @@ fn vector_env_equals_single_envs_across_auto_resets() {
             assert_eq!(step.truncated[i], s.truncated);
             if s.terminated || s.truncated {
                 ended += 1;
+                finished.push((i, s.info.clone()));
                 assert_eq!(&step.final_obs[i * d..(i + 1) * d], &s.obs[..]);
                 let (o, _) = e.reset(episode_seed(77, i, episodes[i])).unwrap();
                 episodes[i] += 1;
@@ -257,6 +260,10 @@ fn vector_env_equals_single_envs_across_auto_resets() {
             } else {
                 assert_eq!(&step.obs[i * d..(i + 1) * d], &s.obs[..]);
             }
+        }
+        for (i, info) in finished {
+            assert_eq!(venv.env(i).last(), Some(&info));
+            assert_eq!(venv.env(i).info().unwrap().steps, 0, "env {i} started over");
         }
     }
     assert!(ended >= n, "every env went through an auto-reset ({ended})");

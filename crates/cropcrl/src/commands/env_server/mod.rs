@@ -8,14 +8,14 @@ use clap::{Args, ValueEnum};
 use cropcrl_crop::{DailyState, SeasonResult};
 use cropcrl_env::dssat::DssatBackend;
 use cropcrl_env::{
-    Action, ActionSpace, Backend, CropEnv, Env, EnvConfig, History, Info, NativeBackend, Normalize,
-    Task, VecEnv,
+    Action, ActionSpace, Backend, CropEnv, Env, EnvConfig, History, Info, LastEpisode,
+    NativeBackend, Normalize, Task, VecEnv,
 };
 use serde::{Deserialize, Serialize};
 use serde_json::{json, Value};
 use std::io::{BufRead, Write};
 use std::sync::Arc;
-use vector::{Finished, VecSession};
+use vector::VecSession;
 
 mod vector;
 
@@ -180,7 +180,7 @@ fn serve<E: Env + Clone>(
         None => serve_session(Session::new(env, args.info), &hello),
         Some(n) => {
             hello["num_envs"] = json!(n);
-            let vector = VecEnv::new(Finished::new(env), n)?;
+            let vector = VecEnv::new(LastEpisode::new(env), n)?;
             serve_session(VecSession::new(vector, args.info), &hello)
         }
     }

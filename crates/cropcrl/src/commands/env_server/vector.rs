@@ -3,20 +3,20 @@
 
 use super::{info_reply, parse_action, Handler, InfoLevel, InfoReply};
 use anyhow::{bail, Context, Result};
-use cropcrl_env::{Action, ActionSpace, Env, EnvError, Info, ObservationSpace, StepCore, VecEnv};
+use cropcrl_env::{Env, Info, LastEpisode, VecEnv};
 use serde::Serialize;
 use serde_json::Value;
 
 /// N envs between requests.
 pub(super) struct VecSession<E: Env + Clone> {
-    vector: VecEnv<Finished<E>>,
+    vector: VecEnv<LastEpisode<E>>,
     next_seed: u64,
     info: InfoLevel,
     started: bool,
 }
 
 impl<E: Env + Clone> VecSession<E> {
-    pub(super) fn new(vector: VecEnv<Finished<E>>, info: InfoLevel) -> Self {
+    pub(super) fn new(vector: VecEnv<LastEpisode<E>>, info: InfoLevel) -> Self {
         VecSession {
             vector,
             next_seed: 0,
@@ -83,7 +83,7 @@ impl<E: Env + Clone> Handler for VecSession<E> {
         let (obs, final_obs) = (step.obs.to_vec(), step.final_obs.to_vec());
         let infos = self.infos()?;
         let finished: Vec<Option<Info>> = (0..n)
-            .map(|i| (terminated[i] || truncated[i]).then(|| self.vector.env(i).last_finished()))
+            .map(|i| (terminated[i] || truncated[i]).then(|| self.vector.env(i).last().cloned()))
             .map(Option::flatten)
             .collect();
         let final_rows = self.rows(&final_obs);
@@ -105,46 +105,6 @@ impl<E: Env + Clone> Handler for VecSession<E> {
                 .collect(),
         };
         Ok(serde_json::to_string(&reply)?)
-    }
-}
-
-/// Keeps the info of the episode that ended last (a vector env starts the next one in the
-/// same step).
-#[derive(Clone)]
-pub(super) struct Finished<E: Env> {
-    inner: E,
-    last: Option<Info>,
-}
-
-impl<E: Env> Finished<E> {
-    pub(super) fn new(inner: E) -> Self {
-        Finished { inner, last: None }
-    }
-
-    fn last_finished(&self) -> Option<Info> {
-        self.last.clone()
-    }
-}
-
-impl<E: Env> Env for Finished<E> {
-    fn observation_space(&self) -> &ObservationSpace {
-        self.inner.observation_space()
-    }
-    fn action_space(&self) -> &ActionSpace {
-        self.inner.action_space()
-    }
-    fn reset_into(&mut self, seed: u64, obs: &mut [f32]) -> Result<(), EnvError> {
-        self.inner.reset_into(seed, obs)
-    }
-    fn step_into(&mut self, action: Action, obs: &mut [f32]) -> Result<StepCore, EnvError> {
-        let core = self.inner.step_into(action, obs)?;
-        if core.done() {
-            self.last = Some(self.inner.info()?);
-        }
-        Ok(core)
-    }
-    fn info(&self) -> Result<Info, EnvError> {
-        self.inner.info()
     }
 }
 
