@@ -194,6 +194,8 @@ fn continuous_actions_normalised_history_and_full_info() {
 fn num_envs_steps_a_vector_with_same_step_autoreset() {
     let (mut server, hello) = Server::start(&["--num-envs", "2"]);
     assert_eq!(hello["num_envs"], 2);
+    let early = server.request(json!({"cmd": "step", "actions": [0, 0]}));
+    assert!(error_of(&early).contains("before reset"), "{early}");
     let reset = server.request(json!({"cmd": "reset", "seed": 3}));
     let seeds: Vec<u64> = reset["infos"]
         .as_array()

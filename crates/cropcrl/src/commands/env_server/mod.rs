@@ -154,7 +154,7 @@ fn served_task(args: &EnvServerArgs) -> Result<Arc<Task>> {
     }
 }
 
-fn serve_on<B: Backend + Clone + 'static>(
+fn serve_on<B: Backend + 'static>(
     backend: B,
     task: Arc<Task>,
     config: &EnvConfig,
@@ -289,15 +289,8 @@ impl<E: Env> Handler for Session<E> {
     }
 
     fn step(&mut self, action: Option<Value>, actions: Option<Vec<Value>>) -> Result<String> {
-        let Some(action) = action else {
-            bail!(
-                "give \"action\"{}",
-                if actions.is_some() {
-                    " (\"actions\" is for --num-envs)"
-                } else {
-                    ""
-                }
-            );
+        let Some(action) = action.filter(|_| actions.is_none()) else {
+            bail!("give \"action\" (\"actions\" is for --num-envs)");
         };
         let action = parse_action(self.env.action_space(), &action)?;
         let step = self.env.step(action)?;

@@ -12,7 +12,6 @@ pub(super) struct VecSession<E: Env + Clone> {
     vector: VecEnv<LastEpisode<E>>,
     next_seed: u64,
     info: InfoLevel,
-    started: bool,
 }
 
 impl<E: Env + Clone> VecSession<E> {
@@ -21,7 +20,6 @@ impl<E: Env + Clone> VecSession<E> {
             vector,
             next_seed: 0,
             info,
-            started: false,
         }
     }
 
@@ -41,7 +39,6 @@ impl<E: Env + Clone> Handler for VecSession<E> {
         let seed = seed.unwrap_or(self.next_seed);
         let obs = self.vector.reset(seed)?.to_vec();
         self.next_seed = seed.wrapping_add(1);
-        self.started = true;
         let infos = self.infos()?;
         let reply = VecResetReply {
             obs: self.rows(&obs),
@@ -52,21 +49,11 @@ impl<E: Env + Clone> Handler for VecSession<E> {
 
     fn step(&mut self, action: Option<Value>, actions: Option<Vec<Value>>) -> Result<String> {
         let n = self.vector.num_envs();
-        let Some(actions) = actions else {
-            bail!(
-                "give \"actions\", one for each of the {n} envs{}",
-                if action.is_some() {
-                    " (not \"action\")"
-                } else {
-                    ""
-                }
-            );
+        let Some(actions) = actions.filter(|_| action.is_none()) else {
+            bail!("give \"actions\" (not \"action\"), one for each of the {n} envs");
         };
         if actions.len() != n {
             bail!("{} actions for {n} envs", actions.len());
-        }
-        if !self.started {
-            bail!("step() called before reset()");
         }
         let space = *self.vector.action_space();
         let parsed = actions
@@ -74,6 +61,7 @@ impl<E: Env + Clone> Handler for VecSession<E> {
             .enumerate()
             .map(|(i, a)| parse_action(&space, a).with_context(|| format!("env {i}")))
             .collect::<Result<Vec<_>>>()?;
+        // (copied out: the envs' infos are read after the step's borrow of the vector)
         let step = self.vector.step(&parsed)?;
         let (rewards, terminated, truncated) = (
             step.rewards.to_vec(),
@@ -82,27 +70,24 @@ impl<E: Env + Clone> Handler for VecSession<E> {
         );
         let (obs, final_obs) = (step.obs.to_vec(), step.final_obs.to_vec());
         let infos = self.infos()?;
-        let finished: Vec<Option<Info>> = (0..n)
-            .map(|i| (terminated[i] || truncated[i]).then(|| self.vector.env(i).last().cloned()))
-            .map(Option::flatten)
-            .collect();
         let final_rows = self.rows(&final_obs);
+        let finals = (0..n)
+            .map(|i| {
+                let ended = terminated[i] || truncated[i];
+                let last = self.vector.env(i).last().filter(|_| ended)?;
+                Some(FinalReply {
+                    obs: final_rows[i],
+                    info: info_reply(last, self.info),
+                })
+            })
+            .collect();
         let reply = VecStepReply {
             obs: self.rows(&obs),
             rewards: &rewards,
             terminated: &terminated,
             truncated: &truncated,
             infos: infos.iter().map(|i| info_reply(i, self.info)).collect(),
-            r#final: finished
-                .iter()
-                .zip(&final_rows)
-                .map(|(f, obs)| {
-                    f.as_ref().map(|info| FinalReply {
-                        obs,
-                        info: info_reply(info, self.info),
-                    })
-                })
-                .collect(),
+            r#final: finals,
         };
         Ok(serde_json::to_string(&reply)?)
     }
