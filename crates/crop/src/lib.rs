@@ -44,7 +44,10 @@ pub mod soil_temperature;
 pub mod soil_water;
 
 pub use inputs::cultivar::{Cultivar, Ecotype};
-pub use inputs::management::{FertilizerEvent, InitialLayer, Management};
+pub use inputs::management::{
+    AutoIrrigation, AutoIrrigationAmount, FertilizerEvent, InitialLayer, Irrigation,
+    IrrigationEvent, Management, OrganicApplication, SimulationSwitches, SurfaceResidue,
+};
 pub use inputs::soil_profile::{SoilLayerInput, SoilProfile};
 pub use simulation::{
     run_season, Balances, DailyState, SeasonResult, SeasonStatus, SimConfig, SimError, Simulation,

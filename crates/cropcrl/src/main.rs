@@ -1,16 +1,10 @@
 //! `cropcrl`: continual reinforcement learning for maize nitrogen management.
 //!
-//! Each subcommand lives in `commands/<name>.rs`; this file only parses and dispatches.
-
-mod commands;
-mod experiment;
-mod output;
-mod rl_bridge;
-mod setup;
-mod trained_run;
-mod validation;
+//! Each subcommand lives in the library's `commands/<name>.rs`; this file only parses and
+//! dispatches.
 
 use clap::{Parser, Subcommand};
+use cropcrl::commands;
 use std::process::ExitCode;
 
 /// cropcrl: a fast maize/soil simulator (after DSSAT CERES-Maize), stochastic weather, and

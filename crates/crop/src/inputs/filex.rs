@@ -24,7 +24,9 @@
 //! A treatment that names a level absent from its section, or a required value that is
 //! missing, is an error naming the file, line and field.
 
-use crate::inputs::management::{FertilizerEvent, InitialLayer, Management};
+use crate::inputs::management::{
+    FertilizerEvent, InitialLayer, Irrigation, Management, SimulationSwitches,
+};
 use cropcrl_weather::wth::parse_dssat_date;
 use cropcrl_weather::Date;
 use dssat_format::{is_missing, ColumnLayout, FormatError, Line, Location};
@@ -473,6 +475,10 @@ fn resolve(
             fertilizer,
             initial_layers,
             initial_root_residue_kg_ha: residue,
+            irrigation: Irrigation::default(),
+            initial_surface_residue: None,
+            organic_applications: Vec::new(),
+            switches: SimulationSwitches::default(),
         },
         harvest_date,
     })

@@ -46,6 +46,128 @@ pub struct Management {
     pub initial_layers: Vec<InitialLayer>,
     /// Initial root residue, kg/ha (ICRT).
     pub initial_root_residue_kg_ha: f64,
+    /// Irrigation: dated events and automatic irrigation (none by default: rainfed).
+    #[serde(default)]
+    pub irrigation: Irrigation,
+    /// Crop residue on the surface at the start (FileX ICRES ICREN ICRIP ICRID).
+    #[serde(default)]
+    pub initial_surface_residue: Option<SurfaceResidue>,
+    /// Residue and organic fertilizer applications (FileX `*RESIDUES AND ORGANIC FERTILIZER`).
+    #[serde(default)]
+    pub organic_applications: Vec<OrganicApplication>,
+    /// Which stresses are simulated (FileX simulation options WATER and NITRO).
+    #[serde(default)]
+    pub switches: SimulationSwitches,
+}
+
+/// One irrigation application.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct IrrigationEvent {
+    /// Day of application.
+    pub date: Date,
+    /// Water applied, mm (IRVAL), before the application efficiency.
+    pub amount_mm: f64,
+    /// DSSAT operation code (IROP), e.g. `IR001` furrow, `IR004` sprinkler, `IR005` drip.
+    pub operation: String,
+}
+
+/// Irrigation of a treatment (FileX `*IRRIGATION AND WATER MANAGEMENT`, simulation-control
+/// option IRRIG and the `AUTOMATIC MANAGEMENT` `IRRIGATION` line).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Irrigation {
+    /// Dated applications (IRRIG = R, or IRRIG = D converted to dates).
+    pub events: Vec<IrrigationEvent>,
+    /// EFIR: fraction of the applied water that reaches the soil, 0..1.
+    pub efficiency: f64,
+    /// Automatic irrigation (IRRIG = A or F), when the treatment uses it.
+    pub automatic: Option<AutoIrrigation>,
+}
+
+impl Default for Irrigation {
+    fn default() -> Irrigation {
+        Irrigation {
+            events: Vec::new(),
+            efficiency: 1.0,
+            automatic: None,
+        }
+    }
+}
+
+/// How much automatic irrigation applies per event.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum AutoIrrigationAmount {
+    /// IRRIG = A: refill the managed depth to ITHRU % of its available water.
+    Refill,
+    /// IRRIG = F: a fixed IRAMT mm per event.
+    FixedMm(f64),
+}
+
+/// DSSAT automatic irrigation (the FileX `AUTOMATIC MANAGEMENT` `IRRIGATION` line): irrigate
+/// when the available water of the top `management_depth_cm` falls below `threshold_pct`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct AutoIrrigation {
+    /// IMDEP: managed soil depth, cm.
+    pub management_depth_cm: f64,
+    /// ITHRL: threshold, % of the available water (DUL - LL) of the managed depth.
+    pub threshold_pct: f64,
+    /// ITHRU: refill target, % of the available water of the managed depth.
+    pub refill_pct: f64,
+    /// IROFF: the growth stage that ends automatic irrigation (`GS000`: at maturity).
+    pub end_stage: String,
+    /// IMETH: operation code of the applications.
+    pub operation: String,
+    /// Refill, or a fixed amount (IRAMT) per event.
+    pub amount: AutoIrrigationAmount,
+    /// IREFF: application efficiency, 0..1.
+    pub efficiency: f64,
+}
+
+/// Surface crop residue at the start of the simulation (FileX initial conditions).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SurfaceResidue {
+    /// ICRES: residue dry matter, kg/ha.
+    pub mass_kg_ha: f64,
+    /// ICREN: N concentration, %.
+    pub n_pct: f64,
+    /// ICRIP: share incorporated into the soil, %.
+    pub incorporated_pct: f64,
+    /// ICRID: incorporation depth, cm.
+    pub depth_cm: f64,
+}
+
+/// One residue or organic fertilizer application (FileX `*RESIDUES AND ORGANIC FERTILIZER`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct OrganicApplication {
+    /// RDATE.
+    pub date: Date,
+    /// RCOD: material code, e.g. `RE001` (crop residue), `RE003` (manure).
+    pub material: String,
+    /// RAMT: dry matter, kg/ha.
+    pub mass_kg_ha: f64,
+    /// RESN: N concentration, %.
+    pub n_pct: f64,
+    /// RINP: share incorporated, %.
+    pub incorporated_pct: f64,
+    /// RDEP: incorporation depth, cm.
+    pub depth_cm: f64,
+}
+
+/// Which limitations are simulated (FileX `OPTIONS` WATER and NITRO; `N` turns one off, so the
+/// crop suffers no water or no nitrogen stress).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct SimulationSwitches {
+    pub water: bool,
+    pub nitrogen: bool,
+}
+
+impl Default for SimulationSwitches {
+    fn default() -> SimulationSwitches {
+        SimulationSwitches {
+            water: true,
+            nitrogen: true,
+        }
+    }
 }
 
 /// Anhydrous ammonia, as in the reference runs.
@@ -67,6 +189,10 @@ impl Management {
             fertilizer: Vec::new(),
             initial_layers: iuaf9901_initial_layers(),
             initial_root_residue_kg_ha: 200.0,
+            irrigation: Irrigation::default(),
+            initial_surface_residue: None,
+            organic_applications: Vec::new(),
+            switches: SimulationSwitches::default(),
         }
     }
 

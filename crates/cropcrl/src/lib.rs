@@ -1,0 +1,16 @@
+//! cropcrl's application layer: what the `cropcrl` command does, as a library.
+//!
+//! - `setup`: command-line choices -> simulator inputs (weather, soil, cultivar, management).
+//! - `experiment`: the paper's sections as TOML specs, units, the resumable runner, reports.
+//! - `validation`: runs against real DSSAT references and their error metrics.
+//! - `rl_bridge`, `trained_run`: training and evaluating agents on the environment.
+//! - `commands`: one module per subcommand (its options and what it does).
+//! - `output`: atomic writes and printing helpers.
+
+pub mod commands;
+pub mod experiment;
+pub mod output;
+pub mod rl_bridge;
+pub mod setup;
+pub mod trained_run;
+pub mod validation;
