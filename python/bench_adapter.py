@@ -1,5 +1,5 @@
 """Steps per second through the Python adapter (random actions, fixed seeds), the figures of
-the README's "From Python" section: ``CROPCRL=target/release/cropcrl python3 python/bench_adapter.py``.
+docs/python.md: ``CROPCRL=target/release/cropcrl python3 python/bench_adapter.py``.
 Needs Gymnasium (for the action spaces and the vector env)."""
 
 import os

@@ -111,7 +111,7 @@ impl PpoConfig {
     ///   the advantage of a day's action is the season's return from that day minus the
     ///   critic's value. With SB3's γ 0.99 / λ 0.95 a harvest reward 100+ days away reaches an
     ///   early decision only through the critic's bootstrapped values, whose errors drove the
-    ///   policy to over- or under-fertilise (README, "Training").
+    ///   policy to over- or under-fertilise (docs/training.md).
     ///
     /// (`cropcrl train` also decays the learning rate over the run by default.)
     pub fn paper(obs_dim: usize, num_actions: usize) -> Self {

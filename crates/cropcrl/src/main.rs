@@ -73,7 +73,7 @@ fn main() -> ExitCode {
 }
 
 /// A build for x86-64-v3 (`.cargo/config.toml`) on a CPU without AVX2/FMA would die of an
-/// illegal instruction somewhere; this says why, first thing (README, "CPU"). CPUID is read
+/// illegal instruction somewhere; this says why, first thing (docs/benchmarks.md, "CPU"). CPUID is read
 /// directly: `is_x86_feature_detected!` is constant true in such a build.
 #[inline(never)]
 fn check_cpu() -> Result<(), &'static str> {
