@@ -6,10 +6,12 @@
 //! - `rl_bridge`, `trained_run`: training and evaluating agents on the environment.
 //! - `commands`: one module per subcommand (its options and what it does).
 //! - `output`: atomic writes and printing helpers.
+//! - `request`: typed command options with the command line's defaults.
 
 pub mod commands;
 pub mod experiment;
 pub mod output;
+pub mod request;
 pub mod rl_bridge;
 pub mod setup;
 pub mod trained_run;

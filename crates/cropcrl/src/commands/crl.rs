@@ -48,7 +48,7 @@ use std::sync::Arc;
 ///   cropcrl crl --method crl-eq --tasks 1982,1983 --data-dir ../shared/data/dssat/Weather --out runs/8283EQ
 ///
 ///   cropcrl crl --method crl-eq --base IUAF9901.WTH --tasks t+0,t+1,t+2,t+3,t+4,t+5 --out runs/EQT
-#[derive(Args, Debug)]
+#[derive(Args, Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[command(verbatim_doc_comment)]
 pub struct CrlArgs {
     /// dqn, crl-eq, crl-rq, crl-ep or ppo (a resumed run keeps its own).

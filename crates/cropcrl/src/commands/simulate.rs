@@ -34,7 +34,7 @@ use std::sync::Arc;
 ///   cropcrl simulate --policy oracle --weather IUAF8301.WTH
 ///
 ///   cropcrl simulate --policy split --weather IUAF9901.WTH --backend dssat
-#[derive(Args, Debug)]
+#[derive(Args, Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
 #[command(verbatim_doc_comment)]
 pub struct SimulateArgs {
     /// The policy to run (see above).
@@ -77,7 +77,7 @@ pub struct SimulateArgs {
 
 /// The task options shared by `simulate`, `train` and `evaluate`: weather, field set-up,
 /// season limit and reward weights.
-#[derive(Args, Debug, Clone, Serialize, serde::Deserialize)]
+#[derive(Args, Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
 pub struct TaskArgs {
     /// A fixed weather year (.WTH): every episode has this weather.
     #[arg(long, conflicts_with_all = ["wgen", "task"])]
@@ -119,14 +119,16 @@ pub struct TaskArgs {
     pub w3: f64,
 }
 
-#[derive(Copy, Clone, Debug, PartialEq, Eq, ValueEnum)]
+#[derive(Copy, Clone, Debug, PartialEq, Eq, ValueEnum, Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
 pub enum Format {
     Text,
     Json,
     Csv,
 }
 
-#[derive(Copy, Clone, Debug, PartialEq, Eq, ValueEnum)]
+#[derive(Copy, Clone, Debug, PartialEq, Eq, ValueEnum, Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
 pub enum BackendKind {
     /// cropcrl's own CERES-Maize simulator.
     Native,
@@ -135,7 +137,8 @@ pub enum BackendKind {
     Dssat,
 }
 
-#[derive(Copy, Clone, Debug, PartialEq, Eq, ValueEnum)]
+#[derive(Copy, Clone, Debug, PartialEq, Eq, ValueEnum, Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
 pub enum Actions {
     Discrete,
     Continuous,

@@ -13,6 +13,7 @@ use clap::{Args, Parser};
 use cropcrl_agents::{DqnConfig, EpisodeRecord, Learner, LrAnneal, PpoConfig, VecEnvLike};
 use cropcrl_env::{Action, Env, Task};
 use indicatif::{ProgressBar, ProgressStyle};
+use serde::{Deserialize, Serialize};
 use std::collections::VecDeque;
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -36,7 +37,7 @@ use std::sync::Arc;
 ///   cropcrl train --algo dqn --weather IUAF9901.WTH --episodes 6000 --seed 1 --out runs/dqn99
 ///
 ///   cropcrl train --resume --out runs/dqn99 --episodes 1000
-#[derive(Args, Debug)]
+#[derive(Args, Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[command(verbatim_doc_comment)]
 pub struct TrainArgs {
     /// The learning algorithm (a resumed run keeps its own).
@@ -92,7 +93,7 @@ pub const BEST_DIR: &str = "best";
 pub const CURVE_PNG: &str = "curve.png";
 
 /// Agent settings; unset ones keep the documented defaults (`DqnConfig::paper`, `PpoConfig::paper`).
-#[derive(Args, Debug, Default, PartialEq)]
+#[derive(Args, Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct HyperArgs {
     /// Starting settings: `default` (the paper's network and batch with reward scaling, and
     /// no discounting (gamma 1), for DQN lr 1e-4, no-op-biased exploration and 5-step returns,
@@ -176,7 +177,8 @@ pub struct HyperArgs {
 }
 
 /// Starting agent settings of `cropcrl train` (options given on top override them).
-#[derive(Copy, Clone, Debug, PartialEq, Eq, clap::ValueEnum)]
+#[derive(Copy, Clone, Debug, PartialEq, Eq, clap::ValueEnum, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
 pub enum Preset {
     /// `DqnConfig::paper` / `PpoConfig::paper`: settings that learn the task in budget.
     Default,

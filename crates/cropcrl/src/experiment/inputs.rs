@@ -10,8 +10,10 @@
 //! spec always writes the same bytes, so shards may write them concurrently.
 
 use super::spec::{ConditionSpec, Spec};
+use crate::commands::simulate::TaskArgs;
+use crate::commands::weather::fit::FitArgs;
+use crate::commands::weather::generate::GenerateArgs;
 use anyhow::{bail, Context, Result};
-use clap::Parser;
 use cropcrl_weather::scenario::Scenario;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -32,21 +34,6 @@ pub struct ResolvedYear {
 
 /// Folder of the prepared weather inside an experiment's output.
 pub const WEATHER_DIR: &str = "weather";
-
-/// Calls `cropcrl weather ...` through its own argument parser.
-#[derive(Parser)]
-struct WeatherCli {
-    #[command(subcommand)]
-    cmd: crate::commands::weather::WeatherCommand,
-}
-
-fn weather_command(argv: &[String]) -> Result<()> {
-    let cli = WeatherCli::try_parse_from(
-        std::iter::once("weather".to_string()).chain(argv.iter().cloned()),
-    )
-    .map_err(|e| anyhow::anyhow!("cropcrl weather {}: {e}", argv.join(" ")))?;
-    crate::commands::weather::run(cli.cmd)
-}
 
 /// Prepare every year of the spec under `out/weather/`.
 pub fn prepare_years(
@@ -78,17 +65,14 @@ pub fn prepare_years(
                 let wgen_params = if needs_wgen {
                     let p = dir.join(format!("{key}.wgen.toml"));
                     if !p.is_file() {
-                        let mut argv = vec![
-                            "fit".to_string(),
-                            wth.display().to_string(),
-                            "--out".into(),
-                            p.display().to_string(),
-                            "--force".into(),
-                        ];
-                        if y.fill_missing {
-                            argv.push("--fill-missing".into());
-                        }
-                        if let Err(e) = weather_command(&argv) {
+                        let fit = FitArgs {
+                            files: vec![wth.clone()],
+                            out: p.clone(),
+                            force: true,
+                            fill_missing: y.fill_missing,
+                            any_station: false,
+                        };
+                        if let Err(e) = crate::commands::weather::fit::run(fit) {
                             // one year may hold too few wet days in a month to fit rain
                             eprintln!(
                                 "note: WGEN cannot be fitted to year {key} alone ({e:#}); \
@@ -121,21 +105,17 @@ pub fn prepare_years(
             None => {
                 let wth = dir.join(format!("{key}.WTH"));
                 if !wth.is_file() {
-                    weather_command(&[
-                        "generate".into(),
-                        "--years".into(),
-                        "1".into(),
-                        "--seed".into(),
-                        y.standin.wgen_seed.to_string(),
-                        "--first-year".into(),
-                        y.standin.calendar_year.to_string(),
-                        "--scenario".into(),
-                        standin_scenario.to_string(),
-                        "--out".into(),
-                        wth.display().to_string(),
-                        "--force".into(),
-                    ])
-                    .with_context(|| format!("generating the stand-in of year {key}"))?;
+                    let generate = GenerateArgs {
+                        params: None,
+                        years: 1,
+                        seed: y.standin.wgen_seed,
+                        first_year: y.standin.calendar_year,
+                        scenario: standin_scenario,
+                        out: wth.clone(),
+                        force: true,
+                    };
+                    crate::commands::weather::generate::run(generate)
+                        .with_context(|| format!("generating the stand-in of year {key}"))?;
                 }
                 ResolvedYear {
                     wth,
@@ -182,26 +162,21 @@ pub fn condition_key(c: &ConditionSpec) -> Result<String> {
 }
 
 /// The task options (of `train`, `evaluate`, `simulate`) that give one condition.
-pub fn task_argv(
+pub fn task_args(
     c: &ConditionSpec,
     years: &BTreeMap<String, ResolvedYear>,
     out: &Path,
-) -> Result<Vec<String>> {
+) -> Result<TaskArgs> {
     let y = years
         .get(&c.year)
         .with_context(|| format!("condition {:?}: year {:?} not prepared", c.name, c.year))?;
     let sc = canonical_scenario(&c.scenario)?;
+    let mut task = default_task_args()?;
     if !c.wgen {
-        let mut v = vec![
-            "--weather".into(),
-            y.wth.display().to_string(),
-            "--scenario".into(),
-            sc.to_string(),
-        ];
-        if y.fill_missing {
-            v.push("--fill-missing".into());
-        }
-        return Ok(v);
+        task.weather = Some(y.wth.clone());
+        task.scenario = sc.to_string();
+        task.fill_missing = y.fill_missing;
+        return Ok(task);
     }
     let file = out
         .join(WEATHER_DIR)
@@ -227,17 +202,23 @@ pub fn task_argv(
     if std::fs::read_to_string(&file).ok().as_deref() != Some(text.as_str()) {
         crate::output::write_atomic(&file, text.as_bytes(), true)?;
     }
-    Ok(vec!["--task".into(), file.display().to_string()])
+    task.task_file = Some(file);
+    Ok(task)
+}
+
+/// The task options with every default of the command line.
+pub fn default_task_args() -> Result<TaskArgs> {
+    crate::request::with_defaults(&[])
 }
 
 /// The task options of `train` for joint training on several fixed-year conditions: a task
 /// file with one `[[task]]` table per condition (its year's weather and its scenario), written
 /// next to the prepared weather as `joint-<keys>.task.toml`.
-pub fn joint_task_argv(
+pub fn joint_task_args(
     conds: &[&ConditionSpec],
     years: &BTreeMap<String, ResolvedYear>,
     out: &Path,
-) -> Result<Vec<String>> {
+) -> Result<TaskArgs> {
     #[derive(serde::Serialize)]
     struct Table {
         name: String,
@@ -280,7 +261,9 @@ pub fn joint_task_argv(
     if std::fs::read_to_string(&file).ok().as_deref() != Some(text.as_str()) {
         crate::output::write_atomic(&file, text.as_bytes(), true)?;
     }
-    Ok(vec!["--task".into(), file.display().to_string()])
+    let mut task = default_task_args()?;
+    task.task_file = Some(file);
+    Ok(task)
 }
 
 #[cfg(test)]

@@ -12,10 +12,9 @@ use super::inputs::{prepare_years, ResolvedYear};
 use super::provenance::{unix_now, Provenance};
 use super::shard::{self, Shard};
 use super::spec::{Profile, Spec};
-use super::units::{plan, Plan, Unit, UnitKind, OUT_PLACEHOLDER, POLICY_PLACEHOLDER};
+use super::units::{plan, Plan, Unit, UnitKind, UnitRequest};
 use crate::output::write_atomic;
 use anyhow::{bail, Context, Result};
-use clap::{Args, FromArgMatches};
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::{Deserialize, Serialize};
 use std::collections::{BTreeMap, VecDeque};
@@ -273,7 +272,7 @@ pub fn is_done(out: &Path, unit: &Unit) -> Result<bool> {
         return Ok(false);
     }
     match read_unit(&dir) {
-        Some(old) if old.argv == unit.argv && old.kind == unit.kind => Ok(true),
+        Some(old) if old.request == unit.request => Ok(true),
         _ => bail!(
             "unit {} in {} was run with other settings; pass --force to redo it",
             unit.id,
@@ -289,8 +288,8 @@ struct Reuse<'a> {
 }
 
 /// Takes a finished training with the same settings from a `--reuse` folder, if the same code
-/// trained it: the command line does not hold the defaults, which change between versions, so
-/// a training of another commit is not reused (and `notes` says why).
+/// trained it: the request does not hold the agents' defaults, which change between versions,
+/// so a training of another commit is not reused (and `notes` says why).
 fn reuse(out: &Path, unit: &Unit, from: &Reuse<'_>, notes: &mut Vec<String>) -> Result<bool> {
     if unit.kind == UnitKind::Evaluate {
         return Ok(false);
@@ -298,7 +297,7 @@ fn reuse(out: &Path, unit: &Unit, from: &Reuse<'_>, notes: &mut Vec<String>) -> 
     let ours = &from.commit;
     for other in from.folders {
         let dir = unit_dir(other, &unit.id);
-        let same = read_unit(&dir).is_some_and(|u| u.argv == unit.argv && u.kind == unit.kind);
+        let same = read_unit(&dir).is_some_and(|u| u.request == unit.request);
         if let (true, Some(done)) = (same, read_done(&dir)) {
             let theirs = &done.provenance.git_commit;
             if theirs != ours {
@@ -409,44 +408,20 @@ fn execute_all(out: &Path, pending: Vec<Unit>, jobs: usize, quiet: bool) -> Outc
     state.into_inner().unwrap_or_else(|e| e.into_inner())
 }
 
-/// The argv of a unit with its placeholders resolved.
-fn resolve_argv(out: &Path, unit: &Unit) -> Result<Vec<String>> {
-    let out_text = out.display().to_string();
-    let policy = match &unit.policy {
-        Some(p) => {
-            let dir = unit_home(out, &p.unit).join(&p.sub);
-            if !dir.is_dir() {
-                bail!(
-                    "the policy {} of training unit {} is missing (did that unit fail, or run on another shard?)",
-                    dir.display(),
-                    p.unit
-                );
-            }
-            Some(dir.display().to_string())
-        }
-        None => None,
+/// The folder of the policy a unit evaluates, if any.
+fn policy_dir(out: &Path, unit: &Unit) -> Result<Option<PathBuf>> {
+    let Some(p) = &unit.policy else {
+        return Ok(None);
     };
-    Ok(unit
-        .argv
-        .iter()
-        .map(|a| {
-            if a == POLICY_PLACEHOLDER {
-                policy.clone().unwrap_or_default()
-            } else {
-                // also inside lists (`--tasks @OUT@/a.WTH,@OUT@/b.WTH`)
-                a.replace(OUT_PLACEHOLDER, &out_text)
-            }
-        })
-        .collect())
-}
-
-/// Parses a command's own `Args` from an argv (so experiments and the CLI never diverge).
-fn parse_args<T: Args + FromArgMatches>(argv: &[String]) -> Result<T> {
-    let what = || format!("cropcrl {}", argv.join(" "));
-    let matches = T::augment_args(clap::Command::new("cropcrl"))
-        .try_get_matches_from(argv)
-        .map_err(|e| anyhow::anyhow!("{}: {e}", what()))?;
-    T::from_arg_matches(&matches).map_err(|e| anyhow::anyhow!("{}: {e}", what()))
+    let dir = unit_home(out, &p.unit).join(&p.sub);
+    if !dir.is_dir() {
+        bail!(
+            "the policy {} of training unit {} is missing (did that unit fail, or run on another shard?)",
+            dir.display(),
+            p.unit
+        );
+    }
+    Ok(Some(dir))
 }
 
 /// Runs one unit; returns its wall time.
@@ -457,19 +432,12 @@ fn execute(out: &Path, unit: &Unit) -> Result<f64> {
         std::fs::remove_dir_all(&dir).with_context(|| format!("removing {}", dir.display()))?;
     }
     write_json(&dir.join(UNIT_FILE), unit)?;
-    let argv = resolve_argv(out, unit)?;
+    let policy = policy_dir(out, unit)?;
     let provenance = Provenance::now();
-    match unit.kind {
-        UnitKind::Train => {
-            let args: crate::commands::train::TrainArgs = parse_args(&argv)?;
-            crate::commands::train::run(args)?;
-        }
-        UnitKind::Crl => {
-            let args: crate::commands::crl::CrlArgs = parse_args(&argv)?;
-            crate::commands::crl::run(args)?;
-        }
-        UnitKind::Evaluate => {
-            let args: crate::commands::simulate::SimulateArgs = parse_args(&argv)?;
+    match unit.request.resolve(out, policy.as_deref()) {
+        UnitRequest::Train(args) => crate::commands::train::run(args)?,
+        UnitRequest::Crl(args) => crate::commands::crl::run(args)?,
+        UnitRequest::Simulate(args) => {
             let rows = crate::commands::simulate::episodes(&args)?;
             write_atomic(
                 &dir.join(EPISODES_FILE),

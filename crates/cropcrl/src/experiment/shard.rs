@@ -77,13 +77,13 @@ pub fn select(units: &[Unit], shard: Shard) -> Result<Vec<Unit>> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::experiment::units::UnitKind;
+    use crate::experiment::units::{UnitKind, UnitRequest};
 
     fn unit(id: &str, group: &str, cost: f64) -> Unit {
         Unit {
             id: id.into(),
             kind: UnitKind::Evaluate,
-            argv: vec![],
+            request: UnitRequest::Simulate(crate::request::with_defaults(&[]).unwrap()),
             policy: None,
             group: group.into(),
             cost,

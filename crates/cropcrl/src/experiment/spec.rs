@@ -5,6 +5,8 @@
 //! numbers, and profiles of budgets (`smoke`, `quick`, `paper`). Every table refuses unknown
 //! keys; a bad file is reported with its path, line and field.
 
+use crate::commands::simulate::SimulateArgs;
+use crate::commands::train::HyperArgs;
 use anyhow::{bail, Context, Result};
 use serde::{Deserialize, Serialize};
 use std::collections::{BTreeMap, BTreeSet};
@@ -326,57 +328,51 @@ pub struct OracleSettings {
 }
 
 impl DqnHyper {
-    pub fn argv(&self) -> Vec<String> {
-        let mut v = Vec::new();
-        push_opt(&mut v, "--lr", &self.lr);
-        push_opt(&mut v, "--gamma", &self.gamma);
-        push_opt(&mut v, "--batch-size", &self.batch_size);
-        push_opt(&mut v, "--learning-starts", &self.learning_starts);
-        push_opt(&mut v, "--train-freq", &self.train_freq);
-        push_opt(&mut v, "--buffer-size", &self.buffer_size);
-        push_opt(&mut v, "--eps-decay-steps", &self.eps_decay_steps);
-        push_opt(
-            &mut v,
-            "--target-update-interval",
-            &self.target_update_interval,
-        );
-        if self.double_dqn {
-            v.push("--double-dqn".to_string());
+    /// The agent settings these give (unset ones keep the command's defaults).
+    pub fn hyper_args(&self) -> HyperArgs {
+        HyperArgs {
+            lr: self.lr,
+            gamma: self.gamma,
+            batch_size: self.batch_size,
+            learning_starts: self.learning_starts,
+            train_freq: self.train_freq,
+            buffer_size: self.buffer_size,
+            eps_decay_steps: self.eps_decay_steps,
+            target_update_interval: self.target_update_interval,
+            double_dqn: self.double_dqn,
+            dueling: self.dueling,
+            ..HyperArgs::default()
         }
-        if self.dueling {
-            v.push("--dueling".to_string());
-        }
-        v
     }
 }
 
 impl PpoHyper {
-    pub fn argv(&self) -> Vec<String> {
-        let mut v = Vec::new();
-        push_opt(&mut v, "--lr", &self.lr);
-        push_opt(&mut v, "--gamma", &self.gamma);
-        push_opt(&mut v, "--batch-size", &self.batch_size);
-        push_opt(&mut v, "--n-steps", &self.n_steps);
-        push_opt(&mut v, "--n-epochs", &self.n_epochs);
-        push_opt(&mut v, "--gae-lambda", &self.gae_lambda);
-        v
+    /// The agent settings these give (unset ones keep the command's defaults).
+    pub fn hyper_args(&self) -> HyperArgs {
+        HyperArgs {
+            lr: self.lr,
+            gamma: self.gamma,
+            batch_size: self.batch_size,
+            n_steps: self.n_steps,
+            n_epochs: self.n_epochs,
+            gae_lambda: self.gae_lambda,
+            ..HyperArgs::default()
+        }
     }
 }
 
 impl OracleSettings {
-    pub fn argv(&self) -> Vec<String> {
-        let mut v = Vec::new();
-        push_opt(&mut v, "--oracle-days", &self.days);
-        push_opt(&mut v, "--oracle-amounts", &self.amounts);
-        push_opt(&mut v, "--oracle-max-applications", &self.max_applications);
-        v
-    }
-}
-
-fn push_opt<T: std::fmt::Display>(v: &mut Vec<String>, flag: &str, value: &Option<T>) {
-    if let Some(x) = value {
-        v.push(flag.into());
-        v.push(x.to_string());
+    /// Set the oracle's search grid of an evaluation (unset ones keep its defaults).
+    pub fn apply(&self, r: &mut SimulateArgs) {
+        if let Some(d) = &self.days {
+            r.oracle_days = d.clone();
+        }
+        if let Some(a) = &self.amounts {
+            r.oracle_amounts = a.clone();
+        }
+        if let Some(m) = self.max_applications {
+            r.oracle_max_applications = m;
+        }
     }
 }
 
@@ -722,10 +718,23 @@ seeds = [0]
             "seeds = [0]\ndqn = { batch_size = 128, double_dqn = true, dueling = true }\n",
         );
         let s = Spec::parse(&spec, "mini.toml").unwrap();
-        let argv = s.profile("smoke").unwrap().dqn.argv();
-        assert_eq!(argv, ["--batch-size", "128", "--double-dqn", "--dueling"]);
+        let hyper = s.profile("smoke").unwrap().dqn.hyper_args();
+        assert_eq!(hyper.batch_size, Some(128));
+        assert!(hyper.double_dqn && hyper.dueling);
+        assert_eq!(
+            hyper,
+            HyperArgs {
+                batch_size: Some(128),
+                double_dqn: true,
+                dueling: true,
+                ..HyperArgs::default()
+            }
+        );
         let plain = Spec::parse(MINI, "mini.toml").unwrap();
-        assert!(plain.profile("smoke").unwrap().dqn.argv().is_empty());
+        assert_eq!(
+            plain.profile("smoke").unwrap().dqn.hyper_args(),
+            HyperArgs::default()
+        );
     }
 
     #[test]

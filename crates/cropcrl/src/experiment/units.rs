@@ -7,15 +7,23 @@
 //! and the per-condition optimum of t+0 and p-0, and Section 3.3 can reuse Section 3.2's
 //! trainings (`cropcrl run --reuse results/sec32_climate`).
 
-use super::inputs::{condition_key, joint_task_argv, task_argv, ResolvedYear};
+use super::inputs::{condition_key, joint_task_args, task_args, ResolvedYear};
 use super::spec::{ConditionSpec, PolicyActions, PolicySpec, Profile, Spec};
+use crate::commands::crl::CrlArgs;
+use crate::commands::simulate::{SimulateArgs, TaskArgs};
+use crate::commands::train::{HyperArgs, TrainArgs};
+use crate::request::{update_from, with_defaults};
+use crate::trained_run::Algo;
 use anyhow::{Context, Result};
+use clap::ValueEnum;
+use cropcrl_agents::PolicyKind;
+use cropcrl_continual::Method;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
-/// Placeholder in an evaluation's argv for the policy folder, resolved when it runs (the
-/// training may live in a reused results folder).
+/// Placeholder in an evaluation's policy option for the policy folder, resolved when it runs
+/// (the training may live in a reused results folder).
 pub const POLICY_PLACEHOLDER: &str = "@POLICY@";
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -29,14 +37,69 @@ pub enum UnitKind {
     Evaluate,
 }
 
+/// What a unit runs: the typed options of `cropcrl train`, `crl` or `simulate`. Paths under
+/// the experiment's output folder start with `@OUT@`, the evaluated policy is
+/// [`POLICY_PLACEHOLDER`]; both are resolved when the unit runs ([`UnitRequest::resolve`]).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "command", rename_all = "snake_case")]
+pub enum UnitRequest {
+    Train(TrainArgs),
+    Crl(CrlArgs),
+    Simulate(SimulateArgs),
+}
+
+impl UnitRequest {
+    pub fn kind(&self) -> UnitKind {
+        match self {
+            UnitRequest::Train(_) => UnitKind::Train,
+            UnitRequest::Crl(_) => UnitKind::Crl,
+            UnitRequest::Simulate(_) => UnitKind::Evaluate,
+        }
+    }
+
+    /// The request with `@OUT@` as `out` and the policy placeholder as `policy`.
+    pub fn resolve(&self, out: &Path, policy: Option<&Path>) -> UnitRequest {
+        let path = |p: &mut PathBuf| {
+            if let Ok(rest) = p.strip_prefix(OUT_PLACEHOLDER) {
+                *p = out.join(rest);
+            }
+        };
+        let task = |t: &mut TaskArgs| {
+            t.weather.as_mut().map(path);
+            t.task_file.as_mut().map(path);
+        };
+        let mut r = self.clone();
+        match &mut r {
+            UnitRequest::Train(a) => {
+                path(&mut a.out);
+                task(&mut a.task_args);
+            }
+            UnitRequest::Crl(a) => {
+                path(&mut a.out);
+                a.base.as_mut().map(path);
+                task(&mut a.task_args);
+                // a list of task files (`@OUT@/weather/a.WTH,@OUT@/weather/b.WTH`)
+                if let Some(tasks) = &mut a.tasks {
+                    *tasks = tasks.replace(OUT_PLACEHOLDER, &out.display().to_string());
+                }
+            }
+            UnitRequest::Simulate(a) => {
+                task(&mut a.task_args);
+                if let (true, Some(p)) = (a.policy == POLICY_PLACEHOLDER, policy) {
+                    a.policy = p.display().to_string();
+                }
+            }
+        }
+        r
+    }
+}
+
 /// One independent piece of work.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Unit {
     pub id: String,
     pub kind: UnitKind,
-    /// The command line (without the program name); `@OUT@` stands for the experiment's
-    /// output folder, [`POLICY_PLACEHOLDER`] for the evaluated policy.
-    pub argv: Vec<String>,
+    pub request: UnitRequest,
     /// Units (trainings) this one needs, with the sub-folder of their output it reads.
     pub policy: Option<PolicyRef>,
     /// Shards keep a training and its evaluations together.
@@ -74,7 +137,7 @@ const TRAIN_EPISODE_S: f64 = 0.4;
 const EVAL_EPISODE_S: f64 = 0.02;
 const ORACLE_EPISODE_S: f64 = 1.0;
 
-/// The output folder placeholder in argv.
+/// The output folder placeholder at the start of a path.
 pub const OUT_PLACEHOLDER: &str = "@OUT@";
 
 struct Builder<'a> {
@@ -174,35 +237,36 @@ impl Builder<'_> {
         Ok((conds, keys.join(".")))
     }
 
-    fn task_argv(&self, c: &ConditionSpec) -> Result<Vec<String>> {
-        Ok(task_argv(c, self.years, self.out)?
-            .into_iter()
-            .map(|a| self.placeholder(a))
-            .collect())
+    fn task_args(&self, c: &ConditionSpec) -> Result<TaskArgs> {
+        Ok(self.placeholders(task_args(c, self.years, self.out)?))
     }
 
     /// Paths under the output folder as `@OUT@/...`, so that equal work compares equal
     /// across output folders.
-    fn placeholder(&self, arg: String) -> String {
-        let out = self.out.display().to_string();
-        match arg.strip_prefix(&out) {
-            Some(rest) if rest.starts_with('/') || rest.is_empty() => {
-                format!("{OUT_PLACEHOLDER}{rest}")
-            }
-            _ => arg,
+    fn placeholder(&self, path: &Path) -> PathBuf {
+        match path.strip_prefix(self.out) {
+            Ok(rest) => Path::new(OUT_PLACEHOLDER).join(rest),
+            Err(_) => path.to_path_buf(),
         }
     }
 
-    fn hyper(&self, algo: &str) -> Vec<String> {
+    fn placeholders(&self, mut t: TaskArgs) -> TaskArgs {
+        t.weather = t.weather.map(|p| self.placeholder(&p));
+        t.task_file = t.task_file.map(|p| self.placeholder(&p));
+        t
+    }
+
+    /// The profile's agent settings for `algo`.
+    fn hyper(&self, algo: Algo) -> HyperArgs {
         match algo {
-            "ppo" | "crl-ep" => self.profile.ppo.argv(),
-            _ => self.profile.dqn.argv(),
+            Algo::Ppo => self.profile.ppo.hyper_args(),
+            Algo::Dqn => self.profile.dqn.hyper_args(),
         }
     }
 
     fn train_unit(&mut self, algo: &str, c: &ConditionSpec, seed: u64) -> Result<String> {
         let id = format!("train-{algo}-{}-s{seed}", condition_key(c)?);
-        let task = self.task_argv(c)?;
+        let task = self.task_args(c)?;
         self.add_training(id, algo, self.profile.first_task_episodes, seed, task)
     }
 
@@ -212,10 +276,7 @@ impl Builder<'_> {
         let id = format!("joint-{algo}-{keys}-s{seed}");
         let p = self.profile;
         let episodes = p.first_task_episodes + p.later_task_episodes * (conds.len() as u64 - 1);
-        let task: Vec<String> = joint_task_argv(&conds, self.years, self.out)?
-            .into_iter()
-            .map(|a| self.placeholder(a))
-            .collect();
+        let task = self.placeholders(joint_task_args(&conds, self.years, self.out)?);
         self.add_training(id, algo, episodes, seed, task)
     }
 
@@ -226,35 +287,26 @@ impl Builder<'_> {
         algo: &str,
         episodes: u64,
         seed: u64,
-        task: Vec<String>,
+        task: TaskArgs,
     ) -> Result<String> {
-        let mut argv: Vec<String> = [
-            "train",
-            "--algo",
-            algo,
-            "--episodes",
-            &episodes.to_string(),
-            "--seed",
-            &seed.to_string(),
-            "--threads",
-            &self.profile.threads.to_string(),
-            "--quiet",
-            "--force",
-            "--out",
-        ]
-        .iter()
-        .map(|s| s.to_string())
-        .collect();
-        argv.push(format!("{OUT_PLACEHOLDER}/units/{id}/run"));
+        let algo = Algo::from_str(algo, false).map_err(|e| anyhow::anyhow!("{e}"))?;
+        let mut r: TrainArgs = with_defaults(&["--algo", "dqn", "--episodes", "0", "--out", "."])?;
+        r.algo = Some(algo);
+        r.episodes = episodes;
+        r.seed = seed;
+        r.threads = self.profile.threads;
+        r.quiet = true;
+        r.force = true;
+        r.out = self.run_dir(&id);
         if let Some(k) = self.profile.checkpoint_every {
-            argv.extend(["--checkpoint-every".into(), k.to_string()]);
+            r.checkpoint_every = k;
         }
-        argv.extend(task);
-        argv.extend(self.hyper(algo));
+        r.task_args = task;
+        r.hyper = self.hyper(algo);
         Ok(self.add(Unit {
             id: id.clone(),
             kind: UnitKind::Train,
-            argv,
+            request: UnitRequest::Train(r),
             policy: None,
             group: id,
             cost: episodes as f64 * TRAIN_EPISODE_S,
@@ -275,31 +327,27 @@ impl Builder<'_> {
                 .to_string()
             })
             .collect();
-        let mut argv: Vec<String> = vec![
-            "crl".into(),
-            "--method".into(),
-            method.into(),
-            "--episodes".into(),
-            budgets.join(","),
-            "--seed".into(),
-            seed.to_string(),
-            "--threads".into(),
-            p.threads.to_string(),
-            "--eval-episodes".into(),
-            "1".into(),
-            "--quiet".into(),
-            "--force".into(),
-            "--out".into(),
-            format!("{OUT_PLACEHOLDER}/units/{id}/run"),
-        ];
-        argv.extend(self.crl_tasks(&conds)?);
-        argv.extend(self.hyper(method));
-        argv.extend(p.crl_args.iter().cloned());
+        let method_value: Method = method.parse().map_err(|e| anyhow::anyhow!("{e}"))?;
+        let mut r: CrlArgs = with_defaults(&["--method", method, "--tasks", "-", "--out", "."])?;
+        r.method = Some(method_value);
+        r.episodes = Some(budgets.join(","));
+        r.seed = seed;
+        r.threads = p.threads;
+        r.eval_episodes = 1;
+        r.quiet = true;
+        r.force = true;
+        r.out = self.run_dir(&id);
+        self.crl_tasks(&conds, &mut r)?;
+        r.hyper = self.hyper(match method_value.algo() {
+            PolicyKind::Ppo => Algo::Ppo,
+            PolicyKind::Dqn => Algo::Dqn,
+        });
+        update_from(&mut r, &p.crl_args).context("profile crl_args")?;
         let episodes: u64 = budgets.iter().map(|b| b.parse::<u64>().unwrap_or(0)).sum();
         Ok(self.add(Unit {
             id: id.clone(),
             kind: UnitKind::Crl,
-            argv,
+            request: UnitRequest::Crl(r),
             policy: None,
             group: id,
             cost: episodes as f64 * TRAIN_EPISODE_S,
@@ -308,7 +356,7 @@ impl Builder<'_> {
 
     /// `cropcrl crl` task options: scenarios on one base year (`--base F --tasks t+0,t+1`),
     /// or weather files (`--tasks A.WTH,B.WTH`).
-    fn crl_tasks(&self, conds: &[&ConditionSpec]) -> Result<Vec<String>> {
+    fn crl_tasks(&self, conds: &[&ConditionSpec], r: &mut CrlArgs) -> Result<()> {
         if conds.iter().any(|c| c.wgen) {
             anyhow::bail!("crl.conditions: generated (wgen) conditions cannot be crl tasks");
         }
@@ -318,7 +366,6 @@ impl Builder<'_> {
             .iter()
             .map(|c| Ok(super::inputs::canonical_scenario(&c.scenario)?.to_string()))
             .collect::<Result<_>>()?;
-        let mut v = Vec::new();
         let y0 = year(conds[0]);
         if same_year && conds.len() > 1 && scenarios.iter().any(|s| s != "none") {
             // `cropcrl crl` separates tasks with ',' and the parts of one scenario with ';'
@@ -332,12 +379,8 @@ impl Builder<'_> {
                     }
                 })
                 .collect();
-            v.extend([
-                "--base".into(),
-                self.placeholder(y0.wth.display().to_string()),
-                "--tasks".into(),
-                tokens.join(","),
-            ]);
+            r.base = Some(self.placeholder(&y0.wth));
+            r.tasks = Some(tokens.join(","));
         } else {
             if scenarios.iter().any(|s| s != "none") {
                 anyhow::bail!(
@@ -347,14 +390,22 @@ impl Builder<'_> {
             }
             let files: Vec<String> = conds
                 .iter()
-                .map(|c| self.placeholder(year(c).wth.display().to_string()))
+                .map(|c| self.placeholder(&year(c).wth).display().to_string())
                 .collect();
-            v.extend(["--tasks".into(), files.join(",")]);
+            r.tasks = Some(files.join(","));
         }
         if conds.iter().any(|c| year(c).fill_missing) {
-            v.push("--fill-missing".into());
+            r.task_args.fill_missing = true;
         }
-        Ok(v)
+        Ok(())
+    }
+
+    /// The run folder of a training unit, under the output placeholder.
+    fn run_dir(&self, id: &str) -> PathBuf {
+        Path::new(OUT_PLACEHOLDER)
+            .join("units")
+            .join(id)
+            .join("run")
     }
 
     /// An evaluation of a policy folder (or a baseline when `policy` is None) on one condition;
@@ -381,22 +432,15 @@ impl Builder<'_> {
         } else {
             per_episode_s
         };
-        let mut argv: Vec<String> = vec![
-            "simulate".into(),
-            "--policy".into(),
-            policy_arg.into(),
-            "--episodes".into(),
-            episodes.to_string(),
-            "--seed".into(),
-            self.spec.evaluation.seed.to_string(),
-            "--quiet".into(),
-        ];
-        argv.extend(self.task_argv(c)?);
-        if sampled {
-            argv.push("--sample-actions".into());
-        }
+        let mut r: SimulateArgs = with_defaults(&[])?;
+        r.policy = policy_arg.into();
+        r.episodes = episodes;
+        r.seed = self.spec.evaluation.seed;
+        r.quiet = true;
+        r.task_args = self.task_args(c)?;
+        r.sample_actions = sampled;
         if policy_arg == "oracle" {
-            argv.extend(self.profile.oracle.argv());
+            self.profile.oracle.apply(&mut r);
         }
         let group = match &policy {
             Some(p) => p.unit.clone(),
@@ -405,7 +449,7 @@ impl Builder<'_> {
         Ok(self.add(Unit {
             id,
             kind: UnitKind::Evaluate,
-            argv,
+            request: UnitRequest::Simulate(r),
             policy,
             group,
             cost: episodes as f64 * per_episode_s,
@@ -599,11 +643,30 @@ dqn = { eps_decay_steps = 100 }
         assert_eq!(unit("fixed", "t+0"), unit("optimal", "p-0"));
         assert_ne!(unit("EQT", "t+0"), unit("after-first", "t+0"));
         let crl = plan.units.iter().find(|u| u.kind == UnitKind::Crl).unwrap();
-        let argv = crl.argv.join(" ");
-        assert!(argv.contains("--tasks t+0,t+2"), "{argv}");
-        assert!(argv.contains("--base @OUT@/weather/base.WTH"), "{argv}");
-        assert!(argv.contains("--episodes 4,2"), "{argv}");
-        assert!(argv.contains("--eps-decay-steps 100"), "{argv}");
+        let UnitRequest::Crl(r) = &crl.request else {
+            panic!("{crl:?}")
+        };
+        assert_eq!(r.tasks.as_deref(), Some("t+0,t+2"));
+        assert_eq!(r.base.as_deref(), Some(Path::new("@OUT@/weather/base.WTH")));
+        assert_eq!(r.episodes.as_deref(), Some("4,2"));
+        assert_eq!(r.hyper.eps_decay_steps, Some(100));
+        assert_eq!(r.method, Some(Method::CrlEq));
+        // resolved at run time into the output folder
+        let UnitRequest::Crl(resolved) = crl.request.resolve(Path::new("/x/out"), None) else {
+            unreachable!()
+        };
+        assert_eq!(
+            resolved.base.as_deref(),
+            Some(Path::new("/x/out/weather/base.WTH"))
+        );
+        assert_eq!(
+            resolved.out,
+            Path::new("/x/out/units").join(&crl.id).join("run")
+        );
+        // a unit is stored as its typed request, and read back equal
+        let json = serde_json::to_string(crl).unwrap();
+        assert!(json.contains(r#""command":"crl""#), "{json}");
+        assert_eq!(&serde_json::from_str::<Unit>(&json).unwrap(), crl);
         assert!(std::fs::read_to_string(dir.path().join("weather/base.WTH"))
             .unwrap()
             .contains("*WEATHER"));
@@ -628,12 +691,14 @@ dqn = { eps_decay_steps = 100 }
         let u = joint.iter().find(|u| u.id.ends_with("-s0")).unwrap();
         assert_eq!(u.id, "joint-dqn-base.base_t+2-s0");
         assert_eq!(u.kind, UnitKind::Train);
-        let argv = u.argv.join(" ");
+        let UnitRequest::Train(r) = &u.request else {
+            panic!("{u:?}")
+        };
         // the episodes of the sequence over the same conditions: 4 + 2
-        assert!(argv.contains("--episodes 6 "), "{argv}");
+        assert_eq!(r.episodes, 6);
         let file = "@OUT@/weather/joint-base.base_t+2.task.toml";
-        assert!(argv.contains(&format!("--task {file}")), "{argv}");
-        assert!(argv.contains("--eps-decay-steps 100"), "{argv}");
+        assert_eq!(r.task_args.task_file.as_deref(), Some(Path::new(file)));
+        assert_eq!(r.hyper.eps_decay_steps, Some(100));
         // the file holds both conditions, each on its year with its scenario
         let path = dir.path().join("weather/joint-base.base_t+2.task.toml");
         let tasks =
@@ -702,14 +767,12 @@ train = { algo = "dqn", condition = "t+0" }"#,
         // the same trained sequence, evaluated twice
         assert_eq!(greedy.policy, sampled.policy);
         assert_ne!(greedy.id, sampled.id);
-        assert!(
-            sampled.argv.contains(&"--sample-actions".to_string()),
-            "{sampled:?}"
-        );
-        assert!(
-            !greedy.argv.contains(&"--sample-actions".to_string()),
-            "{greedy:?}"
-        );
-        assert!(!unit("EQT").argv.contains(&"--sample-actions".to_string()));
+        let samples = |u: &Unit| match &u.request {
+            UnitRequest::Simulate(r) => r.sample_actions,
+            other => panic!("{other:?}"),
+        };
+        assert!(samples(sampled), "{sampled:?}");
+        assert!(!samples(greedy), "{greedy:?}");
+        assert!(!samples(unit("EQT")));
     }
 }

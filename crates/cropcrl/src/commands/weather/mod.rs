@@ -1,9 +1,9 @@
 //! `cropcrl weather ...`: one file per subcommand.
 
-mod fit;
-mod generate;
-mod perturb;
-mod summary;
+pub mod fit;
+pub mod generate;
+pub mod perturb;
+pub mod summary;
 
 use anyhow::Result;
 use clap::Subcommand;
