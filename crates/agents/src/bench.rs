@@ -16,16 +16,21 @@ use crate::network::{GruBackend, GruMlp, WindowNet};
 /// matrix products (`RAYON_NUM_THREADS`, read by candle on every matmul; without it candle
 /// re-reads /proc/cpuinfo each time) and 1 for candle's element-wise barrier pool
 /// (`CANDLE_NUM_THREADS`, whose spinning workers only cost time on tensors this small).
-/// Call at program start, before any tensor operation and before other threads exist.
+/// The first call of a process sets them; later calls do nothing (the environment is set
+/// once, so call it at program start, before any tensor operation and before other threads
+/// exist: `cropcrl run` does before it starts its workers).
 pub fn configure_cpu_threads(threads: usize) {
-    for (key, value) in [
-        ("RAYON_NUM_THREADS", threads.max(1)),
-        ("CANDLE_NUM_THREADS", 1),
-    ] {
-        if std::env::var_os(key).is_none() {
-            std::env::set_var(key, value.to_string());
+    static ONCE: std::sync::Once = std::sync::Once::new();
+    ONCE.call_once(|| {
+        for (key, value) in [
+            ("RAYON_NUM_THREADS", threads.max(1)),
+            ("CANDLE_NUM_THREADS", 1),
+        ] {
+            if std::env::var_os(key).is_none() {
+                std::env::set_var(key, value.to_string());
+            }
         }
-    }
+    });
 }
 
 /// One benchmark figure.

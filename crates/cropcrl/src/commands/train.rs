@@ -2,14 +2,14 @@
 
 mod curve;
 
-use crate::commands::simulate::{build_tasks, SimulateArgs, TaskArgs};
+use crate::commands::simulate::{build_tasks, Actions, SimulateArgs, TaskArgs};
 use crate::rl_bridge::{AgentEnv, SeasonOutcome};
 use crate::trained_run::{
     learner_env, Algo, LearnerEnv, RunConfig, CHECKPOINT_DIR, EPISODES_CSV, EVAL_CSV, EVAL_SEED,
     RUN_FILE,
 };
 use anyhow::{bail, Context, Result};
-use clap::{Args, Parser};
+use clap::Args;
 use cropcrl_agents::{DqnConfig, EpisodeRecord, Learner, LrAnneal, PpoConfig, VecEnvLike};
 use cropcrl_env::{Action, Env, Task};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -328,12 +328,7 @@ fn training_task(args: &TaskArgs) -> Result<Arc<Task>> {
 
 /// The task options as clap's defaults give them (to tell whether any were given).
 fn default_task_args() -> TaskArgs {
-    #[derive(Parser)]
-    struct Only {
-        #[command(flatten)]
-        task: TaskArgs,
-    }
-    Only::parse_from(["cropcrl"]).task
+    crate::request::with_defaults(&[]).expect("the task options have no required option")
 }
 
 pub fn run(args: TrainArgs) -> Result<()> {
@@ -447,32 +442,18 @@ const RECENT: usize = 20;
 /// The baselines of the learning curve: mean reward of `none` and `farmer:150` (and of the
 /// oracle when asked) on the evaluation seeds of the run's task.
 fn curve_references(config: &RunConfig, oracle: bool) -> Result<Vec<curve::Reference>> {
-    #[derive(Parser)]
-    struct Only {
-        #[command(flatten)]
-        sim: SimulateArgs,
-    }
     let mut policies = vec!["none", "farmer:150"];
     if oracle {
         policies.push("oracle");
     }
-    let episodes = config.eval_episodes.max(1).to_string();
-    let seed = EVAL_SEED.to_string();
     let mut out = Vec::new();
     for policy in policies {
-        let argv = [
-            "simulate",
-            "--policy",
-            policy,
-            "--episodes",
-            &episodes,
-            "--seed",
-            &seed,
-            "--actions",
-            "discrete",
-            "--quiet",
-        ];
-        let mut sim = Only::try_parse_from(argv)?.sim;
+        let mut sim: SimulateArgs = crate::request::with_defaults(&[])?;
+        sim.policy = policy.into();
+        sim.episodes = config.eval_episodes.max(1);
+        sim.seed = EVAL_SEED;
+        sim.actions = Actions::Discrete;
+        sim.quiet = true;
         sim.task_args = config.task.clone();
         let rows = crate::commands::simulate::episodes(&sim)
             .with_context(|| format!("the {policy} baseline of the learning curve"))?;

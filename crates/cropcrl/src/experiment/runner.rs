@@ -153,6 +153,10 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
             opts.profile
         );
     }
+    // Thread counts are process settings: set them here, before the workers exist (the
+    // units' own calls then do nothing): a training's, or an evaluation's one thread.
+    let trains = pending.iter().any(|u| u.kind != UnitKind::Evaluate);
+    cropcrl_agents::bench::configure_cpu_threads(if trains { resolved.profile.threads } else { 1 });
     let outcome = execute_all(&opts.out, pending, jobs, opts.quiet);
     let record = RunRecord {
         provenance: Provenance::now(),
