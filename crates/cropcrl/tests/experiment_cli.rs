@@ -3,7 +3,7 @@
 
 use assert_cmd::Command;
 use std::collections::BTreeMap;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 const MINI: &str = r#"
 [experiment]
@@ -461,4 +461,48 @@ fn reuse_takes_the_trainings_of_the_same_code_only() {
     );
     let md = std::fs::read_to_string(second.join("report/report.md")).unwrap();
     assert!(md.contains("every unit computed by cropcrl "), "{md}");
+}
+
+/// Every shipped spec runs on the real DSSAT weather of `--data-dir` (its smoke profile).
+#[test]
+fn every_spec_runs_on_the_shared_data_dir() {
+    let data = PathBuf::from(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../../shared/data/dssat"
+    ));
+    if !data.is_dir() {
+        eprintln!("../shared not found: skipped");
+        return;
+    }
+    let specs = PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../experiments"));
+    let mut names: Vec<PathBuf> = std::fs::read_dir(&specs)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+        .collect();
+    names.sort();
+    assert!(names.len() >= 4, "{names:?}");
+    for spec in names {
+        let tmp = tempfile::tempdir().unwrap();
+        let out = tmp.path().join("out");
+        let o = cropcrl(&[
+            "run",
+            spec.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--profile",
+            "smoke",
+            "--data-dir",
+            data.to_str().unwrap(),
+            "--quiet",
+        ]);
+        assert!(
+            o.status.success(),
+            "{}: {}",
+            spec.display(),
+            String::from_utf8_lossy(&o.stderr)
+        );
+        let resolved = std::fs::read_to_string(out.join("experiment.json")).unwrap();
+        assert!(resolved.contains("(real weather)"), "{}", spec.display());
+    }
 }
