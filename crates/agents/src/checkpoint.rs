@@ -57,14 +57,7 @@ pub(crate) fn create_dir(dir: &Path) -> Result<()> {
 }
 
 pub(crate) fn write_json<T: Serialize>(path: &Path, value: &T) -> Result<()> {
-    let text = serde_json::to_string_pretty(value).map_err(|e| AgentError::Checkpoint {
-        path: path.to_path_buf(),
-        message: e.to_string(),
-    })?;
-    std::fs::write(path, text).map_err(|source| AgentError::Io {
-        path: path.to_path_buf(),
-        source,
-    })
+    Ok(cropcrl_files::write_json(path, value)?)
 }
 
 pub(crate) fn read_json<T: DeserializeOwned>(path: &Path) -> Result<T> {

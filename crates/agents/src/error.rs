@@ -38,6 +38,17 @@ pub enum AgentError {
     },
 }
 
+impl From<cropcrl_files::FileError> for AgentError {
+    fn from(e: cropcrl_files::FileError) -> Self {
+        match e {
+            cropcrl_files::FileError::Io { path, source } => AgentError::Io { path, source },
+            cropcrl_files::FileError::Json { path, message } => {
+                AgentError::Checkpoint { path, message }
+            }
+        }
+    }
+}
+
 impl AgentError {
     pub(crate) fn config(field: &'static str, message: impl Into<String>) -> Self {
         AgentError::Config {

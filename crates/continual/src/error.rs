@@ -21,6 +21,17 @@ pub enum ContinualError {
     Env(String),
 }
 
+impl From<cropcrl_files::FileError> for ContinualError {
+    fn from(e: cropcrl_files::FileError) -> Self {
+        match e {
+            cropcrl_files::FileError::Io { path, source } => ContinualError::Io { path, source },
+            cropcrl_files::FileError::Json { path, message } => {
+                ContinualError::File { path, message }
+            }
+        }
+    }
+}
+
 impl ContinualError {
     pub fn config(field: &str, message: impl Into<String>) -> Self {
         ContinualError::Config {

@@ -278,45 +278,36 @@ fn train_task(
 
 /// `after_task,<names>` then one row per finished task.
 pub fn write_matrix(path: &Path, names: &[String], rows: &[Vec<f64>]) -> Result<()> {
-    let mut text = String::from("after_task");
-    for n in names {
-        text.push(',');
-        text.push_str(&csv_field(n));
-    }
-    text.push('\n');
+    let bad = |e: csv::Error| ContinualError::file(path, e.to_string());
+    let mut w = csv::Writer::from_writer(Vec::new());
+    w.write_record(std::iter::once("after_task").chain(names.iter().map(String::as_str)))
+        .map_err(bad)?;
     for (i, row) in rows.iter().enumerate() {
-        text.push_str(&i.to_string());
-        for v in row {
-            text.push_str(&format!(",{v:.6}"));
-        }
-        text.push('\n');
+        let cells = std::iter::once(i.to_string()).chain(row.iter().map(|v| format!("{v:.6}")));
+        w.write_record(cells).map_err(bad)?;
     }
-    store::write_atomic(path, text.as_bytes())
-}
-
-fn csv_field(s: &str) -> String {
-    if s.contains([',', '"', '\n']) {
-        format!("\"{}\"", s.replace('"', "\"\""))
-    } else {
-        s.to_string()
-    }
+    let bytes = w
+        .into_inner()
+        .map_err(|e| ContinualError::file(path, e.to_string()))?;
+    store::write_atomic(path, &bytes)
 }
 
 /// Reads a matrix written by [`write_matrix`]: task names and rows.
 pub fn read_matrix(path: &Path) -> Result<(Vec<String>, Vec<Vec<f64>>)> {
-    let text = std::fs::read_to_string(path).map_err(|source| ContinualError::Io {
-        path: path.to_path_buf(),
-        source,
-    })?;
-    let mut lines = text.lines();
-    let header = lines
-        .next()
-        .ok_or_else(|| ContinualError::file(path, "empty file"))?;
-    let names: Vec<String> = header.split(',').skip(1).map(|s| s.to_string()).collect();
+    let bad = |e: csv::Error| ContinualError::file(path, e.to_string());
+    let mut r = csv::Reader::from_path(path).map_err(bad)?;
+    let names: Vec<String> = r
+        .headers()
+        .map_err(bad)?
+        .iter()
+        .skip(1)
+        .map(String::from)
+        .collect();
     let mut rows = Vec::new();
-    for (k, line) in lines.enumerate() {
+    for (k, record) in r.records().enumerate() {
+        let record = record.map_err(bad)?;
         let row: std::result::Result<Vec<f64>, _> =
-            line.split(',').skip(1).map(|f| f.parse::<f64>()).collect();
+            record.iter().skip(1).map(|f| f.parse::<f64>()).collect();
         let row = row.map_err(|e| ContinualError::file(path, format!("line {}: {e}", k + 2)))?;
         rows.push(row);
     }

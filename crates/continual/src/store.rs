@@ -17,24 +17,13 @@ pub fn create_dir(dir: &Path) -> Result<()> {
     })
 }
 
-/// Writes `bytes` to `path` through `path.tmp` and a rename.
+/// Writes `bytes` to `path` atomically (a temporary file in the same folder, then a rename).
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-    let tmp = path.with_extension(format!(
-        "{}.tmp",
-        path.extension().and_then(|e| e.to_str()).unwrap_or("")
-    ));
-    let io = |source| ContinualError::Io {
-        path: path.to_path_buf(),
-        source,
-    };
-    std::fs::write(&tmp, bytes).map_err(io)?;
-    std::fs::rename(&tmp, path).map_err(io)
+    Ok(cropcrl_files::write_atomic(path, bytes)?)
 }
 
 pub fn write_json<T: Serialize>(path: &Path, value: &T) -> Result<()> {
-    let text = serde_json::to_string_pretty(value)
-        .map_err(|e| ContinualError::file(path, e.to_string()))?;
-    write_atomic(path, (text + "\n").as_bytes())
+    Ok(cropcrl_files::write_json(path, value)?)
 }
 
 pub fn read_json<T: DeserializeOwned>(path: &Path) -> Result<T> {

@@ -1,8 +1,7 @@
 //! Writing results safely: never clobber a user's file without `--force`, and never leave a
 //! half-written file behind (write to a temporary file in the same folder, then rename).
 
-use anyhow::{bail, Context, Result};
-use std::io::Write;
+use anyhow::{bail, Result};
 use std::path::Path;
 
 /// Write `contents` to `path` atomically. Refuses to replace an existing file unless `force`.
@@ -13,19 +12,12 @@ pub fn write_atomic(path: &Path, contents: &[u8], force: bool) -> Result<()> {
             path.display()
         );
     }
-    let dir = match path.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p,
-        _ => Path::new("."),
-    };
-    std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
-    let mut tmp = tempfile::NamedTempFile::new_in(dir)
-        .with_context(|| format!("cannot create a temporary file in {}", dir.display()))?;
-    tmp.write_all(contents)
-        .with_context(|| format!("cannot write {}", path.display()))?;
-    tmp.as_file().sync_all().ok();
-    tmp.persist(path)
-        .with_context(|| format!("cannot move the result into {}", path.display()))?;
-    Ok(())
+    Ok(cropcrl_files::write_atomic(path, contents)?)
+}
+
+/// Write `value` as pretty JSON (final newline) atomically, replacing the file.
+pub fn write_json<T: serde::Serialize>(path: &Path, value: &T) -> Result<()> {
+    Ok(cropcrl_files::write_json(path, value)?)
 }
 
 #[cfg(test)]

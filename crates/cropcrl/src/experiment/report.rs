@@ -658,15 +658,19 @@ fn crl_matrices(out: &Path, res: &Results) -> String {
             continue;
         }
         let path = unit_home(out, &u.id).join("run").join("matrix.csv");
-        let Ok(text) = std::fs::read_to_string(&path) else {
+        let Ok(mut reader) = csv::ReaderBuilder::new()
+            .has_headers(false)
+            .from_path(&path)
+        else {
             continue;
         };
         if md.is_empty() {
             md.push_str("## Continual-learning sequences: R[i][j] (reward on task j after training task i)\n\n");
         }
         let _ = writeln!(md, "`{}`:\n", u.id);
-        for (i, line) in text.lines().enumerate() {
-            let cells: Vec<&str> = line.split(',').collect();
+        for (i, record) in reader.records().enumerate() {
+            let Ok(record) = record else { break };
+            let cells: Vec<&str> = record.iter().collect();
             let _ = writeln!(md, "| {} |", cells.join(" | "));
             if i == 0 {
                 let _ = writeln!(md, "|{}", "---|".repeat(cells.len()));

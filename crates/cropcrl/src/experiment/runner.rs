@@ -13,7 +13,7 @@ use super::provenance::{unix_now, Provenance};
 use super::shard::{self, Shard};
 use super::spec::{Profile, Spec};
 use super::units::{plan, Plan, Unit, UnitKind, UnitRequest};
-use crate::output::write_atomic;
+use crate::output::{write_atomic, write_json};
 use anyhow::{bail, Context, Result};
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::{Deserialize, Serialize};
@@ -169,13 +169,12 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
         units_failed: outcome.failed.clone(),
         wall_s: started.elapsed().as_secs_f64(),
     };
-    write_atomic(
+    write_json(
         &opts
             .out
             .join("runs")
             .join(format!("{}.json", opts.shard.label())),
-        (serde_json::to_string_pretty(&record)? + "\n").as_bytes(),
-        true,
+        &record,
     )?;
     if !outcome.failed.is_empty() {
         let list: Vec<String> = outcome
@@ -242,11 +241,7 @@ fn write_resolved(out: &Path, resolved: &Resolved, force: bool) -> Result<()> {
             );
         }
     }
-    write_atomic(
-        &path,
-        (serde_json::to_string_pretty(resolved)? + "\n").as_bytes(),
-        true,
-    )
+    write_json(&path, resolved)
 }
 
 pub fn unit_dir(out: &Path, id: &str) -> PathBuf {
@@ -325,14 +320,6 @@ fn reuse(out: &Path, unit: &Unit, from: &Reuse<'_>, notes: &mut Vec<String>) -> 
         }
     }
     Ok(false)
-}
-
-fn write_json<T: Serialize>(path: &Path, value: &T) -> Result<()> {
-    write_atomic(
-        path,
-        (serde_json::to_string_pretty(value)? + "\n").as_bytes(),
-        true,
-    )
 }
 
 struct Outcome {
@@ -443,11 +430,7 @@ fn execute(out: &Path, unit: &Unit) -> Result<f64> {
         UnitRequest::Crl(args) => crate::commands::crl::run(args)?,
         UnitRequest::Simulate(args) => {
             let rows = crate::commands::simulate::episodes(&args)?;
-            write_atomic(
-                &dir.join(EPISODES_FILE),
-                episodes_csv(&rows).as_bytes(),
-                true,
-            )?;
+            write_atomic(&dir.join(EPISODES_FILE), &episodes_csv(&rows)?, true)?;
         }
     }
     let seconds = started.elapsed().as_secs_f64();
@@ -471,26 +454,25 @@ fn episodes_csv(
         std::sync::Arc<cropcrl_env::Task>,
         cropcrl_env::EpisodeSummary,
     )],
-) -> String {
-    let mut out = String::from(EPISODES_HEADER);
-    out.push('\n');
+) -> Result<Vec<u8>> {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    w.write_record(EPISODES_HEADER.split(','))?;
     for (task, s) in rows {
         let apps: Vec<String> = s
             .applications
             .iter()
             .map(|(d, kg)| format!("{d}:{kg}"))
             .collect();
-        out.push_str(&format!(
-            "{},{},{:.6},{:.3},{:.3},{:.5},{},{}\n",
-            task.name,
-            s.seed,
-            s.reward,
-            s.yield_kg_ha,
-            s.n_applied_kg_ha,
-            s.n_leached_kg_ha,
+        w.write_record([
+            task.name.clone(),
+            s.seed.to_string(),
+            format!("{:.6}", s.reward),
+            format!("{:.3}", s.yield_kg_ha),
+            format!("{:.3}", s.n_applied_kg_ha),
+            format!("{:.5}", s.n_leached_kg_ha),
             apps.join(";"),
-            s.status.as_str()
-        ));
+            s.status.as_str().to_string(),
+        ])?;
     }
-    out
+    Ok(w.into_inner()?)
 }

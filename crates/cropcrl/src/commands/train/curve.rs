@@ -49,18 +49,19 @@ pub struct Curve {
 
 /// Reads (first column, `column`) pairs of a CSV file with a header.
 pub fn read_pairs(path: &Path, column: &str) -> Result<Vec<(f64, f64)>> {
-    let text =
-        std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
-    let mut lines = text.lines();
-    let header = lines.next().unwrap_or_default();
-    let Some(col) = header.split(',').position(|h| h == column) else {
+    let mut reader =
+        csv::Reader::from_path(path).with_context(|| format!("reading {}", path.display()))?;
+    let header = reader
+        .headers()
+        .with_context(|| format!("reading {}", path.display()))?;
+    let Some(col) = header.iter().position(|h| h == column) else {
         bail!("{}: line 1: no column `{column}`", path.display());
     };
     let mut out = Vec::new();
-    for (i, line) in lines.enumerate() {
-        let fields: Vec<&str> = line.split(',').collect();
+    for (i, record) in reader.records().enumerate() {
+        let record = record.with_context(|| format!("reading {}", path.display()))?;
         let num = |k: usize, name: &str| -> Result<f64> {
-            fields
+            record
                 .get(k)
                 .and_then(|f| f.parse::<f64>().ok())
                 .with_context(|| format!("{}: line {}: bad {name} field", path.display(), i + 2))
