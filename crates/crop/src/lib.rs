@@ -25,6 +25,7 @@ pub mod fertilizer;
 pub mod grain;
 pub mod growth;
 pub mod inputs;
+pub mod irrigation;
 pub mod leaf_area;
 pub mod n_uptake;
 pub mod nitrate_transport;
@@ -50,6 +51,6 @@ pub use inputs::management::{
 };
 pub use inputs::soil_profile::{SoilLayerInput, SoilProfile};
 pub use simulation::{
-    run_season, Balances, DailyState, SeasonResult, SeasonStatus, SimConfig, SimError, Simulation,
-    MAX_LAYERS,
+    run_season, Balances, DailyState, DayManagement, SeasonResult, SeasonStatus, SimConfig,
+    SimError, Simulation, MAX_LAYERS,
 };

@@ -30,6 +30,7 @@ use crate::inputs::cultivar::{Cultivar, Ecotype};
 use crate::inputs::management::{Management, DEFAULT_FERT_DEPTH_CM, DEFAULT_FERT_MATERIAL};
 use crate::inputs::soil_profile::SoilProfile;
 use crate::inputs::species::Species;
+use crate::irrigation::{self, IrrigationDay};
 use crate::n_uptake::NUptake;
 use crate::phenology::PhenologyInput;
 use crate::plant::{CropFailure, CropParams, Plant, PlantDay};
@@ -145,6 +146,10 @@ pub struct DailyState {
     pub es: f64,
     /// Potential ET, mm/day.
     pub eop: f64,
+    /// Irrigation applied this day (before the application efficiency), mm.
+    pub irrigation_mm: f64,
+    /// Irrigation applied since the start (DSSAT's IRRC with efficiency 1), mm.
+    pub irrigation_cum_mm: f64,
     /// Runoff of the day, mm.
     pub runoff: f64,
     /// Drainage out of the profile bottom of the day, mm.
@@ -208,6 +213,8 @@ impl DailyState {
             ep: 0.0,
             es: 0.0,
             eop: 0.0,
+            irrigation_mm: 0.0,
+            irrigation_cum_mm: 0.0,
             runoff: 0.0,
             drain: 0.0,
             nlayr: 0,
@@ -253,6 +260,10 @@ pub struct SeasonResult {
     pub lai_max: f64,
     /// PRCM: rain from simulation start to harvest, mm.
     pub rain_mm: f64,
+    /// IRCM: irrigation applied from simulation start to harvest (before the application
+    /// efficiency), mm.
+    #[serde(default)]
+    pub irrigation_mm: f64,
     /// ETCM: evapotranspiration from start to harvest, mm.
     pub et_mm: f64,
     /// DRCM, ROCM: drainage and runoff, mm.
@@ -268,6 +279,17 @@ pub struct SeasonResult {
     pub n_applied_kg_ha: f64,
     /// Date of the last simulated day.
     pub last_date: Date,
+}
+
+/// What the caller decides for one day, on top of the scheduled management
+/// ([`Simulation::step_with`]).
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct DayManagement {
+    /// Fertilizer N applied today (FE004 at 20 cm, as the reference runs), kg N/ha.
+    pub n_kg_ha: f64,
+    /// Irrigation applied today, mm, before the treatment's application efficiency
+    /// ([`Irrigation::efficiency`](crate::Irrigation)); it joins the scheduled events of the day.
+    pub irrigation_mm: f64,
 }
 
 /// Longest season simulated, days after the simulation start; reaching it gives `Truncated`.
@@ -394,6 +416,8 @@ fn check_weather_covers(config: &SimConfig, weather: &WeatherSeries) -> Result<(
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 struct Totals {
     rain_mm: f64,
+    /// Irrigation applied (DSSAT TOTIR).
+    irrigation_mm: f64,
     et_mm: f64,
     runoff_mm: f64,
     drain_mm: f64,
@@ -436,6 +460,7 @@ struct LastDay {
     ep_mm: f64,
     es_mm: f64,
     eo_mm: f64,
+    irrigation_mm: f64,
     runoff_mm: f64,
     drain_mm: f64,
     leached_kg_ha: f64,
@@ -512,14 +537,34 @@ impl Simulation {
     /// Simulate one day, with `extra_n_kg_ha` of fertilizer applied that day on top of the
     /// scheduled events (default material and depth; zero, negative or non-finite amounts are
     /// ignored). Returns the new state. Once the season is over this changes nothing.
+    /// The same as [`Simulation::step_with`] without irrigation.
     pub fn step(&mut self, extra_n_kg_ha: f64) -> DailyState {
-        self.advance(extra_n_kg_ha);
+        self.step_with(DayManagement {
+            n_kg_ha: extra_n_kg_ha,
+            irrigation_mm: 0.0,
+        })
+    }
+
+    /// Simulate one day with `day`'s fertilizer and irrigation on top of the scheduled events
+    /// (see [`DayManagement`]). Returns the new state; once the season is over this changes
+    /// nothing.
+    pub fn step_with(&mut self, day: DayManagement) -> DailyState {
+        self.advance_with(day);
         self.state()
     }
 
     /// [`Simulation::step`] without building the day's [`DailyState`] (for season runs that
     /// only need the result; [`Simulation::state`] gives it afterwards).
     pub fn advance(&mut self, extra_n_kg_ha: f64) {
+        self.advance_with(DayManagement {
+            n_kg_ha: extra_n_kg_ha,
+            irrigation_mm: 0.0,
+        });
+    }
+
+    /// [`Simulation::step_with`] without building the day's [`DailyState`].
+    pub fn advance_with(&mut self, day: DayManagement) {
+        let extra_n_kg_ha = day.n_kg_ha;
         if self.status != SeasonStatus::Running {
             return;
         }
@@ -556,6 +601,7 @@ impl Simulation {
             fert_today += extra_n_kg_ha;
         }
         self.totals.fert_kg_ha += fert_today;
+        let irrigation = self.irrigation_of_day(date, day.irrigation_mm);
 
         // The NO:N2O ratios of nitrification depend only on the start-of-day water: started
         // first, their long division chain overlaps with the water flows below.
@@ -564,10 +610,11 @@ impl Simulation {
             .no_n2o_ratios(layers, &setup.consts, &self.water.sw);
         // Water first: infiltration, runoff and drainage (the start-of-day water stays in
         // `sw_start` until the ET of the day).
-        let fluxes = self.water.infiltrate_and_drain(
+        let fluxes = self.water.infiltrate_and_drain_irrigated(
             layers,
             &setup.surface,
             weather.rain_mm,
+            irrigation.effective_mm,
             self.plant.lai,
         );
         // Soil N transformations and nitrate transport with the day's water fluxes: its rates
@@ -624,6 +671,7 @@ impl Simulation {
 
         let t = &mut self.totals;
         t.rain_mm += weather.rain_mm;
+        t.irrigation_mm += irrigation.applied_mm;
         t.et_mm += et.es_mm + et.ep_mm;
         t.runoff_mm += fluxes.runoff_mm;
         t.drain_mm += fluxes.drainage_mm;
@@ -640,6 +688,7 @@ impl Simulation {
             ep_mm: et.ep_mm,
             es_mm: et.es_mm,
             eo_mm: et.eo_mm,
+            irrigation_mm: irrigation.applied_mm,
             runoff_mm: fluxes.runoff_mm,
             drain_mm: fluxes.drainage_mm,
             leached_kg_ha: nday.leached_kg_ha,
@@ -648,6 +697,20 @@ impl Simulation {
         self.next_date = date.succ();
         self.next_index += 1;
         self.status = self.status_after_day();
+    }
+
+    /// The day's irrigation: the scheduled events plus the caller's `extra_mm` (zero,
+    /// negative or non-finite amounts are ignored), both at the treatment's efficiency.
+    fn irrigation_of_day(&self, date: Date, extra_mm: f64) -> IrrigationDay {
+        let irrigation = &self.setup.config.management.irrigation;
+        let mut day = irrigation::scheduled(irrigation, date);
+        if extra_mm > 0.0 && extra_mm.is_finite() {
+            day = day.plus(IrrigationDay::at_efficiency(
+                extra_mm,
+                irrigation.efficiency,
+            ));
+        }
+        day
     }
 
     /// Phenology, growth, N uptake and roots of one day.
@@ -880,6 +943,8 @@ impl Simulation {
         s.ep = d.ep_mm;
         s.es = d.es_mm;
         s.eop = d.eo_mm;
+        s.irrigation_mm = d.irrigation_mm;
+        s.irrigation_cum_mm = t.irrigation_mm;
         s.runoff = d.runoff_mm;
         s.drain = d.drain_mm;
         s.cumsumfert = t.fert_kg_ha;
@@ -929,6 +994,7 @@ impl Simulation {
             n_leached_kg_ha: t.leached_kg_ha,
             lai_max: p.lai_max,
             rain_mm: t.rain_mm,
+            irrigation_mm: t.irrigation_mm,
             et_mm: t.et_mm,
             drainage_mm: t.drain_mm,
             runoff_mm: t.runoff_mm,
@@ -993,6 +1059,10 @@ fn validate(config: &SimConfig) -> Result<(), SimError> {
             return bad(name, format!("{v} must be > 0"));
         }
     }
+    irrigation::validate(&m.irrigation).map_err(|e| SimError::InvalidParameter {
+        name: e.field,
+        message: e.message,
+    })?;
     let e = &config.ecotype;
     if !positive(e.djti_d) || !positive(e.topt_c - e.tbase_c) || !positive(e.ropt_c - e.tbase_c) {
         return bad(

@@ -324,10 +324,11 @@ impl SoilNitrogen {
             urea: [0.0; MAX_LAYERS],
         };
 
-        // The day's rain (infiltration + runoff) drives DayCent's NO pulse.
+        // The day's rain (infiltration + runoff, less irrigation) drives DayCent's NO pulse
+        // (DSSAT SOILNI calls nox_pulse with the weather's RAIN).
         let rain_pulse = self
             .rain_pulse
-            .step(fluxes.infiltration_mm + fluxes.runoff_mm);
+            .step(fluxes.infiltration_mm + fluxes.runoff_mm - fluxes.irrigation_mm);
 
         self.add_pending_fertilizer(n, &mut d, &mut day);
         self.hydrolyse_urea(layers, sw, st_c, &mut d, &mut day);

@@ -66,12 +66,14 @@ impl SoilSurface {
     }
 }
 
-/// Water moved by rain and drainage on one day.
+/// Water moved by rain, irrigation and drainage on one day.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct WaterFluxes {
     pub runoff_mm: f64,
-    /// Water that entered the soil (rain less runoff), mm.
+    /// Water that entered the soil (rain plus effective irrigation, less runoff), mm.
     pub infiltration_mm: f64,
+    /// Effective irrigation of the day (part of `infiltration_mm + runoff_mm`), mm.
+    pub irrigation_mm: f64,
     /// Drainage out of the bottom of the profile, mm.
     pub drainage_mm: f64,
     /// Water leaving layer l downward, mm (the last layer's value is the drainage).
@@ -107,6 +109,8 @@ pub struct SoilWater {
     pub stage2_days: f64,
     /// Season totals since the start, mm.
     pub rain_cum_mm: f64,
+    /// Effective irrigation (the water that reached the soil), mm.
+    pub irrigation_cum_mm: f64,
     pub runoff_cum_mm: f64,
     pub drainage_cum_mm: f64,
     pub es_cum_mm: f64,
@@ -152,6 +156,7 @@ impl SoilWater {
             stage2_cum_mm: 0.0,
             stage2_days: 0.0,
             rain_cum_mm: 0.0,
+            irrigation_cum_mm: 0.0,
             runoff_cum_mm: 0.0,
             drainage_cum_mm: 0.0,
             es_cum_mm: 0.0,
@@ -193,7 +198,7 @@ impl SoilWater {
     }
 
     /// One day of runoff, infiltration and drainage for `rain_mm` of water reaching the surface
-    /// (rain plus snowmelt plus irrigation). Applies the change to `sw`.
+    /// (rain plus snowmelt), without irrigation. Applies the change to `sw`.
     /// `cover_lai` is accepted for canopy effects on runoff; DSSAT's SCS method (RNOFF) has
     /// none without mulch, so it does not change the result.
     pub fn infiltrate_and_drain(
@@ -203,12 +208,29 @@ impl SoilWater {
         rain_mm: f64,
         cover_lai: f64,
     ) -> WaterFluxes {
+        self.infiltrate_and_drain_irrigated(layers, surface, rain_mm, 0.0, cover_lai)
+    }
+
+    /// [`SoilWater::infiltrate_and_drain`] with `irrigation_mm` of effective irrigation: as in
+    /// DSSAT WATBAL, the curve-number runoff is that of the rain alone and the irrigation joins
+    /// the infiltrating water after it (WINF = rain - runoff + IRRAMT); water the profile
+    /// cannot take (INFIL's excess) is runoff whatever its origin.
+    pub fn infiltrate_and_drain_irrigated(
+        &mut self,
+        layers: &SoilLayers,
+        surface: &SoilSurface,
+        rain_mm: f64,
+        irrigation_mm: f64,
+        cover_lai: f64,
+    ) -> WaterFluxes {
         let _ = cover_lai;
         let rain_mm = rain_mm.max(0.0);
+        let irrigation_mm = irrigation_mm.max(0.0);
         self.sw_start = self.sw;
         let mut runoff_mm = scs_runoff_mm(layers, &self.sw, surface.runoff_curve, rain_mm);
-        self.winf_mm = rain_mm - runoff_mm;
-        let infiltration_cm = (rain_mm - runoff_mm) * 0.1;
+        let water_in_mm = rain_mm + irrigation_mm;
+        self.winf_mm = rain_mm - runoff_mm + irrigation_mm;
+        let infiltration_cm = self.winf_mm * 0.1;
         let mut drn_cm = [0.0; MAX_LAYERS];
         if infiltration_cm > 0.0001 {
             let excess_cm = infiltrate(
@@ -230,11 +252,13 @@ impl SoilWater {
         self.drained_today = true;
         let drainage_mm = flux_down_mm[n - 1];
         self.rain_cum_mm += rain_mm;
+        self.irrigation_cum_mm += irrigation_mm;
         self.runoff_cum_mm += runoff_mm;
         self.drainage_cum_mm += drainage_mm;
         WaterFluxes {
             runoff_mm,
-            infiltration_mm: rain_mm - runoff_mm,
+            infiltration_mm: water_in_mm - runoff_mm,
+            irrigation_mm,
             drainage_mm,
             flux_down_mm,
         }

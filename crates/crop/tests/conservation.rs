@@ -17,7 +17,7 @@ fn weather_dir() -> Option<PathBuf> {
 fn water_residual_mm(start: &Balances, end: &Balances) -> f64 {
     let stored = (end.profile_water_mm + end.snow_mm) - (start.profile_water_mm + start.snow_mm);
     let out = end.soil_evaporation_mm + end.transpiration_mm + end.runoff_mm + end.drainage_mm;
-    end.rain_mm - out - stored
+    end.rain_mm + end.irrigation_mm - out - stored
 }
 
 /// fertilizer + residue N returned = uptake + leached + denitrified + volatilized + gaseous

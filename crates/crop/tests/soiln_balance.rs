@@ -44,6 +44,7 @@ fn drivers(
     let fluxes = WaterFluxes {
         runoff_mm: 0.0,
         infiltration_mm: down[0],
+        irrigation_mm: 0.0,
         drainage_mm: down[layers.n - 1],
         flux_down_mm: down,
     };

@@ -120,6 +120,7 @@ fn daily_leaching_is_reported_and_zero_without_drainage() {
     let none = WaterFluxes {
         runoff_mm: 0.0,
         infiltration_mm: 0.0,
+        irrigation_mm: 0.0,
         drainage_mm: 0.0,
         flux_down_mm: [0.0; MAX_LAYERS],
     };
@@ -130,6 +131,7 @@ fn daily_leaching_is_reported_and_zero_without_drainage() {
     let drain = WaterFluxes {
         runoff_mm: 0.0,
         infiltration_mm: 0.0,
+        irrigation_mm: 0.0,
         drainage_mm: 40.0,
         flux_down_mm: down,
     };

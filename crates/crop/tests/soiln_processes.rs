@@ -17,6 +17,7 @@ use soiln_common::*;
 const NO_FLOW: WaterFluxes = WaterFluxes {
     runoff_mm: 0.0,
     infiltration_mm: 0.0,
+    irrigation_mm: 0.0,
     drainage_mm: 0.0,
     flux_down_mm: [0.0; MAX_LAYERS],
 };

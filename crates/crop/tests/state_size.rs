@@ -2,8 +2,9 @@
 //! everything static lives in the shared, `Arc`'d set-up, the `DailyState` is built on demand
 //! from the components (only the last day's weather and flows are kept), and fertilizer waiting
 //! for the day's soil N step is kept per fertilized layer. Issue 3 asks for <= 4 KiB; this pins
-//! what is reached (3712 bytes: fixed `MAX_LAYERS` = 20 arrays of which ISUV950008 uses 11,
-//! yesterday's upward flow for soil N, the soil N and organic pools, and the plant take most).
+//! what is reached (3736 bytes: fixed `MAX_LAYERS` = 20 arrays of which ISUV950008 uses 11,
+//! yesterday's upward flow for soil N, the soil N and organic pools, and the plant take most;
+//! the irrigation totals add 24 bytes).
 
 use cropcrl_crop::nitrification::RainPulse;
 use cropcrl_crop::organic_matter::OrganicMatter;
@@ -30,7 +31,7 @@ fn simulation_state_stays_within_4_kib() {
         println!("{name}: {bytes} bytes");
     }
     assert!(
-        size_of::<Simulation>() <= 3712,
+        size_of::<Simulation>() <= 3736,
         "Simulation is {} bytes",
         size_of::<Simulation>()
     );

@@ -381,6 +381,7 @@ fn assemble(
             cum_rain: get(row, "PREC"),
             cum_runoff: get(row, "ROFC"),
             cum_drain: get(row, "DRNC"),
+            irrigation_cum_mm: get(row, "IRRC"),
             ..DailyState::no_crop(date, m.plant_date.days_until(date) as i32)
         };
         for l in 0..layers.n.min(MAX_LAYERS) {
@@ -429,6 +430,7 @@ fn assemble(
             s.tnoxd = s.cum_denit - p.cum_denit;
             s.runoff = s.cum_runoff - p.cum_runoff;
             s.drain = s.cum_drain - p.cum_drain;
+            s.irrigation_mm = s.irrigation_cum_mm - p.irrigation_cum_mm;
         }
         prev = Some(s);
         daily.push(s);
@@ -461,6 +463,7 @@ fn assemble(
         n_leached_kg_ha: get("NLCM").unwrap_or(0.0),
         lai_max: get("LAIX").unwrap_or(0.0),
         rain_mm: get("PRCM").unwrap_or(0.0),
+        irrigation_mm: get("IRCM").unwrap_or(0.0),
         et_mm: get("ETCM").unwrap_or(0.0),
         drainage_mm: get("DRCM").unwrap_or(0.0),
         runoff_mm: get("ROCM").unwrap_or(0.0),

@@ -169,6 +169,7 @@ impl CropModel for ToyCrop {
             n_leached_kg_ha: s.cleach,
             lai_max: s.xlai,
             rain_mm: s.cum_rain,
+            irrigation_mm: 0.0,
             et_mm: 0.0,
             drainage_mm: 0.0,
             runoff_mm: 0.0,

@@ -13,6 +13,10 @@ pub struct Balances {
     pub snow_mm: f64,
     /// Rain since the start, mm.
     pub rain_mm: f64,
+    /// Irrigation that reached the soil since the start (applied times the efficiency), mm.
+    pub irrigation_mm: f64,
+    /// Irrigation lost before reaching the soil (applied less effective), mm.
+    pub irrigation_loss_mm: f64,
     /// Soil evaporation, plant transpiration, runoff and drainage since the start, mm.
     pub soil_evaporation_mm: f64,
     pub transpiration_mm: f64,
@@ -45,6 +49,8 @@ impl Simulation {
             profile_water_mm: w.total_mm(&self.setup.layers),
             snow_mm: w.snow_mm,
             rain_mm: w.rain_cum_mm,
+            irrigation_mm: w.irrigation_cum_mm,
+            irrigation_loss_mm: self.totals.irrigation_mm - w.irrigation_cum_mm,
             soil_evaporation_mm: w.es_cum_mm,
             transpiration_mm: w.ep_cum_mm,
             runoff_mm: w.runoff_cum_mm,

@@ -214,6 +214,7 @@ pub fn fluxes_from_reference(
         WaterFluxes {
             runoff_mm: runoff,
             infiltration_mm: (after.rain_mm - runoff).max(0.0),
+            irrigation_mm: 0.0,
             drainage_mm: drainage,
             flux_down_mm: flux_down,
         },
