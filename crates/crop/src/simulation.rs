@@ -699,11 +699,19 @@ impl Simulation {
         self.status = self.status_after_day();
     }
 
-    /// The day's irrigation: the scheduled events plus the caller's `extra_mm` (zero,
-    /// negative or non-finite amounts are ignored), both at the treatment's efficiency.
+    /// The day's irrigation: the scheduled events, or the automatic rule on the start-of-day
+    /// water, plus the caller's `extra_mm` (zero, negative or non-finite amounts are ignored)
+    /// at the treatment's efficiency.
     fn irrigation_of_day(&self, date: Date, extra_mm: f64) -> IrrigationDay {
         let irrigation = &self.setup.config.management.irrigation;
         let mut day = irrigation::scheduled(irrigation, date);
+        if let Some(auto) = &irrigation.automatic {
+            day = day.plus(irrigation::automatic(
+                auto,
+                &self.setup.layers,
+                &self.water.sw,
+            ));
+        }
         if extra_mm > 0.0 && extra_mm.is_finite() {
             day = day.plus(IrrigationDay::at_efficiency(
                 extra_mm,

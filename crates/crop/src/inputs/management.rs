@@ -113,7 +113,9 @@ pub struct AutoIrrigation {
     pub threshold_pct: f64,
     /// ITHRU: refill target, % of the available water of the managed depth.
     pub refill_pct: f64,
-    /// IROFF: the growth stage that ends automatic irrigation (`GS000`: at maturity).
+    /// IROFF: a growth stage code `GSnnn` (`GS000`: at maturity). DSSAT 4.8 uses it to switch
+    /// between several automatic lines; with one line (this type) it irrigates from the
+    /// simulation start to maturity whatever the code, and so does the simulator.
     pub end_stage: String,
     /// IMETH: operation code of the applications.
     pub operation: String,
