@@ -2,11 +2,11 @@
 //! strategies that plug into the agents' updates ([`strategy`]: EWC in [`ewc`], rehearsal
 //! in [`rehearsal`]), the paper's methods by name ([`method`]), a task-sequence runner
 //! generic over the tasks' environments ([`sequence`]), forgetting and transfer metrics of
-//! the accuracy matrix ([`metrics`]) and its heat map ([`heatmap`]). Knows nothing of maize.
+//! the accuracy matrix ([`metrics`]). Knows nothing of maize (its heat map is drawn by the
+//! application, `cropcrl::figures::heatmap`).
 
 pub mod error;
 pub mod ewc;
-pub mod heatmap;
 pub mod learner;
 pub mod method;
 pub mod metrics;

@@ -1,6 +1,7 @@
 //! cropcrl's application layer: what the `cropcrl` command does, as a library.
 //!
 //! - `setup`: command-line choices -> simulator inputs (weather, soil, cultivar, management).
+//! - `figures`: every figure (plotters; PNG with an embedded font, and SVG).
 //! - `experiment`: the paper's sections as TOML specs, units, the resumable runner, reports.
 //! - `validation`: runs against real DSSAT references and their error metrics.
 //! - `rl_bridge`, `trained_run`: training and evaluating agents on the environment.
@@ -10,6 +11,7 @@
 
 pub mod commands;
 pub mod experiment;
+pub mod figures;
 pub mod output;
 pub mod request;
 pub mod rl_bridge;

@@ -43,7 +43,7 @@ use std::sync::Arc;
 /// checkpoint/, with the strategies' state in checkpoint/continual/, episodes.csv,
 /// evaluation.json), matrix.csv (R: row = after training task i, column = mean greedy reward
 /// on task j), metrics.json (average performance, forgetting, BWT, FWT; *_normalised with
-/// --optima), heatmap.png. --resume continues at the last finished task.
+/// --optima), heatmap.png (and .svg). --resume continues at the last finished task.
 ///
 ///   cropcrl crl --method crl-eq --tasks 1982,1983 --data-dir ../shared/data/dssat/Weather --out runs/8283EQ
 ///
@@ -245,10 +245,10 @@ pub fn run_crl(args: CrlArgs) -> Result<SequenceResult> {
     });
     observer.bar.finish_and_clear();
     let result = result.with_context(|| format!("continual run in {}", args.out.display()))?;
-    write_atomic(
+    crate::figures::heatmap::write_png(
+        &result.names,
+        &result.matrix,
         &args.out.join(HEATMAP_FILE),
-        &cropcrl_continual::heatmap::heatmap_png(&result.matrix),
-        true,
     )?;
     Ok(result)
 }

@@ -236,6 +236,7 @@ fn report(s: &Summary) -> String {
 fn plot_svg(s: &Summary, climates: &[&str; 2]) -> Result<String> {
     let mut svg = String::new();
     {
+        crate::figures::register_font();
         let root = SVGBackend::with_string(&mut svg, (720, 450)).into_drawing_area();
         root.fill(&WHITE)?;
         let (lo, hi) = s.curve.iter().fold((f64::MAX, f64::MIN), |(lo, hi), p| {

@@ -1,6 +1,6 @@
 //! `cropcrl train`: train a GRU-DQN or GRU-PPO fertilization policy on one task.
 
-mod curve;
+use crate::figures::curve;
 
 use crate::commands::simulate::{build_tasks, Actions, SimulateArgs, TaskArgs};
 use crate::rl_bridge::{AgentEnv, SeasonOutcome};
@@ -459,14 +459,14 @@ fn curve_references(config: &RunConfig, oracle: bool) -> Result<Vec<curve::Refer
             .with_context(|| format!("the {policy} baseline of the learning curve"))?;
         let mean = rows.iter().map(|r| r.1.reward).sum::<f64>() / rows.len().max(1) as f64;
         out.push(curve::Reference {
-            name: policy.to_uppercase(),
+            name: policy.to_string(),
             value: mean,
         });
     }
     Ok(out)
 }
 
-/// Redraws curve.png from episodes.csv and eval.csv.
+/// Redraws curve.png (and curve.svg) from episodes.csv and eval.csv.
 fn write_curve(out: &Path, config: &RunConfig, references: &[curve::Reference]) -> Result<()> {
     let eval_path = out.join(EVAL_CSV);
     let eval = if eval_path.is_file() {
@@ -480,9 +480,12 @@ fn write_curve(out: &Path, config: &RunConfig, references: &[curve::Reference]) 
         .as_ref()
         .or(config.task.task_file.as_ref())
         .and_then(|w| w.file_stem())
-        .map_or("WGEN".to_string(), |s| s.to_string_lossy().into_owned());
+        .map_or("generated weather".to_string(), |s| {
+            s.to_string_lossy().into_owned()
+        });
+    let algo = format!("{:?}", config.algo).to_uppercase();
     let curve = curve::Curve {
-        title: format!("{:?} ON {task}", config.algo),
+        title: format!("{algo} on {task}"),
         training: curve::read_pairs(&out.join(EPISODES_CSV), "return")?,
         eval,
         references: references.to_vec(),

@@ -139,6 +139,7 @@ pub fn grouped_bars(
     let mut overlay = Overlay::default();
     let mut svg = String::new();
     {
+        crate::figures::register_font();
         let root = SVGBackend::with_string(&mut svg, size).into_drawing_area();
         root.fill(&WHITE)?;
         let mut chart = category_chart(&root, n, y0..y1, 170)?;
@@ -203,6 +204,7 @@ pub fn bars_with_intervals(
     let mut overlay = Overlay::default();
     let mut svg = String::new();
     {
+        crate::figures::register_font();
         let root = SVGBackend::with_string(&mut svg, size).into_drawing_area();
         root.fill(&WHITE)?;
         let mut chart = category_chart(&root, n, y0..y1, 190)?;
