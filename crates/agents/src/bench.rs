@@ -52,11 +52,11 @@ impl std::fmt::Display for BenchLine {
 pub struct BenchOptions {
     pub obs_dim: usize,
     pub actions: usize,
-    /// Threads for training (the issue's target is stated for 2).
+    /// Threads for training (the speed targets are stated for 2).
     pub threads: usize,
     /// Timed DQN updates per backend.
     pub updates: usize,
-    /// Windows for the Fisher figure (the issue's figure is for 10 000).
+    /// Windows for the Fisher figure (the reported figure is for 10 000).
     pub fisher_windows: usize,
     /// Also time candle's own GRU (the reference path).
     pub include_reference: bool,
@@ -187,7 +187,7 @@ pub fn run(opts: &BenchOptions) -> Result<Vec<BenchLine>> {
     if opts.updates_only {
         return Ok(lines);
     }
-    // acting runs on the calling thread only (no pool hand-offs), as the issue prescribes
+    // acting runs on the calling thread only (no pool hand-offs), as the latency target requires
     let single = fused.online().try_clone()?.with_threads(1);
     lines.push(line("act_batch1_us", act_us(&single, 1)?, "us"));
     lines.push(line("act_batch64_us", act_us(&single, 64)?, "us"));

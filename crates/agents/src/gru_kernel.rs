@@ -10,7 +10,7 @@
 //! The window always starts from h = 0, so step 0 needs no GEMM. Backward is BPTT over the
 //! window with one final GEMM for the `Whh` gradient of all steps.
 
-use crate::fastmath::{dispatch_simd, sigmoid, tanh};
+use crate::fast_math::{dispatch_simd, sigmoid, tanh};
 use crate::linalg::{matmul, MatRef};
 
 /// Sizes of one fused GRU call: `batch` windows of `steps` steps, `hidden` units.

@@ -10,7 +10,7 @@ pub mod checkpoint;
 pub mod dqn;
 pub mod episode;
 pub mod error;
-mod fastmath;
+mod fast_math;
 pub mod fisher;
 mod gru_kernel;
 pub mod gru_op;

@@ -1,5 +1,5 @@
 //! Conservation of water and nitrogen over whole seasons, on every shared weather year, at 0
-//! and 200 kg N/ha (issue 3, item 6). Reads ../shared; skipped with a message when it is absent.
+//! and 200 kg N/ha. Reads ../shared; skipped with a message when it is absent.
 
 use cropcrl_crop::{Balances, Management, SimConfig, Simulation};
 use cropcrl_weather::wth::{read_file, MissingPolicy, ReadOptions};

@@ -139,7 +139,7 @@ pub const HEATMAP_FILE: &str = "heatmap.png";
 
 /// One task of the sequence: its name and the task options that build it.
 #[derive(Debug, Clone, Serialize, Deserialize)]
-pub struct TaskSpec {
+pub struct SequenceTask {
     pub name: String,
     pub task: TaskArgs,
 }
@@ -150,7 +150,7 @@ pub struct CrlConfig {
     pub cropcrl_version: String,
     pub method: Method,
     pub seed: u64,
-    pub tasks: Vec<TaskSpec>,
+    pub tasks: Vec<SequenceTask>,
     pub sequence: SequenceSpec,
     pub num_envs: usize,
     pub history: usize,
@@ -429,7 +429,7 @@ pub fn resolve_tasks(
     base: Option<&Path>,
     data_dir: Option<&Path>,
     template: &TaskArgs,
-) -> Result<Vec<TaskSpec>> {
+) -> Result<Vec<SequenceTask>> {
     let mut out = Vec::new();
     for item in list.split(',').map(str::trim) {
         if item.is_empty() {
@@ -471,7 +471,7 @@ pub fn resolve_tasks(
         };
         // fail now, naming the task, rather than after hours of training
         build_tasks(&task).with_context(|| format!("task {item}"))?;
-        out.push(TaskSpec { name, task });
+        out.push(SequenceTask { name, task });
     }
     Ok(out)
 }
@@ -522,7 +522,7 @@ fn year_file(dir: &Path, year: &str) -> Result<PathBuf> {
 
 /// The tasks' environments (the learner's view of the native simulator).
 struct SequenceEnvs {
-    tasks: Vec<(TaskSpec, Arc<Task>)>,
+    tasks: Vec<(SequenceTask, Arc<Task>)>,
     history: usize,
     num_envs: usize,
 }

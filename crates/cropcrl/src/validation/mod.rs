@@ -1,5 +1,5 @@
 //! Validation against real DSSAT runs: run every row of a reference grid through our
-//! simulator and measure the errors against the targets.
+//! simulator and measure the errors against the fidelity targets (`targets.rs`).
 
 pub mod daily;
 pub mod metrics;

@@ -1,4 +1,4 @@
-//! The simulator's fidelity targets (issue 3), computed from reference rows and our outcomes.
+//! The simulator's fidelity targets, computed from reference rows and our outcomes.
 
 use super::metrics::{mape, mean, median_abs_error, nrmse, pearson, rmse};
 use super::reference::ReferenceRow;
@@ -104,7 +104,7 @@ fn pairs(
         .collect()
 }
 
-/// Compute the summary and every target of issue 3.
+/// Compute the summary and every fidelity target.
 pub fn summarize(rows: &[ReferenceRow], ours: &[RowOutcome]) -> Summary {
     let all = |_: &ReferenceRow| true;
     let baseline = |r: &ReferenceRow| r.scenario == "baseline";
