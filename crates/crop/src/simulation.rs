@@ -394,7 +394,8 @@ fn start_index(config: &SimConfig, weather: &WeatherSeries) -> u32 {
         .days_until(config.management.start_date) as u32
 }
 
-/// The weather must cover the start date and last until planting.
+/// The weather must cover the start date and last until planting, and no day from the start
+/// on may have TMIN above TMAX (DSSAT-CSM's DailyWeatherCheck stops a run on such a day).
 fn check_weather_covers(config: &SimConfig, weather: &WeatherSeries) -> Result<(), SimError> {
     let m = &config.management;
     if weather.get(m.start_date).is_none() {
@@ -409,6 +410,7 @@ fn check_weather_covers(config: &SimConfig, weather: &WeatherSeries) -> Result<(
             plant: m.plant_date,
         });
     }
+    cropcrl_weather::plausibility::check_tmin_below_tmax(weather, m.start_date)?;
     Ok(())
 }
 
@@ -476,6 +478,9 @@ pub enum SimError {
     WeatherEndsEarly { weather_end: Date, plant: Date },
     #[error("invalid parameter {name}: {message}")]
     InvalidParameter { name: String, message: String },
+    /// A day the season may reach has weather DSSAT refuses (TMIN above TMAX).
+    #[error(transparent)]
+    ImplausibleWeather(#[from] cropcrl_weather::plausibility::ImplausibleDay),
 }
 
 impl Simulation {

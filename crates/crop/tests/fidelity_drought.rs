@@ -16,7 +16,10 @@ fn severe_drought_rows_follow_dssat() {
     let mut rows = 0;
     for year in [1983, 1999] {
         let mut w = weather(year);
-        Scenario::new(0.0, -65.0).unwrap().apply_to_series(&mut w);
+        Scenario::new(0.0, -65.0)
+            .unwrap()
+            .apply_to_series(&mut w)
+            .unwrap();
         let w = Arc::new(w);
         for r in csv.rows.iter().filter(|r| {
             csv.get(r, "year") == year.to_string()

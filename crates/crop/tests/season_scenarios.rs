@@ -29,7 +29,8 @@ fn scenario_rows_follow_dssat() {
                 let mut w = weather(year);
                 Scenario::new(dt, (mult - 1.0) * 100.0)
                     .unwrap()
-                    .apply_to_series(&mut w);
+                    .apply_to_series(&mut w)
+                    .unwrap();
                 Arc::new(w)
             })
             .clone();

@@ -64,7 +64,10 @@ pub fn load_weather(
         ),
     };
     if let Some(s) = scenario {
-        s.apply_to_series(&mut series);
+        s.apply_to_series(&mut series).map_err(|e| match source {
+            WeatherSource::File(path) => anyhow::anyhow!("{}: {e}", path.display()),
+            WeatherSource::Wgen(seed) => anyhow::anyhow!("WGEN weather of seed {seed}: {e}"),
+        })?;
     }
     Ok(series)
 }

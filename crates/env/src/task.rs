@@ -152,7 +152,8 @@ impl Task {
         let mut stored = Vec::with_capacity(years.len());
         for mut series in years {
             if let Some(s) = &scenario {
-                s.apply_to_series(&mut series);
+                s.apply_to_series(&mut series)
+                    .map_err(|e| task_err(name, &e.to_string()))?;
             }
             let config = Self::config_for(name, &field, &series)?;
             let series = Arc::new(series);
@@ -309,7 +310,8 @@ impl Task {
                     .generate_from(*year, 1, seed, start)
                     .map_err(|e| task_err(&self.name, &e.to_string()))?;
                 if let Some(s) = &self.scenario {
-                    s.apply_to_series(&mut series);
+                    s.apply_to_series(&mut series)
+                        .map_err(|e| task_err(&self.name, &e.to_string()))?;
                 }
                 Ok((Arc::clone(config), Arc::new(series)))
             }

@@ -9,8 +9,9 @@
 //! | duplicate day | yes |
 //! | day out of order | yes |
 //! | gap (days absent) | yes |
+//! | impossible value (outside [`crate::plausibility`]'s physical bounds, e.g. RAIN < 0) | yes, even with repair |
 //! | commented-out record (`!99276 ...`) | no (a comment) |
-//! | implausible value: TMIN > TMAX, TMAX - TMIN > [`MAX_DIURNAL_RANGE_C`], a temperature beyond ±[`MAX_ABS_TEMP_C`], SRAD outside 0-[`MAX_SRAD_MJ_M2`], RAIN < 0 | no (DSSAT uses it as is) |
+//! | implausible value: TMIN > TMAX, TMAX - TMIN > [`MAX_DIURNAL_RANGE_C`], a temperature beyond ±[`MAX_ABS_TEMP_C`] | no (DSSAT uses it as is; a simulation refuses TMIN > TMAX on the days it uses) |
 //! | the same SRAD TMAX TMIN RAIN on [`REPEAT_MIN_DAYS`] or more records in a row (filler) | no |
 //! | note after the last column (`NOTE: TMIN ACTUALLY -1.9`) | no (ignored, as DSSAT does) |
 //! | site value `-99` (TAV, AMP, ...) | no (`Site` field is `None`) |
@@ -19,7 +20,7 @@
 //! The ones that stop reading are repaired, on request, by [`crate::repair`].
 
 use crate::wth::{self, RawValue, RawWeatherFile, DAILY_FIELDS, REQUIRED_FIELDS};
-use crate::{Date, WeatherSeries};
+use crate::{plausibility, Date, WeatherSeries};
 use dssat_format::{FormatError, Location};
 use std::collections::HashMap;
 use std::fmt;
@@ -48,6 +49,12 @@ pub enum DefectKind {
     Gap { first: Date, last: Date },
     /// A comment holding a record; `replaced` when an active record has the same day.
     CommentedOutRecord { date: Date, replaced: bool },
+    /// A value outside the physical bounds of [`crate::plausibility`]: never read.
+    ImpossibleValue {
+        date: Date,
+        field: &'static str,
+        message: String,
+    },
     /// A value that cannot be a real observation (see [`find`] for the rules); read as is.
     ImplausibleValue {
         date: Date,
@@ -81,7 +88,13 @@ impl DefectKind {
                 | DefectKind::DuplicateDay { .. }
                 | DefectKind::OutOfOrder { .. }
                 | DefectKind::Gap { .. }
+                | DefectKind::ImpossibleValue { .. }
         )
+    }
+
+    /// True for defects that no repair can mend (the value is refused).
+    pub fn is_impossible(&self) -> bool {
+        matches!(self, DefectKind::ImpossibleValue { .. })
     }
 
     /// A short stable name (`blank_field`, `gap`, ...), for tables and JSON.
@@ -93,6 +106,7 @@ impl DefectKind {
             DefectKind::OutOfOrder { .. } => "out_of_order",
             DefectKind::Gap { .. } => "gap",
             DefectKind::CommentedOutRecord { .. } => "commented_out_record",
+            DefectKind::ImpossibleValue { .. } => "impossible_value",
             DefectKind::ImplausibleValue { .. } => "implausible_value",
             DefectKind::RepeatedRecord { .. } => "repeated_record",
             DefectKind::TrailingNote { .. } => "trailing_note",
@@ -151,6 +165,15 @@ impl fmt::Display for DefectKind {
                 } else {
                     " (no active record for that day)"
                 }
+            ),
+            DefectKind::ImpossibleValue {
+                date,
+                field,
+                message,
+            } => write!(
+                f,
+                "impossible {field} on {}: {message}",
+                describe_day(*date)
             ),
             DefectKind::ImplausibleValue {
                 date,
@@ -212,6 +235,15 @@ impl Defect {
                 at,
                 field: (*field).into(),
                 value: "-99".into(),
+            },
+            DefectKind::ImpossibleValue {
+                date,
+                field,
+                message,
+            } => FormatError::Invalid {
+                at,
+                field: (*field).into(),
+                message: format!("{message} on {}", describe_day(*date)),
             },
             DefectKind::SiteValueMissing { field } => FormatError::MissingValue {
                 at,
@@ -279,6 +311,7 @@ pub fn find(raw: &RawWeatherFile) -> Vec<Defect> {
                 kind,
             });
         }
+        out.extend(impossible_values(raw, r));
         for (field, message) in implausible(r) {
             out.push(Defect {
                 at: at(r.line),
@@ -311,6 +344,7 @@ pub fn find(raw: &RawWeatherFile) -> Vec<Defect> {
             _ => latest = Some(r.date),
         }
     }
+    out.extend(rain_window(raw));
     out.extend(gaps(raw, &first_line));
     out.extend(repeats(raw));
     for c in &raw.commented {
@@ -343,21 +377,78 @@ fn gaps(raw: &RawWeatherFile, first_line: &HashMap<Date, usize>) -> Vec<Defect> 
         .collect()
 }
 
+/// The first value outside the physical bounds, in file order, or else the first run of days
+/// with more rain than ever measured: what no repair can mend.
+pub fn first_impossible(raw: &RawWeatherFile) -> Option<Defect> {
+    raw.records
+        .iter()
+        .find_map(|r| impossible_values(raw, r).next())
+        .or_else(|| rain_window(raw))
+}
+
+/// The values of record `r` outside the physical bounds of [`plausibility`].
+fn impossible_values<'a>(
+    raw: &'a RawWeatherFile,
+    r: &'a crate::wth::RawRecord,
+) -> impl Iterator<Item = Defect> + 'a {
+    r.values.iter().enumerate().filter_map(move |(k, v)| {
+        let message = plausibility::field_violation(k, v.value()?)?;
+        Some(Defect {
+            at: Location::new(&raw.file, r.line),
+            kind: DefectKind::ImpossibleValue {
+                date: r.date,
+                field: DAILY_FIELDS[k],
+                message,
+            },
+        })
+    })
+}
+
+/// More rain in a month than ever measured ([`plausibility::rain_window_excess`]), located at
+/// the window's last record.
+fn rain_window(raw: &RawWeatherFile) -> Option<Defect> {
+    let mut days: Vec<(Date, f64, usize)> = raw
+        .records
+        .iter()
+        .filter_map(|r| {
+            r.values[crate::wth::RAIN]
+                .value()
+                .map(|v| (r.date, v, r.line))
+        })
+        .collect();
+    days.sort_by_key(|d| d.0);
+    days.dedup_by_key(|d| d.0);
+    let rain: Vec<(Date, f64)> = days.iter().map(|d| (d.0, d.1)).collect();
+    let (date, message) = plausibility::rain_window_excess(&rain)?;
+    let line = days.iter().find(|d| d.0 == date).map_or(0, |d| d.2);
+    Some(Defect {
+        at: Location::new(&raw.file, line),
+        kind: DefectKind::ImpossibleValue {
+            date,
+            field: "RAIN",
+            message,
+        },
+    })
+}
+
 /// Largest believable TMAX - TMIN of one day, °C (the clean Ames files reach 29.5).
 pub const MAX_DIURNAL_RANGE_C: f64 = 35.0;
 /// Largest believable |TMAX| or |TMIN|, °C.
 pub const MAX_ABS_TEMP_C: f64 = 50.0;
-/// Largest believable daily solar radiation, MJ/m2 (about the extraterrestrial maximum).
-pub const MAX_SRAD_MJ_M2: f64 = 45.0;
+/// Largest believable daily solar radiation, MJ/m2 (refused above it: [`plausibility`]).
+pub const MAX_SRAD_MJ_M2: f64 = plausibility::MAX_SRAD_MJ_M2;
 
 /// Plausibility checks of one record: (field, what is wrong).
 fn implausible(r: &crate::wth::RawRecord) -> Vec<(&'static str, String)> {
-    use crate::wth::{RAIN, SRAD, TMAX, TMIN};
+    use crate::wth::{TMAX, TMIN};
     let v = |k: usize| r.values[k].value();
     let mut out = Vec::new();
     if let (Some(tx), Some(tn)) = (v(TMAX), v(TMIN)) {
         if tn > tx {
-            out.push(("TMIN", format!("TMIN {tn} is above TMAX {tx}")));
+            out.push((
+                "TMIN",
+                format!("TMIN {tn} is above TMAX {tx} (a simulation that reaches this day stops)"),
+            ));
         } else if tx - tn > MAX_DIURNAL_RANGE_C {
             out.push((
                 "TMIN",
@@ -369,21 +460,13 @@ fn implausible(r: &crate::wth::RawRecord) -> Vec<(&'static str, String)> {
         }
     }
     for (k, name) in [(TMAX, "TMAX"), (TMIN, "TMIN")] {
-        if let Some(t) = v(k).filter(|t| t.abs() > MAX_ABS_TEMP_C) {
+        let possible = plausibility::MIN_TEMP_C..=plausibility::MAX_TEMP_C;
+        if let Some(t) = v(k).filter(|t| t.abs() > MAX_ABS_TEMP_C && possible.contains(t)) {
             out.push((
                 name,
                 format!("{name} {t} °C is beyond ±{MAX_ABS_TEMP_C} °C"),
             ));
         }
-    }
-    if let Some(s) = v(SRAD).filter(|s| !(0.0..=MAX_SRAD_MJ_M2).contains(s)) {
-        out.push((
-            "SRAD",
-            format!("SRAD {s} is outside 0-{MAX_SRAD_MJ_M2} MJ/m2"),
-        ));
-    }
-    if let Some(rain) = v(RAIN).filter(|r| *r < 0.0) {
-        out.push(("RAIN", format!("RAIN {rain} is negative")));
     }
     out
 }

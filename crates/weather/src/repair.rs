@@ -13,11 +13,14 @@
 //!    with the method). Missing **RAIN** is set to 0 mm ([`FillMethod::Zero`]): rain cannot be
 //!    interpolated, and 0 is what a dry day reads; it is reported like any other fill.
 //!    Optional fields (DEWP WIND PAR RHUM) that are missing stay `None` and are not repairs.
+//! 5. **SRAD below 0.1 MJ/m2** is raised to 0.1, as DSSAT-CSM's `DailyWeatherCheck`
+//!    (IPWTH_alt.for) does with a warning ([`FillMethod::DssatMinimum`]). This rule applies
+//!    under either [`crate::wth::MissingPolicy`], since DSSAT applies it to every file.
 //!
 //! Nothing is repaired silently: what cannot be repaired (a required column with no value at
 //! all) is an error.
 
-use crate::wth::{RawRecord, RawValue, RawWeatherFile, DAILY_FIELDS, RAIN, REQUIRED_FIELDS};
+use crate::wth::{RawRecord, RawValue, RawWeatherFile, DAILY_FIELDS, RAIN, REQUIRED_FIELDS, SRAD};
 use crate::{DailyWeather, Date, WeatherSeries};
 use dssat_format::{FormatError, Location};
 use std::fmt;
@@ -40,6 +43,8 @@ pub enum FillMethod {
     Nearest,
     /// Set to 0 (rain).
     Zero,
+    /// Raised to DSSAT's smallest SRAD ([`crate::plausibility::DSSAT_MIN_SRAD_MJ_M2`]).
+    DssatMinimum,
 }
 
 /// What was done.
@@ -83,6 +88,7 @@ impl fmt::Display for Repair {
                     FillMethod::Interpolated => "interpolated between neighbouring days",
                     FillMethod::Nearest => "copied from the nearest day with a value",
                     FillMethod::Zero => "set to 0 (missing rain)",
+                    FillMethod::DssatMinimum => "raised to DSSAT's minimum SRAD (was below it)",
                 };
                 write!(f, "{}: {field} on {day} = {value:.2}, {how}", self.at)
             }
@@ -106,6 +112,7 @@ pub fn repair(raw: &RawWeatherFile) -> Result<(WeatherSeries, Vec<Repair>), Form
     for k in 0..REQUIRED_FIELDS {
         fill_field(raw, &mut slots, k, &mut repairs)?;
     }
+    raise_low_srad(raw, &mut slots, &mut repairs);
     let days = slots
         .iter()
         .map(|s| {
@@ -245,4 +252,23 @@ fn fill_field(
         });
     }
     Ok(())
+}
+
+/// Rule 5: SRAD below DSSAT's minimum is raised to it.
+fn raise_low_srad(raw: &RawWeatherFile, slots: &mut [Slot], repairs: &mut Vec<Repair>) {
+    let min = crate::plausibility::DSSAT_MIN_SRAD_MJ_M2;
+    for slot in slots.iter_mut() {
+        if slot.values[SRAD].value().is_some_and(|v| v < min) {
+            slot.values[SRAD] = RawValue::Value(min);
+            repairs.push(Repair {
+                at: Location::new(&raw.file, slot.line),
+                date: slot.date,
+                action: RepairAction::FilledValue {
+                    field: DAILY_FIELDS[SRAD],
+                    value: min,
+                    method: FillMethod::DssatMinimum,
+                },
+            });
+        }
+    }
 }

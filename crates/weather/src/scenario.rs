@@ -86,7 +86,13 @@ impl Scenario {
     }
 
     /// Paper Section 3.2: change every day of `series`. The site's TAV moves by dT too.
-    pub fn apply_to_series(&self, series: &mut WeatherSeries) {
+    /// The changed series must stay within the physical bounds
+    /// ([`crate::plausibility::check_series`]): `t+20` on a TMAX of 55 °C, or `p+300` on a
+    /// day of 600 mm, is an error naming the day (the series is then left changed).
+    pub fn apply_to_series(
+        &self,
+        series: &mut WeatherSeries,
+    ) -> Result<(), crate::plausibility::ImplausibleDay> {
         let m = self.rain_multiplier();
         for d in series.values_mut() {
             d.tmax_c += self.dtemp_c;
@@ -96,6 +102,10 @@ impl Scenario {
         if let Some(tav) = series.site.tav_c.as_mut() {
             *tav += self.dtemp_c;
         }
+        crate::plausibility::check_series(series).map_err(|e| crate::plausibility::ImplausibleDay {
+            message: format!("{} after scenario {self}", e.message),
+            ..e
+        })
     }
 
     /// Paper Section 3.3: a generator whose monthly statistics follow the scenario.

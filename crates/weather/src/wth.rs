@@ -30,6 +30,12 @@
 //! Optional columns (DEWP WIND PAR RHUM) may be -99 or blank: the day then has `None`.
 //! TAV/AMP/REFHT/WNDHT/CO2 of -99 give `None` in [`Site`]. A file that ends (or starts)
 //! part-way through a year is valid: [`crate::defects::inspect_file`] lists it.
+//!
+//! # Impossible values
+//! A value outside the physical bounds of [`crate::plausibility`] (RAIN < 0, SRAD 1e300,
+//! TMAX 99, ...) is an error naming the file, line and field under either policy: no repair
+//! can tell what was meant. A SRAD below 0.1 MJ/m2 is raised to 0.1, as DSSAT does, and
+//! reported as a repair.
 
 use crate::date::days_in_year;
 use crate::repair::{self, Repair};
@@ -160,18 +166,18 @@ pub fn parse_str_reporting(
     opts: &ReadOptions,
 ) -> Result<(WeatherSeries, Vec<Repair>), FormatError> {
     let raw = scan_str(text, file)?;
-    match opts.missing {
-        MissingPolicy::Error => {
-            if let Some(d) = crate::defects::find(&raw)
-                .into_iter()
-                .find(|d| d.kind.blocks_reading())
-            {
-                return Err(d.to_error());
-            }
-            repair::repair(&raw)
-        }
-        MissingPolicy::Fill => repair::repair(&raw),
+    if let Some(d) = crate::defects::first_impossible(&raw) {
+        return Err(d.to_error());
     }
+    if opts.missing == MissingPolicy::Error {
+        if let Some(d) = crate::defects::find(&raw)
+            .into_iter()
+            .find(|d| d.kind.blocks_reading())
+        {
+            return Err(d.to_error());
+        }
+    }
+    repair::repair(&raw)
 }
 
 /// Read the file into a [`RawWeatherFile`] without judging the sequence of days or the

@@ -163,7 +163,16 @@ fn iuaf9401_blank_rain_fields_are_located() {
         })
         .count();
     assert_eq!(rain_fills, 10);
-    assert_eq!(repairs.len(), 10, "{repairs:#?}");
+    // and SRAD 0.0 on DOY 295 is raised to 0.1 MJ/m2, as DSSAT does
+    assert_eq!(repairs.len(), 11, "{repairs:#?}");
+    assert!(repairs.iter().any(|r| r.date == day(1994, 295)
+        && r.action
+            == RepairAction::FilledValue {
+                field: "SRAD",
+                value: 0.1,
+                method: FillMethod::DssatMinimum
+            }));
+    assert_eq!(s.get(day(1994, 295)).unwrap().srad_mj_m2, 0.1);
 }
 
 #[test]
@@ -715,6 +724,6 @@ fn implausible_values_are_reported_not_changed() {
     let d = inspect_file(&wth("IUAF8501.WTH")).unwrap();
     assert_eq!(
         d[0].to_string().rsplit(": ").next().unwrap(),
-        "TMIN 10.5 is above TMAX 2.2"
+        "TMIN 10.5 is above TMAX 2.2 (a simulation that reaches this day stops)"
     );
 }

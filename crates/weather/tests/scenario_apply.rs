@@ -12,7 +12,7 @@ fn series_scenario_shifts_temperature_and_scales_rain_daily() {
     let base = generate(&synthetic_params(), &Site::ames(), 1999, 1, 11);
     let mut s = base.clone();
     let sc: Scenario = "t+2,p-35".parse().unwrap();
-    sc.apply_to_series(&mut s);
+    sc.apply_to_series(&mut s).unwrap();
     for (b, x) in base.days().iter().zip(s.days()) {
         assert_eq!(x.date, b.date);
         assert!((x.tmax_c - b.tmax_c - 2.0).abs() < 1e-12);
@@ -28,10 +28,10 @@ fn applying_two_scenarios_equals_applying_their_composition() {
     let base = generate(&synthetic_params(), &Site::ames(), 1999, 1, 12);
     let (a, b): (Scenario, Scenario) = ("t+1,p-20".parse().unwrap(), "t+2,p-50".parse().unwrap());
     let mut twice = base.clone();
-    a.apply_to_series(&mut twice);
-    b.apply_to_series(&mut twice);
+    a.apply_to_series(&mut twice).unwrap();
+    b.apply_to_series(&mut twice).unwrap();
     let mut once = base.clone();
-    a.then(&b).apply_to_series(&mut once);
+    a.then(&b).apply_to_series(&mut once).unwrap();
     for (x, y) in twice.days().iter().zip(once.days()) {
         assert!((x.tmax_c - y.tmax_c).abs() < 1e-9 && (x.rain_mm - y.rain_mm).abs() < 1e-9);
     }

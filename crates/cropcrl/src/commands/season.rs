@@ -143,7 +143,11 @@ pub fn simulate(
 ) -> Result<(SeasonResult, Vec<DailyState>)> {
     let weather = setup::load_weather(&spec.weather, spec.scenario.as_ref(), fill_missing)?;
     let config = setup::sim_config(spec, &weather, soil, cultivar)?;
-    let mut sim = Simulation::new(Arc::new(config), Arc::new(weather))?;
+    let mut sim =
+        Simulation::new(Arc::new(config), Arc::new(weather)).map_err(|e| match &spec.weather {
+            setup::WeatherSource::File(path) => anyhow::anyhow!("{}: {e}", path.display()),
+            setup::WeatherSource::Wgen(_) => e.into(),
+        })?;
     let mut daily = Vec::new();
     while !sim.is_done() {
         let s = sim.step(0.0);

@@ -14,6 +14,7 @@ use super::fourier::{day_angle, DayBasis};
 use super::matrix3::{cholesky, mul_vec, Mat3};
 use super::params::{ParamsError, WgenParams};
 use super::solar::extraterrestrial_mj_m2;
+use crate::plausibility;
 use crate::{DailyWeather, Date, Site, WeatherSeries};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -318,7 +319,10 @@ impl<'p> WgenGenerator<'p> {
         self.wet = u < p_wet;
         let rain_mm = if self.wet {
             let g = self.checked.gammas[m].sample(&mut self.amounts);
-            (g * month.gamma_scale_mm).max(p.wet_threshold_mm)
+            // a gamma tail can pass any bound: no day rains more than is physically possible
+            (g * month.gamma_scale_mm)
+                .max(p.wet_threshold_mm)
+                .min(plausibility::MAX_RAIN_MM)
         } else {
             0.0
         };
@@ -340,8 +344,10 @@ impl<'p> WgenGenerator<'p> {
                 &computed
             }
         };
-        let mut tmax_c = terms.value(0, wet, self.chi[0]);
-        let mut tmin_c = terms.value(1, wet, self.chi[1]);
+        // normal residuals have no bound: temperatures are kept within the physical ones
+        let physical = |t: f64| t.clamp(plausibility::MIN_TEMP_C, plausibility::MAX_TEMP_C);
+        let mut tmax_c = physical(terms.value(0, wet, self.chi[0]));
+        let mut tmin_c = physical(terms.value(1, wet, self.chi[1]));
         if tmin_c > tmax_c {
             // independent draws can cross; swapping keeps both values and their mean
             std::mem::swap(&mut tmax_c, &mut tmin_c);

@@ -163,6 +163,55 @@ fn invalid(field: impl Into<String>, message: impl Into<String>) -> ParamsError 
     }
 }
 
+/// Largest gamma shape accepted (fitted wet-day amounts have shapes near 1).
+pub const MAX_GAMMA_SHAPE: f64 = 20.0;
+/// Largest gamma scale accepted, mm.
+pub const MAX_GAMMA_SCALE_MM: f64 = 1000.0;
+/// Largest mean wet-day rain accepted, mm: the wettest month measured (9300 mm in July 1861 at
+/// Cherrapunji) averages 300 mm a day.
+pub const MAX_MEAN_WET_DAY_MM: f64 = 300.0;
+/// Largest wet-day threshold accepted, mm.
+pub const MAX_WET_THRESHOLD_MM: f64 = 25.0;
+/// Largest day-to-day standard deviation of a temperature accepted, °C.
+pub const MAX_TEMP_SD_C: f64 = 30.0;
+
+/// The seasonal curves of `var` stay, on every day of the year, within the physical bounds
+/// ([`crate::plausibility`]): means within the temperature (or 0..=SRAD) range, standard
+/// deviations at most [`MAX_TEMP_SD_C`] (or the SRAD maximum).
+fn check_curve_ranges(var: &str, curves: &ConditionedCurves) -> Result<(), ParamsError> {
+    use crate::plausibility::{MAX_SRAD_MJ_M2, MAX_TEMP_C, MIN_TEMP_C};
+    let (mean_range, sd_max, unit) = if var == "srad_mj_m2" {
+        (0.0..=MAX_SRAD_MJ_M2, MAX_SRAD_MJ_M2, "MJ/m2/day")
+    } else {
+        (MIN_TEMP_C..=MAX_TEMP_C, MAX_TEMP_SD_C, "°C")
+    };
+    for (name, c) in curves.curves() {
+        let (lo, hi) = if name.starts_with("mean") {
+            (*mean_range.start(), *mean_range.end())
+        } else {
+            (f64::NEG_INFINITY, sd_max)
+        };
+        // 2004 is a leap year: its days cover every phase of the curve
+        if let Some((doy, v)) = (1..=366u16)
+            .map(|doy| (doy, c.at(2004, doy)))
+            .find(|(_, v)| !(lo..=hi).contains(v))
+        {
+            return Err(invalid(
+                format!("{var}.{name}"),
+                format!(
+                    "the curve is {v:.4} {unit} on day {doy}, outside {}",
+                    if lo.is_finite() {
+                        format!("{lo}..={hi} {unit}")
+                    } else {
+                        format!("at most {hi} {unit}")
+                    }
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
 /// The embedded Ames table: fitted by our own `fit` (see the header of `ames.toml` for the
 /// exact command and files).
 const AMES_TOML: &str = include_str!("ames.toml");
@@ -196,8 +245,11 @@ impl WgenParams {
         &self.months[date.month() as usize - 1]
     }
 
-    /// Check that every parameter can be used: probabilities in [0, 1], positive gamma
-    /// parameters, well-formed curves, a usable residual model.
+    /// Check that every parameter can be used and lies within its physical range:
+    /// probabilities in [0, 1], gamma parameters positive and bounded (mean wet-day rain at
+    /// most [`MAX_MEAN_WET_DAY_MM`]), SRAD fractions in [0, 1], seasonal curves within the
+    /// bounds of [`crate::plausibility`] on every day, correlations in [-1, 1], a usable
+    /// residual model and a real latitude. Errors name the field (`months[3].gamma_scale_mm`).
     pub fn validate(&self) -> Result<(), ParamsError> {
         if self.months.len() != 12 {
             return Err(invalid(
@@ -224,22 +276,39 @@ impl WgenParams {
                     ));
                 }
             }
-            for (name, v) in [
-                ("gamma_shape", m.gamma_shape),
-                ("gamma_scale_mm", m.gamma_scale_mm),
+            for (name, v, max) in [
+                ("gamma_shape", m.gamma_shape, MAX_GAMMA_SHAPE),
+                ("gamma_scale_mm", m.gamma_scale_mm, MAX_GAMMA_SCALE_MM),
             ] {
-                if !v.is_finite() || v <= 0.0 {
-                    return Err(invalid(at(name), format!("{v} must be a positive number")));
+                if !v.is_finite() || v <= 0.0 || v > max {
+                    return Err(invalid(
+                        at(name),
+                        format!("{v} must be a positive number of at most {max}"),
+                    ));
                 }
             }
+            if m.mean_wet_day_mm() > MAX_MEAN_WET_DAY_MM {
+                return Err(invalid(
+                    at("gamma_scale_mm"),
+                    format!(
+                        "mean wet-day rain gamma_shape x gamma_scale_mm = {} mm is more than \
+                         {MAX_MEAN_WET_DAY_MM} mm",
+                        m.mean_wet_day_mm()
+                    ),
+                ));
+            }
         }
-        for (name, v) in [
-            ("wet_threshold_mm", self.wet_threshold_mm),
-            ("srad_min_fraction", self.srad_min_fraction),
-            ("srad_max_fraction", self.srad_max_fraction),
+        for (name, v, max) in [
+            (
+                "wet_threshold_mm",
+                self.wet_threshold_mm,
+                MAX_WET_THRESHOLD_MM,
+            ),
+            ("srad_min_fraction", self.srad_min_fraction, 1.0),
+            ("srad_max_fraction", self.srad_max_fraction, 1.0),
         ] {
-            if !v.is_finite() || v < 0.0 {
-                return Err(invalid(name, format!("{v} must be a non-negative number")));
+            if !v.is_finite() || !(0.0..=max).contains(&v) {
+                return Err(invalid(name, format!("{v} must be a number in [0, {max}]")));
             }
         }
         if self.srad_max_fraction <= self.srad_min_fraction {
@@ -268,6 +337,7 @@ impl WgenParams {
                     ));
                 }
             }
+            check_curve_ranges(var, curves)?;
         }
         let r = &self.residuals;
         for (name, m) in [
@@ -280,6 +350,23 @@ impl WgenParams {
                 return Err(invalid(
                     format!("residuals.{name}"),
                     "entries must be finite",
+                ));
+            }
+        }
+        for (name, m) in [("lag0", &r.lag0), ("lag1", &r.lag1)] {
+            // correlations (1.0000000000000002 is a fitted diagonal)
+            if let Some(v) = m.iter().flatten().find(|v| v.abs() > 1.0 + 1e-9) {
+                return Err(invalid(
+                    format!("residuals.{name}"),
+                    format!("{v} is not a correlation in [-1, 1]"),
+                ));
+            }
+        }
+        if let Some(site) = &self.site {
+            if !(-90.0..=90.0).contains(&site.lat_deg) {
+                return Err(invalid(
+                    "site.lat_deg",
+                    format!("{} is not a latitude in [-90, 90]", site.lat_deg),
                 ));
             }
         }

@@ -50,7 +50,9 @@ pub fn run(args: PerturbArgs) -> Result<()> {
     for r in &repairs {
         eprintln!("repaired {r}");
     }
-    args.scenario.apply_to_series(&mut series);
+    args.scenario
+        .apply_to_series(&mut series)
+        .map_err(|e| anyhow::anyhow!("{}: {e}", args.file.display()))?;
     if !args.scenario.is_none() {
         series.site.name = format!("{} (scenario {})", series.site.name, args.scenario);
     }

@@ -16,8 +16,11 @@ monthly rain total and the mean number of wet days (rain >= 0.1 mm), both over t
 month-years that are complete; and the count of missing values (-99 or blank).
 
 Defects are listed with their line: blank or -99 values, duplicate days, days out of order,
-gaps, commented-out records, notes after the last column, implausible values (TMIN above
-TMAX, more than 35 °C between them, beyond ±50 °C, SRAD outside 0-45, negative rain), runs
+gaps, commented-out records, notes after the last column, impossible values (outside the
+physical bounds: SRAD 0-45 MJ/m2, TMAX/TMIN -90-70 °C, RAIN 0-2000 mm and at most 10000 mm
+in 31 days, DEWP as temperatures, WIND 0-4320 km, PAR 0-103.5 mol/m2, RHUM 0-100 %; refused
+even with --fill-missing), implausible values (TMIN above TMAX, which a simulation refuses on
+the days it uses, more than 35 °C between them, beyond ±50 °C), runs
 of identical records (filler), TAV/AMP of -99, and a series that starts after January 1 or
 ends before December 31. Lines marked `!` stop reading without --fill-missing; lines marked
 `-` are reported only: the values are used as written, as DSSAT uses them.
@@ -31,8 +34,8 @@ nearest value at the ends of the file); missing RAIN -> 0 mm.
 
 Exit status: 0 when the file can be used as it is (it has no defect, or only ones that do
 not stop a simulation, such as a short year) or --fill-missing was given; 1 when it has
-defects that stop reading it without --fill-missing (the table and the defects are still
-printed first), or when it cannot be read at all.
+defects that stop reading it without --fill-missing, or an impossible value (the table and
+the defects are still printed first), or when it cannot be read at all.
 
 Examples:
   cropcrl weather summary IUAF9701.WTH
@@ -107,6 +110,14 @@ pub fn run(args: SummaryArgs) -> Result<()> {
             }
         }
         Format::Json => println!("{}", serde_json::to_string_pretty(&json(&s))?),
+    }
+    let impossible = s.defects.iter().filter(|d| d.kind.is_impossible()).count();
+    if impossible > 0 {
+        anyhow::bail!(
+            "{}: {impossible} value(s) outside the physical bounds (listed above): no repair \
+             can mend them; correct the file",
+            args.file.display()
+        );
     }
     let blocking = s.blocking();
     if blocking > 0 && !s.fill {
