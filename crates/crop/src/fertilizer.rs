@@ -73,6 +73,11 @@ pub fn n_forms(material: &str) -> Option<NForms> {
         .map(|&(_, no3, nh4, urea)| NForms::pct(no3, nh4, urea))
 }
 
+/// The N-bearing material codes known, in `FERCH048.SDA` order (`FE001`, `FE002`, ...).
+pub fn material_codes() -> impl Iterator<Item = &'static str> {
+    MATERIALS.iter().map(|(code, ..)| *code)
+}
+
 /// Check a material code, for input validation: the error names the code.
 pub fn check_material(material: &str) -> Result<NForms, String> {
     n_forms(material).ok_or_else(|| {

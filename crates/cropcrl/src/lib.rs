@@ -7,14 +7,18 @@
 //! - `rl_bridge`, `trained_run`: training and evaluating agents on the environment.
 //! - `commands`: one module per subcommand (its options and what it does).
 //! - `output`: atomic writes and printing helpers.
+//! - `made_folder`: what `--force` may remove (only folders cropcrl made).
 //! - `request`: typed command options with the command line's defaults.
+//! - `thread_count`: the one rule of every `--threads` / `--jobs` option.
 
 pub mod commands;
 pub mod experiment;
 pub mod figures;
+pub mod made_folder;
 pub mod output;
 pub mod request;
 pub mod rl_bridge;
 pub mod setup;
+pub mod thread_count;
 pub mod trained_run;
 pub mod validation;

@@ -191,6 +191,7 @@ pub fn parse_fert(
     material: &str,
     depth_cm: f64,
 ) -> Result<Vec<FertilizerEvent>> {
+    check_fert_material(material)?;
     let t = text.trim();
     if t.is_empty() || t.eq_ignore_ascii_case("none") {
         return Ok(Vec::new());
@@ -221,6 +222,47 @@ pub fn parse_fert(
         });
     }
     Ok(events)
+}
+
+/// A DSSAT fertilizer material with N (`FE004`); the error lists the known codes.
+pub fn check_fert_material(material: &str) -> Result<()> {
+    if cropcrl_crop::fertilizer::n_forms(material).is_none() || material.trim().is_empty() {
+        bail!(
+            "unknown fertilizer material {material:?}; the known DSSAT codes with N are: {}",
+            cropcrl_crop::fertilizer::material_codes()
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
+    }
+    Ok(())
+}
+
+/// Every fertilizer date within the days the season can simulate: from `start` to the last
+/// day of weather (an application outside them would silently never happen).
+fn check_fert_dates(
+    events: &[FertilizerEvent],
+    plant: Date,
+    start: Date,
+    weather_end: Date,
+) -> Result<()> {
+    for e in events {
+        let dap = plant.days_until(e.date);
+        if e.date < start {
+            bail!(
+                "fertilizer at DAP {dap} ({}) is before the simulation starts ({start}): it \
+                 would never be applied",
+                e.date
+            );
+        }
+        if e.date > weather_end {
+            bail!(
+                "fertilizer at DAP {dap} ({}) is after the weather ends ({weather_end}), so \
+                 after the season ends: it would never be applied",
+                e.date
+            );
+        }
+    }
+    Ok(())
 }
 
 /// Options that define one season (shared by `season` and its `--batch` rows).
@@ -261,6 +303,14 @@ pub fn management(spec: &SeasonSpec, weather: &WeatherSeries) -> Result<Manageme
         return Ok(m.clone());
     }
     let year = weather.first_date().year;
+    if spec.start_date.is_none() && weather.last_date().year > year {
+        // a file of many years: say which one is simulated
+        eprintln!(
+            "note: the weather covers {year}-{}; simulating {year} (give --start-date and \
+             --plant-date for another year)",
+            weather.last_date().year
+        );
+    }
     // Default start: DOY 115, or the first day with weather when the file starts later.
     let start = spec.start_date.unwrap_or_else(|| {
         Date::new(year, DEFAULT_START_DOY)
@@ -281,7 +331,7 @@ pub fn management(spec: &SeasonSpec, weather: &WeatherSeries) -> Result<Manageme
     }
     if !(0.0..=100.0).contains(&spec.fert_depth_cm) {
         bail!(
-            "fertilizer depth {} cm is outside 0..100",
+            "fertilizer depth {} cm is outside 0..=100 cm (0 is the surface)",
             spec.fert_depth_cm
         );
     }
@@ -289,6 +339,7 @@ pub fn management(spec: &SeasonSpec, weather: &WeatherSeries) -> Result<Manageme
     m.start_date = start;
     m.plant_date = plant;
     m.fertilizer = parse_fert(&spec.fert, plant, &spec.fert_material, spec.fert_depth_cm)?;
+    check_fert_dates(&m.fertilizer, plant, start, weather.last_date())?;
     Ok(m)
 }
 

@@ -111,7 +111,7 @@ fn reward_of_each_step_is_eq2_and_sums_to_the_season() {
     let mut total = first["reward"].as_f64().unwrap();
     let mut last = first;
     while !(last["terminated"].as_bool().unwrap() || last["truncated"].as_bool().unwrap()) {
-        last = server.request(json!({"cmd": "step", "action": [0]}));
+        last = server.request(json!({"cmd": "step", "action": 0}));
         total += last["reward"].as_f64().unwrap();
     }
     let info = &last["info"];
@@ -316,4 +316,49 @@ fn python_adapter_tests_pass() {
     let log = String::from_utf8_lossy(&out.stderr);
     assert!(out.status.success(), "{log}");
     assert!(log.contains("OK"), "{log}");
+}
+
+#[test]
+fn every_line_gets_exactly_one_reply_whatever_its_bytes() {
+    let (mut server, _) = Server::start(&[]);
+    server.request(json!({"cmd": "reset", "seed": 1}));
+    // not UTF-8: an error reply, and the server goes on
+    server
+        .input
+        .write_all(b"{\"cmd\": \"st\xffep\"}\n")
+        .unwrap();
+    server.input.flush().unwrap();
+    let reply = server.read();
+    assert!(error_of(&reply).starts_with("request 2:"), "{reply}");
+    assert!(error_of(&reply).contains("not UTF-8"), "{reply}");
+    // an empty line is answered too (a waiting client does not block)
+    let reply = server.send("");
+    assert!(
+        error_of(&reply).starts_with("request 3: empty line"),
+        "{reply}"
+    );
+    // an error quotes at most 100 characters of a long request
+    let long = format!(
+        "{{\"cmd\": \"step\", \"action\": \"{}\"}}",
+        "x".repeat(1_000_000)
+    );
+    let reply = server.send(&long);
+    let message = error_of(&reply);
+    assert!(message.len() < 1000, "{} bytes", message.len());
+    assert!(message.contains("x".repeat(50).as_str()), "{message}");
+    let unknown = format!("{{\"cmd\": \"{}\"}}", "y".repeat(1_000_000));
+    let reply = server.send(&unknown);
+    assert!(
+        error_of(&reply).len() < 1000,
+        "{} bytes",
+        error_of(&reply).len()
+    );
+    // a list is not an action of a single env
+    let reply = server.request(json!({"cmd": "step", "action": [1]}));
+    assert!(error_of(&reply).contains("not a list"), "{reply}");
+    // and nothing above changed the episode
+    let step = server.request(json!({"cmd": "step", "action": 0}));
+    assert_eq!(step["info"]["steps"], 1, "{step}");
+    drop(server.input);
+    assert!(server.child.wait().unwrap().success());
 }

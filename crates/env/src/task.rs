@@ -478,7 +478,7 @@ pub fn read_task_file(path: &Path, field: &FieldSetup) -> Result<Vec<Task>, EnvE
         return Err(file_err("no [[task]] table".into()));
     }
     let base = path.parent().map(Path::to_path_buf).unwrap_or_default();
-    parsed
+    let tasks: Vec<Task> = parsed
         .task
         .iter()
         .enumerate()
@@ -486,5 +486,17 @@ pub fn read_task_file(path: &Path, field: &FieldSetup) -> Result<Vec<Task>, EnvE
             spec.resolve(i, &base, field)
                 .map_err(|e| file_err(format!("[[task]] number {}: {e}", i + 1)))
         })
-        .collect()
+        .collect::<Result<_, _>>()?;
+    // tasks are chosen and reported by name: two of one name could not be told apart
+    for (i, task) in tasks.iter().enumerate() {
+        if let Some(first) = tasks[..i].iter().position(|t| t.name == task.name) {
+            return Err(file_err(format!(
+                "[[task]] number {} is named {:?} like [[task]] number {}: task names must differ",
+                i + 1,
+                task.name,
+                first + 1
+            )));
+        }
+    }
+    Ok(tasks)
 }

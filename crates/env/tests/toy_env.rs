@@ -395,6 +395,20 @@ fn task_files_resolve_and_report_errors_with_the_file() {
         .unwrap_err()
         .to_string();
     assert!(e.contains("missing.WTH"), "{e}");
+    // two tasks of one name (given, or the default taskN of another) are refused
+    std::fs::write(
+        &bad,
+        "[[task]]\nname = \"task2\"\nwgen = true\n\n[[task]]\nwgen = true\n",
+    )
+    .unwrap();
+    let e = read_task_file(&bad, &FieldSetup::default())
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("bad.toml")
+            && e.contains("[[task]] number 2 is named \"task2\" like [[task]] number 1"),
+        "{e}"
+    );
     std::fs::remove_dir_all(&dir).ok();
 }
 

@@ -215,6 +215,12 @@ fn a_precomputed_climate_generates_the_same_bits_and_checks_its_inputs() {
     let climate = WgenClimate::new(&WgenParams::ames(), &Site::ames()).unwrap();
     assert_eq!(climate.generate(2001, 0, 1), Err(GenerateError::NoYears));
     assert_eq!(climate.generate(0, 1, 1), Err(GenerateError::BadYear(0)));
+    // a first year that is fine, with too many years after it: the last year is named
+    let e = climate.generate(9998, 3, 1).unwrap_err();
+    assert_eq!(
+        e.to_string(),
+        "the last year generated, 10000 (3 years from 9998), is after 9999"
+    );
     let mut bad = WgenParams::ames();
     bad.months[0].p_wet_after_dry = 1.5;
     assert!(matches!(

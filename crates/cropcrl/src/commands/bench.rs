@@ -43,6 +43,7 @@ pub struct SeasonBenchArgs {
 pub fn run(cmd: BenchCommand) -> Result<()> {
     match cmd {
         BenchCommand::Agents(args) => {
+            crate::thread_count::check_thread_count("--threads", args.threads)?;
             bench::configure_cpu_threads(args.threads);
             let opts = BenchOptions {
                 threads: args.threads,

@@ -200,9 +200,10 @@ fn matrix_text(r: &SequenceResult) -> String {
 
 /// Runs (or resumes) the sequence; returns the matrix and metrics instead of printing.
 pub fn run_crl(args: CrlArgs) -> Result<SequenceResult> {
+    crate::thread_count::check_thread_count("--threads", args.threads)?;
     cropcrl_agents::bench::configure_cpu_threads(args.threads);
-    if args.num_envs == 0 || args.threads == 0 || args.history == 0 {
-        bail!("--num-envs, --threads and --history must be at least 1");
+    if args.num_envs == 0 || args.history == 0 {
+        bail!("--num-envs and --history must be at least 1");
     }
     let config = if args.resume {
         resumed_config(&args)?
@@ -211,10 +212,7 @@ pub fn run_crl(args: CrlArgs) -> Result<SequenceResult> {
     };
     let envs = SequenceEnvs::new(&config)?;
     if !args.resume {
-        if args.out.exists() {
-            std::fs::remove_dir_all(&args.out)
-                .with_context(|| format!("removing {}", args.out.display()))?;
-        }
+        crate::made_folder::remove_made_folder(&args.out, CONFIG_FILE, "crl sequence")?;
         std::fs::create_dir_all(&args.out)
             .with_context(|| format!("creating {}", args.out.display()))?;
         write_atomic(
@@ -260,6 +258,7 @@ fn fresh_config(args: &CrlArgs) -> Result<CrlConfig> {
             args.out.display()
         );
     }
+    crate::made_folder::check_made_folder(&args.out, CONFIG_FILE, "crl sequence")?;
     let t = &args.task_args;
     if t.weather.is_some() || t.wgen || t.task_file.is_some() || t.scenario.trim() != "none" {
         bail!("--weather, --wgen, --task and --scenario do not apply to crl: give the tasks with --tasks");

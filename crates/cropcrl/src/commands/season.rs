@@ -44,7 +44,7 @@ pub struct SeasonArgs {
     #[arg(long, value_parser = parse_date)]
     pub plant_date: Option<Date>,
     /// Plant population, plants/m2.
-    #[arg(long, default_value_t = setup::DEFAULT_POPULATION)]
+    #[arg(long, default_value_t = setup::DEFAULT_POPULATION, allow_negative_numbers = true)]
     pub population: f64,
     /// Fertilizer as DAP:KG[,DAP:KG...] (days after planting : kg N/ha), or `none`.
     #[arg(long, default_value = "none")]
@@ -53,7 +53,7 @@ pub struct SeasonArgs {
     #[arg(long, default_value = DEFAULT_FERT_MATERIAL)]
     pub fert_material: String,
     /// Fertilizer placement depth, cm.
-    #[arg(long, default_value_t = DEFAULT_FERT_DEPTH_CM)]
+    #[arg(long, default_value_t = DEFAULT_FERT_DEPTH_CM, allow_negative_numbers = true)]
     pub fert_depth: f64,
     /// Climate scenario applied to the weather, e.g. t+2 (°C on Tmax/Tmin), p-35 (% rain), t+2,p-35.
     #[arg(long, default_value = "none")]
@@ -96,6 +96,7 @@ fn parse_date(s: &str) -> std::result::Result<Date, String> {
 }
 
 pub fn run(args: SeasonArgs) -> Result<()> {
+    crate::thread_count::check_optional_thread_count("--threads", args.threads)?;
     let soil = args.field.load_soil()?;
     let cultivar = args.field.load_cultivar()?;
     if let Some(batch) = &args.batch {
@@ -302,22 +303,26 @@ fn run_batch(
             })
             .collect()
     });
-    let mut out = String::new();
-    out.push_str(&format!("id,{}\n", RESULT_COLUMNS.join(",")));
+    // The csv writer quotes an id such as "quoted,id" so that it stays one field.
+    let mut out = csv::Writer::from_writer(Vec::new());
+    out.write_record(std::iter::once("id").chain(RESULT_COLUMNS.iter().copied()))?;
     let mut failed = 0;
     for (row, result) in rows.iter().zip(&results) {
-        match result {
-            Ok(r) => out.push_str(&format!("{},{}\n", row.id, result_values(r).join(","))),
+        let values = match result {
+            Ok(r) => result_values(r).to_vec(),
             Err(e) => {
                 failed += 1;
                 eprintln!("{}:{}: row id={}: {e:#}", path.display(), row.line, row.id);
                 let mut blanks = vec![String::new(); RESULT_COLUMNS.len() - 1];
                 blanks.push("error".into());
-                out.push_str(&format!("{},{}\n", row.id, blanks.join(",")));
+                blanks
             }
-        }
+        };
+        out.write_record(
+            std::iter::once(row.id.as_str()).chain(values.iter().map(String::as_str)),
+        )?;
     }
-    print!("{out}");
+    print!("{}", String::from_utf8(out.into_inner()?)?);
     if failed > 0 {
         bail!(
             "{failed} of {} batch rows failed (see messages above)",
@@ -365,6 +370,7 @@ fn read_batch(path: &Path, args: &SeasonArgs) -> Result<Vec<BatchRow>> {
     }
     let base_dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
     let mut rows = Vec::new();
+    let mut id_lines: std::collections::HashMap<String, usize> = Default::default();
     for (i, record) in reader.records().enumerate() {
         let line = i + 2;
         let record =
@@ -377,6 +383,13 @@ fn read_batch(path: &Path, args: &SeasonArgs) -> Result<Vec<BatchRow>> {
                 .filter(|v| !v.is_empty())
         };
         let id = get("id").unwrap_or("").to_string();
+        if let Some(first) = id_lines.insert(id.clone(), line) {
+            bail!(
+                "{}:{line}: id {id:?} is already the id of line {first}: each row needs its own \
+                 id (the results are keyed by it)",
+                path.display()
+            );
+        }
         let spec = if record.len() != headers.len() {
             Err(anyhow::anyhow!(
                 "{} fields where the header has {} (quote values that contain commas, e.g. \"t+2,p-35\")",

@@ -332,6 +332,7 @@ fn default_task_args() -> TaskArgs {
 }
 
 pub fn run(args: TrainArgs) -> Result<()> {
+    crate::thread_count::check_thread_count("--threads", args.threads)?;
     cropcrl_agents::bench::configure_cpu_threads(args.threads);
     if args.episodes == 0 {
         bail!("--episodes must be at least 1");
@@ -339,8 +340,8 @@ pub fn run(args: TrainArgs) -> Result<()> {
     if args.checkpoint_every == 0 {
         bail!("--checkpoint-every must be at least 1");
     }
-    if args.num_envs == 0 || args.threads == 0 || args.history == 0 {
-        bail!("--num-envs, --threads and --history must be at least 1");
+    if args.num_envs == 0 || args.history == 0 {
+        bail!("--num-envs and --history must be at least 1");
     }
     let config = if args.resume {
         resumed_config(&args)?
@@ -500,6 +501,7 @@ fn fresh_config(args: &TrainArgs) -> Result<RunConfig> {
             args.out.display()
         );
     }
+    crate::made_folder::check_made_folder(&args.out, RUN_FILE, "training run")?;
     let algo = args.algo.context("--algo is required")?;
     let env = learner_env(
         training_task(&args.task_args)?,
@@ -527,10 +529,7 @@ fn fresh_config(args: &TrainArgs) -> Result<RunConfig> {
         )?,
     };
     // the old run is removed only once the new settings are known to be valid
-    if args.out.exists() {
-        std::fs::remove_dir_all(&args.out)
-            .with_context(|| format!("removing {}", args.out.display()))?;
-    }
+    crate::made_folder::remove_made_folder(&args.out, RUN_FILE, "training run")?;
     Ok(config)
 }
 

@@ -76,8 +76,9 @@ pub fn run(args: ValidateArgs) -> Result<()> {
     };
     let soil = args.field.load_soil()?;
     let cultivar = args.field.load_cultivar()?;
+    let threads = crate::thread_count::check_optional_thread_count("--threads", args.threads)?;
     let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(args.threads.unwrap_or(0))
+        .num_threads(threads.unwrap_or(0))
         .build()
         .context("cannot start the thread pool")?;
     let bar = indicatif::ProgressBar::new(rows.len() as u64);

@@ -14,6 +14,7 @@ use super::shard::{self, Shard};
 use super::spec::{Profile, Spec};
 use super::units::{plan, Plan, Unit, UnitKind, UnitRequest};
 use crate::output::{write_atomic, write_json};
+use crate::thread_count::check_thread_count;
 use anyhow::{bail, Context, Result};
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::{Deserialize, Serialize};
@@ -107,7 +108,14 @@ pub struct RunSummary {
 pub fn run(opts: &RunOptions) -> Result<RunSummary> {
     let started = Instant::now();
     let profile = opts.spec.profile(&opts.profile)?.clone();
-    let jobs = opts.jobs.unwrap_or(profile.jobs).max(1);
+    let jobs = match opts.jobs {
+        Some(jobs) => check_thread_count("--jobs", jobs)?,
+        None => check_thread_count(&format!("profiles.{}.jobs", opts.profile), profile.jobs)?,
+    };
+    check_thread_count(
+        &format!("profiles.{}.threads", opts.profile),
+        profile.threads,
+    )?;
     std::fs::create_dir_all(&opts.out)
         .with_context(|| format!("creating {}", opts.out.display()))?;
     let years = prepare_years(&opts.spec, opts.data_dir.as_deref(), &opts.out)?;
@@ -419,9 +427,7 @@ fn policy_dir(out: &Path, unit: &Unit) -> Result<Option<PathBuf>> {
 fn execute(out: &Path, unit: &Unit) -> Result<f64> {
     let started = Instant::now();
     let dir = unit_dir(out, &unit.id);
-    if dir.exists() {
-        std::fs::remove_dir_all(&dir).with_context(|| format!("removing {}", dir.display()))?;
-    }
+    crate::made_folder::remove_made_folder(&dir, UNIT_FILE, "experiment unit")?;
     write_json(&dir.join(UNIT_FILE), unit)?;
     let policy = policy_dir(out, unit)?;
     let provenance = Provenance::now();

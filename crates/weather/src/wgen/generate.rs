@@ -34,6 +34,14 @@ pub enum GenerateError {
     NoYears,
     #[error("first year {0} is outside 1..=9999")]
     BadYear(i32),
+    #[error(
+        "the last year generated, {last_year} ({years} years from {first_year}), is after 9999"
+    )]
+    LastYearTooLate {
+        first_year: i32,
+        years: u32,
+        last_year: i64,
+    },
     #[error("the first day to keep, {0}, is after the last generated year")]
     KeepFromAfterEnd(Date),
     #[error(transparent)]
@@ -424,8 +432,15 @@ fn check_years(first_year: i32, years: u32) -> Result<(), GenerateError> {
         return Err(GenerateError::NoYears);
     }
     let last_year = first_year as i64 + years as i64 - 1;
-    if first_year < 1 || last_year > 9999 {
+    if !(1..=9999).contains(&first_year) {
         return Err(GenerateError::BadYear(first_year));
+    }
+    if last_year > 9999 {
+        return Err(GenerateError::LastYearTooLate {
+            first_year,
+            years,
+            last_year,
+        });
     }
     Ok(())
 }

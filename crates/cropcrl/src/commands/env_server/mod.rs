@@ -191,7 +191,10 @@ trait Handler {
     /// The response line to one request line, and whether the server closes after it.
     fn handle(&mut self, line: &str, hello: &Value) -> Result<(String, bool)> {
         let request: Request = serde_json::from_str(line).with_context(|| {
-            format!("{line:?} is not a request (cmd: reset, step, spaces, close)")
+            format!(
+                "{} is not a request (cmd: reset, step, spaces, close)",
+                excerpt(line)
+            )
         })?;
         Ok(match request {
             Request::Reset { seed } => (self.reset(seed)?, false),
@@ -204,18 +207,25 @@ trait Handler {
     fn step(&mut self, action: Option<Value>, actions: Option<Vec<Value>>) -> Result<String>;
 }
 
+/// Every line of the input gets exactly one reply line, whatever its bytes: a line that is not
+/// UTF-8, or is empty, gets an `{"error"}` reply like any other line that is not a request.
 fn serve_session(mut session: impl Handler, hello: &Value) -> Result<()> {
     let mut out = std::io::stdout().lock();
     send(&mut out, &hello.to_string())?;
-    for (i, line) in std::io::stdin().lock().lines().enumerate() {
-        let line = line.context("reading a request from standard input")?;
-        if line.trim().is_empty() {
-            continue;
+    let mut input = std::io::stdin().lock();
+    let mut bytes = Vec::new();
+    for number in 1.. {
+        bytes.clear();
+        let read = input
+            .read_until(b'\n', &mut bytes)
+            .context("reading a request from standard input")?;
+        if read == 0 {
+            break;
         }
-        let (response, close) = match session.handle(&line, hello) {
+        let (response, close) = match reply(&mut session, &bytes, hello) {
             Ok(reply) => reply,
             Err(e) => {
-                let error = json!({ "error": format!("request {}: {e:#}", i + 1) });
+                let error = json!({ "error": bounded(format!("request {number}: {e:#}")) });
                 (error.to_string(), false)
             }
         };
@@ -225,6 +235,47 @@ fn serve_session(mut session: impl Handler, hello: &Value) -> Result<()> {
         }
     }
     Ok(())
+}
+
+/// The reply to one input line (its bytes, with or without the line end).
+fn reply(session: &mut impl Handler, bytes: &[u8], hello: &Value) -> Result<(String, bool)> {
+    let bytes = bytes.strip_suffix(b"\n").unwrap_or(bytes);
+    let bytes = bytes.strip_suffix(b"\r").unwrap_or(bytes);
+    let line = std::str::from_utf8(bytes).map_err(|e| {
+        anyhow::anyhow!(
+            "the line is not UTF-8 text (invalid byte at offset {}); send one JSON request per \
+             line",
+            e.valid_up_to()
+        )
+    })?;
+    if line.trim().is_empty() {
+        bail!("empty line: send one JSON request per line (cmd: reset, step, spaces, close)");
+    }
+    session.handle(line, hello)
+}
+
+/// Longest part of a request quoted back in an error.
+const QUOTED_CHARS: usize = 100;
+
+/// Longest error message replied: a parser's message may quote the request too (serde names
+/// an unknown `cmd` in full).
+const ERROR_CHARS: usize = 500;
+
+/// `message` cut to [`ERROR_CHARS`] characters.
+fn bounded(message: String) -> String {
+    match message.char_indices().nth(ERROR_CHARS) {
+        None => message,
+        Some((cut, _)) => format!("{}... (cut)", &message[..cut]),
+    }
+}
+
+/// `text` quoted for an error: at most [`QUOTED_CHARS`] characters of it, and its length when
+/// it is cut (a 50 MB line does not come back as a 50 MB reply).
+fn excerpt(text: &str) -> String {
+    match text.char_indices().nth(QUOTED_CHARS) {
+        None => format!("{text:?}"),
+        Some((cut, _)) => format!("{:?}... ({} bytes)", &text[..cut], text.len()),
+    }
 }
 
 fn send(out: &mut impl Write, line: &str) -> Result<()> {
@@ -363,8 +414,9 @@ struct InfoReply<'a> {
     result: Option<Option<&'a SeasonResult>>,
 }
 
-/// A JSON action in `space`: an index (discrete) or kg N/ha (continuous); a one-element list
-/// (a NumPy array's `tolist()`) is taken as its element.
+/// A JSON action in `space`: an index (discrete) or kg N/ha (continuous), a single number (a
+/// list is refused: a list of actions is `actions`, for --num-envs; the Python adapter
+/// unwraps NumPy arrays).
 fn parse_action(space: &ActionSpace, value: &Value) -> Result<Action> {
     let action = json_action(space, value)?;
     space.kg_ha(action)?; // in the space, or why not
@@ -372,22 +424,25 @@ fn parse_action(space: &ActionSpace, value: &Value) -> Result<Action> {
 }
 
 fn json_action(space: &ActionSpace, value: &Value) -> Result<Action> {
-    let value = match value.as_array().map(Vec::as_slice) {
-        Some([one]) => one,
-        _ => value,
-    };
+    let shown = excerpt(&value.to_string());
+    if value.is_array() {
+        bail!(
+            "action {shown}: give one number, not a list (\"actions\", a list of one action \
+             per env, is for --num-envs)"
+        );
+    }
     match space {
         ActionSpace::Discrete { n, .. } => match value.as_u64() {
             Some(k) if k <= u64::from(u32::MAX) => Ok(Action::Discrete(k as u32)),
             _ => bail!(
-                "action {value}: the action space is Discrete({n}), give an integer 0..={}",
+                "action {shown}: the action space is Discrete({n}), give an integer 0..={}",
                 n - 1
             ),
         },
         ActionSpace::Continuous { max_kg_ha } => match value.as_f64() {
             Some(kg) => Ok(Action::Continuous(kg)),
             None => bail!(
-                "action {value}: the action space is continuous, give kg N/ha 0..={max_kg_ha}"
+                "action {shown}: the action space is continuous, give kg N/ha 0..={max_kg_ha}"
             ),
         },
     }
