@@ -1,7 +1,7 @@
 //! The per-step state stays small, so cloning a simulation to branch a rollout is cheap:
 //! everything static lives in the shared, `Arc`'d set-up, the `DailyState` is built on demand
 //! from the components (only the last day's weather and flows are kept), and fertilizer waiting
-//! for the day's soil N step is kept per fertilized layer. Issue 3 asks for <= 4 KiB; this pins
+//! for the day's soil N step is kept per fertilized layer. The budget is <= 4 KiB; this pins
 //! what is reached (3736 bytes: fixed `MAX_LAYERS` = 20 arrays of which ISUV950008 uses 11,
 //! yesterday's upward flow for soil N, the soil N and organic pools, and the plant take most;
 //! the irrigation totals add 24 bytes).
