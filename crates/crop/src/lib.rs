@@ -34,6 +34,7 @@ pub mod organic_matter;
 pub mod phenology;
 pub mod plant;
 pub mod plant_nitrogen;
+pub mod residue;
 pub mod rlv_grid;
 pub mod root_water_uptake;
 pub mod roots;

@@ -34,6 +34,7 @@ use crate::irrigation::{self, IrrigationDay};
 use crate::n_uptake::NUptake;
 use crate::phenology::PhenologyInput;
 use crate::plant::{CropFailure, CropParams, Plant, PlantDay};
+use crate::residue;
 use crate::roots::RootSoil;
 use crate::soil_constants::SoilConstants;
 use crate::soil_layers::SoilLayers;
@@ -517,7 +518,11 @@ impl Simulation {
         let water = SoilWater::new(layers, &setup.sw0);
         let temperature =
             SoilTemperature::new(layers, setup.tav_c, setup.amp_c, setup.lat_deg, start.doy);
-        let nitrogen = SoilNitrogen::new(layers, &m.initial_layers, m.initial_root_residue_kg_ha);
+        let mut nitrogen =
+            SoilNitrogen::new(layers, &m.initial_layers, m.initial_root_residue_kg_ha);
+        if let Some(r) = &m.initial_surface_residue {
+            residue::incorporate(&mut nitrogen.organic, layers, r);
+        }
         Simulation {
             next_index: setup.start_index,
             setup,
@@ -1071,11 +1076,51 @@ fn validate(config: &SimConfig) -> Result<(), SimError> {
         name: e.field,
         message: e.message,
     })?;
+    if let Some(r) = &m.initial_surface_residue {
+        residue::validate(r).map_err(|e| SimError::InvalidParameter {
+            name: e.field,
+            message: e.message,
+        })?;
+    }
+    validate_unsimulated(m)?;
     let e = &config.ecotype;
     if !positive(e.djti_d) || !positive(e.topt_c - e.tbase_c) || !positive(e.ropt_c - e.tbase_c) {
         return bad(
             "ecotype",
             "needs DJTI > 0 and TOPT, ROPT above TBASE".into(),
+        );
+    }
+    Ok(())
+}
+
+/// Refuse the management the simulator does not model yet (rather than ignore it).
+fn validate_unsimulated(m: &Management) -> Result<(), SimError> {
+    let refuse = |name: &str, message: &str| {
+        Err(SimError::InvalidParameter {
+            name: name.into(),
+            message: message.into(),
+        })
+    };
+    if let Some(a) = m.organic_applications.first() {
+        return refuse(
+            "organic_applications",
+            &format!(
+                "{} of {} kg/ha on {}: residue and organic fertilizer applications are not \
+                 simulated",
+                a.material, a.mass_kg_ha, a.date
+            ),
+        );
+    }
+    if !m.switches.water {
+        return refuse(
+            "switches.water",
+            "WATER = N (no soil water balance, no water stress) is not simulated",
+        );
+    }
+    if !m.switches.nitrogen {
+        return refuse(
+            "switches.nitrogen",
+            "NITRO = N (no soil N balance, no N stress) is not simulated",
         );
     }
     Ok(())

@@ -56,7 +56,8 @@ fn season_irrigation_is_dssat_ircm_and_yields_follow_the_water() {
     let mse = yields.iter().map(|(a, b)| (a - b).powi(2)).sum::<f64>() / yields.len() as f64;
     let nrmse = mse.sqrt() / mean;
     eprintln!("UFGA8201 yield nRMSE vs DSSAT HWAM: {:.1} %", 100.0 * nrmse);
-    assert!(nrmse < 0.06, "yield nRMSE {nrmse}");
+    // Reached: 3.7 % (T2, 21 % low, is most of it).
+    assert!(nrmse < 0.045, "yield nRMSE {nrmse}");
 }
 
 #[test]

@@ -11,7 +11,7 @@ use cropcrl_crop::inputs::filex::parse_filex;
 use cropcrl_crop::inputs::sol::parse_profiles;
 use cropcrl_crop::{
     AutoIrrigation, AutoIrrigationAmount, Cultivar, Ecotype, Irrigation, IrrigationEvent,
-    SimConfig, SoilProfile,
+    SimConfig, SoilProfile, SurfaceResidue,
 };
 use cropcrl_weather::wth::{self, parse_dssat_date, ReadOptions};
 use cropcrl_weather::{Date, WeatherSeries};
@@ -60,6 +60,7 @@ fn treatments_of(mzx: &Path, wth: &Path, auto_sm: Option<u32>) -> Vec<Treatment>
     let text = std::fs::read_to_string(mzx).unwrap();
     let levels = filex_irrigation_levels(&text);
     let mi_sm = filex_mi_sm(&text);
+    let residue = filex_initial_residue(&text);
     let weather =
         Arc::new(wth::read_file(wth, &ReadOptions::fill()).unwrap_or_else(|e| panic!("{e}")));
     let (soil, cultivar, ecotype) = ufga_field();
@@ -74,6 +75,7 @@ fn treatments_of(mzx: &Path, wth: &Path, auto_sm: Option<u32>) -> Vec<Treatment>
             let (mi, sm) = mi_sm[&t.number];
             let mut management = t.management;
             management.irrigation = levels.get(&mi).cloned().unwrap_or_default();
+            management.initial_surface_residue = Some(residue.clone());
             if Some(sm) == auto_sm {
                 management.irrigation.automatic = Some(grid_auto_irrigation());
             }
@@ -270,4 +272,25 @@ fn with_first_controls(text: &str) -> String {
         out.push('\n');
     }
     out
+}
+
+/// ICRES ICREN ICRIP ICRID of the (single) `*INITIAL CONDITIONS` level of a FileX.
+pub fn filex_initial_residue(text: &str) -> SurfaceResidue {
+    let mut lines = text.lines().skip_while(|l| !l.starts_with("*INITIAL"));
+    let header = lines
+        .find(|l| l.starts_with("@C   PCR"))
+        .expect("IC header");
+    let row = lines.next().expect("IC row");
+    let names: Vec<&str> = header[1..].split_whitespace().collect();
+    let values: Vec<&str> = row.split_whitespace().collect();
+    let get = |name: &str| -> f64 {
+        let i = names.iter().position(|n| *n == name).expect(name);
+        values[i].parse().unwrap()
+    };
+    SurfaceResidue {
+        mass_kg_ha: get("ICRES"),
+        n_pct: get("ICREN"),
+        incorporated_pct: get("ICRIP"),
+        depth_cm: get("ICRID"),
+    }
 }
