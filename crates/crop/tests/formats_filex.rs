@@ -157,7 +157,7 @@ fn fertilizer_days_after_planting_and_harvest_at_maturity() {
     let e = parse_filex(&text("A"), Path::new("M.MZX")).unwrap_err();
     assert!(
         e.to_string()
-            .starts_with("M.MZX:3: field PLANT: treatment 1 uses automatic planting"),
+            == "M.MZX:20: field PLANT: automatic planting (PLANT = A), which cropcrl does not simulate",
         "{e}"
     );
 }
