@@ -134,3 +134,27 @@ fn ecotype_without_tsen_cday_gets_dssat_defaults() {
     let e = &parse_ecotypes(t, Path::new("O.ECO")).unwrap()[0];
     assert_eq!(e, &Ecotype::ib0001());
 }
+
+/// The vendored DSSAT 4.8 genotype files are the shared ones, byte for byte.
+#[test]
+fn vendored_genotype_files_equal_the_shared_ones() {
+    use cropcrl_crop::inputs::embedded_genotypes::{MZCER048_CUL, MZCER048_ECO};
+    let dir = std::path::PathBuf::from(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../../shared/data/dssat/Genotype"
+    ));
+    if !dir.is_dir() {
+        eprintln!("{} not found: skipped", dir.display());
+        return;
+    }
+    let cul = std::fs::read_to_string(dir.join("MZCER048.CUL")).unwrap();
+    let eco = std::fs::read_to_string(dir.join("MZCER048.ECO")).unwrap();
+    assert!(
+        cul == MZCER048_CUL,
+        "MZCER048.CUL differs from the shared one"
+    );
+    assert!(
+        eco == MZCER048_ECO,
+        "MZCER048.ECO differs from the shared one"
+    );
+}

@@ -170,3 +170,37 @@ fn missing_required_column_and_default_factors() {
     assert_eq!(p.layers[0].ksat_cm_h, None);
     assert_eq!(p.description, "x");
 }
+
+/// DSSAT's generic SOIL.SOL holds incomplete profiles: only the one asked for is read.
+#[test]
+fn soil_sol_reads_only_the_profile_asked_for() {
+    let f = std::path::PathBuf::from(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../../shared/data/dssat-sites/Soil/SOIL.SOL"
+    ));
+    if !f.is_file() {
+        eprintln!("{} not found: skipped", f.display());
+        return;
+    }
+    let p = cropcrl_crop::inputs::sol::read_profile(&f, "IBMZ910014").unwrap();
+    assert_eq!(p.id, "IBMZ910014");
+    assert_eq!(p.layers.last().unwrap().bottom_cm, 180.0);
+    assert!(
+        p.description.contains("Millhopper Fine Sand"),
+        "{}",
+        p.description
+    );
+    // IBSB910009 (bulk density 0) is broken: an error when it is the one asked for.
+    let e = cropcrl_crop::inputs::sol::read_profile(&f, "IBSB910009").unwrap_err();
+    assert!(
+        e.to_string()
+            .ends_with("SOIL.SOL:291: field SBDM: bulk density 0 g/cm3 must be positive"),
+        "{e}"
+    );
+    let e = cropcrl_crop::inputs::sol::read_profile(&f, "XXXX000000").unwrap_err();
+    assert!(
+        e.to_string()
+            .contains("no soil profile \"XXXX000000\" (the file has: "),
+        "{e}"
+    );
+}

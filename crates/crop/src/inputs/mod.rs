@@ -2,6 +2,7 @@
 
 pub mod cul_eco;
 pub mod cultivar;
+pub mod embedded_genotypes;
 pub mod filea;
 pub mod filex;
 pub mod management;

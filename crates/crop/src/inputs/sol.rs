@@ -22,34 +22,70 @@ use dssat_format::{format_exact, is_missing, ColumnLayout, FormatError, Line, Lo
 use std::fmt::Write as _;
 use std::path::Path;
 
-/// Read the profile `id` (e.g. `ISUV950008`) from a `.SOL` file.
+/// Read the profile `id` (e.g. `ISUV950008`) from a `.SOL` file. Only that profile is
+/// parsed, as DSSAT reads only the profile it needs: another, broken profile of the file is
+/// no error.
 pub fn read_profile(path: &Path, id: &str) -> Result<SoilProfile, FormatError> {
-    let text = FormatError::read_file(path)?;
-    let profiles = parse_profiles(&text, path)?;
-    let ids: Vec<&str> = profiles.iter().map(|p| p.id.as_str()).collect();
-    profiles
-        .iter()
-        .find(|p| p.id.eq_ignore_ascii_case(id))
-        .cloned()
-        .ok_or_else(|| FormatError::Structure {
-            at: Location::new(path, 0),
-            message: format!(
-                "no soil profile {id:?} (the file has: {})",
-                if ids.is_empty() {
-                    "none".to_string()
-                } else {
-                    ids.join(", ")
-                }
-            ),
-        })
+    parse_profile(&FormatError::read_file(path)?, path, id)
+}
+
+/// Parse the profile `id` of a `.SOL` text; `file` names it in errors.
+pub fn parse_profile(text: &str, file: &Path, id: &str) -> Result<SoilProfile, FormatError> {
+    let mut ids = Vec::new();
+    let mut selected = Vec::new();
+    let mut inside = false;
+    for line in Line::all(text) {
+        if line.is_section() {
+            let this = profile_id(line.text);
+            inside = !this.eq_ignore_ascii_case("SOILS") && this.eq_ignore_ascii_case(id);
+            if !this.eq_ignore_ascii_case("SOILS") {
+                ids.push(this.to_string());
+            }
+        }
+        if inside {
+            selected.push(line);
+        }
+    }
+    if let Some(p) = parse_lines(selected.into_iter(), file)?.into_iter().next() {
+        return Ok(p);
+    }
+    Err(FormatError::Structure {
+        at: Location::new(file, 0),
+        message: format!(
+            "no soil profile {id:?} (the file has: {})",
+            if ids.is_empty() {
+                "none".to_string()
+            } else {
+                ids.join(", ")
+            }
+        ),
+    })
+}
+
+/// The id of a `*ID  description` line (`SOILS` for the file's `*SOILS:` title).
+fn profile_id(text: &str) -> &str {
+    let body = text.trim_start_matches('*');
+    let id = body.split(char::is_whitespace).next().unwrap_or_default();
+    if id.to_ascii_uppercase().starts_with("SOILS") {
+        "SOILS"
+    } else {
+        id
+    }
 }
 
 /// Every profile of a `.SOL` file, in file order; `file` names it in errors.
 pub fn parse_profiles(text: &str, file: &Path) -> Result<Vec<SoilProfile>, FormatError> {
+    parse_lines(Line::all(text), file)
+}
+
+fn parse_lines<'a>(
+    lines: impl Iterator<Item = Line<'a>>,
+    file: &Path,
+) -> Result<Vec<SoilProfile>, FormatError> {
     let mut out = Vec::new();
     let mut current: Option<Builder> = None;
     let mut table = Table::None;
-    for line in Line::all(text) {
+    for line in lines {
         if line.is_blank() || line.is_comment() {
             continue;
         }
