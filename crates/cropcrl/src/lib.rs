@@ -3,6 +3,7 @@
 //! - `setup`: command-line choices -> simulator inputs (weather, soil, cultivar, management).
 //! - `figures`: every figure (plotters; PNG with an embedded font, and SVG).
 //! - `experiment`: the paper's sections as TOML specs, units, the resumable runner, reports.
+//! - `filex`: DSSAT experiment files run as DSSAT runs them (inputs found by its rules).
 //! - `validation`: runs against real DSSAT references and their error metrics.
 //! - `rl_bridge`, `trained_run`: training and evaluating agents on the environment.
 //! - `commands`: one module per subcommand (its options and what it does).
@@ -12,6 +13,7 @@
 pub mod commands;
 pub mod experiment;
 pub mod figures;
+pub mod filex;
 pub mod output;
 pub mod request;
 pub mod rl_bridge;

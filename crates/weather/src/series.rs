@@ -12,6 +12,7 @@ pub struct Site {
     pub name: String,
     pub lat_deg: f64,
     pub long_deg: f64,
+    /// Elevation, m (0 when the file gives -99; the simulator does not use it).
     pub elev_m: f64,
     /// Annual mean temperature (TAV, °C); `None` when the file has -99.
     pub tav_c: Option<f64>,

@@ -159,6 +159,8 @@ pub fn parse_str_reporting(
     file: &Path,
     opts: &ReadOptions,
 ) -> Result<(WeatherSeries, Vec<Repair>), FormatError> {
+    // A DOS end-of-file mark (Ctrl-Z) ends the text, as it ends DSSAT's reading.
+    let text = text.split('\u{1a}').next().unwrap_or_default();
     let raw = scan_str(text, file)?;
     match opts.missing {
         MissingPolicy::Error => {
@@ -314,7 +316,9 @@ fn parse_site(
     };
     let lat_deg = number("LAT", true)?.unwrap_or_default();
     let long_deg = number("LONG", true)?.unwrap_or_default();
-    let elev_m = number("ELEV", true)?.unwrap_or_default();
+    // ELEV -99 is read past, as DSSAT does (only its FAO-56 ET needs it; cropcrl's
+    // Priestley-Taylor does not): 0, listed among the missing site values.
+    let elev_m = number("ELEV", false)?.unwrap_or_default();
     let tav_c = number("TAV", false)?;
     let amp_c = number("AMP", false)?;
     let refht_m = number("REFHT", false)?;

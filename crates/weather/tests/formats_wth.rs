@@ -718,3 +718,17 @@ fn implausible_values_are_reported_not_changed() {
         "TMIN 10.5 is above TMAX 2.2"
     );
 }
+
+#[test]
+fn dos_end_of_file_mark_and_unknown_elevation_are_read_past() {
+    let text = "*WEATHER : WAIPIO\n@ INSI      LAT     LONG  ELEV   TAV   AMP REFHT WNDHT\n  IBWA    21.00   158.00   -99   -99   -99   -99   -99\n@DATE  SRAD  TMAX  TMIN  RAIN\n83326  15.5  28.0  18.0   0.0\n83327  16.5  27.0  17.0   2.0\n\u{1a}";
+    let s = cropcrl_weather::wth::parse_str(
+        text,
+        std::path::Path::new("T.WTH"),
+        &cropcrl_weather::wth::ReadOptions::default(),
+    )
+    .unwrap();
+    assert_eq!(s.days().len(), 2);
+    assert_eq!(s.site.elev_m, 0.0);
+    assert_eq!(s.days()[1].rain_mm, 2.0);
+}

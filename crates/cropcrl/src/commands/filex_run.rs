@@ -1,107 +1,90 @@
-//! `cropcrl season --filex FILE.MZX`: run the treatments of a DSSAT experiment file and put
-//! our yields beside the observed ones of its FileA (.MZA), when there is one.
+//! `cropcrl season --filex FILE.MZX`: run the treatments of a DSSAT experiment file, each
+//! with its inputs found as DSSAT finds them, and print one CSV row per treatment (our yields
+//! beside the observed ones of its FileA (.MZA), when there is one).
 
-use super::season::{simulate, SeasonArgs, RESULT_COLUMNS};
-use crate::setup::{self, SeasonSpec, WeatherSource};
+use super::season::{SeasonArgs, RESULT_COLUMNS};
+use crate::filex::locate::DataOverrides;
+use crate::filex::run::run_treatment;
 use anyhow::{bail, Context, Result};
 use cropcrl_crop::inputs::filea::read_filea;
-use cropcrl_crop::inputs::filex::read_filex;
-use cropcrl_crop::{Cultivar, Ecotype, SoilProfile};
-use std::fmt::Write as _;
-use std::path::{Path, PathBuf};
+use cropcrl_crop::inputs::filex::{read_filex_with, FilexTreatment, UnsupportedPolicy};
+use std::path::Path;
 
-pub fn run(
-    args: &SeasonArgs,
-    filex: &Path,
-    soil: &SoilProfile,
-    cultivar: &(Cultivar, Ecotype),
-) -> Result<()> {
-    let treatments = read_filex(filex)?;
-    let observed = read_filea(&filex.with_extension("MZA")).ok();
-    let mut out = format!(
-        "trno,name,{},obs_yield_kg_ha,yield_error_pct\n",
-        RESULT_COLUMNS.join(",")
-    );
-    let mut ran = 0;
-    for t in &treatments {
-        if args.treatment.is_some_and(|n| n != t.number) {
-            continue;
-        }
-        if t.soil_id != soil.id {
-            bail!(
-                "{}: treatment {} uses soil {}, but the soil in use is {}; pass --soil FILE.SOL --profile {}",
-                filex.display(),
-                t.number,
-                t.soil_id,
-                soil.id,
-                t.soil_id
-            );
-        }
-        if t.cultivar_id != cultivar.0.id {
-            bail!(
-                "{}: treatment {} uses cultivar {}, but the cultivar in use is {}; pass --genotype-dir",
-                filex.display(),
-                t.number,
-                t.cultivar_id,
-                cultivar.0.id
-            );
-        }
-        let weather = match &args.weather {
-            Some(w) => w.clone(),
-            None => weather_beside(filex, &t.weather_station)?,
-        };
-        let spec = SeasonSpec {
-            weather: WeatherSource::File(weather),
-            scenario: setup::parse_scenario(&args.scenario)?,
-            management: Some(t.management.clone()),
-            ..SeasonSpec::default()
-        };
-        let (r, _) = simulate(&spec, soil, cultivar, args.fill_missing, false)
-            .with_context(|| format!("treatment {}", t.number))?;
-        let obs = observed
-            .as_ref()
-            .and_then(|o| o.iter().find(|x| x.trno == t.number))
-            .and_then(|x| x.values.get("HWAM").copied());
-        let values = super::season::result_values(&r).join(",");
-        let (o, e) = match obs {
-            Some(o) => (
-                format!("{o:.0}"),
-                format!("{:+.1}", 100.0 * (r.yield_kg_ha / o - 1.0)),
-            ),
-            None => (String::new(), String::new()),
-        };
-        let _ = writeln!(
-            out,
-            "{},{},{values},{o},{e}",
-            t.number,
-            t.name.replace(',', ";")
-        );
-        ran += 1;
+/// The CSV columns, in order (a stable contract): `trno`, `name`, the season columns, the
+/// irrigation applied (DSSAT's IRCM), the observed yield and our error against it.
+pub fn filex_columns() -> Vec<&'static str> {
+    let mut c = vec!["trno", "name"];
+    c.extend(RESULT_COLUMNS);
+    c.extend(["irrigation_mm", "obs_yield_kg_ha", "yield_error_pct"]);
+    c
+}
+
+pub fn run(args: &SeasonArgs, filex: &Path) -> Result<()> {
+    if args.field.cultivar.is_some() {
+        bail!("--cultivar does not apply with --filex: the FileX names each treatment's cultivar (use --genotype-dir for other cultivar files)");
     }
-    if ran == 0 {
+    let treatments = read_filex_with(filex, UnsupportedPolicy::Ignore)?;
+    let chosen: Vec<&FilexTreatment> = treatments
+        .iter()
+        .filter(|t| args.treatment.is_none_or(|n| n == t.number))
+        .collect();
+    if chosen.is_empty() {
         bail!(
             "{}: no treatment {}",
             filex.display(),
             args.treatment.map(|n| n.to_string()).unwrap_or_default()
         );
     }
-    print!("{out}");
+    for t in &chosen {
+        refuse_or_report(t, args.ignore_unsupported)?;
+    }
+    let overrides = DataOverrides {
+        data_dir: args.data_dir.clone(),
+        weather: args.weather.clone(),
+        soil: args.field.soil.clone(),
+        profile: args.field.profile.clone(),
+        genotype_dir: args.field.genotype_dir.clone(),
+    };
+    let observed = read_filea(&filex.with_extension("MZA")).ok();
+    let mut out = csv::Writer::from_writer(std::io::stdout());
+    out.write_record(filex_columns())?;
+    for t in chosen {
+        let r = run_treatment(filex, t, &overrides, args.fill_missing)
+            .with_context(|| format!("{}: treatment {}", filex.display(), t.number))?;
+        let obs = observed
+            .as_ref()
+            .and_then(|o| o.iter().find(|x| x.trno == t.number))
+            .and_then(|x| x.values.get("HWAM").copied());
+        let mut row = vec![t.number.to_string(), t.name.clone()];
+        row.extend(super::season::result_values(&r));
+        row.push(format!("{:.1}", r.irrigation_mm));
+        match obs {
+            Some(o) => row.extend([
+                format!("{o:.0}"),
+                format!("{:+.1}", 100.0 * (r.yield_kg_ha / o - 1.0)),
+            ]),
+            None => row.extend([String::new(), String::new()]),
+        }
+        out.write_record(&row)?;
+    }
+    out.flush()?;
     Ok(())
 }
 
-/// `<filex dir>/../Weather/<WSTA>.WTH`, the layout of a DSSAT data folder.
-fn weather_beside(filex: &Path, station: &str) -> Result<PathBuf> {
-    let dir = filex.parent().unwrap_or(Path::new("."));
-    for candidate in [
-        dir.join("../Weather").join(format!("{station}.WTH")),
-        dir.join(format!("{station}.WTH")),
-    ] {
-        if candidate.exists() {
-            return Ok(candidate);
+/// Refuse a treatment that asks for what is not simulated, or, with `--ignore-unsupported`,
+/// print each ignored item to stderr.
+fn refuse_or_report(t: &FilexTreatment, ignore: bool) -> Result<()> {
+    if let Some(first) = t.ignored.first() {
+        if !ignore {
+            bail!(
+                "{}\n(treatment {}; pass --ignore-unsupported to run it without it)",
+                first.to_error(),
+                t.number
+            );
+        }
+        for u in &t.ignored {
+            eprintln!("treatment {}: ignored: {u}", t.number);
         }
     }
-    bail!(
-        "weather file {station}.WTH not found next to {} or in ../Weather; pass --weather",
-        filex.display()
-    )
+    Ok(())
 }

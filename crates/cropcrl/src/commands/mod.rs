@@ -13,4 +13,5 @@ pub mod season;
 pub mod simulate;
 pub mod train;
 pub mod validate;
+pub mod validate_sites;
 pub mod weather;

@@ -71,11 +71,21 @@ pub struct SeasonArgs {
     /// and print one CSV row per input row to standard output.
     #[arg(long)]
     pub batch: Option<PathBuf>,
-    /// Run the treatments of a DSSAT FileX (.MZX) instead: dates, population, fertilizer and
-    /// initial conditions come from it; weather from --weather or <filex dir>/../Weather/<WSTA>.WTH.
-    /// When a FileA (.MZA) sits next to it, observed yields are printed beside ours.
+    /// Run the treatments of a DSSAT FileX (.MZX) instead, one CSV row each: management,
+    /// initial conditions, cultivar (INGENO, DSSAT 4.8's cultivars embedded) and soil (ID_SOIL)
+    /// come from it; weather <WSTA><YY>01.WTH or <WSTA>.WTH and soil <XX>.SOL or SOIL.SOL are
+    /// found in <filex dir>/../Weather and ../Soil as DSSAT finds them (--data-dir, --weather,
+    /// --soil/--profile, --genotype-dir override). When a FileA (.MZA) sits next to it,
+    /// observed yields are printed beside ours.
     #[arg(long, conflicts_with = "batch")]
     pub filex: Option<PathBuf>,
+    /// With --filex: the DSSAT data folder holding Weather/, Soil/ and Genotype/.
+    #[arg(long, requires = "filex")]
+    pub data_dir: Option<PathBuf>,
+    /// With --filex: run treatments that ask for what cropcrl does not simulate (pests, P, K,
+    /// tillage...) without it, printing each ignored item to stderr, instead of refusing them.
+    #[arg(long, requires = "filex")]
+    pub ignore_unsupported: bool,
     /// With --filex: run only this treatment number (default: all).
     #[arg(long, requires = "filex")]
     pub treatment: Option<u32>,
@@ -96,13 +106,13 @@ fn parse_date(s: &str) -> std::result::Result<Date, String> {
 }
 
 pub fn run(args: SeasonArgs) -> Result<()> {
+    if let Some(filex) = &args.filex {
+        return crate::commands::filex_run::run(&args, filex);
+    }
     let soil = args.field.load_soil()?;
     let cultivar = args.field.load_cultivar()?;
     if let Some(batch) = &args.batch {
         return run_batch(&args, batch, &soil, &cultivar);
-    }
-    if let Some(filex) = &args.filex {
-        return crate::commands::filex_run::run(&args, filex, &soil, &cultivar);
     }
     let spec = SeasonSpec {
         weather: match (&args.weather, args.wgen_seed) {

@@ -22,8 +22,17 @@ use std::path::PathBuf;
 #[command(verbatim_doc_comment)]
 pub struct ValidateArgs {
     /// The reference grid CSV.
+    #[arg(long, required_unless_present = "sites", conflicts_with = "sites")]
+    pub reference: Option<PathBuf>,
+    /// Instead: a folder of DSSAT runs of DSSAT's own experiments (the layout of
+    /// shared/reference/dssat-sites: one folder per experiment with its summary.csv, and
+    /// ufga_grid/); each treatment runs through the FileX path.
     #[arg(long)]
-    pub reference: PathBuf,
+    pub sites: Option<PathBuf>,
+    /// With --sites: the DSSAT data folder of the FileX files (Maize/, Weather/, Soil/).
+    /// Default: ../../data/dssat-sites next to the sites folder.
+    #[arg(long, requires = "sites")]
+    pub data_dir: Option<PathBuf>,
     /// Folder of the weather files named in the grid. Default: ../../data/dssat/Weather
     /// next to the reference file (the layout of the shared folder).
     #[arg(long)]
@@ -56,12 +65,23 @@ pub enum Format {
 }
 
 pub fn run(args: ValidateArgs) -> Result<()> {
-    let rows = read_reference(&args.reference)?;
+    if let Some(sites) = &args.sites {
+        return super::validate_sites::run(
+            sites,
+            args.data_dir.as_deref(),
+            args.format == Format::Json,
+            args.threads,
+        );
+    }
+    let reference = args
+        .reference
+        .clone()
+        .context("--reference or --sites is required")?;
+    let rows = read_reference(&reference)?;
     let weather_dir = match &args.weather_dir {
         Some(d) => d.clone(),
         None => {
-            let d = args
-                .reference
+            let d = reference
                 .parent()
                 .unwrap_or(std::path::Path::new("."))
                 .join("../../data/dssat/Weather");
@@ -120,7 +140,7 @@ fn compare_daily_dir(
 ) -> Result<Vec<DailyComparison>> {
     let dir = match &args.daily_dir {
         Some(d) => d.clone(),
-        None => match args.reference.parent() {
+        None => match args.reference.as_deref().and_then(|r| r.parent()) {
             Some(p) if p.join("daily").is_dir() => p.join("daily"),
             _ => return Ok(Vec::new()),
         },

@@ -4,6 +4,7 @@
 pub mod daily;
 pub mod metrics;
 pub mod reference;
+pub mod sites;
 pub mod targets;
 
 use crate::setup::{self, SeasonSpec, WeatherSource};

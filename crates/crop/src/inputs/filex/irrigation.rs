@@ -6,8 +6,8 @@
 //!   IRAMT per event. Both take IMDEP ITHRL ITHRU IROFF IMETH IRAMT IREFF from the
 //!   `AUTOMATIC MANAGEMENT` `IRRIGATION` line of the simulation controls, with IRRIG.for's
 //!   defaults (IMDEP < 1: 30 cm, ITHRL < 1: 50 %, ITHRU < ITHRL: 100 %, IREFF < 0: 1).
-//! - Operations IR001 furrow, IR002 alternating furrows, IR004 sprinkler, IR005 drip are
-//!   simulated; the rice flood, bund, puddling and water-table codes (IR003, IR006-IR011) are
+//! - Operations IR001-IR005 (furrow, alternating furrows, flood, sprinkler, drip) are
+//!   simulated; the rice flood-depth, bund, puddling and water-table codes (IR006-IR011) are
 //!   not; any other code is an error.
 
 use super::table::{at_level, Row};
@@ -15,15 +15,12 @@ use super::unsupported::Unsupported;
 use crate::inputs::management::{
     AutoIrrigation, AutoIrrigationAmount, Irrigation, IrrigationEvent,
 };
+use crate::irrigation::SIMULATED_OPERATIONS;
 use cropcrl_weather::Date;
 use dssat_format::{FormatError, Location};
 
-/// Operation codes that put water on a dry-land field.
-const FIELD_OPERATIONS: [&str; 4] = ["IR001", "IR002", "IR004", "IR005"];
-/// Rice flood and water-table operations of DSSAT (IRRIG.for `IRRCOD` 3 and 6-11).
-const FLOOD_OPERATIONS: [&str; 7] = [
-    "IR003", "IR006", "IR007", "IR008", "IR009", "IR010", "IR011",
-];
+/// Rice flood and water-table operations of DSSAT (IRRIG.for `IRRCOD` 6-11).
+const FLOOD_OPERATIONS: [&str; 6] = ["IR006", "IR007", "IR008", "IR009", "IR010", "IR011"];
 
 /// What the irrigation of one treatment is read from.
 pub(super) struct IrrigationInputs<'r, 's> {
@@ -189,12 +186,12 @@ fn operation(
             field,
             format!("irrigation operation {code} (rice flood, bund or water table)"),
         ));
-    } else if !FIELD_OPERATIONS.contains(&code.as_str()) {
+    } else if !SIMULATED_OPERATIONS.contains(&code.as_str()) {
         return Err(r.invalid(
             field,
             format!(
                 "unknown irrigation operation {code:?} (DSSAT IR001-IR011; simulated: {})",
-                FIELD_OPERATIONS.join(", ")
+                SIMULATED_OPERATIONS.join(", ")
             ),
         ));
     }

@@ -89,16 +89,14 @@ pub struct SourceLines {
 }
 
 impl FilexTreatment {
-    /// SH2O of every initial layer within 0..SSAT of the soil layer it starts in.
+    /// SH2O of every initial layer within 0..SSAT of the soil layer it starts in. Layers that
+    /// start below the profile's bottom are not used (DSSAT maps the initial conditions onto
+    /// the soil's layers), so they are not checked.
     pub fn check_initial_water(&self, soil: &SoilProfile) -> Result<(), FormatError> {
         let layers = &self.management.initial_layers;
         let mut top_cm = 0.0;
         for (layer, line) in layers.iter().zip(&self.source.initial_layers) {
-            let soil_layer = soil
-                .layers
-                .iter()
-                .find(|s| s.bottom_cm > top_cm)
-                .or(soil.layers.last());
+            let soil_layer = soil.layers.iter().find(|s| s.bottom_cm > top_cm);
             if let Some(s) = soil_layer {
                 if !(0.0..=s.sat).contains(&layer.sw) {
                     return Err(FormatError::Invalid {

@@ -1,0 +1,45 @@
+//! Running one FileX treatment: its inputs found as DSSAT finds them, the environment
+//! modifications applied to the weather and CO2, the plausibility checks that need the soil
+//! and the weather, then the season.
+
+use super::locate::{locate, DataOverrides};
+use crate::setup::{self, WeatherSource};
+use anyhow::{Context, Result};
+use cropcrl_crop::co2::mauna_loa_ppm;
+use cropcrl_crop::inputs::filex::{environment, FilexTreatment};
+use cropcrl_crop::{SeasonResult, SimConfig, Simulation};
+use std::path::Path;
+use std::sync::Arc;
+
+/// Simulate treatment `t` of `filex`.
+pub fn run_treatment(
+    filex: &Path,
+    t: &FilexTreatment,
+    overrides: &DataOverrides,
+    fill_missing: bool,
+) -> Result<SeasonResult> {
+    let inputs = locate(filex, t, overrides)?;
+    let mut weather = setup::load_weather(
+        &WeatherSource::File(inputs.weather.clone()),
+        None,
+        fill_missing,
+    )?;
+    environment::apply_to_weather(&t.environment, &mut weather);
+    t.check_initial_water(&inputs.soil)?;
+    t.check_dates_before(weather.last_date())?;
+    let start = t.management.start_date;
+    let config = SimConfig {
+        site: weather.site.clone(),
+        soil: inputs.soil,
+        cultivar: inputs.cultivar.0,
+        ecotype: inputs.cultivar.1,
+        management: t.management.clone(),
+        co2_ppm: environment::season_co2_ppm(&t.environment, start, mauna_loa_ppm(start.year)),
+    };
+    let mut sim = Simulation::new(Arc::new(config), Arc::new(weather))
+        .with_context(|| format!("{}: treatment {}", filex.display(), t.number))?;
+    while !sim.is_done() {
+        sim.step(0.0);
+    }
+    Ok(sim.result())
+}
