@@ -136,7 +136,7 @@ fn irrigation_operations_refused_or_unknown() {
     );
     // Ignored on request: the flood event is kept, and reported.
     let t = parse_filex_with(
-        &text("IR003"),
+        &text("IR006"),
         Path::new("T.MZX"),
         UnsupportedPolicy::Ignore,
     )
