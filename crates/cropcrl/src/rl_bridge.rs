@@ -7,7 +7,7 @@
 //! zeros before the episode's first frame.
 
 use cropcrl_agents::{VecEnvLike, VecStep};
-use cropcrl_env::{Action, ActionSpace, Env, EnvError, Info, LastEpisode, VecEnv};
+use cropcrl_env::{Action, Env, EnvError, Info, LastEpisode, VecEnv};
 use std::sync::{Arc, Mutex, MutexGuard};
 
 /// What one finished season gave.
@@ -55,9 +55,9 @@ impl<E: Env + Clone> AgentEnv<E> {
     /// `num_envs` copies of `env`, whose observation is a stack of `window_len` frames and
     /// whose action space is discrete.
     pub fn new(env: E, num_envs: usize, window_len: usize) -> Result<Self, EnvError> {
-        let num_actions = match env.action_space() {
-            ActionSpace::Discrete { n, .. } => *n as usize,
-            ActionSpace::Continuous { .. } => {
+        let num_actions = match env.action_space().discrete_n() {
+            Some(n) => n as usize,
+            None => {
                 return Err(EnvError::Config {
                     name: "actions".into(),
                     message: "the agents need a discrete action space".into(),
@@ -149,6 +149,7 @@ impl<E: Env + Clone> VecEnvLike for AgentEnv<E> {
 mod tests {
     use super::*;
     use cropcrl_env::toy::ToyBackend;
+    use cropcrl_env::ActionSpace;
     use cropcrl_env::{CropEnv, EnvConfig, History, Task};
     use std::sync::Arc;
 

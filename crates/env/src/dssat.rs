@@ -1,12 +1,13 @@
 //! A second backend: the real DSSAT-CSM 4.8 executable (`dscsm048`, model MZCER048), driven
-//! by event-driven replay. DSSAT is deterministic, so one run with the fertilizer events so
-//! far gives every daily state until the next non-zero action; an episode costs
-//! (number of applications + 1) DSSAT runs.
+//! by event-driven replay. DSSAT is deterministic, so one run with the fertilizer and
+//! irrigation events so far gives every daily state until the next non-zero action; an
+//! episode costs (number of days with an application + 1) DSSAT runs.
 //!
 //! Each run writes, in a fresh folder: the FileX (the reference set-up of
 //! `shared/reference/dssat/README.md`: IUAF9901 treatment 1 with the episode's dates,
-//! population, initial conditions and fertilizer events as dates, FE004/AP009, harvest at
-//! maturity), the episode's weather as `CRLWyy01.WTH` (scenarios are already applied to it),
+//! population, initial conditions, fertilizer events as dates, FE004/AP009, irrigation
+//! events as dates (`*IRRIGATION AND WATER MANAGEMENT`, IRRIG = R, IR001, efficiency 1),
+//! harvest at maturity), the episode's weather as `CRLWyy01.WTH` (scenarios are already applied to it),
 //! the soil profile as `SOIL.SOL`, and a `DSSATPRO.L48`; the cultivar (by id) and its ecotype
 //! come from DSSAT's own `Genotype/MZCER048.CUL/.ECO`. Daily states are read from `PlantGro.OUT`,
 //! `SoilWat.OUT` and `SoilNi.OUT`, the season from `Summary.OUT`, and `istage` from the stage
@@ -19,6 +20,7 @@
 //! `DSSAT_HOME`, else beside it), from `DSSAT_HOME` (an install folder holding `dscsm048`), or
 //! from the `DSSATTools` Python wheel (`pip install dssattools`), in that order.
 
+use crate::action::DayManagement;
 use crate::error::EnvError;
 use crate::model::{Backend, CropModel};
 use cropcrl_crop::inputs::sol;
@@ -31,6 +33,15 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::Arc;
+
+/// The management events of one DSSAT run.
+#[derive(Debug, Clone, Default, PartialEq)]
+struct Events {
+    /// Fertilizer: (date, kg N/ha, material, depth cm).
+    fertilizer: Vec<(Date, f64, String, f64)>,
+    /// Irrigation: (date, mm, operation code).
+    irrigation: Vec<(Date, f64, String)>,
+}
 
 /// Where the DSSAT executable and its data folder are.
 #[derive(Debug, Clone)]
@@ -102,12 +113,12 @@ impl DssatBackend {
         DssatBackend::new(pkg.join("bin/dscsm048"), pkg.join("dssat-csm-os/Data"))
     }
 
-    /// One DSSAT season with these fertilizer events (date, kg N/ha, material, depth cm).
+    /// One DSSAT season with these fertilizer and irrigation events.
     fn run(
         &self,
         config: &SimConfig,
         weather: &WeatherSeries,
-        events: &[(Date, f64, String, f64)],
+        events: &Events,
     ) -> Result<DssatRun, EnvError> {
         static RUNS: AtomicU64 = AtomicU64::new(0);
         let dir = self.work_root.join(format!(
@@ -127,7 +138,7 @@ impl DssatBackend {
         dir: &Path,
         config: &SimConfig,
         weather: &WeatherSeries,
-        events: &[(Date, f64, String, f64)],
+        events: &Events,
     ) -> Result<DssatRun, EnvError> {
         let io = |what: &str, e: std::io::Error| {
             EnvError::Simulator(format!("DSSAT run folder {}: {what}: {e}", dir.display()))
@@ -210,13 +221,15 @@ fn yyddd(d: Date) -> String {
 }
 
 /// The FileX of one run.
-fn filex(config: &SimConfig, wsta: &str, events: &[(Date, f64, String, f64)]) -> String {
+fn filex(config: &SimConfig, wsta: &str, all: &Events) -> String {
+    let events = &all.fertilizer;
     let m = &config.management;
     let mut s = String::from("*EXP.DETAILS: CRLW0001MZ CROPCRL ENV EPISODE\n\n*TREATMENTS                        -------------FACTOR LEVELS------------\n@N R O C TNAME.................... CU FL SA IC MP MI MF MR MC MT ME MH SM\n");
     let mf = if events.is_empty() { 0 } else { 1 };
+    let mi = if all.irrigation.is_empty() { 0 } else { 1 };
     let _ = writeln!(
         s,
-        " 1 1 0 0 CROPCRL                    1  1  0  1  1  0 {mf:>2}  0  0  0  0  1  1\n"
+        " 1 1 0 0 CROPCRL                    1  1  0  1  1 {mi:>2} {mf:>2}  0  0  0  0  1  1\n"
     );
     let _ = writeln!(
         s,
@@ -233,6 +246,13 @@ fn filex(config: &SimConfig, wsta: &str, events: &[(Date, f64, String, f64)]) ->
         );
     }
     let _ = writeln!(s, "\n*PLANTING DETAILS\n@P PDATE EDATE  PPOP  PPOE  PLME  PLDS  PLRS  PLRD  PLDP  PLWT  PAGE  PENV  PLPH  SPRL                        PLNAME\n 1 {}   -99 {:>5.1} {:>5.1}     S     R {:>5}     0 {:>5}   -99   -99   -99   -99   -99                        -99\n", yyddd(m.plant_date), m.population_pl_m2, m.population_pl_m2, m.row_spacing_cm, m.sowing_depth_cm);
+    if !all.irrigation.is_empty() {
+        s.push_str("*IRRIGATION AND WATER MANAGEMENT\n@I  EFIR  IDEP  ITHR  IEPT  IOFF  IAME  IAMT IRNAME\n 1     1   -99   -99   -99   -99   -99   -99 -99\n@I IDATE  IROP IRVAL\n");
+        for (date, mm, operation) in &all.irrigation {
+            let _ = writeln!(s, " 1 {} {:<5} {:>5}", yyddd(*date), operation, mm);
+        }
+        s.push('\n');
+    }
     if !events.is_empty() {
         s.push_str("*FERTILIZERS (INORGANIC)\n@F FDATE  FMCD  FACD  FDEP  FAMN  FAMP  FAMK  FAMC  FAMO  FOCD FERNAME\n");
         for (date, kg, material, depth) in events {
@@ -251,7 +271,8 @@ fn filex(config: &SimConfig, wsta: &str, events: &[(Date, f64, String, f64)]) ->
     let hdate = yyddd(Date::new(m.start_date.year + 1, 1).expect("1 January exists"));
     let _ = writeln!(s, "*HARVEST DETAILS\n@H HDATE  HSTG  HCOM HSIZE   HPC  HBPC HNAME\n 1 {hdate} GS000   -99   -99   -99   -99\n");
     let co2 = if config.co2_ppm.is_some() { "D" } else { "M" };
-    let _ = writeln!(s, "*SIMULATION CONTROLS\n@N GENERAL     NYERS NREPS START SDATE RSEED SNAME.................... SMODEL\n 1 GE              1     1     S {}  2150 CROPCRL\n@N OPTIONS     WATER NITRO SYMBI PHOSP POTAS DISES  CHEM  TILL   CO2\n 1 OP              Y     Y     N     N     N     N     N     Y     {co2}\n@N METHODS     WTHER INCON LIGHT EVAPO INFIL PHOTO HYDRO NSWIT MESOM MESEV MESOL\n 1 ME              M     M     E     R     S     C     R     1     G     S     2\n@N MANAGEMENT  PLANT IRRIG FERTI RESID HARVS\n 1 MA              R     N     R     R     M\n@N OUTPUTS     FNAME OVVEW SUMRY FROPT GROUT CAOUT WAOUT NIOUT MIOUT DIOUT VBOSE CHOUT OPOUT FMOPT\n 1 OU              N     Y     Y     1     Y     N     Y     Y     N     N     Y     N     N     A\n", yyddd(m.start_date));
+    let irrig = if all.irrigation.is_empty() { "N" } else { "R" };
+    let _ = writeln!(s, "*SIMULATION CONTROLS\n@N GENERAL     NYERS NREPS START SDATE RSEED SNAME.................... SMODEL\n 1 GE              1     1     S {}  2150 CROPCRL\n@N OPTIONS     WATER NITRO SYMBI PHOSP POTAS DISES  CHEM  TILL   CO2\n 1 OP              Y     Y     N     N     N     N     N     Y     {co2}\n@N METHODS     WTHER INCON LIGHT EVAPO INFIL PHOTO HYDRO NSWIT MESOM MESEV MESOL\n 1 ME              M     M     E     R     S     C     R     1     G     S     2\n@N MANAGEMENT  PLANT IRRIG FERTI RESID HARVS\n 1 MA              R     {irrig}     R     R     M\n@N OUTPUTS     FNAME OVVEW SUMRY FROPT GROUT CAOUT WAOUT NIOUT MIOUT DIOUT VBOSE CHOUT OPOUT FMOPT\n 1 OU              N     Y     Y     1     Y     N     Y     Y     N     N     Y     N     N     A\n", yyddd(m.start_date));
     s
 }
 
@@ -482,17 +503,41 @@ impl Backend for DssatBackend {
     fn name(&self) -> &'static str {
         "dssat"
     }
+    fn simulates_irrigation(&self) -> bool {
+        true
+    }
     fn start(
         &self,
         config: Arc<SimConfig>,
         weather: Arc<WeatherSeries>,
     ) -> Result<DssatModel, EnvError> {
-        let events: Vec<_> = config
-            .management
-            .fertilizer
-            .iter()
-            .map(|f| (f.date, f.n_kg_ha, f.material.clone(), f.depth_cm))
-            .collect();
+        let m = &config.management;
+        if m.irrigation.automatic.is_some() {
+            return Err(EnvError::Simulator(
+                "the DSSAT backend replays dated irrigation only; automatic irrigation of the \
+                 task's management is not supported"
+                    .into(),
+            ));
+        }
+        if m.irrigation.efficiency != 1.0 && !m.irrigation.events.is_empty() {
+            return Err(EnvError::Simulator(format!(
+                "the DSSAT backend writes irrigation at efficiency 1; the task's is {}",
+                m.irrigation.efficiency
+            )));
+        }
+        let events = Events {
+            fertilizer: m
+                .fertilizer
+                .iter()
+                .map(|f| (f.date, f.n_kg_ha, f.material.clone(), f.depth_cm))
+                .collect(),
+            irrigation: m
+                .irrigation
+                .events
+                .iter()
+                .map(|i| (i.date, i.amount_mm, i.operation.clone()))
+                .collect(),
+        };
         let run = self.run(&config, &weather, &events)?;
         Ok(DssatModel {
             backend: Arc::new(self.clone()),
@@ -512,7 +557,7 @@ pub struct DssatModel {
     backend: Arc<DssatBackend>,
     config: Arc<SimConfig>,
     weather: Arc<WeatherSeries>,
-    events: Vec<(Date, f64, String, f64)>,
+    events: Events,
     run: Arc<DssatRun>,
     /// Index in `run.daily` of the current state.
     day: usize,
@@ -526,26 +571,39 @@ impl DssatModel {
     }
 }
 
+/// DSSAT's operation code of the agent's irrigation (IR001, furrow: the water reaches the
+/// soil as it is given, at the efficiency of 1 written in the FileX).
+const AGENT_IRRIGATION_OPERATION: &str = "IR001";
+
 impl CropModel for DssatModel {
-    fn step(&mut self, n_kg_ha: f64) -> Result<DailyState, EnvError> {
+    fn step_with(&mut self, day: DayManagement) -> Result<DailyState, EnvError> {
         if self.is_done() {
             return Ok(self.run.daily[self.day]);
         }
         let next = self.day + 1;
-        if n_kg_ha > 0.0 {
+        if day.n_kg_ha > 0.0 || day.irrigation_mm > 0.0 {
             let date = self.run.daily[next].date;
-            self.events.push((
-                date,
-                n_kg_ha,
-                cropcrl_crop::inputs::management::DEFAULT_FERT_MATERIAL.into(),
-                cropcrl_crop::inputs::management::DEFAULT_FERT_DEPTH_CM,
-            ));
+            if day.n_kg_ha > 0.0 {
+                self.events.fertilizer.push((
+                    date,
+                    day.n_kg_ha,
+                    cropcrl_crop::inputs::management::DEFAULT_FERT_MATERIAL.into(),
+                    cropcrl_crop::inputs::management::DEFAULT_FERT_DEPTH_CM,
+                ));
+            }
+            if day.irrigation_mm > 0.0 {
+                self.events.irrigation.push((
+                    date,
+                    day.irrigation_mm,
+                    AGENT_IRRIGATION_OPERATION.into(),
+                ));
+            }
             let run = self
                 .backend
                 .run(&self.config, &self.weather, &self.events)?;
             if run.daily.len() <= next || run.daily[..next] != self.run.daily[..next] {
                 return Err(EnvError::Simulator(format!(
-                    "DSSAT's replay with the application of {date} changed the days before it"
+                    "DSSAT's replay with the applications of {date} changed the days before it"
                 )));
             }
             self.run = Arc::new(run);

@@ -16,7 +16,8 @@
 //!
 //! In every case the last step carries the harvest part of Eq. 2, `w1*Y`, with `Y` the grain
 //! yield of the simulator's season summary at that day, so that the return of an episode is
-//! always `w1*Y - w2*sum(N) - w3*sum(L)` over the agent's days.
+//! always `w1*Y - w2*sum(N) - w3*sum(L) - w4*sum(I)` over the agent's days (`I`: the agent's
+//! irrigation, mm; none in the fertilization mode, where it is Eq. 2).
 
 use crate::action::{Action, ActionSpace};
 use crate::error::EnvError;
@@ -43,6 +44,10 @@ pub struct Info {
     pub n_today_kg_ha: f64,
     /// N applied by the agent this episode, kg N/ha.
     pub n_applied_kg_ha: f64,
+    /// Irrigation applied by the last action, mm.
+    pub irrigation_today_mm: f64,
+    /// Irrigation applied by the agent this episode, mm.
+    pub irrigation_mm: f64,
     /// Nitrate leached on the last simulated day, kg N/ha.
     pub leached_today_kg_ha: f64,
     /// Nitrate leached since planting (the agent's days), kg N/ha.
@@ -143,12 +148,15 @@ struct Episode {
     steps: u32,
     n_today_kg_ha: f64,
     n_applied_kg_ha: f64,
+    irrigation_today_mm: f64,
+    irrigation_mm: f64,
     leached_kg_ha: f64,
     done: bool,
     truncated_by_limit: bool,
 }
 
-/// The fertilization environment on a crop backend (the native simulator by default).
+/// The fertilization (and irrigation) environment on a crop backend (the native simulator by
+/// default).
 #[derive(Clone)]
 pub struct CropEnv<B: Backend = NativeBackend> {
     task: Arc<Task>,
@@ -186,6 +194,16 @@ impl<B: Backend> CropEnv<B> {
     pub fn new(task: Arc<Task>, backend: B, config: &EnvConfig) -> Result<Self, EnvError> {
         config.action.validate()?;
         config.reward.validate()?;
+        if config.action.max_irrigation_mm() > 0.0 && !backend.simulates_irrigation() {
+            return Err(EnvError::Config {
+                name: "actions".into(),
+                message: format!(
+                    "the {} backend does not simulate irrigation: the {:?} action mode needs it",
+                    backend.name(),
+                    config.action.mode()
+                ),
+            });
+        }
         if config.max_days_after_planting == 0 {
             return Err(EnvError::Config {
                 name: "max_days_after_planting".into(),
@@ -223,6 +241,14 @@ impl<B: Backend> CropEnv<B> {
 
     pub fn reward_weights(&self) -> &RewardWeights {
         &self.reward
+    }
+
+    pub fn backend(&self) -> &B {
+        &self.backend
+    }
+
+    pub fn max_days_after_planting(&self) -> u32 {
+        self.max_days_after_planting
     }
 
     /// The running model (after `reset`).
@@ -315,20 +341,24 @@ impl<B: Backend> Env for CropEnv<B> {
 
     fn step_into(&mut self, action: Action, obs: &mut [f32]) -> Result<StepCore, EnvError> {
         self.check_len(obs)?;
-        let n_kg_ha = self.action_space.kg_ha(action)?;
+        let day = self.action_space.day(action)?;
         let model = self.model.as_mut().ok_or(EnvError::NotReset)?;
         if self.episode.done {
             return Err(EnvError::EpisodeOver);
         }
-        let state = model.step(n_kg_ha)?;
+        let state = model.step_with(day)?;
         let leached = state.tleachd;
         observation::observe(&self.fields, &state, obs);
         let ep = &mut self.episode;
         ep.steps += 1;
-        ep.n_today_kg_ha = n_kg_ha;
-        ep.n_applied_kg_ha += n_kg_ha;
+        ep.n_today_kg_ha = day.n_kg_ha;
+        ep.n_applied_kg_ha += day.n_kg_ha;
+        ep.irrigation_today_mm = day.irrigation_mm;
+        ep.irrigation_mm += day.irrigation_mm;
         ep.leached_kg_ha += leached;
-        let mut reward = self.reward.daily(n_kg_ha, leached);
+        let mut reward = self
+            .reward
+            .daily_with_water(day.n_kg_ha, leached, day.irrigation_mm);
         let status = model.status();
         let terminated = matches!(status, SeasonStatus::Matured | SeasonStatus::KilledByCold);
         let truncated = !terminated
@@ -360,6 +390,8 @@ impl<B: Backend> Env for CropEnv<B> {
             steps: ep.steps,
             n_today_kg_ha: ep.n_today_kg_ha,
             n_applied_kg_ha: ep.n_applied_kg_ha,
+            irrigation_today_mm: ep.irrigation_today_mm,
+            irrigation_mm: ep.irrigation_mm,
             leached_today_kg_ha: if ep.steps > 0 { state.tleachd } else { 0.0 },
             leached_kg_ha: ep.leached_kg_ha,
             yield_kg_ha: result

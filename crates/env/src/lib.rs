@@ -5,8 +5,9 @@
 //!   terminated, truncated, info`) and [`CropEnv`], one season per episode, planting to maturity.
 //! - [`observation`]: Table 1's ten variables by default (flat `f32`, named, with units), any
 //!   subset of the simulator state, or all of it; fixed normalisation scales.
-//! - [`action`]: `Discrete(21)` = 0, 10, ..., 200 kg N/ha, or continuous 0..200.
-//! - [`reward`]: Eq. 2, `-w2*N - w3*L` each day plus `w1*Y` at harvest.
+//! - [`action`]: the fertilization mode (default: `Discrete(21)` = 0, 10, ..., 200 kg N/ha, or
+//!   continuous 0..200), the irrigation mode (0..50 mm) and `all` (both), discrete or continuous.
+//! - [`reward`]: Eq. 2, `-w2*N - w3*L` each day plus `w1*Y` at harvest, `- w4*I` with irrigation.
 //! - [`task`]: weather per episode (a fixed year, a scenario on it, WGEN years, a list of years).
 //! - [`wrappers`]: [`Normalize`](wrappers::Normalize), [`History`](wrappers::History) (k = 5),
 //!   [`LastEpisode`](wrappers::LastEpisode) (the finished episode's info), composable.
@@ -43,7 +44,7 @@ pub mod toy;
 pub mod vec_env;
 pub mod wrappers;
 
-pub use action::{Action, ActionSpace};
+pub use action::{Action, ActionMode, ActionSpace, DayManagement, IrrigationLevels};
 pub use env::{CropEnv, Env, EnvConfig, Info, Step, StepCore, DEFAULT_MAX_DAYS_AFTER_PLANTING};
 pub use error::EnvError;
 pub use model::{Backend, CropModel, NativeBackend};

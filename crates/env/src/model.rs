@@ -3,6 +3,7 @@
 //! (e.g. a DSSAT-CSM executable driven by event-driven replay) only has to implement these two
 //! traits to get every env feature (observations, reward, wrappers, vector envs, policies).
 
+use crate::action::DayManagement;
 use crate::error::EnvError;
 use cropcrl_crop::{DailyState, SeasonResult, SeasonStatus, SimConfig, Simulation};
 use cropcrl_weather::WeatherSeries;
@@ -10,9 +11,14 @@ use std::sync::Arc;
 
 /// A running season that the environment can drive and branch (clone) at any day.
 pub trait CropModel: Clone + Send + Sync {
-    /// Simulate one day with `n_kg_ha` of fertilizer N applied that day; returns the new state
-    /// (an error where an external backend fails).
-    fn step(&mut self, n_kg_ha: f64) -> Result<DailyState, EnvError>;
+    /// Simulate one day with the day's fertilizer N and irrigation applied; returns the new
+    /// state (an error where an external backend fails, or where the model does not simulate
+    /// what is asked, e.g. irrigation).
+    fn step_with(&mut self, day: DayManagement) -> Result<DailyState, EnvError>;
+    /// [`CropModel::step_with`] with `n_kg_ha` of fertilizer N and no irrigation.
+    fn step(&mut self, n_kg_ha: f64) -> Result<DailyState, EnvError> {
+        self.step_with(DayManagement::fertilizer(n_kg_ha))
+    }
     /// State of the last simulated day (the start state before any step).
     fn state(&self) -> DailyState;
     /// Whether the season is still running, and why not.
@@ -30,6 +36,9 @@ pub trait Backend: Clone + Send + Sync {
     type Model: CropModel;
     /// Short name for reports (`native`, `dssat`, `toy`).
     fn name(&self) -> &'static str;
+    /// Whether its models simulate irrigation water (the irrigation and `all` action modes
+    /// are refused on a backend that does not).
+    fn simulates_irrigation(&self) -> bool;
     fn start(
         &self,
         config: Arc<SimConfig>,
@@ -48,6 +57,15 @@ pub trait Backend: Clone + Send + Sync {
 }
 
 impl CropModel for Simulation {
+    fn step_with(&mut self, day: DayManagement) -> Result<DailyState, EnvError> {
+        if day.irrigation_mm != 0.0 {
+            return Err(EnvError::Simulator(format!(
+                "the native simulator does not simulate irrigation ({} mm asked)",
+                day.irrigation_mm
+            )));
+        }
+        Ok(Simulation::step(self, day.n_kg_ha))
+    }
     fn step(&mut self, n_kg_ha: f64) -> Result<DailyState, EnvError> {
         Ok(Simulation::step(self, n_kg_ha))
     }
@@ -70,6 +88,9 @@ impl Backend for NativeBackend {
     type Model = Simulation;
     fn name(&self) -> &'static str {
         "native"
+    }
+    fn simulates_irrigation(&self) -> bool {
+        false
     }
     fn start(
         &self,

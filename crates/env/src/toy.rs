@@ -1,10 +1,15 @@
 //! A tiny crop model with the simulator's interface, for tests and benchmarks of the env
 //! machinery independent of the real simulator. It is not agronomy: thermal time from the
-//! weather drives leaf number and LAI, fertilizer fills one mineral-N pool that rain leaches
-//! and the crop takes up, and grain yield grows with the N taken up.
+//! weather drives leaf number and LAI, fertilizer fills one mineral-N pool that the crop takes
+//! up and drainage leaches, one soil-water bucket (the available water of the task's soil to
+//! 1 m) fills with rain and irrigation, drains what it cannot hold and empties by a LAI-driven
+//! evapotranspiration, and grain yield grows with the N taken up and shrinks with the mean
+//! water stress of the crop days.
 
+use crate::action::DayManagement;
 use crate::error::EnvError;
 use crate::model::{Backend, CropModel};
+use cropcrl_crop::soil_layers::SoilLayers;
 use cropcrl_crop::{DailyState, SeasonResult, SeasonStatus, SimConfig, MAX_LAYERS};
 use cropcrl_weather::{Date, WeatherSeries};
 use std::sync::Arc;
@@ -28,6 +33,9 @@ impl Backend for ToyBackend {
     fn name(&self) -> &'static str {
         "toy"
     }
+    fn simulates_irrigation(&self) -> bool {
+        true
+    }
     fn start(
         &self,
         config: Arc<SimConfig>,
@@ -48,6 +56,15 @@ pub struct ToyCrop {
     maturity_gdd: f64,
     pool_kg_ha: f64,
     plant_n_kg_ha: f64,
+    /// The task's soil (the bucket's layers).
+    layers: Arc<SoilLayers>,
+    /// Available water of the bucket when full, mm.
+    capacity_mm: f64,
+    /// Available water in the bucket, mm.
+    water_mm: f64,
+    /// Sum of the daily water-stress factors of the crop days, and their number.
+    swfac_sum: f64,
+    crop_days: u32,
     state: DailyState,
     status: SeasonStatus,
     first_date: Date,
@@ -66,16 +83,26 @@ impl ToyCrop {
                 start,
             },
         )?;
-        let mut ds = [0.0; MAX_LAYERS];
-        let mut sw = [0.0; MAX_LAYERS];
-        for l in 0..4 {
-            ds[l] = 30.0 * (l + 1) as f64;
-            sw[l] = 0.25;
+        let layers = SoilLayers::from_profile(&config.soil).map_err(EnvError::Simulator)?;
+        let capacity_mm: f64 = (0..layers.n)
+            .map(|l| {
+                let within_m = (100.0f64.min(layers.bottom_cm[l]) - layers.top_cm[l]).max(0.0);
+                (layers.dul[l] - layers.ll[l]) * within_m * 10.0
+            })
+            .sum();
+        if capacity_mm <= 0.0 {
+            return Err(EnvError::Simulator(format!(
+                "soil {} holds no available water in its top metre",
+                config.soil.id
+            )));
         }
+        let water_mm = 0.7 * capacity_mm;
         let state = DailyState {
-            nlayr: 4,
-            ds,
-            sw,
+            nlayr: layers.n as u8,
+            ds: layers.bottom_cm,
+            sw: bucket_sw(&layers, water_mm / capacity_mm),
+            swfac: 1.0,
+            turfac: 1.0,
             wtdep: 120.0,
             ..DailyState::no_crop(
                 start.add_days(-1),
@@ -91,14 +118,44 @@ impl ToyCrop {
             maturity_gdd,
             pool_kg_ha: 30.0,
             plant_n_kg_ha: 0.0,
+            layers: Arc::new(layers),
+            capacity_mm,
+            water_mm,
+            swfac_sum: 0.0,
+            crop_days: 0,
             state,
             status: SeasonStatus::Running,
         })
     }
 }
 
+/// Volumetric water of each layer when the bucket holds `fraction` of its available water.
+fn bucket_sw(layers: &SoilLayers, fraction: f64) -> [f64; MAX_LAYERS] {
+    let mut sw = [0.0; MAX_LAYERS];
+    for (l, v) in sw.iter_mut().enumerate().take(layers.n) {
+        *v = layers.ll[l] + (layers.dul[l] - layers.ll[l]) * fraction;
+    }
+    sw
+}
+
+impl ToyCrop {
+    /// The bucket's day: rain and irrigation in, drainage above capacity, evapotranspiration
+    /// out (1 + LAI mm/day of yesterday's LAI, cut below half the available water); returns
+    /// the water drained, mm, and the stress factor.
+    fn water_day(&mut self, rain_mm: f64, irrigation_mm: f64, lai: f64) -> (f64, f64) {
+        let wet_mm = self.water_mm + rain_mm + irrigation_mm;
+        let drained_mm = (wet_mm - self.capacity_mm).max(0.0);
+        self.water_mm = wet_mm - drained_mm;
+        let stress = (self.water_mm / (0.5 * self.capacity_mm)).min(1.0);
+        let et_mm = (1.0 + lai).min(7.0) * stress;
+        self.water_mm = (self.water_mm - et_mm).max(0.0);
+        (drained_mm, stress)
+    }
+}
+
 impl CropModel for ToyCrop {
-    fn step(&mut self, n_kg_ha: f64) -> Result<DailyState, EnvError> {
+    fn step_with(&mut self, day: DayManagement) -> Result<DailyState, EnvError> {
+        let (n_kg_ha, irrigation_mm) = (day.n_kg_ha, day.irrigation_mm);
         if self.status != SeasonStatus::Running {
             return Ok(self.state);
         }
@@ -111,7 +168,10 @@ impl CropModel for ToyCrop {
         s.cum_rain += w.rain_mm;
         self.pool_kg_ha += n_kg_ha;
         s.cumsumfert += n_kg_ha;
-        let leached = self.pool_kg_ha * (w.rain_mm / 100.0).min(0.5);
+        let lai = s.xlai;
+        let (drained_mm, stress) = self.water_day(w.rain_mm, irrigation_mm, lai);
+        let s = &mut self.state;
+        let leached = self.pool_kg_ha * (drained_mm / 50.0).min(0.5);
         self.pool_kg_ha -= leached;
         s.tleachd = leached;
         s.cleach += leached;
@@ -134,12 +194,19 @@ impl CropModel for ToyCrop {
             s.trnu = uptake;
             s.wtnup += uptake;
             s.topwt += 10.0 * s.xlai;
+        }
+        s.swfac = stress;
+        s.turfac = stress;
+        if s.dap >= 0 {
+            self.swfac_sum += stress;
+            self.crop_days += 1;
             if s.sumdtt_total > 900.0 {
-                s.grnwt = 2000.0 + 40.0 * self.plant_n_kg_ha.min(200.0);
+                let water_factor = 0.2 + 0.8 * self.swfac_sum / self.crop_days as f64;
+                s.grnwt = (2000.0 + 40.0 * self.plant_n_kg_ha.min(200.0)) * water_factor;
             }
         }
         s.no3[0] = self.pool_kg_ha;
-        s.sw[0] = (0.15 + w.rain_mm / 100.0).min(0.4);
+        s.sw = bucket_sw(&self.layers, self.water_mm / self.capacity_mm);
         if s.sumdtt_total >= self.maturity_gdd {
             self.status = SeasonStatus::Matured;
         } else if self.next >= self.weather.days().len() {

@@ -81,7 +81,12 @@ fn baseline_policies_run_closed_loop_in_dssat() {
     let Some(b) = backend() else { return };
     let mut env = CropEnv::new(task_1999(), b, &continuous()).unwrap();
     let t = std::time::Instant::now();
-    let mut split = "split".parse::<Baseline>().unwrap().policy().unwrap();
+    let mut split = "split"
+        .parse::<Baseline>()
+        .unwrap()
+        .policy(&task_1999())
+        .unwrap()
+        .unwrap();
     let s = run_episode(&mut env, &mut split, 0).unwrap();
     eprintln!(
         "split in DSSAT: {s:?} in {:.2} s",
@@ -91,7 +96,12 @@ fn baseline_policies_run_closed_loop_in_dssat() {
     assert!(s.yield_kg_ha > 5000.0);
     // the native simulator, same policy, same season: comparable, not equal
     let mut native = CropEnv::native(task_1999(), &continuous()).unwrap();
-    let mut split = "split".parse::<Baseline>().unwrap().policy().unwrap();
+    let mut split = "split"
+        .parse::<Baseline>()
+        .unwrap()
+        .policy(&task_1999())
+        .unwrap()
+        .unwrap();
     let n = run_episode(&mut native, &mut split, 0).unwrap();
     assert!(
         (n.yield_kg_ha / s.yield_kg_ha - 1.0).abs() < 0.3,
@@ -106,9 +116,14 @@ fn generated_years_run_in_dssat_like_in_the_native_simulator() {
     let Some(b) = backend() else { return };
     let task = Arc::new(Task::ames_wgen());
     let mut dssat = CropEnv::new(task.clone(), b, &continuous()).unwrap();
-    let mut native = CropEnv::native(task, &continuous()).unwrap();
+    let mut native = CropEnv::native(task.clone(), &continuous()).unwrap();
     for seed in [0, 1] {
-        let mut farmer = "farmer:150".parse::<Baseline>().unwrap().policy().unwrap();
+        let mut farmer = "farmer:150"
+            .parse::<Baseline>()
+            .unwrap()
+            .policy(&task)
+            .unwrap()
+            .unwrap();
         let d = run_episode(&mut dssat, &mut farmer, seed).unwrap();
         let n = run_episode(&mut native, &mut farmer, seed).unwrap();
         assert_eq!(d.status, SeasonStatus::Matured, "{d:?}");

@@ -130,9 +130,14 @@ fn native_baselines_rank_sensibly_in_1999() {
         action: ActionSpace::continuous(),
         ..EnvConfig::default()
     };
-    let mut env = CropEnv::native(t, &cont).unwrap();
+    let mut env = CropEnv::native(t.clone(), &cont).unwrap();
     let mut run = |spec: &str| {
-        let mut p = spec.parse::<Baseline>().unwrap().policy().unwrap();
+        let mut p = spec
+            .parse::<Baseline>()
+            .unwrap()
+            .policy(&t)
+            .unwrap()
+            .unwrap();
         run_episode(&mut env, &mut p, 0).unwrap()
     };
     let none = run("none");

@@ -406,7 +406,12 @@ fn baselines_apply_their_doses() {
     };
     let mut env = toy_env(task_1999(), &cont);
     let run = |env: &mut CropEnv<ToyBackend>, spec: &str| {
-        let mut p = spec.parse::<Baseline>().unwrap().policy().unwrap();
+        let mut p = spec
+            .parse::<Baseline>()
+            .unwrap()
+            .policy(env.task())
+            .unwrap()
+            .unwrap();
         run_episode(env, &mut p, 4).unwrap()
     };
     assert!(run(&mut env, "none").applications.is_empty());
@@ -437,7 +442,12 @@ fn baselines_apply_their_doses() {
         ..EnvConfig::default()
     };
     let mut blind = toy_env(task_1999(), &cfg);
-    let mut p = "split".parse::<Baseline>().unwrap().policy().unwrap();
+    let mut p = "split"
+        .parse::<Baseline>()
+        .unwrap()
+        .policy(&task_1999())
+        .unwrap()
+        .unwrap();
     let e = run_episode(&mut blind, &mut p, 0).unwrap_err().to_string();
     assert!(e.contains("vstage"), "{e}");
 }

@@ -341,7 +341,7 @@ fn make_policy<B: Backend + 'static>(
     config: &EnvConfig,
     grid: &OracleGrid,
 ) -> Result<Box<dyn Policy>> {
-    Ok(match baseline.policy() {
+    Ok(match baseline.policy(task)? {
         Some(p) => p,
         None => {
             let oracle = Oracle::new(
@@ -392,6 +392,7 @@ pub fn env_config(args: &TaskArgs, action: ActionSpace) -> EnvConfig {
             yield_per_kg: args.w1,
             n_per_kg: args.w2,
             leach_per_kg: args.w3,
+            ..RewardWeights::default()
         },
         max_days_after_planting: args.max_days,
         ..EnvConfig::default()

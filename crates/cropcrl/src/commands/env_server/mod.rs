@@ -363,8 +363,9 @@ struct InfoReply<'a> {
     result: Option<Option<&'a SeasonResult>>,
 }
 
-/// A JSON action in `space`: an index (discrete) or kg N/ha (continuous); a one-element list
-/// (a NumPy array's `tolist()`) is taken as its element.
+/// A JSON action in `space`: an index (discrete), kg N/ha or mm (continuous, one amount), or
+/// `[kg N/ha, mm]` (the continuous `all` mode); a one-element list (a NumPy array's
+/// `tolist()`) is taken as its element.
 fn parse_action(space: &ActionSpace, value: &Value) -> Result<Action> {
     let action = json_action(space, value)?;
     space.kg_ha(action)?; // in the space, or why not
@@ -376,18 +377,38 @@ fn json_action(space: &ActionSpace, value: &Value) -> Result<Action> {
         Some([one]) => one,
         _ => value,
     };
-    match space {
-        ActionSpace::Discrete { n, .. } => match value.as_u64() {
+    if let Some(n) = space.discrete_n() {
+        return match value.as_u64() {
             Some(k) if k <= u64::from(u32::MAX) => Ok(Action::Discrete(k as u32)),
             _ => bail!(
                 "action {value}: the action space is Discrete({n}), give an integer 0..={}",
                 n - 1
             ),
-        },
-        ActionSpace::Continuous { max_kg_ha } => match value.as_f64() {
-            Some(kg) => Ok(Action::Continuous(kg)),
+        };
+    }
+    match space {
+        ActionSpace::AllContinuous { max_kg_ha, max_mm } => {
+            let pair = match value.as_array().map(Vec::as_slice) {
+                Some([n, w]) => n.as_f64().zip(w.as_f64()),
+                _ => None,
+            };
+            match pair {
+                Some((n, w)) => Ok(Action::Joint([n, w])),
+                None => bail!(
+                    "action {value}: the action space is a Box [kg N/ha 0..={max_kg_ha}, \
+                     irrigation mm 0..={max_mm}], give two numbers"
+                ),
+            }
+        }
+        _ => match value.as_f64() {
+            Some(x) => Ok(Action::Continuous(x)),
             None => bail!(
-                "action {value}: the action space is continuous, give kg N/ha 0..={max_kg_ha}"
+                "action {value}: the action space is continuous, give {}",
+                if space.max_kg_ha() > 0.0 {
+                    format!("kg N/ha 0..={}", space.max_kg_ha())
+                } else {
+                    format!("irrigation mm 0..={}", space.max_irrigation_mm())
+                }
             ),
         },
     }
