@@ -2,13 +2,13 @@
 //! (`run.json`), the learner's environment built from them, and the trained policy as a
 //! [`Policy`] for `cropcrl evaluate` and `cropcrl simulate --policy runs/NAME`.
 
-use crate::commands::simulate::{env_config, TaskArgs};
+use crate::commands::simulate::{env_config, SpaceKind, TaskArgs};
 use anyhow::{bail, Context, Result};
 use candle_core::Device;
 use cropcrl_agents::{GreedyPolicy, PolicyKind};
 use cropcrl_env::{
-    Action, ActionSpace, Backend, CropEnv, EnvError, EpisodeContext, History, NativeBackend,
-    Normalize, Policy, Task,
+    Action, Backend, CropEnv, EnvError, EpisodeContext, History, NativeBackend, Normalize, Policy,
+    Task,
 };
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -98,7 +98,7 @@ pub fn learner_env_on<B: Backend>(
     task_args: &TaskArgs,
     history: usize,
 ) -> Result<History<Normalize<CropEnv<B>>>> {
-    let config = env_config(task_args, ActionSpace::default());
+    let config = env_config(task_args, task_args.action.space(SpaceKind::Discrete)?);
     let env = CropEnv::new(task, backend, &config)?;
     Ok(History::new(Normalize::new(env), history)?)
 }

@@ -88,7 +88,7 @@ fn hello_declares_table1_the_paper_actions_and_reward() {
     );
     assert_eq!(
         hello["reward"],
-        json!({"w1": 0.07087, "w2": 0.39, "w3": 1.95})
+        json!({"w1": 0.07087, "w2": 0.39, "w3": 1.95, "w4": 0.39})
     );
     assert_eq!(server.request(json!({"cmd": "spaces"})), hello);
     assert_eq!(

@@ -1,5 +1,6 @@
 //! One module per subcommand.
 
+pub mod action_args;
 pub mod bench;
 pub mod crl;
 pub mod demo;

@@ -4,11 +4,11 @@ use crate::setup;
 use anyhow::{bail, Context, Result};
 use clap::{Args, ValueEnum};
 use cropcrl_env::dssat::DssatBackend;
-use cropcrl_env::oracle::{Oracle, OracleGrid, OraclePolicy};
+use cropcrl_env::oracle::{IrrigationGrid, Oracle, OracleGrid, OraclePolicy};
 use cropcrl_env::task::{self, FieldSetup, Task};
 use cropcrl_env::{
-    run_episode, ActionSpace, Backend, Baseline, CropEnv, EnvConfig, EpisodeSummary, NativeBackend,
-    Policy, RewardWeights,
+    run_episode, ActionSpace, Backend, Baseline, CropEnv, DayManagement, EnvConfig, EpisodeSummary,
+    NativeBackend, Policy, RewardWeights,
 };
 use cropcrl_weather::Date;
 use indicatif::{ProgressBar, ProgressStyle};
@@ -25,7 +25,10 @@ use std::sync::Arc;
 ///
 /// POLICY: none, farmer[:KG] (one application at planting, default 150), iuaf56, iuaf224
 /// (the IUAF9901 rates, at planting), split[:P:S[:V]] (P at planting + S when VSTAGE reaches V;
-/// default 40:80:6), oracle (the best open-loop schedule of <= 3 applications, knowing the weather),
+/// default 40:80:6), with --actions irrigation or all a water rule too, alone or after `+`:
+/// rainfed, irrigate:MM@EVERY_DAYS, auto-irrigate:THRESHOLD_PCT (DSSAT's automatic irrigation,
+/// top 30 cm; e.g. farmer:150+auto-irrigate:50), oracle (the best open-loop schedule of <= 3
+/// applications, and of water in those modes, knowing the weather),
 /// or a run directory written by `cropcrl train` (its trained policy, acting greedily; a PPO
 /// policy samples its actions instead with --sample-actions).
 ///
@@ -48,9 +51,6 @@ pub struct SimulateArgs {
     pub seed: u64,
     #[command(flatten)]
     pub task_args: TaskArgs,
-    /// Action space the policy acts in: the paper's Discrete(21) (10 kg steps) or continuous 0..200.
-    #[arg(long, value_enum, default_value_t = Actions::Continuous)]
-    pub actions: Actions,
     /// The crop simulator behind the environment.
     #[arg(long, value_enum, default_value_t = BackendKind::Native)]
     pub backend: BackendKind,
@@ -117,6 +117,19 @@ pub struct TaskArgs {
     pub w2: f64,
     #[arg(long, default_value_t = 1.95)]
     pub w3: f64,
+    /// Water cost w4, per mm of irrigation on a hectare (default: pumping at about US$4 per
+    /// acre-inch, see docs/irrigation.md).
+    #[arg(long, default_value_t = cropcrl_env::reward::DEFAULT_WATER_PER_MM)]
+    #[serde(default = "default_w4")]
+    pub w4: f64,
+    /// Which decisions the agent takes, in which space (docs/irrigation.md).
+    #[command(flatten)]
+    #[serde(flatten)]
+    pub action: ActionArgs,
+}
+
+fn default_w4() -> f64 {
+    cropcrl_env::reward::DEFAULT_WATER_PER_MM
 }
 
 #[derive(Copy, Clone, Debug, PartialEq, Eq, ValueEnum, Serialize, serde::Deserialize)]
@@ -137,12 +150,7 @@ pub enum BackendKind {
     Dssat,
 }
 
-#[derive(Copy, Clone, Debug, PartialEq, Eq, ValueEnum, Serialize, serde::Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum Actions {
-    Discrete,
-    Continuous,
-}
+pub use crate::commands::action_args::{ActionArgs, Actions, SpaceKind};
 
 fn parse_date(s: &str) -> std::result::Result<Date, String> {
     Date::parse_iso(s).ok_or_else(|| format!("{s:?} is not a date YYYY-MM-DD"))
@@ -203,10 +211,7 @@ pub fn episodes(args: &SimulateArgs) -> Result<Vec<(Arc<Task>, EpisodeSummary)>>
     }
     let grid = oracle_grid(args)?;
     let tasks = build_tasks(&args.task_args)?;
-    let space = match args.actions {
-        Actions::Discrete => ActionSpace::default(),
-        Actions::Continuous => ActionSpace::continuous(),
-    };
+    let space = args.task_args.action.space(SpaceKind::Continuous)?;
     let config = env_config(&args.task_args, space);
     let total = tasks.len() as u64 * args.episodes as u64;
     let bar = if args.quiet {
@@ -351,8 +356,36 @@ fn make_policy<B: Backend + 'static>(
                 config.max_days_after_planting,
                 grid.clone(),
             )?;
+            let oracle = match irrigation_grid(&config.action) {
+                Some(water) => oracle.with_irrigation(water, config.action.max_kg_ha() > 0.0)?,
+                None => oracle,
+            };
             Box::new(OraclePolicy::new(oracle))
         }
+    })
+}
+
+/// The oracle's irrigation grid in a space that irrigates: the default days (0, 7, ..., 105
+/// after planting), and 40 % of the largest amount (on the space's grid) and the largest.
+fn irrigation_grid(space: &ActionSpace) -> Option<IrrigationGrid> {
+    let max_mm = space.max_irrigation_mm();
+    if max_mm == 0.0 {
+        return None;
+    }
+    let water = |mm: f64| DayManagement {
+        n_kg_ha: 0.0,
+        irrigation_mm: mm,
+    };
+    let part = space
+        .largest_within_day(water(0.4 * max_mm))
+        .1
+        .irrigation_mm;
+    let amounts_mm = [part, max_mm].into_iter().filter(|mm| *mm > 0.0);
+    let mut amounts_mm: Vec<f64> = amounts_mm.collect();
+    amounts_mm.dedup();
+    Some(IrrigationGrid {
+        amounts_mm,
+        ..IrrigationGrid::default()
     })
 }
 
@@ -372,10 +405,11 @@ fn oracle_grid(args: &SimulateArgs) -> Result<OracleGrid> {
         amounts_kg_ha: list(&args.oracle_amounts, "--oracle-amounts")?,
         max_applications: args.oracle_max_applications,
     };
-    let space = match args.actions {
-        Actions::Discrete => ActionSpace::default(),
-        Actions::Continuous => ActionSpace::continuous(),
-    };
+    let space = args.task_args.action.space(SpaceKind::Continuous)?;
+    if space.max_kg_ha() == 0.0 {
+        // the irrigation mode: the oracle searches water only
+        return Ok(grid);
+    }
     for a in &grid.amounts_kg_ha {
         if space.largest_within(*a).1 != *a {
             bail!("--oracle-amounts: {a} kg N/ha cannot be given in one action of {space:?}");
@@ -392,7 +426,7 @@ pub fn env_config(args: &TaskArgs, action: ActionSpace) -> EnvConfig {
             yield_per_kg: args.w1,
             n_per_kg: args.w2,
             leach_per_kg: args.w3,
-            ..RewardWeights::default()
+            water_per_mm: args.w4,
         },
         max_days_after_planting: args.max_days,
         ..EnvConfig::default()

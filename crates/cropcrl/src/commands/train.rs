@@ -2,7 +2,7 @@
 
 use crate::figures::curve;
 
-use crate::commands::simulate::{build_tasks, Actions, SimulateArgs, TaskArgs};
+use crate::commands::simulate::{build_tasks, SimulateArgs, SpaceKind, TaskArgs};
 use crate::rl_bridge::{AgentEnv, SeasonOutcome};
 use crate::trained_run::{
     learner_env, Algo, LearnerEnv, RunConfig, CHECKPOINT_DIR, EPISODES_CSV, EVAL_CSV, EVAL_SEED,
@@ -452,9 +452,9 @@ fn curve_references(config: &RunConfig, oracle: bool) -> Result<Vec<curve::Refer
         sim.policy = policy.into();
         sim.episodes = config.eval_episodes.max(1);
         sim.seed = EVAL_SEED;
-        sim.actions = Actions::Discrete;
         sim.quiet = true;
         sim.task_args = config.task.clone();
+        sim.task_args.action.action_space = Some(SpaceKind::Discrete);
         let rows = crate::commands::simulate::episodes(&sim)
             .with_context(|| format!("the {policy} baseline of the learning curve"))?;
         let mean = rows.iter().map(|r| r.1.reward).sum::<f64>() / rows.len().max(1) as f64;

@@ -15,12 +15,33 @@ pub fn fixed_year_task() -> Task {
     Task::years("fixed", vec![year], None, Default::default()).expect("fixed-year task")
 }
 
-/// 16 steps of actions for `n` envs, cycled: a dose now and then, like an exploring agent.
+/// 16 steps of actions for `n` envs, cycled: a dose now and then, like an exploring agent
+/// (the fertilization mode's `Discrete(21)`).
 pub fn exploring_actions(n: usize) -> Vec<Vec<Action>> {
     (0..16)
         .map(|t| {
             (0..n)
                 .map(|i| Action::Discrete(if (i + t) % 16 == 0 { 6 } else { 0 }))
+                .collect()
+        })
+        .collect()
+}
+
+/// The same doses in the `all` mode's flattened space (`k = n_index * irrigation_levels +
+/// irrigation_index`), with 30 mm of water half-way between two doses.
+#[allow(dead_code)] // the bench uses the fertilization actions only
+pub fn exploring_all_actions(n: usize, irrigation_levels: u32) -> Vec<Vec<Action>> {
+    (0..16)
+        .map(|t| {
+            (0..n)
+                .map(|i| {
+                    let k = match (i + t) % 16 {
+                        0 => 6 * irrigation_levels,
+                        8 => 3,
+                        _ => 0,
+                    };
+                    Action::Discrete(k)
+                })
                 .collect()
         })
         .collect()

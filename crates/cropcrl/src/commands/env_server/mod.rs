@@ -2,7 +2,7 @@
 //! standard input and output. `python/cropcrl_gym.py` speaks this protocol to give Python
 //! (Gymnasium, Stable-Baselines3, CleanRL) the native simulator.
 
-use super::simulate::{build_tasks, env_config, Actions, BackendKind, TaskArgs};
+use super::simulate::{build_tasks, env_config, BackendKind, SpaceKind, TaskArgs};
 use anyhow::{bail, Context, Result};
 use clap::{Args, ValueEnum};
 use cropcrl_crop::{DailyState, SeasonResult};
@@ -58,10 +58,6 @@ pub struct EnvServerArgs {
     /// With --task: the name of the task to serve (needed when the file has several).
     #[arg(long)]
     pub task_name: Option<String>,
-    /// Actions: the paper's Discrete(21) (action k applies 10 k kg N/ha), or continuous
-    /// 0..200 kg N/ha.
-    #[arg(long, value_enum, default_value_t = Actions::Discrete)]
-    pub actions: Actions,
     /// Observation fields, comma-separated: table1 (the paper's ten variables), all, or names
     /// of the daily state (e.g. xlai,vstage,sw).
     #[arg(long, default_value = "table1")]
@@ -111,10 +107,7 @@ pub fn run(args: EnvServerArgs) -> Result<()> {
         bail!("--history must be at least 1");
     }
     let task = served_task(&args)?;
-    let space = match args.actions {
-        Actions::Discrete => ActionSpace::default(),
-        Actions::Continuous => ActionSpace::continuous(),
-    };
+    let space = args.task_args.action.space(SpaceKind::Discrete)?;
     let config = EnvConfig {
         observation: args
             .observation
@@ -254,6 +247,7 @@ fn hello(env: &impl Env, task: &Task, config: &EnvConfig, history: usize) -> Val
             "w1": config.reward.yield_per_kg,
             "w2": config.reward.n_per_kg,
             "w3": config.reward.leach_per_kg,
+            "w4": config.reward.water_per_mm,
         },
         "max_days_after_planting": config.max_days_after_planting,
     })
@@ -411,5 +405,48 @@ fn json_action(space: &ActionSpace, value: &Value) -> Result<Action> {
                 }
             ),
         },
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use cropcrl_env::{ActionMode, IrrigationLevels};
+
+    #[test]
+    fn json_actions_of_every_mode_with_clear_errors() {
+        let levels = IrrigationLevels::default();
+        let all = ActionSpace::of(ActionMode::All, false, levels);
+        assert_eq!(
+            parse_action(&all, &json!(125)).unwrap(),
+            Action::Discrete(125)
+        );
+        let e = parse_action(&all, &json!(126)).unwrap_err().to_string();
+        assert!(e.contains("Discrete(126)"), "{e}");
+        let boxed = ActionSpace::of(ActionMode::All, true, levels);
+        assert_eq!(
+            parse_action(&boxed, &json!([40.0, 20])).unwrap(),
+            Action::Joint([40.0, 20.0])
+        );
+        for bad in [
+            json!(40.0),
+            json!([40.0]),
+            json!([1, 2, 3]),
+            json!(["a", 2]),
+        ] {
+            let e = parse_action(&boxed, &bad).unwrap_err().to_string();
+            assert!(e.contains("give two numbers"), "{bad}: {e}");
+        }
+        let e = parse_action(&boxed, &json!([40.0, 60.0]))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("0..=50 mm"), "{e}");
+        let water = ActionSpace::of(ActionMode::Irrigation, true, levels);
+        assert_eq!(
+            parse_action(&water, &json!([12.5])).unwrap(),
+            Action::Continuous(12.5)
+        );
+        let e = parse_action(&water, &json!("x")).unwrap_err().to_string();
+        assert!(e.contains("irrigation mm 0..=50"), "{e}");
     }
 }
