@@ -35,22 +35,14 @@ impl std::fmt::Display for Action {
     }
 }
 
-/// What the agent applies on one day.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
-pub struct DayManagement {
-    /// Fertilizer N, kg N/ha.
-    pub n_kg_ha: f64,
-    /// Irrigation water, mm.
-    pub irrigation_mm: f64,
-}
+/// What the agent applies on one day: the simulator's own day management.
+pub use cropcrl_crop::DayManagement;
 
-impl DayManagement {
-    /// Fertilizer only.
-    pub fn fertilizer(n_kg_ha: f64) -> DayManagement {
-        DayManagement {
-            n_kg_ha,
-            irrigation_mm: 0.0,
-        }
+/// A day of fertilizer N only, kg N/ha.
+pub fn fertilizer(n_kg_ha: f64) -> DayManagement {
+    DayManagement {
+        n_kg_ha,
+        irrigation_mm: 0.0,
     }
 }
 
@@ -277,10 +269,10 @@ impl ActionSpace {
         };
         match (*self, action) {
             (ActionSpace::Discrete { n, step_kg_ha }, Action::Discrete(k)) => {
-                Ok(DayManagement::fertilizer(index(k, n)? as f64 * step_kg_ha))
+                Ok(fertilizer(index(k, n)? as f64 * step_kg_ha))
             }
             (ActionSpace::Continuous { max_kg_ha }, Action::Continuous(x)) => {
-                Ok(DayManagement::fertilizer(amount(x, max_kg_ha, "kg N/ha")?))
+                Ok(fertilizer(amount(x, max_kg_ha, "kg N/ha")?))
             }
             (ActionSpace::IrrigationDiscrete { levels, step_mm }, Action::Discrete(k)) => {
                 Ok(DayManagement {
@@ -374,8 +366,8 @@ impl ActionSpace {
     pub fn smallest(&self) -> DayManagement {
         const TINY: f64 = 1e-9;
         match *self {
-            ActionSpace::Discrete { step_kg_ha, .. } => DayManagement::fertilizer(step_kg_ha),
-            ActionSpace::Continuous { .. } => DayManagement::fertilizer(TINY),
+            ActionSpace::Discrete { step_kg_ha, .. } => fertilizer(step_kg_ha),
+            ActionSpace::Continuous { .. } => fertilizer(TINY),
             ActionSpace::IrrigationDiscrete { step_mm, .. } => DayManagement {
                 n_kg_ha: 0.0,
                 irrigation_mm: step_mm,
@@ -402,7 +394,7 @@ impl ActionSpace {
     /// The largest action applying at most `kg_ha` N (0 when none does), and what it applies
     /// (no water).
     pub fn largest_within(&self, kg_ha: f64) -> (Action, f64) {
-        let (action, day) = self.largest_within_day(DayManagement::fertilizer(kg_ha));
+        let (action, day) = self.largest_within_day(fertilizer(kg_ha));
         (action, day.n_kg_ha)
     }
 
@@ -414,14 +406,9 @@ impl ActionSpace {
         match *self {
             ActionSpace::Discrete { n, step_kg_ha } => {
                 let k = floor_index(kg, step_kg_ha, n);
-                (
-                    Action::Discrete(k),
-                    DayManagement::fertilizer(k as f64 * step_kg_ha),
-                )
+                (Action::Discrete(k), fertilizer(k as f64 * step_kg_ha))
             }
-            ActionSpace::Continuous { .. } => {
-                (Action::Continuous(kg), DayManagement::fertilizer(kg))
-            }
+            ActionSpace::Continuous { .. } => (Action::Continuous(kg), fertilizer(kg)),
             ActionSpace::IrrigationDiscrete { levels, step_mm } => {
                 let k = floor_index(mm, step_mm, levels);
                 let day = DayManagement {

@@ -6,7 +6,8 @@
 //! Each run writes, in a fresh folder: the FileX (the reference set-up of
 //! `shared/reference/dssat/README.md`: IUAF9901 treatment 1 with the episode's dates,
 //! population, initial conditions, fertilizer events as dates, FE004/AP009, irrigation
-//! events as dates (`*IRRIGATION AND WATER MANAGEMENT`, IRRIG = R, IR001, efficiency 1),
+//! events as dates (`*IRRIGATION AND WATER MANAGEMENT`, IRRIG = R, the agent's as IR001, at
+//! the task's efficiency; automatic irrigation of the task is refused),
 //! harvest at maturity), the episode's weather as `CRLWyy01.WTH` (scenarios are already applied to it),
 //! the soil profile as `SOIL.SOL`, and a `DSSATPRO.L48`; the cultivar (by id) and its ecotype
 //! come from DSSAT's own `Genotype/MZCER048.CUL/.ECO`. Daily states are read from `PlantGro.OUT`,
@@ -35,12 +36,14 @@ use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::Arc;
 
 /// The management events of one DSSAT run.
-#[derive(Debug, Clone, Default, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 struct Events {
     /// Fertilizer: (date, kg N/ha, material, depth cm).
     fertilizer: Vec<(Date, f64, String, f64)>,
     /// Irrigation: (date, mm, operation code).
     irrigation: Vec<(Date, f64, String)>,
+    /// EFIR: the fraction of the water that reaches the soil.
+    efficiency: f64,
 }
 
 /// Where the DSSAT executable and its data folder are.
@@ -247,7 +250,11 @@ fn filex(config: &SimConfig, wsta: &str, all: &Events) -> String {
     }
     let _ = writeln!(s, "\n*PLANTING DETAILS\n@P PDATE EDATE  PPOP  PPOE  PLME  PLDS  PLRS  PLRD  PLDP  PLWT  PAGE  PENV  PLPH  SPRL                        PLNAME\n 1 {}   -99 {:>5.1} {:>5.1}     S     R {:>5}     0 {:>5}   -99   -99   -99   -99   -99                        -99\n", yyddd(m.plant_date), m.population_pl_m2, m.population_pl_m2, m.row_spacing_cm, m.sowing_depth_cm);
     if !all.irrigation.is_empty() {
-        s.push_str("*IRRIGATION AND WATER MANAGEMENT\n@I  EFIR  IDEP  ITHR  IEPT  IOFF  IAME  IAMT IRNAME\n 1     1   -99   -99   -99   -99   -99   -99 -99\n@I IDATE  IROP IRVAL\n");
+        let _ = writeln!(
+            s,
+            "*IRRIGATION AND WATER MANAGEMENT\n@I  EFIR  IDEP  ITHR  IEPT  IOFF  IAME  IAMT IRNAME\n 1 {:>5}   -99   -99   -99   -99   -99   -99 -99\n@I IDATE  IROP IRVAL",
+            all.efficiency
+        );
         for (date, mm, operation) in &all.irrigation {
             let _ = writeln!(s, " 1 {} {:<5} {:>5}", yyddd(*date), operation, mm);
         }
@@ -519,12 +526,6 @@ impl Backend for DssatBackend {
                     .into(),
             ));
         }
-        if m.irrigation.efficiency != 1.0 && !m.irrigation.events.is_empty() {
-            return Err(EnvError::Simulator(format!(
-                "the DSSAT backend writes irrigation at efficiency 1; the task's is {}",
-                m.irrigation.efficiency
-            )));
-        }
         let events = Events {
             fertilizer: m
                 .fertilizer
@@ -537,6 +538,7 @@ impl Backend for DssatBackend {
                 .iter()
                 .map(|i| (i.date, i.amount_mm, i.operation.clone()))
                 .collect(),
+            efficiency: m.irrigation.efficiency,
         };
         let run = self.run(&config, &weather, &events)?;
         Ok(DssatModel {
@@ -571,8 +573,8 @@ impl DssatModel {
     }
 }
 
-/// DSSAT's operation code of the agent's irrigation (IR001, furrow: the water reaches the
-/// soil as it is given, at the efficiency of 1 written in the FileX).
+/// DSSAT's operation code of the agent's irrigation (IR001, furrow; the water reaches the soil
+/// at the efficiency written in the FileX, the task's, as in the native simulator).
 const AGENT_IRRIGATION_OPERATION: &str = "IR001";
 
 impl CropModel for DssatModel {

@@ -17,7 +17,7 @@ pub trait CropModel: Clone + Send + Sync {
     fn step_with(&mut self, day: DayManagement) -> Result<DailyState, EnvError>;
     /// [`CropModel::step_with`] with `n_kg_ha` of fertilizer N and no irrigation.
     fn step(&mut self, n_kg_ha: f64) -> Result<DailyState, EnvError> {
-        self.step_with(DayManagement::fertilizer(n_kg_ha))
+        self.step_with(crate::action::fertilizer(n_kg_ha))
     }
     /// State of the last simulated day (the start state before any step).
     fn state(&self) -> DailyState;
@@ -58,13 +58,7 @@ pub trait Backend: Clone + Send + Sync {
 
 impl CropModel for Simulation {
     fn step_with(&mut self, day: DayManagement) -> Result<DailyState, EnvError> {
-        if day.irrigation_mm != 0.0 {
-            return Err(EnvError::Simulator(format!(
-                "the native simulator does not simulate irrigation ({} mm asked)",
-                day.irrigation_mm
-            )));
-        }
-        Ok(Simulation::step(self, day.n_kg_ha))
+        Ok(Simulation::step_with(self, day))
     }
     fn step(&mut self, n_kg_ha: f64) -> Result<DailyState, EnvError> {
         Ok(Simulation::step(self, n_kg_ha))
@@ -90,7 +84,7 @@ impl Backend for NativeBackend {
         "native"
     }
     fn simulates_irrigation(&self) -> bool {
-        false
+        true
     }
     fn start(
         &self,

@@ -35,6 +35,8 @@
 //! | tleachd, tnoxd, trnu | kg N/ha/day | 10 |
 //! | cleach, wtnup, cum_denit | kg N/ha | 300 |
 //! | cum_rain, cum_et, cum_runoff, cum_drain | mm | 1000 |
+//! | irrigation | mm/day | 50 |
+//! | irrigation_cum | mm | 1000 |
 
 use crate::error::EnvError;
 use cropcrl_crop::{DailyState, MAX_LAYERS};
@@ -80,10 +82,12 @@ pub enum ObsField {
     CumRunoff,
     CumDrain,
     CumDenit,
+    Irrigation,
+    IrrigationCum,
 }
 
 /// Scalar (non-layer) fields: name, unit, fixed scale.
-const SCALARS: [(ObsField, &str, &str, f32); 35] = [
+const SCALARS: [(ObsField, &str, &str, f32); 37] = [
     (ObsField::Cumsumfert, "cumsumfert", "kg N/ha", 400.0),
     (ObsField::Dap, "dap", "days", 200.0),
     (ObsField::Istage, "istage", "stage", 9.0),
@@ -119,6 +123,8 @@ const SCALARS: [(ObsField, &str, &str, f32); 35] = [
     (ObsField::CumRunoff, "cum_runoff", "mm", 1000.0),
     (ObsField::CumDrain, "cum_drain", "mm", 1000.0),
     (ObsField::CumDenit, "cum_denit", "kg N/ha", 300.0),
+    (ObsField::Irrigation, "irrigation", "mm/day", 50.0),
+    (ObsField::IrrigationCum, "irrigation_cum", "mm", 1000.0),
 ];
 
 /// Layer fields: name prefix (layer `l` is `<prefix><l+1>`), unit, scale, constructor.
@@ -186,6 +192,8 @@ impl ObsField {
             ObsField::CumRunoff => s.cum_runoff,
             ObsField::CumDrain => s.cum_drain,
             ObsField::CumDenit => s.cum_denit,
+            ObsField::Irrigation => s.irrigation_mm,
+            ObsField::IrrigationCum => s.irrigation_cum_mm,
         }
     }
 
@@ -387,6 +395,6 @@ mod tests {
         names.sort();
         names.dedup();
         assert_eq!(names.len(), all.len());
-        assert_eq!(all.len(), 35 + 3 * 11);
+        assert_eq!(all.len(), 37 + 3 * 11);
     }
 }

@@ -791,7 +791,7 @@ mod tests {
     #[test]
     fn dispenser_spreads_large_doses() {
         let mut d = Dispenser::default();
-        let n = DayManagement::fertilizer;
+        let n = crate::action::fertilizer;
         d.begin(ActionSpace::continuous());
         assert_eq!(d.give(n(224.0), "t").unwrap(), Action::Continuous(200.0));
         assert_eq!(d.give(n(0.0), "t").unwrap(), Action::Continuous(24.0));
@@ -825,7 +825,7 @@ mod tests {
         d.begin(ActionSpace::of(ActionMode::Irrigation, true, levels));
         assert_eq!(d.give(water(12.5), "t").unwrap(), Action::Continuous(12.5));
         let e = d
-            .give(DayManagement::fertilizer(10.0), "farmer")
+            .give(crate::action::fertilizer(10.0), "farmer")
             .unwrap_err();
         assert!(e.to_string().contains("applies N"), "{e}");
         d.begin(ActionSpace::default());

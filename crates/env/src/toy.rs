@@ -171,6 +171,8 @@ impl CropModel for ToyCrop {
         let lai = s.xlai;
         let (drained_mm, stress) = self.water_day(w.rain_mm, irrigation_mm, lai);
         let s = &mut self.state;
+        s.irrigation_mm = irrigation_mm;
+        s.irrigation_cum_mm += irrigation_mm;
         let leached = self.pool_kg_ha * (drained_mm / 50.0).min(0.5);
         self.pool_kg_ha -= leached;
         s.tleachd = leached;
@@ -236,7 +238,7 @@ impl CropModel for ToyCrop {
             n_leached_kg_ha: s.cleach,
             lai_max: s.xlai,
             rain_mm: s.cum_rain,
-            irrigation_mm: 0.0,
+            irrigation_mm: s.irrigation_cum_mm,
             et_mm: 0.0,
             drainage_mm: 0.0,
             runoff_mm: 0.0,

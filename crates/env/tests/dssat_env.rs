@@ -219,3 +219,35 @@ fn dssat_daily_observations_match_dssat_daily_outputs() {
     assert_eq!(stages[stages.len() - 2..], [6, 6]);
     assert_eq!(stages, native_stages);
 }
+
+/// Irrigation events replayed closed-loop: DSSAT books the water (IRCM), the return is Eq. 2
+/// minus the water cost, and one run more per day with an application; the native simulator
+/// on the same schedule gives a comparable season.
+#[test]
+fn replayed_irrigation_is_dssats_and_the_return_pays_for_the_water() {
+    let Some(b) = backend() else { return };
+    let config = EnvConfig {
+        action: ActionSpace::of(ActionMode::All, true, IrrigationLevels::default()),
+        ..EnvConfig::default()
+    };
+    let mut env = CropEnv::new(task_1999(), b, &config).unwrap();
+    let n = vec![(0, 100.0)];
+    let water = vec![(20, 30.0), (40, 50.0), (60, 40.0)];
+    let mut p = SchedulePolicy::new("grid", n.clone()).with_irrigation(water.clone());
+    let s = run_episode(&mut env, &mut p, 0).unwrap();
+    let r = env.info().unwrap().result.unwrap();
+    assert_eq!(r.irrigation_mm, 120.0, "IRCM");
+    assert_eq!(s.irrigation_mm, 120.0);
+    assert_eq!(s.irrigations, [(20, 30.0), (40, 50.0), (60, 40.0)]);
+    let w = env.reward_weights();
+    let want = w.season_with_water(r.yield_kg_ha, s.n_applied_kg_ha, s.n_leached_kg_ha, 120.0);
+    assert!((s.reward - want).abs() < 1e-6, "{} vs {want}", s.reward);
+    assert_eq!(env.model().unwrap().runs(), 1 + 4);
+    let mut native = CropEnv::native(task_1999(), &config).unwrap();
+    let mut p = SchedulePolicy::new("grid", n).with_irrigation(water);
+    let t = run_episode(&mut native, &mut p, 0).unwrap();
+    assert!(
+        (t.yield_kg_ha / s.yield_kg_ha - 1.0).abs() < 0.1,
+        "{t:?} vs {s:?}"
+    );
+}

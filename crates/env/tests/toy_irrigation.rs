@@ -238,20 +238,6 @@ fn baselines_refuse_what_the_action_mode_cannot_give() {
         .unwrap();
     let e = run_episode(&mut fertilization, &mut p, 0).unwrap_err();
     assert!(e.to_string().contains("irrigates"), "{e}");
-    // the native simulator refuses the irrigation modes until it simulates irrigation
-    if !NativeBackend.simulates_irrigation() {
-        let e = CropEnv::native(
-            task.clone(),
-            &config(ActionSpace::of(ActionMode::All, false, levels)),
-        )
-        .err()
-        .unwrap()
-        .to_string();
-        assert!(
-            e.contains("native backend does not simulate irrigation"),
-            "{e}"
-        );
-    }
 }
 
 /// A return with its N and water schedules.
