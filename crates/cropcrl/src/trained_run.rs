@@ -157,14 +157,29 @@ impl TrainedRun {
         Ok(self)
     }
 
-    /// The environment the policy acts in, on the crop model of `backend`.
+    /// The environment the policy acts in, on the crop model of `backend`: the task of
+    /// `task_args` in the actions the policy was trained on (its network's outputs); an
+    /// `--actions` mode other than the run's is refused.
     pub fn env_on<B: Backend>(
         &self,
         backend: B,
         task: Arc<Task>,
         task_args: &TaskArgs,
     ) -> Result<History<Normalize<CropEnv<B>>>> {
-        learner_env_on(backend, task, task_args, self.config.history)
+        let trained = &self.config.task.action;
+        if task_args.action.actions.is_some() && task_args.action.mode() != trained.mode() {
+            bail!(
+                "{} was trained in the {:?} action mode; --actions asks for {:?}",
+                self.name,
+                trained.mode(),
+                task_args.action.mode()
+            );
+        }
+        let task_args = TaskArgs {
+            action: trained.clone(),
+            ..task_args.clone()
+        };
+        learner_env_on(backend, task, &task_args, self.config.history)
     }
 
     pub fn acting_policy(&self) -> TrainedPolicy {
