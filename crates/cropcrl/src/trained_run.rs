@@ -2,13 +2,13 @@
 //! (`run.json`), the learner's environment built from them, and the trained policy as a
 //! [`Policy`] for `cropcrl evaluate` and `cropcrl simulate --policy runs/NAME`.
 
-use crate::commands::simulate::{env_config, TaskArgs};
+use crate::commands::simulate::{env_config, SpaceKind, TaskArgs};
 use anyhow::{bail, Context, Result};
 use candle_core::Device;
 use cropcrl_agents::{GreedyPolicy, PolicyKind};
 use cropcrl_env::{
-    Action, ActionSpace, Backend, CropEnv, EnvError, EpisodeContext, History, NativeBackend,
-    Normalize, Policy, Task,
+    Action, Backend, CropEnv, EnvError, EpisodeContext, History, NativeBackend, Normalize, Policy,
+    Task,
 };
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -98,7 +98,7 @@ pub fn learner_env_on<B: Backend>(
     task_args: &TaskArgs,
     history: usize,
 ) -> Result<History<Normalize<CropEnv<B>>>> {
-    let config = env_config(task_args, ActionSpace::default());
+    let config = env_config(task_args, task_args.action.space(SpaceKind::Discrete)?);
     let env = CropEnv::new(task, backend, &config)?;
     Ok(History::new(Normalize::new(env), history)?)
 }
@@ -157,14 +157,29 @@ impl TrainedRun {
         Ok(self)
     }
 
-    /// The environment the policy acts in, on the crop model of `backend`.
+    /// The environment the policy acts in, on the crop model of `backend`: the task of
+    /// `task_args` in the actions the policy was trained on (its network's outputs); an
+    /// `--actions` mode other than the run's is refused.
     pub fn env_on<B: Backend>(
         &self,
         backend: B,
         task: Arc<Task>,
         task_args: &TaskArgs,
     ) -> Result<History<Normalize<CropEnv<B>>>> {
-        learner_env_on(backend, task, task_args, self.config.history)
+        let trained = &self.config.task.action;
+        if task_args.action.actions.is_some() && task_args.action.mode() != trained.mode() {
+            bail!(
+                "{} was trained in the {:?} action mode; --actions asks for {:?}",
+                self.name,
+                trained.mode(),
+                task_args.action.mode()
+            );
+        }
+        let task_args = TaskArgs {
+            action: trained.clone(),
+            ..task_args.clone()
+        };
+        learner_env_on(backend, task, &task_args, self.config.history)
     }
 
     pub fn acting_policy(&self) -> TrainedPolicy {

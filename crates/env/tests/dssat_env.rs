@@ -81,7 +81,12 @@ fn baseline_policies_run_closed_loop_in_dssat() {
     let Some(b) = backend() else { return };
     let mut env = CropEnv::new(task_1999(), b, &continuous()).unwrap();
     let t = std::time::Instant::now();
-    let mut split = "split".parse::<Baseline>().unwrap().policy().unwrap();
+    let mut split = "split"
+        .parse::<Baseline>()
+        .unwrap()
+        .policy(&task_1999())
+        .unwrap()
+        .unwrap();
     let s = run_episode(&mut env, &mut split, 0).unwrap();
     eprintln!(
         "split in DSSAT: {s:?} in {:.2} s",
@@ -91,7 +96,12 @@ fn baseline_policies_run_closed_loop_in_dssat() {
     assert!(s.yield_kg_ha > 5000.0);
     // the native simulator, same policy, same season: comparable, not equal
     let mut native = CropEnv::native(task_1999(), &continuous()).unwrap();
-    let mut split = "split".parse::<Baseline>().unwrap().policy().unwrap();
+    let mut split = "split"
+        .parse::<Baseline>()
+        .unwrap()
+        .policy(&task_1999())
+        .unwrap()
+        .unwrap();
     let n = run_episode(&mut native, &mut split, 0).unwrap();
     assert!(
         (n.yield_kg_ha / s.yield_kg_ha - 1.0).abs() < 0.3,
@@ -106,9 +116,14 @@ fn generated_years_run_in_dssat_like_in_the_native_simulator() {
     let Some(b) = backend() else { return };
     let task = Arc::new(Task::ames_wgen());
     let mut dssat = CropEnv::new(task.clone(), b, &continuous()).unwrap();
-    let mut native = CropEnv::native(task, &continuous()).unwrap();
+    let mut native = CropEnv::native(task.clone(), &continuous()).unwrap();
     for seed in [0, 1] {
-        let mut farmer = "farmer:150".parse::<Baseline>().unwrap().policy().unwrap();
+        let mut farmer = "farmer:150"
+            .parse::<Baseline>()
+            .unwrap()
+            .policy(&task)
+            .unwrap()
+            .unwrap();
         let d = run_episode(&mut dssat, &mut farmer, seed).unwrap();
         let n = run_episode(&mut native, &mut farmer, seed).unwrap();
         assert_eq!(d.status, SeasonStatus::Matured, "{d:?}");
@@ -203,4 +218,36 @@ fn dssat_daily_observations_match_dssat_daily_outputs() {
     assert_eq!(stages[..2], [8, 9]);
     assert_eq!(stages[stages.len() - 2..], [6, 6]);
     assert_eq!(stages, native_stages);
+}
+
+/// Irrigation events replayed closed-loop: DSSAT books the water (IRCM), the return is Eq. 2
+/// minus the water cost, and one run more per day with an application; the native simulator
+/// on the same schedule gives a comparable season.
+#[test]
+fn replayed_irrigation_is_dssats_and_the_return_pays_for_the_water() {
+    let Some(b) = backend() else { return };
+    let config = EnvConfig {
+        action: ActionSpace::of(ActionMode::All, true, IrrigationLevels::default()),
+        ..EnvConfig::default()
+    };
+    let mut env = CropEnv::new(task_1999(), b, &config).unwrap();
+    let n = vec![(0, 100.0)];
+    let water = vec![(20, 30.0), (40, 50.0), (60, 40.0)];
+    let mut p = SchedulePolicy::new("grid", n.clone()).with_irrigation(water.clone());
+    let s = run_episode(&mut env, &mut p, 0).unwrap();
+    let r = env.info().unwrap().result.unwrap();
+    assert_eq!(r.irrigation_mm, 120.0, "IRCM");
+    assert_eq!(s.irrigation_mm, 120.0);
+    assert_eq!(s.irrigations, [(20, 30.0), (40, 50.0), (60, 40.0)]);
+    let w = env.reward_weights();
+    let want = w.season_with_water(r.yield_kg_ha, s.n_applied_kg_ha, s.n_leached_kg_ha, 120.0);
+    assert!((s.reward - want).abs() < 1e-6, "{} vs {want}", s.reward);
+    assert_eq!(env.model().unwrap().runs(), 1 + 4);
+    let mut native = CropEnv::native(task_1999(), &config).unwrap();
+    let mut p = SchedulePolicy::new("grid", n).with_irrigation(water);
+    let t = run_episode(&mut native, &mut p, 0).unwrap();
+    assert!(
+        (t.yield_kg_ha / s.yield_kg_ha - 1.0).abs() < 0.1,
+        "{t:?} vs {s:?}"
+    );
 }

@@ -4,11 +4,11 @@ use crate::setup;
 use anyhow::{bail, Context, Result};
 use clap::{Args, ValueEnum};
 use cropcrl_env::dssat::DssatBackend;
-use cropcrl_env::oracle::{Oracle, OracleGrid, OraclePolicy};
+use cropcrl_env::oracle::{IrrigationGrid, Oracle, OracleGrid, OraclePolicy};
 use cropcrl_env::task::{self, FieldSetup, Task};
 use cropcrl_env::{
-    run_episode, ActionSpace, Backend, Baseline, CropEnv, EnvConfig, EpisodeSummary, NativeBackend,
-    Policy, RewardWeights,
+    run_episode, ActionSpace, Backend, Baseline, CropEnv, DayManagement, EnvConfig, EpisodeSummary,
+    NativeBackend, Policy, RewardWeights,
 };
 use cropcrl_weather::Date;
 use indicatif::{ProgressBar, ProgressStyle};
@@ -25,7 +25,10 @@ use std::sync::Arc;
 ///
 /// POLICY: none, farmer[:KG] (one application at planting, default 150), iuaf56, iuaf224
 /// (the IUAF9901 rates, at planting), split[:P:S[:V]] (P at planting + S when VSTAGE reaches V;
-/// default 40:80:6), oracle (the best open-loop schedule of <= 3 applications, knowing the weather),
+/// default 40:80:6), with --actions irrigation or all a water rule too, alone or after `+`:
+/// rainfed, irrigate:MM@EVERY_DAYS, auto-irrigate:THRESHOLD_PCT (DSSAT's automatic irrigation,
+/// top 30 cm; e.g. farmer:150+auto-irrigate:50), oracle (the best open-loop schedule of <= 3
+/// applications, and of water in those modes, knowing the weather),
 /// or a run directory written by `cropcrl train` (its trained policy, acting greedily; a PPO
 /// policy samples its actions instead with --sample-actions).
 ///
@@ -48,9 +51,6 @@ pub struct SimulateArgs {
     pub seed: u64,
     #[command(flatten)]
     pub task_args: TaskArgs,
-    /// Action space the policy acts in: the paper's Discrete(21) (10 kg steps) or continuous 0..200.
-    #[arg(long, value_enum, default_value_t = Actions::Continuous)]
-    pub actions: Actions,
     /// The crop simulator behind the environment.
     #[arg(long, value_enum, default_value_t = BackendKind::Native)]
     pub backend: BackendKind,
@@ -117,6 +117,19 @@ pub struct TaskArgs {
     pub w2: f64,
     #[arg(long, default_value_t = 1.95)]
     pub w3: f64,
+    /// Water cost w4, per mm of irrigation on a hectare (default: pumping at about US$4 per
+    /// acre-inch, see docs/irrigation.md).
+    #[arg(long, default_value_t = cropcrl_env::reward::DEFAULT_WATER_PER_MM)]
+    #[serde(default = "default_w4")]
+    pub w4: f64,
+    /// Which decisions the agent takes, in which space (docs/irrigation.md).
+    #[command(flatten)]
+    #[serde(flatten)]
+    pub action: ActionArgs,
+}
+
+fn default_w4() -> f64 {
+    cropcrl_env::reward::DEFAULT_WATER_PER_MM
 }
 
 #[derive(Copy, Clone, Debug, PartialEq, Eq, ValueEnum, Serialize, serde::Deserialize)]
@@ -137,12 +150,7 @@ pub enum BackendKind {
     Dssat,
 }
 
-#[derive(Copy, Clone, Debug, PartialEq, Eq, ValueEnum, Serialize, serde::Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum Actions {
-    Discrete,
-    Continuous,
-}
+pub use crate::commands::action_args::{ActionArgs, Actions, SpaceKind};
 
 fn parse_date(s: &str) -> std::result::Result<Date, String> {
     Date::parse_iso(s).ok_or_else(|| format!("{s:?} is not a date YYYY-MM-DD"))
@@ -158,6 +166,12 @@ struct EpisodeRow {
     n_applied_kg_ha: f64,
     n_leached_kg_ha: f64,
     applications: Vec<(i32, f64)>,
+    /// Water the policy gave, mm (irrigation and all modes only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    irrigation_mm: Option<f64>,
+    /// `(DAP, mm)` of each irrigation (irrigation and all modes only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    irrigations: Option<Vec<(i32, f64)>>,
     status: &'static str,
 }
 
@@ -167,6 +181,8 @@ struct Means {
     yield_kg_ha: f64,
     n_applied_kg_ha: f64,
     n_leached_kg_ha: f64,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    irrigation_mm: Option<f64>,
 }
 
 #[derive(Debug, Serialize)]
@@ -177,9 +193,10 @@ struct Report {
 }
 
 pub fn run(args: SimulateArgs) -> Result<()> {
+    let irrigates = args.task_args.action.mode() != cropcrl_env::ActionMode::Fertilization;
     let rows = episodes(&args)?
         .into_iter()
-        .map(|(task, s)| row_of(&task, s))
+        .map(|(task, s)| row_of(&task, s, irrigates))
         .collect();
     print_report(&args, rows);
     Ok(())
@@ -203,10 +220,7 @@ pub fn episodes(args: &SimulateArgs) -> Result<Vec<(Arc<Task>, EpisodeSummary)>>
     }
     let grid = oracle_grid(args)?;
     let tasks = build_tasks(&args.task_args)?;
-    let space = match args.actions {
-        Actions::Discrete => ActionSpace::default(),
-        Actions::Continuous => ActionSpace::continuous(),
-    };
+    let space = args.task_args.action.space(SpaceKind::Continuous)?;
     let config = env_config(&args.task_args, space);
     let total = tasks.len() as u64 * args.episodes as u64;
     let bar = if args.quiet {
@@ -280,7 +294,7 @@ fn run_trained(args: &SimulateArgs) -> Result<Vec<(Arc<Task>, EpisodeSummary)>> 
     Ok(rows)
 }
 
-fn row_of(task: &Task, s: EpisodeSummary) -> EpisodeRow {
+fn row_of(task: &Task, s: EpisodeSummary, irrigates: bool) -> EpisodeRow {
     EpisodeRow {
         task: task.name.clone(),
         seed: s.seed,
@@ -289,6 +303,8 @@ fn row_of(task: &Task, s: EpisodeSummary) -> EpisodeRow {
         n_applied_kg_ha: s.n_applied_kg_ha,
         n_leached_kg_ha: s.n_leached_kg_ha,
         applications: s.applications,
+        irrigation_mm: irrigates.then_some(s.irrigation_mm),
+        irrigations: irrigates.then_some(s.irrigations),
         status: s.status.as_str(),
     }
 }
@@ -303,6 +319,11 @@ fn print_report(args: &SimulateArgs, rows: Vec<EpisodeRow>) {
             yield_kg_ha: mean(|r| r.yield_kg_ha),
             n_applied_kg_ha: mean(|r| r.n_applied_kg_ha),
             n_leached_kg_ha: mean(|r| r.n_leached_kg_ha),
+            irrigation_mm: rows
+                .iter()
+                .map(|r| r.irrigation_mm)
+                .sum::<Option<f64>>()
+                .map(|mm| mm / n),
         },
         episodes: rows,
     };
@@ -341,7 +362,7 @@ fn make_policy<B: Backend + 'static>(
     config: &EnvConfig,
     grid: &OracleGrid,
 ) -> Result<Box<dyn Policy>> {
-    Ok(match baseline.policy() {
+    Ok(match baseline.policy(task)? {
         Some(p) => p,
         None => {
             let oracle = Oracle::new(
@@ -351,8 +372,36 @@ fn make_policy<B: Backend + 'static>(
                 config.max_days_after_planting,
                 grid.clone(),
             )?;
+            let oracle = match irrigation_grid(&config.action) {
+                Some(water) => oracle.with_irrigation(water, config.action.max_kg_ha() > 0.0)?,
+                None => oracle,
+            };
             Box::new(OraclePolicy::new(oracle))
         }
+    })
+}
+
+/// The oracle's irrigation grid in a space that irrigates: the default days (0, 7, ..., 105
+/// after planting), and 40 % of the largest amount (on the space's grid) and the largest.
+fn irrigation_grid(space: &ActionSpace) -> Option<IrrigationGrid> {
+    let max_mm = space.max_irrigation_mm();
+    if max_mm == 0.0 {
+        return None;
+    }
+    let water = |mm: f64| DayManagement {
+        n_kg_ha: 0.0,
+        irrigation_mm: mm,
+    };
+    let part = space
+        .largest_within_day(water(0.4 * max_mm))
+        .1
+        .irrigation_mm;
+    let amounts_mm = [part, max_mm].into_iter().filter(|mm| *mm > 0.0);
+    let mut amounts_mm: Vec<f64> = amounts_mm.collect();
+    amounts_mm.dedup();
+    Some(IrrigationGrid {
+        amounts_mm,
+        ..IrrigationGrid::default()
     })
 }
 
@@ -372,10 +421,11 @@ fn oracle_grid(args: &SimulateArgs) -> Result<OracleGrid> {
         amounts_kg_ha: list(&args.oracle_amounts, "--oracle-amounts")?,
         max_applications: args.oracle_max_applications,
     };
-    let space = match args.actions {
-        Actions::Discrete => ActionSpace::default(),
-        Actions::Continuous => ActionSpace::continuous(),
-    };
+    let space = args.task_args.action.space(SpaceKind::Continuous)?;
+    if space.max_kg_ha() == 0.0 {
+        // the irrigation mode: the oracle searches water only
+        return Ok(grid);
+    }
     for a in &grid.amounts_kg_ha {
         if space.largest_within(*a).1 != *a {
             bail!("--oracle-amounts: {a} kg N/ha cannot be given in one action of {space:?}");
@@ -392,6 +442,7 @@ pub fn env_config(args: &TaskArgs, action: ActionSpace) -> EnvConfig {
             yield_per_kg: args.w1,
             n_per_kg: args.w2,
             leach_per_kg: args.w3,
+            water_per_mm: args.w4,
         },
         max_days_after_planting: args.max_days,
         ..EnvConfig::default()
@@ -452,6 +503,22 @@ pub fn build_tasks(args: &TaskArgs) -> Result<Vec<Arc<Task>>> {
     Ok(vec![Arc::new(task)])
 }
 
+/// The water of an episode in the text table: total and `DAP:mm` days (irrigating modes).
+fn water_text(e: &EpisodeRow) -> String {
+    match (&e.irrigation_mm, &e.irrigations) {
+        (Some(mm), Some(days)) => format!("  water {mm:.0} mm ({})", irrigations_text(days)),
+        _ => String::new(),
+    }
+}
+
+/// `DAP:mm;...`, mm to 0.01.
+fn irrigations_text(days: &[(i32, f64)]) -> String {
+    days.iter()
+        .map(|(d, mm)| format!("{d}:{mm:.2}"))
+        .collect::<Vec<_>>()
+        .join(";")
+}
+
 fn applications_text(apps: &[(i32, f64)]) -> String {
     apps.iter()
         .map(|(d, kg)| format!("{d}:{kg}"))
@@ -459,28 +526,49 @@ fn applications_text(apps: &[(i32, f64)]) -> String {
         .join(";")
 }
 
+/// The episodes as CSV (the csv crate quotes a task name that needs it); the irrigation
+/// columns come in the irrigation and all modes.
+fn csv_report(r: &Report) -> String {
+    let irrigates = r.mean.irrigation_mm.is_some();
+    let mut w = csv::Writer::from_writer(Vec::new());
+    let mut header = vec![
+        "task",
+        "seed",
+        "reward",
+        "yield_kg_ha",
+        "n_applied_kg_ha",
+        "n_leached_kg_ha",
+        "applications",
+    ];
+    if irrigates {
+        header.extend(["irrigation_mm", "irrigations"]);
+    }
+    header.push("status");
+    w.write_record(&header).expect("in memory");
+    for e in &r.episodes {
+        let mut record = vec![
+            e.task.clone(),
+            e.seed.to_string(),
+            format!("{:.4}", e.reward),
+            format!("{:.1}", e.yield_kg_ha),
+            format!("{:.1}", e.n_applied_kg_ha),
+            format!("{:.3}", e.n_leached_kg_ha),
+            applications_text(&e.applications),
+        ];
+        if irrigates {
+            record.push(format!("{:.1}", e.irrigation_mm.unwrap_or(0.0)));
+            record.push(irrigations_text(e.irrigations.as_deref().unwrap_or(&[])));
+        }
+        record.push(e.status.into());
+        w.write_record(&record).expect("in memory");
+    }
+    String::from_utf8(w.into_inner().expect("in memory")).expect("UTF-8 fields")
+}
+
 fn format_report(r: &Report, format: Format) -> String {
     match format {
         Format::Json => serde_json::to_string_pretty(r).expect("serialisable") + "\n",
-        Format::Csv => {
-            let mut out = String::from(
-                "task,seed,reward,yield_kg_ha,n_applied_kg_ha,n_leached_kg_ha,applications,status\n",
-            );
-            for e in &r.episodes {
-                out.push_str(&format!(
-                    "{},{},{:.4},{:.1},{:.1},{:.3},{},{}\n",
-                    e.task,
-                    e.seed,
-                    e.reward,
-                    e.yield_kg_ha,
-                    e.n_applied_kg_ha,
-                    e.n_leached_kg_ha,
-                    applications_text(&e.applications),
-                    e.status
-                ));
-            }
-            out
-        }
+        Format::Csv => csv_report(r),
         Format::Text => {
             let mut out = format!(
                 "{:<12} {:>6} {:>10} {:>8} {:>7} {:>8}  applications (DAP:kg)\n",
@@ -488,14 +576,15 @@ fn format_report(r: &Report, format: Format) -> String {
             );
             for e in &r.episodes {
                 out.push_str(&format!(
-                    "{:<12} {:>6} {:>10.2} {:>8.0} {:>7.1} {:>8.2}  {}\n",
+                    "{:<12} {:>6} {:>10.2} {:>8.0} {:>7.1} {:>8.2}  {}{}\n",
                     e.task,
                     e.seed,
                     e.reward,
                     e.yield_kg_ha,
                     e.n_applied_kg_ha,
                     e.n_leached_kg_ha,
-                    applications_text(&e.applications)
+                    applications_text(&e.applications),
+                    water_text(e)
                 ));
             }
             out.push_str(&format!(

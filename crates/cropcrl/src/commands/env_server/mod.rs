@@ -2,7 +2,7 @@
 //! standard input and output. `python/cropcrl_gym.py` speaks this protocol to give Python
 //! (Gymnasium, Stable-Baselines3, CleanRL) the native simulator.
 
-use super::simulate::{build_tasks, env_config, Actions, BackendKind, TaskArgs};
+use super::simulate::{build_tasks, env_config, BackendKind, SpaceKind, TaskArgs};
 use anyhow::{bail, Context, Result};
 use clap::{Args, ValueEnum};
 use cropcrl_crop::{DailyState, SeasonResult};
@@ -58,10 +58,6 @@ pub struct EnvServerArgs {
     /// With --task: the name of the task to serve (needed when the file has several).
     #[arg(long)]
     pub task_name: Option<String>,
-    /// Actions: the paper's Discrete(21) (action k applies 10 k kg N/ha), or continuous
-    /// 0..200 kg N/ha.
-    #[arg(long, value_enum, default_value_t = Actions::Discrete)]
-    pub actions: Actions,
     /// Observation fields, comma-separated: table1 (the paper's ten variables), all, or names
     /// of the daily state (e.g. xlai,vstage,sw).
     #[arg(long, default_value = "table1")]
@@ -111,10 +107,7 @@ pub fn run(args: EnvServerArgs) -> Result<()> {
         bail!("--history must be at least 1");
     }
     let task = served_task(&args)?;
-    let space = match args.actions {
-        Actions::Discrete => ActionSpace::default(),
-        Actions::Continuous => ActionSpace::continuous(),
-    };
+    let space = args.task_args.action.space(SpaceKind::Discrete)?;
     let config = EnvConfig {
         observation: args
             .observation
@@ -305,6 +298,7 @@ fn hello(env: &impl Env, task: &Task, config: &EnvConfig, history: usize) -> Val
             "w1": config.reward.yield_per_kg,
             "w2": config.reward.n_per_kg,
             "w3": config.reward.leach_per_kg,
+            "w4": config.reward.water_per_mm,
         },
         "max_days_after_planting": config.max_days_after_planting,
     })
@@ -414,9 +408,9 @@ struct InfoReply<'a> {
     result: Option<Option<&'a SeasonResult>>,
 }
 
-/// A JSON action in `space`: an index (discrete) or kg N/ha (continuous), a single number (a
-/// list is refused: a list of actions is `actions`, for --num-envs; the Python adapter
-/// unwraps NumPy arrays).
+/// A JSON action in `space`: an index (discrete), kg N/ha or mm (continuous, one amount), or
+/// `[kg N/ha, mm]` (the continuous `all` mode). Any other list is refused: a list of actions is
+/// `actions`, for --num-envs; the Python adapter unwraps NumPy arrays.
 fn parse_action(space: &ActionSpace, value: &Value) -> Result<Action> {
     let action = json_action(space, value)?;
     space.kg_ha(action)?; // in the space, or why not
@@ -425,25 +419,90 @@ fn parse_action(space: &ActionSpace, value: &Value) -> Result<Action> {
 
 fn json_action(space: &ActionSpace, value: &Value) -> Result<Action> {
     let shown = excerpt(&value.to_string());
+    if let ActionSpace::AllContinuous { max_kg_ha, max_mm } = space {
+        let pair = match value.as_array().map(Vec::as_slice) {
+            Some([n, w]) => n.as_f64().zip(w.as_f64()),
+            _ => None,
+        };
+        return match pair {
+            Some((n, w)) => Ok(Action::Joint([n, w])),
+            None => bail!(
+                "action {shown}: the action space is a Box [kg N/ha 0..={max_kg_ha}, \
+                 irrigation mm 0..={max_mm}], give two numbers"
+            ),
+        };
+    }
     if value.is_array() {
         bail!(
             "action {shown}: give one number, not a list (\"actions\", a list of one action \
              per env, is for --num-envs)"
         );
     }
-    match space {
-        ActionSpace::Discrete { n, .. } => match value.as_u64() {
+    if let Some(n) = space.discrete_n() {
+        return match value.as_u64() {
             Some(k) if k <= u64::from(u32::MAX) => Ok(Action::Discrete(k as u32)),
             _ => bail!(
                 "action {shown}: the action space is Discrete({n}), give an integer 0..={}",
                 n - 1
             ),
-        },
-        ActionSpace::Continuous { max_kg_ha } => match value.as_f64() {
-            Some(kg) => Ok(Action::Continuous(kg)),
-            None => bail!(
-                "action {shown}: the action space is continuous, give kg N/ha 0..={max_kg_ha}"
-            ),
-        },
+        };
+    }
+    match value.as_f64() {
+        Some(x) => Ok(Action::Continuous(x)),
+        None => bail!(
+            "action {shown}: the action space is continuous, give {}",
+            if space.max_kg_ha() > 0.0 {
+                format!("kg N/ha 0..={}", space.max_kg_ha())
+            } else {
+                format!("irrigation mm 0..={}", space.max_irrigation_mm())
+            }
+        ),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use cropcrl_env::{ActionMode, IrrigationLevels};
+
+    #[test]
+    fn json_actions_of_every_mode_with_clear_errors() {
+        let levels = IrrigationLevels::default();
+        let all = ActionSpace::of(ActionMode::All, false, levels);
+        assert_eq!(
+            parse_action(&all, &json!(125)).unwrap(),
+            Action::Discrete(125)
+        );
+        let e = parse_action(&all, &json!(126)).unwrap_err().to_string();
+        assert!(e.contains("Discrete(126)"), "{e}");
+        let boxed = ActionSpace::of(ActionMode::All, true, levels);
+        assert_eq!(
+            parse_action(&boxed, &json!([40.0, 20])).unwrap(),
+            Action::Joint([40.0, 20.0])
+        );
+        for bad in [
+            json!(40.0),
+            json!([40.0]),
+            json!([1, 2, 3]),
+            json!(["a", 2]),
+        ] {
+            let e = parse_action(&boxed, &bad).unwrap_err().to_string();
+            assert!(e.contains("give two numbers"), "{bad}: {e}");
+        }
+        let e = parse_action(&boxed, &json!([40.0, 60.0]))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("0..=50 mm"), "{e}");
+        let water = ActionSpace::of(ActionMode::Irrigation, true, levels);
+        assert_eq!(
+            parse_action(&water, &json!(12.5)).unwrap(),
+            Action::Continuous(12.5)
+        );
+        let e = parse_action(&water, &json!([12.5]))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("not a list"), "{e}");
+        let e = parse_action(&water, &json!("x")).unwrap_err().to_string();
+        assert!(e.contains("irrigation mm 0..=50"), "{e}");
     }
 }
