@@ -2,25 +2,20 @@
 //! standard input and output. `python/cropcrl_gym.py` speaks this protocol to give Python
 //! (Gymnasium, Stable-Baselines3, CleanRL) the native simulator.
 
-use super::simulate::{build_tasks, env_config, Actions, BackendKind, TaskArgs};
+use super::simulate::{Actions, BackendKind, TaskArgs};
+use crate::env_info::{integer_action, number_action, wrong_action, InfoReply};
+use crate::env_options::{EnvOptions, InfoLevel};
 use anyhow::{bail, Context, Result};
-use clap::{Args, ValueEnum};
-use cropcrl_crop::{DailyState, SeasonResult};
-use cropcrl_env::dssat::DssatBackend;
-use cropcrl_env::{
-    Action, ActionSpace, Backend, CropEnv, Env, EnvConfig, History, Info, LastEpisode,
-    NativeBackend, Normalize, Task, VecEnv,
-};
+use clap::Args;
+use cropcrl_env::{Action, ActionSpace, Env, LastEpisode, VecEnv};
 use serde::{Deserialize, Serialize};
 use serde_json::{json, Value};
 use std::io::{BufRead, Write};
-use std::sync::Arc;
 use vector::VecSession;
 
 mod vector;
 
-/// The protocol name and version of the hello line; a client checks it.
-pub const PROTOCOL: &str = "cropcrl-env/1";
+pub use crate::env_options::PROTOCOL;
 
 /// Serve the fertilization environment as JSON lines on standard input and output, for
 /// Gymnasium in Python (python/cropcrl_gym.py) or any other language.
@@ -84,12 +79,6 @@ pub struct EnvServerArgs {
     pub num_envs: Option<usize>,
 }
 
-#[derive(Copy, Clone, Debug, PartialEq, Eq, ValueEnum)]
-pub enum InfoLevel {
-    Summary,
-    Full,
-}
-
 /// One request line.
 #[derive(Debug, Deserialize)]
 #[serde(tag = "cmd", rename_all = "snake_case", deny_unknown_fields)]
@@ -106,82 +95,31 @@ enum Request {
     Close,
 }
 
+impl From<&EnvServerArgs> for EnvOptions {
+    fn from(args: &EnvServerArgs) -> Self {
+        let env = EnvOptions {
+            task_name: args.task_name.clone(),
+            actions: args.actions,
+            observation: args.observation.clone(),
+            normalize: args.normalize,
+            history: args.history,
+            info: args.info,
+            backend: args.backend,
+            ..EnvOptions::default()
+        };
+        EnvOptions::from_task_args(&args.task_args, env)
+    }
+}
+
 pub fn run(args: EnvServerArgs) -> Result<()> {
-    if args.history == 0 {
-        bail!("--history must be at least 1");
-    }
-    let task = served_task(&args)?;
-    let space = match args.actions {
-        Actions::Discrete => ActionSpace::default(),
-        Actions::Continuous => ActionSpace::continuous(),
-    };
-    let config = EnvConfig {
-        observation: args
-            .observation
-            .split(',')
-            .map(|s| s.trim().to_string())
-            .filter(|s| !s.is_empty())
-            .collect(),
-        ..env_config(&args.task_args, space)
-    };
-    match args.backend {
-        BackendKind::Native => serve_on(NativeBackend, task, &config, &args),
-        BackendKind::Dssat => serve_on(DssatBackend::locate()?, task, &config, &args),
-    }
-}
-
-/// The one task of the options (`--task-name` picks one of a task file's).
-fn served_task(args: &EnvServerArgs) -> Result<Arc<Task>> {
-    let mut tasks = build_tasks(&args.task_args)?;
-    let names = || {
-        tasks
-            .iter()
-            .map(|t| t.name.as_str())
-            .collect::<Vec<_>>()
-            .join(", ")
-    };
-    match &args.task_name {
-        Some(name) => match tasks.iter().position(|t| &t.name == name) {
-            Some(i) => Ok(tasks.swap_remove(i)),
-            None => bail!("--task-name {name:?}: the tasks are {}", names()),
-        },
-        None if tasks.len() == 1 => Ok(tasks.remove(0)),
-        None => bail!(
-            "the task file has {} tasks ({}); choose one with --task-name",
-            tasks.len(),
-            names()
-        ),
-    }
-}
-
-fn serve_on<B: Backend + 'static>(
-    backend: B,
-    task: Arc<Task>,
-    config: &EnvConfig,
-    args: &EnvServerArgs,
-) -> Result<()> {
-    let env = CropEnv::new(task.clone(), backend, config)?;
-    if args.normalize {
-        serve(Normalize::new(env), &task, config, args)
-    } else {
-        serve(env, &task, config, args)
-    }
-}
-
-fn serve<E: Env + Clone>(
-    env: E,
-    task: &Task,
-    config: &EnvConfig,
-    args: &EnvServerArgs,
-) -> Result<()> {
-    let env = History::new(env, args.history)?;
-    let mut hello = hello(&env, task, config, args.history);
+    let built = EnvOptions::from(&args).build()?;
+    let mut hello = built.description;
     match args.num_envs {
-        None => serve_session(Session::new(env, args.info), &hello),
+        None => serve_session(Session::new(built.env, built.info), &hello),
         Some(n) => {
             hello["num_envs"] = json!(n);
-            let vector = VecEnv::new(LastEpisode::new(env), n)?;
-            serve_session(VecSession::new(vector, args.info), &hello)
+            let vector = VecEnv::new(LastEpisode::new(built.env), n)?;
+            serve_session(VecSession::new(vector, built.info), &hello)
         }
     }
 }
@@ -233,32 +171,6 @@ fn send(out: &mut impl Write, line: &str) -> Result<()> {
     out.flush().context("writing a response to standard output")
 }
 
-/// The first line: what a client needs to declare its spaces.
-fn hello(env: &impl Env, task: &Task, config: &EnvConfig, history: usize) -> Value {
-    let fields = &env.observation_space().fields;
-    // JSON has no infinity: an unbounded side is null.
-    let bound = |x: f32| x.is_finite().then_some(x);
-    json!({
-        "protocol": PROTOCOL,
-        "cropcrl": env!("CARGO_PKG_VERSION"),
-        "task": task.name,
-        "observation": {
-            "names": fields.iter().map(|f| f.name.as_str()).collect::<Vec<_>>(),
-            "units": fields.iter().map(|f| f.unit).collect::<Vec<_>>(),
-            "low": fields.iter().map(|f| bound(f.low)).collect::<Vec<_>>(),
-            "high": fields.iter().map(|f| bound(f.high)).collect::<Vec<_>>(),
-            "history": history,
-        },
-        "action": env.action_space(),
-        "reward": {
-            "w1": config.reward.yield_per_kg,
-            "w2": config.reward.n_per_kg,
-            "w3": config.reward.leach_per_kg,
-        },
-        "max_days_after_planting": config.max_days_after_planting,
-    })
-}
-
 /// One env between requests.
 struct Session<E: Env> {
     env: E,
@@ -307,22 +219,8 @@ impl<E: Env> Handler for Session<E> {
 
 /// The reply's info of `info`: the summary, and with `--info full` the daily state and the
 /// season summary.
-fn info_reply(info: &Info, level: InfoLevel) -> InfoReply<'_> {
-    let full = level == InfoLevel::Full;
-    InfoReply {
-        seed: info.seed,
-        steps: info.steps,
-        dap: info.dap,
-        istage: info.istage,
-        status: info.status.as_str(),
-        n_today_kg_ha: info.n_today_kg_ha,
-        n_applied_kg_ha: info.n_applied_kg_ha,
-        leached_today_kg_ha: info.leached_today_kg_ha,
-        leached_kg_ha: info.leached_kg_ha,
-        yield_kg_ha: info.yield_kg_ha,
-        state: full.then_some(&info.state),
-        result: full.then_some(info.result.as_ref()),
-    }
+fn info_reply(info: &cropcrl_env::Info, level: InfoLevel) -> InfoReply<'_> {
+    InfoReply::new(info, level)
 }
 
 // Replies are written from these types, not `serde_json::Value`: the observation stays f32
@@ -343,52 +241,98 @@ struct StepReply<'a> {
     info: InfoReply<'a>,
 }
 
-/// The info of a reply: the summary, and with `--info full` the daily state and the season
-/// summary (null until the episode is over).
-#[derive(Serialize)]
-struct InfoReply<'a> {
-    seed: u64,
-    steps: u32,
-    dap: i32,
-    istage: u8,
-    status: &'static str,
-    n_today_kg_ha: f64,
-    n_applied_kg_ha: f64,
-    leached_today_kg_ha: f64,
-    leached_kg_ha: f64,
-    yield_kg_ha: f64,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    state: Option<&'a DailyState>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    result: Option<Option<&'a SeasonResult>>,
-}
-
 /// A JSON action in `space`: an index (discrete) or kg N/ha (continuous); a one-element list
 /// (a NumPy array's `tolist()`) is taken as its element.
 fn parse_action(space: &ActionSpace, value: &Value) -> Result<Action> {
-    let action = json_action(space, value)?;
-    space.kg_ha(action)?; // in the space, or why not
-    Ok(action)
-}
-
-fn json_action(space: &ActionSpace, value: &Value) -> Result<Action> {
     let value = match value.as_array().map(Vec::as_slice) {
         Some([one]) => one,
         _ => value,
     };
-    match space {
-        ActionSpace::Discrete { n, .. } => match value.as_u64() {
-            Some(k) if k <= u64::from(u32::MAX) => Ok(Action::Discrete(k as u32)),
-            _ => bail!(
-                "action {value}: the action space is Discrete({n}), give an integer 0..={}",
-                n - 1
-            ),
-        },
-        ActionSpace::Continuous { max_kg_ha } => match value.as_f64() {
-            Some(kg) => Ok(Action::Continuous(kg)),
-            None => bail!(
-                "action {value}: the action space is continuous, give kg N/ha 0..={max_kg_ha}"
-            ),
-        },
+    if let Some(k) = value.as_i64() {
+        return integer_action(space, k);
+    }
+    match (space, value.as_f64()) {
+        (ActionSpace::Continuous { .. }, Some(kg)) => number_action(space, kg),
+        _ => Err(wrong_action(space, &value.to_string())),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::Parser;
+
+    #[derive(Parser)]
+    struct Cli {
+        #[command(flatten)]
+        args: EnvServerArgs,
+    }
+
+    fn options_of(argv: &[&str]) -> EnvOptions {
+        let cli =
+            Cli::try_parse_from(std::iter::once("env-server").chain(argv.iter().copied())).unwrap();
+        EnvOptions::from(&cli.args)
+    }
+
+    #[test]
+    fn the_typed_options_default_to_the_command_lines_defaults() {
+        assert_eq!(options_of(&[]), EnvOptions::default());
+    }
+
+    #[test]
+    fn every_command_line_option_reaches_the_typed_options() {
+        let options = options_of(&[
+            "--weather",
+            "W.WTH",
+            "--fill-missing",
+            "--soil",
+            "S.SOL",
+            "--profile",
+            "P",
+            "--cultivar",
+            "C",
+            "--genotype-dir",
+            "G",
+            "--start-date",
+            "1999-04-20",
+            "--plant-date",
+            "1999-05-20",
+            "--population",
+            "8",
+            "--scenario",
+            "t+2",
+            "--max-days",
+            "200",
+            "--w1",
+            "1",
+            "--w2",
+            "2",
+            "--w3",
+            "3",
+            "--actions",
+            "continuous",
+            "--observation",
+            "xlai",
+            "--normalize",
+            "--history",
+            "5",
+            "--info",
+            "full",
+            "--backend",
+            "dssat",
+        ]);
+        let json = EnvOptions::from_json(
+            r#"{"weather": "W.WTH", "fill_missing": true, "soil": "S.SOL", "profile": "P",
+                "cultivar": "C", "genotype_dir": "G", "start_date": "1999-04-20",
+                "plant_date": "1999-05-20", "population": 8, "scenario": "t+2",
+                "max_days": 200, "w1": 1, "w2": 2, "w3": 3, "actions": "continuous",
+                "observation": "xlai", "normalize": true, "history": 5, "info": "full",
+                "backend": "dssat"}"#,
+        )
+        .unwrap();
+        assert_eq!(options, json);
+        let tasks = options_of(&["--task", "T.toml", "--task-name", "a"]);
+        assert_eq!(tasks.task, Some("T.toml".into()));
+        assert_eq!(tasks.task_name.as_deref(), Some("a"));
     }
 }

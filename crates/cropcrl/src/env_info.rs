@@ -1,0 +1,91 @@
+//! The info of a step and the actions of a request as the env's front ends (the env-server,
+//! the Python package) report and read them, so that they agree field for field and error for
+//! error.
+
+use crate::env_options::InfoLevel;
+use anyhow::{bail, Result};
+use cropcrl_crop::{DailyState, SeasonResult};
+use cropcrl_env::{Action, ActionSpace, Info};
+use serde::Serialize;
+
+/// The info of a step: the summary, and with [`InfoLevel::Full`] the daily state and the
+/// season summary (null until the episode is over). Serialised as is (no JSON tree built).
+#[derive(Serialize)]
+pub struct InfoReply<'a> {
+    pub seed: u64,
+    pub steps: u32,
+    pub dap: i32,
+    pub istage: u8,
+    pub status: &'static str,
+    pub n_today_kg_ha: f64,
+    pub n_applied_kg_ha: f64,
+    pub leached_today_kg_ha: f64,
+    pub leached_kg_ha: f64,
+    pub yield_kg_ha: f64,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub state: Option<&'a DailyState>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub result: Option<Option<&'a SeasonResult>>,
+}
+
+impl<'a> InfoReply<'a> {
+    pub fn new(info: &'a Info, level: InfoLevel) -> Self {
+        let full = level == InfoLevel::Full;
+        InfoReply {
+            seed: info.seed,
+            steps: info.steps,
+            dap: info.dap,
+            istage: info.istage,
+            status: info.status.as_str(),
+            n_today_kg_ha: info.n_today_kg_ha,
+            n_applied_kg_ha: info.n_applied_kg_ha,
+            leached_today_kg_ha: info.leached_today_kg_ha,
+            leached_kg_ha: info.leached_kg_ha,
+            yield_kg_ha: info.yield_kg_ha,
+            state: full.then_some(&info.state),
+            result: full.then_some(info.result.as_ref()),
+        }
+    }
+}
+
+/// The action of an integer in a discrete `space` (refused in a continuous one), checked.
+pub fn integer_action(space: &ActionSpace, value: i64) -> Result<Action> {
+    let action = match space {
+        ActionSpace::Discrete { .. } => match u32::try_from(value) {
+            Ok(k) => Action::Discrete(k),
+            Err(_) => return Err(wrong_action(space, &value.to_string())),
+        },
+        ActionSpace::Continuous { .. } => Action::Continuous(value as f64),
+    };
+    checked(space, action)
+}
+
+/// The action of a number (kg N/ha) in a continuous `space` (refused in a discrete one),
+/// checked.
+pub fn number_action(space: &ActionSpace, kg_ha: f64) -> Result<Action> {
+    match space {
+        ActionSpace::Discrete { .. } => Err(wrong_action(space, &kg_ha.to_string())),
+        ActionSpace::Continuous { .. } => checked(space, Action::Continuous(kg_ha)),
+    }
+}
+
+/// Why `shown` is no action of `space`.
+pub fn wrong_action(space: &ActionSpace, shown: &str) -> anyhow::Error {
+    match space {
+        ActionSpace::Discrete { n, .. } => anyhow::anyhow!(
+            "action {shown}: the action space is Discrete({n}), give an integer 0..={}",
+            n - 1
+        ),
+        ActionSpace::Continuous { max_kg_ha } => anyhow::anyhow!(
+            "action {shown}: the action space is continuous, give kg N/ha 0..={max_kg_ha}"
+        ),
+    }
+}
+
+/// `action` if it lies in `space`, else why not.
+fn checked(space: &ActionSpace, action: Action) -> Result<Action> {
+    if let Err(e) = space.kg_ha(action) {
+        bail!("{e}");
+    }
+    Ok(action)
+}
