@@ -4,14 +4,14 @@
 //! [`EnvOptions::build`], so they accept the same options with the same errors.
 
 use crate::boxed_env::BoxedEnv;
+use crate::commands::env_server::EnvServerArgs;
 use crate::commands::simulate::{build_tasks, env_config, Actions, BackendKind, TaskArgs};
-use crate::setup::{self, FieldArgs};
+use crate::setup::FieldArgs;
 use anyhow::{bail, Context, Result};
 use clap::ValueEnum;
 use cropcrl_env::dssat::DssatBackend;
 use cropcrl_env::{
-    ActionSpace, Backend, CropEnv, EnvConfig, History, NativeBackend, Normalize, RewardWeights,
-    Task,
+    ActionSpace, Backend, CropEnv, EnvConfig, History, NativeBackend, Normalize, Task,
 };
 use cropcrl_weather::Date;
 use serde::{Deserialize, Deserializer};
@@ -75,34 +75,11 @@ pub struct EnvOptions {
 }
 
 impl Default for EnvOptions {
-    /// The command line's defaults (a test checks that they agree).
+    /// The command line's defaults (clap is the one source of them).
     fn default() -> Self {
-        let weights = RewardWeights::default();
-        EnvOptions {
-            weather: None,
-            wgen: false,
-            task: None,
-            task_name: None,
-            fill_missing: false,
-            soil: None,
-            profile: None,
-            cultivar: None,
-            genotype_dir: None,
-            start_date: None,
-            plant_date: None,
-            population: setup::DEFAULT_POPULATION,
-            scenario: "none".into(),
-            max_days: cropcrl_env::DEFAULT_MAX_DAYS_AFTER_PLANTING,
-            w1: weights.yield_per_kg,
-            w2: weights.n_per_kg,
-            w3: weights.leach_per_kg,
-            actions: Actions::Discrete,
-            observation: "table1".into(),
-            normalize: false,
-            history: 1,
-            info: InfoLevel::Summary,
-            backend: BackendKind::Native,
-        }
+        let args = crate::request::with_defaults::<EnvServerArgs>(&[])
+            .expect("cropcrl env-server needs no option");
+        EnvOptions::from(&args)
     }
 }
 
@@ -155,29 +132,6 @@ impl EnvOptions {
             w1: self.w1,
             w2: self.w2,
             w3: self.w3,
-        }
-    }
-
-    /// The options of `cropcrl env-server`'s task options and environment options.
-    pub fn from_task_args(task: &TaskArgs, env: EnvOptions) -> Self {
-        EnvOptions {
-            weather: task.weather.clone(),
-            wgen: task.wgen,
-            task: task.task_file.clone(),
-            fill_missing: task.fill_missing,
-            soil: task.field.soil.clone(),
-            profile: task.field.profile.clone(),
-            cultivar: task.field.cultivar.clone(),
-            genotype_dir: task.field.genotype_dir.clone(),
-            start_date: task.start_date,
-            plant_date: task.plant_date,
-            population: task.population,
-            scenario: task.scenario.clone(),
-            max_days: task.max_days,
-            w1: task.w1,
-            w2: task.w2,
-            w3: task.w3,
-            ..env
         }
     }
 

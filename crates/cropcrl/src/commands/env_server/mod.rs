@@ -97,17 +97,32 @@ enum Request {
 
 impl From<&EnvServerArgs> for EnvOptions {
     fn from(args: &EnvServerArgs) -> Self {
-        let env = EnvOptions {
+        let t = &args.task_args;
+        EnvOptions {
+            weather: t.weather.clone(),
+            wgen: t.wgen,
+            task: t.task_file.clone(),
             task_name: args.task_name.clone(),
+            fill_missing: t.fill_missing,
+            soil: t.field.soil.clone(),
+            profile: t.field.profile.clone(),
+            cultivar: t.field.cultivar.clone(),
+            genotype_dir: t.field.genotype_dir.clone(),
+            start_date: t.start_date,
+            plant_date: t.plant_date,
+            population: t.population,
+            scenario: t.scenario.clone(),
+            max_days: t.max_days,
+            w1: t.w1,
+            w2: t.w2,
+            w3: t.w3,
             actions: args.actions,
             observation: args.observation.clone(),
             normalize: args.normalize,
             history: args.history,
             info: args.info,
             backend: args.backend,
-            ..EnvOptions::default()
-        };
-        EnvOptions::from_task_args(&args.task_args, env)
+        }
     }
 }
 
@@ -276,7 +291,11 @@ mod tests {
 
     #[test]
     fn the_typed_options_default_to_the_command_lines_defaults() {
-        assert_eq!(options_of(&[]), EnvOptions::default());
+        let options = EnvOptions::default();
+        assert_eq!(options, options_of(&[]));
+        assert_eq!((options.history, options.actions), (1, Actions::Discrete));
+        assert_eq!((options.w1, options.w2, options.w3), (0.07087, 0.39, 1.95));
+        assert_eq!(options.observation, "table1");
     }
 
     #[test]
