@@ -19,7 +19,7 @@ Keyword options are ``cropcrl env-server``'s long options, ``_`` for ``-`` (``we
 
 With Gymnasium installed, ``CropcrlEnv`` is a ``gymnasium.Env`` (``Box`` observations of
 float32, ``Discrete(21)`` or ``Box(0, 200, (1,))`` actions) and is registered as
-``cropcrl/Fertilization-v0`` for ``gymnasium.make``. Without it, the same class works with
+``cropcrl/FertilizationServer-v0`` for ``gymnasium.make``. Without it, the same class works with
 plain lists. Only the standard library is required.
 
 ``CropcrlVectorEnv(num_envs, **options)`` (Gymnasium only) is a ``gymnasium.vector.VectorEnv``
@@ -49,7 +49,8 @@ except ImportError:  # the adapter also runs on the standard library alone
     _Base = object
 
 PROTOCOL = "cropcrl-env/1"
-ENV_ID = "cropcrl/Fertilization-v0"
+# (cropcrl/Fertilization-v0 is the in-process env of the `cropcrl` package)
+ENV_ID = "cropcrl/FertilizationServer-v0"
 
 
 class CropcrlError(RuntimeError):
