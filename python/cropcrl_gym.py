@@ -19,7 +19,7 @@ Keyword options are ``cropcrl env-server``'s long options, ``_`` for ``-`` (``we
 
 With Gymnasium installed, ``CropcrlEnv`` is a ``gymnasium.Env`` (``Box`` observations of
 float32, ``Discrete(21)`` or ``Box(0, 200, (1,))`` actions) and is registered as
-``cropcrl/Fertilization-v0`` for ``gymnasium.make``. Without it, the same class works with
+``cropcrl/FertilizationServer-v0`` for ``gymnasium.make``. Without it, the same class works with
 plain lists. Only the standard library is required.
 
 ``CropcrlVectorEnv(num_envs, **options)`` (Gymnasium only) is a ``gymnasium.vector.VectorEnv``
@@ -49,7 +49,8 @@ except ImportError:  # the adapter also runs on the standard library alone
     _Base = object
 
 PROTOCOL = "cropcrl-env/1"
-ENV_ID = "cropcrl/Fertilization-v0"
+# (cropcrl/Fertilization-v0 is the in-process env of the `cropcrl` package)
+ENV_ID = "cropcrl/FertilizationServer-v0"
 
 
 class CropcrlError(RuntimeError):
@@ -102,7 +103,7 @@ class _Server:
             raise CropcrlError(
                 f"{command[0]} speaks {self.hello.get('protocol')!r}, this adapter {PROTOCOL!r}"
             )
-        self.discrete = self.hello["action"]["kind"] == "discrete"
+        self.discrete = self.hello["action"]["kind"].endswith("discrete")
 
     def request(self, request):
         if self._proc is None:
@@ -127,9 +128,12 @@ class _Server:
         return json.loads(line)
 
     def action(self, action):
-        """A JSON action: an index (discrete) or kg N/ha (continuous)."""
+        """A JSON action: an index (discrete), an amount (continuous), or [kg N/ha, mm] (the
+        continuous all mode)."""
         if hasattr(action, "tolist"):
             action = action.tolist()
+        if self.hello["action"]["kind"] == "all_continuous":
+            return [float(a) for a in action]
         if isinstance(action, list) and len(action) == 1:
             action = action[0]
         return int(action) if self.discrete else float(action)
@@ -137,11 +141,7 @@ class _Server:
     def spaces(self):
         """The Gymnasium observation and action spaces of one env."""
         observation, action = self.hello["observation"], self.hello["action"]
-        if self.discrete:
-            action_space = spaces.Discrete(action["n"])
-        else:
-            action_space = spaces.Box(0.0, action["max_kg_ha"], shape=(1,), dtype=np.float32)
-        return _box(observation["low"], observation["high"]), action_space
+        return _box(observation["low"], observation["high"]), _action_space(action)
 
     def kill(self):
         """Stop the server at once (for tests of a server that died)."""
@@ -227,6 +227,23 @@ class CropcrlEnv(_Base):
             self.close()
         except Exception:
             pass
+
+
+def _action_space(action):
+    """The Gymnasium space of the hello's action: Discrete (N, water, or both flattened as
+    k = n_index * irrigation_levels + irrigation_index), or a Box of kg N/ha, mm or both."""
+    kind = action["kind"]
+    if kind == "discrete":
+        return spaces.Discrete(action["n"])
+    if kind == "irrigation_discrete":
+        return spaces.Discrete(action["levels"])
+    if kind == "all_discrete":
+        return spaces.Discrete(action["n_levels"] * action["irrigation_levels"])
+    if kind == "all_continuous":
+        high = np.array([action["max_kg_ha"], action["max_mm"]], dtype=np.float32)
+        return spaces.Box(np.zeros(2, dtype=np.float32), high, dtype=np.float32)
+    high = action["max_kg_ha"] if kind == "continuous" else action["max_mm"]
+    return spaces.Box(0.0, high, shape=(1,), dtype=np.float32)
 
 
 def _box(low, high):

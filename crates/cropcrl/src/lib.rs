@@ -6,13 +6,18 @@
 //! - `filex`: DSSAT experiment files run as DSSAT runs them (inputs found by its rules).
 //! - `validation`: runs against real DSSAT references and their error metrics.
 //! - `rl_bridge`, `trained_run`: training and evaluating agents on the environment.
+//! - `env_options`, `boxed_env`, `env_info`: the RL environment as its front ends (the
+//!   env-server, the Python package) build and report it.
 //! - `commands`: one module per subcommand (its options and what it does).
 //! - `output`: atomic writes and printing helpers.
 //! - `made_folder`: what `--force` may remove (only folders cropcrl made).
 //! - `request`: typed command options with the command line's defaults.
 //! - `thread_count`: the one rule of every `--threads` / `--jobs` option.
 
+pub mod boxed_env;
 pub mod commands;
+pub mod env_info;
+pub mod env_options;
 pub mod experiment;
 pub mod figures;
 pub mod filex;

@@ -2,25 +2,20 @@
 //! standard input and output. `python/cropcrl_gym.py` speaks this protocol to give Python
 //! (Gymnasium, Stable-Baselines3, CleanRL) the native simulator.
 
-use super::simulate::{build_tasks, env_config, BackendKind, SpaceKind, TaskArgs};
+use super::simulate::{BackendKind, TaskArgs};
+use crate::env_info::{integer_action, number_action, pair_action, wrong_action, InfoReply};
+use crate::env_options::{EnvOptions, InfoLevel};
 use anyhow::{bail, Context, Result};
-use clap::{Args, ValueEnum};
-use cropcrl_crop::{DailyState, SeasonResult};
-use cropcrl_env::dssat::DssatBackend;
-use cropcrl_env::{
-    Action, ActionSpace, Backend, CropEnv, Env, EnvConfig, History, Info, LastEpisode,
-    NativeBackend, Normalize, Task, VecEnv,
-};
+use clap::Args;
+use cropcrl_env::{Action, ActionSpace, Env, LastEpisode, VecEnv};
 use serde::{Deserialize, Serialize};
 use serde_json::{json, Value};
 use std::io::{BufRead, Write};
-use std::sync::Arc;
 use vector::VecSession;
 
 mod vector;
 
-/// The protocol name and version of the hello line; a client checks it.
-pub const PROTOCOL: &str = "cropcrl-env/1";
+pub use crate::env_options::PROTOCOL;
 
 /// Serve the fertilization environment as JSON lines on standard input and output, for
 /// Gymnasium in Python (python/cropcrl_gym.py) or any other language.
@@ -80,12 +75,6 @@ pub struct EnvServerArgs {
     pub num_envs: Option<usize>,
 }
 
-#[derive(Copy, Clone, Debug, PartialEq, Eq, ValueEnum)]
-pub enum InfoLevel {
-    Summary,
-    Full,
-}
-
 /// One request line.
 #[derive(Debug, Deserialize)]
 #[serde(tag = "cmd", rename_all = "snake_case", deny_unknown_fields)]
@@ -102,79 +91,49 @@ enum Request {
     Close,
 }
 
+impl From<&EnvServerArgs> for EnvOptions {
+    fn from(args: &EnvServerArgs) -> Self {
+        let t = &args.task_args;
+        EnvOptions {
+            weather: t.weather.clone(),
+            wgen: t.wgen,
+            task: t.task_file.clone(),
+            task_name: args.task_name.clone(),
+            fill_missing: t.fill_missing,
+            soil: t.field.soil.clone(),
+            profile: t.field.profile.clone(),
+            cultivar: t.field.cultivar.clone(),
+            genotype_dir: t.field.genotype_dir.clone(),
+            start_date: t.start_date,
+            plant_date: t.plant_date,
+            population: t.population,
+            scenario: t.scenario.clone(),
+            max_days: t.max_days,
+            w1: t.w1,
+            w2: t.w2,
+            w3: t.w3,
+            w4: t.w4,
+            actions: t.action.actions,
+            action_space: t.action.action_space,
+            irrigation_levels: t.action.irrigation_levels.clone(),
+            observation: args.observation.clone(),
+            normalize: args.normalize,
+            history: args.history,
+            info: args.info,
+            backend: args.backend,
+        }
+    }
+}
+
 pub fn run(args: EnvServerArgs) -> Result<()> {
-    if args.history == 0 {
-        bail!("--history must be at least 1");
-    }
-    let task = served_task(&args)?;
-    let space = args.task_args.action.space(SpaceKind::Discrete)?;
-    let config = EnvConfig {
-        observation: args
-            .observation
-            .split(',')
-            .map(|s| s.trim().to_string())
-            .filter(|s| !s.is_empty())
-            .collect(),
-        ..env_config(&args.task_args, space)
-    };
-    match args.backend {
-        BackendKind::Native => serve_on(NativeBackend, task, &config, &args),
-        BackendKind::Dssat => serve_on(DssatBackend::locate()?, task, &config, &args),
-    }
-}
-
-/// The one task of the options (`--task-name` picks one of a task file's).
-fn served_task(args: &EnvServerArgs) -> Result<Arc<Task>> {
-    let mut tasks = build_tasks(&args.task_args)?;
-    let names = || {
-        tasks
-            .iter()
-            .map(|t| t.name.as_str())
-            .collect::<Vec<_>>()
-            .join(", ")
-    };
-    match &args.task_name {
-        Some(name) => match tasks.iter().position(|t| &t.name == name) {
-            Some(i) => Ok(tasks.swap_remove(i)),
-            None => bail!("--task-name {name:?}: the tasks are {}", names()),
-        },
-        None if tasks.len() == 1 => Ok(tasks.remove(0)),
-        None => bail!(
-            "the task file has {} tasks ({}); choose one with --task-name",
-            tasks.len(),
-            names()
-        ),
-    }
-}
-
-fn serve_on<B: Backend + 'static>(
-    backend: B,
-    task: Arc<Task>,
-    config: &EnvConfig,
-    args: &EnvServerArgs,
-) -> Result<()> {
-    let env = CropEnv::new(task.clone(), backend, config)?;
-    if args.normalize {
-        serve(Normalize::new(env), &task, config, args)
-    } else {
-        serve(env, &task, config, args)
-    }
-}
-
-fn serve<E: Env + Clone>(
-    env: E,
-    task: &Task,
-    config: &EnvConfig,
-    args: &EnvServerArgs,
-) -> Result<()> {
-    let env = History::new(env, args.history)?;
-    let mut hello = hello(&env, task, config, args.history);
+    let built = EnvOptions::from(&args).build()?;
+    let mut hello = built.description;
     match args.num_envs {
-        None => serve_session(Session::new(env, args.info), &hello),
+        None => serve_session(Session::new(built.env, built.info), &hello),
         Some(n) => {
             hello["num_envs"] = json!(n);
-            let vector = VecEnv::new(LastEpisode::new(env), n)?;
-            serve_session(VecSession::new(vector, args.info), &hello)
+            let vector = VecEnv::new(LastEpisode::new(built.env), n)?;
+            serve_session(VecSession::new(vector, built.info), &hello)
         }
     }
 }
@@ -277,33 +236,6 @@ fn send(out: &mut impl Write, line: &str) -> Result<()> {
     out.flush().context("writing a response to standard output")
 }
 
-/// The first line: what a client needs to declare its spaces.
-fn hello(env: &impl Env, task: &Task, config: &EnvConfig, history: usize) -> Value {
-    let fields = &env.observation_space().fields;
-    // JSON has no infinity: an unbounded side is null.
-    let bound = |x: f32| x.is_finite().then_some(x);
-    json!({
-        "protocol": PROTOCOL,
-        "cropcrl": env!("CARGO_PKG_VERSION"),
-        "task": task.name,
-        "observation": {
-            "names": fields.iter().map(|f| f.name.as_str()).collect::<Vec<_>>(),
-            "units": fields.iter().map(|f| f.unit).collect::<Vec<_>>(),
-            "low": fields.iter().map(|f| bound(f.low)).collect::<Vec<_>>(),
-            "high": fields.iter().map(|f| bound(f.high)).collect::<Vec<_>>(),
-            "history": history,
-        },
-        "action": env.action_space(),
-        "reward": {
-            "w1": config.reward.yield_per_kg,
-            "w2": config.reward.n_per_kg,
-            "w3": config.reward.leach_per_kg,
-            "w4": config.reward.water_per_mm,
-        },
-        "max_days_after_planting": config.max_days_after_planting,
-    })
-}
-
 /// One env between requests.
 struct Session<E: Env> {
     env: E,
@@ -352,22 +284,8 @@ impl<E: Env> Handler for Session<E> {
 
 /// The reply's info of `info`: the summary, and with `--info full` the daily state and the
 /// season summary.
-fn info_reply(info: &Info, level: InfoLevel) -> InfoReply<'_> {
-    let full = level == InfoLevel::Full;
-    InfoReply {
-        seed: info.seed,
-        steps: info.steps,
-        dap: info.dap,
-        istage: info.istage,
-        status: info.status.as_str(),
-        n_today_kg_ha: info.n_today_kg_ha,
-        n_applied_kg_ha: info.n_applied_kg_ha,
-        leached_today_kg_ha: info.leached_today_kg_ha,
-        leached_kg_ha: info.leached_kg_ha,
-        yield_kg_ha: info.yield_kg_ha,
-        state: full.then_some(&info.state),
-        result: full.then_some(info.result.as_ref()),
-    }
+fn info_reply(info: &cropcrl_env::Info, level: InfoLevel) -> InfoReply<'_> {
+    InfoReply::new(info, level)
 }
 
 // Replies are written from these types, not `serde_json::Value`: the observation stays f32
@@ -388,48 +306,18 @@ struct StepReply<'a> {
     info: InfoReply<'a>,
 }
 
-/// The info of a reply: the summary, and with `--info full` the daily state and the season
-/// summary (null until the episode is over).
-#[derive(Serialize)]
-struct InfoReply<'a> {
-    seed: u64,
-    steps: u32,
-    dap: i32,
-    istage: u8,
-    status: &'static str,
-    n_today_kg_ha: f64,
-    n_applied_kg_ha: f64,
-    leached_today_kg_ha: f64,
-    leached_kg_ha: f64,
-    yield_kg_ha: f64,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    state: Option<&'a DailyState>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    result: Option<Option<&'a SeasonResult>>,
-}
-
 /// A JSON action in `space`: an index (discrete), kg N/ha or mm (continuous, one amount), or
 /// `[kg N/ha, mm]` (the continuous `all` mode). Any other list is refused: a list of actions is
 /// `actions`, for --num-envs; the Python adapter unwraps NumPy arrays.
 fn parse_action(space: &ActionSpace, value: &Value) -> Result<Action> {
-    let action = json_action(space, value)?;
-    space.kg_ha(action)?; // in the space, or why not
-    Ok(action)
-}
-
-fn json_action(space: &ActionSpace, value: &Value) -> Result<Action> {
     let shown = excerpt(&value.to_string());
-    if let ActionSpace::AllContinuous { max_kg_ha, max_mm } = space {
-        let pair = match value.as_array().map(Vec::as_slice) {
-            Some([n, w]) => n.as_f64().zip(w.as_f64()),
-            _ => None,
-        };
-        return match pair {
-            Some((n, w)) => Ok(Action::Joint([n, w])),
-            None => bail!(
-                "action {shown}: the action space is a Box [kg N/ha 0..={max_kg_ha}, \
-                 irrigation mm 0..={max_mm}], give two numbers"
-            ),
+    if space.continuous_dim() == Some(2) {
+        return match value.as_array().map(Vec::as_slice) {
+            Some([n, mm]) => match n.as_f64().zip(mm.as_f64()) {
+                Some((n, mm)) => pair_action(space, [n, mm]),
+                None => Err(wrong_action(space, &shown)),
+            },
+            _ => Err(wrong_action(space, &shown)),
         };
     }
     if value.is_array() {
@@ -438,32 +326,106 @@ fn json_action(space: &ActionSpace, value: &Value) -> Result<Action> {
              per env, is for --num-envs)"
         );
     }
-    if let Some(n) = space.discrete_n() {
-        return match value.as_u64() {
-            Some(k) if k <= u64::from(u32::MAX) => Ok(Action::Discrete(k as u32)),
-            _ => bail!(
-                "action {shown}: the action space is Discrete({n}), give an integer 0..={}",
-                n - 1
-            ),
-        };
+    if let Some(k) = value.as_i64() {
+        return integer_action(space, k);
     }
-    match value.as_f64() {
-        Some(x) => Ok(Action::Continuous(x)),
-        None => bail!(
-            "action {shown}: the action space is continuous, give {}",
-            if space.max_kg_ha() > 0.0 {
-                format!("kg N/ha 0..={}", space.max_kg_ha())
-            } else {
-                format!("irrigation mm 0..={}", space.max_irrigation_mm())
-            }
-        ),
+    match (space.continuous_dim(), value.as_f64()) {
+        (Some(1), Some(x)) => number_action(space, x),
+        _ => Err(wrong_action(space, &shown)),
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use clap::Parser;
     use cropcrl_env::{ActionMode, IrrigationLevels};
+
+    #[derive(Parser)]
+    struct Cli {
+        #[command(flatten)]
+        args: EnvServerArgs,
+    }
+
+    fn options_of(argv: &[&str]) -> EnvOptions {
+        let cli =
+            Cli::try_parse_from(std::iter::once("env-server").chain(argv.iter().copied())).unwrap();
+        EnvOptions::from(&cli.args)
+    }
+
+    #[test]
+    fn the_typed_options_default_to_the_command_lines_defaults() {
+        let options = EnvOptions::default();
+        assert_eq!(options, options_of(&[]));
+        assert_eq!((options.history, options.actions), (1, None));
+        assert_eq!(options.irrigation_levels, "0:50:10");
+        assert_eq!((options.w1, options.w2, options.w3), (0.07087, 0.39, 1.95));
+        assert_eq!(options.observation, "table1");
+    }
+
+    #[test]
+    fn every_command_line_option_reaches_the_typed_options() {
+        let options = options_of(&[
+            "--weather",
+            "W.WTH",
+            "--fill-missing",
+            "--soil",
+            "S.SOL",
+            "--profile",
+            "P",
+            "--cultivar",
+            "C",
+            "--genotype-dir",
+            "G",
+            "--start-date",
+            "1999-04-20",
+            "--plant-date",
+            "1999-05-20",
+            "--population",
+            "8",
+            "--scenario",
+            "t+2",
+            "--max-days",
+            "200",
+            "--w1",
+            "1",
+            "--w2",
+            "2",
+            "--w3",
+            "3",
+            "--w4",
+            "4",
+            "--actions",
+            "irrigation",
+            "--action-space",
+            "continuous",
+            "--irrigation-levels",
+            "0:30:5",
+            "--observation",
+            "xlai",
+            "--normalize",
+            "--history",
+            "5",
+            "--info",
+            "full",
+            "--backend",
+            "dssat",
+        ]);
+        let json = EnvOptions::from_json(
+            r#"{"weather": "W.WTH", "fill_missing": true, "soil": "S.SOL", "profile": "P",
+                "cultivar": "C", "genotype_dir": "G", "start_date": "1999-04-20",
+                "plant_date": "1999-05-20", "population": 8, "scenario": "t+2",
+                "max_days": 200, "w1": 1, "w2": 2, "w3": 3, "w4": 4, "actions": "irrigation",
+                "action_space": "continuous", "irrigation_levels": "0:30:5",
+                "observation": "xlai", "normalize": true, "history": 5, "info": "full",
+                "backend": "dssat"}"#,
+        )
+        .unwrap();
+        assert_eq!(options, json);
+        let tasks = options_of(&["--task", "T.toml", "--task-name", "a"]);
+        assert_eq!(tasks.task, Some("T.toml".into()));
+        assert_eq!(tasks.task_name.as_deref(), Some("a"));
+    }
 
     #[test]
     fn json_actions_of_every_mode_with_clear_errors() {
