@@ -1,12 +1,15 @@
-//! Computational soil layers: the `.SOL` profile subdivided the way DSSAT does it.
+//! Computational soil layers: the `.SOL` profile subdivided the way DSSAT 4.8 does it.
 //!
-//! DSSAT (LYRSET, DSSAT-CSM `Soil/SOILDYN`) forces the top of the profile into a 0-5 cm and a
-//! 5-15 cm layer so that surface processes (evaporation, infiltration, fertilizer) act on thin
-//! layers; deeper layers keep the profile's boundaries. For ISUV950008 this gives the 11 layers
-//! 0-5, 5-15, 15-18, 18-31, 31-46, 46-56, 56-66, 66-91, 91-111, 111-132, 132-152 cm that DSSAT
-//! reports. Properties are copied from the profile layer that contains each computational layer.
+//! DSSAT-CSM (`LYRSET2`, Soil/SoilUtilities/LMATCH.for, the default soil layer method MESOL 2)
+//! fixes a 0-5 and a 5-15 cm layer, then keeps each deeper profile layer, splitting a thick one
+//! into two to four equal slices (thicker than 15 cm above 90 cm, 30 cm below, 90 cm below
+//! 200 cm), and adds a layer thinner than 2 cm to the next. Each property of a computational
+//! layer is the depth-weighted mean of the profile layers it overlaps (`LMATCH`); a value
+//! missing (-99) in any of them is missing there. For ISUV950008 this gives the 11 layers 0-5,
+//! 5-15, 15-18, 18-31, 31-46, 46-56, 56-66, 66-91, 91-111, 111-132, 132-152 cm that DSSAT
+//! reports.
 
-use crate::inputs::soil_profile::SoilProfile;
+use crate::inputs::soil_profile::{SoilLayerInput, SoilProfile};
 use crate::simulation::MAX_LAYERS;
 
 /// Static per-layer soil properties on the computational grid (fixed arrays: no allocation).
@@ -42,10 +45,91 @@ pub struct SoilLayers {
     pub mineralization_factor: f64,
 }
 
-/// Boundaries DSSAT forces near the surface, cm.
-const FORCED_TOP_BOUNDARIES_CM: [f64; 2] = [5.0, 15.0];
-/// A forced boundary is not inserted if it would leave a slice thinner than this, cm.
-const MIN_SLICE_CM: f64 = 1.0;
+/// DSSAT's `LYRSET2`: the bottoms (cm) of the computational layers of a profile whose layers
+/// end at `profile_bottoms_cm` (increasing).
+pub fn lyrset2(profile_bottoms_cm: &[f64]) -> Vec<f64> {
+    let mut ds = vec![5.0, 15.0];
+    for &cumdep in profile_bottoms_cm {
+        let previous = ds[ds.len() - 1];
+        let thickness = cumdep - previous;
+        if cumdep <= 15.0 || thickness < 2.0 {
+            continue; // within the fixed top layers, or thin: joins the next layer
+        }
+        let slices = if within(cumdep, thickness, [15.0, 30.0, 90.0]) {
+            1
+        } else if within(cumdep, thickness, [30.0, 60.0, 180.0]) {
+            2
+        } else if within(cumdep, thickness, [45.0, 90.0, 270.0]) {
+            3
+        } else {
+            4
+        };
+        // Fortran NINT: to the nearest whole cm, halves away from zero (f64::round).
+        for k in (1..slices).rev() {
+            ds.push(cumdep - (thickness * f64::from(k) / f64::from(slices)).round());
+        }
+        ds.push(cumdep);
+    }
+    let deepest = profile_bottoms_cm.last().copied().unwrap_or(0.0);
+    let last = ds.len() - 1;
+    if deepest > ds[last] {
+        ds[last] = deepest;
+    }
+    ds
+}
+
+/// Whether a layer of `thickness` ending at `cumdep` (cm) is within the limits of one split
+/// class: `[above 90 cm, from 90 cm, from 200 cm]`, as LYRSET2 tests them in order.
+fn within(cumdep: f64, thickness: f64, limits: [f64; 3]) -> bool {
+    (cumdep < 90.0 && thickness <= limits[0])
+        || (cumdep >= 90.0 && thickness <= limits[1])
+        || (cumdep >= 200.0 && thickness <= limits[2])
+}
+
+/// DSSAT's `LMATCH`: the depth-weighted mean of `value` over the profile `layers` that the computational layer `top..bottom` overlaps; below the deepest profile
+/// layer the last value continues. `None` (missing, -99) if any overlapped value is missing.
+fn lmatch(
+    layers: &[SoilLayerInput],
+    value: impl Fn(&SoilLayerInput) -> Option<f64>,
+    top: f64,
+    bottom: f64,
+) -> Option<f64> {
+    let (mut sum_z, mut sum_v, mut missing) = (0.0, 0.0, false);
+    let (mut overlapped, mut only) = (0, None);
+    let mut layer_top = 0.0;
+    for (k, v) in layers.iter().enumerate() {
+        let layer_bottom = v.bottom_cm;
+        let deepest = k + 1 == layers.len();
+        let zt = top.max(layer_top);
+        let zb = if deepest {
+            bottom
+        } else {
+            bottom.min(layer_bottom)
+        };
+        if zb > zt {
+            overlapped += 1;
+            match value(v) {
+                Some(x) => {
+                    sum_z += zb - zt;
+                    sum_v += x * (zb - zt);
+                    only = Some(x);
+                }
+                None => missing = true,
+            }
+        }
+        if bottom <= layer_bottom {
+            break;
+        }
+        layer_top = layer_bottom;
+    }
+    if missing || sum_z <= 0.0 {
+        return None;
+    }
+    if overlapped == 1 {
+        return only; // within one profile layer: its value, exactly
+    }
+    Some(sum_v / sum_z)
+}
 
 impl SoilLayers {
     /// Subdivide `profile` into computational layers.
@@ -54,17 +138,8 @@ impl SoilLayers {
         if profile.layers.is_empty() {
             return Err(format!("soil profile {} has no layers", profile.id));
         }
-        let mut bottoms: Vec<(f64, usize)> = Vec::new();
-        let mut top = 0.0;
-        for (i, layer) in profile.layers.iter().enumerate() {
-            for b in FORCED_TOP_BOUNDARIES_CM {
-                if b > top + MIN_SLICE_CM && b < layer.bottom_cm - MIN_SLICE_CM {
-                    bottoms.push((b, i));
-                }
-            }
-            bottoms.push((layer.bottom_cm, i));
-            top = layer.bottom_cm;
-        }
+        let input_bottoms: Vec<f64> = profile.layers.iter().map(|l| l.bottom_cm).collect();
+        let bottoms = lyrset2(&input_bottoms);
         if bottoms.len() > MAX_LAYERS {
             return Err(format!(
                 "soil profile {} gives {} computational layers; at most {MAX_LAYERS} are supported",
@@ -72,24 +147,28 @@ impl SoilLayers {
                 bottoms.len()
             ));
         }
+        let layers = &profile.layers;
         let mut s = SoilLayers::empty(bottoms.len());
         let mut top = 0.0;
-        for (l, &(bottom, i)) in bottoms.iter().enumerate() {
-            let p = &profile.layers[i];
+        for (l, &bottom) in bottoms.iter().enumerate() {
+            let mean = |f: fn(&SoilLayerInput) -> Option<f64>| lmatch(layers, f, top, bottom);
+            let known = |f: fn(&SoilLayerInput) -> f64| {
+                lmatch(layers, |p| Some(f(p)), top, bottom).unwrap_or(0.0)
+            };
             s.top_cm[l] = top;
             s.bottom_cm[l] = bottom;
             s.thickness_cm[l] = bottom - top;
-            s.ll[l] = p.ll;
-            s.dul[l] = p.dul;
-            s.sat[l] = p.sat;
-            s.srgf[l] = p.srgf;
-            s.ksat_cm_h[l] = p.ksat_cm_h.unwrap_or(-99.0);
-            s.bulk_density[l] = p.bulk_density_g_cm3;
-            s.org_carbon_pct[l] = p.org_carbon_pct;
-            s.clay_pct[l] = p.clay_pct.unwrap_or(0.0);
-            s.silt_pct[l] = p.silt_pct.unwrap_or(0.0);
-            s.ph[l] = p.ph_water.unwrap_or(7.0);
-            s.total_n_pct[l] = p.total_n_pct.unwrap_or(0.0).max(0.0);
+            s.ll[l] = known(|p| p.ll);
+            s.dul[l] = known(|p| p.dul);
+            s.sat[l] = known(|p| p.sat);
+            s.srgf[l] = known(|p| p.srgf);
+            s.ksat_cm_h[l] = mean(|p| p.ksat_cm_h).unwrap_or(-99.0);
+            s.bulk_density[l] = known(|p| p.bulk_density_g_cm3);
+            s.org_carbon_pct[l] = known(|p| p.org_carbon_pct);
+            s.clay_pct[l] = mean(|p| p.clay_pct).unwrap_or(0.0);
+            s.silt_pct[l] = mean(|p| p.silt_pct).unwrap_or(0.0);
+            s.ph[l] = mean(|p| p.ph_water).unwrap_or(7.0);
+            s.total_n_pct[l] = mean(|p| p.total_n_pct).unwrap_or(0.0).max(0.0);
             top = bottom;
         }
         let slnf = profile.mineralization_factor;
@@ -134,5 +213,76 @@ impl SoilLayers {
     /// kg/ha per ppm (mg/kg) in layer `l`: bulk density * thickness * 0.1.
     pub fn kg_ha_per_ppm(&self, l: usize) -> f64 {
         self.bulk_density[l] * self.thickness_cm[l] * 0.1
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn lyrset2_keeps_fixed_top_layers_and_splits_thick_ones_as_dssat() {
+        // IBMZ910023 (Norfolk loamy sand): DSSAT 4.8 reports 10 layers down to 151 cm.
+        let ds = lyrset2(&[10.0, 20.0, 41.0, 71.0, 101.0, 126.0, 151.0]);
+        assert_eq!(
+            ds,
+            [5.0, 15.0, 20.0, 30.0, 41.0, 56.0, 71.0, 101.0, 126.0, 151.0]
+        );
+        // ISUV950008 (Clarion loam, Ames): the 11 layers DSSAT reports.
+        let ds = lyrset2(&[18.0, 31.0, 46.0, 56.0, 66.0, 91.0, 111.0, 132.0, 152.0]);
+        assert_eq!(
+            ds,
+            [5.0, 15.0, 18.0, 31.0, 46.0, 56.0, 66.0, 91.0, 111.0, 132.0, 152.0]
+        );
+        // Three slices above 90 cm; from 200 cm up to 180 cm is two (the second test of
+        // LYRSET2 comes first); four slices; a 1 cm layer joins the next; the deepest bottom is
+        // kept.
+        assert_eq!(
+            lyrset2(&[15.0, 60.0, 200.0]),
+            [5.0, 15.0, 30.0, 45.0, 60.0, 130.0, 200.0]
+        );
+        assert_eq!(lyrset2(&[15.0, 75.0]), [5.0, 15.0, 30.0, 45.0, 60.0, 75.0]);
+        assert_eq!(lyrset2(&[16.0, 30.0]), [5.0, 15.0, 30.0]);
+        assert_eq!(lyrset2(&[10.0]), [5.0, 15.0]);
+    }
+
+    fn layer(bottom_cm: f64, ll: f64, clay: Option<f64>) -> SoilLayerInput {
+        SoilLayerInput {
+            bottom_cm,
+            ll,
+            dul: 0.3,
+            sat: 0.4,
+            srgf: 1.0,
+            ksat_cm_h: None,
+            bulk_density_g_cm3: 1.4,
+            org_carbon_pct: 1.0,
+            clay_pct: clay,
+            silt_pct: None,
+            coarse_pct: None,
+            total_n_pct: None,
+            ph_water: None,
+            ph_buffer: None,
+            cec_cmol_kg: None,
+        }
+    }
+
+    #[test]
+    fn lmatch_weights_by_depth_and_keeps_missing_values_missing() {
+        let layers = [
+            layer(10.0, 0.10, Some(20.0)),
+            layer(20.0, 0.20, None),
+            layer(40.0, 0.30, Some(40.0)),
+        ];
+        let ll = |top, bottom| lmatch(&layers, |p| Some(p.ll), top, bottom).unwrap();
+        assert!((ll(0.0, 5.0) - 0.10).abs() < 1e-12);
+        // 5-15 cm: half from each of the first two layers.
+        assert!((ll(5.0, 15.0) - 0.15).abs() < 1e-12);
+        // 15-30 cm: 5 cm of 0.20 and 10 cm of 0.30.
+        assert!((ll(15.0, 30.0) - (0.20 * 5.0 + 0.30 * 10.0) / 15.0).abs() < 1e-12);
+        // below the profile the deepest layer continues
+        assert!((ll(40.0, 60.0) - 0.30).abs() < 1e-12);
+        assert_eq!(lmatch(&layers, |p| p.clay_pct, 0.0, 5.0), Some(20.0));
+        assert_eq!(lmatch(&layers, |p| p.clay_pct, 5.0, 15.0), None);
+        assert_eq!(lmatch(&layers, |p| p.clay_pct, 20.0, 40.0), Some(40.0));
     }
 }

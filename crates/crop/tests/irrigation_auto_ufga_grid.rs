@@ -104,5 +104,5 @@ fn irrigation_totals_and_yields_follow_dssat_on_the_ufga_grid() {
     );
     assert!(mean_abs < 10.0, "auto irrigation mean error {mean_abs} mm");
     // Reached: 6.6 % (1979's N-limited treatments, 10 to 20 % low, dominate).
-    assert!(nrmse < 0.08, "yield nRMSE {nrmse:.3}");
+    assert!(nrmse < 0.06, "yield nRMSE {nrmse:.3}");
 }

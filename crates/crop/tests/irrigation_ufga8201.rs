@@ -57,7 +57,7 @@ fn season_irrigation_is_dssat_ircm_and_yields_follow_the_water() {
     let nrmse = mse.sqrt() / mean;
     eprintln!("UFGA8201 yield nRMSE vs DSSAT HWAM: {:.1} %", 100.0 * nrmse);
     // Reached: 3.7 % (T2, 21 % low, is most of it).
-    assert!(nrmse < 0.045, "yield nRMSE {nrmse}");
+    assert!(nrmse < 0.04, "yield nRMSE {nrmse}");
 }
 
 #[test]

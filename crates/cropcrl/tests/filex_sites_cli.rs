@@ -230,10 +230,83 @@ fn validate_sites_runs_every_experiment_and_lists_the_refused_one() {
             "{var}: {c}"
         );
     }
+    // Fidelity to DSSAT 4.8.2 over the 113 treatments (measured: yield nRMSE 0.044, r 0.998;
+    // ET nRMSE 0.011; N leached r 0.999; anthesis nRMSE 0.009), with a margin.
+    let at = |var: &str, key: &str| v["vs_dssat"][var][key].as_f64().unwrap();
+    assert!(at("yield_kg_ha", "nrmse") < 0.06, "{}", v["vs_dssat"]);
+    assert!(at("yield_kg_ha", "r") > 0.99, "{}", v["vs_dssat"]);
+    assert!(at("et_mm", "nrmse") < 0.03, "{}", v["vs_dssat"]);
+    assert!(at("n_leached_kg_ha", "r") > 0.95, "{}", v["vs_dssat"]);
+    assert!(at("anthesis_dap", "nrmse") < 0.02, "{}", v["vs_dssat"]);
     // Observed yields of the FileAs (UFGA8201, FLSC8101 treatment 1, IBWA8301, SIAZ9601).
     assert!(
         v["vs_observed_yield"]["n"].as_u64().unwrap() >= 10,
         "{}",
         v["vs_observed_yield"]
+    );
+}
+
+#[test]
+fn filex_daily_output_scenario_and_refused_options() {
+    let Some(x) = shared("data/dssat-sites/Maize/FLSC8101.MZX") else {
+        return;
+    };
+    let x = x.to_str().unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let daily = dir.path().join("daily.csv");
+    let run = |extra: &[&str]| {
+        cropcrl()
+            .args(["season", "--filex", x])
+            .args(extra)
+            .output()
+            .unwrap()
+    };
+    // the rainfed treatment, day by day: the last day is the reported maturity
+    let out = run(&["--treatment", "2", "--daily", daily.to_str().unwrap()]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let season = &rows(&out.stdout)[0];
+    let days = std::fs::read_to_string(&daily).unwrap();
+    let last = days.lines().last().unwrap();
+    let header: Vec<&str> = days.lines().next().unwrap().split(',').collect();
+    let dap = header.iter().position(|h| *h == "dap").unwrap();
+    assert_eq!(last.split(',').nth(dap).unwrap(), season["maturity_dap"]);
+    // a drier season on top of the FileX gives less grain on the rainfed treatment
+    let dry = run(&["--treatment", "2", "--scenario", "p-50"]);
+    assert!(
+        dry.status.success(),
+        "{}",
+        String::from_utf8_lossy(&dry.stderr)
+    );
+    let dry_yield: f64 = rows(&dry.stdout)[0]["yield_kg_ha"].parse().unwrap();
+    let yield_kg_ha: f64 = season["yield_kg_ha"].parse().unwrap();
+    assert!(dry_yield < yield_kg_ha, "{dry_yield} vs {yield_kg_ha}");
+    // options the FileX already gives, or that cannot apply, are refused instead of ignored
+    let both = run(&["--daily", daily.to_str().unwrap(), "--force"]);
+    let e = String::from_utf8_lossy(&both.stderr);
+    assert!(
+        !both.status.success() && e.contains("choose one with --treatment"),
+        "{e}"
+    );
+    for extra in [
+        &["--fert", "0:100"][..],
+        &["--population", "5"],
+        &["--plant-date", "1981-04-01"],
+    ] {
+        let out = run(extra);
+        let e = String::from_utf8_lossy(&out.stderr);
+        assert!(
+            !out.status.success() && e.contains("cannot be used with"),
+            "{extra:?}: {e}"
+        );
+    }
+    let json = run(&["--format", "json"]);
+    let e = String::from_utf8_lossy(&json.stderr);
+    assert!(
+        !json.status.success() && e.contains("one CSV row per treatment"),
+        "{e}"
     );
 }

@@ -4,7 +4,8 @@
 
 use super::season::{SeasonArgs, RESULT_COLUMNS};
 use crate::filex::locate::DataOverrides;
-use crate::filex::run::run_treatment;
+use crate::filex::run::{run_treatment_with, TreatmentRun};
+use crate::output::write_atomic;
 use anyhow::{bail, Context, Result};
 use cropcrl_crop::inputs::filea::read_filea;
 use cropcrl_crop::inputs::filex::{read_filex_with, FilexTreatment, UnsupportedPolicy};
@@ -38,6 +39,21 @@ pub fn run(args: &SeasonArgs, filex: &Path) -> Result<()> {
     for t in &chosen {
         refuse_or_report(t, args.ignore_unsupported)?;
     }
+    if args.format == super::season::Format::Json {
+        bail!("--format json does not apply with --filex: it prints one CSV row per treatment");
+    }
+    if args.daily.is_some() && chosen.len() > 1 {
+        bail!(
+            "--daily writes one season: {} has {} treatments, choose one with --treatment",
+            filex.display(),
+            chosen.len()
+        );
+    }
+    let run = TreatmentRun {
+        fill_missing: args.fill_missing,
+        scenario: crate::setup::parse_scenario(&args.scenario)?,
+        keep_daily: args.daily.is_some(),
+    };
     let overrides = DataOverrides {
         data_dir: args.data_dir.clone(),
         weather: args.weather.clone(),
@@ -49,8 +65,15 @@ pub fn run(args: &SeasonArgs, filex: &Path) -> Result<()> {
     let mut out = csv::Writer::from_writer(std::io::stdout());
     out.write_record(filex_columns())?;
     for t in chosen {
-        let r = run_treatment(filex, t, &overrides, args.fill_missing)
+        let (r, daily) = run_treatment_with(filex, t, &overrides, &run)
             .with_context(|| format!("{}: treatment {}", filex.display(), t.number))?;
+        if let Some(path) = &args.daily {
+            write_atomic(
+                path,
+                super::season::daily_csv(&daily).as_bytes(),
+                args.force,
+            )?;
+        }
         let obs = observed
             .as_ref()
             .and_then(|o| o.iter().find(|x| x.trno == t.number))

@@ -76,8 +76,15 @@ pub struct SeasonArgs {
     /// come from it; weather <WSTA><YY>01.WTH or <WSTA>.WTH and soil <XX>.SOL or SOIL.SOL are
     /// found in <filex dir>/../Weather and ../Soil as DSSAT finds them (--data-dir, --weather,
     /// --soil/--profile, --genotype-dir override). When a FileA (.MZA) sits next to it,
-    /// observed yields are printed beside ours.
-    #[arg(long, conflicts_with = "batch")]
+    /// observed yields are printed beside ours. --scenario applies on top of the FileX's own
+    /// environment modifications; --daily needs a single treatment.
+    #[arg(
+        long,
+        conflicts_with_all = [
+            "batch", "wgen_seed", "start_date", "plant_date", "population", "fert",
+            "fert_material", "fert_depth", "threads",
+        ]
+    )]
     pub filex: Option<PathBuf>,
     /// With --filex: the DSSAT data folder holding Weather/, Soil/ and Genotype/.
     #[arg(long, requires = "filex")]

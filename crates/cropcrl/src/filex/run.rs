@@ -7,7 +7,8 @@ use crate::setup::{self, WeatherSource};
 use anyhow::{Context, Result};
 use cropcrl_crop::co2::mauna_loa_ppm;
 use cropcrl_crop::inputs::filex::{environment, FilexTreatment};
-use cropcrl_crop::{SeasonResult, SimConfig, Simulation};
+use cropcrl_crop::{DailyState, SeasonResult, SimConfig, Simulation};
+use cropcrl_weather::scenario::Scenario;
 use std::path::Path;
 use std::sync::Arc;
 
@@ -18,13 +19,42 @@ pub fn run_treatment(
     overrides: &DataOverrides,
     fill_missing: bool,
 ) -> Result<SeasonResult> {
+    let run = TreatmentRun {
+        fill_missing,
+        ..TreatmentRun::default()
+    };
+    Ok(run_treatment_with(filex, t, overrides, &run)?.0)
+}
+
+/// How a treatment runs beyond its FileX: weather repairs, a climate scenario on top of the
+/// FileX's environment modifications, and whether the daily states are kept.
+#[derive(Debug, Clone, Default)]
+pub struct TreatmentRun {
+    pub fill_missing: bool,
+    pub scenario: Option<Scenario>,
+    pub keep_daily: bool,
+}
+
+/// Simulate treatment `t` of `filex` as `run` says: the season's result and, if asked, every
+/// daily state.
+pub fn run_treatment_with(
+    filex: &Path,
+    t: &FilexTreatment,
+    overrides: &DataOverrides,
+    run: &TreatmentRun,
+) -> Result<(SeasonResult, Vec<DailyState>)> {
     let inputs = locate(filex, t, overrides)?;
     let mut weather = setup::load_weather(
         &WeatherSource::File(inputs.weather.clone()),
         None,
-        fill_missing,
+        run.fill_missing,
     )?;
     environment::apply_to_weather(&t.environment, &mut weather);
+    if let Some(scenario) = &run.scenario {
+        scenario
+            .apply_to_series(&mut weather)
+            .with_context(|| format!("{}: --scenario", inputs.weather.display()))?;
+    }
     t.check_initial_water(&inputs.soil)?;
     t.check_dates_before(weather.last_date())?;
     let start = t.management.start_date;
@@ -38,8 +68,12 @@ pub fn run_treatment(
     };
     let mut sim = Simulation::new(Arc::new(config), Arc::new(weather))
         .with_context(|| format!("{}: treatment {}", filex.display(), t.number))?;
+    let mut daily = Vec::new();
     while !sim.is_done() {
-        sim.step(0.0);
+        let day = sim.step(0.0);
+        if run.keep_daily {
+            daily.push(day);
+        }
     }
-    Ok(sim.result())
+    Ok((sim.result(), daily))
 }
