@@ -49,6 +49,14 @@ pub struct EnvOptions {
     pub task: Option<PathBuf>,
     /// With `task`: which of the file's tasks.
     pub task_name: Option<String>,
+    /// A DSSAT FileX (.MZX) whose treatment makes the task.
+    pub filex: Option<PathBuf>,
+    /// With `filex`: the treatment number.
+    pub treatment: Option<u32>,
+    /// With `filex`: the DSSAT data folder (Weather/, Soil/, Genotype/).
+    pub data_dir: Option<PathBuf>,
+    /// With `filex`: the agent's actions replace the treatment's fertilizer and irrigation.
+    pub replace_management: bool,
     pub fill_missing: bool,
     pub soil: Option<PathBuf>,
     pub profile: Option<String>,
@@ -127,6 +135,10 @@ impl EnvOptions {
             weather: self.weather.clone(),
             wgen: self.wgen,
             task_file: self.task.clone(),
+            filex: self.filex.clone(),
+            treatment: self.treatment,
+            data_dir: self.data_dir.clone(),
+            replace_management: self.replace_management,
             fill_missing: self.fill_missing,
             field: FieldArgs {
                 soil: self.soil.clone(),
@@ -184,10 +196,12 @@ impl EnvOptions {
         self.task_args().action.space(SpaceKind::Discrete)
     }
 
-    /// At most one weather source, as the command line's conflicting options.
+    /// At most one weather source, as the command line's conflicting options (`--weather`
+    /// with `--filex` replaces the treatment's weather file).
     fn check_sources(&self) -> Result<()> {
         let given = [
-            ("--weather", self.weather.is_some()),
+            ("--filex", self.filex.is_some()),
+            ("--weather", self.weather.is_some() && self.filex.is_none()),
             ("--wgen", self.wgen),
             ("--task", self.task.is_some()),
         ];

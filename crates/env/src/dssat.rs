@@ -7,8 +7,10 @@
 //! `shared/reference/dssat/README.md`: IUAF9901 treatment 1 with the episode's dates,
 //! population, initial conditions, fertilizer events as dates, FE004/AP009, irrigation
 //! events as dates (`*IRRIGATION AND WATER MANAGEMENT`, IRRIG = R, the agent's as IR001, at
-//! the task's efficiency; automatic irrigation of the task is refused),
-//! harvest at maturity), the episode's weather as `CRLWyy01.WTH` (scenarios are already applied to it),
+//! the task's efficiency), the initial surface residue (ICRES ICREN ICRIP ICRID; a FileX
+//! treatment's task may have one), harvest at maturity; automatic irrigation, residue and
+//! organic applications and simulation without water or N stress are refused,
+//! the episode's weather as `CRLWyy01.WTH` (scenarios are already applied to it),
 //! the soil profile as `SOIL.SOL`, and a `DSSATPRO.L48`; the cultivar (by id) and its ecotype
 //! come from DSSAT's own `Genotype/MZCER048.CUL/.ECO`. Daily states are read from `PlantGro.OUT`,
 //! `SoilWat.OUT` and `SoilNi.OUT`, the season from `Summary.OUT`, and `istage` from the stage
@@ -26,7 +28,10 @@ use crate::error::EnvError;
 use crate::model::{Backend, CropModel};
 use cropcrl_crop::inputs::sol;
 use cropcrl_crop::soil_layers::SoilLayers;
-use cropcrl_crop::{DailyState, SeasonResult, SeasonStatus, SimConfig, MAX_LAYERS};
+use cropcrl_crop::{
+    DailyState, Management, SeasonResult, SeasonStatus, SimConfig, SimulationSwitches,
+    SurfaceResidue, MAX_LAYERS,
+};
 use cropcrl_weather::{wth, Date, WeatherSeries};
 use std::collections::HashMap;
 use std::fmt::Write as _;
@@ -240,7 +245,7 @@ fn filex(config: &SimConfig, wsta: &str, all: &Events) -> String {
         config.cultivar.id, config.cultivar.name
     );
     let _ = writeln!(s, "*FIELDS\n@L ID_FIELD WSTA....  FLSA  FLOB  FLDT  FLDD  FLDS  FLST SLTX  SLDP  ID_SOIL    FLNAME\n 1 CRLW0001 {wsta:<8}   -99     0 DR000     0     0 00000 -99    -99  {:<10} -99\n", config.soil.id);
-    let _ = writeln!(s, "*INITIAL CONDITIONS\n@C   PCR ICDAT  ICRT  ICND  ICRN  ICRE  ICWD ICRES ICREN ICREP ICRIP ICRID ICNAME\n 1    MZ {} {:>5}     0     1     1   -99   -99   -99   -99   -99   -99 -99\n@C  ICBL  SH2O  SNH4  SNO3", yyddd(m.start_date), m.initial_root_residue_kg_ha);
+    let _ = writeln!(s, "*INITIAL CONDITIONS\n@C   PCR ICDAT  ICRT  ICND  ICRN  ICRE  ICWD ICRES ICREN ICREP ICRIP ICRID ICNAME\n 1    MZ {} {:>5}     0     1     1   -99 {} -99\n@C  ICBL  SH2O  SNH4  SNO3", yyddd(m.start_date), m.initial_root_residue_kg_ha, surface_residue_fields(m.initial_surface_residue.as_ref()));
     for l in &m.initial_layers {
         let _ = writeln!(
             s,
@@ -281,6 +286,31 @@ fn filex(config: &SimConfig, wsta: &str, all: &Events) -> String {
     let irrig = if all.irrigation.is_empty() { "N" } else { "R" };
     let _ = writeln!(s, "*SIMULATION CONTROLS\n@N GENERAL     NYERS NREPS START SDATE RSEED SNAME.................... SMODEL\n 1 GE              1     1     S {}  2150 CROPCRL\n@N OPTIONS     WATER NITRO SYMBI PHOSP POTAS DISES  CHEM  TILL   CO2\n 1 OP              Y     Y     N     N     N     N     N     Y     {co2}\n@N METHODS     WTHER INCON LIGHT EVAPO INFIL PHOTO HYDRO NSWIT MESOM MESEV MESOL\n 1 ME              M     M     E     R     S     C     R     1     G     S     2\n@N MANAGEMENT  PLANT IRRIG FERTI RESID HARVS\n 1 MA              R     {irrig}     R     R     M\n@N OUTPUTS     FNAME OVVEW SUMRY FROPT GROUT CAOUT WAOUT NIOUT MIOUT DIOUT VBOSE CHOUT OPOUT FMOPT\n 1 OU              N     Y     Y     1     Y     N     Y     Y     N     N     Y     N     N     A\n", yyddd(m.start_date));
     s
+}
+
+/// ICRES ICREN ICREP ICRIP ICRID of the initial conditions line (all -99 without residue).
+fn surface_residue_fields(residue: Option<&SurfaceResidue>) -> String {
+    match residue {
+        None => "  -99   -99   -99   -99   -99".into(),
+        Some(r) => format!(
+            "{:>5} {:>5}   -99 {:>5} {:>5}",
+            r.mass_kg_ha, r.n_pct, r.incorporated_pct, r.depth_cm
+        ),
+    }
+}
+
+/// What a task's management asks for that the FileX of a run does not write.
+fn unwritten_management(m: &Management) -> Option<&'static str> {
+    if m.irrigation.automatic.is_some() {
+        return Some("automatic irrigation (the backend replays dated irrigation only)");
+    }
+    if !m.organic_applications.is_empty() {
+        return Some("residue and organic fertilizer applications");
+    }
+    if m.switches != SimulationSwitches::default() {
+        return Some("simulation without water or nitrogen stress (WATER or NITRO = N)");
+    }
+    None
 }
 
 /// A DSSAT output table: header names (from the `@` line) and rows of numbers by name.
@@ -519,12 +549,10 @@ impl Backend for DssatBackend {
         weather: Arc<WeatherSeries>,
     ) -> Result<DssatModel, EnvError> {
         let m = &config.management;
-        if m.irrigation.automatic.is_some() {
-            return Err(EnvError::Simulator(
-                "the DSSAT backend replays dated irrigation only; automatic irrigation of the \
-                 task's management is not supported"
-                    .into(),
-            ));
+        if let Some(what) = unwritten_management(m) {
+            return Err(EnvError::Simulator(format!(
+                "the DSSAT backend does not support {what} in the task's management"
+            )));
         }
         let events = Events {
             fertilizer: m
@@ -648,6 +676,52 @@ mod tests {
  28 OCT  154 End Gr Fil   20376   0.00  20.2  159  0.8  0.00  0.49  0.00  0.00     6
  29 OCT  155 Maturity     20376   0.00  20.2  159  0.8  0.00  0.68  0.00  0.00    10
 ";
+
+    fn initial_conditions_line(config: &SimConfig) -> String {
+        let none = Events {
+            fertilizer: Vec::new(),
+            irrigation: Vec::new(),
+            efficiency: 1.0,
+        };
+        let text = filex(config, "CRLW8201", &none);
+        let at = text.find("*INITIAL CONDITIONS").unwrap();
+        text[at..].lines().nth(2).unwrap().to_string()
+    }
+
+    #[test]
+    fn the_run_file_holds_the_initial_surface_residue() {
+        let mut config = default_config();
+        let bare = initial_conditions_line(&config);
+        assert!(
+            bare.ends_with("  -99   -99   -99   -99   -99 -99"),
+            "{bare}"
+        );
+        config.management.initial_surface_residue = Some(SurfaceResidue {
+            mass_kg_ha: 1000.0,
+            n_pct: 0.8,
+            incorporated_pct: 100.0,
+            depth_cm: 15.0,
+        });
+        let line = initial_conditions_line(&config);
+        let fields: Vec<&str> = line.split_whitespace().collect();
+        // PCR ICDAT ICRT ICND ICRN ICRE ICWD ICRES ICREN ICREP ICRIP ICRID ICNAME, after C
+        assert_eq!(fields[8..13], ["1000", "0.8", "-99", "100", "15"], "{line}");
+    }
+
+    #[test]
+    fn management_the_run_file_cannot_hold_is_refused() {
+        let mut m = default_config().management;
+        assert_eq!(unwritten_management(&m), None);
+        m.switches.water = false;
+        assert!(unwritten_management(&m).unwrap().contains("WATER or NITRO"));
+    }
+
+    /// The default task's configuration for 1982.
+    fn default_config() -> SimConfig {
+        crate::task::FieldSetup::default()
+            .sim_config(&cropcrl_weather::Site::ames(), 1982)
+            .unwrap()
+    }
 
     #[test]
     fn stages_are_read_from_the_overview_table() {

@@ -26,6 +26,20 @@
 //! plant_doy = 147
 //! fill_missing = false               # repair missing weather records instead of failing
 //! ```
+//!
+//! or a DSSAT FileX treatment, whose field, soil, cultivar, initial conditions, planting,
+//! management and weather make the task (the caller finds its inputs, see
+//! [`TreatmentRequest`]):
+//!
+//! ```toml
+//! [[task]]
+//! filex = "UFGA8201.MZX"             # paths relative to the task file
+//! treatment = 1                      # optional when the FileX has one treatment
+//! # data_dir = "data"                #   DSSAT data folder (Weather/, Soil/, Genotype/)
+//! # weather = "UFGA8201.WTH"         #   instead of the treatment's weather file
+//! # replace_management = true        #   the agent's actions replace its N and water events
+//! scenario = "p-40"
+//! ```
 
 use crate::error::EnvError;
 use cropcrl_crop::{Cultivar, Ecotype, Management, SimConfig, SoilProfile};
@@ -169,6 +183,40 @@ impl Task {
         })
     }
 
+    /// One season whose whole configuration is given (a FileX treatment: its own dates,
+    /// initial conditions and fertilizer and irrigation events, which the agent's actions come
+    /// on top of), optionally under a climate scenario.
+    pub fn season(
+        name: &str,
+        config: SimConfig,
+        mut weather: WeatherSeries,
+        scenario: Option<Scenario>,
+    ) -> Result<Task, EnvError> {
+        if let Some(s) = &scenario {
+            s.apply_to_series(&mut weather)
+                .map_err(|e| task_err(name, &e.to_string()))?;
+        }
+        check_weather_covers(name, &weather, &config.management)?;
+        let m = &config.management;
+        let field = FieldSetup {
+            soil: config.soil.clone(),
+            cultivar: config.cultivar.clone(),
+            ecotype: config.ecotype.clone(),
+            population_pl_m2: m.population_pl_m2,
+            start_doy: m.start_date.doy,
+            plant_doy: m.plant_date.doy,
+            co2_ppm: config.co2_ppm,
+        };
+        let weather = Arc::new(weather);
+        Ok(Task {
+            name: name.into(),
+            field,
+            weather: TaskWeather::Years(vec![weather.clone()]),
+            scenario,
+            prepared: vec![(Arc::new(config), weather)],
+        })
+    }
+
     /// Joint (multi-task) training's task: the years of several real-year tasks, each with its
     /// own scenario and field already applied, one drawn per episode from its seed (every
     /// year of every task equally likely). The continual-learning bar: one policy learns all
@@ -265,23 +313,7 @@ impl Task {
         let config = field
             .sim_config(&series.site, year)
             .map_err(|m| task_err(name, &m))?;
-        let start = config.management.start_date;
-        if series.first_date() > start {
-            return Err(EnvError::WeatherTooShort {
-                weather_start: series.first_date(),
-                start,
-            });
-        }
-        if series.last_date() <= config.management.plant_date {
-            return Err(task_err(
-                name,
-                &format!(
-                    "the weather ends {} before planting {}",
-                    series.last_date(),
-                    config.management.plant_date
-                ),
-            ));
-        }
+        check_weather_covers(name, series, &config.management)?;
         Ok(config)
     }
 
@@ -343,6 +375,32 @@ impl std::fmt::Debug for Task {
     }
 }
 
+/// The weather starts by the simulation start and goes on after planting.
+fn check_weather_covers(
+    name: &str,
+    series: &WeatherSeries,
+    management: &Management,
+) -> Result<(), EnvError> {
+    let start = management.start_date;
+    if series.first_date() > start {
+        return Err(EnvError::WeatherTooShort {
+            weather_start: series.first_date(),
+            start,
+        });
+    }
+    if series.last_date() <= management.plant_date {
+        return Err(task_err(
+            name,
+            &format!(
+                "the weather ends {} before planting {}",
+                series.last_date(),
+                management.plant_date
+            ),
+        ));
+    }
+    Ok(())
+}
+
 fn task_err(name: &str, message: &str) -> EnvError {
     EnvError::Task {
         task: name.into(),
@@ -365,6 +423,48 @@ pub struct TaskSpec {
     pub start_doy: Option<u16>,
     pub plant_doy: Option<u16>,
     pub fill_missing: Option<bool>,
+    /// A DSSAT FileX (.MZX) whose treatment makes the task.
+    pub filex: Option<PathBuf>,
+    /// With `filex`: the treatment number (optional when the file has one treatment).
+    pub treatment: Option<u32>,
+    /// With `filex`: the DSSAT data folder holding `Weather/`, `Soil/` and `Genotype/`.
+    pub data_dir: Option<PathBuf>,
+    /// With `filex`: the agent's actions replace the treatment's fertilizer and irrigation
+    /// events (and its automatic irrigation) instead of coming on top of them.
+    pub replace_management: Option<bool>,
+}
+
+/// A FileX treatment asked for by a task, its paths resolved; the caller finds its inputs
+/// (weather, soil, cultivar) as DSSAT does and returns its season.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TreatmentRequest {
+    pub filex: PathBuf,
+    pub treatment: Option<u32>,
+    pub data_dir: Option<PathBuf>,
+    /// Instead of the treatment's weather file.
+    pub weather: Option<PathBuf>,
+    pub replace_management: bool,
+    pub fill_missing: bool,
+}
+
+/// The season of a FileX treatment: its name for reports, its simulator configuration and
+/// its weather (the FileX's environment modifications applied).
+#[derive(Debug, Clone)]
+pub struct TreatmentSeason {
+    pub name: String,
+    pub config: SimConfig,
+    pub weather: WeatherSeries,
+}
+
+/// Finds the season of a FileX treatment (the error says why it cannot).
+pub type TreatmentLoader<'a> = &'a dyn Fn(&TreatmentRequest) -> Result<TreatmentSeason, String>;
+
+/// The loader of [`read_task_file`]: FileX tasks need a caller that finds their inputs.
+fn no_treatment_loader(r: &TreatmentRequest) -> Result<TreatmentSeason, String> {
+    Err(format!(
+        "{}: FileX tasks are read by the cropcrl command line and Python package",
+        r.filex.display()
+    ))
 }
 
 #[derive(Debug, Deserialize)]
@@ -386,18 +486,40 @@ pub fn parse_scenario(text: &str) -> Result<Option<Scenario>, String> {
 
 impl TaskSpec {
     /// Resolve the spec: read the weather (paths relative to `base_dir`), build the task on
-    /// `field` (its population and dates overridden by the spec's).
+    /// `field` (its population and dates overridden by the spec's). A FileX task is refused:
+    /// see [`TaskSpec::resolve_with`].
     pub fn resolve(
         &self,
         index: usize,
         base_dir: &Path,
         field: &FieldSetup,
     ) -> Result<Task, EnvError> {
-        let name = self
-            .name
-            .clone()
-            .unwrap_or_else(|| format!("task{}", index + 1));
+        self.resolve_with(index, base_dir, field, &no_treatment_loader)
+    }
+
+    /// [`TaskSpec::resolve`], with FileX tasks found by `loader`.
+    pub fn resolve_with(
+        &self,
+        index: usize,
+        base_dir: &Path,
+        field: &FieldSetup,
+        loader: TreatmentLoader<'_>,
+    ) -> Result<Task, EnvError> {
+        if self.filex.is_some() {
+            return self.resolve_treatment(index, base_dir, loader);
+        }
+        let name = self.name_or_default(index);
         let err = |m: String| task_err(&name, &m);
+        let filex_only = [
+            ("treatment", self.treatment.is_some()),
+            ("data_dir", self.data_dir.is_some()),
+            ("replace_management", self.replace_management.is_some()),
+        ];
+        if let Some((key, _)) = filex_only.iter().find(|k| k.1) {
+            return Err(err(format!(
+                "`{key}` chooses a FileX treatment's task, and no `filex` is given"
+            )));
+        }
         let mut field = field.clone();
         if let Some(p) = self.population {
             field.population_pl_m2 = p;
@@ -464,10 +586,75 @@ impl TaskSpec {
             field,
         )
     }
+
+    fn name_or_default(&self, index: usize) -> String {
+        self.name
+            .clone()
+            .unwrap_or_else(|| format!("task{}", index + 1))
+    }
+
+    /// The task of a `filex` spec: the treatment's season from `loader`, under the scenario;
+    /// the keys the treatment itself sets are refused.
+    fn resolve_treatment(
+        &self,
+        index: usize,
+        base_dir: &Path,
+        loader: TreatmentLoader<'_>,
+    ) -> Result<Task, EnvError> {
+        let given_name = self.name.clone();
+        let label = given_name
+            .clone()
+            .unwrap_or_else(|| format!("task{}", index + 1));
+        let set_by_treatment = [
+            ("weather_years", self.weather_years.is_some()),
+            ("wgen", self.wgen.is_some()),
+            ("wgen_params", self.wgen_params.is_some()),
+            ("wgen_year", self.wgen_year.is_some()),
+            ("population", self.population.is_some()),
+            ("start_doy", self.start_doy.is_some()),
+            ("plant_doy", self.plant_doy.is_some()),
+        ];
+        if let Some((key, _)) = set_by_treatment.iter().find(|k| k.1) {
+            return Err(task_err(
+                &label,
+                &format!("`{key}` does not apply with `filex`: the treatment sets it"),
+            ));
+        }
+        let scenario = parse_scenario(self.scenario.as_deref().unwrap_or(""))
+            .map_err(|m| task_err(&label, &m))?;
+        let relative = |p: &PathBuf| {
+            if p.is_relative() {
+                base_dir.join(p)
+            } else {
+                p.clone()
+            }
+        };
+        let request = TreatmentRequest {
+            filex: relative(self.filex.as_ref().expect("a filex spec")),
+            treatment: self.treatment,
+            data_dir: self.data_dir.as_ref().map(relative),
+            weather: self.weather.as_ref().map(relative),
+            replace_management: self.replace_management.unwrap_or(false),
+            fill_missing: self.fill_missing.unwrap_or(false),
+        };
+        let season = loader(&request).map_err(|m| task_err(&label, &m))?;
+        let name = given_name.unwrap_or(season.name);
+        Task::season(&name, season.config, season.weather, scenario)
+    }
 }
 
-/// Read a task file (`[[task]]` tables); paths inside are relative to the file.
+/// Read a task file (`[[task]]` tables); paths inside are relative to the file. A FileX task
+/// is refused: see [`read_task_file_with`].
 pub fn read_task_file(path: &Path, field: &FieldSetup) -> Result<Vec<Task>, EnvError> {
+    read_task_file_with(path, field, &no_treatment_loader)
+}
+
+/// [`read_task_file`], with FileX tasks found by `loader`.
+pub fn read_task_file_with(
+    path: &Path,
+    field: &FieldSetup,
+    loader: TreatmentLoader<'_>,
+) -> Result<Vec<Task>, EnvError> {
     let file_err = |message: String| EnvError::TaskFile {
         file: path.display().to_string(),
         message,
@@ -483,7 +670,7 @@ pub fn read_task_file(path: &Path, field: &FieldSetup) -> Result<Vec<Task>, EnvE
         .iter()
         .enumerate()
         .map(|(i, spec)| {
-            spec.resolve(i, &base, field)
+            spec.resolve_with(i, &base, field, loader)
                 .map_err(|e| file_err(format!("[[task]] number {}: {e}", i + 1)))
         })
         .collect::<Result<_, _>>()?;

@@ -409,6 +409,23 @@ fn task_files_resolve_and_report_errors_with_the_file() {
             && e.contains("[[task]] number 2 is named \"task2\" like [[task]] number 1"),
         "{e}"
     );
+    // FileX keys: `treatment` needs `filex`; a FileX task needs a loader that finds its inputs
+    std::fs::write(&bad, "[[task]]\nwgen = true\ntreatment = 2\n").unwrap();
+    let e = read_task_file(&bad, &FieldSetup::default())
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("`treatment` chooses a FileX treatment's task"),
+        "{e}"
+    );
+    std::fs::write(&bad, "[[task]]\nfilex = \"X.MZX\"\ntreatment = 1\n").unwrap();
+    let e = read_task_file(&bad, &FieldSetup::default())
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("X.MZX: FileX tasks are read by the cropcrl"),
+        "{e}"
+    );
     std::fs::remove_dir_all(&dir).ok();
 }
 

@@ -16,7 +16,9 @@ into this package: no executable, no pipe.
                               vectorization_mode="vector_entry_point")
 
 Keyword options are ``cropcrl env-server``'s long options, ``_`` for ``-`` (``weather=``,
-``wgen=True``, ``task=``, ``task_name=``, ``scenario=``, ``population=``,
+``wgen=True``, ``task=``, ``task_name=``, ``filex=``, ``treatment=`` (a DSSAT FileX treatment,
+e.g. gym-DSSAT's UFGA8201 treatment 1), ``replace_management=True``, ``scenario=``,
+``population=``,
 ``actions="continuous"``, ``observation="table1,xlai"``, ``normalize=True``, ``history=5``,
 ``info="full"``, ``backend="dssat"``, ...); ``None`` means the default. With the same options
 and seed an episode is the one ``cropcrl simulate`` runs. A refused option or action raises

@@ -32,7 +32,9 @@ use std::sync::Arc;
 /// TASKS (comma-separated, in training order), each one of:
 ///   a weather file (IUAF8201.WTH), a year of --data-dir (1982 -> the *8201.WTH file there),
 ///   or with --base FILE.WTH a climate scenario on that year: t+0, t+2, p-20; a combined
-///   scenario joins its parts with ';' (t+2;p-35), since ',' separates tasks.
+///   scenario joins its parts with ';' (t+2;p-35), since ',' separates tasks. With --filex
+///   (and --treatment) every task is that treatment's, and a scenario changes its own weather
+///   unless --base is given (its DSSAT data folder is --filex-data-dir here).
 ///
 /// --episodes: training episodes per task; a shorter list repeats its last value
 /// (default 6000,3000: 6000 for the first task, 3000 for each later one, as the paper).
@@ -50,6 +52,8 @@ use std::sync::Arc;
 ///   cropcrl crl --method crl-eq --base IUAF9901.WTH --tasks t+0,t+1,t+2,t+3,t+4,t+5 --out runs/EQT
 #[derive(Args, Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[command(verbatim_doc_comment)]
+// crl's --data-dir is the folder of year tasks; the FileX data folder takes another name
+#[command(mut_arg("filex_data_dir", |a| a.long("filex-data-dir")))]
 pub struct CrlArgs {
     /// dqn, crl-eq, crl-rq, crl-ep or ppo (a resumed run keeps its own).
     #[arg(long, value_parser = parse_method, required_unless_present = "resume")]
@@ -440,22 +444,24 @@ pub fn resolve_tasks(
             let dir = data_dir.with_context(|| {
                 format!("task {item}: a year needs --data-dir (the folder of its .WTH file)")
             })?;
-            (year_file(dir, item)?, "none".to_string())
+            (Some(year_file(dir, item)?), "none".to_string())
         } else if Path::new(item).is_file() {
-            (canonical(Path::new(item)), "none".to_string())
+            (Some(canonical(Path::new(item))), "none".to_string())
         } else {
             let text = item.replace(';', ",");
             match setup::parse_scenario(&text) {
+                // a FileX treatment's task has its own weather year
+                Ok(_) if base.is_none() && template.filex.is_some() => (None, text),
                 Ok(_) => {
                     let base = base.with_context(|| {
                         format!(
-                            "task {item}: a scenario needs --base FILE.WTH (the year it changes)"
+                            "task {item}: a scenario needs --base FILE.WTH (the year it changes) or --filex"
                         )
                     })?;
                     if !base.is_file() {
                         bail!("--base {}: no such file", base.display());
                     }
-                    (canonical(base), text)
+                    (Some(canonical(base)), text)
                 }
                 Err(e) => bail!(
                     "task {item:?}: not a weather file, a year of --data-dir, or a scenario ({e})"
@@ -463,9 +469,11 @@ pub fn resolve_tasks(
             }
         };
         let task = TaskArgs {
-            weather: Some(weather),
+            weather,
             scenario,
             field: template.field.map_paths(canonical),
+            filex: template.filex.as_deref().map(canonical),
+            data_dir: template.data_dir.as_deref().map(canonical),
             ..template.clone()
         };
         // fail now, naming the task, rather than after hours of training

@@ -1,11 +1,12 @@
 //! `cropcrl simulate`: run a policy for N episodes of the fertilization environment.
 
+use crate::filex::task::load_treatment;
 use crate::setup;
 use anyhow::{bail, Context, Result};
 use clap::{Args, ValueEnum};
 use cropcrl_env::dssat::DssatBackend;
 use cropcrl_env::oracle::{IrrigationGrid, Oracle, OracleGrid, OraclePolicy};
-use cropcrl_env::task::{self, FieldSetup, Task};
+use cropcrl_env::task::{self, FieldSetup, Task, TreatmentRequest};
 use cropcrl_env::{
     run_episode, ActionSpace, Backend, Baseline, CropEnv, DayManagement, EnvConfig, EpisodeSummary,
     NativeBackend, Policy, RewardWeights,
@@ -88,6 +89,33 @@ pub struct TaskArgs {
     /// Tasks from a TOML file ([[task]] tables: weather, weather_years or wgen, scenario, ...).
     #[arg(long = "task", id = "task", value_name = "TASK")]
     pub task_file: Option<PathBuf>,
+    /// A DSSAT FileX (.MZX) whose treatment (--treatment) makes the task: its field, soil,
+    /// cultivar, initial conditions, residue, planting, fertilizer and irrigation events and
+    /// weather, found as `season --filex` finds them (--data-dir, --weather, --soil/--profile
+    /// and --genotype-dir override the search). The agent's actions come on top of the
+    /// treatment's events.
+    #[arg(long, conflicts_with_all = ["wgen", "task", "start_date", "plant_date", "population", "cultivar"])]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub filex: Option<PathBuf>,
+    /// With --filex: the treatment number (needed when the FileX has several).
+    #[arg(long, requires = "filex")]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub treatment: Option<u32>,
+    /// With --filex: the DSSAT data folder holding Weather/, Soil/ and Genotype/ (default:
+    /// the folder above the FileX's).
+    #[arg(
+        long = "data-dir",
+        id = "filex_data_dir",
+        value_name = "DATA_DIR",
+        requires = "filex"
+    )]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub data_dir: Option<PathBuf>,
+    /// With --filex: the agent's actions replace the treatment's fertilizer and irrigation
+    /// events (and its automatic irrigation) instead of coming on top of them.
+    #[arg(long, requires = "filex")]
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub replace_management: bool,
     /// Repair missing or duplicated weather records instead of failing.
     #[arg(long)]
     pub fill_missing: bool,
@@ -449,8 +477,20 @@ pub fn env_config(args: &TaskArgs, action: ActionSpace) -> EnvConfig {
     }
 }
 
-/// The tasks of the task options: one fixed-weather or WGEN task, or those of `--task`.
+/// The tasks of the task options: one fixed-weather, WGEN or FileX-treatment task, or those
+/// of `--task`.
 pub fn build_tasks(args: &TaskArgs) -> Result<Vec<Arc<Task>>> {
+    if let Some(filex) = &args.filex {
+        return Ok(vec![Arc::new(filex_task(args, filex)?)]);
+    }
+    let filex_only = [
+        ("--treatment", args.treatment.is_some()),
+        ("--data-dir", args.data_dir.is_some()),
+        ("--replace-management", args.replace_management),
+    ];
+    if let Some((option, _)) = filex_only.iter().find(|o| o.1) {
+        bail!("{option} chooses a FileX treatment's task, and no --filex is given");
+    }
     let soil = args.field.load_soil()?;
     let (cultivar, ecotype) = args.field.load_cultivar()?;
     let field = FieldSetup {
@@ -472,7 +512,9 @@ pub fn build_tasks(args: &TaskArgs) -> Result<Vec<Arc<Task>>> {
         if args.scenario.trim() != "none" {
             bail!("--scenario cannot be combined with --task (give `scenario` in each [[task]])");
         }
-        return Ok(task::read_task_file(file, &field)?
+        let loader =
+            |r: &TreatmentRequest| load_treatment(r, &args.field).map_err(|e| format!("{e:#}"));
+        return Ok(task::read_task_file_with(file, &field, &loader)?
             .into_iter()
             .map(Arc::new)
             .collect());
@@ -501,6 +543,42 @@ pub fn build_tasks(args: &TaskArgs) -> Result<Vec<Arc<Task>>> {
         )?,
     };
     Ok(vec![Arc::new(task)])
+}
+
+/// The task of `--filex`: its treatment's season, under `--scenario`. The options the
+/// treatment sets itself are refused (as the command line's conflicts, for the front ends
+/// that build these options without it).
+fn filex_task(args: &TaskArgs, filex: &std::path::Path) -> Result<Task> {
+    let set_by_treatment = [
+        ("--wgen", args.wgen),
+        ("--task", args.task_file.is_some()),
+        ("--start-date", args.start_date.is_some()),
+        ("--plant-date", args.plant_date.is_some()),
+        ("--population", args.population != setup::DEFAULT_POPULATION),
+        ("--cultivar", args.field.cultivar.is_some()),
+    ];
+    if let Some((option, _)) = set_by_treatment.iter().find(|o| o.1) {
+        bail!(
+            "{option} does not apply with --filex: the treatment of {} sets the task",
+            filex.display()
+        );
+    }
+    let request = TreatmentRequest {
+        filex: filex.to_path_buf(),
+        treatment: args.treatment,
+        data_dir: args.data_dir.clone(),
+        weather: args.weather.clone(),
+        replace_management: args.replace_management,
+        fill_missing: args.fill_missing,
+    };
+    let season = load_treatment(&request, &args.field)?;
+    let scenario = setup::parse_scenario(&args.scenario)?;
+    Ok(Task::season(
+        &season.name,
+        season.config,
+        season.weather,
+        scenario,
+    )?)
 }
 
 /// The water of an episode in the text table: total and `DAP:mm` days (irrigating modes).

@@ -542,6 +542,8 @@ fn absolute_paths(task: &TaskArgs) -> TaskArgs {
     TaskArgs {
         weather: abs(&task.weather),
         task_file: abs(&task.task_file),
+        filex: abs(&task.filex),
+        data_dir: abs(&task.data_dir),
         field: task
             .field
             .map_paths(|p| std::fs::canonicalize(p).unwrap_or_else(|_| p.to_path_buf())),

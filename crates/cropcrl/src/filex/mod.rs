@@ -1,5 +1,6 @@
-//! Running DSSAT FileX experiments: their inputs found as DSSAT finds them, and each
-//! treatment simulated.
+//! Running DSSAT FileX experiments: their inputs found as DSSAT finds them, each treatment
+//! simulated, or made an RL task.
 
 pub mod locate;
 pub mod run;
+pub mod task;
