@@ -88,13 +88,18 @@ fn crl_demo_trains_fixed_and_continual_policies_and_reports_shares_of_the_oracle
     let stdout = String::from_utf8_lossy(&out.stdout);
     assert!(stdout.contains("share of the oracle's reward"), "{stdout}");
     assert!(stdout.contains("report/report.md"), "{stdout}");
-    let csv = std::fs::read_to_string(out_dir.join("report/demo.csv")).unwrap();
+    let text = std::fs::read_to_string(out_dir.join("report/demo.csv")).unwrap();
+    let mut reader = csv::Reader::from_reader(text.as_bytes());
+    let header = reader.headers().unwrap().clone();
+    let column = header.iter().position(|h| h == "normalised").unwrap();
+    let rows: Vec<csv::StringRecord> = reader.records().map(|r| r.unwrap()).collect();
+    let csv = &text;
     let share = |policy: &str, condition: &str| -> f64 {
-        let line = csv
-            .lines()
-            .find(|l| l.starts_with(&format!("{condition},{policy},")))
+        let row = rows
+            .iter()
+            .find(|r| &r[0] == condition && &r[1] == policy)
             .unwrap_or_else(|| panic!("{policy} {condition} in\n{csv}"));
-        line.rsplit(',').next().unwrap().parse().unwrap()
+        row[column].parse().unwrap()
     };
     for condition in ["normal", "hot-dry"] {
         for policy in ["fixed", "CRL", "fine-tuned"] {

@@ -97,19 +97,38 @@ fn ok(out: &std::process::Output) -> String {
     String::from_utf8_lossy(&out.stdout).into_owned()
 }
 
+/// The columns of `policies.csv` before the intervals over seeds were added: outside checks
+/// read them, so they stay first and in this order.
+const POLICIES_COLUMNS: &str =
+    "policy,condition,episodes,reward,yield_kg_ha,n_applied_kg_ha,n_leached_kg_ha";
+
 /// `policies.csv` as (policy, condition) -> [episodes, reward, yield, N, leached].
 fn policies(dir: &Path) -> BTreeMap<(String, String), Vec<f64>> {
     let text = std::fs::read_to_string(dir.join("report/policies.csv")).unwrap();
     let mut lines = text.lines();
-    assert_eq!(
-        lines.next().unwrap(),
-        "policy,condition,episodes,reward,yield_kg_ha,n_applied_kg_ha,n_leached_kg_ha"
-    );
+    assert!(lines.next().unwrap().starts_with(POLICIES_COLUMNS));
     lines
         .map(|l| {
             let f: Vec<&str> = l.split(',').collect();
-            let v = f[2..].iter().map(|x| x.parse::<f64>().unwrap()).collect();
+            let v = f[2..7].iter().map(|x| x.parse::<f64>().unwrap()).collect();
             ((f[0].to_string(), f[1].to_string()), v)
+        })
+        .collect()
+}
+
+/// A report CSV as rows of named fields.
+fn csv_rows(path: &Path) -> Vec<BTreeMap<String, String>> {
+    let mut reader = csv::Reader::from_path(path).unwrap();
+    let header: Vec<String> = reader.headers().unwrap().iter().map(String::from).collect();
+    reader
+        .records()
+        .map(|r| {
+            let r = r.unwrap();
+            header
+                .iter()
+                .cloned()
+                .zip(r.iter().map(String::from))
+                .collect()
         })
         .collect()
 }
@@ -157,13 +176,13 @@ fn a_miniature_experiment_runs_resumes_shards_and_reports_real_values() {
         assert_eq!(table[&("farmer:150".to_string(), c.to_string())][3], 150.0);
     }
     // the reference policy of each condition is 1; the others are shares of it
-    let fig = std::fs::read_to_string(out.join("report/fig.csv")).unwrap();
+    let fig = csv_rows(&out.join("report/fig.csv"));
     let norm = |p: &str, c: &str| -> String {
-        let line = fig
-            .lines()
-            .find(|l| l.starts_with(&format!("{c},{p},")))
-            .unwrap_or_else(|| panic!("{p} {c} in\n{fig}"));
-        line.rsplit(',').next().unwrap().to_string()
+        let row = fig
+            .iter()
+            .find(|r| r["condition"] == c && r["policy"] == p)
+            .unwrap_or_else(|| panic!("{p} {c} in\n{fig:?}"));
+        row["normalised"].clone()
     };
     assert_eq!(norm("farmer:150", "normal"), "1.0000");
     assert_eq!(norm("oracle", "hot"), "1.0000");
@@ -174,14 +193,21 @@ fn a_miniature_experiment_runs_resumes_shards_and_reports_real_values() {
     ] {
         let want = table[&(p.into(), c.into())][1] / table[&(reference.into(), c.into())][1];
         let got: f64 = norm(p, c).parse().unwrap();
-        assert!((got - want).abs() < 1e-3, "{p} {c}: {got} vs {want}\n{fig}");
+        assert!(
+            (got - want).abs() < 1e-3,
+            "{p} {c}: {got} vs {want}\n{fig:?}"
+        );
     }
     // the paired table has its 4 metrics per condition and the paper's row beside ours
     let tab = std::fs::read_to_string(out.join("report/tab.csv")).unwrap();
     assert_eq!(tab.lines().count(), 1 + 2 * 4, "{tab}");
     assert!(
-        tab.lines()
-            .any(|l| l.starts_with("gen-hot,reward,3,") && l.ends_with(",8.77")),
+        csv_rows(&out.join("report/tab.csv"))
+            .iter()
+            .any(|r| r["condition"] == "gen-hot"
+                && r["metric"] == "reward"
+                && r["pairs"] == "3"
+                && r["paper_pct"] == "8.77"),
         "{tab}"
     );
     let md = std::fs::read_to_string(out.join("report/report.md")).unwrap();
@@ -197,6 +223,26 @@ fn a_miniature_experiment_runs_resumes_shards_and_reports_real_values() {
     assert!(std::fs::read_to_string(out.join("report/fig.svg"))
         .unwrap()
         .starts_with("<svg"));
+    // one training seed: values, and no invented interval
+    assert!(md.contains("n = 1, no interval"), "{md}");
+    let rows = csv_rows(&out.join("report/policies.csv"));
+    let fixed = rows
+        .iter()
+        .find(|r| r["policy"] == "fixed" && r["condition"] == "gen-hot")
+        .unwrap();
+    assert_eq!(fixed["seeds"], "1");
+    assert_eq!(fixed["reward_ci95_seeds_low"], "");
+    // three seasons of one seed still give an interval over seasons
+    let lo: f64 = fixed["reward_ci95_seeds_seasons_low"].parse().unwrap();
+    let hi: f64 = fixed["reward_ci95_seeds_seasons_high"].parse().unwrap();
+    let mean: f64 = fixed["reward"].parse().unwrap();
+    assert!(lo <= mean && mean <= hi, "{fixed:?}");
+    let claims = csv_rows(&out.join("report/fig_claims.csv"));
+    assert_eq!(claims.len(), 1);
+    assert_eq!(
+        (claims[0]["seeds"].as_str(), claims[0]["holds"].as_str()),
+        ("1", "every_seed")
+    );
     // provenance of every unit
     let units: Vec<_> = std::fs::read_dir(out.join("units"))
         .unwrap()
@@ -256,6 +302,140 @@ fn a_miniature_experiment_runs_resumes_shards_and_reports_real_values() {
         "2/2",
     ]));
     assert_eq!(policies(&sharded), table);
+}
+
+#[test]
+fn two_training_seeds_give_intervals_per_seed_points_and_claims_over_seeds() {
+    let tmp = tempfile::tempdir().unwrap();
+    let spec = tmp.path().join("mini.toml");
+    std::fs::write(&spec, MINI.replace("seeds = [0]", "seeds = [0, 1]")).unwrap();
+    let out = tmp.path().join("res");
+    ok(&cropcrl(&[
+        "run",
+        spec.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--profile",
+        "smoke",
+        "--quiet",
+    ]));
+    let report = out.join("report");
+    let rows = csv_rows(&report.join("policies.csv"));
+    let seeds = csv_rows(&report.join("policies_seeds.csv"));
+    let num = |r: &BTreeMap<String, String>, k: &str| -> f64 {
+        r[k].parse().unwrap_or_else(|_| panic!("{k} in {r:?}"))
+    };
+    for r in &rows {
+        let (p, c) = (&r["policy"], &r["condition"]);
+        let mine: Vec<&BTreeMap<String, String>> = seeds
+            .iter()
+            .filter(|s| &s["policy"] == p && &s["condition"] == c)
+            .collect();
+        if ["none", "farmer:150", "oracle"].contains(&p.as_str()) {
+            // not trained: no interval over seeds, no per-seed rows
+            assert_eq!(
+                (r["seeds"].as_str(), r["reward_ci95_seeds_low"].as_str()),
+                ("0", "")
+            );
+            assert!(mine.is_empty(), "{p}");
+            continue;
+        }
+        assert_eq!(r["seeds"], "2", "{r:?}");
+        assert_eq!(mine.len(), 2, "{p} {c}");
+        let (a, b) = (num(mine[0], "reward"), num(mine[1], "reward"));
+        // by hand: mean (a + b) / 2; sd |a - b| / sqrt 2; t(0.975, 1 df) = 12.706, so the
+        // half width is 12.706 * |a - b| / 2
+        let mean = (a + b) / 2.0;
+        let half = 12.706 * (a - b).abs() / 2.0;
+        assert!((num(r, "reward") - mean).abs() < 1e-3, "{r:?}");
+        assert!(
+            (num(r, "reward_ci95_seeds_low") - (mean - half)).abs() < 2e-3,
+            "{r:?}"
+        );
+        assert!(
+            (num(r, "reward_ci95_seeds_high") - (mean + half)).abs() < 2e-3,
+            "{r:?}"
+        );
+        let generated = c.starts_with("gen");
+        assert_eq!(
+            r["reward_ci95_seeds_seasons_low"].is_empty(),
+            !generated,
+            "{r:?}"
+        );
+    }
+    // the figure: both normalisations, a point per seed, claims judged over seeds
+    let fig = csv_rows(&report.join("fig.csv"));
+    for r in &fig {
+        let want = num(r, "reward") / num(r, "oracle_reward");
+        assert!(
+            (num(r, "normalised_to_oracle") - want).abs() < 1e-3,
+            "{r:?}"
+        );
+        if r["policy"] == "fixed" {
+            let (lo, hi) = (
+                num(r, "normalised_ci95_low"),
+                num(r, "normalised_ci95_high"),
+            );
+            assert!(
+                lo <= num(r, "normalised") && num(r, "normalised") <= hi,
+                "{r:?}"
+            );
+        }
+    }
+    let oracle_hot = fig
+        .iter()
+        .find(|r| r["policy"] == "oracle" && r["condition"] == "hot")
+        .unwrap();
+    assert_eq!(oracle_hot["normalised_to_oracle"], "1.0000");
+    let fig_seeds = csv_rows(&report.join("fig_seeds.csv"));
+    // the figure's learned policies (fixed, hot-DQN) on 2 conditions, 2 seeds
+    assert_eq!(fig_seeds.len(), 2 * 2 * 2, "{fig_seeds:?}");
+    for r in fig_seeds.iter().filter(|r| r["condition"] == "hot") {
+        // hot is normalised to the oracle in the spec: the two columns agree
+        assert_eq!(r["normalised"], r["normalised_to_oracle"], "{r:?}");
+    }
+    for svg in ["fig.svg", "fig_oracle.svg"] {
+        let text = std::fs::read_to_string(report.join(svg)).unwrap();
+        // 8 seed points and the legend's dot
+        assert_eq!(text.matches("<circle").count(), 8 + 1, "{svg}");
+    }
+    let claims = csv_rows(&report.join("fig_claims.csv"));
+    assert_eq!(claims[0]["seeds"], "2");
+    // oracle > none holds for both seeds (baselines: the same every seed)
+    assert_eq!(
+        (
+            claims[0]["seeds_holding"].as_str(),
+            claims[0]["holds"].as_str()
+        ),
+        ("2", "every_seed")
+    );
+    let tab = csv_rows(&report.join("tab.csv"));
+    let rewards: Vec<_> = tab.iter().filter(|r| r["metric"] == "reward").collect();
+    assert_eq!(rewards.len(), 2, "{tab:?}");
+    for r in rewards {
+        assert_eq!(r["seeds"], "2", "{r:?}");
+        let (lo, hi) = (num(r, "seed_ci95_low_pct"), num(r, "seed_ci95_high_pct"));
+        assert!(
+            lo <= num(r, "relative_pct") && num(r, "relative_pct") <= hi,
+            "{r:?}"
+        );
+    }
+    let md = std::fs::read_to_string(report.join("report.md")).unwrap();
+    for want in [
+        "training seeds [0, 1]",
+        "Student-t 95 % intervals of the mean of the 2 per-seed values (1 degrees of freedom)",
+        "(the paper's normalisation; this figure's own normalisation)",
+        "in each condition (a second normalisation, beside the figure's own)",
+        "Reward normalised to the oracle",
+        "![fig_oracle](fig_oracle.svg)",
+        "<br>s0 ",
+        " / s1 ",
+        "on every seed (2 of 2)",
+        "reward over training seeds",
+    ] {
+        assert!(md.contains(want), "{want:?} missing in\n{md}");
+    }
+    assert!(!md.contains("n = 1, no interval"), "{md}");
 }
 
 #[test]
@@ -392,17 +572,9 @@ fn a_folder_of_another_profile_is_not_clobbered() {
             .unwrap();
     assert_eq!(resolved["profile_name"], "other");
     // a none policy gets less than the farmer: normalised reward below 1
-    let fig = std::fs::read_to_string(out.join("report/fig.csv")).unwrap();
-    let v: f64 = fig
-        .lines()
-        .nth(1)
-        .unwrap()
-        .rsplit(',')
-        .next()
-        .unwrap()
-        .parse()
-        .unwrap();
-    assert!(v > 0.0 && v < 1.0, "{fig}");
+    let fig = csv_rows(&out.join("report/fig.csv"));
+    let v: f64 = fig[0]["normalised"].parse().unwrap();
+    assert!(v > 0.0 && v < 1.0, "{fig:?}");
 }
 
 #[test]

@@ -80,13 +80,17 @@ fn ticks(lo: f64, hi: f64) -> Vec<f64> {
     out
 }
 
-/// One series of bars: a value (or none) per category.
+/// One series of bars: a value (or none) per category, and per category the values of the
+/// training seeds (drawn as points over the bar) and their 95 % interval (a whisker).
 pub struct Series {
     pub name: String,
     pub values: Vec<Option<f64>>,
+    /// Per category, one value per training seed (empty: no points).
+    pub points: Vec<Vec<f64>>,
+    /// Per category, the interval over seeds (none: no whisker).
+    pub intervals: Vec<Option<(f64, f64)>>,
 }
 
-/// Grouped bars: categories along x, one bar per series in each; a dashed line at `reference`.
 /// Axes of a category chart: `n` category slots on x, `y` on y, a horizontal mesh only,
 /// `legend_px` on the right for the legend; the text is drawn by [`Overlay`].
 fn category_chart<'a, 'b>(
@@ -118,6 +122,8 @@ fn category_chart<'a, 'b>(
     Ok(chart)
 }
 
+/// Grouped bars: categories along x, one bar per series in each, each seed a point over its
+/// bar and the seeds' interval a whisker; a dashed line at `reference`.
 pub fn grouped_bars(
     title: &str,
     y_desc: &str,
@@ -125,9 +131,15 @@ pub fn grouped_bars(
     series: &[Series],
     reference: Option<f64>,
 ) -> Result<String> {
-    let values = series
-        .iter()
-        .flat_map(|s| s.values.iter().flatten().copied());
+    let values = series.iter().flat_map(|s| {
+        let whiskers = s.intervals.iter().flatten().flat_map(|(l, h)| [*l, *h]);
+        s.values
+            .iter()
+            .flatten()
+            .copied()
+            .chain(s.points.iter().flatten().copied())
+            .chain(whiskers)
+    });
     let (lo, hi) = values
         .chain(reference)
         .filter(|v| v.is_finite())
@@ -154,8 +166,24 @@ pub fn grouped_bars(
                     color.filled(),
                 ))
             }))?;
+            draw_seeds(&mut chart, s, |k| {
+                k as f64 + 0.1 + (i as f64 + 0.46) * width
+            })?;
             let legend = (size.0 as i32 - 160, 60 + 20 * i as i32);
             overlay.swatch(legend, &color, &s.name);
+        }
+        if series
+            .iter()
+            .any(|s| s.points.iter().any(|p| !p.is_empty()))
+        {
+            let y = 60 + 20 * series.len() as i32;
+            overlay.dot((size.0 as i32 - 160, y), "a training seed");
+            overlay.text(
+                (size.0 as i32 - 160, y + 20),
+                "start",
+                12,
+                "whisker: 95 % CI",
+            );
         }
         if let Some(r) = reference {
             chart.draw_series(DashedLineSeries::new(
@@ -182,19 +210,55 @@ pub fn grouped_bars(
     Ok(overlay.into_svg(svg))
 }
 
-/// One bar per category with a 95 % interval, and the paper's values as black dots.
+/// The points of a series' training seeds and its whiskers, at x = `center(category)`.
+fn draw_seeds<DB: DrawingBackend>(
+    chart: &mut ChartContext<
+        '_,
+        DB,
+        Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+    >,
+    s: &Series,
+    center: impl Fn(usize) -> f64,
+) -> Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    let finite = |v: &&f64| v.is_finite();
+    chart
+        .draw_series(s.points.iter().enumerate().flat_map(|(k, vs)| {
+            let x = center(k);
+            vs.iter()
+                .filter(finite)
+                .map(move |v| Circle::new((x, *v), 3, BLACK.filled()))
+        }))
+        .map_err(|e| anyhow::anyhow!("drawing: {e}"))?;
+    chart
+        .draw_series(s.intervals.iter().enumerate().filter_map(|(k, ci)| {
+            let (l, h) = (*ci)?;
+            (l.is_finite() && h.is_finite()).then(|| {
+                PathElement::new(vec![(center(k), l), (center(k), h)], BLACK.stroke_width(1))
+            })
+        }))
+        .map_err(|e| anyhow::anyhow!("drawing: {e}"))?;
+    Ok(())
+}
+
+/// One bar per category with a 95 % interval, the paper's values as black dots, and each
+/// training seed's value as a hollow point beside the bar's centre.
 pub fn bars_with_intervals(
     title: &str,
     y_desc: &str,
     categories: &[String],
     ours: &[Option<(f64, f64, f64)>],
     paper: &[Option<f64>],
+    seeds: &[Vec<f64>],
 ) -> Result<String> {
     let all = ours
         .iter()
         .flatten()
         .flat_map(|(m, l, h)| [*m, *l, *h])
         .chain(paper.iter().flatten().copied())
+        .chain(seeds.iter().flatten().copied())
         .filter(|v| v.is_finite());
     let (lo, hi) = all.fold((0.0f64, 0.0f64), |(lo, hi), v| (lo.min(v), hi.max(v)));
     let pad = 0.1 * (hi - lo).max(1e-6);
@@ -228,6 +292,11 @@ pub fn bars_with_intervals(
                 .enumerate()
                 .filter_map(|(k, v)| Some(Circle::new((k as f64 + 0.5, (*v)?), 5, BLACK.filled()))),
         )?;
+        chart.draw_series(seeds.iter().enumerate().flat_map(|(k, vs)| {
+            vs.iter()
+                .filter(|v| v.is_finite())
+                .map(move |v| Circle::new((k as f64 + 0.65, *v), 3, BLACK.stroke_width(1)))
+        }))?;
         chart.draw_series(std::iter::once(PathElement::new(
             vec![(0.0, 0.0), (n, 0.0)],
             BLACK.stroke_width(1),
@@ -239,6 +308,14 @@ pub fn bars_with_intervals(
         }
         overlay.swatch((size.0 as i32 - 180, 60), &color, "ours (95 % CI, paired)");
         overlay.dot((size.0 as i32 - 180, 80), "paper");
+        if seeds.iter().any(|s| !s.is_empty()) {
+            overlay.text(
+                (size.0 as i32 - 180, 100),
+                "start",
+                12,
+                "open circles: training seeds",
+            );
+        }
         let tick_px: Vec<(f64, (i32, i32))> =
             ticks(y0, y1).into_iter().map(|v| (v, at(0.0, v))).collect();
         overlay.frame(title, y_desc, size, &tick_px);
@@ -261,10 +338,14 @@ mod tests {
                 Series {
                     name: "p".into(),
                     values: vec![Some(1.0), Some(0.5)],
+                    points: vec![Vec::new(), Vec::new()],
+                    intervals: vec![None, None],
                 },
                 Series {
                     name: "q".into(),
                     values: vec![None, Some(0.25)],
+                    points: vec![Vec::new(), Vec::new()],
+                    intervals: vec![None, None],
                 },
             ],
             Some(1.0),
@@ -274,10 +355,52 @@ mod tests {
         // background + 3 bars + 2 legend swatches (None draws no bar)
         let rects = svg.matches("<rect").count();
         assert_eq!(rects, 1 + 3 + 2, "{svg}");
+        assert_eq!(svg.matches("<circle").count(), 0, "no seeds, no points");
         for label in [">a<", ">b<", ">p<", ">q<", ">t<", ">y<"] {
             assert!(svg.contains(label), "{label} in {svg}");
         }
         assert!(svg.trim_end().ends_with("</svg>"));
+    }
+
+    #[test]
+    fn every_seed_is_a_point_over_its_bar_with_a_whisker() {
+        let series = |points: Vec<Vec<f64>>, intervals| Series {
+            name: "p".into(),
+            values: vec![Some(1.0), Some(0.5)],
+            points,
+            intervals,
+        };
+        let svg = grouped_bars(
+            "t",
+            "y",
+            &["a".into(), "b".into()],
+            &[series(
+                vec![vec![0.9, 1.0, 1.1], vec![0.4, 2.5, 0.6]],
+                vec![Some((0.75, 1.25)), None],
+            )],
+            Some(1.0),
+        )
+        .unwrap();
+        // six seed points and the legend's dot
+        assert_eq!(svg.matches("<circle").count(), 6 + 1, "{svg}");
+        assert!(svg.contains(">a training seed<") && svg.contains("95 % CI"));
+        // the y axis reaches the highest point (2.5), far above every bar: a tick at 2.00
+        assert!(svg.contains(">2.00<"), "{svg}");
+        // two bars + one swatch + background: points are circles, not bars
+        assert_eq!(svg.matches("<rect").count(), 1 + 2 + 1, "{svg}");
+        let lines = |s: &str| s.matches("<polyline").count() + s.matches("<line").count();
+        let without = grouped_bars(
+            "t",
+            "y",
+            &["a".into(), "b".into()],
+            &[series(
+                vec![vec![0.9, 1.0, 1.1], vec![0.4, 2.5, 0.6]],
+                vec![None, None],
+            )],
+            Some(1.0),
+        )
+        .unwrap();
+        assert_eq!(lines(&svg), lines(&without) + 1, "one whisker");
     }
 
     #[test]

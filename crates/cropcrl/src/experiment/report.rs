@@ -1,16 +1,23 @@
 //! `cropcrl report`: merges the finished units of an experiment (of every shard) into CSV and
 //! Markdown tables, SVG figures and `report.md`, which puts our numbers beside the paper's.
 //!
-//! - per policy and condition: mean reward, yield, N applied and N leached (`policies.csv`);
+//! - per policy and condition: mean reward, yield, N applied and N leached (`policies.csv`),
+//!   each seed's means (`policies_seeds.csv`) and the reward's 95 % interval over training
+//!   seeds and, on generated conditions, over seeds x seasons;
 //! - per figure: each policy's reward divided by the reference policy's reward in the same
-//!   condition (ratio of means over training seeds and episodes), as the paper's Fig. 2-5;
+//!   condition (ratio of means over training seeds and episodes), as the paper's Fig. 2-5,
+//!   and beside it divided by the oracle's ([`super::normalise`]); every seed a point over
+//!   its bar, the interval over seeds a whisker, each stated ordering judged on the mean and
+//!   on every seed ([`super::stats`]);
 //! - per table: relative differences of a policy from a reference policy, paired by training
 //!   seed and episode seed (common random numbers), with a Student-t 95 % interval of the
 //!   mean paired difference divided by the reference mean (as Tables 3-4).
 
+use super::normalise::{oracle_baseline, NormKind, Normalisation};
 use super::plots::{bars_with_intervals, grouped_bars, Series};
 use super::runner::{unit_dir, unit_home, Resolved, EPISODES_FILE};
-use super::spec::{Claim, FigureSpec, TableSpec};
+use super::spec::{Claim, FigureSpec, Published, TableSpec};
+use super::stats::{holds_text, paired_difference, t_interval, Holds, SeedSummary};
 use super::units::UnitKind;
 use crate::commands::evaluate::Interval;
 use crate::output::write_atomic;
@@ -57,6 +64,20 @@ impl Cell {
     }
     fn episodes(&self) -> usize {
         self.by_seed.values().map(|v| v.len()).sum()
+    }
+
+    /// Per training seed, the mean of `f` over that seed's episodes.
+    pub fn per_seed_mean(&self, f: fn(&Episode) -> f64) -> Vec<(u64, f64)> {
+        self.by_seed
+            .iter()
+            .filter(|(_, eps)| !eps.is_empty())
+            .map(|(s, eps)| (*s, eps.iter().map(f).sum::<f64>() / eps.len() as f64))
+            .collect()
+    }
+
+    /// Whether each seed was evaluated on several seasons (a generated condition).
+    fn stochastic(&self) -> bool {
+        self.by_seed.values().any(|eps| eps.len() > 1)
     }
 }
 
@@ -218,6 +239,41 @@ impl Results {
     }
 }
 
+impl Results {
+    /// Per training seed, the paired relative difference (percent) of `policy` from
+    /// `reference` over that seed's episodes: the spread of Tables 3-4 over trainings.
+    pub fn paired_by_seed(
+        &self,
+        policy: &str,
+        reference: &str,
+        condition: &str,
+        f: fn(&Episode) -> f64,
+    ) -> Option<SeedSummary> {
+        let p = self.cell(policy, condition)?;
+        let r = self.cell(reference, condition)?;
+        let per_seed = p
+            .by_seed
+            .iter()
+            .filter_map(|(seed, eps)| {
+                let ref_eps = r.by_seed.get(seed)?;
+                let pairs: Vec<(f64, f64)> = eps
+                    .iter()
+                    .filter_map(|e| {
+                        let b = ref_eps.iter().find(|b| b.seed == e.seed)?;
+                        Some((f(e) - f(b), f(b)))
+                    })
+                    .collect();
+                let n = pairs.len() as f64;
+                let d = pairs.iter().map(|(d, _)| d).sum::<f64>() / n;
+                let base = pairs.iter().map(|(_, b)| b).sum::<f64>() / n;
+                let pct = 100.0 * d / base;
+                (!pairs.is_empty() && pct.is_finite()).then_some((*seed, pct))
+            })
+            .collect();
+        SeedSummary::of(per_seed)
+    }
+}
+
 #[derive(Debug, Clone, Copy, Serialize)]
 pub struct Paired {
     pub pairs: usize,
@@ -296,21 +352,20 @@ pub fn write(out: &Path) -> Result<Written> {
     };
     let spec = &res.resolved.spec;
     let mut md = header(&res);
-    let (csv, table) = policies_table(&res);
+    let (csv, table, by_seed) = policies_table(&res);
     save("policies.csv", &csv)?;
     save("policies.md", &table)?;
+    save("policies_seeds.csv", &by_seed)?;
     md.push_str("## Every policy on every condition\n\n");
-    md.push_str(
-        "Mean over training seeds and evaluation episodes; reward is the paper's Eq. 2.\n\n",
-    );
+    md.push_str(&seeds_note(&res));
     md.push_str(&table);
     md.push_str(&baseline_check(&res));
     for f in &spec.report.figures {
-        let (csv, table, svg, cmp) = figure(&res, f)?;
-        md.push_str(&save_figure(
-            &mut save, &f.name, &f.title, &csv, &table, &svg,
-        )?);
-        md.push_str(&cmp);
+        let out = figure(&res, f)?;
+        for (name, text) in &out.files {
+            save(name, text)?;
+        }
+        md.push_str(&out.section);
     }
     for t in &spec.report.tables {
         let (csv, table, svg) = paired_table(&res, t)?;
@@ -368,42 +423,119 @@ fn header(res: &Results) -> String {
     md
 }
 
-fn policies_table(res: &Results) -> (String, String) {
+/// `policies.csv` and its Markdown table: per policy and condition the means over seeds and
+/// episodes, with the reward's 95 % interval over training seeds and, on generated conditions,
+/// over seeds x seasons; `policies_seeds.csv`: every learned policy's means per seed.
+fn policies_table(res: &Results) -> (String, String, String) {
     let spec = &res.resolved.spec;
     let mut csv = String::from(
-        "policy,condition,episodes,reward,yield_kg_ha,n_applied_kg_ha,n_leached_kg_ha\n",
+        "policy,condition,episodes,reward,yield_kg_ha,n_applied_kg_ha,n_leached_kg_ha,\
+         seeds,reward_ci95_seeds_low,reward_ci95_seeds_high,\
+         reward_ci95_seeds_seasons_low,reward_ci95_seeds_seasons_high\n",
+    );
+    let mut by_seed = String::from(
+        "policy,condition,seed,episodes,reward,yield_kg_ha,n_applied_kg_ha,n_leached_kg_ha\n",
     );
     let mut md = String::from(
-        "| policy | condition | episodes | reward | yield kg/ha | N kg/ha | leached kg/ha |\n|---|---|---:|---:|---:|---:|---:|\n",
+        "| policy | condition | episodes | reward | reward 95 % CI over seeds | reward per seed | reward 95 % CI over seeds x seasons | yield kg/ha | N kg/ha | leached kg/ha |\n|---|---|---:|---:|---|---|---|---:|---:|---:|\n",
     );
     for p in all_policies(res) {
+        let trained = res.is_trained(&p);
         for c in &spec.evaluation.conditions {
             let Some(cell) = res.cell(&p, c) else {
                 continue;
             };
             let m: Vec<Option<f64>> = METRICS.iter().map(|(_, f)| cell.mean(*f)).collect();
+            let seeds = SeedSummary::of(cell.per_seed_mean(|e| e.reward)).filter(|_| trained);
+            let pooled = pooled_reward_interval(cell, trained);
+            let (seed_lo, seed_hi) = seeds.as_ref().map(|s| s.ci_fields(4)).unwrap_or_default();
+            let (pool_lo, pool_hi) = pooled
+                .map(|(lo, hi)| (format!("{lo:.4}"), format!("{hi:.4}")))
+                .unwrap_or_default();
             let _ = writeln!(
                 csv,
-                "{p},{c},{},{},{},{},{}",
+                "{p},{c},{},{},{},{},{},{},{seed_lo},{seed_hi},{pool_lo},{pool_hi}",
                 cell.episodes(),
                 fmt(m[0], 4),
                 fmt(m[1], 1),
                 fmt(m[2], 1),
-                fmt(m[3], 3)
+                fmt(m[3], 3),
+                seeds.as_ref().map_or(0, |s| s.seeds()),
             );
+            let (seed_ci, per_seed) = match &seeds {
+                Some(s) => (s.interval_text(2), s.per_seed_text(2)),
+                None => ("baseline: not trained".into(), "-".into()),
+            };
+            let pooled_text = match (pooled, cell.stochastic()) {
+                (Some((lo, hi)), _) => format!("[{lo:.2}, {hi:.2}]"),
+                (None, true) => "n/a".into(),
+                (None, false) => "- (one fixed season)".into(),
+            };
             let _ = writeln!(
                 md,
-                "| {p} | {c} | {} | {} | {} | {} | {} |",
+                "| {p} | {c} | {} | {} | {seed_ci} | {per_seed} | {pooled_text} | {} | {} | {} |",
                 cell.episodes(),
                 fmt(m[0], 2),
                 fmt(m[1], 0),
                 fmt(m[2], 1),
                 fmt(m[3], 2)
             );
+            if trained {
+                for (seed, eps) in &cell.by_seed {
+                    let mean = |f: Metric| eps.iter().map(f).sum::<f64>() / eps.len() as f64;
+                    let _ = writeln!(
+                        by_seed,
+                        "{p},{c},{seed},{},{:.4},{:.1},{:.1},{:.3}",
+                        eps.len(),
+                        mean(METRICS[0].1),
+                        mean(METRICS[1].1),
+                        mean(METRICS[2].1),
+                        mean(METRICS[3].1)
+                    );
+                }
+            }
         }
     }
     md.push('\n');
-    (csv, md)
+    (csv, md, by_seed)
+}
+
+/// The reward's 95 % interval over every evaluation episode of a generated condition (seeds
+/// x seasons, taken as independent draws; a baseline's seasons once, as it is not trained);
+/// `None` on a fixed season.
+fn pooled_reward_interval(cell: &Cell, trained: bool) -> Option<(f64, f64)> {
+    if !cell.stochastic() {
+        return None;
+    }
+    let rewards: Vec<f64> = if trained {
+        cell.by_seed.values().flatten().map(|e| e.reward).collect()
+    } else {
+        let first = cell.by_seed.values().next()?;
+        first.iter().map(|e| e.reward).collect()
+    };
+    t_interval(&rewards)
+}
+
+/// What the means and intervals of the report are over.
+fn seeds_note(res: &Results) -> String {
+    let seeds = &res.resolved.profile.seeds;
+    let intervals = if seeds.len() > 1 {
+        format!(
+            "Intervals over training seeds are Student-t 95 % intervals of the mean of the {} \
+             per-seed values ({} degrees of freedom).",
+            seeds.len(),
+            seeds.len() - 1
+        )
+    } else {
+        "One training seed (n = 1, no interval): every value is one training's.".to_string()
+    };
+    format!(
+        "Mean over training seeds {seeds:?} and evaluation episodes; reward is the paper's \
+         Eq. 2. {intervals} On a generated condition (several seasons per seed) the interval \
+         over seeds x seasons takes every episode as an independent draw. Baselines are not \
+         trained: one value, the same for every seed. Each learned policy's means per seed: \
+         `policies_seeds.csv`.\n\n"
+    )
 }
 
 /// Whether learning pays: none < farmer <= oracle on every condition.
@@ -436,66 +568,221 @@ fn baseline_check(res: &Results) -> String {
     md
 }
 
-type FigureOut = (String, String, String, String);
+/// The files of one figure (name, text) and its section of report.md.
+struct FigureOut {
+    files: Vec<(String, String)>,
+    section: String,
+}
 
+/// A figure under the paper's normalisation and, beside it, the oracle's: `<name>.csv` (both,
+/// one row per condition and policy), `<name>_seeds.csv` (per training seed), `<name>.md`,
+/// `<name>.svg` (paper's) and `<name>_oracle.svg`, and the comparison with the paper.
 fn figure(res: &Results, f: &FigureSpec) -> Result<FigureOut> {
-    let mut csv = String::from("condition,policy,reward,reference,reference_reward,normalised\n");
-    let mut md = format!(
-        "Reward normalised to {} in each condition.\n\n| policy |",
-        match &f.normalise_to {
-            super::spec::Normaliser::Policy(p) => format!("`{p}`"),
-            super::spec::Normaliser::PerCondition(m) => m
-                .iter()
-                .map(|(c, p)| format!("`{p}` in {c}"))
-                .collect::<Vec<_>>()
-                .join(", "),
-        }
+    let norms = Normalisation::of_figure(res, f);
+    let mut files = vec![
+        (format!("{}.csv", f.name), figure_csv(res, f)),
+        (format!("{}_seeds.csv", f.name), figure_seeds_csv(res, f)),
+        (format!("{}_claims.csv", f.name), claims_csv(res, f)?),
+    ];
+    let mut section = format!("## {} ({})\n\n", f.title, f.name);
+    let mut tables = String::new();
+    for n in &norms {
+        let stem = n.stem(&f.name);
+        let table = figure_table(res, f, n);
+        files.push((format!("{stem}.svg"), figure_svg(res, f, n)?));
+        let _ = write!(section, "![{stem}]({stem}.svg)\n\n{table}");
+        tables.push_str(&table);
+    }
+    if oracle_baseline(res).is_none() {
+        section.push_str(
+            "No oracle baseline in this spec's evaluation: no normalisation to the oracle.\n\n",
+        );
+    }
+    files.push((format!("{}.md", f.name), tables));
+    section.push_str(&figure_comparison(res, f));
+    Ok(FigureOut { files, section })
+}
+
+/// One row per condition and policy: the paper's normalisation (the first six columns) and
+/// the oracle's, each with its 95 % interval over training seeds (empty for a baseline or a
+/// single seed).
+fn figure_csv(res: &Results, f: &FigureSpec) -> String {
+    let paper = Normalisation::paper(f);
+    let oracle = oracle_baseline(res).map(|o| Normalisation::oracle(f, &o));
+    let mut csv = String::from(
+        "condition,policy,reward,reference,reference_reward,normalised,\
+         seeds,normalised_ci95_low,normalised_ci95_high,\
+         oracle,oracle_reward,normalised_to_oracle,\
+         normalised_to_oracle_ci95_low,normalised_to_oracle_ci95_high\n",
     );
+    for p in &f.policies {
+        let trained = res.is_trained(p);
+        for c in &f.conditions {
+            let reference = paper.reference(c).unwrap_or_default();
+            let seeds = |n: &Normalisation| res.normalised_seeds(n, p, c).filter(|_| trained);
+            let ci =
+                |s: &Option<SeedSummary>| s.as_ref().map(|s| s.ci_fields(4)).unwrap_or_default();
+            let paper_seeds = seeds(&paper);
+            let (lo, hi) = ci(&paper_seeds);
+            let _ = write!(
+                csv,
+                "{c},{p},{},{reference},{},{},{},{lo},{hi},",
+                fmt(res.mean_reward(p, c), 4),
+                fmt(res.mean_reward(reference, c), 4),
+                fmt(res.normalised_by(&paper, p, c), 4),
+                paper_seeds.as_ref().map_or(0, |s| s.seeds()),
+            );
+            match &oracle {
+                Some(o) => {
+                    let name = o.reference(c).unwrap_or_default();
+                    let (olo, ohi) = ci(&seeds(o));
+                    let _ = writeln!(
+                        csv,
+                        "{name},{},{},{olo},{ohi}",
+                        fmt(res.mean_reward(name, c), 4),
+                        fmt(res.normalised_by(o, p, c), 4),
+                    );
+                }
+                None => csv.push_str(",,,,\n"),
+            }
+        }
+    }
+    csv
+}
+
+/// Each learned policy's normalised reward per training seed (both normalisations).
+fn figure_seeds_csv(res: &Results, f: &FigureSpec) -> String {
+    let paper = Normalisation::paper(f);
+    let oracle = oracle_baseline(res).map(|o| Normalisation::oracle(f, &o));
+    let mut csv = String::from("condition,policy,seed,reward,normalised,normalised_to_oracle\n");
+    for p in f.policies.iter().filter(|p| res.is_trained(p)) {
+        for c in &f.conditions {
+            let Some(cell) = res.cell(p, c) else {
+                continue;
+            };
+            let by = |n: Option<&Normalisation>| -> BTreeMap<u64, f64> {
+                n.and_then(|n| res.normalised_seeds(n, p, c))
+                    .map(|s| s.per_seed.into_iter().collect())
+                    .unwrap_or_default()
+            };
+            let (paper_by, oracle_by) = (by(Some(&paper)), by(oracle.as_ref()));
+            for (seed, reward) in cell.per_seed_mean(|e| e.reward) {
+                let v = |m: &BTreeMap<u64, f64>| fmt(m.get(&seed).copied(), 4);
+                let _ = writeln!(
+                    csv,
+                    "{c},{p},{seed},{reward:.4},{},{}",
+                    v(&paper_by),
+                    v(&oracle_by)
+                );
+            }
+        }
+    }
+    csv
+}
+
+/// A cell of a figure's table: the mean, its interval over seeds and each seed's value.
+fn seed_cell(mean: Option<f64>, seeds: Option<&SeedSummary>) -> String {
+    match seeds {
+        Some(s) if s.seeds() > 1 => format!(
+            "{} {}<br>{}",
+            fmt(mean, 3),
+            s.interval_text(3),
+            s.per_seed_text(3)
+        ),
+        _ => fmt(mean, 3),
+    }
+}
+
+fn figure_table(res: &Results, f: &FigureSpec, n: &Normalisation) -> String {
+    let seeds = res.resolved.profile.seeds.len();
+    let how = if seeds > 1 {
+        format!(
+            "the mean over {seeds} training seeds, its 95 % interval over seeds \
+             (Student t) and every seed's value; baselines are not trained (one value)"
+        )
+    } else {
+        "one training seed's value (n = 1, no interval)".to_string()
+    };
+    let mut md = format!("{}. Each cell: {how}.\n\n| policy |", n.describe(f));
     for c in &f.conditions {
         let _ = write!(md, " {c} |");
     }
     md.push_str(" mean |\n|---|");
     md.push_str(&"---:|".repeat(f.conditions.len() + 1));
     md.push('\n');
-    let mut series = Vec::new();
     for p in &f.policies {
+        let trained = res.is_trained(p);
         let _ = write!(md, "| {p} |");
-        let mut values = Vec::new();
         for c in &f.conditions {
-            let reference = f.normalise_to.policy_for(c).unwrap_or_default();
-            let v = res.normalised(f, p, c);
-            let _ = writeln!(
-                csv,
-                "{c},{p},{},{reference},{},{}",
-                fmt(res.mean_reward(p, c), 4),
-                fmt(res.mean_reward(reference, c), 4),
-                fmt(v, 4)
+            let s = res.normalised_seeds(n, p, c).filter(|_| trained);
+            let _ = write!(
+                md,
+                " {} |",
+                seed_cell(res.normalised_by(n, p, c), s.as_ref())
             );
-            let _ = write!(md, " {} |", fmt(v, 3));
-            values.push(v);
         }
-        let _ = writeln!(md, " {} |", fmt(res.normalised_mean(f, p), 3));
-        series.push(Series {
-            name: p.clone(),
-            values,
-        });
+        let mean = res.normalised_mean_seeds(n, p, &f.conditions);
+        let _ = writeln!(
+            md,
+            " {} |",
+            seed_cell(
+                mean.as_ref().map(|s| s.mean),
+                mean.as_ref().filter(|_| trained)
+            )
+        );
     }
     md.push('\n');
-    let svg = grouped_bars(
-        &f.title,
-        "reward / reference reward",
-        &f.conditions,
-        &series,
-        Some(1.0),
-    )?;
-    Ok((csv, md, svg, figure_comparison(res, f)))
+    md
 }
 
-/// The figure's published numbers and stated orderings next to ours.
+/// Bars of the means, each training seed as a point over its bar, the seeds' 95 % interval
+/// as a whisker.
+fn figure_svg(res: &Results, f: &FigureSpec, n: &Normalisation) -> Result<String> {
+    let series: Vec<Series> = f
+        .policies
+        .iter()
+        .map(|p| {
+            let trained = res.is_trained(p);
+            let seeds: Vec<Option<SeedSummary>> = f
+                .conditions
+                .iter()
+                .map(|c| res.normalised_seeds(n, p, c).filter(|_| trained))
+                .collect();
+            Series {
+                name: p.clone(),
+                values: f
+                    .conditions
+                    .iter()
+                    .map(|c| res.normalised_by(n, p, c))
+                    .collect(),
+                points: seeds
+                    .iter()
+                    .map(|s| s.as_ref().map(|s| s.values()).unwrap_or_default())
+                    .collect(),
+                intervals: seeds
+                    .iter()
+                    .map(|s| s.as_ref().and_then(|s| s.ci95))
+                    .collect(),
+            }
+        })
+        .collect();
+    let title = match (n.own, n.kind) {
+        (true, _) => f.title.clone(),
+        (false, NormKind::Paper) => format!("{} (the paper's normalisation)", f.title),
+        (false, NormKind::Oracle) => format!("{} (normalised to the oracle)", f.title),
+    };
+    grouped_bars(&title, n.y_desc(), &f.conditions, &series, Some(1.0))
+}
+
+/// The figure's published numbers and stated orderings next to ours (the paper's
+/// normalisation), with the spread over training seeds.
 fn figure_comparison(res: &Results, f: &FigureSpec) -> String {
+    let paper = Normalisation::paper(f);
     let mut md = String::new();
     if !f.published.is_empty() {
-        md.push_str("Paper vs ours:\n\n| what | paper | ours | verdict |\n|---|---:|---:|---|\n");
+        md.push_str(
+            "Paper vs ours (on the figure's own normalisation):\n\n| what | paper | ours | verdict | ours: 95 % CI over seeds | per seed | paper inside our CI |\n|---|---:|---:|---|---|---|---|\n",
+        );
         for p in &f.published {
             let ours = res
                 .normalised(f, &p.policy, &p.condition)
@@ -507,9 +794,22 @@ fn figure_comparison(res: &Results, f: &FigureSpec) -> String {
                 Some(b) => format!("{} - {} in {}", p.policy, b, p.condition),
                 None => format!("{} in {}", p.policy, p.condition),
             };
+            let seeds = published_seeds(res, &paper, p);
+            let (ci, per_seed, inside) = match &seeds {
+                Some(s) => (
+                    s.interval_text(3),
+                    s.per_seed_text(3),
+                    match s.ci95 {
+                        Some((lo, hi)) if (lo..=hi).contains(&p.value) => "yes",
+                        Some(_) => "**no**",
+                        None => "-",
+                    },
+                ),
+                None => ("n/a".into(), "n/a".into(), "-"),
+            };
             let _ = writeln!(
                 md,
-                "| {what} ({}) | {:.3} | {} | {} |",
+                "| {what} ({}) | {:.3} | {} | {} | {ci} | {per_seed} | {inside} |",
                 p.source,
                 p.value,
                 fmt(ours, 3),
@@ -519,17 +819,23 @@ fn figure_comparison(res: &Results, f: &FigureSpec) -> String {
         md.push('\n');
     }
     if !f.claim.is_empty() {
-        md.push_str("Orderings the paper states:\n\n| claim | source | ours | holds here |\n|---|---|---|---|\n");
+        md.push_str(
+            "Orderings the paper states (on the figure's own normalisation; a claim holds on every seed, on the mean only, or not; the interval is that of the per-seed difference):\n\n| claim | source | ours | difference: mean, 95 % CI over seeds | per seed | holds here |\n|---|---|---|---|---|---|\n",
+        );
         for c in &f.claim {
-            let (a, b, holds) = claim_outcome(res, f, c);
-            let holds = match holds {
-                Some(true) => "yes",
-                Some(false) => "**no**",
-                None => "n/a",
+            let (a, b, _) = claim_outcome(res, f, c);
+            let diff = claim_seeds(res, f, c);
+            let (ci, per_seed, holds) = match &diff {
+                Some(d) => (
+                    format!("{:+.3} {}", d.mean, d.interval_text(3)),
+                    d.per_seed_text(3),
+                    holds_text(d),
+                ),
+                None => ("n/a".into(), "n/a".into(), "n/a".into()),
             };
             let _ = writeln!(
                 md,
-                "| {} > {} on {} | {} | {} vs {} | {holds} |",
+                "| {} > {} on {} | {} | {} vs {} | {ci} | {per_seed} | {holds} |",
                 c.better,
                 c.than,
                 c.on,
@@ -541,6 +847,74 @@ fn figure_comparison(res: &Results, f: &FigureSpec) -> String {
         md.push('\n');
     }
     md
+}
+
+/// A published value's counterpart per training seed (a gap: paired by seed).
+fn published_seeds(res: &Results, n: &Normalisation, p: &Published) -> Option<SeedSummary> {
+    let a = res.normalised_seeds(n, &p.policy, &p.condition)?;
+    match &p.minus {
+        Some(b) => paired_difference(&a, &res.normalised_seeds(n, b, &p.condition)?),
+        None => Some(a),
+    }
+}
+
+/// A claim's per-seed differences `better - than` (normalised as the figure).
+pub fn claim_seeds(res: &Results, f: &FigureSpec, c: &Claim) -> Option<SeedSummary> {
+    let n = Normalisation::paper(f);
+    let value = |p: &str| {
+        if c.on == "mean" {
+            res.normalised_mean_seeds(&n, p, &f.conditions)
+        } else {
+            res.normalised_seeds(&n, p, &c.on)
+        }
+    };
+    paired_difference(&value(&c.better)?, &value(&c.than)?)
+}
+
+/// Every claim of a figure with its verdict over seeds (`holds`: every_seed, mean, no, or
+/// empty when a value is missing).
+fn claims_csv(res: &Results, f: &FigureSpec) -> Result<String> {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    w.write_record([
+        "better",
+        "than",
+        "on",
+        "source",
+        "better_value",
+        "than_value",
+        "difference",
+        "difference_ci95_low",
+        "difference_ci95_high",
+        "seeds",
+        "seeds_holding",
+        "holds",
+    ])?;
+    for c in &f.claim {
+        let (a, b, _) = claim_outcome(res, f, c);
+        let d = claim_seeds(res, f, c);
+        let (lo, hi) = d.as_ref().map(|d| d.ci_fields(4)).unwrap_or_default();
+        let seeds = d.as_ref().map_or(0, |d| d.seeds());
+        let holding = d
+            .as_ref()
+            .map_or(0, |d| d.per_seed.iter().filter(|(_, v)| *v > 0.0).count());
+        let difference = d.as_ref().map(|d| d.mean);
+        w.write_record([
+            c.better.clone(),
+            c.than.clone(),
+            c.on.clone(),
+            c.source.clone(),
+            fmt(a, 4),
+            fmt(b, 4),
+            fmt(difference, 4),
+            lo,
+            hi,
+            seeds.to_string(),
+            holding.to_string(),
+            d.as_ref()
+                .map_or(String::new(), |d| Holds::of(d).key().to_string()),
+        ])?;
+    }
+    Ok(String::from_utf8(w.into_inner()?)?)
 }
 
 /// A claim's two normalised values (`better`, `than`) and whether it holds (`None` when a
@@ -581,14 +955,27 @@ pub fn verdict(paper: f64, ours: Option<f64>, is_gap: bool) -> String {
 
 fn paired_table(res: &Results, t: &TableSpec) -> Result<(String, String, String)> {
     let mut csv = String::from(
-        "condition,metric,pairs,policy_mean,reference_mean,relative_pct,ci95_low_pct,ci95_high_pct,paper_pct\n",
+        "condition,metric,pairs,policy_mean,reference_mean,relative_pct,ci95_low_pct,ci95_high_pct,paper_pct,\
+         seeds,seed_ci95_low_pct,seed_ci95_high_pct\n",
     );
     let mut md = format!(
-        "Relative difference of `{}` from `{}` (paired by seed; 95 % CI), ours / paper:\n\n| condition | reward | corn yield | N inputs | nitrate leaching | reward sign vs paper |\n|---|---|---|---|---|---|\n",
-        t.policy, t.relative_to
+        "Relative difference of `{}` from `{}` (not normalised: a percentage of `{}`'s mean; \
+         paired by training seed and season), ours / paper. The interval in the four metric \
+         columns is the Student-t 95 % interval over every seeds x seasons pair; the last \
+         column gives the reward's difference per training seed and its interval over seeds{}:\n\n\
+         | condition | reward | corn yield | N inputs | nitrate leaching | reward sign vs paper | reward over training seeds |\n|---|---|---|---|---|---|---|\n",
+        t.policy,
+        t.relative_to,
+        t.relative_to,
+        if res.resolved.profile.seeds.len() > 1 {
+            ""
+        } else {
+            " (one training seed: n = 1, no interval)"
+        }
     );
     let mut ours_reward = Vec::new();
     let mut paper_reward = Vec::new();
+    let mut seed_points = Vec::new();
     for c in &t.conditions {
         let published = t.published.iter().find(|r| &r.condition == c);
         let paper_values = published.map(|r| [r.reward_pct, r.yield_pct, r.n_pct, r.leaching_pct]);
@@ -597,17 +984,20 @@ fn paired_table(res: &Results, t: &TableSpec) -> Result<(String, String, String)
         for (k, (name, f)) in METRICS.iter().enumerate() {
             let p = res.paired(&t.policy, &t.relative_to, c, *f);
             let paper = paper_values.map(|v| v[k]);
+            let seeds = res.paired_by_seed(&t.policy, &t.relative_to, c, *f);
             if let Some(p) = &p {
+                let (lo, hi) = seeds.as_ref().map(|s| s.ci_fields(3)).unwrap_or_default();
                 let _ = writeln!(
                     csv,
-                    "{c},{name},{},{:.4},{:.4},{},{},{},{}",
+                    "{c},{name},{},{:.4},{:.4},{},{},{},{},{},{lo},{hi}",
                     p.pairs,
                     p.policy_mean,
                     p.reference_mean,
                     fmt(Some(p.pct), 3),
                     fmt(Some(p.ci_low_pct), 3),
                     fmt(Some(p.ci_high_pct), 3),
-                    fmt(paper, 2)
+                    fmt(paper, 2),
+                    seeds.as_ref().map_or(0, |s| s.seeds()),
                 );
                 if k == 0 && p.pct.is_finite() {
                     reward_pct = Some((p.pct, p.ci_low_pct, p.ci_high_pct));
@@ -635,9 +1025,19 @@ fn paired_table(res: &Results, t: &TableSpec) -> Result<(String, String, String)
             }
             _ => "-".into(),
         };
-        let _ = writeln!(md, " {sign} |");
+        let by_seed = res.paired_by_seed(&t.policy, &t.relative_to, c, METRICS[0].1);
+        let seeds_text = by_seed.as_ref().map_or("n/a".into(), |s| {
+            format!(
+                "{:+.2} % {}<br>{}",
+                s.mean,
+                s.interval_text(2),
+                s.per_seed_text(2)
+            )
+        });
+        let _ = writeln!(md, " {sign} | {seeds_text} |");
         ours_reward.push(reward_pct);
         paper_reward.push(paper_r);
+        seed_points.push(by_seed.map(|s| s.values()).unwrap_or_default());
     }
     md.push('\n');
     let svg = bars_with_intervals(
@@ -646,6 +1046,7 @@ fn paired_table(res: &Results, t: &TableSpec) -> Result<(String, String, String)
         &t.conditions,
         &ours_reward,
         &paper_reward,
+        &seed_points,
     )?;
     Ok((csv, md, svg))
 }
