@@ -828,9 +828,21 @@ seeds = [0]
                 for p in ["smoke", "quick", "paper"] {
                     spec.profile(p).unwrap();
                 }
+                // the medium runs of the paper's sections train three seeds, so their reports
+                // give intervals over seeds
+                if let Ok(medium) = spec.profile("medium") {
+                    assert_eq!(medium.seeds, vec![0, 1, 2], "{}", path.display());
+                }
                 n += 1;
             }
         }
         assert!(n >= 3, "{n} specs");
+        for section in ["sec31_heatwave", "sec32_climate", "sec33_uncertainty"] {
+            let spec = Spec::read(&Path::new(dir).join(format!("{section}.toml"))).unwrap();
+            assert!(
+                spec.profile("medium").is_ok(),
+                "{section} has a medium profile"
+            );
+        }
     }
 }
