@@ -366,6 +366,8 @@ fn two_training_seeds_give_intervals_per_seed_points_and_claims_over_seeds() {
     // the figure: both normalisations, a point per seed, claims judged over seeds
     let fig = csv_rows(&report.join("fig.csv"));
     for r in &fig {
+        let trained = ["fixed", "hot-DQN"].contains(&r["policy"].as_str());
+        assert_eq!(r["seeds"], if trained { "2" } else { "0" }, "{r:?}");
         let want = num(r, "reward") / num(r, "oracle_reward");
         assert!(
             (num(r, "normalised_to_oracle") - want).abs() < 1e-3,

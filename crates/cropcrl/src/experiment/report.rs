@@ -630,7 +630,7 @@ fn figure_csv(res: &Results, f: &FigureSpec) -> String {
                 fmt(res.mean_reward(p, c), 4),
                 fmt(res.mean_reward(reference, c), 4),
                 fmt(res.normalised_by(&paper, p, c), 4),
-                paper_seeds.as_ref().map_or(0, |s| s.seeds()),
+                trained_seeds(res, p, c),
             );
             match &oracle {
                 Some(o) => {
@@ -648,6 +648,14 @@ fn figure_csv(res: &Results, f: &FigureSpec) -> String {
         }
     }
     csv
+}
+
+/// How many training seeds evaluated a learned policy on a condition (0 for a baseline).
+fn trained_seeds(res: &Results, policy: &str, condition: &str) -> usize {
+    match res.cell(policy, condition) {
+        Some(cell) if res.is_trained(policy) => cell.per_seed_mean(|e| e.reward).len(),
+        _ => 0,
+    }
 }
 
 /// Each learned policy's normalised reward per training seed (both normalisations).
