@@ -30,6 +30,9 @@ pub struct ResolvedYear {
     /// Scenario of the stand-in (added to every condition on a generated `wgen` year).
     pub standin_scenario: Scenario,
     pub calendar_year: i32,
+    /// The FileX treatment on this weather (real years only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub filex: Option<(PathBuf, Option<u32>)>,
 }
 
 /// Folder of the prepared weather inside an experiment's output.
@@ -61,7 +64,36 @@ pub fn prepare_years(
                         data.display()
                     );
                 }
+                let filex = match &y.filex {
+                    Some(f) => {
+                        let path = data.join(f);
+                        if !path.is_file() {
+                            bail!(
+                                "years.{key}.filex: {} does not exist (--data-dir {})",
+                                path.display(),
+                                data.display()
+                            );
+                        }
+                        if needs_wgen {
+                            bail!(
+                                "years.{key}: a FileX year cannot give generated (wgen) conditions"
+                            );
+                        }
+                        Some((path, y.treatment))
+                    }
+                    None if y.treatment.is_some() => {
+                        bail!("years.{key}.treatment chooses a treatment of `filex`, and no `filex` is given")
+                    }
+                    None => None,
+                };
                 let mut source = format!("{} (real weather)", y.file.display());
+                if let Some(f) = &y.filex {
+                    let t = y
+                        .treatment
+                        .map(|n| format!(" treatment {n}"))
+                        .unwrap_or_default();
+                    source.push_str(&format!("; field and management of {}{t}", f.display()));
+                }
                 let wgen_params = if needs_wgen {
                     let p = dir.join(format!("{key}.wgen.toml"));
                     if !p.is_file() {
@@ -100,6 +132,7 @@ pub fn prepare_years(
                     wgen_params,
                     standin_scenario: Scenario::NONE,
                     calendar_year: y.standin.calendar_year,
+                    filex,
                 }
             }
             None => {
@@ -130,6 +163,7 @@ pub fn prepare_years(
                     wgen_params: None,
                     standin_scenario,
                     calendar_year: y.standin.calendar_year,
+                    filex: None,
                 }
             }
         };
@@ -176,6 +210,7 @@ pub fn task_args(
         task.weather = Some(y.wth.clone());
         task.scenario = sc.to_string();
         task.fill_missing = y.fill_missing;
+        set_filex(&mut task, y);
         return Ok(task);
     }
     let file = out
@@ -206,6 +241,14 @@ pub fn task_args(
     Ok(task)
 }
 
+/// The FileX treatment of year `y`, if it has one, in the task options.
+pub fn set_filex(task: &mut TaskArgs, y: &ResolvedYear) {
+    if let Some((filex, treatment)) = &y.filex {
+        task.filex = Some(filex.clone());
+        task.treatment = *treatment;
+    }
+}
+
 /// The task options with every default of the command line.
 pub fn default_task_args() -> Result<TaskArgs> {
     crate::request::with_defaults(&[])
@@ -225,6 +268,10 @@ pub fn joint_task_args(
         weather: PathBuf,
         scenario: String,
         fill_missing: bool,
+        #[serde(skip_serializing_if = "Option::is_none")]
+        filex: Option<PathBuf>,
+        #[serde(skip_serializing_if = "Option::is_none")]
+        treatment: Option<u32>,
     }
     #[derive(serde::Serialize)]
     struct File {
@@ -250,6 +297,8 @@ pub fn joint_task_args(
             weather: path_in_file(&y.wth),
             scenario: canonical_scenario(&c.scenario)?.to_string(),
             fill_missing: y.fill_missing,
+            filex: y.filex.as_ref().map(|f| path_in_file(&f.0)),
+            treatment: y.filex.as_ref().and_then(|f| f.1),
         });
     }
     let file = dir.join(format!("joint-{}.task.toml", keys.join(".")));

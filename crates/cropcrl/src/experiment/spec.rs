@@ -38,6 +38,10 @@ pub struct Meta {
     pub title: String,
     #[serde(default)]
     pub description: String,
+    /// The agent's decisions in every unit (`fertilization`, the default, `irrigation` or
+    /// `all`: `--actions`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub actions: Option<crate::commands::simulate::Actions>,
 }
 
 /// A weather year: `file` inside `--data-dir`, or without a data folder a generated season.
@@ -46,6 +50,13 @@ pub struct Meta {
 pub struct YearSpec {
     /// Path relative to the data folder, e.g. `Weather/IUAF8201.WTH`.
     pub file: PathBuf,
+    /// A DSSAT FileX of the data folder whose treatment (`treatment`) makes the field, its
+    /// management and its season on this year's weather (`file`, which replaces the
+    /// treatment's own weather file); the stand-in without a data folder is on Ames.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub filex: Option<PathBuf>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub treatment: Option<u32>,
     /// Repair missing or duplicated records of the real file.
     #[serde(default)]
     pub fill_missing: bool,

@@ -238,7 +238,9 @@ impl Builder<'_> {
     }
 
     fn task_args(&self, c: &ConditionSpec) -> Result<TaskArgs> {
-        Ok(self.placeholders(task_args(c, self.years, self.out)?))
+        let mut t = task_args(c, self.years, self.out)?;
+        t.action.actions = self.spec.experiment.actions;
+        Ok(self.placeholders(t))
     }
 
     /// Paths under the output folder as `@OUT@/...`, so that equal work compares equal
@@ -276,7 +278,8 @@ impl Builder<'_> {
         let id = format!("joint-{algo}-{keys}-s{seed}");
         let p = self.profile;
         let episodes = p.first_task_episodes + p.later_task_episodes * (conds.len() as u64 - 1);
-        let task = self.placeholders(joint_task_args(&conds, self.years, self.out)?);
+        let mut task = self.placeholders(joint_task_args(&conds, self.years, self.out)?);
+        task.action.actions = self.spec.experiment.actions;
         self.add_training(id, algo, episodes, seed, task)
     }
 
@@ -338,6 +341,7 @@ impl Builder<'_> {
         r.force = true;
         r.out = self.run_dir(&id);
         self.crl_tasks(&conds, &mut r)?;
+        r.task_args.action.actions = self.spec.experiment.actions;
         r.hyper = self.hyper(match method_value.algo() {
             PolicyKind::Ppo => Algo::Ppo,
             PolicyKind::Dqn => Algo::Dqn,
@@ -397,6 +401,13 @@ impl Builder<'_> {
         if conds.iter().any(|c| year(c).fill_missing) {
             r.task_args.fill_missing = true;
         }
+        let filex = |c: &&ConditionSpec| &year(c).filex;
+        if conds.iter().any(|c| filex(c) != filex(&conds[0])) {
+            anyhow::bail!(
+                "crl.conditions: the tasks of a sequence share one FileX treatment, or none"
+            );
+        }
+        super::inputs::set_filex(&mut r.task_args, y0);
         Ok(())
     }
 
@@ -551,6 +562,7 @@ impl Builder<'_> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::commands::simulate::Actions;
     use crate::experiment::inputs::prepare_years;
 
     const SPEC: &str = r#"
@@ -670,6 +682,86 @@ dqn = { eps_decay_steps = 100 }
         assert!(std::fs::read_to_string(dir.path().join("weather/base.WTH"))
             .unwrap()
             .contains("*WEATHER"));
+    }
+
+    /// The task options of every unit of a plan (a crl unit's template).
+    fn unit_task_args(u: &Unit) -> &TaskArgs {
+        match &u.request {
+            UnitRequest::Train(r) => &r.task_args,
+            UnitRequest::Crl(r) => &r.task_args,
+            UnitRequest::Simulate(r) => &r.task_args,
+        }
+    }
+
+    #[test]
+    fn a_filex_year_gives_every_unit_its_treatment_and_the_specs_actions() {
+        let text = SPEC
+            .replace("title = \"t\"", "title = \"t\"\nactions = \"all\"")
+            .replace(
+                "file = \"Weather/IUAF9901.WTH\"",
+                "file = \"Weather/IUAF9901.WTH\"\nfilex = \"Maize/X.MZX\"\ntreatment = 3",
+            )
+            .replace(
+                "[evaluation]",
+                "[[policy]]\nname = \"joint\"\njoint = { algo = \"dqn\", conditions = [\"t+0\", \"t+2\"] }\n[evaluation]",
+            );
+        let spec = Spec::parse(&text, "t.toml").unwrap();
+        let data = tempfile::tempdir().unwrap();
+        for (sub, body) in [
+            ("Weather/IUAF9901.WTH", "*WEATHER"),
+            ("Maize/X.MZX", "*EXP"),
+        ] {
+            let path = data.path().join(sub);
+            std::fs::create_dir_all(path.parent().unwrap()).unwrap();
+            std::fs::write(path, body).unwrap();
+        }
+        let dir = tempfile::tempdir().unwrap();
+        let years = prepare_years(&spec, Some(data.path()), dir.path()).unwrap();
+        assert!(years["base"]
+            .source
+            .contains("field and management of Maize/X.MZX treatment 3"));
+        let plan = plan(&spec, spec.profile("smoke").unwrap(), &years, dir.path()).unwrap();
+        let filex = data.path().join("Maize/X.MZX");
+        for u in &plan.units {
+            let t = unit_task_args(u);
+            assert_eq!(t.action.actions, Some(Actions::All), "{}", u.id);
+            if u.id.starts_with("joint-") {
+                // the joint task file names the treatment in each table
+                let file = t
+                    .task_file
+                    .as_ref()
+                    .unwrap()
+                    .strip_prefix(OUT_PLACEHOLDER)
+                    .unwrap();
+                let written = std::fs::read_to_string(dir.path().join(file)).unwrap();
+                assert!(
+                    written.contains("X.MZX") && written.contains("treatment = 3"),
+                    "{written}"
+                );
+            } else {
+                assert_eq!(t.filex.as_deref(), Some(filex.as_path()), "{}", u.id);
+                assert_eq!(t.treatment, Some(3), "{}", u.id);
+            }
+        }
+        // without a data folder the stand-in is an Ames season on the Ames field
+        let standin = prepare_years(&spec, None, dir.path()).unwrap();
+        let plan = plan_of(&spec, &standin, dir.path());
+        assert!(plan.units.iter().all(|u| unit_task_args(u).filex.is_none()));
+        // `treatment` alone is refused
+        let lone = Spec::parse(
+            &SPEC.replace(
+                "file = \"Weather/IUAF9901.WTH\"",
+                "file = \"Weather/IUAF9901.WTH\"\ntreatment = 3",
+            ),
+            "t.toml",
+        )
+        .unwrap();
+        let e = prepare_years(&lone, Some(data.path()), dir.path()).unwrap_err();
+        assert!(format!("{e}").contains("years.base.treatment"), "{e}");
+    }
+
+    fn plan_of(spec: &Spec, years: &BTreeMap<String, ResolvedYear>, out: &Path) -> Plan {
+        plan(spec, spec.profile("smoke").unwrap(), years, out).unwrap()
     }
 
     #[test]
