@@ -148,3 +148,50 @@ fn missing_dssat_names_the_ways_to_provide_one() {
         "{err}"
     );
 }
+
+/// `bench season --vs-dssat`: DSSAT's batch run and ours on every treatment of UFGA8201, in
+/// the same sitting; the figures are printed, not judged (speed is checked by benchmarks).
+#[test]
+fn bench_times_dssat_and_ours_on_the_same_filex_treatments() {
+    let filex = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../../shared/data/dssat-sites/Maize/UFGA8201.MZX"
+    );
+    if !Path::new(filex).exists() {
+        eprintln!("skipping: no {filex}");
+        return;
+    }
+    let refused = Command::cargo_bin("cropcrl")
+        .unwrap()
+        .args(["bench", "season", "--filex", filex])
+        .output()
+        .unwrap();
+    let e = String::from_utf8_lossy(&refused.stderr);
+    assert!(!refused.status.success() && e.contains("--vs-dssat"), "{e}");
+    if !dssat_available() {
+        return;
+    }
+    let out: String = ok(&[
+        "bench",
+        "season",
+        "--vs-dssat",
+        "--filex",
+        filex,
+        "--repeats",
+        "1",
+    ]);
+    let text = out;
+    let value = |name: &str| -> f64 {
+        let line = text.lines().find(|l| l.starts_with(name)).expect(name);
+        line.split_whitespace().nth(1).unwrap().parse().unwrap()
+    };
+    assert_eq!(value("treatments "), 6.0, "{text}");
+    for name in [
+        "dssat_s_per_treatment",
+        "cropcrl_s_per_treatment",
+        "speedup_vs_dssat",
+    ] {
+        let v = value(name);
+        assert!(v.is_finite() && v > 0.0, "{name} {v}: {text}");
+    }
+}

@@ -32,6 +32,7 @@
 
 pub mod action;
 pub mod dssat;
+pub mod dssat_filex;
 pub mod env;
 pub mod error;
 pub mod model;

@@ -38,6 +38,27 @@ pub struct SeasonBenchArgs {
     /// `CROPCRL_SIMD=off`).
     #[arg(long)]
     pub scalar: bool,
+    /// Instead: time the real DSSAT-CSM (found as `--backend dssat` finds it) and the native
+    /// simulator on every treatment of --filex in the same sitting, and print the ratio.
+    #[arg(long, requires = "filex")]
+    pub vs_dssat: bool,
+    /// With --vs-dssat: the DSSAT experiment file (its Weather/ and Soil/ in <filex dir>/..
+    /// or --data-dir).
+    #[arg(long, requires = "vs_dssat")]
+    pub filex: Option<std::path::PathBuf>,
+    /// With --vs-dssat: the DSSAT data folder holding Weather/ and Soil/.
+    #[arg(long, requires = "vs_dssat")]
+    pub data_dir: Option<std::path::PathBuf>,
+    /// With --vs-dssat: a soil file holding the FileX's ID_SOIL (given to DSSAT as SOIL.SOL).
+    #[arg(long, requires = "vs_dssat")]
+    pub soil: Option<std::path::PathBuf>,
+    /// With --vs-dssat: repair weather defects on our side (DSSAT reads them its own way).
+    #[arg(long, requires = "vs_dssat")]
+    pub fill_missing: bool,
+    /// With --vs-dssat: passes of the whole experiment through each simulator (medians
+    /// reported).
+    #[arg(long, default_value_t = 5)]
+    pub repeats: u32,
 }
 
 pub fn run(cmd: BenchCommand) -> Result<()> {
@@ -57,6 +78,15 @@ pub fn run(cmd: BenchCommand) -> Result<()> {
         }
         BenchCommand::Season(args) => {
             bench::configure_cpu_threads(1);
+            if let Some(filex) = &args.filex {
+                return super::bench_vs_dssat::run(&super::bench_vs_dssat::VsDssat {
+                    filex: filex.clone(),
+                    data_dir: args.data_dir.clone(),
+                    soil: args.soil.clone(),
+                    fill_missing: args.fill_missing,
+                    repeats: args.repeats,
+                });
+            }
             if args.scalar {
                 cropcrl_crop::fast_math::set_simd_enabled(false);
             }

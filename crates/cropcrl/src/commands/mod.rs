@@ -2,6 +2,7 @@
 
 pub mod action_args;
 pub mod bench;
+pub mod bench_vs_dssat;
 pub mod crl;
 pub mod demo;
 pub mod demo_n_response;
