@@ -158,3 +158,21 @@ fn vendored_genotype_files_equal_the_shared_ones() {
         "MZCER048.ECO differs from the shared one"
     );
 }
+
+/// Header columns count bytes: a multi-byte character where the name column starts (found by
+/// tests/fuzz_parsers.rs) is read as part of the name instead of panicking.
+#[test]
+fn a_multibyte_character_in_the_name_column_is_read_not_a_panic() {
+    let text = "@VAR#  VRNAME.......... EXPNO   ECO#    P1    P2    P5    G2    G3 PHINT\n\
+                IB0027\u{81aa3}Garst 8750           . IB0001 190.0 0.200 930.0 891.0  6.30 38.90\n\
+                IB0028 Caf\u{e9} au lait         . IB0001 190.0 0.200 930.0 891.0  6.30 38.90\n";
+    let cultivars = parse_cultivars(text, Path::new("NAMES.CUL")).unwrap();
+    assert_eq!(cultivars.len(), 2);
+    assert!(
+        cultivars[0].name.contains("Garst 8750"),
+        "{:?}",
+        cultivars[0].name
+    );
+    assert_eq!(cultivars[1].name, "Caf\u{e9} au lait");
+    assert_eq!(cultivars[1].p1, 190.0);
+}

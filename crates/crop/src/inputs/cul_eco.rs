@@ -76,14 +76,18 @@ fn name_and_values<'a>(
     n_values: usize,
 ) -> (&'a str, Vec<&'a str>) {
     let (_, rest) = h.text_field(text, 1);
-    let name_start = h.columns[1].start.min(rest);
+    // Header columns count bytes: a name with a multi-byte character must not be cut inside it.
+    let mut name_start = h.columns[1].start.min(rest);
+    while !text.is_char_boundary(name_start) {
+        name_start -= 1;
+    }
     let tail: Vec<(usize, &str)> = text[rest..]
         .split_whitespace()
         .map(|t| (t.as_ptr() as usize - text.as_ptr() as usize, t))
         .collect();
     let overflow = tail.len().saturating_sub(n_values);
     let name_end = tail.get(overflow).map_or(text.len(), |t| t.0);
-    let name = text[name_start..name_end].trim();
+    let name = text[name_start.min(name_end)..name_end].trim();
     (name, tail[overflow..].iter().map(|t| t.1).collect())
 }
 
