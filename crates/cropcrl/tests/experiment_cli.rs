@@ -680,3 +680,48 @@ fn every_spec_runs_on_the_shared_data_dir() {
         assert!(resolved.contains("(real weather)"), "{}", spec.display());
     }
 }
+
+/// An evaluation unit marked done whose episodes.csv was emptied is not counted as done (run)
+/// nor reported as n/a cells (report): both name the file.
+#[test]
+fn an_emptied_episode_file_of_a_finished_unit_is_refused_by_run_and_report() {
+    let tmp = tempfile::tempdir().unwrap();
+    let spec = tmp.path().join("mini.toml");
+    std::fs::write(&spec, MINI).unwrap();
+    let out = tmp.path().join("res");
+    let (spec_s, out_s) = (spec.to_str().unwrap(), out.to_str().unwrap());
+    ok(&cropcrl(&[
+        "run",
+        spec_s,
+        "--out",
+        out_s,
+        "--profile",
+        "smoke",
+        "--quiet",
+    ]));
+    let emptied = std::fs::read_dir(out.join("units"))
+        .unwrap()
+        .map(|e| e.unwrap().path().join("episodes.csv"))
+        .find(|p| p.is_file())
+        .expect("an evaluation unit");
+    let text = std::fs::read_to_string(&emptied).unwrap();
+    std::fs::write(&emptied, text.lines().next().unwrap().to_string() + "\n").unwrap();
+    for args in [
+        vec![
+            "run",
+            spec_s,
+            "--out",
+            out_s,
+            "--profile",
+            "smoke",
+            "--quiet",
+        ],
+        vec!["report", out_s],
+    ] {
+        let o = cropcrl(&args);
+        let e = String::from_utf8_lossy(&o.stderr);
+        assert!(!o.status.success(), "{args:?} should fail");
+        assert!(e.contains("holds no episodes"), "{args:?}: {e}");
+        assert!(e.contains(emptied.to_str().unwrap()), "{args:?}: {e}");
+    }
+}

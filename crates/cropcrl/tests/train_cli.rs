@@ -610,3 +610,31 @@ fn joint_train_args<'a>(task: &'a str, out: &'a str) -> Vec<&'a str> {
         out,
     ]
 }
+
+/// A log emptied (or cut) after a run is refused on --resume, and left as it was: resuming
+/// would lose the rows of the checkpoint's episodes for good.
+#[test]
+fn resume_refuses_an_emptied_episode_log_and_keeps_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("run");
+    train_dqn(&out, "2", &[]);
+    let log = out.join("episodes.csv");
+    let header = read(&log).lines().next().unwrap().to_string() + "\n";
+    std::fs::write(&log, &header).unwrap();
+    let o = out.to_str().unwrap();
+    let e = failure(&[
+        "train",
+        "--quiet",
+        "--resume",
+        "--episodes",
+        "2",
+        "--out",
+        o,
+    ]);
+    assert!(
+        e.contains("cannot resume") && e.contains("0 episode rows"),
+        "{e}"
+    );
+    assert!(e.contains("holds 2 episodes"), "{e}");
+    assert_eq!(read(&log), header);
+}

@@ -359,9 +359,11 @@ pub fn run(args: TrainArgs) -> Result<()> {
         Learner::from_config(config.algo.kind(), config.agent.clone())?
     };
     if args.resume {
-        truncate_log(&args.out.join(EPISODES_CSV), LOG_HEADER, learner.episodes())?;
+        // one row per episode of the checkpoint must be there (eval.csv has one per segment)
+        let episodes = learner.episodes();
+        truncate_log(&args.out.join(EPISODES_CSV), LOG_HEADER, episodes, episodes)?;
         if config.eval_episodes > 0 {
-            truncate_log(&args.out.join(EVAL_CSV), EVAL_HEADER, learner.episodes())?;
+            truncate_log(&args.out.join(EVAL_CSV), EVAL_HEADER, episodes, 0)?;
         }
     } else {
         std::fs::create_dir_all(&args.out)
@@ -409,8 +411,10 @@ pub fn run(args: TrainArgs) -> Result<()> {
                 bar.set_message(format!("mean return (last {}) {mean:.1}", recent.len()));
                 bar.inc(1);
             })?;
-            save_checkpoint(&learner, &args.out)?;
+            // the log first: a run stopped between the two resumes from the older checkpoint
+            // and drops the extra rows, instead of missing rows it cannot get back
             append_log(&args.out.join(EPISODES_CSV), &rows)?;
+            save_checkpoint(&learner, &args.out)?;
             if config.eval_episodes > 0 {
                 let row = evaluate_greedy(&learner, &mut eval_env, config.eval_episodes)?;
                 append_log(&args.out.join(EVAL_CSV), &[row])?;
@@ -714,9 +718,14 @@ fn append_log(path: &Path, rows: &[String]) -> Result<()> {
 }
 
 /// Keeps the header and the rows of the first `episodes` episodes (those the checkpoint holds).
-fn truncate_log(path: &Path, header: &str, episodes: u64) -> Result<()> {
-    let text = std::fs::read_to_string(path).unwrap_or_default();
+/// Keep the rows of episodes up to `episodes` (those the checkpoint holds). Fewer than
+/// `min_rows` kept means the log was emptied or cut: resuming would lose those rows for good,
+/// so it is refused and the file left as it is.
+fn truncate_log(path: &Path, header: &str, episodes: u64, min_rows: u64) -> Result<()> {
+    let text = std::fs::read_to_string(path)
+        .with_context(|| format!("cannot resume: cannot read {}", path.display()))?;
     let mut kept = String::from(header);
+    let mut rows = 0;
     for (i, line) in text.lines().enumerate().skip(1) {
         let episode: u64 = line
             .split(',')
@@ -726,7 +735,16 @@ fn truncate_log(path: &Path, header: &str, episodes: u64) -> Result<()> {
         if episode <= episodes {
             kept.push_str(line);
             kept.push('\n');
+            rows += 1;
         }
+    }
+    if rows < min_rows {
+        bail!(
+            "cannot resume: {} has {rows} episode rows but the checkpoint holds {episodes} \
+             episodes (the log was emptied or cut); restore the file, or start a new run \
+             (--out elsewhere)",
+            path.display()
+        );
     }
     std::fs::write(path, kept).with_context(|| format!("writing {}", path.display()))
 }

@@ -21,7 +21,7 @@ use super::stats::{holds_text, paired_difference, t_interval, Holds, SeedSummary
 use super::units::UnitKind;
 use crate::commands::evaluate::Interval;
 use crate::output::write_atomic;
-use anyhow::{Context, Result};
+use anyhow::{bail, Context, Result};
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
@@ -130,6 +130,15 @@ pub fn load(out: &Path) -> Result<Results> {
             continue;
         }
         let episodes = read_episodes(&path)?;
+        if episodes.is_empty() {
+            bail!(
+                "unit {} is marked done but {} holds no episodes (emptied?); run the experiment \
+                 again after removing {}",
+                e.unit,
+                path.display(),
+                unit_dir(out, &e.unit).display()
+            );
+        }
         cells
             .entry((e.policy.clone(), e.condition.clone()))
             .or_default()

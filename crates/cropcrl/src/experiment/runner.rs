@@ -279,13 +279,30 @@ pub fn is_done(out: &Path, unit: &Unit) -> Result<bool> {
         return Ok(false);
     }
     match read_unit(&dir) {
-        Some(old) if old.request == unit.request => Ok(true),
+        Some(old) if old.request == unit.request => {}
         _ => bail!(
             "unit {} in {} was run with other settings; pass --force to redo it",
             unit.id,
             dir.display()
         ),
     }
+    if unit.kind == UnitKind::Evaluate && episode_rows(&dir.join(EPISODES_FILE)) == 0 {
+        bail!(
+            "unit {} is marked done but {} holds no episodes (emptied or removed); remove {} \
+             (or pass --force) to run it again",
+            unit.id,
+            dir.join(EPISODES_FILE).display(),
+            dir.display()
+        );
+    }
+    Ok(true)
+}
+
+/// Data rows of an episodes CSV (0 when it cannot be read).
+fn episode_rows(path: &Path) -> usize {
+    csv::Reader::from_path(path)
+        .map(|mut r| r.records().count())
+        .unwrap_or(0)
 }
 
 /// The `--reuse` folders, and the commit of this cropcrl (the only one whose trainings reuse).
