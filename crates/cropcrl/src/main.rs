@@ -49,6 +49,7 @@ fn main() -> ExitCode {
         return ExitCode::FAILURE;
     }
     let cli = Cli::parse();
+    on_interrupt(interrupt_hint(&cli.command));
     let result = match cli.command {
         Command::Demo(args) => commands::demo::run(args),
         Command::Weather(cmd) => commands::weather::run(cmd),
@@ -92,4 +93,26 @@ fn check_cpu() -> Result<(), &'static str> {
         }
     }
     Ok(())
+}
+
+/// What an interrupted command leaves and how to go on.
+fn interrupt_hint(command: &Command) -> &'static str {
+    match command {
+        Command::Train(_) => {
+            "the run folder keeps every finished segment; `cropcrl train --resume --out DIR` continues it"
+        }
+        Command::Run(_) => "finished units are kept; the same `cropcrl run` command resumes",
+        Command::Crl(_) => "finished tasks are kept; the same `cropcrl crl` command with --resume continues",
+        _ => "no output was left half-written (results are written atomically)",
+    }
+}
+
+/// Ctrl-C (SIGINT) says what was kept and how to go on, then exits with 130 as a shell
+/// reports SIGINT.
+fn on_interrupt(hint: &'static str) {
+    // Without a handler (e.g. one already set by an embedding program) SIGINT stays fatal.
+    let _ = ctrlc::set_handler(move || {
+        eprintln!("\ninterrupted: {hint}");
+        std::process::exit(130);
+    });
 }

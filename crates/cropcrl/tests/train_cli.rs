@@ -638,3 +638,41 @@ fn resume_refuses_an_emptied_episode_log_and_keeps_it() {
     assert!(e.contains("holds 2 episodes"), "{e}");
     assert_eq!(read(&log), header);
 }
+
+/// Ctrl-C (SIGINT) on a training says what was kept and how to resume, and exits with 130.
+#[test]
+fn sigint_says_how_to_resume_and_exits_130() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("run");
+    let child = std::process::Command::new(env!("CARGO_BIN_EXE_cropcrl"))
+        .args([
+            "train",
+            "--quiet",
+            "--algo",
+            "dqn",
+            "--wgen",
+            "--episodes",
+            "100000",
+        ])
+        .arg("--out")
+        .arg(&out)
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    // wait until the run has started (its run.json is written before training)
+    for _ in 0..200 {
+        if out.join("run.json").is_file() {
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    }
+    let killed = std::process::Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(killed.success());
+    let done = child.wait_with_output().unwrap();
+    let e = String::from_utf8_lossy(&done.stderr);
+    assert_eq!(done.status.code(), Some(130), "{e}");
+    assert!(e.contains("interrupted") && e.contains("--resume"), "{e}");
+}
