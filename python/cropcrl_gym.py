@@ -141,7 +141,7 @@ class _Server:
     def spaces(self):
         """The Gymnasium observation and action spaces of one env."""
         observation, action = self.hello["observation"], self.hello["action"]
-        return _box(observation["low"], observation["high"]), _action_space(action)
+        return _box(observation["low"], observation["high"]), action_space_of(action)
 
     def kill(self):
         """Stop the server at once (for tests of a server that died)."""
@@ -229,7 +229,7 @@ class CropcrlEnv(_Base):
             pass
 
 
-def _action_space(action):
+def action_space_of(action):
     """The Gymnasium space of the hello's action: Discrete (N, water, or both flattened as
     k = n_index * irrigation_levels + irrigation_index), or a Box of kg N/ha, mm or both."""
     kind = action["kind"]

@@ -5,6 +5,8 @@ import os
 
 import gymnasium
 import numpy as np
+
+import cropcrl_gym  # the JSON-lines adapter, shipped in the same wheel
 from gymnasium import spaces
 from gymnasium.vector import AutoresetMode
 from gymnasium.vector.utils import batch_space
@@ -47,25 +49,10 @@ def spaces_of(description):
 
 
 def action_space_of(action):
-    """The Gymnasium action space of the description's ``action`` (docs/irrigation.md):
-    ``Discrete`` (N, water, or both flattened as ``k = n_index * irrigation_levels +
-    irrigation_index``), a ``Box`` of one amount, or ``Box([kg N/ha, mm])`` in the ``all``
-    mode."""
-    kind = action["kind"]
-    if kind == "discrete":
-        return spaces.Discrete(action["n"])
-    if kind == "irrigation_discrete":
-        return spaces.Discrete(action["levels"])
-    if kind == "all_discrete":
-        return spaces.Discrete(action["n_levels"] * action["irrigation_levels"])
-    if kind == "continuous":
-        return spaces.Box(0.0, action["max_kg_ha"], shape=(1,), dtype=np.float32)
-    if kind == "irrigation_continuous":
-        return spaces.Box(0.0, action["max_mm"], shape=(1,), dtype=np.float32)
-    if kind == "all_continuous":
-        high = np.array([action["max_kg_ha"], action["max_mm"]], dtype=np.float32)
-        return spaces.Box(np.zeros(2, dtype=np.float32), high, dtype=np.float32)
-    raise CropcrlError(f"unknown action space {kind!r}: update the cropcrl package")
+    """The Gymnasium action space of the description's ``action`` (docs/irrigation.md), as the
+    JSON-lines adapter declares it: ``Discrete`` (N, water, or both flattened as ``k = n_index *
+    irrigation_levels + irrigation_index``), a ``Box`` of one amount, or ``Box([kg N/ha, mm])``."""
+    return cropcrl_gym.action_space_of(action)
 
 
 def _seed_from(np_random, seed):

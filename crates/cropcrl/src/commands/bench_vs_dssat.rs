@@ -56,11 +56,10 @@ pub fn run(args: &VsDssat) -> Result<()> {
         let ran = summary_treatments(&summary);
         if ran.len() != treatments.len() {
             bail!(
-                "DSSAT ran {} runs of {} (treatments {ran:?}); {} has {}",
+                "DSSAT ran {} of the {} treatments of {} (treatments {ran:?})",
                 ran.len(),
-                filex.display(),
-                filex.display(),
-                treatments.len()
+                treatments.len(),
+                filex.display()
             );
         }
         let start = Instant::now();
