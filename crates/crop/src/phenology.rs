@@ -9,19 +9,24 @@ use crate::inputs::cultivar::{Cultivar, Ecotype};
 /// ISTAGE value once the crop is mature (DSSAT uses 10 so nothing is re-initialised).
 pub const MATURE: u8 = 10;
 
-/// Day length and civil-twilight day length, h (DSSAT `DAYLEN` and `TWILIGHT`).
+/// Day length and civil-twilight day length, h (DSSAT-CSM SOLAR.for `DAYLEN` and `TWILIGHT`).
 pub fn day_lengths_h(lat_deg: f64, doy: u16) -> (f64, f64) {
     let rad = std::f64::consts::PI / 180.0;
     // Solar declination, degrees (DSSAT's cosine approximation).
     let dec = -23.45 * (2.0 * std::f64::consts::PI * (doy as f64 + 10.0) / 365.0).cos();
     let soc = ((rad * dec).tan() * (rad * lat_deg).tan()).clamp(-1.0, 1.0);
     let dayl = 12.0 + 24.0 * soc.asin() / std::f64::consts::PI;
-    // Twilight: sun 6 degrees below the horizon.
-    let c1 = (rad * lat_deg).sin() * (rad * dec).sin();
-    let c2 = (rad * lat_deg).cos() * (rad * dec).cos();
-    let cos_h = (((-6.0 * rad).sin() - c1) / c2).clamp(-1.0, 1.0);
-    let twilen = 24.0 / std::f64::consts::PI * cos_h.acos();
-    (dayl, twilen)
+    (dayl, twilight_day_length_h(lat_deg, doy))
+}
+
+/// Twilight-to-twilight day length (sun 6 degrees below the horizon), h, as DSSAT-CSM's
+/// SOLAR.for `TWILIGHT` computes it: its own sine declination and rounded constants, which
+/// move the photoperiod of floral induction (MZ_PHENOL stage 2) by up to a few minutes.
+pub fn twilight_day_length_h(lat_deg: f64, doy: u16) -> f64 {
+    let (s1, c1) = ((lat_deg * 0.01745).sin(), (lat_deg * 0.01745).cos());
+    let dec_rad = 0.4093 * (0.0172 * (doy as f64 - 82.2)).sin();
+    let dlv = ((-s1 * dec_rad.sin() - 0.1047) / (c1 * dec_rad.cos())).clamp(-0.87, 1.0);
+    7.639 * dlv.acos()
 }
 
 /// `sin(3.14 / 12 * i)` for the hours i = 1..=24 of DSSAT's hourly thermal time (MZ_PHENOL
@@ -418,5 +423,19 @@ mod tests {
         assert!(twilen > dayl + 0.5 && twilen < dayl + 1.5, "{twilen}");
         let (d_eq, _) = day_lengths_h(42.0, 80);
         assert!((d_eq - 12.0).abs() < 0.3);
+    }
+
+    #[test]
+    fn twilight_as_dssat_solar_for() {
+        // SOLAR.for TWILIGHT at Gainesville (29.63 N), DOY 97: 7.639 acos(DLV) by hand.
+        let dec = 0.4093 * (0.0172f64 * (97.0 - 82.2)).sin();
+        let s1 = (29.63f64 * 0.01745).sin();
+        let c1 = (29.63f64 * 0.01745).cos();
+        let by_hand = 7.639 * ((-s1 * dec.sin() - 0.1047) / (c1 * dec.cos())).acos();
+        assert_eq!(twilight_day_length_h(29.63, 97), by_hand);
+        assert!((by_hand - 13.381).abs() < 1e-3, "{by_hand}");
+        // Polar day: DLV is held at -0.87, so the twilight day never reaches 24 h.
+        let polar = twilight_day_length_h(80.0, 172);
+        assert!((polar - 7.639 * (-0.87f64).acos()).abs() < 1e-12, "{polar}");
     }
 }
