@@ -210,6 +210,15 @@ impl SoilLayers {
             .unwrap_or(self.n - 1)
     }
 
+    /// The layer germination reads (DSSAT-CSM MZ_PHENOL, L0): the first layer whose bottom is
+    /// strictly below the sowing depth, so a seed at a layer boundary sits in the layer
+    /// beneath it; the last layer if the seed is deeper than the profile.
+    pub fn seed_layer(&self, sowing_depth_cm: f64) -> usize {
+        (0..self.n)
+            .find(|&l| sowing_depth_cm < self.bottom_cm[l])
+            .unwrap_or(self.n - 1)
+    }
+
     /// kg/ha per ppm (mg/kg) in layer `l`: bulk density * thickness * 0.1.
     pub fn kg_ha_per_ppm(&self, l: usize) -> f64 {
         self.bulk_density[l] * self.thickness_cm[l] * 0.1
@@ -284,5 +293,19 @@ mod tests {
         assert_eq!(lmatch(&layers, |p| p.clay_pct, 0.0, 5.0), Some(20.0));
         assert_eq!(lmatch(&layers, |p| p.clay_pct, 5.0, 15.0), None);
         assert_eq!(lmatch(&layers, |p| p.clay_pct, 20.0, 40.0), Some(40.0));
+    }
+
+    #[test]
+    fn seed_on_a_layer_boundary_sits_in_the_layer_below_as_dssat_l0() {
+        let layers =
+            SoilLayers::from_profile(&crate::inputs::soil_profile::SoilProfile::isuv950008())
+                .unwrap();
+        // Layers 0-5, 5-15, 15-18 cm, ...
+        assert_eq!(layers.seed_layer(4.0), 0);
+        assert_eq!(layers.seed_layer(5.0), 1);
+        assert_eq!(layers.seed_layer(15.0), 2);
+        assert_eq!(layers.seed_layer(500.0), layers.n - 1);
+        // Placement by depth (layer_at) keeps a boundary depth in the layer above.
+        assert_eq!(layers.layer_at(5.0), 0);
     }
 }

@@ -61,7 +61,7 @@ impl Setup {
         let surface = SoilSurface::from_profile(&config.soil);
         let (sw0, _, _) = initial_layer_values(&layers, &m.initial_layers);
         let (tav_c, amp_c, lat_deg) = site_terms(&weather.site);
-        let seed = layers.layer_at(m.sowing_depth_cm);
+        let seed = layers.seed_layer(m.sowing_depth_cm);
         let seed_layers = [seed, (seed + 1).min(layers.n - 1)];
         let co2_ppm = config.co2_ppm.unwrap_or_else(|| mauna_loa_ppm(start.year));
         Ok(Setup {
