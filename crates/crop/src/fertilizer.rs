@@ -1,11 +1,123 @@
 //! Fertilizer placement: materials, depth, partition to NH4/NO3/urea.
 //!
 //! Material codes and their N forms follow DSSAT's `FERCH048.SDA` (NO3%, NH4%, Urea% of total N).
-//! Placement follows DSSAT `Fert_Place`/`FertLayers`: a fertilizer given a depth goes into the
-//! layer whose bottom is at or below that depth (`IDLAYR`, "deep placement", e.g. AP009 injected
-//! anhydrous ammonia); a surface application (depth 0) goes into the top layer.
+//! Placement follows DSSAT `Fert_Place`/`FertLayers` and the FileX application method (FACD,
+//! [`Placement`]): on the surface (into the top layer and its oxidised film, where ammonia
+//! volatilises), incorporated (spread over the layers down to the depth), or deep (the layer
+//! whose bottom is at or below the depth, `IDLAYR`). cropcrl's own configurations place at the
+//! depth ([`Placement::AtDepth`]: the layer containing it, the top layer at depth 0).
 
 use crate::soil_layers::SoilLayers;
+use serde::{Deserialize, Serialize};
+
+/// How a fertilizer enters the soil (DSSAT-CSM Fert_Place `FertLayers`, by FileX FACD code).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Placement {
+    /// In the layer containing the depth (IDLAYR; the top layer at depth 0): cropcrl's own
+    /// configurations, and AP005 (in irrigation water).
+    #[default]
+    AtDepth,
+    /// AP001 / AP003, broadcast or banded on the surface, not incorporated: all into the top
+    /// layer and its oxidation layer (DSSAT OXLAYER), whatever the depth.
+    Surface,
+    /// AP002 / AP004, incorporated: over the layers down to the depth, by thickness.
+    Incorporated,
+    /// AP007 / AP008 / AP009 / AP020, deep placement: the layer containing the depth, never the
+    /// top layer (DSSAT forces it into the second).
+    Deep,
+}
+
+impl Placement {
+    /// The FACD code a FileX written for DSSAT-CSM gives it (AP009, injected, for placement at
+    /// the depth).
+    pub fn dssat_method(self) -> &'static str {
+        match self {
+            Placement::Surface => "AP001",
+            Placement::Incorporated => "AP002",
+            Placement::AtDepth | Placement::Deep => "AP009",
+        }
+    }
+}
+
+/// The application methods (FACD `APnnn`) cropcrl places, and what DSSAT-CSM does with the
+/// others.
+pub fn placement_of_method(method: u32) -> Result<Placement, &'static str> {
+    match method {
+        1 | 3 => Ok(Placement::Surface),
+        2 | 4 => Ok(Placement::Incorporated),
+        5 => Ok(Placement::AtDepth),
+        7..=9 | 20 => Ok(Placement::Deep),
+        6 | 10 => Err("an application method DSSAT-CSM does not apply (it adds no fertilizer)"),
+        11..=19 => Err("broadcast or placed on flooded or saturated soil, partly in floodwater"),
+        _ => Err("an unknown application method"),
+    }
+}
+
+/// The layers a fertilizer at `depth_cm` enters and the fraction each gets (DSSAT FertLayers
+/// PROF), at most `MAX_SHARES` layers (an incorporation deeper than that many layers gives the
+/// rest to the last one).
+pub fn layer_shares(
+    layers: &SoilLayers,
+    depth_cm: f64,
+    placement: Placement,
+) -> ([(usize, f64); MAX_SHARES], usize) {
+    let mut out = [(0, 0.0); MAX_SHARES];
+    let single = |l: usize| {
+        let mut o = [(0, 0.0); MAX_SHARES];
+        o[0] = (l, 1.0);
+        (o, 1)
+    };
+    match placement {
+        Placement::AtDepth => single(placement_layer(layers, depth_cm)),
+        Placement::Surface => single(0),
+        Placement::Deep => single(idlayr(layers, depth_cm).max(1).min(layers.n - 1)),
+        Placement::Incorporated => {
+            let kmax = idlayr(layers, depth_cm);
+            if kmax == 0 {
+                return single(0);
+            }
+            let mut len = 0;
+            for l in 0..=kmax {
+                let share = if depth_cm <= layers.bottom_cm[l] {
+                    (depth_cm - layers.top_cm[l]) / depth_cm
+                } else {
+                    layers.thickness_cm[l] / depth_cm
+                };
+                if len < MAX_SHARES {
+                    out[len] = (l, share);
+                    len += 1;
+                } else {
+                    out[MAX_SHARES - 1].1 += share;
+                }
+            }
+            (out, len)
+        }
+    }
+}
+
+/// The type number of a material code (FE005 -> 5; 0 when it has none), as DSSAT's
+/// Fert_Place reads FERTYPE.
+pub fn type_number(material: &str) -> u16 {
+    material
+        .trim()
+        .get(2..)
+        .and_then(|n| n.parse().ok())
+        .unwrap_or(0)
+}
+
+/// Most layers one application is spread over.
+pub const MAX_SHARES: usize = 4;
+
+/// DSSAT IDLAYR: the first layer whose bottom is at or below `depth_cm` (the first layer for
+/// depth 0, the last if deeper than the profile).
+fn idlayr(layers: &SoilLayers, depth_cm: f64) -> usize {
+    if depth_cm.is_nan() {
+        0
+    } else {
+        layers.layer_at(depth_cm)
+    }
+}
 
 /// How the N of a fertilizer material is split between nitrate, ammonium and urea (fractions, sum 1).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -92,5 +204,55 @@ pub fn placement_layer(layers: &SoilLayers, depth_cm: f64) -> usize {
         0
     } else {
         layers.layer_at(depth_cm)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::inputs::soil_profile::SoilProfile;
+
+    fn ames() -> SoilLayers {
+        // Layers 0-5, 5-15, 15-18, 18-31 cm, ...
+        SoilLayers::from_profile(&SoilProfile::isuv950008()).unwrap()
+    }
+
+    #[test]
+    fn methods_place_as_dssat_fertlayers() {
+        let layers = ames();
+        let at = |depth, p| {
+            let (s, n) = layer_shares(&layers, depth, p);
+            s[..n].to_vec()
+        };
+        // Surface: the top layer whatever the depth; deep: never the top layer.
+        assert_eq!(at(10.0, Placement::Surface), [(0, 1.0)]);
+        assert_eq!(at(3.0, Placement::Deep), [(1, 1.0)]);
+        assert_eq!(at(20.0, Placement::Deep), [(3, 1.0)]);
+        assert_eq!(at(3.0, Placement::AtDepth), [(0, 1.0)]);
+        // Incorporated to 15 cm: a third in 0-5 cm, two thirds in 5-15 cm (PROF).
+        let inc = at(15.0, Placement::Incorporated);
+        assert_eq!(inc.len(), 2);
+        assert!((inc[0].1 - 1.0 / 3.0).abs() < 1e-12 && (inc[1].1 - 2.0 / 3.0).abs() < 1e-12);
+        // To 16.5 cm: the last layer takes only the part above the depth.
+        let inc = at(16.5, Placement::Incorporated);
+        assert_eq!(inc.iter().map(|s| s.0).collect::<Vec<_>>(), [0, 1, 2]);
+        assert!((inc.iter().map(|s| s.1).sum::<f64>() - 1.0).abs() < 1e-12);
+        assert_eq!(at(4.0, Placement::Incorporated), [(0, 1.0)]);
+    }
+
+    #[test]
+    fn method_codes_and_material_numbers() {
+        assert_eq!(placement_of_method(1), Ok(Placement::Surface));
+        assert_eq!(placement_of_method(4), Ok(Placement::Incorporated));
+        assert_eq!(placement_of_method(5), Ok(Placement::AtDepth));
+        assert_eq!(placement_of_method(9), Ok(Placement::Deep));
+        assert!(placement_of_method(6)
+            .unwrap_err()
+            .contains("adds no fertilizer"));
+        assert!(placement_of_method(12).unwrap_err().contains("flooded"));
+        assert_eq!(type_number("FE005"), 5);
+        assert_eq!(type_number("fe001"), 1);
+        assert_eq!(type_number("X"), 0);
+        assert_eq!(Placement::Surface.dssat_method(), "AP001");
     }
 }

@@ -31,6 +31,7 @@ pub mod n_uptake;
 pub mod nitrate_transport;
 pub mod nitrification;
 pub mod organic_matter;
+pub mod oxidation_layer;
 pub mod phenology;
 pub mod plant;
 pub mod plant_nitrogen;

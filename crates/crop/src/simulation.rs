@@ -31,6 +31,7 @@ use crate::evapotranspiration::Canopy;
 use crate::inputs::management::{DEFAULT_FERT_DEPTH_CM, DEFAULT_FERT_MATERIAL};
 use crate::irrigation::{self, IrrigationDay};
 use crate::n_uptake::NUptake;
+use crate::oxidation_layer::SurfaceDay;
 use crate::phenology::PhenologyInput;
 use crate::plant::{CropFailure, CropParams, Plant, PlantDay};
 use crate::residue;
@@ -86,6 +87,16 @@ pub struct Simulation {
     /// Yesterday's evaporative upward flow per layer, mm: DSSAT's soil N (SOIL) runs before
     /// SPAM, so NFLUX moves nitrate with the UPFLOW of the day before (DSSAT 4.8 LAND.for).
     upflow_yesterday_mm: [f64; MAX_LAYERS],
+    /// Yesterday's soil evaporation and surface albedo, which the surface film of soil N sees
+    /// (DSSAT's SOIL runs before SPAM).
+    surface_yesterday: SurfaceYesterday,
+}
+
+/// The SPAM outputs of the day before that the soil N of today reads.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct SurfaceYesterday {
+    es_mm: f64,
+    albedo: f64,
 }
 
 /// What the [`DailyState`] of the last simulated day needs beyond the components' state.
@@ -151,6 +162,7 @@ impl Simulation {
         if let Some(r) = &m.initial_surface_residue {
             residue::incorporate(&mut nitrogen.organic, layers, r);
         }
+        let setup_albedo = setup.surface.albedo;
         Simulation {
             next_index: setup.start_index,
             setup,
@@ -164,6 +176,10 @@ impl Simulation {
             status: SeasonStatus::Running,
             last_day: None,
             upflow_yesterday_mm: [0.0; MAX_LAYERS],
+            surface_yesterday: SurfaceYesterday {
+                es_mm: 0.0,
+                albedo: setup_albedo,
+            },
         }
     }
 
@@ -220,8 +236,13 @@ impl Simulation {
             .iter()
             .filter(|e| e.date == date && e.n_kg_ha > 0.0)
         {
-            self.nitrogen
-                .apply_fertilizer(layers, ev.n_kg_ha, &ev.material, ev.depth_cm);
+            self.nitrogen.apply_fertilizer_placed(
+                layers,
+                ev.n_kg_ha,
+                &ev.material,
+                ev.depth_cm,
+                ev.placement,
+            );
             fert_today += ev.n_kg_ha;
         }
         if extra_n_kg_ha > 0.0 && extra_n_kg_ha.is_finite() {
@@ -254,6 +275,16 @@ impl Simulation {
         // use the start-of-day water and yesterday's soil temperature (DSSAT's SOIL runs
         // before STEMP and SPAM), and nothing of today's ET, so it runs before both; and before
         // the plant: DSSAT's uptake sees the day's transformed N.
+        let surface = SurfaceDay {
+            srad_mj_m2: weather.srad_mj_m2,
+            tmax_c: weather.tmax_c,
+            tmin_c: weather.tmin_c,
+            es_mm: self.surface_yesterday.es_mm,
+            lai: self.plant.lai,
+            albedo: self.surface_yesterday.albedo,
+            st1_c: self.temperature.st_c[0],
+            sw1: self.water.sw_start[0],
+        };
         let nday = self.nitrogen.daily_with(
             layers,
             &setup.consts,
@@ -262,6 +293,7 @@ impl Simulation {
             &self.temperature.st_c,
             &fluxes,
             &self.upflow_yesterday_mm,
+            &surface,
         );
         // Soil temperature with the start-of-day water, then ET and root uptake.
         self.temperature.update_with(
@@ -287,6 +319,12 @@ impl Simulation {
             &self.plant.roots.rlv_cm_cm3,
         );
         self.upflow_yesterday_mm = et.flux_up_mm;
+        self.surface_yesterday = SurfaceYesterday {
+            es_mm: et.es_mm,
+            albedo: setup
+                .surface
+                .wet_albedo(self.water.sw_start[0], layers.dul[0]),
+        };
 
         // The plant, from the planting day on.
         if dap >= 0 {

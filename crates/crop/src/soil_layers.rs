@@ -41,9 +41,14 @@ pub struct SoilLayers {
     pub ph: [f64; MAX_LAYERS],
     /// Total N (SLNI), % (0 when the profile gives -99).
     pub total_n_pct: [f64; MAX_LAYERS],
+    /// Cation exchange capacity (SCEC), cmol/kg (DSSAT's 15.5 when the profile gives -99).
+    pub cec_cmol_kg: [f64; MAX_LAYERS],
     /// SLNF: soil mineralisation factor of the profile, 0-1 (1 when missing or out of range).
     pub mineralization_factor: f64,
 }
+
+/// DSSAT-CSM SOILDYN's cation exchange capacity for a layer without one, cmol/kg.
+pub const DEFAULT_CEC_CMOL_KG: f64 = 15.5;
 
 /// DSSAT's `LYRSET2`: the bottoms (cm) of the computational layers of a profile whose layers
 /// end at `profile_bottoms_cm` (increasing).
@@ -169,6 +174,10 @@ impl SoilLayers {
             s.silt_pct[l] = mean(|p| p.silt_pct).unwrap_or(0.0);
             s.ph[l] = mean(|p| p.ph_water).unwrap_or(7.0);
             s.total_n_pct[l] = mean(|p| p.total_n_pct).unwrap_or(0.0).max(0.0);
+            // DSSAT-CSM SOILDYN: a missing or non-positive CEC is taken as 15.5 cmol/kg.
+            s.cec_cmol_kg[l] = mean(|p| p.cec_cmol_kg)
+                .filter(|&c| c > 0.0)
+                .unwrap_or(DEFAULT_CEC_CMOL_KG);
             top = bottom;
         }
         let slnf = profile.mineralization_factor;
@@ -194,6 +203,7 @@ impl SoilLayers {
             silt_pct: z,
             ph: z,
             total_n_pct: z,
+            cec_cmol_kg: z,
             mineralization_factor: 1.0,
         }
     }

@@ -9,17 +9,21 @@
 //! 5. denitrification of the start-of-day NO3 (and the NO it releases from NH4);
 //! 6. nitrate (and urea) transport with the water flows, leaching out of the bottom.
 //!
+//! Fertilizer left on the surface (FACD AP001 / AP003) also feeds the top layer's oxidised film
+//! (DSSAT-CSM OXLAYER, [`crate::oxidation_layer`]), which runs between steps 2 and 3 from then
+//! on and is where ammonia volatilises; incorporated or injected N never volatilises.
+//!
 //! Plant uptake ([`SoilNitrogen::uptake`], in `n_uptake.rs`) removes N immediately.
-//! Ammonia volatilisation is not modelled (it is 0: DSSAT's OXLAYER volatilisation acts on
-//! surface-applied N only, and the reference runs inject anhydrous ammonia at 20 cm).
 
 use crate::fertilizer;
+use crate::fertilizer::Placement;
 use crate::inputs::management::InitialLayer;
 use crate::nitrate_transport::move_with_water;
 use crate::nitrification::{
     nitrification_fraction_with, nitrification_gas_at_ratio_kg_ha, no_n2o_ratios, RainPulse,
 };
 use crate::organic_matter::{decay_water_factor, OrganicMatter};
+use crate::oxidation_layer::{FilmDay, OxidationLayer, SurfaceDay, TopLayerN};
 use crate::simulation::MAX_LAYERS;
 use crate::soil_constants::SoilConstants;
 use crate::soil_layers::SoilLayers;
@@ -40,7 +44,7 @@ pub struct NitrogenTotals {
     pub denitrified_kg_ha: f64,
     /// N2O and NO emitted by nitrification, and NO from denitrification (taken from NH4).
     pub gaseous_kg_ha: f64,
-    /// Ammonia volatilisation (not modelled: stays 0, kept for the balance).
+    /// Ammonia volatilised from the surface film (DSSAT TOTAML).
     pub volatilized_kg_ha: f64,
     pub mineralized_net_kg_ha: f64,
     pub nitrified_kg_ha: f64,
@@ -68,6 +72,10 @@ pub struct SoilNitrogen {
     pub rain_pulse: RainPulse,
     /// Days since the last urea application (`None`: no urea pending).
     pub days_since_urea: Option<u16>,
+    /// The top layer's oxidised film (active once fertilizer is left on the surface).
+    pub film: OxidationLayer,
+    /// [urea, NH4, NO3] left on the surface since the last `daily`, kg N/ha.
+    film_pending: [f64; 3],
     /// Number of layers in use.
     pub n_layers: usize,
     /// Cumulative flows.
@@ -165,6 +173,8 @@ pub struct NitrogenDay {
     pub urea_hydrolyzed_kg_ha: f64,
     /// Fertilizer N that entered the layers today.
     pub fertilizer_kg_ha: f64,
+    /// Ammonia volatilised from the surface film.
+    pub volatilized_kg_ha: f64,
 }
 
 /// Today's per-layer changes, kg N/ha.
@@ -203,22 +213,47 @@ impl SoilNitrogen {
             wet80_days: [0; MAX_LAYERS],
             rain_pulse: RainPulse::default(),
             days_since_urea: None,
+            film: OxidationLayer::new(
+                layers,
+                TopLayerN {
+                    urea: 0.0,
+                    nh4: nh4[0],
+                    no3: no3[0],
+                },
+            ),
+            film_pending: [0.0; 3],
             n_layers: layers.n,
             totals: NitrogenTotals::default(),
         }
     }
 
     /// Apply `n_kg_ha` of fertilizer N of DSSAT material `material` (e.g. `FE004`) at
-    /// `depth_cm`. It enters the soil in the next [`SoilNitrogen::daily`] call (same day, as in
-    /// DSSAT, where fertilizer is added to the day's rates and does not nitrify that day).
-    /// An unknown material is taken as ammonium; validate codes first with
-    /// [`fertilizer::check_material`]. Non-positive amounts are ignored.
+    /// `depth_cm`, in the layer containing that depth ([`Placement::AtDepth`]). It enters the soil
+    /// in the next [`SoilNitrogen::daily`] call (same day, as in DSSAT, where fertilizer is added
+    /// to the day's rates and does not nitrify that day). An unknown material is taken as
+    /// ammonium; validate codes first with [`fertilizer::check_material`]. Non-positive amounts
+    /// are ignored.
     pub fn apply_fertilizer(
         &mut self,
         layers: &SoilLayers,
         n_kg_ha: f64,
         material: &str,
         depth_cm: f64,
+    ) {
+        self.apply_fertilizer_placed(layers, n_kg_ha, material, depth_cm, Placement::AtDepth);
+    }
+
+    /// [`SoilNitrogen::apply_fertilizer`] by the application method's `placement` (DSSAT-CSM
+    /// Fert_Place FertLayers / FertApply): on the surface it goes into the top layer and its
+    /// oxidised film; incorporated, over the layers down to `depth_cm`; deep, into the layer at
+    /// the depth but not the top one.
+    pub fn apply_fertilizer_placed(
+        &mut self,
+        layers: &SoilLayers,
+        n_kg_ha: f64,
+        material: &str,
+        depth_cm: f64,
+        placement: Placement,
     ) {
         if n_kg_ha.is_nan() || n_kg_ha <= 0.0 {
             return;
@@ -228,12 +263,26 @@ impl SoilNitrogen {
             nh4_frac: 1.0,
             urea_frac: 0.0,
         });
-        let l = fertilizer::placement_layer(layers, depth_cm);
         let n = [
             n_kg_ha * forms.no3_frac,
             n_kg_ha * forms.nh4_frac,
             n_kg_ha * forms.urea_frac,
         ];
+        let (shares, len) = fertilizer::layer_shares(layers, depth_cm, placement);
+        for &(l, share) in &shares[..len] {
+            self.place(l, n.map(|x| x * share));
+        }
+        if placement == Placement::Surface {
+            self.film_pending[0] += n[2];
+            self.film_pending[1] += n[1];
+            self.film_pending[2] += n[0];
+            self.film.fertilize(fertilizer::type_number(material));
+        }
+        self.totals.fertilizer_kg_ha += n_kg_ha;
+    }
+
+    /// [NO3, NH4, urea] into layer `l` with the day's other fertilizer.
+    fn place(&mut self, l: usize, n: [f64; 3]) {
         if !self.pending.add(l, n) {
             // More fertilized layers than MAX_PENDING_LAYERS before one `daily`: this one's N
             // enters its pools now (it then also takes part in today's transformations).
@@ -244,7 +293,6 @@ impl SoilNitrogen {
                 self.days_since_urea = Some(0);
             }
         }
-        self.totals.fertilizer_kg_ha += n_kg_ha;
     }
 
     /// Add fresh residue (e.g. senesced roots) of `dry_matter_kg_ha` holding `n_kg_ha` to layer `l`,
@@ -265,7 +313,9 @@ impl SoilNitrogen {
 
     /// One day of mineralization, nitrification, denitrification, urea hydrolysis and
     /// nitrate transport. DSSAT computes all soil N rates with the start-of-day water content
-    /// `sw_before`.
+    /// `sw_before`. A surface film, if any, sees a sunless day without evaporation
+    /// ([`SurfaceDay::without_weather`]); the engine gives it the day's weather through
+    /// [`SoilNitrogen::daily_with`].
     pub fn daily(
         &mut self,
         layers: &SoilLayers,
@@ -276,8 +326,9 @@ impl SoilNitrogen {
     ) -> NitrogenDay {
         let consts = SoilConstants::new(layers);
         let ratios = self.no_n2o_ratios(layers, &consts, sw_before);
+        let surface = SurfaceDay::without_weather(st_c[0], sw_before[0]);
         self.daily_with(
-            layers, &consts, sw_before, &ratios, st_c, fluxes, flux_up_mm,
+            layers, &consts, sw_before, &ratios, st_c, fluxes, flux_up_mm, &surface,
         )
     }
 
@@ -314,6 +365,7 @@ impl SoilNitrogen {
         st_c: &[f64; MAX_LAYERS],
         fluxes: &WaterFluxes,
         flux_up_mm: &[f64; MAX_LAYERS],
+        surface: &SurfaceDay,
     ) -> NitrogenDay {
         let n = layers.n.min(self.n_layers).min(MAX_LAYERS);
         let sw = sw_before;
@@ -331,6 +383,7 @@ impl SoilNitrogen {
             .step(fluxes.infiltration_mm + fluxes.runoff_mm - fluxes.irrigation_mm);
 
         self.add_pending_fertilizer(n, &mut d, &mut day);
+        self.surface_film(layers, surface, &mut d, &mut day);
         self.hydrolyse_urea(layers, sw, st_c, &mut d, &mut day);
         self.mineralize(layers, consts, sw, st_c, &mut d, &mut day);
         let mut no_n2o_ratios = [0.0; MAX_LAYERS];
@@ -379,7 +432,37 @@ impl SoilNitrogen {
         self.totals.mineralized_net_kg_ha += day.mineralized_net_kg_ha;
         self.totals.nitrified_kg_ha += day.nitrified_kg_ha;
         self.totals.urea_hydrolyzed_kg_ha += day.urea_hydrolyzed_kg_ha;
+        self.totals.volatilized_kg_ha += day.volatilized_kg_ha;
         day
+    }
+
+    /// The oxidised film of the top layer (DSSAT-CSM OXLAYER, called by SOILNI after the day's
+    /// fertilizer): its hydrolysis, volatilisation and nitrification replace the top layer's
+    /// changes so far.
+    fn surface_film(
+        &mut self,
+        layers: &SoilLayers,
+        surface: &SurfaceDay,
+        d: &mut Deltas,
+        day: &mut NitrogenDay,
+    ) {
+        let added = std::mem::take(&mut self.film_pending);
+        if !self.film.active {
+            return;
+        }
+        let top = TopLayerN {
+            urea: self.urea_kg_ha[0] + d.urea[0],
+            nh4: self.nh4_kg_ha[0] + d.nh4[0],
+            no3: self.no3_kg_ha[0] + d.no3[0],
+        };
+        let mut film = FilmDay::default();
+        let after = self.film.day(layers, surface, top, added, &mut film);
+        d.urea[0] = after.urea - self.urea_kg_ha[0];
+        d.nh4[0] = after.nh4 - self.nh4_kg_ha[0];
+        d.no3[0] = after.no3 - self.no3_kg_ha[0];
+        day.volatilized_kg_ha += film.volatilized_kg_ha;
+        day.nitrified_kg_ha += film.nitrified_kg_ha;
+        day.urea_hydrolyzed_kg_ha += film.urea_hydrolyzed_kg_ha;
     }
 
     fn add_pending_fertilizer(&mut self, n: usize, d: &mut Deltas, day: &mut NitrogenDay) {

@@ -1,6 +1,7 @@
 //! FileX management beyond planting and fertilizer: irrigation options, environment
 //! modifications, switches, what is refused as not simulated, and plausibility checks.
 
+use cropcrl_crop::fertilizer::Placement;
 use cropcrl_crop::inputs::filex::{
     environment, parse_filex, parse_filex_with, Adjustment, UnsupportedPolicy,
 };
@@ -230,6 +231,49 @@ fn fertilizer_and_planting_plausibility() {
         e.starts_with("T.MZX:21: field FMCD: unknown fertilizer material 'FE999'"),
         "{e}"
     );
+    // The application method places the N (DSSAT FertLayers); a missing or unknown one is
+    // DSSAT's AP001, reported with its line; one cropcrl does not place is refused.
+    let placement = |row: &str| parse(&fert(row)).unwrap()[0].management.fertilizer[0].placement;
+    assert_eq!(
+        placement(" 1 83150 FE005 AP001    10    60"),
+        Placement::Surface
+    );
+    assert_eq!(
+        placement(" 1 83150 FE005 AP004    10    60"),
+        Placement::Incorporated
+    );
+    assert_eq!(
+        placement(" 1 83150 FE004 AP009    20    60"),
+        Placement::Deep
+    );
+    for method in ["-99", "AP000", "AP099"] {
+        let t = &parse(&fert(&format!(" 1 83150 FE005 {method:>5}    10    60"))).unwrap()[0];
+        assert_eq!(t.management.fertilizer[0].placement, Placement::Surface);
+        assert_eq!(t.repaired.len(), 1);
+        let r = t.repaired[0].to_string();
+        assert!(
+            r.starts_with(&format!(
+                "T.MZX:21: field FACD: application method {method} read as AP001"
+            )),
+            "{r}"
+        );
+    }
+    assert!(parse(&fert(" 1 83150 FE005 AP001    10    60")).unwrap()[0]
+        .repaired
+        .is_empty());
+    for (method, why) in [("AP006", "adds no fertilizer"), ("AP012", "flooded")] {
+        let row = fert(&format!(" 1 83150 FE005 {method}    10    60"));
+        let e = parse(&row).unwrap_err();
+        assert!(
+            e.starts_with(&format!(
+                "T.MZX:21: field FACD: fertilizer application method {method}"
+            )) && e.contains(why)
+                && e.ends_with("which cropcrl does not simulate"),
+            "{e}"
+        );
+        let t = &parse_filex_with(&row, Path::new("T.MZX"), UnsupportedPolicy::Ignore).unwrap()[0];
+        assert!(t.management.fertilizer.is_empty() && t.ignored.len() == 1);
+    }
     let zero = filex(
         " 0  0  0  0  0  0  0  1",
         &controls(OPTIONS, "    R     N     R     N     M"),

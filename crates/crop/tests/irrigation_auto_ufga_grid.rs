@@ -97,12 +97,12 @@ fn irrigation_totals_and_yields_follow_dssat_on_the_ufga_grid() {
         yields.len()
     );
     assert_eq!(auto_totals.len(), 30);
-    // Reached: +1.7 % on the total, 7 mm mean error per season.
+    // Reached: +0.4 % on the total, 1 mm mean error per season.
     assert!(
-        auto_rel.abs() < 0.05,
+        auto_rel.abs() < 0.02,
         "auto irrigation total {auto_rel:+.3}"
     );
-    assert!(mean_abs < 10.0, "auto irrigation mean error {mean_abs} mm");
-    // Reached: 6.6 % (1979's N-limited treatments, 10 to 20 % low, dominate).
-    assert!(nrmse < 0.06, "yield nRMSE {nrmse:.3}");
+    assert!(mean_abs < 3.0, "auto irrigation mean error {mean_abs} mm");
+    // Reached: 0.1 % over the 90 seasons.
+    assert!(nrmse < 0.01, "yield nRMSE {nrmse:.3}");
 }

@@ -28,11 +28,10 @@ fn season_irrigation_is_dssat_ircm_and_yields_follow_the_water() {
         let num = |k: &str| r[k].parse::<f64>().unwrap();
         let n = t.number;
         assert_eq!(result.irrigation_mm, num("IRCM"), "treatment {n}");
-        // The season's water: ET and drainage within 6 % (T2, whose crop grows less than
-        // DSSAT's, drains 5 % more), runoff within 2 mm of DSSAT.
+        // The season's water: ET and drainage within 1 % of DSSAT, runoff within 2 mm.
         for (ours, key) in [(result.et_mm, "ETCM"), (result.drainage_mm, "DRCM")] {
             let rel = ours / num(key) - 1.0;
-            assert!(rel.abs() < 0.06, "T{n} {key} {ours:.0} vs {}", num(key));
+            assert!(rel.abs() < 0.01, "T{n} {key} {ours:.0} vs {}", num(key));
         }
         assert!((result.runoff_mm - num("ROCM")).abs() < 2.0, "T{n} ROCM");
         yields.push((result.yield_kg_ha, num("HWAM")));
@@ -56,8 +55,9 @@ fn season_irrigation_is_dssat_ircm_and_yields_follow_the_water() {
     let mse = yields.iter().map(|(a, b)| (a - b).powi(2)).sum::<f64>() / yields.len() as f64;
     let nrmse = mse.sqrt() / mean;
     eprintln!("UFGA8201 yield nRMSE vs DSSAT HWAM: {:.1} %", 100.0 * nrmse);
-    // Reached: 3.7 % (T2, 21 % low, is most of it).
-    assert!(nrmse < 0.04, "yield nRMSE {nrmse}");
+    // Reached: 0.03 % (every treatment within 1 kg/ha), with the fertilizer on the surface
+    // (AP001) and its ammonia losses as DSSAT has them.
+    assert!(nrmse < 0.005, "yield nRMSE {nrmse}");
 }
 
 #[test]
@@ -101,7 +101,7 @@ fn daily_profile_water_follows_dssat_soilwat() {
         assert!(n > 100);
         // SWTD is printed in whole mm; the profile holds 100 to 250 mm here.
         assert!(
-            rmse < 4.0 && worst < 10.0,
+            rmse < 1.0 && worst < 2.0,
             "T{}: SWTD RMSE {rmse}, worst {worst}",
             t.number
         );

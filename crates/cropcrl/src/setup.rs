@@ -2,6 +2,7 @@
 //! Everything has an embedded default, so no file is ever required.
 
 use anyhow::{bail, Context, Result};
+use cropcrl_crop::fertilizer::Placement;
 use cropcrl_crop::inputs::cul_eco;
 use cropcrl_crop::inputs::management::{DEFAULT_FERT_DEPTH_CM, DEFAULT_FERT_MATERIAL};
 use cropcrl_crop::inputs::sol;
@@ -219,6 +220,7 @@ pub fn parse_fert(
             n_kg_ha: kg,
             material: material.to_string(),
             depth_cm,
+            placement: Placement::AtDepth,
         });
     }
     Ok(events)

@@ -230,14 +230,33 @@ fn validate_sites_runs_every_experiment_and_lists_the_refused_one() {
             "{var}: {c}"
         );
     }
-    // Fidelity to DSSAT 4.8.2 over the 113 treatments (measured: yield nRMSE 0.044, r 0.998;
-    // ET nRMSE 0.011; N leached r 0.999; anthesis nRMSE 0.009), with a margin.
+    // Fidelity to DSSAT 4.8.2 over the 113 treatments (measured: yield nRMSE 0.001, r 1.000,
+    // max 30 kg/ha; ET nRMSE 0.001; N uptake 0.002; N leached 0.017, r 1.000; IRCM 0.009;
+    // anthesis and maturity on DSSAT's day), with a margin.
     let at = |var: &str, key: &str| v["vs_dssat"][var][key].as_f64().unwrap();
-    assert!(at("yield_kg_ha", "nrmse") < 0.06, "{}", v["vs_dssat"]);
-    assert!(at("yield_kg_ha", "r") > 0.99, "{}", v["vs_dssat"]);
-    assert!(at("et_mm", "nrmse") < 0.03, "{}", v["vs_dssat"]);
-    assert!(at("n_leached_kg_ha", "r") > 0.95, "{}", v["vs_dssat"]);
-    assert!(at("anthesis_dap", "nrmse") < 0.02, "{}", v["vs_dssat"]);
+    assert!(at("yield_kg_ha", "nrmse") < 0.005, "{}", v["vs_dssat"]);
+    assert!(at("yield_kg_ha", "r") > 0.999, "{}", v["vs_dssat"]);
+    assert!(
+        at("yield_kg_ha", "max_abs_error") < 100.0,
+        "{}",
+        v["vs_dssat"]
+    );
+    assert!(at("tops_kg_ha", "nrmse") < 0.005, "{}", v["vs_dssat"]);
+    assert!(at("et_mm", "nrmse") < 0.005, "{}", v["vs_dssat"]);
+    assert!(at("n_uptake_kg_ha", "nrmse") < 0.01, "{}", v["vs_dssat"]);
+    assert!(at("n_leached_kg_ha", "nrmse") < 0.05, "{}", v["vs_dssat"]);
+    assert!(at("n_leached_kg_ha", "r") > 0.995, "{}", v["vs_dssat"]);
+    assert!(at("irrigation_mm", "nrmse") < 0.02, "{}", v["vs_dssat"]);
+    assert!(
+        at("anthesis_dap", "max_abs_error") <= 1.0,
+        "{}",
+        v["vs_dssat"]
+    );
+    assert!(
+        at("maturity_dap", "max_abs_error") <= 1.0,
+        "{}",
+        v["vs_dssat"]
+    );
     // Observed yields of the FileAs (UFGA8201, FLSC8101 treatment 1, IBWA8301, SIAZ9601).
     assert!(
         v["vs_observed_yield"]["n"].as_u64().unwrap() >= 10,

@@ -43,8 +43,8 @@ use std::sync::Arc;
 /// The management events of one DSSAT run.
 #[derive(Debug, Clone, PartialEq)]
 struct Events {
-    /// Fertilizer: (date, kg N/ha, material, depth cm).
-    fertilizer: Vec<(Date, f64, String, f64)>,
+    /// Fertilizer: (date, kg N/ha, material, depth cm, FACD method code).
+    fertilizer: Vec<(Date, f64, String, f64, &'static str)>,
     /// Irrigation: (date, mm, operation code).
     irrigation: Vec<(Date, f64, String)>,
     /// EFIR: the fraction of the water that reaches the soil.
@@ -267,10 +267,10 @@ fn filex(config: &SimConfig, wsta: &str, all: &Events) -> String {
     }
     if !events.is_empty() {
         s.push_str("*FERTILIZERS (INORGANIC)\n@F FDATE  FMCD  FACD  FDEP  FAMN  FAMP  FAMK  FAMC  FAMO  FOCD FERNAME\n");
-        for (date, kg, material, depth) in events {
+        for (date, kg, material, depth, method) in events {
             let _ = writeln!(
                 s,
-                " 1 {} {:<5} AP009 {:>5} {:>5}     0     0   -99   -99   -99 -99",
+                " 1 {} {:<5} {method} {:>5} {:>5}     0     0   -99   -99   -99 -99",
                 yyddd(*date),
                 material,
                 depth,
@@ -558,7 +558,10 @@ impl Backend for DssatBackend {
             fertilizer: m
                 .fertilizer
                 .iter()
-                .map(|f| (f.date, f.n_kg_ha, f.material.clone(), f.depth_cm))
+                .map(|f| {
+                    let method = f.placement.dssat_method();
+                    (f.date, f.n_kg_ha, f.material.clone(), f.depth_cm, method)
+                })
                 .collect(),
             irrigation: m
                 .irrigation
@@ -619,6 +622,7 @@ impl CropModel for DssatModel {
                     day.n_kg_ha,
                     cropcrl_crop::inputs::management::DEFAULT_FERT_MATERIAL.into(),
                     cropcrl_crop::inputs::management::DEFAULT_FERT_DEPTH_CM,
+                    cropcrl_crop::fertilizer::Placement::AtDepth.dssat_method(),
                 ));
             }
             if day.irrigation_mm > 0.0 {

@@ -1,5 +1,6 @@
 //! Crop management: dates, population, fertilizer, initial soil conditions.
 
+use crate::fertilizer::Placement;
 use cropcrl_weather::Date;
 use serde::{Deserialize, Serialize};
 
@@ -14,6 +15,9 @@ pub struct FertilizerEvent {
     pub material: String,
     /// Placement depth, cm.
     pub depth_cm: f64,
+    /// How it enters the soil (FileX FACD); cropcrl's own configurations place at the depth.
+    #[serde(default)]
+    pub placement: Placement,
 }
 
 /// Initial soil water and mineral N of one layer (the FileX `@C ICBL SH2O SNH4 SNO3` table).
@@ -205,6 +209,7 @@ impl Management {
             n_kg_ha,
             material: DEFAULT_FERT_MATERIAL.into(),
             depth_cm: DEFAULT_FERT_DEPTH_CM,
+            placement: Placement::AtDepth,
         });
         self
     }

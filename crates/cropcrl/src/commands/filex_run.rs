@@ -95,8 +95,11 @@ pub fn run(args: &SeasonArgs, filex: &Path) -> Result<()> {
 }
 
 /// Refuse a treatment that asks for what is not simulated, or, with `--ignore-unsupported`,
-/// print each ignored item to stderr.
+/// print each ignored item to stderr; print each value filled in as DSSAT fills it.
 fn refuse_or_report(t: &FilexTreatment, ignore: bool) -> Result<()> {
+    for r in &t.repaired {
+        eprintln!("treatment {}: repaired: {r}", t.number);
+    }
     if let Some(first) = t.ignored.first() {
         if !ignore {
             bail!(

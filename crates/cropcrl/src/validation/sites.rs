@@ -221,6 +221,9 @@ fn outcome(
         Err(x) => o.result = Some(Err(x.clone())),
         Ok(t) => {
             o.name = t.name.clone();
+            for r in &t.repaired {
+                eprintln!("treatment {}: repaired: {r}", t.number);
+            }
             if let Some(u) = t.ignored.first() {
                 o.refused = Some(u.to_error().to_string());
             } else {

@@ -35,14 +35,16 @@
 mod controls;
 pub mod environment;
 mod irrigation;
+mod repaired;
 mod residue;
 mod table;
 mod unsupported;
 
 pub use environment::{Adjustment, EnvironmentModification};
+pub use repaired::Repaired;
 pub use unsupported::{Unsupported, UnsupportedPolicy};
 
-use crate::fertilizer::check_material;
+use crate::fertilizer::{check_material, placement_of_method, Placement};
 use crate::inputs::management::{FertilizerEvent, InitialLayer, Management};
 use crate::inputs::soil_profile::SoilProfile;
 use controls::{ControlRows, Controls};
@@ -73,6 +75,8 @@ pub struct FilexTreatment {
     /// What the treatment asks for that is not simulated (only under
     /// [`UnsupportedPolicy::Ignore`]; reading refuses it otherwise).
     pub ignored: Vec<Unsupported>,
+    /// What the FileX leaves missing that DSSAT fills in, filled in the same way.
+    pub repaired: Vec<Repaired>,
     /// Where the dated inputs were read, for the checks against soil and weather.
     pub source: SourceLines,
 }
@@ -386,13 +390,16 @@ fn non_negative_or_zero(r: &Row<'_>, name: &str) -> Result<f64, FormatError> {
     }
 }
 
-/// The fertilizer of level MF under the FERTI option, each event with its line.
+/// The fertilizer of level MF under the FERTI option, each event with its line. A method DSSAT
+/// does not recognise (FACD -99 or outside AP001..AP020) is read as AP001, surface broadcast,
+/// as DSSAT's IPMAN does, and reported; a method cropcrl does not place is not simulated.
 fn fertilizer(
     file: &Path,
     t: &TreatmentLine,
     l: &Levels<'_>,
     ferti: Option<&str>,
     plant_date: Date,
+    notes: &mut ReadNotes,
 ) -> Result<Vec<(FertilizerEvent, usize)>, FormatError> {
     // FERTI = A is refused with the simulation options; N: DSSAT applies none.
     if t.level("MF") == 0 || matches!(ferti, Some("N") | Some("A")) {
@@ -403,19 +410,60 @@ fn fertilizer(
         return Err(missing_level(file, t, "MF", "FERTILIZERS"));
     }
     let dap = (ferti == Some("D")).then_some(plant_date);
-    rows.into_iter()
-        .map(|r| {
-            let material = r.raw("FMCD")?.to_ascii_uppercase();
-            check_material(&material).map_err(|m| r.invalid("FMCD", m))?;
-            let event = FertilizerEvent {
-                date: r.date_or_dap("FDATE", dap)?,
-                n_kg_ha: non_negative_or_zero(r, "FAMN")?,
-                material,
-                depth_cm: non_negative_or_zero(r, "FDEP")?,
-            };
-            Ok((event, r.line.number))
-        })
-        .collect()
+    let mut out = Vec::new();
+    for r in rows {
+        let material = r.raw("FMCD")?.to_ascii_uppercase();
+        check_material(&material).map_err(|m| r.invalid("FMCD", m))?;
+        let Some(placement) = fertilizer_method(r, notes)? else {
+            continue;
+        };
+        let event = FertilizerEvent {
+            date: r.date_or_dap("FDATE", dap)?,
+            n_kg_ha: non_negative_or_zero(r, "FAMN")?,
+            material,
+            depth_cm: non_negative_or_zero(r, "FDEP")?,
+            placement,
+        };
+        out.push((event, r.line.number));
+    }
+    Ok(out)
+}
+
+/// The placement of a fertilizer row's FACD (`None`: not simulated, noted as ignored).
+fn fertilizer_method(r: &Row<'_>, notes: &mut ReadNotes) -> Result<Option<Placement>, FormatError> {
+    let raw = if r.has("FACD") { r.raw("FACD")? } else { "-99" };
+    let code = raw.to_ascii_uppercase();
+    // IPMAN reads the number of characters 3-5 and takes AP001 outside 1..20.
+    let number = code.get(2..5).and_then(|n| n.trim().parse::<u32>().ok());
+    let method = match number {
+        Some(m) if (1..=20).contains(&m) => m,
+        _ => {
+            notes.repaired.push(Repaired {
+                at: r.at(),
+                field: "FACD".into(),
+                what: format!("application method {raw} read as AP001, broadcast on the surface, not incorporated"),
+            });
+            1
+        }
+    };
+    match placement_of_method(method) {
+        Ok(p) => Ok(Some(p)),
+        Err(why) => {
+            notes.ignored.push(Unsupported::new(
+                r.at(),
+                "FACD",
+                format!("fertilizer application method {code}: {why}"),
+            ));
+            Ok(None)
+        }
+    }
+}
+
+/// What reading a treatment refused (kept under `--ignore-unsupported`) and repaired.
+#[derive(Default)]
+struct ReadNotes {
+    ignored: Vec<Unsupported>,
+    repaired: Vec<Repaired>,
 }
 
 /// HDATE under the HARVS option: M (or no level) at maturity, R on the date, D days after
@@ -522,7 +570,9 @@ fn resolve(file: &Path, t: &TreatmentLine, l: &Levels<'_>) -> Result<FilexTreatm
         })?;
 
     let ferti = c.management("FERTI")?;
-    let fert = fertilizer(file, t, l, ferti.as_deref(), plant_date)?;
+    let mut notes = ReadNotes::default();
+    let fert = fertilizer(file, t, l, ferti.as_deref(), plant_date, &mut notes)?;
+    ignored.append(&mut notes.ignored);
     let (irrigation, irrigation_ignored) = read_irrigation(&IrrigationInputs {
         headers: &l.irrigation_headers,
         events: &l.irrigation_events,
@@ -588,6 +638,7 @@ fn resolve(file: &Path, t: &TreatmentLine, l: &Levels<'_>) -> Result<FilexTreatm
         harvest_date,
         environment,
         ignored,
+        repaired: notes.repaired,
         source: SourceLines {
             file: file.to_path_buf(),
             treatment: t.line,
