@@ -111,6 +111,38 @@ fn required_missing_values_are_located() {
 }
 
 #[test]
+fn dssat_substitutions_are_made_and_reported() {
+    // SBDM -99 and 0 are SOILDYN's 1.2 g/cm3; SLHW 14 is 7.0; each reported with its line.
+    let text = with_line(8, |l| l.replacen("1.45", " -99", 1));
+    let text = text
+        .lines()
+        .enumerate()
+        .map(|(i, l)| match i + 1 {
+            9 => l.replacen("1.45", "0.00", 1),
+            _ => l.to_string(),
+        })
+        .collect::<Vec<_>>()
+        .join("\n");
+    let p = &parse_profiles(&text, Path::new("B.SOL")).unwrap()[0];
+    assert_eq!(p.layers[1].bulk_density_g_cm3, 1.2);
+    assert_eq!(
+        p.repaired[0],
+        "B.SOL:8: field SBDM: bulk density -99 g/cm3 read as 1.2 g/cm3 (as DSSAT-CSM does)"
+    );
+    assert!(p
+        .repaired
+        .iter()
+        .any(|r| r.starts_with("B.SOL:9: field SBDM: bulk density 0 g/cm3")));
+    let text = with_line(8, |l| l.replacen("   6.4", "  14.0", 1));
+    let p = &parse_profiles(&text, Path::new("B.SOL")).unwrap()[0];
+    assert_eq!(p.layers[1].ph_water, Some(7.0));
+    assert_eq!(
+        p.repaired,
+        ["B.SOL:8: field SLHW: pH 14 read as 7.0 (as DSSAT-CSM does)"]
+    );
+}
+
+#[test]
 fn physical_checks_are_located() {
     let text = with_line(8, |l| l.replacen("0.110", "0.310", 1));
     let e = parse_profiles(&text, Path::new("B.SOL")).unwrap_err();
@@ -190,11 +222,14 @@ fn soil_sol_reads_only_the_profile_asked_for() {
         "{}",
         p.description
     );
-    // IBSB910009 (bulk density 0) is broken: an error when it is the one asked for.
+    assert!(p.repaired.is_empty(), "{:?}", p.repaired);
+    // IBSB910009 (bulk density and organic carbon 0): DSSAT takes the bulk density as 1.2 but
+    // estimates the organic carbon from texture, which is not simulated: an error when it is
+    // the one asked for.
     let e = cropcrl_crop::inputs::sol::read_profile(&f, "IBSB910009").unwrap_err();
     assert!(
         e.to_string()
-            .ends_with("SOIL.SOL:291: field SBDM: bulk density 0 g/cm3 must be positive"),
+            .contains("SOIL.SOL:291: field SLOC: organic carbon 0 % is below 0.001 %"),
         "{e}"
     );
     let e = cropcrl_crop::inputs::sol::read_profile(&f, "XXXX000000").unwrap_err();

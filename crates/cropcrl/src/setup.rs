@@ -129,7 +129,11 @@ pub fn load_soil(file: Option<&Path>, id: Option<&str>) -> Result<SoilProfile> {
     match file {
         Some(f) => {
             let id = id.unwrap_or("ISUV950008");
-            Ok(sol::read_profile(f, id)?)
+            let soil = sol::read_profile(f, id)?;
+            for r in &soil.repaired {
+                eprintln!("repaired: {r}");
+            }
+            Ok(soil)
         }
         None => {
             if let Some(id) = id {

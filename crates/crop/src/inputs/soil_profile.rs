@@ -59,6 +59,10 @@ pub struct SoilProfile {
     /// Latitude from the `@SITE` line, if given.
     pub lat_deg: Option<f64>,
     pub layers: Vec<SoilLayerInput>,
+    /// Values the file leaves missing or invalid that DSSAT-CSM fills in, filled in the same
+    /// way: one line each (`file:line: field ...`), for the user.
+    #[serde(default, skip_serializing)]
+    pub repaired: Vec<String>,
 }
 
 impl SoilProfile {
@@ -112,6 +116,7 @@ impl SoilProfile {
             mineralization_factor: 0.50,
             fertility_factor: 1.00,
             lat_deg: Some(42.0),
+            repaired: Vec::new(),
             layers,
         }
     }

@@ -15,7 +15,13 @@
 //! absent) are 1.0, DSSAT's default (no reduction). SSKS SLCL SLSI SLCF SLNI SLHW SLHB SCEC are
 //! `None` when `-99`. SLMH and SADC are read past, not kept. Extra layer tables of a profile
 //! (`@  SLB  SLPX  SLPT ...`) are skipped. Each layer must satisfy 0 <= SLLL < SDUL < SSAT <= 1,
-//! 0 <= SRGF <= 1, SBDM > 0, and layer bottoms must increase.
+//! 0 <= SRGF <= 1, and layer bottoms must increase.
+//!
+//! As DSSAT-CSM's SOILDYN, a bulk density SBDM that is -99 or below 0.001 g/cm3 is taken as
+//! 1.2, and a pH SLHW outside 1..10 (other than -99) as 7.0, each listed in
+//! [`SoilProfile::repaired`]. (A pH or CEC of -99 is SOILDYN's 7.0 or 15.5 cmol/kg in the
+//! computational layers, `SoilLayers`.) An organic carbon SLOC below 0.001 % is refused: DSSAT estimates
+//! it from texture, which cropcrl does not.
 
 use crate::inputs::soil_profile::{SoilLayerInput, SoilProfile};
 use dssat_format::{format_exact, is_missing, ColumnLayout, FormatError, Line, Location};
@@ -112,7 +118,10 @@ fn parse_lines<'a>(
         match &table {
             Table::Site(h) => b.lat_deg = site_lat(file, line, h)?,
             Table::Surface(h) => b.surface = Some(surface(file, line, h)?),
-            Table::Layers(h) => b.layers.push((line.number, layer(file, line, h)?)),
+            Table::Layers(h) => {
+                let l = layer(file, line, h, &mut b.repaired)?;
+                b.layers.push((line.number, l));
+            }
             Table::Other => {}
             Table::None => {
                 return Err(FormatError::Structure {
@@ -168,6 +177,7 @@ struct Builder {
     lat_deg: Option<f64>,
     surface: Option<Surface>,
     layers: Vec<(usize, SoilLayerInput)>,
+    repaired: Vec<String>,
 }
 
 impl Builder {
@@ -184,6 +194,7 @@ impl Builder {
             lat_deg: None,
             surface: None,
             layers: Vec::new(),
+            repaired: Vec::new(),
         }
     }
 
@@ -214,6 +225,7 @@ impl Builder {
             fertility_factor: s.fertility_factor,
             lat_deg: self.lat_deg,
             layers: self.layers.into_iter().map(|(_, l)| l).collect(),
+            repaired: self.repaired,
         })
     }
 }
@@ -328,7 +340,12 @@ fn surface(file: &Path, line: Line<'_>, h: &ColumnLayout) -> Result<Surface, For
     })
 }
 
-fn layer(file: &Path, line: Line<'_>, h: &ColumnLayout) -> Result<SoilLayerInput, FormatError> {
+fn layer(
+    file: &Path,
+    line: Line<'_>,
+    h: &ColumnLayout,
+    repaired: &mut Vec<String>,
+) -> Result<SoilLayerInput, FormatError> {
     let row = Row::new(file, line, h)?;
     let l = SoilLayerInput {
         bottom_cm: row.required("SLB")?,
@@ -337,13 +354,13 @@ fn layer(file: &Path, line: Line<'_>, h: &ColumnLayout) -> Result<SoilLayerInput
         sat: row.required("SSAT")?,
         srgf: row.required("SRGF")?,
         ksat_cm_h: row.optional("SSKS")?,
-        bulk_density_g_cm3: row.required("SBDM")?,
+        bulk_density_g_cm3: bulk_density(&row, repaired)?,
         org_carbon_pct: row.required("SLOC")?,
         clay_pct: row.optional("SLCL")?,
         silt_pct: row.optional("SLSI")?,
         coarse_pct: row.optional("SLCF")?,
         total_n_pct: row.optional("SLNI")?,
-        ph_water: row.optional("SLHW")?,
+        ph_water: ph_water(&row, repaired)?,
         ph_buffer: row.optional("SLHB")?,
         cec_cmol_kg: row.optional("SCEC")?,
     };
@@ -368,22 +385,51 @@ fn layer(file: &Path, line: Line<'_>, h: &ColumnLayout) -> Result<SoilLayerInput
             format!("root growth factor {} must be in 0-1", l.srgf),
         ));
     }
-    if l.bulk_density_g_cm3 <= 0.0 {
+    if l.org_carbon_pct < 0.001 {
         return Err(row.invalid(
-            "SBDM",
+            "SLOC",
             format!(
-                "bulk density {} g/cm3 must be positive",
-                l.bulk_density_g_cm3
+                "organic carbon {} % is below 0.001 %: DSSAT-CSM estimates it from the \
+                 texture (Adiku), which cropcrl does not; give the layer's organic carbon",
+                l.org_carbon_pct
             ),
         ));
     }
-    if l.org_carbon_pct < 0.0 {
-        return Err(row.invalid(
-            "SLOC",
-            format!("organic carbon {} % must not be negative", l.org_carbon_pct),
-        ));
-    }
     Ok(l)
+}
+
+/// DSSAT-CSM SOILDYN's bulk density for a layer without one, g/cm3.
+const DEFAULT_BULK_DENSITY_G_CM3: f64 = 1.2;
+
+/// SBDM, or SOILDYN's 1.2 g/cm3 (reported) when it is -99 or below 0.001.
+fn bulk_density(row: &Row<'_>, repaired: &mut Vec<String>) -> Result<f64, FormatError> {
+    row.header.require(row.file, "SBDM")?;
+    match row.optional("SBDM")? {
+        Some(v) if v >= 0.001 => Ok(v),
+        v => {
+            let found = v.map_or("-99".to_string(), |v| v.to_string());
+            repaired.push(format!(
+                "{}: field SBDM: bulk density {found} g/cm3 read as {DEFAULT_BULK_DENSITY_G_CM3} g/cm3 (as DSSAT-CSM does)",
+                Location::new(row.file, row.line)
+            ));
+            Ok(DEFAULT_BULK_DENSITY_G_CM3)
+        }
+    }
+}
+
+/// SLHW, with SOILDYN's 7.0 (reported) for a value outside 1..10; `None` for -99 (the layers
+/// then take 7.0 too).
+fn ph_water(row: &Row<'_>, repaired: &mut Vec<String>) -> Result<Option<f64>, FormatError> {
+    match row.optional("SLHW")? {
+        Some(v) if v <= 1.0 || v > 10.0 => {
+            repaired.push(format!(
+                "{}: field SLHW: pH {v} read as 7.0 (as DSSAT-CSM does)",
+                Location::new(row.file, row.line)
+            ));
+            Ok(Some(7.0))
+        }
+        v => Ok(v),
+    }
 }
 
 /// ` {value:>5}` with the fewest decimals >= `min_dec` that read back exactly; `-99` for `None`.

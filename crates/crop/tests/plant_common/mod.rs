@@ -86,6 +86,7 @@ pub fn test_layers() -> SoilLayers {
         mineralization_factor: 1.0,
         fertility_factor: 1.0,
         lat_deg: None,
+        repaired: Vec::new(),
         layers: vec![layer(30.0), layer(60.0), layer(150.0)],
     };
     SoilLayers::from_profile(&p).unwrap()

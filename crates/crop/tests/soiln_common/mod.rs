@@ -63,6 +63,7 @@ pub fn isuv950008() -> SoilProfile {
         mineralization_factor: num(f[5]),
         fertility_factor: num(f[6]),
         lat_deg: Some(42.0),
+        repaired: Vec::new(),
         layers,
     }
 }

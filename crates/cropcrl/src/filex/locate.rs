@@ -57,6 +57,9 @@ pub fn locate(filex: &Path, t: &FilexTreatment, o: &DataOverrides) -> Result<Tre
         Some(f) => sol::read_profile(f, o.profile.as_deref().unwrap_or(&t.soil_id))?,
         None => soil_profile(&dir, &t.soil_id)?,
     };
+    for r in &soil.repaired {
+        eprintln!("treatment {}: repaired: {r}", t.number);
+    }
     let cultivar = cultivar(&dir, &t.cultivar_id, o.genotype_dir.as_deref())?;
     Ok(TreatmentInputs {
         weather,
