@@ -16,7 +16,7 @@ use crate::error::{AgentError, Result};
 use crate::hooks::UpdateHook;
 use crate::network::{GruBackend, GruMlp, NetConfig, WindowNet};
 use crate::optim::{clip_grad_norm, collect_grads, Adam, AdamConfig};
-use crate::replay::{ReplayBatch, ReplayBuffer};
+use crate::replay::{DistillBatch, ReplayBatch, ReplayBuffer};
 use crate::vec_env::{VecEnvLike, VecStep};
 
 /// TD loss on Q(o, a) - y.
@@ -320,6 +320,33 @@ fn conservative_term(q: &[f32], batch: &ReplayBatch, a_n: usize, g: &mut [f32]) 
     Ok(total / b as f64)
 }
 
+/// The batch's distillation term (see [`crate::replay::DistillBatch`]):
+/// `weight * mean over rows and actions of (Q - teacher)^2` for the Q-values `q` of its rows
+/// (`[rows, a_n]`); adds its gradient `2 weight (Q - teacher) / (rows a_n)` to `g`.
+fn distillation_term(q: &[f32], d: &DistillBatch, g: &mut [f32]) -> Result<f64> {
+    if d.teacher_q.len() != q.len() || g.len() != q.len() {
+        return Err(AgentError::config(
+            "distillation rows",
+            format!(
+                "{} teacher Q-values for {} network outputs",
+                d.teacher_q.len(),
+                q.len()
+            ),
+        ));
+    }
+    if q.is_empty() {
+        return Ok(0.0);
+    }
+    let k = 2.0 * d.weight / q.len() as f32;
+    let mut total = 0.0f64;
+    for ((gi, &qi), &ti) in g.iter_mut().zip(q).zip(&d.teacher_q) {
+        let e = qi - ti;
+        total += (e * e) as f64;
+        *gi += k * e;
+    }
+    Ok(d.weight as f64 * total / q.len() as f64)
+}
+
 impl DqnAgent {
     pub fn new(cfg: DqnConfig, device: &Device) -> Result<Self> {
         cfg.validate()?;
@@ -510,7 +537,7 @@ impl DqnAgent {
     }
 
     /// One gradient update on a given mini-batch (also used by rehearsal-style trainers);
-    /// returns the TD loss plus the batch's conservative term, if it has one.
+    /// returns the TD loss plus the batch's conservative and distillation terms, if it has them.
     pub fn update_on(&mut self, batch: &ReplayBatch) -> Result<f64> {
         let a_n = self.cfg.net.outputs;
         let b = batch.actions.len();
@@ -538,9 +565,35 @@ impl DqnAgent {
             self.cfg.gamma.powi(self.cfg.n_step as i32),
         );
         let net = &self.cfg.net;
+        // distillation rows ride along in the same forward pass, after the TD rows
+        let d_rows = match &batch.distill {
+            Some(d) => {
+                let w = net.window_size();
+                if d.windows.len() % w != 0 || d.windows.len() / w * a_n != d.teacher_q.len() {
+                    return Err(AgentError::config(
+                        "distillation rows",
+                        format!(
+                            "{} window values and {} teacher Q-values do not make rows of {w} and {a_n}",
+                            d.windows.len(),
+                            d.teacher_q.len()
+                        ),
+                    ));
+                }
+                d.windows.len() / w
+            }
+            None => 0,
+        };
+        let joined: Vec<f32>;
+        let windows = match &batch.distill {
+            Some(d) if d_rows > 0 => {
+                joined = [batch.windows.as_slice(), d.windows.as_slice()].concat();
+                &joined
+            }
+            _ => &batch.windows,
+        };
         let x = Tensor::from_slice(
-            &batch.windows,
-            (b, net.window_len, net.obs_dim),
+            windows,
+            (b + d_rows, net.window_len, net.obs_dim),
             &self.device,
         )?;
         let q = self.online.forward(&x)?;
@@ -559,12 +612,16 @@ impl DqnAgent {
             });
         }
         // dL/dQ is known in closed form: back-propagate it through sum(Q ⊙ G)
-        let mut g = vec![0.0f32; b * a_n];
+        let mut g = vec![0.0f32; (b + d_rows) * a_n];
         for (i, (&a, d)) in batch.actions.iter().zip(dq).enumerate() {
             g[i * a_n + a as usize] = d;
         }
-        let loss = loss + conservative_term(&q_vals, batch, a_n, &mut g)?;
-        let g = Tensor::from_vec(g, (b, a_n), &self.device)?;
+        let (g_td, g_distill) = g.split_at_mut(b * a_n);
+        let mut loss = loss + conservative_term(&q_vals[..b * a_n], batch, a_n, g_td)?;
+        if let Some(d) = batch.distill.as_ref().filter(|_| d_rows > 0) {
+            loss += distillation_term(&q_vals[b * a_n..], d, g_distill)?;
+        }
+        let g = Tensor::from_vec(g, (b + d_rows, a_n), &self.device)?;
         let grads = (q * g)?.sum_all()?.backward()?;
         let mut flat = collect_grads(&[self.online.params()], &grads)?;
         self.counters.last_penalty = match self.hook.as_mut() {

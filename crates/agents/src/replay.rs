@@ -24,6 +24,22 @@ pub struct ReplayBatch {
     /// over-estimated ones (extrapolation error, Fujimoto et al. 2019). Empty: no such term
     /// (what the replay's own samples carry; a continual strategy may set it for old data).
     pub conservative: Vec<f32>,
+    /// Rows without a transition, only a teacher's Q-values to match (see [`DistillBatch`]);
+    /// `None`: no such rows (what the replay's own samples carry).
+    pub distill: Option<DistillBatch>,
+}
+
+/// Observation windows of earlier tasks with the Q-values a teacher network gave them: the
+/// DQN update adds `weight * mean over rows and actions of (Q(o, a) - teacher(o, a))^2` to
+/// its loss (policy distillation by Q-value regression, Rusu et al. 2016), so that the
+/// greedy policy on those states stays the teacher's while TD learning moves on.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct DistillBatch {
+    /// `[rows, window]`.
+    pub windows: Vec<f32>,
+    /// `[rows, actions]`.
+    pub teacher_q: Vec<f32>,
+    pub weight: f32,
 }
 
 /// Ring buffer of `(window, action, reward, next_window, terminated)`.
@@ -127,6 +143,7 @@ impl ReplayBuffer {
             rewards: Vec::with_capacity(batch),
             terminated: Vec::with_capacity(batch),
             conservative: Vec::new(),
+            distill: None,
         };
         for _ in 0..batch {
             let i = rng.random_range(0..self.len);

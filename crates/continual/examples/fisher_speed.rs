@@ -30,6 +30,7 @@ fn main() {
         rewards: (0..n).map(|i| (i % 7) as f32).collect(),
         terminated: (0..n).map(|i| (i % 150 == 149) as u8 as f32).collect(),
         conservative: Vec::new(),
+        distill: None,
     };
     for objective in [
         DqnFisherObjective::QValue,

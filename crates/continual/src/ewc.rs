@@ -469,6 +469,7 @@ mod tests {
             rewards: (0..n).map(|i| i as f32 * 0.5).collect(),
             terminated: (0..n).map(|i| (i % 4 == 0) as u8 as f32).collect(),
             conservative: Vec::new(),
+            distill: None,
         }
     }
 

@@ -1,10 +1,12 @@
 //! The paper's methods by name (Table 2): an algorithm plus the strategies around it.
-//! `dqn` and `ppo` are plain fine-tuning across tasks (the forgetting baselines).
+//! `dqn` and `ppo` are plain fine-tuning across tasks (the forgetting baselines); `crl-dq` is
+//! beyond the paper (policy distillation, [`crate::distillation`]).
 
 use serde::{Deserialize, Serialize};
 
 use cropcrl_agents::PolicyKind;
 
+use crate::distillation::{Distillation, DistillationConfig};
 use crate::error::{ContinualError, Result};
 use crate::ewc::{Ewc, EwcConfig};
 use crate::rehearsal::{Rehearsal, RehearsalConfig};
@@ -23,6 +25,8 @@ pub enum Method {
     CrlEp,
     /// PPO fine-tuned task after task.
     Ppo,
+    /// CRL-DQ (beyond the paper): DQN + policy distillation on the old tasks' states.
+    CrlDq,
 }
 
 /// Settings of every strategy (those a method does not use are ignored).
@@ -32,15 +36,18 @@ pub struct StrategySettings {
     pub ewc: EwcConfig,
     #[serde(default)]
     pub rehearsal: RehearsalConfig,
+    #[serde(default)]
+    pub distillation: DistillationConfig,
 }
 
 impl Method {
-    pub const ALL: [Method; 5] = [
+    pub const ALL: [Method; 6] = [
         Method::Dqn,
         Method::CrlEq,
         Method::CrlRq,
         Method::CrlEp,
         Method::Ppo,
+        Method::CrlDq,
     ];
 
     pub fn name(self) -> &'static str {
@@ -50,12 +57,13 @@ impl Method {
             Method::CrlRq => "crl-rq",
             Method::CrlEp => "crl-ep",
             Method::Ppo => "ppo",
+            Method::CrlDq => "crl-dq",
         }
     }
 
     pub fn algo(self) -> PolicyKind {
         match self {
-            Method::Dqn | Method::CrlEq | Method::CrlRq => PolicyKind::Dqn,
+            Method::Dqn | Method::CrlEq | Method::CrlRq | Method::CrlDq => PolicyKind::Dqn,
             Method::CrlEp | Method::Ppo => PolicyKind::Ppo,
         }
     }
@@ -66,6 +74,7 @@ impl Method {
             Method::Dqn | Method::Ppo => Vec::new(),
             Method::CrlEq | Method::CrlEp => vec![Box::new(Ewc::new(s.ewc.clone())?)],
             Method::CrlRq => vec![Box::new(Rehearsal::new(s.rehearsal.clone())?)],
+            Method::CrlDq => vec![Box::new(Distillation::new(s.distillation.clone())?)],
         })
     }
 }
@@ -85,7 +94,7 @@ impl std::str::FromStr for Method {
             .ok_or_else(|| {
                 ContinualError::config(
                     "method",
-                    format!("{s:?} is not a method (dqn, crl-eq, crl-rq, crl-ep, ppo)"),
+                    format!("{s:?} is not a method (dqn, crl-eq, crl-rq, crl-ep, ppo, crl-dq)"),
                 )
             })
     }
@@ -107,6 +116,8 @@ mod tests {
         assert_eq!(names(Method::CrlEq), vec!["ewc"]);
         assert_eq!(names(Method::CrlEp), vec!["ewc"]);
         assert_eq!(names(Method::CrlRq), vec!["rehearsal"]);
+        assert_eq!(names(Method::CrlDq), vec!["distillation"]);
+        assert_eq!(Method::CrlDq.algo(), PolicyKind::Dqn);
         assert!(names(Method::Dqn).is_empty());
         assert_eq!(Method::CrlEp.algo(), PolicyKind::Ppo);
         let e = "crl-xx".parse::<Method>().unwrap_err().to_string();

@@ -6,7 +6,8 @@ use common::{dqn_config, ppo_config, FlagTasks, LENGTH};
 use cropcrl_agents::PolicyKind;
 use cropcrl_continual::sequence::run_sequence;
 use cropcrl_continual::{
-    EwcConfig, Learner, Method, Plugins, RehearsalConfig, SequenceSpec, Silent, StrategySettings,
+    DistillationConfig, EwcConfig, Learner, Method, Plugins, RehearsalConfig, SequenceSpec, Silent,
+    StrategySettings,
 };
 
 const EPISODES: u64 = 150;
@@ -38,6 +39,10 @@ fn settings() -> StrategySettings {
             pool_size: 400,
             ..Default::default()
         },
+        distillation: DistillationConfig {
+            pool_size: 400,
+            ..Default::default()
+        },
     }
 }
 
@@ -63,10 +68,10 @@ fn matrix(method: Method, seed: u64) -> Vec<Vec<f64>> {
 }
 
 #[test]
-fn ewc_and_rehearsal_keep_task_0_that_fine_tuning_forgets() {
+fn ewc_rehearsal_and_distillation_keep_task_0_that_fine_tuning_forgets() {
     let seeds = [1u64, 2, 3, 4, 5, 6];
     let mut kept = std::collections::BTreeMap::new();
-    for method in [Method::Dqn, Method::CrlEq, Method::CrlRq] {
+    for method in [Method::Dqn, Method::CrlEq, Method::CrlRq, Method::CrlDq] {
         let rows: Vec<_> = seeds.iter().map(|&s| matrix(method, s)).collect();
         kept.insert(method.name(), rows);
     }
@@ -77,9 +82,10 @@ fn ewc_and_rehearsal_keep_task_0_that_fine_tuning_forgets() {
     let forgotten = mean("dqn", &|r| r[1][0]);
     eprintln!("{kept:?}");
     eprintln!(
-        "task 0 after task 0: {learned:.2}; after task 1: dqn {forgotten:.2}, crl-eq {:.2}, crl-rq {:.2} (of {LENGTH})",
+        "task 0 after task 0: {learned:.2}; after task 1: dqn {forgotten:.2}, crl-eq {:.2}, crl-rq {:.2}, crl-dq {:.2} (of {LENGTH})",
         mean("crl-eq", &|r| r[1][0]),
-        mean("crl-rq", &|r| r[1][0])
+        mean("crl-rq", &|r| r[1][0]),
+        mean("crl-dq", &|r| r[1][0])
     );
     assert!(
         learned > 0.8 * LENGTH as f64,
@@ -89,7 +95,7 @@ fn ewc_and_rehearsal_keep_task_0_that_fine_tuning_forgets() {
         learned - forgotten > 3.0,
         "fine-tuning did not forget: {learned} -> {forgotten}"
     );
-    for m in ["crl-eq", "crl-rq"] {
+    for m in ["crl-eq", "crl-rq", "crl-dq"] {
         let final0 = mean(m, &|r| r[1][0]);
         assert!(
             final0 > forgotten + 2.0,

@@ -7,7 +7,8 @@ use common::{dqn_config, ppo_config, FlagTasks};
 use cropcrl_agents::PolicyKind;
 use cropcrl_continual::sequence::{finished_tasks, read_matrix, run_sequence, task_dir};
 use cropcrl_continual::{
-    EwcConfig, Learner, Method, Plugins, RehearsalConfig, SequenceSpec, Silent, StrategySettings,
+    DistillationConfig, EwcConfig, Learner, Method, Plugins, RehearsalConfig, SequenceSpec, Silent,
+    StrategySettings,
 };
 use std::path::Path;
 
@@ -27,6 +28,10 @@ fn settings() -> StrategySettings {
             ..EwcConfig::default()
         },
         rehearsal: RehearsalConfig {
+            pool_size: 150,
+            ..Default::default()
+        },
+        distillation: DistillationConfig {
             pool_size: 150,
             ..Default::default()
         },
@@ -52,7 +57,13 @@ fn run(dir: &Path, method: Method) -> cropcrl_continual::Result<cropcrl_continua
 
 #[test]
 fn resuming_after_a_task_gives_the_same_matrix_as_one_go() {
-    for method in [Method::CrlEq, Method::CrlRq, Method::CrlEp, Method::Dqn] {
+    for method in [
+        Method::CrlEq,
+        Method::CrlRq,
+        Method::CrlEp,
+        Method::Dqn,
+        Method::CrlDq,
+    ] {
         let whole = tempfile::tempdir().unwrap();
         let once = run(whole.path(), method).unwrap();
         assert_eq!(once.matrix.len(), 2);
@@ -71,6 +82,9 @@ fn resuming_after_a_task_gives_the_same_matrix_as_one_go() {
             }
             Method::CrlRq => assert!(ckpt
                 .join("continual/rehearsal/pool-0.safetensors")
+                .is_file()),
+            Method::CrlDq => assert!(ckpt
+                .join("continual/distillation/pool-0.safetensors")
                 .is_file()),
             _ => {}
         }

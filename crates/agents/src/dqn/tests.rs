@@ -189,6 +189,7 @@ fn polyak_target_update_mixes_weights() {
         rewards: vec![1.0; 4],
         terminated: vec![0.0; 4],
         conservative: Vec::new(),
+        distill: None,
     };
     agent.update_on(&batch).unwrap();
     let online = agent.online().params().flat_values().unwrap();
@@ -225,6 +226,7 @@ fn non_finite_rewards_stop_training_with_a_clear_error() {
         rewards: vec![f32::NAN, 1.0],
         terminated: vec![0.0; 2],
         conservative: Vec::new(),
+        distill: None,
     };
     let err = agent.update_on(&batch).unwrap_err().to_string();
     assert!(err.contains("non-finite TD loss"), "{err}");
@@ -258,6 +260,7 @@ fn fused_and_candle_backends_give_the_same_update() {
         rewards: (0..n).map(|i| (i % 5) as f32 - 2.0).collect(),
         terminated: (0..n).map(|i| if i % 7 == 0 { 1.0 } else { 0.0 }).collect(),
         conservative: Vec::new(),
+        distill: None,
     };
     let mut agents = [fused, reference];
     let losses: Vec<f64> = agents
@@ -385,6 +388,7 @@ fn conservative_term_has_the_logsumexp_gradient_on_weighted_rows_only() {
         rewards: vec![0.0; 3],
         terminated: vec![0.0; 3],
         conservative: vec![0.5, 0.0, 2.0],
+        distill: None,
     };
     let value = |q: &[f32]| {
         let mut g = vec![0.0; 12];
@@ -439,6 +443,7 @@ fn conservative_updates_push_down_the_actions_the_data_never_took() {
             } else {
                 Vec::new()
             },
+            distill: None,
         };
         for _ in 0..300 {
             agent.update_on(&batch).unwrap();
@@ -451,4 +456,94 @@ fn conservative_updates_push_down_the_actions_the_data_never_took() {
         conservative > plain + 0.5,
         "gap of the taken action over the best other: {conservative} vs plain {plain}"
     );
+}
+
+#[test]
+fn distillation_term_is_the_mean_squared_gap_to_the_teacher_with_its_gradient() {
+    // 2 rows of 3 actions
+    let q: Vec<f32> = vec![0.5, -1.0, 2.0, 0.0, 0.3, 0.3];
+    let d = DistillBatch {
+        windows: vec![0.0; 2],
+        teacher_q: vec![0.0, -1.0, 1.0, 0.5, 0.3, 0.0],
+        weight: 2.0,
+    };
+    let value = |q: &[f32]| distillation_term(q, &d, &mut [0.0; 6]).unwrap();
+    let mut g = vec![0.0; 6];
+    let v = distillation_term(&q, &d, &mut g).unwrap();
+    let want = 2.0 * (0.25 + 0.0 + 1.0 + 0.25 + 0.0 + 0.09) / 6.0;
+    assert!((v - want).abs() < 1e-6, "{v} vs {want}");
+    for j in 0..6 {
+        let (mut up, mut down) = (q.clone(), q.clone());
+        up[j] += 1e-2;
+        down[j] -= 1e-2;
+        let numeric = (value(&up) - value(&down)) / 2e-2;
+        assert!(
+            (g[j] as f64 - numeric).abs() < 1e-4,
+            "{j}: {} vs {numeric}",
+            g[j]
+        );
+    }
+    let e = distillation_term(&q[..3], &d, &mut [0.0; 3])
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("6 teacher Q-values for 3 network outputs"),
+        "{e}"
+    );
+}
+
+#[test]
+fn distillation_holds_the_teacher_policy_on_old_states_while_td_moves_on() {
+    // TD learns that action 0 pays 1 in the new state; on an old state the teacher preferred
+    // action 2. Without the term the old state's Q follow the new state's; with it they stay
+    // the teacher's.
+    let cfg = small_cfg(3, 4, 2);
+    let w = cfg.net.window_size();
+    let old = vec![-0.5f32; w];
+    let teacher = [0.0f32, 0.0, 0.8, 0.0];
+    let after = |weight: f32| {
+        let mut agent = DqnAgent::new(cfg.clone(), &Device::Cpu).unwrap();
+        let batch = ReplayBatch {
+            windows: vec![0.5; 8 * w],
+            next_windows: vec![0.5; 8 * w],
+            actions: vec![0; 8],
+            rewards: vec![1.0; 8],
+            terminated: vec![1.0; 8],
+            conservative: Vec::new(),
+            distill: Some(DistillBatch {
+                windows: old.repeat(4),
+                teacher_q: teacher.repeat(4),
+                weight,
+            }),
+        };
+        for _ in 0..400 {
+            agent.update_on(&batch).unwrap();
+        }
+        agent.q_values(&old, 1).unwrap()
+    };
+    let gap = |q: &[f32]| -> f32 { q.iter().zip(teacher).map(|(a, b)| (a - b).abs()).sum() };
+    let (held, free) = (after(1.0), after(0.0));
+    assert_eq!(argmax_rows(&held, 4), vec![2], "{held:?}");
+    assert!(gap(&held) < 0.2, "{held:?}");
+    assert!(
+        gap(&free) > gap(&held) + 0.3,
+        "free {free:?} vs held {held:?}"
+    );
+    // rows that do not fit the network are refused
+    let mut agent = DqnAgent::new(cfg.clone(), &Device::Cpu).unwrap();
+    let bad = ReplayBatch {
+        windows: vec![0.5; w],
+        next_windows: vec![0.5; w],
+        actions: vec![0],
+        rewards: vec![1.0],
+        terminated: vec![1.0],
+        conservative: Vec::new(),
+        distill: Some(DistillBatch {
+            windows: old.clone(),
+            teacher_q: vec![0.0; 3],
+            weight: 1.0,
+        }),
+    };
+    let e = agent.update_on(&bad).unwrap_err().to_string();
+    assert!(e.contains("do not make rows"), "{e}");
 }

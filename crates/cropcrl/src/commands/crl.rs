@@ -27,7 +27,8 @@ use std::sync::Arc;
 /// Train one policy on a sequence of tasks (continual RL) and measure what it forgets.
 ///
 /// METHOD: dqn (DQN fine-tuned task after task), crl-eq (DQN + EWC), crl-rq (DQN +
-/// rehearsal of frozen memory pools), crl-ep (PPO + EWC on actor and critic), ppo.
+/// rehearsal of frozen memory pools), crl-ep (PPO + EWC on actor and critic), ppo; beyond the
+/// paper, crl-dq (DQN + distillation of the old tasks' Q-values on their states).
 ///
 /// TASKS (comma-separated, in training order), each one of:
 ///   a weather file (IUAF8201.WTH), a year of --data-dir (1982 -> the *8201.WTH file there),
@@ -55,7 +56,7 @@ use std::sync::Arc;
 // crl's --data-dir is the folder of year tasks; the FileX data folder takes another name
 #[command(mut_arg("filex_data_dir", |a| a.long("filex-data-dir")))]
 pub struct CrlArgs {
-    /// dqn, crl-eq, crl-rq, crl-ep or ppo (a resumed run keeps its own).
+    /// dqn, crl-eq, crl-rq, crl-ep, ppo or crl-dq (a resumed run keeps its own).
     #[arg(long, value_parser = parse_method, required_unless_present = "resume")]
     pub method: Option<Method>,
     /// The tasks, comma-separated (see above).
@@ -108,6 +109,13 @@ pub struct CrlArgs {
     /// rows, against the extrapolation error of their greedy targets (default 0: none).
     #[arg(long, allow_hyphen_values = true)]
     pub rehearsal_conservative: Option<f64>,
+    /// Distillation (crl-dq, beyond the paper): weight of the regression of Q-values onto the
+    /// old tasks' teacher values on their states, beside the TD loss (1).
+    #[arg(long)]
+    pub distill_weight: Option<f64>,
+    /// Distillation: states kept per finished task (75000).
+    #[arg(long)]
+    pub distill_memory: Option<usize>,
     /// Environments stepped together.
     #[arg(long, default_value_t = 1)]
     pub num_envs: usize,
@@ -308,6 +316,10 @@ fn fresh_config(args: &CrlArgs) -> Result<CrlConfig> {
     }
     r.conservative_alpha = args.rehearsal_conservative.unwrap_or(r.conservative_alpha);
     r.validate()?;
+    let d = &mut strategies.distillation;
+    d.weight = args.distill_weight.unwrap_or(d.weight);
+    d.pool_size = args.distill_memory.unwrap_or(d.pool_size);
+    d.validate()?;
     let uses_ewc = matches!(method, Method::CrlEq | Method::CrlEp);
     if !uses_ewc
         && (args.ewc_lambda.is_some()
@@ -322,6 +334,9 @@ fn fresh_config(args: &CrlArgs) -> Result<CrlConfig> {
     }
     if method != Method::CrlRq && args.rehearsal_conservative.is_some() {
         bail!("--rehearsal-conservative applies to crl-rq, not {method}");
+    }
+    if method != Method::CrlDq && (args.distill_weight.is_some() || args.distill_memory.is_some()) {
+        bail!("--distill-weight and --distill-memory apply to crl-dq, not {method}");
     }
     // the first task's environment gives the network's input and output sizes
     let first = &tasks[0];

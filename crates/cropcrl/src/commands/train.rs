@@ -276,7 +276,7 @@ pub(crate) fn agent_config(
                 bail!(
                     "--learning-starts, --train-freq, --buffer-size, --eps-decay-steps, \
                      --eps-end, --explore-noop-prob, --n-step, --target-update-interval, --double-dqn and --dueling \
-                     are DQN settings (--algo dqn; crl methods dqn, crl-eq, crl-rq)"
+                     are DQN settings (--algo dqn; crl methods dqn, crl-eq, crl-rq, crl-dq)"
                 );
             }
             let mut c = match h.preset {

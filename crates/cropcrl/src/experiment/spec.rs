@@ -150,7 +150,7 @@ pub struct JointSpec {
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct CrlSpec {
-    /// `dqn`, `crl-eq`, `crl-rq`, `crl-ep` or `ppo`.
+    /// `dqn`, `crl-eq`, `crl-rq`, `crl-ep`, `ppo` or `crl-dq` (beyond the paper).
     pub method: String,
     pub conditions: Vec<String>,
 }
@@ -389,7 +389,7 @@ impl OracleSettings {
 
 /// The algorithms and continual methods units can name.
 pub const ALGOS: [&str; 2] = ["dqn", "ppo"];
-pub const CRL_METHODS: [&str; 5] = ["dqn", "crl-eq", "crl-rq", "crl-ep", "ppo"];
+pub const CRL_METHODS: [&str; 6] = ["dqn", "crl-eq", "crl-rq", "crl-ep", "ppo", "crl-dq"];
 
 impl Spec {
     /// Read and check a spec file.
