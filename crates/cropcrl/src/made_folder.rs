@@ -40,9 +40,50 @@ pub fn remove_made_folder(dir: &Path, marker: &str, what: &str) -> Result<()> {
     Ok(())
 }
 
+/// Creates the output folder `dir` and any missing parents, and says on stderr which parents
+/// it had to create, so a mistyped `--out` does not quietly grow a tree. Returns the parents
+/// created, outermost first.
+pub fn create_out_folder(dir: &Path) -> Result<Vec<std::path::PathBuf>> {
+    let mut missing: Vec<std::path::PathBuf> = dir
+        .ancestors()
+        .skip(1)
+        .filter(|p| !p.as_os_str().is_empty() && !p.exists())
+        .map(Path::to_path_buf)
+        .collect();
+    missing.reverse();
+    std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    if let Some(top) = missing.first() {
+        eprintln!(
+            "note: {} did not exist; created it to hold {}",
+            top.display(),
+            dir.display()
+        );
+    }
+    Ok(missing)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn missing_parents_of_an_output_folder_are_created_and_named() {
+        let root = tempfile::tempdir().unwrap();
+        let out = root.path().join("a").join("b").join("run");
+        let made = create_out_folder(&out).unwrap();
+        assert_eq!(
+            made,
+            vec![root.path().join("a"), root.path().join("a").join("b")]
+        );
+        assert!(out.is_dir());
+        // again: nothing is missing any more
+        assert!(create_out_folder(&out).unwrap().is_empty());
+        // a file in the way is an error naming it
+        let file = root.path().join("f");
+        std::fs::write(&file, "x").unwrap();
+        let e = create_out_folder(&file.join("run")).unwrap_err();
+        assert!(format!("{e:#}").contains("creating"), "{e:#}");
+    }
 
     #[test]
     fn only_absent_empty_or_marked_folders_are_removed() {

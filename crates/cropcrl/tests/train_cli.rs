@@ -251,8 +251,9 @@ fn dqn_trains_resumes_exactly_and_its_policy_evaluates_and_simulates() {
 #[test]
 fn ppo_trains_a_rollout_and_writes_a_loadable_policy() {
     let dir = tempfile::tempdir().unwrap();
-    let out = dir.path().join("ppo");
-    train_ppo(
+    // a missing parent of --out is created and named, not made in silence
+    let out = dir.path().join("new").join("ppo");
+    let made = train_ppo(
         &out,
         &[
             "--n-steps",
@@ -264,6 +265,12 @@ fn ppo_trains_a_rollout_and_writes_a_loadable_policy() {
             "0.02",
         ],
     );
+    let stderr = String::from_utf8_lossy(&made.stderr);
+    let note = format!(
+        "{} did not exist; created it",
+        dir.path().join("new").display()
+    );
+    assert!(stderr.contains(&note), "{stderr}");
     let log = read(&out.join("episodes.csv"));
     assert!(log.lines().count() >= 2, "{log}");
     // the decay spans the run's episodes and is recorded with the run and its checkpoint

@@ -225,8 +225,7 @@ pub fn run_crl(args: CrlArgs) -> Result<SequenceResult> {
     let envs = SequenceEnvs::new(&config)?;
     if !args.resume {
         crate::made_folder::remove_made_folder(&args.out, CONFIG_FILE, "crl sequence")?;
-        std::fs::create_dir_all(&args.out)
-            .with_context(|| format!("creating {}", args.out.display()))?;
+        crate::made_folder::create_out_folder(&args.out)?;
         write_atomic(
             &args.out.join(CONFIG_FILE),
             (serde_json::to_string_pretty(&config)? + "\n").as_bytes(),

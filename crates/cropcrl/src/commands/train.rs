@@ -366,8 +366,7 @@ pub fn run(args: TrainArgs) -> Result<()> {
             truncate_log(&args.out.join(EVAL_CSV), EVAL_HEADER, episodes, 0)?;
         }
     } else {
-        std::fs::create_dir_all(&args.out)
-            .with_context(|| format!("creating {}", args.out.display()))?;
+        crate::made_folder::create_out_folder(&args.out)?;
         std::fs::write(
             args.out.join(RUN_FILE),
             serde_json::to_string_pretty(&config)? + "\n",

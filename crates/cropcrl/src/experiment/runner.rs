@@ -116,8 +116,7 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
         &format!("profiles.{}.threads", opts.profile),
         profile.threads,
     )?;
-    std::fs::create_dir_all(&opts.out)
-        .with_context(|| format!("creating {}", opts.out.display()))?;
+    crate::made_folder::create_out_folder(&opts.out)?;
     let years = prepare_years(&opts.spec, opts.data_dir.as_deref(), &opts.out)?;
     let plan = plan(&opts.spec, &profile, &years, &opts.out)?;
     let resolved = Resolved {
