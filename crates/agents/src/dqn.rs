@@ -16,7 +16,7 @@ use crate::error::{AgentError, Result};
 use crate::hooks::UpdateHook;
 use crate::network::{GruBackend, GruMlp, NetConfig, WindowNet};
 use crate::optim::{clip_grad_norm, collect_grads, Adam, AdamConfig};
-use crate::replay::{DistillBatch, ReplayBatch, ReplayBuffer};
+use crate::replay::{DistillBatch, DistillLoss, ReplayBatch, ReplayBuffer};
 use crate::vec_env::{VecEnvLike, VecStep};
 
 /// TD loss on Q(o, a) - y.
@@ -320,11 +320,10 @@ fn conservative_term(q: &[f32], batch: &ReplayBatch, a_n: usize, g: &mut [f32]) 
     Ok(total / b as f64)
 }
 
-/// The batch's distillation term (see [`crate::replay::DistillBatch`]):
-/// `weight * mean over rows and actions of (Q - teacher)^2` for the Q-values `q` of its rows
-/// (`[rows, a_n]`); adds its gradient `2 weight (Q - teacher) / (rows a_n)` to `g`.
-fn distillation_term(q: &[f32], d: &DistillBatch, g: &mut [f32]) -> Result<f64> {
-    if d.teacher_q.len() != q.len() || g.len() != q.len() {
+/// The batch's distillation term (see [`crate::replay::DistillBatch`]) for the Q-values `q`
+/// of its rows (`[rows, a_n]`); adds its gradient to `g`.
+fn distillation_term(q: &[f32], d: &DistillBatch, a_n: usize, g: &mut [f32]) -> Result<f64> {
+    if d.teacher_q.len() != q.len() || g.len() != q.len() || a_n == 0 || q.len() % a_n != 0 {
         return Err(AgentError::config(
             "distillation rows",
             format!(
@@ -337,14 +336,74 @@ fn distillation_term(q: &[f32], d: &DistillBatch, g: &mut [f32]) -> Result<f64> 
     if q.is_empty() {
         return Ok(0.0);
     }
-    let k = 2.0 * d.weight / q.len() as f32;
+    match d.loss {
+        DistillLoss::Mse => Ok(mse_distillation(q, &d.teacher_q, d.weight, g)),
+        DistillLoss::Kl { temperature } => {
+            if !(temperature > 0.0 && temperature.is_finite()) {
+                return Err(AgentError::config(
+                    "distillation temperature",
+                    format!("must be a finite number > 0, got {temperature}"),
+                ));
+            }
+            Ok(kl_distillation(
+                q,
+                &d.teacher_q,
+                a_n,
+                temperature,
+                d.weight,
+                g,
+            ))
+        }
+    }
+}
+
+/// `weight * mean (Q - teacher)^2`, gradient `2 weight (Q - teacher) / n`.
+fn mse_distillation(q: &[f32], teacher: &[f32], weight: f32, g: &mut [f32]) -> f64 {
+    let k = 2.0 * weight / q.len() as f32;
     let mut total = 0.0f64;
-    for ((gi, &qi), &ti) in g.iter_mut().zip(q).zip(&d.teacher_q) {
+    for ((gi, &qi), &ti) in g.iter_mut().zip(q).zip(teacher) {
         let e = qi - ti;
         total += (e * e) as f64;
         *gi += k * e;
     }
-    Ok(d.weight as f64 * total / q.len() as f64)
+    weight as f64 * total / q.len() as f64
+}
+
+/// Softmax of `row / tau` (max-shifted).
+fn softmax(row: &[f32], tau: f32) -> Vec<f64> {
+    let max = row.iter().copied().fold(f32::NEG_INFINITY, f32::max);
+    let e: Vec<f64> = row
+        .iter()
+        .map(|&v| (((v - max) / tau) as f64).exp())
+        .collect();
+    let sum: f64 = e.iter().sum();
+    e.into_iter().map(|x| x / sum).collect()
+}
+
+/// `weight * mean over rows of tau KL(p_teacher || p_q)` with `p = softmax(. / tau)`;
+/// gradient `weight (p_q - p_teacher) / rows`.
+fn kl_distillation(
+    q: &[f32],
+    teacher: &[f32],
+    a_n: usize,
+    tau: f32,
+    weight: f32,
+    g: &mut [f32],
+) -> f64 {
+    let rows = q.len() / a_n;
+    let mut total = 0.0f64;
+    for i in 0..rows {
+        let range = i * a_n..(i + 1) * a_n;
+        let p_q = softmax(&q[range.clone()], tau);
+        let p_t = softmax(&teacher[range.clone()], tau);
+        for (a, gi) in g[range].iter_mut().enumerate() {
+            if p_t[a] > 0.0 {
+                total += p_t[a] * (p_t[a].ln() - p_q[a].max(f64::MIN_POSITIVE).ln());
+            }
+            *gi += weight * (p_q[a] - p_t[a]) as f32 / rows as f32;
+        }
+    }
+    (weight * tau) as f64 * total / rows as f64
 }
 
 impl DqnAgent {
@@ -619,7 +678,7 @@ impl DqnAgent {
         let (g_td, g_distill) = g.split_at_mut(b * a_n);
         let mut loss = loss + conservative_term(&q_vals[..b * a_n], batch, a_n, g_td)?;
         if let Some(d) = batch.distill.as_ref().filter(|_| d_rows > 0) {
-            loss += distillation_term(&q_vals[b * a_n..], d, g_distill)?;
+            loss += distillation_term(&q_vals[b * a_n..], d, a_n, g_distill)?;
         }
         let g = Tensor::from_vec(g, (b + d_rows, a_n), &self.device)?;
         let grads = (q * g)?.sum_all()?.backward()?;

@@ -30,9 +30,9 @@ pub struct ReplayBatch {
 }
 
 /// Observation windows of earlier tasks with the Q-values a teacher network gave them: the
-/// DQN update adds `weight * mean over rows and actions of (Q(o, a) - teacher(o, a))^2` to
-/// its loss (policy distillation by Q-value regression, Rusu et al. 2016), so that the
-/// greedy policy on those states stays the teacher's while TD learning moves on.
+/// DQN update adds `weight` times a [`DistillLoss`] between the network's Q-values and the
+/// teacher's on them to its loss (policy distillation, Rusu et al. 2016), so that the greedy
+/// policy on those states stays the teacher's while TD learning moves on.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct DistillBatch {
     /// `[rows, window]`.
@@ -40,6 +40,21 @@ pub struct DistillBatch {
     /// `[rows, actions]`.
     pub teacher_q: Vec<f32>,
     pub weight: f32,
+    pub loss: DistillLoss,
+}
+
+/// How the network's Q-values are pulled to the teacher's (Rusu et al. 2016 compare both).
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case", tag = "kind")]
+pub enum DistillLoss {
+    /// Mean over rows and actions of `(Q - teacher)^2`: the values themselves.
+    #[default]
+    Mse,
+    /// Mean over rows of `tau * KL(softmax(teacher / tau) || softmax(Q / tau))`: only the
+    /// ranking of the actions, whatever the level of the values (a new task may well earn
+    /// less everywhere); the factor `tau` keeps the gradient, `softmax(Q / tau) -
+    /// softmax(teacher / tau)`, bounded by 1 per action.
+    Kl { temperature: f32 },
 }
 
 /// Ring buffer of `(window, action, reward, next_window, terminated)`.

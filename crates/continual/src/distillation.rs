@@ -15,7 +15,7 @@ use std::collections::HashMap;
 use std::path::Path;
 
 use candle_core::{Device, Tensor};
-use cropcrl_agents::replay::{DistillBatch, ReplayBatch, ReplayBuffer};
+use cropcrl_agents::replay::{DistillBatch, DistillLoss, ReplayBatch, ReplayBuffer};
 use cropcrl_agents::DqnAgent;
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
@@ -41,6 +41,9 @@ pub struct DistillationConfig {
     /// Weight of the distillation term beside the TD loss (default 1).
     #[serde(default = "default_weight")]
     pub weight: f64,
+    /// What is matched: the Q-values (`mse`) or their ranking (`kl`, with a temperature).
+    #[serde(default)]
+    pub loss: DistillLoss,
 }
 
 impl Default for DistillationConfig {
@@ -48,6 +51,7 @@ impl Default for DistillationConfig {
         DistillationConfig {
             pool_size: default_pool(),
             weight: default_weight(),
+            loss: DistillLoss::default(),
         }
     }
 }
@@ -65,6 +69,14 @@ impl DistillationConfig {
                 "distillation weight",
                 format!("must be a finite number > 0, got {}", self.weight),
             ));
+        }
+        if let DistillLoss::Kl { temperature } = self.loss {
+            if !(temperature > 0.0 && temperature.is_finite()) {
+                return Err(ContinualError::config(
+                    "distillation temperature",
+                    format!("must be a finite number > 0, got {temperature}"),
+                ));
+            }
         }
         Ok(())
     }
@@ -206,6 +218,7 @@ impl Strategy for Distillation {
         // as many distilled rows as TD rows, shared equally by the old tasks
         let mut distill = DistillBatch {
             weight: self.cfg.weight as f32,
+            loss: self.cfg.loss,
             ..Default::default()
         };
         let share = batch / self.pools.len();
@@ -309,6 +322,7 @@ mod tests {
         let mut d = Distillation::new(DistillationConfig {
             pool_size: 10,
             weight: 0.5,
+            loss: DistillLoss::Kl { temperature: 0.1 },
         })
         .unwrap();
         let mut replay = ReplayBuffer::new(10, 2).unwrap();
@@ -325,6 +339,7 @@ mod tests {
         assert_eq!(b.actions, [1; 5], "the TD rows are the current task's");
         let distill = b.distill.unwrap();
         assert_eq!(distill.weight, 0.5);
+        assert_eq!(distill.loss, DistillLoss::Kl { temperature: 0.1 });
         // 3 rows from the first pool (the remainder), 2 from the second; each row's teacher
         // values belong to its window
         assert_eq!(distill.windows.len(), 5 * 2);
@@ -345,14 +360,20 @@ mod tests {
 
     #[test]
     fn settings_are_checked() {
-        let bad = |pool_size, weight| {
-            Distillation::new(DistillationConfig { pool_size, weight })
-                .err()
-                .unwrap()
-                .to_string()
+        let bad = |pool_size, weight, temperature| {
+            let loss = DistillLoss::Kl { temperature };
+            Distillation::new(DistillationConfig {
+                pool_size,
+                weight,
+                loss,
+            })
+            .err()
+            .unwrap()
+            .to_string()
         };
-        assert!(bad(0, 1.0).contains("memory size"));
-        assert!(bad(10, 0.0).contains("weight"));
-        assert!(bad(10, f64::NAN).contains("weight"));
+        assert!(bad(0, 1.0, 0.1).contains("memory size"));
+        assert!(bad(10, 0.0, 0.1).contains("weight"));
+        assert!(bad(10, f64::NAN, 0.1).contains("weight"));
+        assert!(bad(10, 1.0, -1.0).contains("temperature"));
     }
 }

@@ -102,7 +102,7 @@ fn crl_demo_trains_fixed_and_continual_policies_and_reports_shares_of_the_oracle
         row[column].parse().unwrap()
     };
     for condition in ["normal", "hot-dry"] {
-        for policy in ["fixed", "CRL", "fine-tuned"] {
+        for policy in ["fixed", "CRL", "CRL-DQ", "fine-tuned"] {
             let v = share(policy, condition);
             // a smoke-trained policy may well lose money: only finite shares are required
             assert!(v.is_finite(), "{policy} {condition} {v}");
@@ -114,19 +114,35 @@ fn crl_demo_trains_fixed_and_continual_policies_and_reports_shares_of_the_oracle
         );
         assert!(share("farmer:150", condition) <= 1.0 + 1e-9, "{csv}");
     }
-    // The story's two claims, each printed with the verdict its shares give.
-    for (better, than, on) in [("CRL", "fixed", "hot-dry"), ("CRL", "fine-tuned", "normal")] {
+    // The story's claims, each printed with the verdict its shares give (one seed), and
+    // gathered in the headline as holding or not.
+    let headline = stdout
+        .lines()
+        .find(|l| l.starts_with("On the mean of 1 training seed(s): "))
+        .unwrap_or_else(|| panic!("no headline in\n{stdout}"));
+    let (held, not_held) = headline
+        .split_once(". Does not hold: ")
+        .unwrap_or((headline, ""));
+    for (better, than, on) in [
+        ("CRL", "fixed", "hot-dry"),
+        ("CRL", "fine-tuned", "normal"),
+        ("CRL-DQ", "fixed", "hot-dry"),
+        ("CRL-DQ", "CRL", "normal"),
+    ] {
         let holds = share(better, on) > share(than, on);
         let line = stdout
             .lines()
             .find(|l| l.starts_with(&format!("{better} > {than} on {on} (")))
             .unwrap_or_else(|| panic!("no claim line {better} > {than} on {on} in\n{stdout}"));
         let verdict = if holds {
-            "): holds ("
+            "): yes (one seed) ("
         } else {
-            "): does not hold ("
+            "): no (one seed) ("
         };
         assert!(line.contains(verdict), "{line} vs {csv}");
+        let phrase = format!("{better} beats {than} on {on} (");
+        let side = if holds { held } else { not_held };
+        assert!(side.contains(&phrase), "{phrase} in {headline}");
     }
     let md = std::fs::read_to_string(out_dir.join("report/report.md")).unwrap();
     assert!(md.contains("R[i][j]"), "{md}");

@@ -466,10 +466,11 @@ fn distillation_term_is_the_mean_squared_gap_to_the_teacher_with_its_gradient() 
         windows: vec![0.0; 2],
         teacher_q: vec![0.0, -1.0, 1.0, 0.5, 0.3, 0.0],
         weight: 2.0,
+        loss: DistillLoss::Mse,
     };
-    let value = |q: &[f32]| distillation_term(q, &d, &mut [0.0; 6]).unwrap();
+    let value = |q: &[f32]| distillation_term(q, &d, 3, &mut [0.0; 6]).unwrap();
     let mut g = vec![0.0; 6];
-    let v = distillation_term(&q, &d, &mut g).unwrap();
+    let v = distillation_term(&q, &d, 3, &mut g).unwrap();
     let want = 2.0 * (0.25 + 0.0 + 1.0 + 0.25 + 0.0 + 0.09) / 6.0;
     assert!((v - want).abs() < 1e-6, "{v} vs {want}");
     for j in 0..6 {
@@ -483,7 +484,7 @@ fn distillation_term_is_the_mean_squared_gap_to_the_teacher_with_its_gradient() 
             g[j]
         );
     }
-    let e = distillation_term(&q[..3], &d, &mut [0.0; 3])
+    let e = distillation_term(&q[..3], &d, 3, &mut [0.0; 3])
         .unwrap_err()
         .to_string();
     assert!(
@@ -514,6 +515,7 @@ fn distillation_holds_the_teacher_policy_on_old_states_while_td_moves_on() {
                 windows: old.repeat(4),
                 teacher_q: teacher.repeat(4),
                 weight,
+                loss: DistillLoss::Mse,
             }),
         };
         for _ in 0..400 {
@@ -542,8 +544,60 @@ fn distillation_holds_the_teacher_policy_on_old_states_while_td_moves_on() {
             windows: old.clone(),
             teacher_q: vec![0.0; 3],
             weight: 1.0,
+            loss: DistillLoss::Mse,
         }),
     };
     let e = agent.update_on(&bad).unwrap_err().to_string();
     assert!(e.contains("do not make rows"), "{e}");
+}
+
+#[test]
+fn kl_distillation_matches_the_ranking_not_the_level_of_the_teacher_values() {
+    let tau = 0.5f32;
+    let q: Vec<f32> = vec![0.5, -1.0, 2.0, 0.0, 0.3, 0.3];
+    let teacher: Vec<f32> = vec![0.0, -1.0, 1.0, 0.5, 0.3, 0.0];
+    let d = DistillBatch {
+        windows: vec![0.0; 2],
+        teacher_q: teacher.clone(),
+        weight: 2.0,
+        loss: DistillLoss::Kl { temperature: tau },
+    };
+    let value = |q: &[f32]| distillation_term(q, &d, 3, &mut [0.0; 6]).unwrap();
+    let mut g = vec![0.0; 6];
+    let v = distillation_term(&q, &d, 3, &mut g).unwrap();
+    // by hand: weight * tau * mean over rows of sum p_t (ln p_t - ln p_q)
+    let sm = |r: &[f32]| -> Vec<f64> {
+        let e: Vec<f64> = r.iter().map(|&x| ((x / tau) as f64).exp()).collect();
+        let s: f64 = e.iter().sum();
+        e.iter().map(|x| x / s).collect()
+    };
+    let mut want = 0.0;
+    for i in 0..2 {
+        let (pt, pq) = (sm(&teacher[i * 3..i * 3 + 3]), sm(&q[i * 3..i * 3 + 3]));
+        want += (0..3).map(|a| pt[a] * (pt[a] / pq[a]).ln()).sum::<f64>();
+    }
+    let want = 2.0 * tau as f64 * want / 2.0;
+    assert!((v - want).abs() < 1e-5, "{v} vs {want}");
+    for j in 0..6 {
+        let (mut up, mut down) = (q.clone(), q.clone());
+        up[j] += 1e-3;
+        down[j] -= 1e-3;
+        let numeric = (value(&up) - value(&down)) / 2e-3;
+        assert!(
+            (g[j] as f64 - numeric).abs() < 1e-3,
+            "{j}: {} vs {numeric}",
+            g[j]
+        );
+    }
+    // the same values shifted by a constant cost nothing
+    let shifted: Vec<f32> = teacher.iter().map(|t| t - 3.0).collect();
+    assert!(value(&shifted).abs() < 1e-9);
+    let bad = DistillBatch {
+        loss: DistillLoss::Kl { temperature: 0.0 },
+        ..d.clone()
+    };
+    let e = distillation_term(&q, &bad, 3, &mut [0.0; 6])
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("temperature"), "{e}");
 }

@@ -11,6 +11,7 @@ use crate::setup;
 use crate::trained_run::{learner_env, Algo, RunConfig, EVAL_SEED};
 use anyhow::{bail, Context, Result};
 use clap::Args;
+use cropcrl_agents::replay::DistillLoss;
 use cropcrl_agents::{EpisodeRecord, PolicyKind, VecEnvLike};
 use cropcrl_continual::sequence::{finished_tasks, run_sequence, SequenceSpec};
 use cropcrl_continual::{
@@ -116,6 +117,14 @@ pub struct CrlArgs {
     /// Distillation: states kept per finished task (75000).
     #[arg(long)]
     pub distill_memory: Option<usize>,
+    /// Distillation: match the teacher's Q-values (mse) or their ranking (kl, a KL divergence
+    /// of softmax(Q / --distill-temperature), blind to the values' level).
+    #[arg(long, value_parser = ["mse", "kl"])]
+    pub distill_loss: Option<String>,
+    /// Distillation with --distill-loss kl: the softmax temperature, in the network's
+    /// (reward-scaled) Q units (0.01).
+    #[arg(long)]
+    pub distill_temperature: Option<f32>,
     /// Environments stepped together.
     #[arg(long, default_value_t = 1)]
     pub num_envs: usize,
@@ -134,6 +143,27 @@ pub struct CrlArgs {
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
+}
+
+/// The distillation loss the options ask for, on top of `default`.
+fn distill_loss(args: &CrlArgs, default: DistillLoss) -> Result<DistillLoss> {
+    let default_temperature = match default {
+        DistillLoss::Kl { temperature } => temperature,
+        DistillLoss::Mse => 0.01,
+    };
+    let kind = args.distill_loss.as_deref().unwrap_or(match default {
+        DistillLoss::Kl { .. } => "kl",
+        DistillLoss::Mse => "mse",
+    });
+    Ok(match kind {
+        "kl" => DistillLoss::Kl {
+            temperature: args.distill_temperature.unwrap_or(default_temperature),
+        },
+        _ if args.distill_temperature.is_some() => {
+            bail!("--distill-temperature applies to --distill-loss kl")
+        }
+        _ => DistillLoss::Mse,
+    })
 }
 
 fn parse_method(s: &str) -> std::result::Result<Method, String> {
@@ -318,6 +348,7 @@ fn fresh_config(args: &CrlArgs) -> Result<CrlConfig> {
     let d = &mut strategies.distillation;
     d.weight = args.distill_weight.unwrap_or(d.weight);
     d.pool_size = args.distill_memory.unwrap_or(d.pool_size);
+    d.loss = distill_loss(args, d.loss)?;
     d.validate()?;
     let uses_ewc = matches!(method, Method::CrlEq | Method::CrlEp);
     if !uses_ewc
@@ -334,8 +365,13 @@ fn fresh_config(args: &CrlArgs) -> Result<CrlConfig> {
     if method != Method::CrlRq && args.rehearsal_conservative.is_some() {
         bail!("--rehearsal-conservative applies to crl-rq, not {method}");
     }
-    if method != Method::CrlDq && (args.distill_weight.is_some() || args.distill_memory.is_some()) {
-        bail!("--distill-weight and --distill-memory apply to crl-dq, not {method}");
+    if method != Method::CrlDq
+        && (args.distill_weight.is_some()
+            || args.distill_memory.is_some()
+            || args.distill_loss.is_some()
+            || args.distill_temperature.is_some())
+    {
+        bail!("the --distill-* options apply to crl-dq, not {method}");
     }
     // the first task's environment gives the network's input and output sizes
     let first = &tasks[0];

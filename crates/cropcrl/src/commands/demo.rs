@@ -4,9 +4,11 @@
 //! ending with where its report and figures are. `--n-response` runs the first, seconds-long
 //! demo of the nitrogen response instead.
 
+use crate::experiment::report::{self, Results};
 use crate::experiment::runner::{self, RunOptions};
 use crate::experiment::shard::Shard;
 use crate::experiment::spec::Spec;
+use crate::experiment::stats::{holds_text, Holds};
 use anyhow::{bail, Result};
 use clap::Args;
 use std::path::PathBuf;
@@ -102,29 +104,63 @@ pub fn run(args: DemoArgs) -> Result<()> {
         quiet: false,
     };
     let summary = runner::run(&opts)?;
-    let written = crate::experiment::report::write(&args.out)?;
-    let res = crate::experiment::report::load(&args.out)?;
+    let written = report::write(&args.out)?;
+    let res = report::load(&args.out)?;
+    print_summary(&res, summary.wall_s);
+    println!("report: {}", written.report_md.display());
+    println!("figures and tables: {}", written.dir.display());
+    Ok(())
+}
+
+/// The shares of the oracle (means over the training seeds), the N each policy applied, the
+/// claims over seeds, and one headline sentence of what holds on the mean.
+fn print_summary(res: &Results, wall_s: f64) {
     let fig = &res.resolved.spec.report.figures[0];
-    println!("share of the oracle's reward ({:.0} s):", summary.wall_s);
-    println!("{:<12} {:>8} {:>8}", "policy", "normal", "hot-dry");
+    let seeds = res.resolved.profile.seeds.len();
+    println!(
+        "share of the oracle's reward, mean of {seeds} training seed(s) ({wall_s:.0} s); \
+         N applied in kg/ha (mean, most of any seed):"
+    );
+    println!(
+        "{:<12} {:>8} {:>8}   {:>14} {:>14}",
+        "policy", "normal", "hot-dry", "N normal", "N hot-dry"
+    );
     for p in &fig.policies {
-        let v = |c: &str| {
+        let share = |c: &str| {
             res.normalised(fig, p, c)
-                .map(|x| format!("{x:.3}"))
-                .unwrap_or_else(|| "n/a".into())
+                .map_or_else(|| "n/a".into(), |x| format!("{x:.3}"))
         };
-        println!("{p:<12} {:>8} {:>8}", v("normal"), v("hot-dry"));
-    }
-    for c in &fig.claim {
-        let (a, b, holds) = crate::experiment::report::claim_outcome(&res, fig, c);
-        let holds = match holds {
-            Some(true) => "holds",
-            Some(false) => "does not hold",
-            None => "n/a",
+        let n = |c: &str| {
+            res.cell(p, c).map_or_else(
+                || "n/a".into(),
+                |cell| {
+                    let per_seed = cell.per_seed_mean(|e| e.n_applied_kg_ha);
+                    let most = per_seed.iter().map(|(_, v)| *v).fold(0.0, f64::max);
+                    let mean = cell.mean(|e| e.n_applied_kg_ha).unwrap_or(f64::NAN);
+                    format!("{mean:.0} ({most:.0})")
+                },
+            )
         };
-        let v = |x: Option<f64>| x.map_or("n/a".into(), |x| format!("{x:.3}"));
         println!(
-            "{} > {} on {} ({}): {holds} ({} vs {})",
+            "{p:<12} {:>8} {:>8}   {:>14} {:>14}",
+            share("normal"),
+            share("hot-dry"),
+            n("normal"),
+            n("hot-dry")
+        );
+    }
+    let mut held = Vec::new();
+    let mut not_held = Vec::new();
+    for c in &fig.claim {
+        let (a, b, _) = report::claim_outcome(res, fig, c);
+        let v = |x: Option<f64>| x.map_or("n/a".into(), |x| format!("{x:.3}"));
+        let verdict = report::claim_seeds(res, fig, c);
+        // the report's markdown emphasis means nothing on a terminal
+        let text = verdict
+            .as_ref()
+            .map_or("n/a".into(), |d| holds_text(d).replace("**", ""));
+        println!(
+            "{} > {} on {} ({}): {text} ({} vs {})",
             c.better,
             c.than,
             c.on,
@@ -132,10 +168,30 @@ pub fn run(args: DemoArgs) -> Result<()> {
             v(a),
             v(b)
         );
+        let phrase = format!(
+            "{} beats {} on {} ({} vs {})",
+            c.better,
+            c.than,
+            c.on,
+            v(a),
+            v(b)
+        );
+        match verdict.map(|d| Holds::of(&d)) {
+            Some(Holds::EverySeed | Holds::OnMean) => held.push(phrase),
+            Some(Holds::No) => not_held.push(phrase),
+            None => {}
+        }
     }
-    println!("report: {}", written.report_md.display());
-    println!("figures and tables: {}", written.dir.display());
-    Ok(())
+    let mut headline = format!("On the mean of {seeds} training seed(s): ");
+    headline += &if held.is_empty() {
+        "none of the claims holds".to_string()
+    } else {
+        held.join("; ")
+    };
+    if !not_held.is_empty() {
+        headline += &format!(". Does not hold: {}", not_held.join("; "));
+    }
+    println!("{headline}.");
 }
 
 /// Replaces the training seeds of `profile` (distinct, at least one).
