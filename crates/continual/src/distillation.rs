@@ -30,7 +30,7 @@ fn default_pool() -> usize {
 }
 
 fn default_weight() -> f64 {
-    1.0
+    0.3
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -38,7 +38,7 @@ pub struct DistillationConfig {
     /// States kept per finished task, M (default 75 000, rehearsal's pool size).
     #[serde(default = "default_pool")]
     pub pool_size: usize,
-    /// Weight of the distillation term beside the TD loss (default 1).
+    /// Weight of the distillation term beside the TD loss (default 0.3: docs/demo.md).
     #[serde(default = "default_weight")]
     pub weight: f64,
     /// What is matched: the Q-values (`mse`) or their ranking (`kl`, with a temperature).

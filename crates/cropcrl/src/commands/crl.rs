@@ -111,7 +111,7 @@ pub struct CrlArgs {
     #[arg(long, allow_hyphen_values = true)]
     pub rehearsal_conservative: Option<f64>,
     /// Distillation (crl-dq, beyond the paper): weight of the regression of Q-values onto the
-    /// old tasks' teacher values on their states, beside the TD loss (1).
+    /// old tasks' teacher values on their states, beside the TD loss (0.3).
     #[arg(long)]
     pub distill_weight: Option<f64>,
     /// Distillation: states kept per finished task (75000).
