@@ -23,5 +23,7 @@ pub use learner::{Learner, TaskLearner};
 pub use method::{Method, StrategySettings};
 pub use metrics::{metrics, Metrics};
 pub use rehearsal::{Rehearsal, RehearsalConfig};
-pub use sequence::{run_sequence, Observer, SequenceResult, SequenceSpec, Silent, TaskEnvs};
+pub use sequence::{
+    adopt_first_task, run_sequence, Observer, SequenceResult, SequenceSpec, Silent, TaskEnvs,
+};
 pub use strategy::{AgentMut, Plugins, Strategy};

@@ -193,6 +193,83 @@ pub fn run_sequence(
     })
 }
 
+/// Starts the sequence in `out` from the first task of another sequence: `source` is that
+/// run's `task-0` folder, trained on the same first task with the same agent, seed and
+/// budget (the caller checks), by a method whose strategies leave the agent as it is after
+/// the task (fine-tuning, EWC, distillation). Its agent becomes this sequence's after task
+/// 0, this sequence's strategies consolidate it as if they had trained it, row 0 of R is
+/// evaluated on this sequence's tasks, and [`run_sequence`] then goes on from task 1. Does
+/// nothing once task 0 is finished in `out`. The result is the one training task 0 again
+/// would give.
+#[allow(clippy::too_many_arguments)]
+pub fn adopt_first_task(
+    out: &Path,
+    source: &Path,
+    envs: &dyn TaskEnvs,
+    spec: &SequenceSpec,
+    kind: PolicyKind,
+    fresh: impl FnOnce() -> cropcrl_agents::Result<Learner>,
+    plugins: &Plugins,
+    observer: &mut dyn Observer,
+) -> Result<()> {
+    if finished_tasks(out) > 0 {
+        return Ok(());
+    }
+    if !source.join(EVALUATION_FILE).is_file() {
+        return Err(ContinualError::file(
+            source,
+            "is not a finished first task (no evaluation.json)",
+        ));
+    }
+    store::create_dir(out)?;
+    let initial_path = out.join(INITIAL_FILE);
+    if !initial_path.is_file() {
+        let returns = evaluate_all(&fresh()?, envs, spec)?;
+        store::write_json(&initial_path, &Initial { returns })?;
+    }
+    let mut learner = Learner::load(kind, &source.join(CHECKPOINT_DIR))?;
+    let wanted = plugins.samples_wanted();
+    let samples = if wanted > 0 {
+        let mut env = envs.train_env(0)?;
+        learner.task_samples(env.as_mut(), wanted, 0)?
+    } else {
+        Default::default()
+    };
+    for s in plugins.lock().iter_mut() {
+        s.after_task(learner.agent_mut(), 0, &samples)?;
+    }
+    let returns = evaluate_all(&learner, envs, spec)?;
+    let partial = out.join("task-0.partial");
+    if partial.exists() {
+        std::fs::remove_dir_all(&partial).map_err(|e| ContinualError::Io {
+            path: partial.clone(),
+            source: e,
+        })?;
+    }
+    let ckpt = partial.join(CHECKPOINT_DIR);
+    learner.save(&ckpt)?;
+    plugins.save(&ckpt.join(STRATEGY_DIR))?;
+    let log = std::fs::read(source.join(EPISODES_CSV)).map_err(|e| ContinualError::Io {
+        path: source.join(EPISODES_CSV),
+        source: e,
+    })?;
+    store::write_atomic(&partial.join(EPISODES_CSV), &log)?;
+    observer.task_finished(0, &partial, &returns)?;
+    store::write_json(
+        &partial.join(EVALUATION_FILE),
+        &Evaluation {
+            after_task: 0,
+            task: envs.name(0),
+            returns,
+        },
+    )?;
+    let dir = task_dir(out, 0);
+    std::fs::rename(&partial, &dir).map_err(|e| ContinualError::Io {
+        path: dir.clone(),
+        source: e,
+    })
+}
+
 fn evaluate_all(learner: &Learner, envs: &dyn TaskEnvs, spec: &SequenceSpec) -> Result<Vec<f64>> {
     (0..envs.len())
         .map(|j| {

@@ -5,7 +5,9 @@ mod common;
 
 use common::{dqn_config, ppo_config, FlagTasks};
 use cropcrl_agents::PolicyKind;
-use cropcrl_continual::sequence::{finished_tasks, read_matrix, run_sequence, task_dir};
+use cropcrl_continual::sequence::{
+    adopt_first_task, finished_tasks, read_matrix, run_sequence, task_dir,
+};
 use cropcrl_continual::{
     DistillationConfig, EwcConfig, Learner, Method, Plugins, RehearsalConfig, SequenceSpec, Silent,
     StrategySettings,
@@ -136,4 +138,50 @@ fn rehearsal_refuses_ppo_and_budgets_must_match_the_tasks() {
     .unwrap()
     .to_string();
     assert!(err.contains("one budget"), "{err}");
+}
+
+#[test]
+fn a_sequence_started_from_another_runs_first_task_ends_as_if_it_had_trained_it() {
+    // the first task of a fine-tuning or EWC run, adopted by EWC, distillation and
+    // fine-tuning sequences: each ends with the matrix of its own run from scratch
+    for source_method in [Method::Dqn, Method::CrlEq] {
+        let source = tempfile::tempdir().unwrap();
+        run(source.path(), source_method).unwrap();
+        for method in [Method::CrlEq, Method::CrlDq, Method::Dqn] {
+            let own = tempfile::tempdir().unwrap();
+            let whole = run(own.path(), method).unwrap();
+            let adopted = tempfile::tempdir().unwrap();
+            let plugins = Plugins::new(method.strategies(&settings()).unwrap());
+            adopt_first_task(
+                adopted.path(),
+                &task_dir(source.path(), 0),
+                &FlagTasks,
+                &spec(),
+                PolicyKind::Dqn,
+                || Learner::dqn(dqn_config(7)),
+                &plugins,
+                &mut Silent,
+            )
+            .unwrap();
+            assert_eq!(finished_tasks(adopted.path()), 1);
+            let r = run(adopted.path(), method).unwrap();
+            assert_eq!(r.matrix, whole.matrix, "{method} from {source_method}");
+            assert_eq!(r.initial, whole.initial, "{method} from {source_method}");
+        }
+    }
+    // a folder without a finished first task is refused, naming it
+    let empty = tempfile::tempdir().unwrap();
+    let e = adopt_first_task(
+        &empty.path().join("out"),
+        empty.path(),
+        &FlagTasks,
+        &spec(),
+        PolicyKind::Dqn,
+        || Learner::dqn(dqn_config(7)),
+        &Plugins::new(Vec::new()),
+        &mut Silent,
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("is not a finished first task"), "{e}");
 }

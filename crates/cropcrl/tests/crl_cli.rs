@@ -188,3 +188,56 @@ fn crl_rq_and_bad_tasks() {
     assert!(e.contains("crl-eq"), "{e}");
     assert!(!Path::new(o).exists());
 }
+
+#[test]
+fn a_sequence_can_start_from_another_runs_first_task_and_ends_the_same() {
+    let dir = tempfile::tempdir().unwrap();
+    let base = weather(dir.path());
+    let lender = dir.path().join("eq");
+    let r = crl("crl-eq", &base, &lender, &["--fisher-samples", "50"]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let own = dir.path().join("dq");
+    let r = crl("crl-dq", &base, &own, &[]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let borrowed = dir.path().join("dq-borrowed");
+    let from = ["--first-task-from", lender.to_str().unwrap()];
+    let r = crl("crl-dq", &base, &borrowed, &from);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    assert_eq!(
+        read(&borrowed.join("matrix.csv")),
+        read(&own.join("matrix.csv")),
+        "distillation from the EWC run's first task = distillation trained from scratch"
+    );
+    let config: Value = serde_json::from_str(&read(&borrowed.join("config.json"))).unwrap();
+    assert_eq!(
+        config["first_task_from"],
+        Value::from(lender.to_str().unwrap())
+    );
+    // other settings, or a lender whose strategy changes the agent, are refused
+    let other_history = crl(
+        "crl-dq",
+        &base,
+        &dir.path().join("x"),
+        &[&from[..], &["--history", "3"]].concat(),
+    );
+    let e = refused(&other_history);
+    assert!(
+        e.contains("its agent settings differ at net.window_len from this run's (5 vs 3)"),
+        "{e}"
+    );
+    let rq = dir.path().join("rq");
+    assert!(crl("crl-rq", &base, &rq, &[]).status.success());
+    let e = refused(&crl(
+        "crl-dq",
+        &base,
+        &dir.path().join("y"),
+        &["--first-task-from", rq.to_str().unwrap()],
+    ));
+    assert!(e.contains("its method crl-rq"), "{e}");
+}
+
+/// The stderr of a run that must have failed.
+fn refused(out: &std::process::Output) -> String {
+    assert!(!out.status.success(), "should fail");
+    String::from_utf8_lossy(&out.stderr).into_owned()
+}

@@ -144,6 +144,21 @@ fn crl_demo_trains_fixed_and_continual_policies_and_reports_shares_of_the_oracle
         let side = if holds { held } else { not_held };
         assert!(side.contains(&phrase), "{phrase} in {headline}");
     }
+    // the profile shares the first task: CRL (EWC) trains it, the others start from it
+    let unit = |m: &str| out_dir.join(format!("units/{m}-normal.hot-dry-s0/run"));
+    let row0 = |m: &str| {
+        let text = std::fs::read_to_string(unit(m).join("matrix.csv")).unwrap();
+        text.lines().nth(1).unwrap().to_string()
+    };
+    for m in ["crl-crl-dq", "crl-dqn"] {
+        assert_eq!(row0(m), row0("crl-crl-eq"), "{m}");
+        let config = std::fs::read_to_string(unit(m).join("config.json")).unwrap();
+        let from = unit("crl-crl-eq").display().to_string();
+        assert!(
+            config.contains(&format!("\"first_task_from\": \"{from}\"")),
+            "{config}"
+        );
+    }
     let md = std::fs::read_to_string(out_dir.join("report/report.md")).unwrap();
     assert!(md.contains("R[i][j]"), "{md}");
     assert!(std::fs::read_to_string(out_dir.join("report/demo.svg"))
@@ -185,13 +200,13 @@ fn crl_demo_trains_once_per_given_seed_and_refuses_repeated_seeds() {
         serde_json::from_str(&std::fs::read_to_string(out_dir.join("experiment.json")).unwrap())
             .unwrap();
     assert_eq!(exp["profile"]["seeds"], serde_json::json!([4, 5]));
-    // both sequences (CRL and fine-tuning) are trained once per seed
+    // the three sequences (CRL, CRL-DQ and fine-tuning) are trained once per seed
     let units = std::fs::read_dir(out_dir.join("units")).unwrap();
     let trainings: Vec<String> = units
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
         .filter(|n| n.starts_with("crl-"))
         .collect();
-    assert_eq!(trainings.len(), 4, "{trainings:?}");
+    assert_eq!(trainings.len(), 6, "{trainings:?}");
     assert!(trainings
         .iter()
         .all(|n| n.ends_with("-s4") || n.ends_with("-s5")));

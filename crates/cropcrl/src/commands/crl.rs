@@ -13,7 +13,7 @@ use anyhow::{bail, Context, Result};
 use clap::Args;
 use cropcrl_agents::replay::DistillLoss;
 use cropcrl_agents::{EpisodeRecord, PolicyKind, VecEnvLike};
-use cropcrl_continual::sequence::{finished_tasks, run_sequence, SequenceSpec};
+use cropcrl_continual::sequence::{adopt_first_task, finished_tasks, run_sequence, SequenceSpec};
 use cropcrl_continual::{
     DqnFisherObjective, Learner, Method, Observer, Plugins, SequenceResult, StrategySettings,
     TaskEnvs,
@@ -87,6 +87,12 @@ pub struct CrlArgs {
     /// Continue the run in --out after its last finished task, with its config.json.
     #[arg(long)]
     pub resume: bool,
+    /// Start from the first task of another crl run (its folder) instead of training it
+    /// again: the same first task, agent settings, seed, budget, history, envs and threads,
+    /// and a DQN method that leaves the agent as trained (dqn, crl-eq, crl-dq). This run's
+    /// strategies consolidate that agent; the result is the one training it again gives.
+    #[arg(long, conflicts_with = "resume")]
+    pub first_task_from: Option<PathBuf>,
     /// Single-task optimum reward per task, comma-separated (for the normalised metrics).
     #[arg(long)]
     pub optima: Option<String>,
@@ -166,6 +172,97 @@ fn distill_loss(args: &CrlArgs, default: DistillLoss) -> Result<DistillLoss> {
     })
 }
 
+/// The `task-0` folder of `source` when that run can lend this one its first task: a
+/// finished first task of the same settings, by a method that leaves the agent as trained.
+fn check_first_task_source(config: &CrlConfig, source: &Path) -> Result<PathBuf> {
+    let path = source.join(CONFIG_FILE);
+    let text = std::fs::read_to_string(&path).with_context(|| {
+        format!(
+            "--first-task-from {}: not a crl run folder (cannot read {})",
+            source.display(),
+            path.display()
+        )
+    })?;
+    let other: CrlConfig =
+        serde_json::from_str(&text).with_context(|| path.display().to_string())?;
+    let lends = matches!(other.method, Method::Dqn | Method::CrlEq | Method::CrlDq);
+    if !lends || config.method.algo() != PolicyKind::Dqn {
+        bail!(
+            "--first-task-from {}: its method {} and this run's {} must both be DQN methods that \
+             leave the agent as trained (dqn, crl-eq, crl-dq; rehearsal replaces the replay)",
+            source.display(),
+            other.method,
+            config.method
+        );
+    }
+    let first = |c: &CrlConfig| -> Result<serde_json::Value> {
+        let t = c.tasks.first().context("a crl run without tasks")?;
+        Ok(serde_json::to_value(&t.task)?)
+    };
+    let checks: [(&str, serde_json::Value, serde_json::Value); 7] = [
+        ("first task", first(&other)?, first(config)?),
+        ("agent settings", other.agent.clone(), config.agent.clone()),
+        ("seed", other.seed.into(), config.seed.into()),
+        (
+            "first task's episodes",
+            other.sequence.episodes.first().copied().into(),
+            config.sequence.episodes.first().copied().into(),
+        ),
+        ("history", other.history.into(), config.history.into()),
+        ("num_envs", other.num_envs.into(), config.num_envs.into()),
+        ("threads", other.threads.into(), config.threads.into()),
+    ];
+    for (what, theirs, ours) in checks {
+        if let Some((at, a, b)) = first_difference(&theirs, &ours, String::new()) {
+            let at = if at.is_empty() {
+                at
+            } else {
+                format!(" at {at}")
+            };
+            bail!(
+                "--first-task-from {}: its {what} differ{at} from this run's ({a} vs {b})",
+                source.display()
+            );
+        }
+    }
+    let task = cropcrl_continual::sequence::task_dir(source, 0);
+    if !task.join("evaluation.json").is_file() {
+        bail!(
+            "--first-task-from {}: its first task is not finished (resume that run first)",
+            source.display()
+        );
+    }
+    Ok(task)
+}
+
+/// The first place (a dotted path of object keys) where two JSON values differ.
+fn first_difference(
+    a: &serde_json::Value,
+    b: &serde_json::Value,
+    at: String,
+) -> Option<(String, serde_json::Value, serde_json::Value)> {
+    use serde_json::Value;
+    match (a, b) {
+        (Value::Object(x), Value::Object(y)) => {
+            let keys: std::collections::BTreeSet<&String> = x.keys().chain(y.keys()).collect();
+            keys.into_iter().find_map(|k| {
+                let path = if at.is_empty() {
+                    k.clone()
+                } else {
+                    format!("{at}.{k}")
+                };
+                first_difference(
+                    x.get(k).unwrap_or(&Value::Null),
+                    y.get(k).unwrap_or(&Value::Null),
+                    path,
+                )
+            })
+        }
+        _ if a != b => Some((at, a.clone(), b.clone())),
+        _ => None,
+    }
+}
+
 fn parse_method(s: &str) -> std::result::Result<Method, String> {
     s.parse()
         .map_err(|e: cropcrl_continual::ContinualError| e.to_string())
@@ -200,6 +297,9 @@ pub struct CrlConfig {
     pub strategies: StrategySettings,
     /// The agent's configuration (`DqnConfig` or `PpoConfig`).
     pub agent: serde_json::Value,
+    /// The crl run whose first task this one started from (`--first-task-from`).
+    #[serde(default)]
+    pub first_task_from: Option<PathBuf>,
 }
 
 /// Runs (or resumes) the sequence and writes the run folder; prints a summary.
@@ -264,13 +364,38 @@ pub fn run_crl(args: CrlArgs) -> Result<SequenceResult> {
     }
     let plugins = Plugins::new(config.method.strategies(&config.strategies)?);
     let done = finished_tasks(&args.out);
-    let remaining: u64 = config.sequence.episodes.iter().skip(done).sum();
+    // a first task taken from another run is not trained here
+    let trained_from = if config.first_task_from.is_some() {
+        done.max(1)
+    } else {
+        done
+    };
+    let remaining: u64 = config.sequence.episodes.iter().skip(trained_from).sum();
     let mut observer = Progress::new(&config, remaining, args.quiet);
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(config.threads)
         .build()?;
     let kind = config.method.algo();
     let agent = config.agent.clone();
+    // once its first task is in --out, a run no longer needs the one it came from
+    let source = config.first_task_from.as_ref().filter(|_| done == 0);
+    if let Some(source) = source {
+        let source_task = check_first_task_source(&config, source)?;
+        let agent = agent.clone();
+        pool.install(|| {
+            adopt_first_task(
+                &args.out,
+                &source_task,
+                &envs,
+                &config.sequence,
+                kind,
+                || Learner::from_config(kind, agent),
+                &plugins,
+                &mut observer,
+            )
+        })
+        .with_context(|| format!("starting {} from {}", args.out.display(), source.display()))?;
+    }
     let result = pool.install(|| {
         run_sequence(
             &args.out,
@@ -412,6 +537,7 @@ fn fresh_config(args: &CrlArgs) -> Result<CrlConfig> {
         threads: args.threads,
         strategies,
         agent,
+        first_task_from: args.first_task_from.clone(),
     })
 }
 

@@ -375,7 +375,11 @@ fn execute_all(out: &Path, pending: Vec<Unit>, jobs: usize, quiet: bool) -> Outc
     let (train, eval): (Vec<Unit>, Vec<Unit>) = pending
         .into_iter()
         .partition(|u| u.kind != UnitKind::Evaluate);
-    for phase in [train, eval] {
+    // sequences that start from another's first task run after their lenders
+    let (borrow, train): (Vec<Unit>, Vec<Unit>) = train
+        .into_iter()
+        .partition(|u| matches!(&u.request, UnitRequest::Crl(a) if a.first_task_from.is_some()));
+    for phase in [train, borrow, eval] {
         let queue = Mutex::new(VecDeque::from(phase));
         std::thread::scope(|s| {
             for _ in 0..jobs {

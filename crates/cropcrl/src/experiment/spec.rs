@@ -291,6 +291,11 @@ pub struct Profile {
     /// Extra options of every `cropcrl crl` unit (e.g. `["--ewc-lambda", "1000"]`).
     #[serde(default)]
     pub crl_args: Vec<String>,
+    /// DQN sequences of one seed that start with the same condition train that first task
+    /// once: the first of them (fine-tuning, EWC or distillation) lends it to the others
+    /// (`crl --first-task-from`), which end as if they had trained it themselves.
+    #[serde(default)]
+    pub share_first_task: bool,
 }
 
 fn one() -> usize {

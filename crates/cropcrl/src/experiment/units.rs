@@ -77,6 +77,7 @@ impl UnitRequest {
             UnitRequest::Crl(a) => {
                 path(&mut a.out);
                 a.base.as_mut().map(path);
+                a.first_task_from.as_mut().map(path);
                 task(&mut a.task_args);
                 // a list of task files (`@OUT@/weather/a.WTH,@OUT@/weather/b.WTH`)
                 if let Some(tasks) = &mut a.tasks {
@@ -148,6 +149,9 @@ struct Builder<'a> {
     units: BTreeMap<String, Unit>,
     order: Vec<String>,
     evaluations: Vec<EvalKey>,
+    /// With `share_first_task`: the crl unit lending its first task, by (first condition's
+    /// key, seed).
+    first_tasks: BTreeMap<(String, u64), String>,
 }
 
 /// Resolve the spec under `profile` (weather already prepared in `out`).
@@ -165,6 +169,7 @@ pub fn plan(
         units: BTreeMap::new(),
         order: Vec::new(),
         evaluations: Vec::new(),
+        first_tasks: BTreeMap::new(),
     };
     for seed in &profile.seeds {
         for p in &spec.policies {
@@ -347,13 +352,30 @@ impl Builder<'_> {
             PolicyKind::Dqn => Algo::Dqn,
         });
         update_from(&mut r, &p.crl_args).context("profile crl_args")?;
-        let episodes: u64 = budgets.iter().map(|b| b.parse::<u64>().unwrap_or(0)).sum();
+        let mut episodes: u64 = budgets.iter().map(|b| b.parse::<u64>().unwrap_or(0)).sum();
+        let mut group = id.clone();
+        if p.share_first_task && method_value.algo() == PolicyKind::Dqn {
+            let first = keys.split('.').next().unwrap_or_default().to_string();
+            let key = (first, seed);
+            match self.first_tasks.get(&key) {
+                Some(source) => {
+                    r.first_task_from = Some(self.run_dir(source));
+                    // a shard runs the lender with its borrowers
+                    group = self.units[source].group.clone();
+                    episodes -= p.first_task_episodes;
+                }
+                None if matches!(method_value, Method::Dqn | Method::CrlEq | Method::CrlDq) => {
+                    self.first_tasks.insert(key, id.clone());
+                }
+                None => {}
+            }
+        }
         Ok(self.add(Unit {
             id: id.clone(),
             kind: UnitKind::Crl,
             request: UnitRequest::Crl(r),
             policy: None,
-            group: id,
+            group,
             cost: episodes as f64 * TRAIN_EPISODE_S,
         }))
     }
@@ -453,8 +475,12 @@ impl Builder<'_> {
         if policy_arg == "oracle" {
             self.profile.oracle.apply(&mut r);
         }
+        // with the training it evaluates (and that training's lender, if any)
         let group = match &policy {
-            Some(p) => p.unit.clone(),
+            Some(p) => self
+                .units
+                .get(&p.unit)
+                .map_or_else(|| p.unit.clone(), |u| u.group.clone()),
             None => id.clone(),
         };
         Ok(self.add(Unit {
