@@ -323,7 +323,11 @@ fn conservative_term(q: &[f32], batch: &ReplayBatch, a_n: usize, g: &mut [f32]) 
 /// The batch's distillation term (see [`crate::replay::DistillBatch`]) for the Q-values `q`
 /// of its rows (`[rows, a_n]`); adds its gradient to `g`.
 fn distillation_term(q: &[f32], d: &DistillBatch, a_n: usize, g: &mut [f32]) -> Result<f64> {
-    if d.teacher_q.len() != q.len() || g.len() != q.len() || a_n == 0 || q.len() % a_n != 0 {
+    if d.teacher_q.len() != q.len()
+        || g.len() != q.len()
+        || a_n == 0
+        || !q.len().is_multiple_of(a_n)
+    {
         return Err(AgentError::config(
             "distillation rows",
             format!(
@@ -628,7 +632,9 @@ impl DqnAgent {
         let d_rows = match &batch.distill {
             Some(d) => {
                 let w = net.window_size();
-                if d.windows.len() % w != 0 || d.windows.len() / w * a_n != d.teacher_q.len() {
+                if !d.windows.len().is_multiple_of(w)
+                    || d.windows.len() / w * a_n != d.teacher_q.len()
+                {
                     return Err(AgentError::config(
                         "distillation rows",
                         format!(

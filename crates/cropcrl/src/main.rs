@@ -21,6 +21,8 @@ struct Cli {
 }
 
 #[derive(Subcommand)]
+// parsed once per process: the size of its largest variant does not matter
+#[allow(clippy::large_enum_variant)]
 enum Command {
     // Subcommands with an Args struct take their help (short and long) from its doc comment;
     // a doc comment on the variant would replace the long help with one line.

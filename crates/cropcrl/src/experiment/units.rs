@@ -42,6 +42,8 @@ pub enum UnitKind {
 /// [`POLICY_PLACEHOLDER`]; both are resolved when the unit runs ([`UnitRequest::resolve`]).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "command", rename_all = "snake_case")]
+// a plan holds a few hundred of these records: their size does not matter
+#[allow(clippy::large_enum_variant)]
 pub enum UnitRequest {
     Train(TrainArgs),
     Crl(CrlArgs),
