@@ -289,7 +289,7 @@ fn ppo_trains_a_rollout_and_writes_a_loadable_policy() {
     );
     assert_eq!(text.lines().count(), 5, "{text}");
     // --sample-actions: the policy's own distribution, reproducible per episode seed
-    let run = dir.path().join("ppo");
+    let run = dir.path().join("new").join("ppo");
     let sampled = |seed: &str| -> Value {
         let out = ok(&evaluate_1999(
             &run,
