@@ -20,10 +20,13 @@ pub const DEMO_SPEC: &str = include_str!("../../../../experiments/demo.toml");
 ///
 /// A generated Ames season under today's climate ("normal") and the same season under
 /// +3 °C and -50 % rain ("hot-dry"). A GRU-DQN policy learns the normal season (the fixed
-/// policy), then keeps learning on the hot-dry one with EWC (CRL-EQ) and, for contrast,
-/// without it (fine-tuning). Every policy and the baselines (no N, farmer 150 kg at planting,
-/// the oracle schedule) are scored on both seasons; the report (report.md, CSV, SVG) is written
-/// into --out/report/. About 3 minutes on 2 cores (--profile smoke: seconds).
+/// policy), then keeps learning on the hot-dry one with EWC (CRL-EQ), with distillation of the
+/// normal season's policy (CRL-DQ, beyond the paper) and, for contrast, with neither
+/// (fine-tuning); once per training seed (0, 1, 2). Every policy and the baselines (no N,
+/// farmer 150 kg at planting, the oracle schedule) are scored on both seasons; the means over
+/// the seeds, the claims and a headline of what holds are printed, and the report (report.md,
+/// CSV, SVG) is written into --out/report/. About 10 minutes on 2 cores (--training-seeds 0:
+/// a third of that; --profile smoke: seconds).
 ///
 ///   cropcrl demo                                  # results in cropcrl-demo/
 ///
