@@ -49,6 +49,14 @@ pub struct AgentState<C> {
     pub rng: RngState,
 }
 
+/// Reads a number that JSON wrote as `null`: serde_json writes a NaN (a loss before the first
+/// update) so, and it must read back as NaN for a checkpoint to resume.
+pub(crate) fn f64_or_nan<'de, D: serde::Deserializer<'de>>(
+    d: D,
+) -> std::result::Result<f64, D::Error> {
+    Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::NAN))
+}
+
 pub(crate) fn create_dir(dir: &Path) -> Result<()> {
     std::fs::create_dir_all(dir).map_err(|source| AgentError::Io {
         path: dir.to_path_buf(),
@@ -118,4 +126,29 @@ pub(crate) fn load_agent_files<K: DeserializeOwned>(
     let state_path = dir.join("state.json");
     let state: AgentState<K> = read_json(&state_path)?;
     Ok((state.counters, state.rng.restore(&state_path)?))
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::dqn::DqnCounters;
+    use crate::ppo::PpoCounters;
+
+    #[test]
+    fn counters_before_the_first_update_read_back_with_their_nan_loss() {
+        let dqn = DqnCounters {
+            last_loss: f64::NAN,
+            ..Default::default()
+        };
+        let text = serde_json::to_string(&dqn).unwrap();
+        assert!(text.contains("\"last_loss\":null"), "{text}");
+        let back: DqnCounters = serde_json::from_str(&text).unwrap();
+        assert!(back.last_loss.is_nan());
+        let ppo = PpoCounters {
+            last_loss: 0.25,
+            ..Default::default()
+        };
+        let back: PpoCounters =
+            serde_json::from_str(&serde_json::to_string(&ppo).unwrap()).unwrap();
+        assert_eq!(back, ppo);
+    }
 }

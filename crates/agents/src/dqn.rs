@@ -213,6 +213,8 @@ pub struct DqnCounters {
     /// Update rounds done (`transitions / train_freq` once learning started).
     pub train_rounds: u64,
     pub target_updates: u64,
+    /// NaN before the first update.
+    #[serde(deserialize_with = "crate::checkpoint::f64_or_nan")]
     pub last_loss: f64,
     /// The update hook's penalty at the last update (0 without one; absent in old checkpoints).
     #[serde(default)]

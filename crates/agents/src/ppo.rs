@@ -239,6 +239,8 @@ pub struct PpoCounters {
     pub updates: u64,
     pub episodes: u64,
     pub segments: u64,
+    /// NaN before the first update.
+    #[serde(deserialize_with = "crate::checkpoint::f64_or_nan")]
     pub last_loss: f64,
     /// The update hook's penalty at the last update (0 without one; absent in old checkpoints).
     #[serde(default)]

@@ -646,6 +646,38 @@ fn resume_refuses_an_emptied_episode_log_and_keeps_it() {
     assert_eq!(read(&log), header);
 }
 
+/// A run checkpointed before its first update (its loss is NaN, written as JSON null) resumes.
+#[test]
+fn a_run_stopped_before_its_first_update_resumes() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("run");
+    let o = out.to_str().unwrap();
+    let first = [
+        "train",
+        "--quiet",
+        "--algo",
+        "dqn",
+        "--wgen",
+        "--episodes",
+        "1",
+    ];
+    ok(&[&first[..], &["--out", o]].concat());
+    let state = read(&out.join("checkpoint").join("state.json"));
+    assert!(state.contains("\"updates\": 0"), "{state}");
+    assert!(state.contains("\"last_loss\": null"), "{state}");
+    ok(&[
+        "train",
+        "--quiet",
+        "--resume",
+        "--episodes",
+        "2",
+        "--out",
+        o,
+    ]);
+    let log = read(&out.join("episodes.csv"));
+    assert_eq!(log.lines().count(), 4, "a header and 1 + 2 episodes: {log}");
+}
+
 /// Ctrl-C (SIGINT) on a training says what was kept and how to resume, and exits with 130.
 #[test]
 fn sigint_says_how_to_resume_and_exits_130() {
