@@ -176,3 +176,81 @@ fn a_multibyte_character_in_the_name_column_is_read_not_a_panic() {
     assert_eq!(cultivars[1].name, "Caf\u{e9} au lait");
     assert_eq!(cultivars[1].p1, 190.0);
 }
+
+#[test]
+fn parameters_no_maize_can_have_are_refused_naming_file_line_and_field() {
+    let line = |p5: &str, g2: &str, phint: &str| {
+        format!("{CUL}IB1052 DK 611               . IB0001 260.0 0.100 {p5:>5} {g2:>5}  5.70 {phint:>5}\n")
+    };
+    for (text, expected) in [
+        (
+            line("-80.0", "980.0", "48.00"),
+            "T.CUL:3: field P5: P5 -80 is outside (0, 2000] °C·d",
+        ),
+        (
+            line("800.0", "980.0", "0.00"),
+            "T.CUL:3: field PHINT: PHINT 0 is outside (0, 200] °C·d",
+        ),
+        (
+            line("800.0", "9e99", "48.00"),
+            "T.CUL:3: field G2: G2 9e99 is outside (0, 2000] kernels/plant",
+        ),
+    ] {
+        let e = parse_cultivars(&text, Path::new("T.CUL")).unwrap_err();
+        assert_eq!(e.to_string(), expected);
+    }
+    // DSSAT's calibration maxima (P5 999, G2 990) are passed by real cultivars: accepted
+    assert!(parse_cultivars(&line("1034.", "1170.", "48.00"), Path::new("T.CUL")).is_ok());
+
+    let eco = "@ECO#  ECONAME.........  TBASE  TOPT ROPT   P20  DJTI  GDDE  DSGFT  RUE   KCAN\n";
+    let e = parse_ecotypes(
+        &format!(
+            "{eco}IB0001 GENERIC MIDWEST1   12.0 10.0  34.0  12.5   4.0   6.0   170.  4.2   0.85\n"
+        ),
+        Path::new("T.ECO"),
+    )
+    .unwrap_err();
+    assert_eq!(
+        e.to_string(),
+        "T.ECO:2: field TOPT: TOPT 10 °C must be above TBASE 12 °C (development needs a \
+         positive thermal time)"
+    );
+    let e = parse_ecotypes(
+        &format!(
+            "{eco}IB0001 GENERIC MIDWEST1    8.0 34.0  34.0  12.5   4.0   6.0   170.   -1   0.85\n"
+        ),
+        Path::new("T.ECO"),
+    )
+    .unwrap_err();
+    assert_eq!(
+        e.to_string(),
+        "T.ECO:2: field RUE: RUE -1 is outside (0, 10] g/MJ"
+    );
+}
+
+#[test]
+fn an_id_written_twice_with_other_values_is_refused_when_it_is_read() {
+    let dir = std::env::temp_dir().join(format!("formats_cul_twice_{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let f = dir.join("T.CUL");
+    let ib1052 = "IB1052 DK 611               . IB0001 260.0 0.100 800.0 980.0  5.70 48.00\n";
+    let other = "IB1052 DK 611 TEST          . IB0001 130.0 0.500 720.0 380.0  7.50 75.00\n";
+    // the same line twice is harmless
+    std::fs::write(&f, format!("{CUL}{ib1052}{ib1052}")).unwrap();
+    assert_eq!(read_cultivar(&f, "IB1052").unwrap(), Cultivar::ib1052());
+    std::fs::write(&f, format!("{CUL}{ib1052}{other}")).unwrap();
+    let e = read_cultivar(&f, "IB1052").unwrap_err().to_string();
+    assert!(
+        e.ends_with(
+            "T.CUL:4: field VAR#: cultivar IB1052 is also on line 3 with other values: one id, \
+             one line (rename or remove one of them)"
+        ),
+        "{e}"
+    );
+    // the other ids of such a file are read
+    let two = format!("{CUL}{ib1052}{other}{}", ib1052.replace("IB1052", "IB9999"));
+    std::fs::write(&f, two).unwrap();
+    let p5 = read_cultivar(&f, "IB9999").unwrap().p5;
+    std::fs::remove_dir_all(&dir).ok();
+    assert_eq!(p5, 800.0);
+}

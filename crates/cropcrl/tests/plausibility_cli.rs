@@ -1,5 +1,5 @@
-//! Physically impossible weather and WGEN parameters are refused by the commands a user runs,
-//! with the file, line and field.
+//! Physically impossible weather, WGEN parameters and cultivar or ecotype parameters are
+//! refused by the commands a user runs, with the file, line and field.
 
 mod common;
 use common::{failure, ok};
@@ -118,8 +118,18 @@ fn weather_summary_lists_impossible_values_and_fails_even_with_fill_missing() {
             ordinary(doy)
         }
     });
-    let err = failure(&["weather", "summary", f.to_str().unwrap(), "--fill-missing"]);
+    let out = common::cropcrl(&["weather", "summary", f.to_str().unwrap(), "--fill-missing"]);
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("outside the physical bounds"), "{err}");
+    // the table and the defects write 1e300, not its 301 digits
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("Jan ") && text.contains(" 1e300 "), "{text}");
+    assert!(
+        text.contains("1e300 mm of rain from 2001-01-01 to 2001-01-10"),
+        "{text}"
+    );
+    assert!(text.lines().all(|l| l.len() < 200), "{text}");
 }
 
 #[test]
@@ -149,6 +159,103 @@ fn weather_generate_refuses_out_of_range_parameters_naming_file_and_field() {
         out.to_str().unwrap(),
     ]);
     assert!(err.contains("huge.toml"), "{err}");
-    assert!(err.contains("months[0].gamma_scale_mm"), "{err}");
+    assert!(
+        err.contains("months[0].gamma_scale_mm: 1e300 must be a positive number"),
+        "{err}"
+    );
     assert!(!out.exists());
+}
+
+/// A genotype folder in `dir` holding DSSAT 4.8's MZCER048.CUL/.ECO with `edit` applied to the
+/// line of `id` in the file named by `ext`; returns the folder and that line's number.
+fn genotype_dir(
+    dir: &Path,
+    ext: &str,
+    id: &str,
+    edit: impl Fn(&str) -> String,
+) -> (PathBuf, usize) {
+    use cropcrl_crop::inputs::embedded_genotypes::{MZCER048_CUL, MZCER048_ECO};
+    let folder = dir.join(format!("genotype-{ext}-{id}"));
+    std::fs::create_dir_all(&folder).unwrap();
+    let mut line = 0;
+    for (name, text) in [("CUL", MZCER048_CUL), ("ECO", MZCER048_ECO)] {
+        let mut out = String::new();
+        for (i, l) in text.lines().enumerate() {
+            if name == ext && l.starts_with(id) && line == 0 {
+                line = i + 1;
+                out.push_str(&edit(l));
+            } else {
+                out.push_str(l);
+            }
+            out.push('\n');
+        }
+        std::fs::write(folder.join(format!("MZCER048.{name}")), out).unwrap();
+    }
+    assert!(line > 0, "no {id} in MZCER048.{ext}");
+    (folder, line)
+}
+
+#[test]
+fn season_refuses_impossible_cultivar_and_ecotype_parameters_naming_file_line_and_field() {
+    let dir = tempfile::tempdir().unwrap();
+    let ib1052 = "IB1052 DK 611               . IB0001 260.0 0.100 800.0 980.0  5.70 48.00";
+    let cases: [(&str, &str, String, &str); 4] = [
+        ("CUL", "IB1052", ib1052.replace("800.0", "-80.0"), "field P5: P5 -80 is outside"),
+        ("CUL", "IB1052", ib1052.replace("48.00", " 0.00"), "field PHINT: PHINT 0 is outside"),
+        ("CUL", "IB1052", ib1052.replace("980.0", " 9e99"), "field G2: G2 9e99 is outside"),
+        (
+            "ECO",
+            "IB0001",
+            "IB0001 GENERIC MIDWEST1   12.0 10.0  34.0  12.5   4.0   6.0   170.  4.2   0.85   6.0  15.0"
+                .into(),
+            "field TOPT: TOPT 10 °C must be above TBASE 12 °C",
+        ),
+    ];
+    for (ext, id, replacement, words) in cases {
+        let (folder, line) = genotype_dir(dir.path(), ext, id, |l| {
+            assert!(l.starts_with(id));
+            replacement.clone()
+        });
+        let err = failure(&[
+            "season",
+            "--wgen-seed",
+            "3",
+            "--genotype-dir",
+            folder.to_str().unwrap(),
+            "--cultivar",
+            "IB1052",
+        ]);
+        assert!(
+            err.contains(&format!("MZCER048.{ext}:{line}: {words}")),
+            "{err}"
+        );
+    }
+    // DSSAT's own file writes IB0067 on two lines with other values: which one is ambiguous
+    let (folder, _) = genotype_dir(dir.path(), "CUL", "IB1052", str::to_string);
+    let err = failure(&[
+        "season",
+        "--wgen-seed",
+        "3",
+        "--genotype-dir",
+        folder.to_str().unwrap(),
+        "--cultivar",
+        "IB0067",
+    ]);
+    assert!(
+        err.contains("field VAR#: cultivar IB0067 is also on line"),
+        "{err}"
+    );
+    // the unedited file runs IB1052
+    let text = ok(&[
+        "season",
+        "--wgen-seed",
+        "3",
+        "--genotype-dir",
+        folder.to_str().unwrap(),
+        "--cultivar",
+        "IB1052",
+        "--format",
+        "csv",
+    ]);
+    assert!(text.contains("matured"), "{text}");
 }

@@ -138,9 +138,10 @@ pub fn rain_window_excess(days: &[(Date, f64)]) -> Option<(Date, String)> {
             return Some((
                 days[end].0,
                 format!(
-                    "{total_mm:.0} mm of rain from {first} to {date}, more than \
+                    "{} mm of rain from {first} to {date}, more than \
                      {MAX_RAIN_WINDOW_MM} mm in {RAIN_WINDOW_DAYS} days (world record: 9300 mm \
-                     in a month)"
+                     in a month)",
+                    short_number(total_mm.round())
                 ),
             ));
         }

@@ -49,6 +49,9 @@ fn out_of_range_parameters_are_refused_naming_the_field() {
         let (f, message) = field_of(&ames_with(month, key, value));
         assert_eq!(f, field, "{key} = {value}: {message}");
     }
+    // a huge value is written as a person writes it, not as its 301 digits
+    let (_, message) = field_of(&ames_with(4, "gamma_scale_mm", "1e300"));
+    assert_eq!(message, "1e300 must be a positive number of at most 1000");
     // 400 mm scale x Ames's shape passes the scale bound but not the wet-day mean
     let (_, message) = field_of(&ames_with(1, "gamma_scale_mm", "400.0"));
     assert!(message.contains("mean wet-day rain"), "{message}");

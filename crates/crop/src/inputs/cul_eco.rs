@@ -15,6 +15,7 @@
 //! be called `P20` or `P2O`. EXPNO is read past, not kept (written as `.`).
 
 use crate::inputs::cultivar::{Cultivar, Ecotype};
+use crate::inputs::genotype_plausibility::{cultivar_violation, ecotype_violation};
 use dssat_format::{format_exact, is_missing, ColumnLayout, FormatError, Line, Location};
 use std::fmt::Write as _;
 use std::path::Path;
@@ -143,6 +144,14 @@ const CUL_PARAMS: [&str; 6] = ["P1", "P2", "P5", "G2", "G3", "PHINT"];
 
 /// Every cultivar of a `.CUL` file, in file order.
 pub fn parse_cultivars(text: &str, file: &Path) -> Result<Vec<Cultivar>, FormatError> {
+    Ok(cultivar_lines(text, file)?
+        .into_iter()
+        .map(|(_, c)| c)
+        .collect())
+}
+
+/// Every cultivar of a `.CUL` file with its line number.
+fn cultivar_lines(text: &str, file: &Path) -> Result<Vec<(usize, Cultivar)>, FormatError> {
     let mut req = vec!["ECO#"];
     req.extend(CUL_PARAMS);
     entries(text, file, "VAR#", "VRNAME", &req)?
@@ -155,7 +164,7 @@ pub fn parse_cultivars(text: &str, file: &Path) -> Result<Vec<Cultivar>, FormatE
                 found: 2,
                 expected: 4,
             })?;
-            Ok(Cultivar {
+            let c = Cultivar {
                 id: e.id.to_string(),
                 name: e.name.to_string(),
                 ecotype_id: eco.to_string(),
@@ -165,13 +174,22 @@ pub fn parse_cultivars(text: &str, file: &Path) -> Result<Vec<Cultivar>, FormatE
                 g2: n("G2")?,
                 g3: n("G3")?,
                 phint: n("PHINT")?,
-            })
+            };
+            Ok((e.line, plausible(c, cultivar_violation, file, e.line)?))
         })
         .collect()
 }
 
 /// Every ecotype of a `.ECO` file, in file order.
 pub fn parse_ecotypes(text: &str, file: &Path) -> Result<Vec<Ecotype>, FormatError> {
+    Ok(ecotype_lines(text, file)?
+        .into_iter()
+        .map(|(_, e)| e)
+        .collect())
+}
+
+/// Every ecotype of a `.ECO` file with its line number.
+fn ecotype_lines(text: &str, file: &Path) -> Result<Vec<(usize, Ecotype)>, FormatError> {
     let req = [
         "TBASE", "TOPT", "ROPT", "DJTI", "GDDE", "DSGFT", "RUE", "KCAN",
     ];
@@ -179,7 +197,7 @@ pub fn parse_ecotypes(text: &str, file: &Path) -> Result<Vec<Ecotype>, FormatErr
         .into_iter()
         .map(|e| {
             let n = |names: &[&str], default| e.number(names, default);
-            Ok(Ecotype {
+            let eco = Ecotype {
                 id: e.id.to_string(),
                 name: e.name.to_string(),
                 tbase_c: n(&["TBASE"], None)?,
@@ -193,44 +211,71 @@ pub fn parse_ecotypes(text: &str, file: &Path) -> Result<Vec<Ecotype>, FormatErr
                 kcan: n(&["KCAN"], None)?,
                 tsen_c: n(&["TSEN"], Some(6.0))?,
                 cday: n(&["CDAY"], Some(15.0))?,
-            })
+            };
+            Ok((e.line, plausible(eco, ecotype_violation, file, e.line)?))
         })
         .collect()
 }
 
-fn not_found(path: &Path, what: &str, id: &str, ids: Vec<&str>) -> FormatError {
-    FormatError::Structure {
-        at: Location::new(path, 0),
-        message: format!("no {what} {id:?} (the file has {} of them)", ids.len()),
+/// `value` when `violation` finds nothing wrong with it, else the error at `file:line`.
+fn plausible<T>(
+    value: T,
+    violation: impl Fn(&T) -> Option<(&'static str, String)>,
+    file: &Path,
+    line: usize,
+) -> Result<T, FormatError> {
+    match violation(&value) {
+        None => Ok(value),
+        Some((field, message)) => Err(FormatError::Invalid {
+            at: Location::new(file, line),
+            field: field.into(),
+            message,
+        }),
     }
+}
+
+/// The entry `id` of `all` (read from `path`; `what` names its kind, `field` its id column).
+/// An id written on several lines with different values is refused: which one a run would
+/// use is not what the file says (identical repeated lines are harmless).
+fn pick<T: Clone + PartialEq>(
+    path: &Path,
+    (what, field): (&str, &str),
+    id: &str,
+    all: Vec<(usize, T)>,
+    id_of: impl Fn(&T) -> &str,
+) -> Result<T, FormatError> {
+    let mut matching = all
+        .iter()
+        .filter(|(_, x)| id_of(x).eq_ignore_ascii_case(id));
+    let Some((first_line, first)) = matching.next() else {
+        return Err(FormatError::Structure {
+            at: Location::new(path, 0),
+            message: format!("no {what} {id:?} (the file has {} of them)", all.len()),
+        });
+    };
+    if let Some((line, _)) = matching.find(|(_, x)| x != first) {
+        return Err(FormatError::Invalid {
+            at: Location::new(path, *line),
+            field: field.into(),
+            message: format!(
+                "{what} {id} is also on line {first_line} with other values: one id, one \
+                 line (rename or remove one of them)"
+            ),
+        });
+    }
+    Ok(first.clone())
 }
 
 /// Read cultivar `id` (e.g. `IB1052`) from a `.CUL` file.
 pub fn read_cultivar(path: &Path, id: &str) -> Result<Cultivar, FormatError> {
-    let all = parse_cultivars(&FormatError::read_file(path)?, path)?;
-    let found = all.iter().find(|c| c.id.eq_ignore_ascii_case(id)).cloned();
-    found.ok_or_else(|| {
-        not_found(
-            path,
-            "cultivar",
-            id,
-            all.iter().map(|c| c.id.as_str()).collect(),
-        )
-    })
+    let all = cultivar_lines(&FormatError::read_file(path)?, path)?;
+    pick(path, ("cultivar", "VAR#"), id, all, |c| &c.id)
 }
 
 /// Read ecotype `id` (e.g. `IB0001`) from a `.ECO` file.
 pub fn read_ecotype(path: &Path, id: &str) -> Result<Ecotype, FormatError> {
-    let all = parse_ecotypes(&FormatError::read_file(path)?, path)?;
-    let found = all.iter().find(|c| c.id.eq_ignore_ascii_case(id)).cloned();
-    found.ok_or_else(|| {
-        not_found(
-            path,
-            "ecotype",
-            id,
-            all.iter().map(|c| c.id.as_str()).collect(),
-        )
-    })
+    let all = ecotype_lines(&FormatError::read_file(path)?, path)?;
+    pick(path, ("ecotype", "ECO#"), id, all, |e| &e.id)
 }
 
 /// `@VAR#  VRNAME..........` with the name column as wide as the longest name (16 at least).

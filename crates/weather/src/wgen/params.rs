@@ -4,6 +4,7 @@
 use super::fourier::{DayBasis, SeasonalCurve};
 use super::matrix3::{cholesky, Mat3};
 use crate::date::{days_in_month, Date};
+use crate::plausibility::short_number;
 use crate::Site;
 use serde::{Deserialize, Serialize};
 
@@ -272,7 +273,7 @@ impl WgenParams {
                 if !(0.0..=1.0).contains(&p) {
                     return Err(invalid(
                         at(name),
-                        format!("{p} is not a probability in [0, 1]"),
+                        format!("{} is not a probability in [0, 1]", short_number(p)),
                     ));
                 }
             }
@@ -283,7 +284,10 @@ impl WgenParams {
                 if !v.is_finite() || v <= 0.0 || v > max {
                     return Err(invalid(
                         at(name),
-                        format!("{v} must be a positive number of at most {max}"),
+                        format!(
+                            "{} must be a positive number of at most {max}",
+                            short_number(v)
+                        ),
                     ));
                 }
             }
@@ -308,7 +312,10 @@ impl WgenParams {
             ("srad_max_fraction", self.srad_max_fraction, 1.0),
         ] {
             if !v.is_finite() || !(0.0..=max).contains(&v) {
-                return Err(invalid(name, format!("{v} must be a number in [0, {max}]")));
+                return Err(invalid(
+                    name,
+                    format!("{} must be a number in [0, {max}]", short_number(v)),
+                ));
             }
         }
         if self.srad_max_fraction <= self.srad_min_fraction {
@@ -358,7 +365,7 @@ impl WgenParams {
             if let Some(v) = m.iter().flatten().find(|v| v.abs() > 1.0 + 1e-9) {
                 return Err(invalid(
                     format!("residuals.{name}"),
-                    format!("{v} is not a correlation in [-1, 1]"),
+                    format!("{} is not a correlation in [-1, 1]", short_number(*v)),
                 ));
             }
         }

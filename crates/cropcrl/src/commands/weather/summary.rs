@@ -134,8 +134,16 @@ const MONTHS: [&str; 12] = [
     "Jan", "Feb", "Mar", "Apr", "May", "Jun", "Jul", "Aug", "Sep", "Oct", "Nov", "Dec",
 ];
 
+/// A table cell: one decimal, or the short form of a value too large for the column (an
+/// impossible one, listed among the defects).
 fn opt(v: Option<f64>) -> String {
-    v.map_or("-".into(), |v| format!("{v:.1}"))
+    v.map_or("-".into(), |v| {
+        if v.abs() < 1e6 {
+            format!("{v:.1}")
+        } else {
+            cropcrl_weather::plausibility::short_number(v)
+        }
+    })
 }
 
 fn table(s: &Summary) -> String {
