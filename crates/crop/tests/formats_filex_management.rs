@@ -286,6 +286,32 @@ fn fertilizer_and_planting_plausibility() {
 }
 
 #[test]
+fn a_fertilizer_date_after_the_harvest_date_is_refused() {
+    let harvest = "*HARVEST DETAILS\n@H HDATE  HSTG  HCOM HSIZE   HPC  HBPC HNAME\n 1 83280 GS000   -99   -99   -99   -99 -99\n";
+    let text = |fdate: &str| {
+        filex(
+            " 0  1  0  0  0  0  1  1",
+            &format!(
+                "*FERTILIZERS (INORGANIC)\n@F FDATE  FMCD  FACD  FDEP  FAMN\n 1 {fdate} FE005 AP001    10    60\n{harvest}{}",
+                controls(OPTIONS, "    R     N     R     N     R")
+            ),
+        )
+    };
+    let end_of_weather = Date::new(1983, 365).unwrap();
+    let t = parse(&text("83150")).unwrap().remove(0);
+    assert_eq!(t.harvest_date, Some(Date::new(1983, 280).unwrap()));
+    assert!(t.check_dates_before(end_of_weather).is_ok());
+    let t = parse(&text("83300")).unwrap().remove(0);
+    assert_eq!(
+        t.check_dates_before(end_of_weather)
+            .unwrap_err()
+            .to_string(),
+        "T.MZX:21: field FDATE: 1983-10-27 is after the harvest on 1983-10-07 (HDATE): it would \
+         never be applied"
+    );
+}
+
+#[test]
 fn initial_water_and_event_dates_checked_against_soil_and_weather() {
     let text = filex(
         " 1  0  0  0  0  0  0  1",

@@ -28,4 +28,5 @@ pub mod rl_bridge;
 pub mod setup;
 pub mod thread_count;
 pub mod trained_run;
+pub mod unapplied;
 pub mod validation;

@@ -329,3 +329,33 @@ fn filex_daily_output_scenario_and_refused_options() {
         "{e}"
     );
 }
+
+#[test]
+fn a_fertilizer_date_after_the_harvest_date_is_refused() {
+    let (Some(x), Some(data)) = (
+        shared("data/dssat/Maize/IUAF9901.MZX"),
+        shared("data/dssat"),
+    ) else {
+        return;
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let late = dir.path().join("IUAF9901.MZX");
+    let text = std::fs::read_to_string(x).unwrap();
+    let row = " 1 99130 FE004 AP009    20    56";
+    assert!(text.contains(row));
+    std::fs::write(&late, text.replace(row, " 1 99330 FE004 AP009    20    56")).unwrap();
+    let out = cropcrl()
+        .args(["season", "--filex", late.to_str().unwrap()])
+        .args(["--data-dir", data.to_str().unwrap(), "--fill-missing"])
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains(
+            "IUAF9901.MZX:57: field FDATE: 1999-11-26 is after the harvest on 1999-10-31 \
+             (HDATE): it would never be applied"
+        ),
+        "{err}"
+    );
+}

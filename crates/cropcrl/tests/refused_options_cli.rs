@@ -194,3 +194,36 @@ fn force_removes_only_folders_cropcrl_made() {
         );
     }
 }
+
+#[test]
+fn fertilizer_dated_after_maturity_is_reported_as_not_applied() {
+    let args = ["season", "--wgen-seed", "3", "--format", "csv", "--fert"];
+    let late = common::ok_output(&[&args[..], &["0:150,170:100"]].concat());
+    let err = String::from_utf8_lossy(&late.stderr);
+    assert!(
+        err.contains(
+            "note: fertilizer of 100 kg N/ha on 2001-11-13 was not applied: the season ended on"
+        ),
+        "{err}"
+    );
+    assert!(err.contains("(matured)"), "{err}");
+    let on_time = common::ok_output(&[&args[..], &["0:150"]].concat());
+    assert!(
+        on_time.stderr.is_empty(),
+        "{}",
+        String::from_utf8_lossy(&on_time.stderr)
+    );
+    // the result is that of the applications the season reached
+    assert_eq!(late.stdout, on_time.stdout);
+
+    // in a batch, the note names the row
+    let dir = tempfile::tempdir().unwrap();
+    let batch = dir.path().join("runs.csv");
+    std::fs::write(&batch, "id,wgen_seed,fert\nlate,3,\"0:150,170:100\"\n").unwrap();
+    let out = common::ok_output(&["season", "--batch", batch.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("runs.csv:2: row id=late: note: fertilizer of 100 kg N/ha"),
+        "{err}"
+    );
+}

@@ -67,6 +67,8 @@ pub fn run(args: &SeasonArgs, filex: &Path) -> Result<()> {
     for t in chosen {
         let (r, daily) = run_treatment_with(filex, t, &overrides, &run)
             .with_context(|| format!("{}: treatment {}", filex.display(), t.number))?;
+        let whose = format!("{}: treatment {}: ", filex.display(), t.number);
+        crate::unapplied::report_unapplied(&whose, &t.management, &r);
         if let Some(path) = &args.daily {
             write_atomic(
                 path,

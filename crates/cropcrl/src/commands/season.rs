@@ -137,12 +137,13 @@ pub fn run(args: SeasonArgs) -> Result<()> {
         scenario: setup::parse_scenario(&args.scenario)?,
         management: None,
     };
-    let (result, daily) = simulate(
+    let (result, daily) = simulate_reporting(
         &spec,
         &soil,
         &cultivar,
         args.fill_missing,
         args.daily.is_some(),
+        Some(""),
     )?;
     if let Some(path) = &args.daily {
         write_atomic(path, daily_csv(&daily).as_bytes(), args.force)?;
@@ -159,8 +160,22 @@ pub fn simulate(
     fill_missing: bool,
     keep_daily: bool,
 ) -> Result<(SeasonResult, Vec<DailyState>)> {
+    simulate_reporting(spec, soil, cultivar, fill_missing, keep_daily, None)
+}
+
+/// [`simulate`], printing to stderr each application dated after the season ended (prefixed
+/// by `whose`) when `whose` is given.
+pub fn simulate_reporting(
+    spec: &SeasonSpec,
+    soil: &SoilProfile,
+    cultivar: &(Cultivar, Ecotype),
+    fill_missing: bool,
+    keep_daily: bool,
+    whose: Option<&str>,
+) -> Result<(SeasonResult, Vec<DailyState>)> {
     let weather = setup::load_weather(&spec.weather, spec.scenario.as_ref(), fill_missing)?;
     let config = setup::sim_config(spec, &weather, soil, cultivar)?;
+    let management = whose.map(|w| (w, config.management.clone()));
     let mut sim =
         Simulation::new(Arc::new(config), Arc::new(weather)).map_err(|e| match &spec.weather {
             setup::WeatherSource::File(path) => anyhow::anyhow!("{}: {e}", path.display()),
@@ -173,7 +188,11 @@ pub fn simulate(
             daily.push(s);
         }
     }
-    Ok((sim.result(), daily))
+    let result = sim.result();
+    if let Some((whose, m)) = &management {
+        crate::unapplied::report_unapplied(whose, m, &result);
+    }
+    Ok((result, daily))
 }
 
 /// The summary columns, in order (a stable contract).
@@ -315,7 +334,11 @@ fn run_batch(
     let results: Vec<Result<SeasonResult>> = pool.install(|| {
         rows.par_iter()
             .map(|row| match &row.spec {
-                Ok(spec) => simulate(spec, soil, cultivar, args.fill_missing, false).map(|r| r.0),
+                Ok(spec) => {
+                    let whose = format!("{}:{}: row id={}: ", path.display(), row.line, row.id);
+                    simulate_reporting(spec, soil, cultivar, args.fill_missing, false, Some(&whose))
+                        .map(|r| r.0)
+                }
                 Err(e) => Err(anyhow::anyhow!("{e:#}")),
             })
             .collect()

@@ -118,7 +118,8 @@ impl FilexTreatment {
         Ok(())
     }
 
-    /// Every fertilizer and irrigation date on or before `last_day` (the end of the weather).
+    /// Every fertilizer and irrigation date on or before the harvest date (HDATE) and
+    /// `last_day` (the end of the weather): an event after either would never be applied.
     pub fn check_dates_before(&self, last_day: Date) -> Result<(), FormatError> {
         let m = &self.management;
         let fert = m.fertilizer.iter().map(|f| f.date);
@@ -128,15 +129,21 @@ impl FilexTreatment {
             ("IDATE", irr.collect::<Vec<_>>(), &self.source.irrigation),
         ] {
             for (date, line) in dates.iter().zip(lines) {
-                if *date > last_day {
-                    return Err(FormatError::Invalid {
-                        at: Location::new(&self.source.file, *line),
-                        field: field.into(),
-                        message: format!(
-                            "{date} is after the end of the season's weather ({last_day})"
-                        ),
-                    });
-                }
+                let message = match self.harvest_date {
+                    Some(harvest) if *date > harvest => format!(
+                        "{date} is after the harvest on {harvest} (HDATE): it would never be \
+                         applied"
+                    ),
+                    _ if *date > last_day => {
+                        format!("{date} is after the end of the season's weather ({last_day})")
+                    }
+                    _ => continue,
+                };
+                return Err(FormatError::Invalid {
+                    at: Location::new(&self.source.file, *line),
+                    field: field.into(),
+                    message,
+                });
             }
         }
         Ok(())
