@@ -228,46 +228,27 @@ pub fn adopt_first_task(
         store::write_json(&initial_path, &Initial { returns })?;
     }
     let mut learner = Learner::load(kind, &source.join(CHECKPOINT_DIR))?;
-    let wanted = plugins.samples_wanted();
-    let samples = if wanted > 0 {
-        let mut env = envs.train_env(0)?;
-        learner.task_samples(env.as_mut(), wanted, 0)?
-    } else {
-        Default::default()
-    };
-    for s in plugins.lock().iter_mut() {
-        s.after_task(learner.agent_mut(), 0, &samples)?;
-    }
-    let returns = evaluate_all(&learner, envs, spec)?;
-    let partial = out.join("task-0.partial");
-    if partial.exists() {
-        std::fs::remove_dir_all(&partial).map_err(|e| ContinualError::Io {
-            path: partial.clone(),
-            source: e,
-        })?;
-    }
-    let ckpt = partial.join(CHECKPOINT_DIR);
-    learner.save(&ckpt)?;
-    plugins.save(&ckpt.join(STRATEGY_DIR))?;
     let log = std::fs::read(source.join(EPISODES_CSV)).map_err(|e| ContinualError::Io {
         path: source.join(EPISODES_CSV),
         source: e,
     })?;
-    store::write_atomic(&partial.join(EPISODES_CSV), &log)?;
-    observer.task_finished(0, &partial, &returns)?;
-    store::write_json(
-        &partial.join(EVALUATION_FILE),
-        &Evaluation {
-            after_task: 0,
-            task: envs.name(0),
-            returns,
-        },
+    let mut env = envs.train_env(0)?;
+    let finished = FinishedTask {
+        task: 0,
+        name: &envs.name(0),
+        log: &log,
+    };
+    finish_task(
+        out,
+        envs,
+        spec,
+        finished,
+        env.as_mut(),
+        &mut learner,
+        plugins,
+        observer,
     )?;
-    let dir = task_dir(out, 0);
-    std::fs::rename(&partial, &dir).map_err(|e| ContinualError::Io {
-        path: dir.clone(),
-        source: e,
-    })
+    Ok(())
 }
 
 fn evaluate_all(learner: &Learner, envs: &dyn TaskEnvs, spec: &SequenceSpec) -> Result<Vec<f64>> {
@@ -311,9 +292,48 @@ fn train_task(
     });
     learner.set_hook(None);
     trained?;
+    let finished = FinishedTask {
+        task,
+        name,
+        log: log.as_bytes(),
+    };
+    finish_task(
+        out,
+        envs,
+        spec,
+        finished,
+        env.as_mut(),
+        learner,
+        plugins,
+        observer,
+    )
+}
+
+/// A task whose training is over (or was taken from another run), with its episode log.
+struct FinishedTask<'a> {
+    task: usize,
+    name: &'a str,
+    log: &'a [u8],
+}
+
+/// After a task's training: the strategies consolidate (on samples of `env`), the policy is
+/// evaluated on every task (row `task` of R), and the task folder is assembled as
+/// `task-<i>.partial/` and renamed; returns the row.
+#[allow(clippy::too_many_arguments)]
+fn finish_task(
+    out: &Path,
+    envs: &dyn TaskEnvs,
+    spec: &SequenceSpec,
+    finished: FinishedTask<'_>,
+    env: &mut dyn VecEnvLike,
+    learner: &mut Learner,
+    plugins: &Plugins,
+    observer: &mut dyn Observer,
+) -> Result<Vec<f64>> {
+    let task = finished.task;
     let wanted = plugins.samples_wanted();
     let samples = if wanted > 0 {
-        learner.task_samples(env.as_mut(), wanted, task)?
+        learner.task_samples(env, wanted, task)?
     } else {
         Default::default()
     };
@@ -331,13 +351,13 @@ fn train_task(
     let ckpt = partial.join(CHECKPOINT_DIR);
     learner.save(&ckpt)?;
     plugins.save(&ckpt.join(STRATEGY_DIR))?;
-    store::write_atomic(&partial.join(EPISODES_CSV), log.as_bytes())?;
+    store::write_atomic(&partial.join(EPISODES_CSV), finished.log)?;
     observer.task_finished(task, &partial, &returns)?;
     store::write_json(
         &partial.join(EVALUATION_FILE),
         &Evaluation {
             after_task: task,
-            task: name.to_string(),
+            task: finished.name.to_string(),
             returns: returns.clone(),
         },
     )?;
