@@ -2,7 +2,9 @@
 //! still clones, as [`VecEnv`](cropcrl_env::VecEnv) needs: the env-server and the Python
 //! package hold this one type whatever the options.
 
-use cropcrl_env::{Action, ActionSpace, Env, EnvError, Info, ObservationSpace, StepCore};
+use cropcrl_env::{
+    Action, ActionSpace, Env, EnvError, Info, InfoSummary, ObservationSpace, StepCore,
+};
 
 /// An env that clones into a box of its own kind (and can be read from several threads, as
 /// a vector env's infos are).
@@ -46,5 +48,8 @@ impl Env for BoxedEnv {
     }
     fn info(&self) -> Result<Info, EnvError> {
         self.0.info()
+    }
+    fn summary(&self) -> Result<InfoSummary, EnvError> {
+        self.0.summary()
     }
 }

@@ -64,6 +64,44 @@ pub struct Info {
     pub result: Option<SeasonResult>,
 }
 
+/// The summary fields of [`Info`], without the daily state and the season summary: what an
+/// agent's info carries every step. [`Env::summary`] gives it without building the state.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct InfoSummary {
+    pub status: SeasonStatus,
+    pub steps: u32,
+    pub n_today_kg_ha: f64,
+    pub n_applied_kg_ha: f64,
+    pub irrigation_today_mm: f64,
+    pub irrigation_mm: f64,
+    pub leached_today_kg_ha: f64,
+    pub leached_kg_ha: f64,
+    pub yield_kg_ha: f64,
+    pub istage: u8,
+    pub dap: i32,
+    pub seed: u64,
+}
+
+impl Info {
+    /// The summary fields of this info.
+    pub fn summary(&self) -> InfoSummary {
+        InfoSummary {
+            status: self.status,
+            steps: self.steps,
+            n_today_kg_ha: self.n_today_kg_ha,
+            n_applied_kg_ha: self.n_applied_kg_ha,
+            irrigation_today_mm: self.irrigation_today_mm,
+            irrigation_mm: self.irrigation_mm,
+            leached_today_kg_ha: self.leached_today_kg_ha,
+            leached_kg_ha: self.leached_kg_ha,
+            yield_kg_ha: self.yield_kg_ha,
+            istage: self.istage,
+            dap: self.dap,
+            seed: self.seed,
+        }
+    }
+}
+
 /// Reward and end flags of one step (the observation is written into a caller's buffer).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct StepCore {
@@ -100,6 +138,11 @@ pub trait Env: Send {
     fn step_into(&mut self, action: Action, obs: &mut [f32]) -> Result<StepCore, EnvError>;
     /// The info of the current state.
     fn info(&self) -> Result<Info, EnvError>;
+    /// The summary fields of [`Env::info`]; an env overrides it to skip building the daily
+    /// state (a vector env reads it of every env at every step).
+    fn summary(&self) -> Result<InfoSummary, EnvError> {
+        self.info().map(|info| info.summary())
+    }
 
     fn reset(&mut self, seed: u64) -> Result<(Vec<f32>, Info), EnvError> {
         let mut obs = vec![0.0; self.observation_space().dim()];
@@ -153,6 +196,29 @@ struct Episode {
     leached_kg_ha: f64,
     done: bool,
     truncated_by_limit: bool,
+    /// The daily-state fields of the summary, of the last simulated day.
+    day: DayFields,
+}
+
+/// The fields of the model's daily state that the summary info reports, kept from the state
+/// each reset and step already read, so that a summary needs no new state.
+#[derive(Debug, Clone, Copy, Default)]
+struct DayFields {
+    dap: i32,
+    istage: u8,
+    grain_kg_ha: f64,
+    leached_today_kg_ha: f64,
+}
+
+impl DayFields {
+    fn of(state: &DailyState) -> Self {
+        DayFields {
+            dap: state.dap,
+            istage: state.istage,
+            grain_kg_ha: state.grnwt,
+            leached_today_kg_ha: state.tleachd,
+        }
+    }
 }
 
 /// The fertilization (and irrigation) environment on a crop backend (the native simulator by
@@ -330,10 +396,12 @@ impl<B: Backend> Env for CropEnv<B> {
                 model
             }
         };
-        observation::observe(&self.fields, &model.state(), obs);
+        let state = model.state();
+        observation::observe(&self.fields, &state, obs);
         self.model = Some(model);
         self.episode = Episode {
             seed,
+            day: DayFields::of(&state),
             ..Episode::default()
         };
         Ok(())
@@ -356,6 +424,7 @@ impl<B: Backend> Env for CropEnv<B> {
         ep.irrigation_today_mm = day.irrigation_mm;
         ep.irrigation_mm += day.irrigation_mm;
         ep.leached_kg_ha += leached;
+        ep.day = DayFields::of(&state);
         let mut reward = self
             .reward
             .daily_with_water(day.n_kg_ha, leached, day.irrigation_mm);
@@ -376,33 +445,56 @@ impl<B: Backend> Env for CropEnv<B> {
     }
 
     fn info(&self) -> Result<Info, EnvError> {
+        let s = self.summary()?;
         let model = self.model.as_ref().ok_or(EnvError::NotReset)?;
-        let state = model.state();
+        Ok(Info {
+            state: model.state(),
+            status: s.status,
+            steps: s.steps,
+            n_today_kg_ha: s.n_today_kg_ha,
+            n_applied_kg_ha: s.n_applied_kg_ha,
+            irrigation_today_mm: s.irrigation_today_mm,
+            irrigation_mm: s.irrigation_mm,
+            leached_today_kg_ha: s.leached_today_kg_ha,
+            leached_kg_ha: s.leached_kg_ha,
+            yield_kg_ha: s.yield_kg_ha,
+            istage: s.istage,
+            dap: s.dap,
+            seed: s.seed,
+            result: self.episode.done.then(|| model.result()),
+        })
+    }
+
+    fn summary(&self) -> Result<InfoSummary, EnvError> {
+        let model = self.model.as_ref().ok_or(EnvError::NotReset)?;
         let ep = &self.episode;
-        let result = if ep.done { Some(model.result()) } else { None };
         let status = if ep.truncated_by_limit {
             SeasonStatus::Truncated
         } else {
             model.status()
         };
-        Ok(Info {
+        Ok(InfoSummary {
             status,
             steps: ep.steps,
             n_today_kg_ha: ep.n_today_kg_ha,
             n_applied_kg_ha: ep.n_applied_kg_ha,
             irrigation_today_mm: ep.irrigation_today_mm,
             irrigation_mm: ep.irrigation_mm,
-            leached_today_kg_ha: if ep.steps > 0 { state.tleachd } else { 0.0 },
+            leached_today_kg_ha: if ep.steps > 0 {
+                ep.day.leached_today_kg_ha
+            } else {
+                0.0
+            },
             leached_kg_ha: ep.leached_kg_ha,
-            yield_kg_ha: result
-                .as_ref()
-                .map(|r| r.yield_kg_ha)
-                .unwrap_or(state.grnwt),
-            istage: state.istage,
-            dap: state.dap,
+            // the season summary's grain yield once the episode is over
+            yield_kg_ha: if ep.done {
+                model.result().yield_kg_ha
+            } else {
+                ep.day.grain_kg_ha
+            },
+            istage: ep.day.istage,
+            dap: ep.day.dap,
             seed: ep.seed,
-            result,
-            state,
         })
     }
 }

@@ -46,7 +46,9 @@ pub mod vec_env;
 pub mod wrappers;
 
 pub use action::{Action, ActionMode, ActionSpace, DayManagement, IrrigationLevels};
-pub use env::{CropEnv, Env, EnvConfig, Info, Step, StepCore, DEFAULT_MAX_DAYS_AFTER_PLANTING};
+pub use env::{
+    CropEnv, Env, EnvConfig, Info, InfoSummary, Step, StepCore, DEFAULT_MAX_DAYS_AFTER_PLANTING,
+};
 pub use error::EnvError;
 pub use model::{Backend, CropModel, NativeBackend};
 pub use observation::{ObsField, ObservationSpace};

@@ -115,6 +115,18 @@ impl<E: Env + Clone> VecEnv<E> {
         &self.envs[i].env
     }
 
+    /// The results of the last [`VecEnv::step`] (zeros before the first), to read them after
+    /// the borrow of `step`'s own return has ended.
+    pub fn last_step(&self) -> VecStep<'_> {
+        VecStep {
+            obs: &self.obs,
+            rewards: &self.rewards,
+            terminated: &self.terminated,
+            truncated: &self.truncated,
+            final_obs: &self.final_obs,
+        }
+    }
+
     /// Episodes started so far by env `i`.
     pub fn episodes_started(&self, i: usize) -> u64 {
         self.envs[i].episodes
@@ -216,12 +228,6 @@ impl<E: Env + Clone> VecEnv<E> {
                 .with_min_len(min)
                 .try_for_each(step_one)?;
         }
-        Ok(VecStep {
-            obs: &self.obs,
-            rewards: &self.rewards,
-            terminated: &self.terminated,
-            truncated: &self.truncated,
-            final_obs: &self.final_obs,
-        })
+        Ok(self.last_step())
     }
 }

@@ -2,7 +2,7 @@
 //! e.g. `History::new(Normalize::new(env), 5)` (normalised values, stacked).
 
 use crate::action::{Action, ActionSpace};
-use crate::env::{Env, Info, StepCore};
+use crate::env::{Env, Info, InfoSummary, StepCore};
 use crate::error::EnvError;
 use crate::observation::{FieldSpec, ObservationSpace};
 
@@ -63,6 +63,9 @@ impl<E: Env> Env for Normalize<E> {
     }
     fn info(&self) -> Result<Info, EnvError> {
         self.inner.info()
+    }
+    fn summary(&self) -> Result<InfoSummary, EnvError> {
+        self.inner.summary()
     }
 }
 
@@ -166,6 +169,9 @@ impl<E: Env> Env for History<E> {
     fn info(&self) -> Result<Info, EnvError> {
         self.inner.info()
     }
+    fn summary(&self) -> Result<InfoSummary, EnvError> {
+        self.inner.summary()
+    }
 }
 
 /// Keeps the info of the episode that ended last. A vector env starts the next episode in the
@@ -212,5 +218,8 @@ impl<E: Env> Env for LastEpisode<E> {
     }
     fn info(&self) -> Result<Info, EnvError> {
         self.inner.info()
+    }
+    fn summary(&self) -> Result<InfoSummary, EnvError> {
+        self.inner.summary()
     }
 }

@@ -261,10 +261,24 @@ fn vector_env_equals_single_envs_across_auto_resets() {
                 assert_eq!(&step.obs[i * d..(i + 1) * d], &s.obs[..]);
             }
         }
+        let returned = (
+            step.obs.to_vec(),
+            step.rewards.to_vec(),
+            step.final_obs.to_vec(),
+        );
+        let flags = (step.terminated.to_vec(), step.truncated.to_vec());
         for (i, info) in finished {
             assert_eq!(venv.env(i).last(), Some(&info));
             assert_eq!(venv.env(i).info().unwrap().steps, 0, "env {i} started over");
         }
+        // the step's results stay readable after its borrow ends
+        let last = venv.last_step();
+        assert_eq!((last.obs, last.rewards), (&returned.0[..], &returned.1[..]));
+        assert_eq!(last.final_obs, &returned.2[..]);
+        assert_eq!(
+            (last.terminated, last.truncated),
+            (&flags.0[..], &flags.1[..])
+        );
     }
     assert!(ended >= n, "every env went through an auto-reset ({ended})");
     assert!(matches!(

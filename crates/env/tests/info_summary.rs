@@ -1,0 +1,89 @@
+//! The summary info (`Env::summary`, what the Python envs report every step without building
+//! the daily state) is the full info's summary, and agrees with the daily state it leaves out.
+
+use cropcrl_crop::SeasonStatus;
+use cropcrl_env::*;
+use std::sync::Arc;
+
+fn env(action: ActionSpace, max_days_after_planting: u32) -> CropEnv {
+    let config = EnvConfig {
+        action,
+        max_days_after_planting,
+        ..EnvConfig::default()
+    };
+    CropEnv::native(Arc::new(Task::ames_wgen()), &config).unwrap()
+}
+
+/// Checks the summary against the full info; returns the info.
+fn checked(env: &impl Env) -> Info {
+    let info = env.info().unwrap();
+    let summary = env.summary().unwrap();
+    assert_eq!(summary, info.summary());
+    assert_eq!(summary.dap, info.state.dap);
+    assert_eq!(summary.istage, info.state.istage);
+    match &info.result {
+        Some(result) => assert_eq!(summary.yield_kg_ha, result.yield_kg_ha),
+        None => assert_eq!(summary.yield_kg_ha, info.state.grnwt),
+    }
+    if summary.steps > 0 {
+        assert_eq!(summary.leached_today_kg_ha, info.state.tleachd);
+    } else {
+        assert_eq!(summary.leached_today_kg_ha, 0.0);
+    }
+    info
+}
+
+/// Runs episode `seed` with action `pattern(step)`, checking every step; the last info.
+fn episode(env: &mut impl Env, seed: u64, pattern: impl Fn(u32) -> Action) -> Info {
+    env.reset(seed).unwrap();
+    checked(env);
+    for step in 0.. {
+        let core = env.step(pattern(step)).unwrap();
+        let info = checked(env);
+        assert_eq!(info, core.info);
+        if core.terminated || core.truncated {
+            return info;
+        }
+    }
+    unreachable!()
+}
+
+#[test]
+fn summary_is_the_full_infos_every_step_to_maturity() {
+    let mut env = env(ActionSpace::default(), DEFAULT_MAX_DAYS_AFTER_PLANTING);
+    let dose = |step| Action::Discrete(if step % 20 == 3 { 6 } else { 0 });
+    let last = episode(&mut env, 3, dose);
+    assert_eq!(last.status, SeasonStatus::Matured);
+    assert!(
+        last.yield_kg_ha > 0.0 && last.n_applied_kg_ha == 60.0 * last.steps.div_ceil(20) as f64
+    );
+}
+
+#[test]
+fn summary_of_a_season_cut_by_the_day_limit_says_truncated() {
+    let mut env = env(ActionSpace::default(), 30);
+    let last = episode(&mut env, 5, |_| Action::Discrete(1));
+    assert_eq!((last.status, last.steps), (SeasonStatus::Truncated, 30));
+    assert_eq!(env.summary().unwrap().status, SeasonStatus::Truncated);
+}
+
+#[test]
+fn summary_with_irrigation_carries_the_water_and_the_wrappers_pass_it_on() {
+    let space = ActionSpace::of(ActionMode::All, false, IrrigationLevels::default());
+    let mut wrapped = LastEpisode::new(History::new(Normalize::new(env(space, 250)), 3).unwrap());
+    // k = n_index * levels + irrigation_index: 20 kg N/ha and the second water level
+    let last = episode(&mut wrapped, 8, |step| {
+        Action::Discrete(if step % 10 == 0 { 2 * 6 + 1 } else { 0 })
+    });
+    assert!(
+        last.irrigation_mm > 0.0 && last.irrigation_mm == 10.0 * last.steps.div_ceil(10) as f64
+    );
+    assert_eq!(wrapped.last().unwrap(), &last);
+}
+
+#[test]
+fn summary_before_reset_is_refused_as_the_info_is() {
+    let env = env(ActionSpace::default(), 250);
+    assert!(matches!(env.summary(), Err(EnvError::NotReset)));
+    assert!(matches!(env.info(), Err(EnvError::NotReset)));
+}
