@@ -246,6 +246,69 @@ def test_vector_infos_are_the_single_envs_in_gymnasiums_layout():
         single.close()
 
 
+def gymnasium_layout(infos, finals):
+    """Gymnasium's own vector info layout (``VectorEnv._add_info``, as its vector envs build
+    it) of the single envs' ``infos``, with ``finals``: env index -> (final observation, final
+    info) of the envs whose episode ended."""
+    layout = gymnasium.vector.VectorEnv()
+    layout.num_envs = len(infos)
+    out = {}
+    for i, info in enumerate(infos):
+        out = layout._add_info(out, dict(info, seed=np.uint64(info["seed"])), i)
+    for i, (obs, info) in sorted(finals.items()):
+        final = {"final_obs": obs, "final_info": dict(info, seed=np.uint64(info["seed"]))}
+        out = layout._add_info(out, final, i)
+    return out
+
+
+def assert_same_layout(got, want, path="infos"):
+    """Same keys in the same order, same dtypes, same values (None where Gymnasium has None)."""
+    assert list(got) == list(want), path
+    for key, value in want.items():
+        where = f"{path}[{key!r}]"
+        if isinstance(value, dict):
+            assert_same_layout(got[key], value, where)
+            continue
+        assert got[key].dtype == value.dtype and got[key].shape == value.shape, where
+        for g, w in zip(got[key], value):
+            if isinstance(w, np.ndarray) or isinstance(g, np.ndarray):
+                assert isinstance(g, np.ndarray) and g.dtype == w.dtype, where
+                assert np.array_equal(g, w), where
+            else:
+                assert g == w and type(g) is type(w), where
+
+
+def test_vector_infos_and_final_infos_are_gymnasiums_layout_of_the_single_envs():
+    n, base = 4, 13
+    envs = cropcrl.VectorEnv(n)
+    singles = [cropcrl.FertilizationEnv() for _ in range(n)]
+    try:
+        _, infos = envs.reset(seed=base)
+        current = [e.reset(seed=cropcrl.episode_seed(base, i, 0))[1] for i, e in enumerate(singles)]
+        assert_same_layout(infos, gymnasium_layout(current, {}))
+        episodes, ended = [1] * n, 0
+        for step in range(330):
+            actions = np.array([(step * (i + 1)) % 5 for i in range(n)])
+            obs, _, terminated, truncated, infos = envs.step(actions)
+            finals = {}
+            for i, single in enumerate(singles):
+                final_obs, _, term, trunc, current[i] = single.step(int(actions[i]))
+                assert (term, trunc) == (terminated[i], truncated[i])
+                if term or trunc:
+                    finals[i] = (final_obs, current[i])
+                    first, current[i] = single.reset(
+                        seed=cropcrl.episode_seed(base, i, episodes[i]))
+                    episodes[i] += 1
+                    assert np.array_equal(obs[i], first)
+            ended += len(finals)
+            assert_same_layout(infos, gymnasium_layout(current, finals), f"step {step}")
+        assert ended >= n, "every env finished a season"
+    finally:
+        envs.close()
+        for single in singles:
+            single.close()
+
+
 def test_full_vector_infos_hold_each_envs_daily_state():
     envs = cropcrl.VectorEnv(2, info="full")
     try:

@@ -4,8 +4,9 @@ use crate::{convert, refused};
 use cropcrl::boxed_env::BoxedEnv;
 use cropcrl::env_options::{EnvOptions, InfoLevel};
 use cropcrl_env::Env;
-use numpy::PyArray1;
+use numpy::{PyArray1, PyArrayMethods};
 use pyo3::prelude::*;
+use pyo3::types::PyDict;
 use std::sync::{Mutex, MutexGuard};
 
 /// One fertilization env: `reset(seed)` and `step(action)` as the env-server's single
@@ -14,6 +15,8 @@ use std::sync::{Mutex, MutexGuard};
 pub struct NativeEnv {
     env: Mutex<BoxedEnv>,
     info: InfoLevel,
+    /// The summary info's keys ([`convert::summary_keys`]), copied for every info.
+    summary_keys: Py<PyDict>,
     /// The env-server's hello, as JSON.
     #[pyo3(get)]
     description: String,
@@ -23,13 +26,14 @@ pub struct NativeEnv {
 impl NativeEnv {
     /// The env of `options`, a JSON object of the env-server's long options.
     #[new]
-    fn new(options: &str) -> PyResult<Self> {
+    fn new(py: Python<'_>, options: &str) -> PyResult<Self> {
         let built = EnvOptions::from_json(options)
             .and_then(|o| o.build())
             .map_err(refused)?;
         Ok(NativeEnv {
             env: Mutex::new(built.env),
             info: built.info,
+            summary_keys: convert::summary_keys(py)?.unbind(),
             description: built.description.to_string(),
         })
     }
@@ -41,14 +45,11 @@ impl NativeEnv {
         seed: u64,
     ) -> PyResult<(Bound<'py, PyArray1<f32>>, Bound<'py, PyAny>)> {
         let mut env = self.lock();
-        let mut obs = vec![0.0; env.observation_space().dim()];
-        env.reset_into(seed, &mut obs)
+        let obs = PyArray1::<f32>::zeros(py, env.observation_space().dim(), false);
+        // SAFETY: the array was just created here, contiguous, and nothing else refers to it.
+        env.reset_into(seed, unsafe { obs.as_slice_mut() }?)
             .map_err(|e| refused(e.into()))?;
-        let info = env.info().map_err(|e| refused(e.into()))?;
-        Ok((
-            PyArray1::from_slice(py, &obs),
-            convert::info(py, &info, self.info)?,
-        ))
+        Ok((obs, self.current_info(py, &env)?))
     }
 
     /// Apply today's action, simulate the day: (observation, reward, terminated, truncated,
@@ -67,22 +68,33 @@ impl NativeEnv {
     )> {
         let mut env = self.lock();
         let action = convert::action(env.action_space(), action)?;
-        let mut obs = vec![0.0; env.observation_space().dim()];
+        let obs = PyArray1::<f32>::zeros(py, env.observation_space().dim(), false);
+        // SAFETY: as in `reset`
         let core = env
-            .step_into(action, &mut obs)
+            .step_into(action, unsafe { obs.as_slice_mut() }?)
             .map_err(|e| refused(e.into()))?;
-        let info = env.info().map_err(|e| refused(e.into()))?;
         Ok((
-            PyArray1::from_slice(py, &obs),
+            obs,
             core.reward,
             core.terminated,
             core.truncated,
-            convert::info(py, &info, self.info)?,
+            self.current_info(py, &env)?,
         ))
     }
 }
 
 impl NativeEnv {
+    /// The env's info dict: the summary, read without building the daily state, or (with
+    /// `info="full"`) the whole info.
+    fn current_info<'py>(&self, py: Python<'py>, env: &BoxedEnv) -> PyResult<Bound<'py, PyAny>> {
+        if self.info == InfoLevel::Full {
+            let info = env.info().map_err(|e| refused(e.into()))?;
+            return convert::info(py, &info, self.info);
+        }
+        let summary = env.summary().map_err(|e| refused(e.into()))?;
+        convert::summary_into(self.summary_keys.bind(py).copy()?, &summary)
+    }
+
     fn lock(&self) -> MutexGuard<'_, BoxedEnv> {
         // a panic while stepping cannot leave an env half-updated in a way that matters
         // more than the panic itself, which Python has already seen

@@ -6,8 +6,10 @@ use anyhow::{anyhow, Context};
 use cropcrl::boxed_env::BoxedEnv;
 use cropcrl::env_info::{integer_action, number_action, pair_action};
 use cropcrl::env_options::{EnvOptions, InfoLevel};
-use cropcrl_env::{Action, ActionSpace, Env, Info, LastEpisode, VecEnv};
-use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedArrayMethods};
+use cropcrl_env::{Action, ActionSpace, Env, Info, InfoSummary, LastEpisode, VecEnv};
+use numpy::{
+    Element, PyArray1, PyArray2, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedArrayMethods,
+};
 use pyo3::prelude::*;
 use pyo3::types::{IntoPyDict, PyDict, PyList, PyString};
 use pyo3::{intern, IntoPyObjectExt};
@@ -28,6 +30,9 @@ pub struct NativeVectorEnv {
     /// The env-server's hello (with `num_envs`), as JSON.
     #[pyo3(get)]
     description: String,
+    /// The `_name` mask of every summary field: all true (every env has every field),
+    /// read-only, and shared by the infos of every step.
+    all_true: Py<PyArray1<bool>>,
 }
 
 /// What one vector step returns to Python.
@@ -40,10 +45,17 @@ type StepOut<'py> = (
     Bound<'py, PyList>,
 );
 
+/// The envs' current infos, read outside the GIL: summaries, or whole infos with
+/// `info="full"`.
+enum Infos {
+    Summary(Vec<InfoSummary>),
+    Full(Vec<Info>),
+}
+
 #[pymethods]
 impl NativeVectorEnv {
     #[new]
-    fn new(options: &str, num_envs: usize) -> PyResult<Self> {
+    fn new(py: Python<'_>, options: &str, num_envs: usize) -> PyResult<Self> {
         let built = EnvOptions::from_json(options)
             .and_then(|o| o.build())
             .map_err(refused)?;
@@ -56,6 +68,7 @@ impl NativeVectorEnv {
             info: built.info,
             num_envs,
             description: description.to_string(),
+            all_true: read_only(&PyArray1::from_slice(py, &vec![true; num_envs]))?.unbind(),
         })
     }
 
@@ -67,57 +80,69 @@ impl NativeVectorEnv {
     ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
         let mut guard = self.lock();
         let vector: &mut Vector = &mut guard;
-        let (obs, infos) = py
+        let full = self.info == InfoLevel::Full;
+        let infos = py
             .detach(|| {
-                let obs = vector.reset(seed)?.to_vec();
-                Ok::<_, cropcrl_env::EnvError>((obs, current_infos(vector)?))
+                vector.reset(seed)?;
+                current_infos(vector, full)
             })
             .map_err(|e| refused(e.into()))?;
-        let obs = rows(py, &obs, vector.obs_dim())?;
-        Ok((obs, self.infos(py, &infos)?))
+        let obs = rows(py, vector.last_step().obs, vector.obs_dim())?;
+        Ok((obs, self.infos(py, &infos)?.into_any()))
     }
 
     /// Step env i with `actions[i]` (an integer array when discrete, a number array when
-    /// continuous; one each): (observations, rewards, terminated, truncated, infos, finals),
-    /// where finals lists `(i, final observation, final info)` of each env whose episode
-    /// ended (its observation is already the next episode's first). Refused actions change
-    /// nothing.
+    /// continuous; one each): (observations, rewards, terminated, truncated, infos, finals).
+    /// Where an env's episode ended (its observation is already the next episode's first),
+    /// the summary infos hold its final observation and info in Gymnasium's layout
+    /// (`final_obs`, `final_info` and their masks) and finals is empty; with `info="full"`,
+    /// finals lists `(i, final observation, final info)` of each such env instead. Refused
+    /// actions change nothing.
     fn step<'py>(&self, py: Python<'py>, actions: &Bound<'py, PyAny>) -> PyResult<StepOut<'py>> {
         let mut guard = self.lock();
         let vector: &mut Vector = &mut guard;
         let actions = read_actions(vector.action_space(), self.num_envs, actions)?;
-        let ((obs, rewards, terminated, truncated, final_obs), infos) = py
+        let full = self.info == InfoLevel::Full;
+        let infos = py
             .detach(|| {
-                let out = vector.step(&actions).map(|s| {
-                    let ended: Vec<usize> = (0..s.rewards.len())
-                        .filter(|&i| s.terminated[i] || s.truncated[i])
-                        .collect();
-                    (
-                        s.obs.to_vec(),
-                        s.rewards.to_vec(),
-                        s.terminated.to_vec(),
-                        s.truncated.to_vec(),
-                        ended_rows(s.final_obs, &ended, s.obs.len() / s.rewards.len()),
-                    )
-                })?;
-                Ok::<_, cropcrl_env::EnvError>((out, current_infos(vector)?))
+                vector.step(&actions)?;
+                current_infos(vector, full)
             })
             .map_err(|e| refused(e.into()))?;
         let dim = vector.obs_dim();
+        let s = vector.last_step();
+        let ended: Vec<usize> = (0..self.num_envs)
+            .filter(|&i| s.terminated[i] || s.truncated[i])
+            .collect();
+        let dict = self.infos(py, &infos)?;
         let finals = PyList::empty(py);
-        for (i, row) in final_obs {
-            let last = vector.env(i).last().ok_or_else(|| {
-                refused(anyhow!("env {i} ended an episode and kept no final info"))
-            })?;
-            let info = convert::info(py, last, self.info)?;
-            finals.append((i, PyArray1::from_slice(py, &row), info))?;
+        if !ended.is_empty() {
+            let last = |i: usize| {
+                vector.env(i).last().ok_or_else(|| {
+                    refused(anyhow!("env {i} ended an episode and kept no final info"))
+                })
+            };
+            let final_row = |i: usize| PyArray1::from_slice(py, &s.final_obs[i * dim..][..dim]);
+            if full {
+                for &i in &ended {
+                    let info = convert::info(py, last(i)?, self.info)?;
+                    finals.append((i, final_row(i), info))?;
+                }
+            } else {
+                let summaries = ended
+                    .iter()
+                    .map(|&i| Ok((i, last(i)?.summary())))
+                    .collect::<PyResult<Vec<_>>>()?;
+                let rows = ended.iter().map(|&i| (i, final_row(i).into_any()));
+                add_finals(py, &dict, self.num_envs, rows, &summaries)?;
+            }
         }
         Ok((
-            rows(py, &obs, dim)?,
-            PyArray1::from_slice(py, &rewards),
-            PyArray1::from_slice(py, &terminated),
-            PyArray1::from_slice(py, &truncated),
-            self.infos(py, &infos)?,
+            rows(py, s.obs, dim)?,
+            PyArray1::from_slice(py, s.rewards),
+            PyArray1::from_slice(py, s.terminated),
+            PyArray1::from_slice(py, s.truncated),
+            dict.into_any(),
             finals,
         ))
     }
@@ -131,95 +156,150 @@ impl NativeVectorEnv {
     /// The envs' current infos: with the summary, Gymnasium's vector layout (a dict of one
     /// array per field, each with its all-true `_field` mask); with `info="full"`, a list of
     /// one info dict per env (the Python side lays them out).
-    fn infos<'py>(&self, py: Python<'py>, infos: &[Info]) -> PyResult<Bound<'py, PyAny>> {
-        if self.info == InfoLevel::Full {
-            let list = PyList::empty(py);
-            for info in infos {
-                list.append(convert::info(py, info, self.info)?)?;
+    fn infos<'py>(&self, py: Python<'py>, infos: &Infos) -> PyResult<Bound<'py, PyAny>> {
+        match infos {
+            Infos::Full(infos) => {
+                let list = PyList::empty(py);
+                for info in infos {
+                    list.append(convert::info(py, info, self.info)?)?;
+                }
+                list.into_bound_py_any(py)
             }
-            return list.into_bound_py_any(py);
+            Infos::Summary(summaries) => {
+                let all_true = self.all_true.bind(py).as_any();
+                let rows = summaries.iter().enumerate();
+                Ok(summary_arrays(py, self.num_envs, rows, || Ok(all_true.clone()))?.into_any())
+            }
         }
-        summary_arrays(py, infos)
     }
 }
 
-/// Every env's info, read in parallel (each clones its simulator's daily state).
-fn current_infos(vector: &Vector) -> Result<Vec<Info>, cropcrl_env::EnvError> {
+/// Every env's current info (each summary reads a few fields; a whole info clones its
+/// simulator's daily state, so those are read in parallel).
+fn current_infos(vector: &Vector, full: bool) -> Result<Infos, cropcrl_env::EnvError> {
     let n = vector.num_envs();
+    if !full {
+        return (0..n)
+            .map(|i| vector.env(i).summary())
+            .collect::<Result<_, _>>()
+            .map(Infos::Summary);
+    }
     if n <= 16 {
-        return (0..n).map(|i| vector.env(i).info()).collect();
+        return (0..n)
+            .map(|i| vector.env(i).info())
+            .collect::<Result<_, _>>()
+            .map(Infos::Full);
     }
     (0..n)
         .into_par_iter()
         .with_min_len(16)
         .map(|i| vector.env(i).info())
-        .collect()
+        .collect::<Result<_, _>>()
+        .map(Infos::Full)
 }
 
-/// Gymnasium's vector info of the summary fields: `seed` uint64, integers int64, amounts
-/// float64, `status` an object array of strings, each with its `_name` mask.
-fn summary_arrays<'py>(py: Python<'py>, infos: &[Info]) -> PyResult<Bound<'py, PyAny>> {
-    let dict = PyDict::new(py);
-    // every field is there for every env: one all-true mask, read-only as it is shared
-    let mask = PyArray1::from_slice(py, &vec![true; infos.len()]);
-    mask.call_method(
+/// `array`, made read-only (it is shared).
+fn read_only<'py>(array: &Bound<'py, PyArray1<bool>>) -> PyResult<Bound<'py, PyArray1<bool>>> {
+    let py = array.py();
+    array.call_method(
         intern!(py, "setflags"),
         (),
         Some(&[("write", false)].into_py_dict(py)?),
     )?;
-    let put = |name: &Bound<'py, PyString>, array: Bound<'py, PyAny>| -> PyResult<()> {
+    Ok(array.clone())
+}
+
+/// Gymnasium's vector info of the summary fields of `rows` (env index, summary) of `n` envs:
+/// `seed` uint64, integers int64, amounts float64 (zero where `rows` has no env), `status` an
+/// object array of strings (None where it has none), each followed by its `_name` mask from
+/// `mask()`. The order of the single env's info dict.
+fn summary_arrays<'py, 'a>(
+    py: Python<'py>,
+    n: usize,
+    rows: impl Iterator<Item = (usize, &'a InfoSummary)> + Clone,
+    mask: impl Fn() -> PyResult<Bound<'py, PyAny>>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let dict = PyDict::new(py);
+    let put = |(name, mask_name): (&Bound<'py, PyString>, &Bound<'py, PyString>),
+               array: Bound<'py, PyAny>| {
         dict.set_item(name, array)?;
-        dict.set_item(format!("_{name}"), &mask)
+        dict.set_item(mask_name, mask()?)
     };
-    let ints =
-        |f: fn(&Info) -> i64| PyArray1::from_slice(py, &infos.iter().map(f).collect::<Vec<_>>());
-    let floats =
-        |f: fn(&Info) -> f64| PyArray1::from_slice(py, &infos.iter().map(f).collect::<Vec<_>>());
-    let seeds: Vec<u64> = infos.iter().map(|i| i.seed).collect();
-    put(
-        intern!(py, "seed"),
-        PyArray1::from_vec(py, seeds).into_any(),
+    macro_rules! key {
+        ($name:literal) => {
+            (intern!(py, $name), intern!(py, concat!("_", $name)))
+        };
+    }
+    macro_rules! column {
+        ($name:literal, $t:ty, $field:expr) => {
+            put(key!($name), column::<$t>(py, n, rows.clone(), $field)?)?
+        };
+    }
+    column!("seed", u64, |s| s.seed);
+    column!("steps", i64, |s| s.steps.into());
+    column!("dap", i64, |s| s.dap.into());
+    column!("istage", i64, |s| s.istage.into());
+    let mut status: Vec<Py<PyAny>> = (0..n).map(|_| py.None()).collect();
+    for (i, s) in rows.clone() {
+        status[i] = convert::status(py, s).into_any().unbind();
+    }
+    put(key!("status"), PyArray1::from_vec(py, status).into_any())?;
+    column!("n_today_kg_ha", f64, |s| s.n_today_kg_ha);
+    column!("n_applied_kg_ha", f64, |s| s.n_applied_kg_ha);
+    column!("leached_today_kg_ha", f64, |s| s.leached_today_kg_ha);
+    column!("leached_kg_ha", f64, |s| s.leached_kg_ha);
+    column!("yield_kg_ha", f64, |s| s.yield_kg_ha);
+    column!("irrigation_today_mm", f64, |s| s.irrigation_today_mm);
+    column!("irrigation_mm", f64, |s| s.irrigation_mm);
+    Ok(dict)
+}
+
+/// One array of `n` values: `field` of each of `rows`, zero elsewhere.
+fn column<'py, 'a, T: Element + Copy>(
+    py: Python<'py>,
+    n: usize,
+    rows: impl Iterator<Item = (usize, &'a InfoSummary)>,
+    field: impl Fn(&InfoSummary) -> T,
+) -> PyResult<Bound<'py, PyAny>> {
+    let array = PyArray1::<T>::zeros(py, n, false);
+    // SAFETY: the array was just created here, contiguous, and nothing else refers to it.
+    let values = unsafe { array.as_slice_mut() }?;
+    for (i, s) in rows {
+        values[i] = field(s);
+    }
+    Ok(array.into_any())
+}
+
+/// Adds the episodes that ended (`summaries`: env index and final summary info; `final_obs`:
+/// env index and final observation) to the step's `infos` as Gymnasium's own vector envs lay
+/// them out: `final_obs`, an object array of the final observations (None where no episode
+/// ended), `final_info`, the summary arrays of the final infos, and a fresh `_name` mask of
+/// the ended envs for each of them.
+fn add_finals<'py>(
+    py: Python<'py>,
+    infos: &Bound<'py, PyAny>,
+    n: usize,
+    final_obs: impl Iterator<Item = (usize, Bound<'py, PyAny>)>,
+    summaries: &[(usize, InfoSummary)],
+) -> PyResult<()> {
+    let mut ended = vec![false; n];
+    let mut observations: Vec<Py<PyAny>> = (0..n).map(|_| py.None()).collect();
+    for (i, row) in final_obs {
+        ended[i] = true;
+        observations[i] = row.unbind();
+    }
+    let mask = || Ok(PyArray1::from_slice(py, &ended).into_any());
+    infos.set_item(
+        intern!(py, "final_obs"),
+        PyArray1::from_vec(py, observations),
     )?;
-    put(intern!(py, "steps"), ints(|i| i.steps.into()).into_any())?;
-    put(intern!(py, "dap"), ints(|i| i.dap.into()).into_any())?;
-    put(intern!(py, "istage"), ints(|i| i.istage.into()).into_any())?;
-    let status: Vec<Py<PyAny>> = infos
-        .iter()
-        .map(|i| PyString::intern(py, i.status.as_str()).into_any().unbind())
-        .collect();
-    put(
-        intern!(py, "status"),
-        PyArray1::from_vec(py, status).into_any(),
+    infos.set_item(intern!(py, "_final_obs"), mask()?)?;
+    let rows = summaries.iter().map(|(i, s)| (*i, s));
+    infos.set_item(
+        intern!(py, "final_info"),
+        summary_arrays(py, n, rows, mask)?,
     )?;
-    put(
-        intern!(py, "n_today_kg_ha"),
-        floats(|i| i.n_today_kg_ha).into_any(),
-    )?;
-    put(
-        intern!(py, "n_applied_kg_ha"),
-        floats(|i| i.n_applied_kg_ha).into_any(),
-    )?;
-    put(
-        intern!(py, "leached_today_kg_ha"),
-        floats(|i| i.leached_today_kg_ha).into_any(),
-    )?;
-    put(
-        intern!(py, "leached_kg_ha"),
-        floats(|i| i.leached_kg_ha).into_any(),
-    )?;
-    put(
-        intern!(py, "yield_kg_ha"),
-        floats(|i| i.yield_kg_ha).into_any(),
-    )?;
-    put(
-        intern!(py, "irrigation_today_mm"),
-        floats(|i| i.irrigation_today_mm).into_any(),
-    )?;
-    put(
-        intern!(py, "irrigation_mm"),
-        floats(|i| i.irrigation_mm).into_any(),
-    )?;
-    dict.into_bound_py_any(py)
+    infos.set_item(intern!(py, "_final_info"), mask()?)
 }
 
 /// `[n * dim]` observations as an `[n, dim]` float32 array.
@@ -228,14 +308,6 @@ fn rows<'py>(py: Python<'py>, flat: &[f32], dim: usize) -> PyResult<Bound<'py, P
     // SAFETY: the array was just created here, C-contiguous, and nothing else refers to it.
     unsafe { array.as_slice_mut() }?.copy_from_slice(flat);
     Ok(array.into_any())
-}
-
-/// The final observation rows of the envs in `ended`.
-fn ended_rows(final_obs: &[f32], ended: &[usize], dim: usize) -> Vec<(usize, Vec<f32>)> {
-    ended
-        .iter()
-        .map(|&i| (i, final_obs[i * dim..(i + 1) * dim].to_vec()))
-        .collect()
 }
 
 /// One checked action per env from a NumPy array of `n` (shape `(n,)` or `(n, 1)`): int64

@@ -149,6 +149,8 @@ class VectorEnv(gymnasium.vector.VectorEnv):
             self._actions(actions)
         )
         infos = self._laid_out(infos)
+        # the summary infos come with final_obs / final_info laid out in Rust (finals is
+        # empty); full infos list the ended envs in finals, laid out here
         for i, final_obs, final_info in finals:
             final_info["seed"] = np.uint64(final_info["seed"])
             infos = self._add_info(infos, {"final_obs": final_obs, "final_info": final_info}, i)
