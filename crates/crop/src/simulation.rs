@@ -87,16 +87,6 @@ pub struct Simulation {
     /// Yesterday's evaporative upward flow per layer, mm: DSSAT's soil N (SOIL) runs before
     /// SPAM, so NFLUX moves nitrate with the UPFLOW of the day before (DSSAT 4.8 LAND.for).
     upflow_yesterday_mm: [f64; MAX_LAYERS],
-    /// Yesterday's soil evaporation and surface albedo, which the surface film of soil N sees
-    /// (DSSAT's SOIL runs before SPAM).
-    surface_yesterday: SurfaceYesterday,
-}
-
-/// The SPAM outputs of the day before that the soil N of today reads.
-#[derive(Debug, Clone, Copy, PartialEq)]
-struct SurfaceYesterday {
-    es_mm: f64,
-    albedo: f64,
 }
 
 /// What the [`DailyState`] of the last simulated day needs beyond the components' state.
@@ -162,7 +152,6 @@ impl Simulation {
         if let Some(r) = &m.initial_surface_residue {
             residue::incorporate(&mut nitrogen.organic, layers, r);
         }
-        let setup_albedo = setup.surface.albedo;
         Simulation {
             next_index: setup.start_index,
             setup,
@@ -176,10 +165,6 @@ impl Simulation {
             status: SeasonStatus::Running,
             last_day: None,
             upflow_yesterday_mm: [0.0; MAX_LAYERS],
-            surface_yesterday: SurfaceYesterday {
-                es_mm: 0.0,
-                albedo: setup_albedo,
-            },
         }
     }
 
@@ -275,16 +260,12 @@ impl Simulation {
         // use the start-of-day water and yesterday's soil temperature (DSSAT's SOIL runs
         // before STEMP and SPAM), and nothing of today's ET, so it runs before both; and before
         // the plant: DSSAT's uptake sees the day's transformed N.
-        let surface = SurfaceDay {
-            srad_mj_m2: weather.srad_mj_m2,
-            tmax_c: weather.tmax_c,
-            tmin_c: weather.tmin_c,
-            es_mm: self.surface_yesterday.es_mm,
-            lai: self.plant.lai,
-            albedo: self.surface_yesterday.albedo,
-            st1_c: self.temperature.st_c[0],
-            sw1: self.water.sw_start[0],
-        };
+        // The surface film of soil N reads the day's surface only while it runs.
+        let surface = self
+            .nitrogen
+            .film
+            .active
+            .then(|| self.film_surface_day(&weather));
         let nday = self.nitrogen.daily_with(
             layers,
             &setup.consts,
@@ -293,7 +274,7 @@ impl Simulation {
             &self.temperature.st_c,
             &fluxes,
             &self.upflow_yesterday_mm,
-            &surface,
+            surface.as_ref(),
         );
         // Soil temperature with the start-of-day water, then ET and root uptake.
         self.temperature.update_with(
@@ -319,12 +300,6 @@ impl Simulation {
             &self.plant.roots.rlv_cm_cm3,
         );
         self.upflow_yesterday_mm = et.flux_up_mm;
-        self.surface_yesterday = SurfaceYesterday {
-            es_mm: et.es_mm,
-            albedo: setup
-                .surface
-                .wet_albedo(self.water.sw_start[0], layers.dul[0]),
-        };
 
         // The plant, from the planting day on.
         if dap >= 0 {
@@ -390,6 +365,32 @@ impl Simulation {
             ));
         }
         day
+    }
+
+    /// The day's surface as the surface film of soil N sees it. DSSAT's SOIL runs before SPAM,
+    /// so it reads yesterday's soil evaporation and albedo: the bare-soil SALB wetted by the top
+    /// layer's water at the end of yesterday, which is still today's start-of-day water
+    /// (`sw_start`, until today's ET); on the first day, no evaporation and SALB itself.
+    fn film_surface_day(&self, weather: &DailyWeather) -> SurfaceDay {
+        let setup = &self.setup;
+        let sw1 = self.water.sw_start[0];
+        let (es_mm, albedo) = match &self.last_day {
+            Some(yesterday) => (
+                yesterday.es_mm,
+                setup.surface.wet_albedo(sw1, setup.layers.dul[0]),
+            ),
+            None => (0.0, setup.surface.albedo),
+        };
+        SurfaceDay {
+            srad_mj_m2: weather.srad_mj_m2,
+            tmax_c: weather.tmax_c,
+            tmin_c: weather.tmin_c,
+            es_mm,
+            lai: self.plant.lai,
+            albedo,
+            st1_c: self.temperature.st_c[0],
+            sw1,
+        }
     }
 
     /// Phenology, growth, N uptake and roots of one day.

@@ -326,9 +326,8 @@ impl SoilNitrogen {
     ) -> NitrogenDay {
         let consts = SoilConstants::new(layers);
         let ratios = self.no_n2o_ratios(layers, &consts, sw_before);
-        let surface = SurfaceDay::without_weather(st_c[0], sw_before[0]);
         self.daily_with(
-            layers, &consts, sw_before, &ratios, st_c, fluxes, flux_up_mm, &surface,
+            layers, &consts, sw_before, &ratios, st_c, fluxes, flux_up_mm, None,
         )
     }
 
@@ -354,7 +353,10 @@ impl SoilNitrogen {
     /// `SoilConstants::new(layers)`) and the day's NO:N2O ratios
     /// ([`SoilNitrogen::no_n2o_ratios`] of `sw_before`). The ratios are a long chain of
     /// divisions that depends only on the start-of-day water: the engine computes them first
-    /// thing in the day, so that the CPU overlaps them with the water flows.
+    /// thing in the day, so that the CPU overlaps them with the water flows. `surface` is the
+    /// day's surface conditions, read only while a surface film runs ([`SoilNitrogen::film`]
+    /// `.active`: most seasons never leave fertilizer on the surface, and the engine builds it
+    /// only then); `None` is a sunless day without evaporation, as [`SoilNitrogen::daily`].
     #[allow(clippy::too_many_arguments)]
     pub fn daily_with(
         &mut self,
@@ -365,7 +367,7 @@ impl SoilNitrogen {
         st_c: &[f64; MAX_LAYERS],
         fluxes: &WaterFluxes,
         flux_up_mm: &[f64; MAX_LAYERS],
-        surface: &SurfaceDay,
+        surface: Option<&SurfaceDay>,
     ) -> NitrogenDay {
         let n = layers.n.min(self.n_layers).min(MAX_LAYERS);
         let sw = sw_before;
@@ -383,7 +385,13 @@ impl SoilNitrogen {
             .step(fluxes.infiltration_mm + fluxes.runoff_mm - fluxes.irrigation_mm);
 
         self.add_pending_fertilizer(n, &mut d, &mut day);
-        self.surface_film(layers, surface, &mut d, &mut day);
+        // Nothing is left on the film before the first surface application activates it.
+        if self.film.active {
+            let surface = surface
+                .copied()
+                .unwrap_or_else(|| SurfaceDay::without_weather(st_c[0], sw[0]));
+            self.surface_film(layers, &surface, &mut d, &mut day);
+        }
         self.hydrolyse_urea(layers, sw, st_c, &mut d, &mut day);
         self.mineralize(layers, consts, sw, st_c, &mut d, &mut day);
         let mut no_n2o_ratios = [0.0; MAX_LAYERS];
@@ -447,9 +455,6 @@ impl SoilNitrogen {
         day: &mut NitrogenDay,
     ) {
         let added = std::mem::take(&mut self.film_pending);
-        if !self.film.active {
-            return;
-        }
         let top = TopLayerN {
             urea: self.urea_kg_ha[0] + d.urea[0],
             nh4: self.nh4_kg_ha[0] + d.nh4[0],
@@ -706,5 +711,82 @@ impl SoilNitrogen {
     /// All N in the soil (mineral + urea + organic), kg N/ha, for mass balance.
     pub fn total_n_kg_ha(&self) -> f64 {
         self.mineral_n_kg_ha() + self.urea_total_kg_ha() + self.organic.total_n_kg_ha(self.n_layers)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::inputs::management::iuaf9901_initial_layers;
+    use crate::inputs::soil_profile::SoilProfile;
+
+    /// `days` of soil N at field capacity and 25 °C without water flow under `surface`, and
+    /// the N volatilised in them.
+    fn volatilised_kg_ha(
+        n: &mut SoilNitrogen,
+        layers: &SoilLayers,
+        surface: Option<&SurfaceDay>,
+        days: usize,
+    ) -> f64 {
+        let consts = SoilConstants::new(layers);
+        let sw = layers.dul;
+        let st_c = [25.0; MAX_LAYERS];
+        let ratios = n.no_n2o_ratios(layers, &consts, &sw);
+        let no_flow = WaterFluxes {
+            runoff_mm: 0.0,
+            infiltration_mm: 0.0,
+            irrigation_mm: 0.0,
+            drainage_mm: 0.0,
+            flux_down_mm: [0.0; MAX_LAYERS],
+        };
+        let before = n.totals.volatilized_kg_ha;
+        for _ in 0..days {
+            n.daily_with(
+                layers,
+                &consts,
+                &sw,
+                &ratios,
+                &st_c,
+                &no_flow,
+                &[0.0; MAX_LAYERS],
+                surface,
+            );
+        }
+        n.totals.volatilized_kg_ha - before
+    }
+
+    #[test]
+    fn the_surface_weather_acts_only_through_a_surface_film() {
+        let layers = SoilLayers::from_profile(&SoilProfile::isuv950008()).unwrap();
+        let sunny = SurfaceDay {
+            srad_mj_m2: 25.0,
+            tmax_c: 32.0,
+            tmin_c: 18.0,
+            es_mm: 4.0,
+            ..SurfaceDay::without_weather(25.0, layers.dul[0])
+        };
+        let start = SoilNitrogen::new(&layers, &iuaf9901_initial_layers(), 0.0);
+        // Urea injected or incorporated leaves nothing on the surface: no film, no ammonia, and
+        // the day's surface (or none) changes nothing.
+        let mut buried = [start.clone(), start.clone()];
+        for (n, surface) in buried.iter_mut().zip([Some(&sunny), None]) {
+            n.apply_fertilizer_placed(&layers, 100.0, "FE005", 20.0, Placement::Deep);
+            n.apply_fertilizer_placed(&layers, 50.0, "FE005", 10.0, Placement::Incorporated);
+            assert_eq!(volatilised_kg_ha(n, &layers, surface, 5), 0.0);
+            assert!(!n.film.active);
+        }
+        assert_eq!(buried[0], buried[1]);
+        // Urea broadcast on the surface starts the film, which loses ammonia in the sun and
+        // evaporation of the day it is given, and less on a sunless day without evaporation.
+        let mut broadcast = [start.clone(), start];
+        for n in &mut broadcast {
+            n.apply_fertilizer_placed(&layers, 100.0, "FE005", 0.0, Placement::Surface);
+            assert!(n.film.active);
+        }
+        let [sunny_n, dark_n] = &mut broadcast;
+        let sunny_kg_ha = volatilised_kg_ha(sunny_n, &layers, Some(&sunny), 5);
+        let dark_kg_ha = volatilised_kg_ha(dark_n, &layers, None, 5);
+        assert!(sunny_kg_ha > 0.0, "{sunny_kg_ha}");
+        assert_ne!(sunny_kg_ha, dark_kg_ha);
     }
 }

@@ -2,10 +2,10 @@
 //! everything static lives in the shared, `Arc`'d set-up, the `DailyState` is built on demand
 //! from the components (only the last day's weather and flows are kept), and fertilizer waiting
 //! for the day's soil N step is kept per fertilized layer. The budget is <= 4 KiB; this pins
-//! what is reached (3864 bytes: fixed `MAX_LAYERS` = 20 arrays of which ISUV950008 uses 11,
+//! what is reached (3848 bytes: fixed `MAX_LAYERS` = 20 arrays of which ISUV950008 uses 11,
 //! yesterday's upward flow for soil N, the soil N and organic pools, and the plant take most;
-//! the irrigation totals add 24 bytes, the surface film of soil N and yesterday's soil
-//! evaporation and albedo that it reads 128).
+//! the irrigation totals add 24 bytes, the surface film of soil N 112: yesterday's soil
+//! evaporation and albedo it reads come from the last day's flows and the start-of-day water).
 
 use cropcrl_crop::nitrification::RainPulse;
 use cropcrl_crop::organic_matter::OrganicMatter;
@@ -32,7 +32,7 @@ fn simulation_state_stays_within_4_kib() {
         println!("{name}: {bytes} bytes");
     }
     assert!(
-        size_of::<Simulation>() <= 3864,
+        size_of::<Simulation>() <= 3848,
         "Simulation is {} bytes",
         size_of::<Simulation>()
     );
