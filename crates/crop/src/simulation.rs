@@ -443,16 +443,18 @@ impl Simulation {
             dap,
         };
         let growth = plant.grow(&day, &params, layers, &water.sw);
-        let mut taken = NUptake::ZERO;
+        // Initialised once, so that the uptake is written in place (no copy of its arrays).
+        let taken = if growth.grew && growth.demand_kg_ha > 0.0 {
+            nitrogen.uptake(
+                layers,
+                &water.sw,
+                &plant.roots.rlv_cm_cm3,
+                growth.demand_kg_ha,
+            )
+        } else {
+            NUptake::ZERO
+        };
         if growth.grew {
-            if growth.demand_kg_ha > 0.0 {
-                taken = nitrogen.uptake(
-                    layers,
-                    &water.sw,
-                    &plant.roots.rlv_cm_cm3,
-                    growth.demand_kg_ha,
-                );
-            }
             let (root_n_kg_ha, ranc) = plant.take_up_n(&growth, taken.total_kg_ha);
             Self::return_senesced_roots(
                 nitrogen,
