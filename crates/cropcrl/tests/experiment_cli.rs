@@ -678,7 +678,27 @@ fn every_spec_runs_on_the_shared_data_dir() {
         );
         let resolved = std::fs::read_to_string(out.join("experiment.json")).unwrap();
         assert!(resolved.contains("(real weather)"), "{}", spec.display());
+        if spec.ends_with("irrigation_gainesville.toml") {
+            water_is_reported(&out);
+        }
     }
+}
+
+/// The water a policy applied reaches the report: DSSAT's automatic irrigation waters the
+/// sandy Gainesville field, farmer practice alone does not.
+fn water_is_reported(out: &Path) {
+    let rows = csv_rows(&out.join("report/policies.csv"));
+    let water = |policy: &str| -> f64 {
+        let row = rows
+            .iter()
+            .find(|r| r["policy"] == policy && r["condition"] == "p-0")
+            .unwrap_or_else(|| panic!("no {policy} row at p-0: {rows:?}"));
+        row["irrigation_mm"].parse().unwrap()
+    };
+    assert_eq!(water("farmer:150"), 0.0);
+    assert!(water("farmer:150+auto-irrigate:50") > 50.0, "{rows:?}");
+    let md = std::fs::read_to_string(out.join("report/report.md")).unwrap();
+    assert!(md.contains("| water mm |"), "{md}");
 }
 
 /// An evaluation unit marked done whose episodes.csv was emptied is not counted as done (run)

@@ -38,6 +38,8 @@ pub struct Episode {
     pub yield_kg_ha: f64,
     pub n_applied_kg_ha: f64,
     pub n_leached_kg_ha: f64,
+    /// Water the policy applied (0 in folders written before the column existed).
+    pub irrigation_mm: f64,
 }
 
 /// Reads one outcome of an episode.
@@ -94,6 +96,11 @@ pub struct Results {
 fn read_episodes(path: &Path) -> Result<Vec<Episode>> {
     let mut reader =
         csv::Reader::from_path(path).with_context(|| format!("cannot read {}", path.display()))?;
+    let irrigation_column = reader
+        .headers()
+        .with_context(|| format!("{}: line 1", path.display()))?
+        .iter()
+        .position(|h| h == "irrigation_mm");
     let mut out = Vec::new();
     for (i, row) in reader.records().enumerate() {
         let row = row.with_context(|| format!("{}: line {}", path.display(), i + 2))?;
@@ -108,6 +115,10 @@ fn read_episodes(path: &Path) -> Result<Vec<Episode>> {
             yield_kg_ha: num(3, "yield_kg_ha")?,
             n_applied_kg_ha: num(4, "n_applied_kg_ha")?,
             n_leached_kg_ha: num(5, "n_leached_kg_ha")?,
+            irrigation_mm: match irrigation_column {
+                Some(k) => num(k, "irrigation_mm")?,
+                None => 0.0,
+            },
         });
     }
     Ok(out)
@@ -440,14 +451,21 @@ fn policies_table(res: &Results) -> (String, String, String) {
     let mut csv = String::from(
         "policy,condition,episodes,reward,yield_kg_ha,n_applied_kg_ha,n_leached_kg_ha,\
          seeds,reward_ci95_seeds_low,reward_ci95_seeds_high,\
-         reward_ci95_seeds_seasons_low,reward_ci95_seeds_seasons_high\n",
+         reward_ci95_seeds_seasons_low,reward_ci95_seeds_seasons_high,irrigation_mm\n",
     );
     let mut by_seed = String::from(
-        "policy,condition,seed,episodes,reward,yield_kg_ha,n_applied_kg_ha,n_leached_kg_ha\n",
+        "policy,condition,seed,episodes,reward,yield_kg_ha,n_applied_kg_ha,n_leached_kg_ha,\
+         irrigation_mm\n",
     );
+    let water = irrigates(res);
     let mut md = String::from(
-        "| policy | condition | episodes | reward | reward 95 % CI over seeds | reward per seed | reward 95 % CI over seeds x seasons | yield kg/ha | N kg/ha | leached kg/ha |\n|---|---|---:|---:|---|---|---|---:|---:|---:|\n",
+        "| policy | condition | episodes | reward | reward 95 % CI over seeds | reward per seed | reward 95 % CI over seeds x seasons | yield kg/ha | N kg/ha | leached kg/ha |",
     );
+    md.push_str(if water {
+        " water mm |\n|---|---|---:|---:|---|---|---|---:|---:|---:|---:|\n"
+    } else {
+        "\n|---|---|---:|---:|---|---|---|---:|---:|---:|\n"
+    });
     for p in all_policies(res) {
         let trained = res.is_trained(&p);
         for c in &spec.evaluation.conditions {
@@ -463,13 +481,14 @@ fn policies_table(res: &Results) -> (String, String, String) {
                 .unwrap_or_default();
             let _ = writeln!(
                 csv,
-                "{p},{c},{},{},{},{},{},{},{seed_lo},{seed_hi},{pool_lo},{pool_hi}",
+                "{p},{c},{},{},{},{},{},{},{seed_lo},{seed_hi},{pool_lo},{pool_hi},{}",
                 cell.episodes(),
                 fmt(m[0], 4),
                 fmt(m[1], 1),
                 fmt(m[2], 1),
                 fmt(m[3], 3),
                 seeds.as_ref().map_or(0, |s| s.seeds()),
+                fmt(cell.mean(|e| e.irrigation_mm), 1),
             );
             let (seed_ci, per_seed) = match &seeds {
                 Some(s) => (s.interval_text(2), s.per_seed_text(2)),
@@ -480,7 +499,7 @@ fn policies_table(res: &Results) -> (String, String, String) {
                 (None, true) => "n/a".into(),
                 (None, false) => "- (one fixed season)".into(),
             };
-            let _ = writeln!(
+            let _ = write!(
                 md,
                 "| {p} | {c} | {} | {} | {seed_ci} | {per_seed} | {pooled_text} | {} | {} | {} |",
                 cell.episodes(),
@@ -489,17 +508,22 @@ fn policies_table(res: &Results) -> (String, String, String) {
                 fmt(m[2], 1),
                 fmt(m[3], 2)
             );
+            if water {
+                let _ = write!(md, " {} |", fmt(cell.mean(|e| e.irrigation_mm), 0));
+            }
+            md.push('\n');
             if trained {
                 for (seed, eps) in &cell.by_seed {
                     let mean = |f: Metric| eps.iter().map(f).sum::<f64>() / eps.len() as f64;
                     let _ = writeln!(
                         by_seed,
-                        "{p},{c},{seed},{},{:.4},{:.1},{:.1},{:.3}",
+                        "{p},{c},{seed},{},{:.4},{:.1},{:.1},{:.3},{:.1}",
                         eps.len(),
                         mean(METRICS[0].1),
                         mean(METRICS[1].1),
                         mean(METRICS[2].1),
-                        mean(METRICS[3].1)
+                        mean(METRICS[3].1),
+                        mean(|e| e.irrigation_mm)
                     );
                 }
             }
@@ -507,6 +531,14 @@ fn policies_table(res: &Results) -> (String, String, String) {
     }
     md.push('\n');
     (csv, md, by_seed)
+}
+
+/// Whether any policy or baseline of the experiment applied water (the tables then show it).
+fn irrigates(res: &Results) -> bool {
+    res.cells
+        .values()
+        .flat_map(|c| c.by_seed.values().flatten())
+        .any(|e| e.irrigation_mm > 0.0)
 }
 
 /// The reward's 95 % interval over every evaluation episode of a generated condition (seeds

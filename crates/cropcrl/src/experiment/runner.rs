@@ -472,8 +472,10 @@ fn execute(out: &Path, unit: &Unit) -> Result<f64> {
     Ok(seconds)
 }
 
-pub const EPISODES_HEADER: &str =
-    "task,seed,reward,yield_kg_ha,n_applied_kg_ha,n_leached_kg_ha,applications,status";
+/// Columns of an evaluation unit's `episodes.csv`; `irrigation_mm` and `irrigations` (`DAP:mm`
+/// of each irrigation) came last, and folders written before them are still read.
+pub const EPISODES_HEADER: &str = "task,seed,reward,yield_kg_ha,n_applied_kg_ha,n_leached_kg_ha,\
+     applications,status,irrigation_mm,irrigations";
 
 fn episodes_csv(
     rows: &[(
@@ -483,12 +485,11 @@ fn episodes_csv(
 ) -> Result<Vec<u8>> {
     let mut w = csv::Writer::from_writer(Vec::new());
     w.write_record(EPISODES_HEADER.split(','))?;
+    let dated = |events: &[(i32, f64)]| -> String {
+        let text: Vec<String> = events.iter().map(|(d, x)| format!("{d}:{x}")).collect();
+        text.join(";")
+    };
     for (task, s) in rows {
-        let apps: Vec<String> = s
-            .applications
-            .iter()
-            .map(|(d, kg)| format!("{d}:{kg}"))
-            .collect();
         w.write_record([
             task.name.clone(),
             s.seed.to_string(),
@@ -496,8 +497,10 @@ fn episodes_csv(
             format!("{:.3}", s.yield_kg_ha),
             format!("{:.3}", s.n_applied_kg_ha),
             format!("{:.5}", s.n_leached_kg_ha),
-            apps.join(";"),
+            dated(&s.applications),
             s.status.as_str().to_string(),
+            format!("{:.3}", s.irrigation_mm),
+            dated(&s.irrigations),
         ])?;
     }
     Ok(w.into_inner()?)
