@@ -1180,6 +1180,30 @@ fn timings(out: &Path, res: &Results) -> String {
 mod tests {
     use super::*;
 
+    /// A folder written before the water columns existed reads as no water; a new one reads
+    /// its water; a broken water field names the file and line.
+    #[test]
+    fn episodes_read_with_and_without_the_water_columns() {
+        let tmp = tempfile::tempdir().unwrap();
+        let old = tmp.path().join("old.csv");
+        std::fs::write(
+            &old,
+            "task,seed,reward,yield_kg_ha,n_applied_kg_ha,n_leached_kg_ha,applications,status\n\
+             t,3,10.5,9000,120,4.5,20:120,matured\n",
+        )
+        .unwrap();
+        let e = read_episodes(&old).unwrap();
+        assert_eq!((e[0].seed, e[0].irrigation_mm), (3, 0.0));
+        let new = tmp.path().join("new.csv");
+        let row = "t,3,10.5,9000,120,4.5,20:120,matured";
+        let header = super::super::runner::EPISODES_HEADER;
+        std::fs::write(&new, format!("{header}\n{row},75.000,30:40;41:35\n")).unwrap();
+        assert_eq!(read_episodes(&new).unwrap()[0].irrigation_mm, 75.0);
+        std::fs::write(&new, format!("{header}\n{row},lots,30:40\n")).unwrap();
+        let err = format!("{:#}", read_episodes(&new).unwrap_err());
+        assert!(err.contains("new.csv: line 2: bad irrigation_mm"), "{err}");
+    }
+
     #[test]
     fn verdicts_compare_within_five_points() {
         assert_eq!(verdict(0.66, Some(0.70), false), "agrees (within 0.05)");
