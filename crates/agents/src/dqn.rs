@@ -73,6 +73,13 @@ pub struct DqnConfig {
     pub explore_default_prob: f64,
     #[serde(default)]
     pub explore_default_action: usize,
+    /// An action that combines independent choices (`a = i0 * f1 + i1` for two factors, as
+    /// [`crate::VecEnvLike::action_factors`]) is explored factor by factor: each factor is its
+    /// index 0 with probability `explore_default_prob`, otherwise uniform over that factor,
+    /// so each choice is tried as often as it would be alone (a factored action prior, as in
+    /// Tavakoli et al. 2018's action branching). Empty or one factor: the whole action, as above.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub explore_factors: Vec<usize>,
     /// Steps of the TD return (1 = one-step DQN; n > 1: n-step returns as in Rainbow,
     /// see `dqn/nstep.rs`).
     #[serde(default = "one_step")]
@@ -141,8 +148,38 @@ impl DqnConfig {
             reward_scale: 1.0,
             explore_default_prob: 0.0,
             explore_default_action: 0,
+            explore_factors: Vec::new(),
             n_step: 1,
         }
+    }
+
+    /// Factored exploration needs factors that multiply to the action count, and "do nothing"
+    /// as the default (index 0 of every factor, action 0).
+    fn validate_factors(&self) -> Result<()> {
+        let f = &self.explore_factors;
+        if f.len() <= 1 {
+            return Ok(());
+        }
+        let product = f.iter().try_fold(1usize, |p, &x| p.checked_mul(x));
+        if f.contains(&0) || product != Some(self.net.outputs) {
+            return Err(AgentError::config(
+                "explore_factors",
+                format!(
+                    "{f:?} must be positive and multiply to the {} actions",
+                    self.net.outputs
+                ),
+            ));
+        }
+        if self.explore_default_action != 0 {
+            return Err(AgentError::config(
+                "explore_default_action",
+                format!(
+                    "with explore_factors the default is index 0 of each factor (action 0), got {}",
+                    self.explore_default_action
+                ),
+            ));
+        }
+        Ok(())
     }
 
     pub fn validate(&self) -> Result<()> {
@@ -187,6 +224,7 @@ impl DqnConfig {
                 ),
             ));
         }
+        self.validate_factors()?;
         for (field, e) in [
             ("eps_start", self.eps_start),
             ("eps_end", self.eps_end),
@@ -506,9 +544,21 @@ impl DqnAgent {
     }
 
     /// An exploratory action: the default action with probability `explore_default_prob`,
-    /// otherwise uniform. With the prior off, the RNG is drawn exactly as before.
+    /// otherwise uniform; with several `explore_factors`, so chosen factor by factor. With the
+    /// prior off, the RNG is drawn exactly as before.
     fn random_action(&mut self) -> usize {
         let c = &self.cfg;
+        if c.explore_factors.len() > 1 {
+            let p = c.explore_default_prob;
+            return c.explore_factors.iter().fold(0, |action, &size| {
+                let index = if p > 0.0 && self.rng.random::<f64>() < p {
+                    0
+                } else {
+                    self.rng.random_range(0..size)
+                };
+                action * size + index
+            });
+        }
         if c.explore_default_prob > 0.0 && self.rng.random::<f64>() < c.explore_default_prob {
             return c.explore_default_action;
         }

@@ -88,6 +88,7 @@ mod tests {
             mlp_hidden: vec![3],
             outputs: 2,
             dueling: false,
+            branches: Vec::new(),
         };
         let net = GruMlp::new(cfg, 0, &Device::Cpu).unwrap();
         let windows: Vec<f32> = (0..5 * 6).map(|i| i as f32 * 0.1).collect();

@@ -58,6 +58,14 @@ pub struct NetConfig {
     /// differences between actions from the large common value. Off in the paper.
     #[serde(default)]
     pub dueling: bool,
+    /// Action-branching head (Tavakoli et al. 2018, "Action branching architectures for deep
+    /// RL"), for an action that combines independent choices (`a = i0 * f1 + i1` for branches
+    /// `[f0, f1]`): the last layer gives a state value V and one advantage per choice of each
+    /// branch, and `Q(a) = V + sum_b (A_b(i_b) - mean(A_b))`. Additive across branches (no
+    /// interaction term), it needs `f0 + f1 + 1` outputs instead of `f0 * f1`, so each
+    /// choice's value is learned from every action that makes it. Empty: off.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub branches: Vec<usize>,
 }
 
 impl NetConfig {
@@ -70,6 +78,7 @@ impl NetConfig {
             mlp_hidden: vec![64],
             outputs,
             dueling: false,
+            branches: Vec::new(),
         }
     }
 
@@ -90,6 +99,30 @@ impl NetConfig {
                 "layer widths must be at least 1",
             ));
         }
+        self.validate_branches()
+    }
+
+    fn validate_branches(&self) -> Result<()> {
+        let b = &self.branches;
+        if b.is_empty() {
+            return Ok(());
+        }
+        let product = b.iter().try_fold(1usize, |p, &x| p.checked_mul(x));
+        if b.len() < 2 || b.contains(&0) || product != Some(self.outputs) {
+            return Err(AgentError::config(
+                "branches",
+                format!(
+                    "{b:?}: two or more positive branches that multiply to the {} outputs",
+                    self.outputs
+                ),
+            ));
+        }
+        if self.dueling {
+            return Err(AgentError::config(
+                "branches",
+                "a branching head has its own value unit: not with dueling",
+            ));
+        }
         Ok(())
     }
 
@@ -98,9 +131,38 @@ impl NetConfig {
         self.window_len * self.obs_dim
     }
 
-    /// Width of the last linear layer: the outputs, plus the value unit of a dueling head.
+    /// Width of the last linear layer: the outputs, plus the value unit of a dueling head; a
+    /// branching head's value and advantages.
     pub fn head_width(&self) -> usize {
-        self.outputs + usize::from(self.dueling)
+        if self.branches.is_empty() {
+            self.outputs + usize::from(self.dueling)
+        } else {
+            1 + self.branches.iter().sum::<usize>()
+        }
+    }
+
+    /// Whether the last layer is aggregated into Q-values (dueling or branching), so it gives
+    /// no logits.
+    pub fn aggregated_head(&self) -> bool {
+        self.dueling || !self.branches.is_empty()
+    }
+}
+
+/// The branching aggregation of one row: `[V, A_0(0..f0), A_1(0..f1), ...]` -> `Q(a) = V +
+/// sum_b (A_b(i_b) - mean(A_b))`, `a` in mixed radix over the branches (first most significant).
+fn branching_row(head: &[f32], branches: &[usize], q: &mut [f32]) {
+    q.fill(head[0]);
+    let mut start = 1;
+    // stride of branch b: the product of the branches after it
+    let mut stride = q.len();
+    for &size in branches {
+        let adv = &head[start..start + size];
+        let mean = adv.iter().sum::<f32>() / size as f32;
+        stride /= size;
+        for (a, q) in q.iter_mut().enumerate() {
+            *q += adv[(a / stride) % size] - mean;
+        }
+        start += size;
     }
 }
 
@@ -111,6 +173,26 @@ fn dueling_row(head: &[f32], q: &mut [f32]) {
     for (q, a) in q.iter_mut().zip(adv) {
         *q = value + (a - mean);
     }
+}
+
+/// [`branching_row`] on a batch `[B, 1 + sum f]` -> `[B, prod f]`: the centred advantages of
+/// each branch broadcast over the axes of the others, then flattened (first most significant).
+fn branching_q(head: &Tensor, branches: &[usize]) -> Result<Tensor> {
+    let rows = head.dim(0)?;
+    let mut q = head.narrow(1, 0, 1)?; // V: [B, 1]
+    let mut start = 1;
+    for &size in branches {
+        let adv = head.narrow(1, start, size)?;
+        let centred = adv.broadcast_sub(&adv.mean_keepdim(1)?)?;
+        // [B, prefix, 1] + [B, 1, size] -> [B, prefix * size]
+        let prefix = q.dim(1)?;
+        q = q
+            .reshape((rows, prefix, 1))?
+            .broadcast_add(&centred.reshape((rows, 1, size))?)?
+            .reshape((rows, prefix * size))?;
+        start += size;
+    }
+    Ok(q)
 }
 
 /// GRU over the window, last hidden state -> [Linear + ReLU]* -> Linear.
@@ -177,10 +259,10 @@ impl GruMlp {
     /// their softmax is `prob` for `action` and `(1 - prob) / (outputs - 1)` for each other.
     pub fn set_softmax_prior(&self, action: usize, prob: f64, weight_scale: f64) -> Result<()> {
         let k = self.cfg.outputs;
-        if self.cfg.dueling {
+        if self.cfg.aggregated_head() {
             return Err(AgentError::config(
                 "softmax prior",
-                "a dueling head gives Q-values, not logits",
+                "a dueling or branching head gives Q-values, not logits",
             ));
         }
         if k < 2 || action >= k || !(prob > 0.0 && prob < 1.0) {
@@ -315,6 +397,11 @@ impl GruMlp {
             for (row, q) in act.chunks_exact(head).zip(out.chunks_exact_mut(k)) {
                 dueling_row(row, q);
             }
+        } else if !self.cfg.branches.is_empty() {
+            let (head, k) = (self.cfg.head_width(), self.cfg.outputs);
+            for (row, q) in act.chunks_exact(head).zip(out.chunks_exact_mut(k)) {
+                branching_row(row, &self.cfg.branches, q);
+            }
         } else {
             out.copy_from_slice(&act);
         }
@@ -351,6 +438,8 @@ impl WindowNet for GruMlp {
             let adv = x.narrow(1, 1, k)?;
             let centred = adv.broadcast_sub(&adv.mean_keepdim(1)?)?;
             x = centred.broadcast_add(&value)?;
+        } else if !self.cfg.branches.is_empty() {
+            x = branching_q(&x, &self.cfg.branches)?;
         }
         Ok(x)
     }
@@ -417,6 +506,7 @@ mod tests {
             mlp_hidden: vec![6, 5],
             outputs: 3,
             dueling: false,
+            branches: Vec::new(),
         }
     }
 
@@ -591,6 +681,7 @@ mod tests {
         let duel_cfg = NetConfig {
             outputs: 3,
             dueling: true,
+            branches: Vec::new(),
             ..cfg()
         };
         let plain = GruMlp::new(plain_cfg, 9, &Device::Cpu).unwrap();
@@ -625,5 +716,65 @@ mod tests {
         assert!(bias[0].abs() > 1e-6);
         // a dueling head has no logits to bias
         assert!(duel.set_softmax_prior(0, 0.5, 0.1).is_err());
+    }
+
+    #[test]
+    fn branching_head_adds_centred_branch_advantages_on_both_paths() {
+        // Branches [3, 2] (6 actions): the parameters of a plain net of 1 + 3 + 2 outputs drawn
+        // from the same seed; Q(a = i0 * 2 + i1) = V + (A0(i0) - mean A0) + (A1(i1) - mean A1).
+        let plain_cfg = NetConfig {
+            outputs: 6,
+            ..cfg()
+        };
+        let branch_cfg = NetConfig {
+            outputs: 6,
+            branches: vec![3, 2],
+            ..cfg()
+        };
+        assert_eq!(branch_cfg.head_width(), 6);
+        let plain = GruMlp::new(plain_cfg, 4, &Device::Cpu).unwrap();
+        let branched = GruMlp::new(branch_cfg.clone(), 4, &Device::Cpu).unwrap();
+        let n = 30;
+        let w = windows(n, &branch_cfg);
+        let heads = plain.forward_values(&w, n).unwrap();
+        let fast = branched.forward_values(&w, n).unwrap();
+        let x = Tensor::from_slice(
+            &w,
+            (n, branch_cfg.window_len, branch_cfg.obs_dim),
+            &Device::Cpu,
+        )
+        .unwrap();
+        let (graph, _) = grads_of(&branched, &x);
+        for ((head, q_fast), q_graph) in heads.chunks(6).zip(fast.chunks(6)).zip(graph.chunks(6)) {
+            let mean0 = (head[1] + head[2] + head[3]) / 3.0;
+            let mean1 = (head[4] + head[5]) / 2.0;
+            for i0 in 0..3 {
+                for i1 in 0..2 {
+                    let q = head[0] + head[1 + i0] - mean0 + head[4 + i1] - mean1;
+                    let a = i0 * 2 + i1;
+                    assert!((q_fast[a] - q).abs() < 1e-5, "fast {} vs {q}", q_fast[a]);
+                    assert!((q_graph[a] - q).abs() < 1e-5, "graph {} vs {q}", q_graph[a]);
+                }
+            }
+        }
+        assert!(branched.set_softmax_prior(0, 0.5, 0.1).is_err());
+        // branches must multiply to the outputs, and are not dueling
+        for bad in [
+            NetConfig {
+                branches: vec![4, 2],
+                ..branch_cfg.clone()
+            },
+            NetConfig {
+                branches: vec![6],
+                ..branch_cfg.clone()
+            },
+            NetConfig {
+                dueling: true,
+                ..branch_cfg.clone()
+            },
+        ] {
+            let e = bad.validate().unwrap_err().to_string();
+            assert!(e.contains("branches"), "{e}");
+        }
     }
 }

@@ -110,6 +110,7 @@ mod tests {
             mlp_hidden: vec![8],
             outputs: 5,
             dueling: false,
+            branches: Vec::new(),
         };
         let dir = tempfile::tempdir().unwrap();
         let mut dqn_cfg = DqnConfig::paper(3, 5);
@@ -121,6 +122,7 @@ mod tests {
         ppo_cfg.critic = NetConfig {
             outputs: 1,
             dueling: false,
+            branches: Vec::new(),
             ..net.clone()
         };
         let ppo = PpoAgent::new(ppo_cfg, &Device::Cpu).unwrap();

@@ -25,6 +25,11 @@ pub trait VecEnvLike {
     fn window_len(&self) -> usize;
     fn obs_dim(&self) -> usize;
     fn num_actions(&self) -> usize;
+    /// The independent choices an action combines, most significant first (`a = i0 * f1 +
+    /// i1` for two), each with its index 0 the "do nothing" choice; one factor by default.
+    fn action_factors(&self) -> Vec<usize> {
+        vec![self.num_actions()]
+    }
     /// Resets every environment; returns the first windows `[num_envs * window_len * obs_dim]`.
     fn reset(&mut self, seed: u64) -> Result<Vec<f32>, String>;
     /// Applies one action per environment.

@@ -458,6 +458,7 @@ mod tests {
             mlp_hidden: vec![5],
             outputs,
             dueling: false,
+            branches: Vec::new(),
         }
     }
 

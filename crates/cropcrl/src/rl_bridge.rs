@@ -47,6 +47,7 @@ pub struct AgentEnv<E: Env + Clone> {
     vec: VecEnv<LastEpisode<E>>,
     window_len: usize,
     num_actions: usize,
+    action_factors: Vec<usize>,
     outcomes: Outcomes,
     actions: Vec<Action>,
 }
@@ -55,9 +56,12 @@ impl<E: Env + Clone> AgentEnv<E> {
     /// `num_envs` copies of `env`, whose observation is a stack of `window_len` frames and
     /// whose action space is discrete.
     pub fn new(env: E, num_envs: usize, window_len: usize) -> Result<Self, EnvError> {
-        let num_actions = match env.action_space().discrete_n() {
-            Some(n) => n as usize,
-            None => {
+        let (num_actions, action_factors) = match (
+            env.action_space().discrete_n(),
+            env.action_space().discrete_factors(),
+        ) {
+            (Some(n), Some(factors)) => (n as usize, factors),
+            _ => {
                 return Err(EnvError::Config {
                     name: "actions".into(),
                     message: "the agents need a discrete action space".into(),
@@ -75,6 +79,7 @@ impl<E: Env + Clone> AgentEnv<E> {
             vec: VecEnv::new(LastEpisode::new(env), num_envs)?,
             window_len,
             num_actions,
+            action_factors,
             outcomes: Outcomes(Arc::new(Mutex::new(vec![
                 SeasonOutcome::default();
                 num_envs
@@ -100,6 +105,9 @@ impl<E: Env + Clone> VecEnvLike for AgentEnv<E> {
     }
     fn num_actions(&self) -> usize {
         self.num_actions
+    }
+    fn action_factors(&self) -> Vec<usize> {
+        self.action_factors.clone()
     }
     fn reset(&mut self, seed: u64) -> Result<Vec<f32>, String> {
         Ok(self.vec.reset(seed).map_err(|e| e.to_string())?.to_vec())

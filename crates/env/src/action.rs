@@ -234,6 +234,20 @@ impl ActionSpace {
         }
     }
 
+    /// The independent choices a discrete action combines, most significant first (`k = i0 *
+    /// f1 + i1` for two): `[n_levels, irrigation_levels]` for `all`, one factor otherwise
+    /// (`None` when continuous). Index 0 of each factor applies nothing.
+    pub fn discrete_factors(&self) -> Option<Vec<usize>> {
+        match *self {
+            ActionSpace::AllDiscrete {
+                n_levels,
+                irrigation_levels,
+                ..
+            } => Some(vec![n_levels as usize, irrigation_levels as usize]),
+            _ => self.discrete_n().map(|n| vec![n as usize]),
+        }
+    }
+
     /// Number of values of a continuous action (1, or 2 for `[N, irrigation]`; `None` when
     /// discrete).
     pub fn continuous_dim(&self) -> Option<usize> {

@@ -11,6 +11,7 @@ fn small_cfg(obs_dim: usize, actions: usize, window_len: usize) -> DqnConfig {
         mlp_hidden: vec![16],
         outputs: actions,
         dueling: false,
+        branches: Vec::new(),
     };
     cfg.adam = AdamConfig::with_lr(3e-3);
     cfg.batch_size = 32;
@@ -242,6 +243,7 @@ fn fused_and_candle_backends_give_the_same_update() {
         mlp_hidden: vec![8],
         outputs: 3,
         dueling: false,
+        branches: Vec::new(),
     };
     cfg.double_dqn = true;
     let fused = DqnAgent::new(cfg.clone(), &Device::Cpu).unwrap();
@@ -342,6 +344,44 @@ fn exploration_prior_picks_the_default_action_at_its_rate() {
     // 0.8 + 0.2 / 21 and 0.2 / 21
     assert!((zero - 0.8095).abs() < 0.01, "share of action 0: {zero}");
     assert!((top - 0.0095).abs() < 0.004, "share of action 20: {top}");
+}
+
+#[test]
+fn factored_exploration_tries_each_choice_as_often_as_alone() {
+    // 21 N levels x 6 water levels: each factor is "nothing" (index 0) with 0.9 + 0.1 / size
+    let mut cfg = small_cfg(1, 126, 1);
+    cfg.eps_start = 1.0;
+    cfg.eps_end = 1.0;
+    cfg.explore_default_prob = 0.9;
+    cfg.explore_factors = vec![21, 6];
+    let mut agent = DqnAgent::new(cfg, &Device::Cpu).unwrap();
+    let n = 40_000;
+    let actions = agent.act(&vec![0.5; n], n).unwrap();
+    let share =
+        |f: &dyn Fn(usize) -> bool| actions.iter().filter(|&&a| f(a)).count() as f64 / n as f64;
+    let no_n = share(&|a| a / 6 == 0);
+    let no_water = share(&|a| a % 6 == 0);
+    let water_only = share(&|a| a / 6 == 0 && a % 6 != 0);
+    assert!((no_n - (0.9 + 0.1 / 21.0)).abs() < 0.01, "no N: {no_n}");
+    assert!(
+        (no_water - (0.9 + 0.1 / 6.0)).abs() < 0.01,
+        "no water: {no_water}"
+    );
+    // independent: water without N as often as the product; the flat prior gives 0.1 * 5/126
+    let expected = (0.9 + 0.1 / 21.0) * (0.1 * 5.0 / 6.0);
+    assert!(
+        (water_only - expected).abs() < 0.01,
+        "water only: {water_only}"
+    );
+    assert!(actions.iter().all(|&a| a < 126));
+    let mut bad = small_cfg(1, 126, 1);
+    bad.explore_factors = vec![21, 5];
+    let e = bad.validate().unwrap_err().to_string();
+    assert!(e.contains("explore_factors") && e.contains("126"), "{e}");
+    bad.explore_factors = vec![21, 6];
+    bad.explore_default_action = 3;
+    let e = bad.validate().unwrap_err().to_string();
+    assert!(e.contains("explore_default_action"), "{e}");
 }
 
 #[test]

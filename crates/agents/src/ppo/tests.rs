@@ -11,6 +11,7 @@ fn small_cfg(obs_dim: usize, actions: usize, window_len: usize) -> PpoConfig {
         mlp_hidden: vec![16],
         outputs,
         dueling: false,
+        branches: Vec::new(),
     };
     cfg.actor = net(actions);
     cfg.critic = net(1);

@@ -92,6 +92,7 @@ pub fn net(outputs: usize) -> NetConfig {
         mlp_hidden: vec![32],
         outputs,
         dueling: false,
+        branches: Vec::new(),
     }
 }
 

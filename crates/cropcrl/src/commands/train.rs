@@ -187,12 +187,14 @@ pub enum Preset {
 }
 
 /// What the networks see and choose from.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Debug)]
 pub(crate) struct EnvShape {
     /// Observations per input window (`--history`).
     pub window: usize,
     pub obs_dim: usize,
     pub actions: usize,
+    /// The independent choices an action combines (`[N levels, irrigation levels]` for `all`).
+    pub action_factors: Vec<usize>,
 }
 
 impl EnvShape {
@@ -201,6 +203,7 @@ impl EnvShape {
             window,
             obs_dim: env.obs_dim(),
             actions: env.num_actions(),
+            action_factors: env.action_factors(),
         }
     }
 }
@@ -219,6 +222,7 @@ pub(crate) fn agent_config(
         window,
         obs_dim,
         actions,
+        action_factors,
     } = shape;
     Ok(match algo {
         Algo::Dqn => {
@@ -257,6 +261,12 @@ pub(crate) fn agent_config(
                 // action 0 is the zero dose of the paper's Discrete(21) doses
                 c.explore_default_action = 0;
                 c.explore_default_prob = p;
+            }
+            if action_factors.len() > 1 {
+                // N and water explored apart, each as often as in its own mode, and valued
+                // by a branching head
+                c.net.branches = action_factors.clone();
+                c.explore_factors = action_factors;
             }
             c.validate()?;
             serde_json::to_value(c)?
