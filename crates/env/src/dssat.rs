@@ -230,11 +230,18 @@ fn yyddd(d: Date) -> String {
 
 /// The FileX of one run.
 fn filex(config: &SimConfig, wsta: &str, all: &Events) -> String {
-    let events = &all.fertilizer;
+    // DSSAT walks its event tables in file order and stops at the first later date
+    // (Fert_Place.for FertLoop, IRRIG.for LOOP1): an event written after a later one is never
+    // applied, so the treatment's and the agent's events are written by date.
+    let mut events = all.fertilizer.clone();
+    events.sort_by_key(|e| e.0);
+    let mut irrigation = all.irrigation.clone();
+    irrigation.sort_by_key(|e| e.0);
+    let events = &events;
     let m = &config.management;
     let mut s = String::from("*EXP.DETAILS: CRLW0001MZ CROPCRL ENV EPISODE\n\n*TREATMENTS                        -------------FACTOR LEVELS------------\n@N R O C TNAME.................... CU FL SA IC MP MI MF MR MC MT ME MH SM\n");
     let mf = if events.is_empty() { 0 } else { 1 };
-    let mi = if all.irrigation.is_empty() { 0 } else { 1 };
+    let mi = if irrigation.is_empty() { 0 } else { 1 };
     let _ = writeln!(
         s,
         " 1 1 0 0 CROPCRL                    1  1  0  1  1 {mi:>2} {mf:>2}  0  0  0  0  1  1\n"
@@ -254,13 +261,13 @@ fn filex(config: &SimConfig, wsta: &str, all: &Events) -> String {
         );
     }
     let _ = writeln!(s, "\n*PLANTING DETAILS\n@P PDATE EDATE  PPOP  PPOE  PLME  PLDS  PLRS  PLRD  PLDP  PLWT  PAGE  PENV  PLPH  SPRL                        PLNAME\n 1 {}   -99 {:>5.1} {:>5.1}     S     R {:>5}     0 {:>5}   -99   -99   -99   -99   -99                        -99\n", yyddd(m.plant_date), m.population_pl_m2, m.population_pl_m2, m.row_spacing_cm, m.sowing_depth_cm);
-    if !all.irrigation.is_empty() {
+    if !irrigation.is_empty() {
         let _ = writeln!(
             s,
             "*IRRIGATION AND WATER MANAGEMENT\n@I  EFIR  IDEP  ITHR  IEPT  IOFF  IAME  IAMT IRNAME\n 1 {:>5}   -99   -99   -99   -99   -99   -99 -99\n@I IDATE  IROP IRVAL",
             all.efficiency
         );
-        for (date, mm, operation) in &all.irrigation {
+        for (date, mm, operation) in &irrigation {
             let _ = writeln!(s, " 1 {} {:<5} {:>5}", yyddd(*date), operation, mm);
         }
         s.push('\n');
@@ -283,7 +290,7 @@ fn filex(config: &SimConfig, wsta: &str, all: &Events) -> String {
     let hdate = yyddd(Date::new(m.start_date.year + 1, 1).expect("1 January exists"));
     let _ = writeln!(s, "*HARVEST DETAILS\n@H HDATE  HSTG  HCOM HSIZE   HPC  HBPC HNAME\n 1 {hdate} GS000   -99   -99   -99   -99\n");
     let co2 = if config.co2_ppm.is_some() { "D" } else { "M" };
-    let irrig = if all.irrigation.is_empty() { "N" } else { "R" };
+    let irrig = if irrigation.is_empty() { "N" } else { "R" };
     let _ = writeln!(s, "*SIMULATION CONTROLS\n@N GENERAL     NYERS NREPS START SDATE RSEED SNAME.................... SMODEL\n 1 GE              1     1     S {}  2150 CROPCRL\n@N OPTIONS     WATER NITRO SYMBI PHOSP POTAS DISES  CHEM  TILL   CO2\n 1 OP              Y     Y     N     N     N     N     N     Y     {co2}\n@N METHODS     WTHER INCON LIGHT EVAPO INFIL PHOTO HYDRO NSWIT MESOM MESEV MESOL\n 1 ME              M     M     E     R     S     C     R     1     G     S     2\n@N MANAGEMENT  PLANT IRRIG FERTI RESID HARVS\n 1 MA              R     {irrig}     R     R     M\n@N OUTPUTS     FNAME OVVEW SUMRY FROPT GROUT CAOUT WAOUT NIOUT MIOUT DIOUT VBOSE CHOUT OPOUT FMOPT\n 1 OU              N     Y     Y     1     Y     N     Y     Y     N     N     Y     N     N     A\n", yyddd(m.start_date));
     s
 }
@@ -710,6 +717,43 @@ mod tests {
         let fields: Vec<&str> = line.split_whitespace().collect();
         // PCR ICDAT ICRT ICND ICRN ICRE ICWD ICRES ICREN ICREP ICRIP ICRID ICNAME, after C
         assert_eq!(fields[8..13], ["1000", "0.8", "-99", "100", "15"], "{line}");
+    }
+
+    #[test]
+    fn events_are_written_by_date_as_dssat_reads_them() {
+        // a treatment's later events first, then the agent's earlier ones (as they are added)
+        let day = |doy| Date::new(1982, doy).unwrap();
+        let all = Events {
+            fertilizer: vec![
+                (day(97), 27.0, "FE001".into(), 10.0, "AP001"),
+                (day(137), 54.0, "FE001".into(), 10.0, "AP001"),
+                (day(57), 150.0, "FE004".into(), 20.0, "AP009"),
+            ],
+            irrigation: vec![
+                (day(60), 13.0, "IR004".into()),
+                (day(44), 20.0, "IR001".into()),
+            ],
+            efficiency: 1.0,
+        };
+        let text = filex(&default_config(), "CRLW8201", &all);
+        let dates = |section: &str| -> Vec<String> {
+            let at = text.find(section).unwrap();
+            text[at..]
+                .lines()
+                .skip(2)
+                .take_while(|l| l.starts_with(" 1 "))
+                .map(|l| l.split_whitespace().nth(1).unwrap().to_string())
+                .collect()
+        };
+        assert_eq!(dates("*FERTILIZERS"), ["82057", "82097", "82137"], "{text}");
+        let at = text.find("@I IDATE").unwrap();
+        let irrigation: Vec<&str> = text[at..]
+            .lines()
+            .skip(1)
+            .take_while(|l| !l.trim().is_empty())
+            .map(|l| l.split_whitespace().nth(1).unwrap())
+            .collect();
+        assert_eq!(irrigation, ["82044", "82060"], "{text}");
     }
 
     #[test]
