@@ -314,6 +314,8 @@ pub struct DqnHyper {
     pub buffer_size: Option<usize>,
     pub eps_decay_steps: Option<u64>,
     pub target_update_interval: Option<u64>,
+    /// Steps of the TD return (`--n-step`).
+    pub n_step: Option<usize>,
     /// Double DQN targets (van Hasselt et al. 2016; `--double-dqn`).
     #[serde(default)]
     pub double_dqn: bool,
@@ -355,6 +357,7 @@ impl DqnHyper {
             buffer_size: self.buffer_size,
             eps_decay_steps: self.eps_decay_steps,
             target_update_interval: self.target_update_interval,
+            n_step: self.n_step,
             double_dqn: self.double_dqn,
             dueling: self.dueling,
             ..HyperArgs::default()
@@ -731,7 +734,7 @@ seeds = [0]
     fn a_profile_dqn_table_becomes_train_options() {
         let spec = MINI.replace(
             "seeds = [0]\n",
-            "seeds = [0]\ndqn = { batch_size = 128, double_dqn = true, dueling = true }\n",
+            "seeds = [0]\ndqn = { batch_size = 128, n_step = 10, double_dqn = true, dueling = true }\n",
         );
         let s = Spec::parse(&spec, "mini.toml").unwrap();
         let hyper = s.profile("smoke").unwrap().dqn.hyper_args();
@@ -741,6 +744,7 @@ seeds = [0]
             hyper,
             HyperArgs {
                 batch_size: Some(128),
+                n_step: Some(10),
                 double_dqn: true,
                 dueling: true,
                 ..HyperArgs::default()
