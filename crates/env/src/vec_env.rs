@@ -163,32 +163,53 @@ impl<E: Env + Clone> VecEnv<E> {
 
     /// Step env `i` with `actions[i]`; ended envs are reset at once.
     pub fn step(&mut self, actions: &[Action]) -> Result<VecStep<'_>, EnvError> {
+        self.step_reading(actions, &mut vec![(); actions.len()], |_| Ok(()))
+    }
+
+    /// [`VecEnv::step`], then `read` of each env (after its reset where its episode ended)
+    /// into `out[i]`, on the thread that stepped it, while its state is in that core's cache
+    /// (a serial read of every env afterwards misses the cache once per env).
+    pub fn step_reading<T: Send>(
+        &mut self,
+        actions: &[Action],
+        out: &mut [T],
+        read: impl Fn(&E) -> Result<T, EnvError> + Sync,
+    ) -> Result<VecStep<'_>, EnvError> {
         if actions.len() != self.envs.len() {
             return Err(EnvError::ActionCount {
                 got: actions.len(),
                 want: self.envs.len(),
             });
         }
+        if out.len() != self.envs.len() {
+            return Err(EnvError::Config {
+                name: "out".into(),
+                message: format!("{} slots for {} envs", out.len(), self.envs.len()),
+            });
+        }
         let dim = self.dim;
         let base = self.base_seed;
         let min = self.min_chunk;
-        type Item<'a, E> = (
+        type Item<'a, E, T> = (
             usize,
             (
                 (
                     (
                         (
-                            ((&'a mut Slot<E>, &'a mut [f32]), &'a mut [f32]),
-                            &'a mut f64,
+                            (
+                                ((&'a mut Slot<E>, &'a mut [f32]), &'a mut [f32]),
+                                &'a mut f64,
+                            ),
+                            &'a mut bool,
                         ),
                         &'a mut bool,
                     ),
-                    &'a mut bool,
+                    &'a Action,
                 ),
-                &'a Action,
+                &'a mut T,
             ),
         );
-        let step_one = |(i, ((((((slot, obs), fin), r), term), trunc), a)): Item<'_, E>| {
+        let step_one = |(i, (((((((slot, obs), fin), r), term), trunc), a), o)): Item<'_, E, T>| {
             if !slot.ready {
                 return Err(EnvError::NotReset);
             }
@@ -202,6 +223,7 @@ impl<E: Env + Clone> VecEnv<E> {
                 slot.env.reset_into(seed, obs)?;
                 slot.episodes += 1;
             }
+            *o = read(&slot.env)?;
             Ok(())
         };
         if self.sequential() {
@@ -213,6 +235,7 @@ impl<E: Env + Clone> VecEnv<E> {
                 .zip(self.terminated.iter_mut())
                 .zip(self.truncated.iter_mut())
                 .zip(actions.iter())
+                .zip(out.iter_mut())
                 .enumerate()
                 .try_for_each(step_one)?;
         } else {
@@ -224,6 +247,7 @@ impl<E: Env + Clone> VecEnv<E> {
                 .zip(self.terminated.par_iter_mut())
                 .zip(self.truncated.par_iter_mut())
                 .zip(actions.par_iter())
+                .zip(out.par_iter_mut())
                 .enumerate()
                 .with_min_len(min)
                 .try_for_each(step_one)?;

@@ -1,5 +1,6 @@
 //! The summary info (`Env::summary`, what the Python envs report every step without building
-//! the daily state) is the full info's summary, and agrees with the daily state it leaves out.
+//! the daily state) is the full info's summary, and agrees with the daily state it leaves out;
+//! a vector env reads it of each env as it steps that env.
 
 use cropcrl_crop::SeasonStatus;
 use cropcrl_env::*;
@@ -86,4 +87,37 @@ fn summary_before_reset_is_refused_as_the_info_is() {
     let env = env(ActionSpace::default(), 250);
     assert!(matches!(env.summary(), Err(EnvError::NotReset)));
     assert!(matches!(env.info(), Err(EnvError::NotReset)));
+}
+
+#[test]
+fn vector_env_reads_each_env_after_its_step_and_autoreset() {
+    let n = 3;
+    let mut venv = VecEnv::new(LastEpisode::new(env(ActionSpace::default(), 7)), n).unwrap();
+    venv.reset(5).unwrap();
+    let mut read = vec![None; n];
+    let summary = |e: &LastEpisode<CropEnv>| e.summary().map(Some);
+    for step in 1..=10 {
+        let actions = vec![Action::Discrete(1); n];
+        let s = venv.step_reading(&actions, &mut read, summary).unwrap();
+        let ended: Vec<bool> = s.truncated.to_vec();
+        for (i, got) in read.iter().enumerate() {
+            let now = venv.env(i).summary().unwrap();
+            assert_eq!(*got, Some(now), "env {i} at step {step}");
+            // seasons cut at 7 days start over in the same step
+            assert_eq!((now.steps, ended[i]), (step % 7, step == 7));
+            assert_eq!(now.seed, episode_seed(5, i, (step / 7).into()));
+        }
+    }
+    let err = venv
+        .step_reading(&[Action::Discrete(0); 3], &mut read[..2], summary)
+        .err()
+        .unwrap();
+    assert_eq!(
+        err.to_string(),
+        EnvError::Config {
+            name: "out".into(),
+            message: "2 slots for 3 envs".into()
+        }
+        .to_string()
+    );
 }

@@ -6,7 +6,7 @@ use anyhow::{anyhow, Context};
 use cropcrl::boxed_env::BoxedEnv;
 use cropcrl::env_info::{integer_action, number_action, pair_action};
 use cropcrl::env_options::{EnvOptions, InfoLevel};
-use cropcrl_env::{Action, ActionSpace, Env, Info, InfoSummary, LastEpisode, VecEnv};
+use cropcrl_env::{Action, ActionSpace, Env, EnvError, Info, InfoSummary, LastEpisode, VecEnv};
 use numpy::{
     Element, PyArray1, PyArray2, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedArrayMethods,
 };
@@ -23,7 +23,7 @@ type Vector = VecEnv<LastEpisode<BoxedEnv>>;
 /// `episode_seed(seed, i, 0)`, `episode_seed(seed, i, 1)`, ...
 #[pyclass(module = "cropcrl._cropcrl", frozen)]
 pub struct NativeVectorEnv {
-    vector: Mutex<Vector>,
+    envs: Mutex<Envs>,
     info: InfoLevel,
     #[pyo3(get)]
     num_envs: usize,
@@ -33,6 +33,13 @@ pub struct NativeVectorEnv {
     /// The `_name` mask of every summary field: all true (every env has every field),
     /// read-only, and shared by the infos of every step.
     all_true: Py<PyArray1<bool>>,
+}
+
+/// The vector env and the summary infos its last reset or step read (empty before the first
+/// reset).
+struct Envs {
+    vector: Vector,
+    summaries: Vec<InfoSummary>,
 }
 
 /// What one vector step returns to Python.
@@ -45,10 +52,10 @@ type StepOut<'py> = (
     Bound<'py, PyList>,
 );
 
-/// The envs' current infos, read outside the GIL: summaries, or whole infos with
-/// `info="full"`.
+/// The envs' current infos, read outside the GIL: the summaries (in [`Envs::summaries`]), or
+/// whole infos with `info="full"`.
 enum Infos {
-    Summary(Vec<InfoSummary>),
+    Summary,
     Full(Vec<Info>),
 }
 
@@ -64,7 +71,10 @@ impl NativeVectorEnv {
         let mut description = built.description;
         description["num_envs"] = num_envs.into();
         Ok(NativeVectorEnv {
-            vector: Mutex::new(vector),
+            envs: Mutex::new(Envs {
+                vector,
+                summaries: Vec::new(),
+            }),
             info: built.info,
             num_envs,
             description: description.to_string(),
@@ -79,16 +89,22 @@ impl NativeVectorEnv {
         seed: u64,
     ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
         let mut guard = self.lock();
-        let vector: &mut Vector = &mut guard;
+        let envs: &mut Envs = &mut guard;
         let full = self.info == InfoLevel::Full;
         let infos = py
             .detach(|| {
-                vector.reset(seed)?;
-                current_infos(vector, full)
+                envs.vector.reset(seed)?;
+                if full {
+                    return full_infos(&envs.vector).map(Infos::Full);
+                }
+                envs.summaries = (0..self.num_envs)
+                    .map(|i| envs.vector.env(i).summary())
+                    .collect::<Result<_, _>>()?;
+                Ok::<_, EnvError>(Infos::Summary)
             })
             .map_err(|e| refused(e.into()))?;
-        let obs = rows(py, vector.last_step().obs, vector.obs_dim())?;
-        Ok((obs, self.infos(py, &infos)?.into_any()))
+        let obs = rows(py, envs.vector.last_step().obs, envs.vector.obs_dim())?;
+        Ok((obs, self.infos(py, envs, &infos)?))
     }
 
     /// Step env i with `actions[i]` (an integer array when discrete, a number array when
@@ -100,21 +116,31 @@ impl NativeVectorEnv {
     /// actions change nothing.
     fn step<'py>(&self, py: Python<'py>, actions: &Bound<'py, PyAny>) -> PyResult<StepOut<'py>> {
         let mut guard = self.lock();
-        let vector: &mut Vector = &mut guard;
-        let actions = read_actions(vector.action_space(), self.num_envs, actions)?;
+        let envs: &mut Envs = &mut guard;
+        let actions = read_actions(envs.vector.action_space(), self.num_envs, actions)?;
         let full = self.info == InfoLevel::Full;
+        if !full && envs.summaries.len() != self.num_envs {
+            return Err(refused(EnvError::NotReset.into()));
+        }
         let infos = py
             .detach(|| {
-                vector.step(&actions)?;
-                current_infos(vector, full)
+                if full {
+                    envs.vector.step(&actions)?;
+                    return full_infos(&envs.vector).map(Infos::Full);
+                }
+                let summary = |env: &LastEpisode<BoxedEnv>| env.summary();
+                envs.vector
+                    .step_reading(&actions, &mut envs.summaries, summary)?;
+                Ok::<_, EnvError>(Infos::Summary)
             })
             .map_err(|e| refused(e.into()))?;
+        let dict = self.infos(py, envs, &infos)?;
+        let vector = &envs.vector;
         let dim = vector.obs_dim();
         let s = vector.last_step();
         let ended: Vec<usize> = (0..self.num_envs)
             .filter(|&i| s.terminated[i] || s.truncated[i])
             .collect();
-        let dict = self.infos(py, &infos)?;
         let finals = PyList::empty(py);
         if !ended.is_empty() {
             let last = |i: usize| {
@@ -149,14 +175,19 @@ impl NativeVectorEnv {
 }
 
 impl NativeVectorEnv {
-    fn lock(&self) -> MutexGuard<'_, Vector> {
-        self.vector.lock().unwrap_or_else(|p| p.into_inner())
+    fn lock(&self) -> MutexGuard<'_, Envs> {
+        self.envs.lock().unwrap_or_else(|p| p.into_inner())
     }
 
     /// The envs' current infos: with the summary, Gymnasium's vector layout (a dict of one
     /// array per field, each with its all-true `_field` mask); with `info="full"`, a list of
     /// one info dict per env (the Python side lays them out).
-    fn infos<'py>(&self, py: Python<'py>, infos: &Infos) -> PyResult<Bound<'py, PyAny>> {
+    fn infos<'py>(
+        &self,
+        py: Python<'py>,
+        envs: &Envs,
+        infos: &Infos,
+    ) -> PyResult<Bound<'py, PyAny>> {
         match infos {
             Infos::Full(infos) => {
                 let list = PyList::empty(py);
@@ -165,37 +196,26 @@ impl NativeVectorEnv {
                 }
                 list.into_bound_py_any(py)
             }
-            Infos::Summary(summaries) => {
+            Infos::Summary => {
                 let all_true = self.all_true.bind(py).as_any();
-                let rows = summaries.iter().enumerate();
+                let rows = envs.summaries.iter().enumerate();
                 Ok(summary_arrays(py, self.num_envs, rows, || Ok(all_true.clone()))?.into_any())
             }
         }
     }
 }
 
-/// Every env's current info (each summary reads a few fields; a whole info clones its
-/// simulator's daily state, so those are read in parallel).
-fn current_infos(vector: &Vector, full: bool) -> Result<Infos, cropcrl_env::EnvError> {
+/// Every env's whole info, read in parallel (each clones its simulator's daily state).
+fn full_infos(vector: &Vector) -> Result<Vec<Info>, EnvError> {
     let n = vector.num_envs();
-    if !full {
-        return (0..n)
-            .map(|i| vector.env(i).summary())
-            .collect::<Result<_, _>>()
-            .map(Infos::Summary);
-    }
     if n <= 16 {
-        return (0..n)
-            .map(|i| vector.env(i).info())
-            .collect::<Result<_, _>>()
-            .map(Infos::Full);
+        return (0..n).map(|i| vector.env(i).info()).collect();
     }
     (0..n)
         .into_par_iter()
         .with_min_len(16)
         .map(|i| vector.env(i).info())
-        .collect::<Result<_, _>>()
-        .map(Infos::Full)
+        .collect()
 }
 
 /// `array`, made read-only (it is shared).
