@@ -368,6 +368,8 @@ pub enum NitrogenBaseline {
         side_dress: f64,
         vstage: f64,
     },
+    /// `(decision day, kg N/ha)` as written (`n:28=20,42=40`), day 0 = planting.
+    Schedule(Vec<(u32, f64)>),
 }
 
 /// The water part of a baseline named on the command line.
@@ -383,6 +385,8 @@ pub enum WaterBaseline {
     Auto {
         threshold_pct: f64,
     },
+    /// `(decision day, mm)` as written (`water:49=20,63=20`), day 0 = planting.
+    Schedule(Vec<(u32, f64)>),
 }
 
 /// A baseline named on the command line: an N rule and a water rule, or the oracle (built
@@ -399,9 +403,9 @@ pub enum Baseline {
 /// Default amount of the farmer practice, kg N/ha at planting.
 pub const FARMER_DEFAULT_KG_HA: f64 = 150.0;
 
-const KNOWN: &str = "expected an N rule (none, farmer[:KG], iuaf56, iuaf224, split[:P:S[:V]]), \
-                     a water rule (rainfed, irrigate:MM@EVERY_DAYS, auto-irrigate:THRESHOLD_PCT), \
-                     both joined by `+`, or oracle";
+const KNOWN: &str = "expected an N rule (none, farmer[:KG], iuaf56, iuaf224, split[:P:S[:V]], \
+                     n:DAP=KG,...), a water rule (rainfed, irrigate:MM@EVERY_DAYS, \
+                     auto-irrigate:THRESHOLD_PCT, water:DAP=MM,...), both joined by `+`, or oracle";
 
 /// One part of a spec: an N rule or a water rule.
 enum Part {
@@ -483,6 +487,19 @@ fn parse_part(part: &str, err: &dyn Fn(&str) -> EnvError) -> Result<Part, EnvErr
                 every_days,
             }))
         }
+        "n" | "water" => {
+            let [list] = rest.as_slice() else {
+                return Err(err(&format!(
+                    "expected {head}:DAP=AMOUNT,..., e.g. {head}:28=40,56=20"
+                )));
+            };
+            let days = dated_list(list, &num, err)?;
+            Ok(if head == "n" {
+                n(NitrogenBaseline::Schedule(days))
+            } else {
+                Part::Water(WaterBaseline::Schedule(days))
+            })
+        }
         "auto-irrigate" => match rest.as_slice() {
             [t] => {
                 let threshold_pct = num(t, "threshold")?;
@@ -499,6 +516,30 @@ fn parse_part(part: &str, err: &dyn Fn(&str) -> EnvError) -> Result<Part, EnvErr
         },
         _ => Err(err(&format!("unknown policy {head:?}; {KNOWN}"))),
     }
+}
+
+/// `DAP=AMOUNT,...` (days after planting, whole and strictly increasing).
+fn dated_list(
+    list: &str,
+    num: &dyn Fn(&str, &str) -> Result<f64, EnvError>,
+    err: &dyn Fn(&str) -> EnvError,
+) -> Result<Vec<(u32, f64)>, EnvError> {
+    let mut days: Vec<(u32, f64)> = Vec::new();
+    for item in list.split(',') {
+        let (day, amount) = item
+            .split_once('=')
+            .ok_or_else(|| err(&format!("{item:?} is not DAP=AMOUNT")))?;
+        let day: u32 = day.trim().parse().map_err(|_| {
+            err(&format!(
+                "day {day:?} is not a whole number of days after planting"
+            ))
+        })?;
+        if days.last().is_some_and(|(last, _)| *last >= day) {
+            return Err(err(&format!("day {day} is not after the day before it")));
+        }
+        days.push((day, num(amount, "amount")?));
+    }
+    Ok(days)
 }
 
 impl std::str::FromStr for Baseline {
@@ -546,24 +587,26 @@ impl NitrogenBaseline {
                 side_dress,
                 vstage,
             } => format!("split:{planting}:{side_dress}:{vstage}"),
+            NitrogenBaseline::Schedule(days) => format!("n:{}", dated_text(days)),
         }
     }
 
     fn rule(&self) -> Box<dyn DoseRule> {
         let at_planting = |kg: f64| Box::new(Dated(vec![(0, kg)]));
-        match *self {
+        match self {
             NitrogenBaseline::NoNitrogen => Box::new(Dated(vec![])),
-            NitrogenBaseline::Farmer(kg) => at_planting(kg),
+            NitrogenBaseline::Farmer(kg) => at_planting(*kg),
             NitrogenBaseline::Iuaf56 => at_planting(56.0),
             NitrogenBaseline::Iuaf224 => at_planting(224.0),
+            NitrogenBaseline::Schedule(days) => Box::new(Dated(days.clone())),
             NitrogenBaseline::Split {
                 planting,
                 side_dress,
                 vstage,
             } => Box::new(SideDress {
-                at_planting_kg_ha: planting,
-                side_dress_kg_ha: side_dress,
-                at_vstage: vstage,
+                at_planting_kg_ha: *planting,
+                side_dress_kg_ha: *side_dress,
+                at_vstage: *vstage,
                 vstage_index: 0,
                 vstage_scale: 1.0,
                 side_dressed: false,
@@ -578,21 +621,29 @@ impl WaterBaseline {
             WaterBaseline::Rainfed => "rainfed".into(),
             WaterBaseline::Every { mm, every_days } => format!("irrigate:{mm}@{every_days}"),
             WaterBaseline::Auto { threshold_pct } => format!("auto-irrigate:{threshold_pct}"),
+            WaterBaseline::Schedule(days) => format!("water:{}", dated_text(days)),
         }
     }
 
     fn rule(&self, task: &Task) -> Result<Box<dyn DoseRule>, String> {
-        Ok(match *self {
+        Ok(match self {
             WaterBaseline::Rainfed => Box::new(Dated(vec![])),
             WaterBaseline::Every { mm, every_days } => Box::new(Every {
-                amount: mm,
-                every_days,
+                amount: *mm,
+                every_days: *every_days,
             }),
             WaterBaseline::Auto { threshold_pct } => {
-                Box::new(AutoIrrigate::new(threshold_pct, task)?)
+                Box::new(AutoIrrigate::new(*threshold_pct, task)?)
             }
+            WaterBaseline::Schedule(days) => Box::new(Dated(days.clone())),
         })
     }
+}
+
+/// `DAP=AMOUNT,...` as the spec writes it.
+fn dated_text(days: &[(u32, f64)]) -> String {
+    let items: Vec<String> = days.iter().map(|(d, x)| format!("{d}={x}")).collect();
+    items.join(",")
 }
 
 impl Baseline {
@@ -782,6 +833,35 @@ mod tests {
             ("farmer+iuaf56", "at most one N rule"),
             ("rainfed+auto-irrigate:50", "one water rule"),
             ("oracle+auto-irrigate:50", "`oracle` alone"),
+        ] {
+            let e = parse(bad).unwrap_err().to_string();
+            assert!(e.contains(why), "{bad}: {e}");
+        }
+    }
+
+    #[test]
+    fn dated_schedules_parse_name_themselves_and_refuse_disorder() {
+        let parse = |s: &str| s.parse::<Baseline>();
+        use NitrogenBaseline as N;
+        use WaterBaseline as W;
+        let both = parse("n:28=20,42=40.5+water:49=20,63=50").unwrap();
+        assert_eq!(
+            both,
+            rules(
+                N::Schedule(vec![(28, 20.0), (42, 40.5)]),
+                W::Schedule(vec![(49, 20.0), (63, 50.0)])
+            )
+        );
+        assert_eq!(N::Schedule(vec![(0, 150.0)]).name(), "n:0=150");
+        assert_eq!(W::Schedule(vec![(49, 20.0)]).name(), "water:49=20");
+        for (bad, why) in [
+            ("n:28", "not DAP=AMOUNT"),
+            ("n:42=40,28=20", "day 28 is not after"),
+            ("n:42=40,42=20", "day 42 is not after"),
+            ("water:x=20", "\"x\" is not a whole number"),
+            ("water:10=-5", "outside 0..1000"),
+            ("n", "n:DAP=AMOUNT"),
+            ("magic", "water:DAP=MM"),
         ] {
             let e = parse(bad).unwrap_err().to_string();
             assert!(e.contains(why), "{bad}: {e}");

@@ -201,3 +201,39 @@ fn irrigation_raises_the_yield_of_a_dry_year() {
     assert!(watered.irrigation_mm > 50.0);
     assert!(watered.yield_kg_ha > rainfed.yield_kg_ha * 1.05);
 }
+
+/// A schedule printed by an episode (`n:DAP=KG,...+water:DAP=MM,...`) replays that episode
+/// exactly: the same applications, irrigations, yield and reward.
+#[test]
+fn a_printed_schedule_replays_its_episode() {
+    let Some(dry) = task_1999("p-70") else {
+        return;
+    };
+    let space = ActionSpace::of(ActionMode::All, false, IrrigationLevels::default());
+    let mut env = env(&dry, space);
+    let run = |env: &mut CropEnv, spec: &str| {
+        let mut p = spec
+            .parse::<Baseline>()
+            .unwrap()
+            .policy(&dry)
+            .unwrap()
+            .unwrap();
+        run_episode(env, &mut p, 0).unwrap()
+    };
+    let original = run(&mut env, "split:40:80:6+auto-irrigate:50");
+    let dated = |events: &[(i32, f64)]| -> String {
+        let items: Vec<String> = events.iter().map(|(d, x)| format!("{d}={x}")).collect();
+        items.join(",")
+    };
+    assert!(original.applications.len() == 2 && original.irrigations.len() >= 2);
+    let spec = format!(
+        "n:{}+water:{}",
+        dated(&original.applications),
+        dated(&original.irrigations)
+    );
+    let replay = run(&mut env, &spec);
+    assert_eq!(replay.applications, original.applications, "{spec}");
+    assert_eq!(replay.irrigations, original.irrigations, "{spec}");
+    assert_eq!(replay.yield_kg_ha, original.yield_kg_ha, "{spec}");
+    assert_eq!(replay.reward, original.reward, "{spec}");
+}

@@ -26,9 +26,11 @@ use std::sync::Arc;
 ///
 /// POLICY: none, farmer[:KG] (one application at planting, default 150), iuaf56, iuaf224
 /// (the IUAF9901 rates, at planting), split[:P:S[:V]] (P at planting + S when VSTAGE reaches V;
-/// default 40:80:6), with --actions irrigation or all a water rule too, alone or after `+`:
-/// rainfed, irrigate:MM@EVERY_DAYS, auto-irrigate:THRESHOLD_PCT (DSSAT's automatic irrigation,
-/// top 30 cm; e.g. farmer:150+auto-irrigate:50), oracle (the best open-loop schedule of <= 3
+/// default 40:80:6), n:DAP=KG,... (a dated schedule, days after planting), with --actions
+/// irrigation or all a water rule too, alone or after `+`: rainfed, irrigate:MM@EVERY_DAYS,
+/// auto-irrigate:THRESHOLD_PCT (DSSAT's automatic irrigation, top 30 cm; e.g.
+/// farmer:150+auto-irrigate:50), water:DAP=MM,... (e.g. n:28=40,56=20+water:49=20, which
+/// replays a schedule `simulate` printed, on either backend), oracle (the best open-loop schedule of <= 3
 /// applications, and of water in those modes, knowing the weather),
 /// or a run directory written by `cropcrl train` (its trained policy, acting greedily; a PPO
 /// policy samples its actions instead with --sample-actions).
