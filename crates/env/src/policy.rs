@@ -123,12 +123,13 @@ impl DoseRule for Dated {
         Ok(())
     }
     fn due(&mut self, day: u32, _obs: &[f32]) -> f64 {
-        self.0
-            .iter()
-            .filter(|(d, _)| *d == day)
-            .map(|(_, a)| a)
-            .sum()
+        due_on(&self.0, day)
     }
+}
+
+/// What a dated list `(decision day, amount)` gives on `day`.
+fn due_on(list: &[(u32, f64)], day: u32) -> f64 {
+    list.iter().filter(|(d, _)| *d == day).map(|(_, a)| a).sum()
 }
 
 /// `amount` on decision day 0 and every `every_days` days after.
@@ -346,10 +347,10 @@ impl Policy for SchedulePolicy {
         self.dispenser.begin(*ctx.action_space);
         Ok(())
     }
-    fn act(&mut self, obs: &[f32]) -> Result<Action, EnvError> {
+    fn act(&mut self, _obs: &[f32]) -> Result<Action, EnvError> {
         let due = DayManagement {
-            n_kg_ha: Dated(self.schedule.clone()).due(self.day, obs),
-            irrigation_mm: Dated(self.irrigation.clone()).due(self.day, obs),
+            n_kg_ha: due_on(&self.schedule, self.day),
+            irrigation_mm: due_on(&self.irrigation, self.day),
         };
         self.day += 1;
         self.dispenser.give(due, &self.name)
