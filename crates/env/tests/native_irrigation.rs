@@ -40,6 +40,17 @@ fn env(task: &Arc<Task>, action: ActionSpace) -> CropEnv {
     CropEnv::native(task.clone(), &config).unwrap()
 }
 
+/// One episode of the baseline `spec` on `task` from seed 0.
+fn run_baseline(env: &mut CropEnv, task: &Arc<Task>, spec: &str) -> EpisodeSummary {
+    let mut policy = spec
+        .parse::<Baseline>()
+        .unwrap()
+        .policy(task)
+        .unwrap()
+        .unwrap();
+    run_episode(env, &mut policy, 0).unwrap()
+}
+
 #[test]
 fn native_return_is_eq2_minus_the_water_cost() {
     let Some(task) = task_1999("p-40") else {
@@ -178,17 +189,8 @@ fn irrigation_raises_the_yield_of_a_dry_year() {
     };
     let space = ActionSpace::of(ActionMode::All, false, IrrigationLevels::default());
     let mut env = env(&dry, space);
-    let run = |env: &mut CropEnv, spec: &str| {
-        let mut p = spec
-            .parse::<Baseline>()
-            .unwrap()
-            .policy(&dry)
-            .unwrap()
-            .unwrap();
-        run_episode(env, &mut p, 0).unwrap()
-    };
-    let rainfed = run(&mut env, "farmer:150");
-    let watered = run(&mut env, "farmer:150+auto-irrigate:50");
+    let rainfed = run_baseline(&mut env, &dry, "farmer:150");
+    let watered = run_baseline(&mut env, &dry, "farmer:150+auto-irrigate:50");
     eprintln!(
         "1999 p-70, farmer:150: rainfed {:.0} kg/ha, reward {:.1}; auto-irrigate:50 {:.0} kg/ha \
          with {:.0} mm, reward {:.1}",
@@ -211,16 +213,7 @@ fn a_printed_schedule_replays_its_episode() {
     };
     let space = ActionSpace::of(ActionMode::All, false, IrrigationLevels::default());
     let mut env = env(&dry, space);
-    let run = |env: &mut CropEnv, spec: &str| {
-        let mut p = spec
-            .parse::<Baseline>()
-            .unwrap()
-            .policy(&dry)
-            .unwrap()
-            .unwrap();
-        run_episode(env, &mut p, 0).unwrap()
-    };
-    let original = run(&mut env, "split:40:80:6+auto-irrigate:50");
+    let original = run_baseline(&mut env, &dry, "split:40:80:6+auto-irrigate:50");
     let dated = |events: &[(i32, f64)]| -> String {
         let items: Vec<String> = events.iter().map(|(d, x)| format!("{d}={x}")).collect();
         items.join(",")
@@ -231,7 +224,7 @@ fn a_printed_schedule_replays_its_episode() {
         dated(&original.applications),
         dated(&original.irrigations)
     );
-    let replay = run(&mut env, &spec);
+    let replay = run_baseline(&mut env, &dry, &spec);
     assert_eq!(replay.applications, original.applications, "{spec}");
     assert_eq!(replay.irrigations, original.irrigations, "{spec}");
     assert_eq!(replay.yield_kg_ha, original.yield_kg_ha, "{spec}");

@@ -25,6 +25,29 @@ fn small_cfg(obs_dim: usize, actions: usize, window_len: usize) -> DqnConfig {
     cfg
 }
 
+/// Each entry of the analytic gradient `g` of `value` at `q` matches the central difference
+/// with step `h` within `tol`.
+fn assert_gradient_is_central_difference(
+    q: &[f32],
+    g: &[f32],
+    value: impl Fn(&[f32]) -> f64,
+    h: f32,
+    tol: f64,
+) {
+    assert_eq!(q.len(), g.len());
+    for j in 0..q.len() {
+        let (mut up, mut down) = (q.to_vec(), q.to_vec());
+        up[j] += h;
+        down[j] -= h;
+        let numeric = (value(&up) - value(&down)) / (2.0 * h as f64);
+        assert!(
+            (g[j] as f64 - numeric).abs() < tol,
+            "{j}: {} vs {numeric}",
+            g[j]
+        );
+    }
+}
+
 #[test]
 fn targets_bootstrap_unless_terminated_and_double_uses_online_argmax() {
     // two rows, 2 actions; row 0 terminated
@@ -441,17 +464,7 @@ fn conservative_term_has_the_logsumexp_gradient_on_weighted_rows_only() {
     let want = (0.5 * (lse(&q[0..4]) - 2.0) + 2.0 * (lse(&q[8..12]) - 0.9)) / 3.0;
     assert!((v - want).abs() < 1e-5, "{v} vs {want}");
     // the gradient matches central differences, and is zero on the unweighted row
-    for j in 0..12 {
-        let (mut up, mut down) = (q.clone(), q.clone());
-        up[j] += 1e-2;
-        down[j] -= 1e-2;
-        let numeric = (value(&up) - value(&down)) / 2e-2;
-        assert!(
-            (g[j] as f64 - numeric).abs() < 1e-3,
-            "{j}: {} vs {numeric}",
-            g[j]
-        );
-    }
+    assert_gradient_is_central_difference(&q, &g, value, 1e-2, 1e-3);
     assert!(g[4..8].iter().all(|&x| x == 0.0));
     // softmax minus one-hot: each weighted row's gradient sums to zero
     assert!(g[0..4].iter().sum::<f32>().abs() < 1e-6);
@@ -513,17 +526,7 @@ fn distillation_term_is_the_mean_squared_gap_to_the_teacher_with_its_gradient() 
     let v = distillation_term(&q, &d, 3, &mut g).unwrap();
     let want = 2.0 * (0.25 + 0.0 + 1.0 + 0.25 + 0.0 + 0.09) / 6.0;
     assert!((v - want).abs() < 1e-6, "{v} vs {want}");
-    for j in 0..6 {
-        let (mut up, mut down) = (q.clone(), q.clone());
-        up[j] += 1e-2;
-        down[j] -= 1e-2;
-        let numeric = (value(&up) - value(&down)) / 2e-2;
-        assert!(
-            (g[j] as f64 - numeric).abs() < 1e-4,
-            "{j}: {} vs {numeric}",
-            g[j]
-        );
-    }
+    assert_gradient_is_central_difference(&q, &g, value, 1e-2, 1e-4);
     let e = distillation_term(&q[..3], &d, 3, &mut [0.0; 3])
         .unwrap_err()
         .to_string();
@@ -618,17 +621,7 @@ fn kl_distillation_matches_the_ranking_not_the_level_of_the_teacher_values() {
     }
     let want = 2.0 * tau as f64 * want / 2.0;
     assert!((v - want).abs() < 1e-5, "{v} vs {want}");
-    for j in 0..6 {
-        let (mut up, mut down) = (q.clone(), q.clone());
-        up[j] += 1e-3;
-        down[j] -= 1e-3;
-        let numeric = (value(&up) - value(&down)) / 2e-3;
-        assert!(
-            (g[j] as f64 - numeric).abs() < 1e-3,
-            "{j}: {} vs {numeric}",
-            g[j]
-        );
-    }
+    assert_gradient_is_central_difference(&q, &g, value, 1e-3, 1e-3);
     // the same values shifted by a constant cost nothing
     let shifted: Vec<f32> = teacher.iter().map(|t| t - 3.0).collect();
     assert!(value(&shifted).abs() < 1e-9);
