@@ -456,6 +456,34 @@ fn defaults_learn_settings_the_paper_preset_is_exact_and_old_runs_still_load() {
     train_dqn(&u, "1", &["--dueling"]);
     assert_eq!(agent(&u)["net"]["dueling"], Value::from(true));
     ok(&evaluate_1999(&u, "1", &[]));
+    // N and water: a branching head and factored exploration over [21 N, 6 water levels],
+    // recorded in run.json; a one-decision run records neither
+    let all = dir.path().join("all");
+    train_dqn(&all, "1", &["--actions", "all"]);
+    let factors = Value::from(vec![21, 6]);
+    assert_eq!(agent(&all)["net"]["branches"], factors);
+    assert_eq!(agent(&all)["explore_factors"], factors);
+    assert!(a["net"].get("branches").is_none() && a.get("explore_factors").is_none());
+    let out = dir.path().join("all-dueling");
+    let err = failure(&[
+        "train",
+        "--algo",
+        "dqn",
+        "--actions",
+        "all",
+        "--dueling",
+        "--weather",
+        WEATHER_1999,
+        "--fill-missing",
+        "--episodes",
+        "1",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(
+        err.contains("--dueling") && err.contains("branching"),
+        "{err}"
+    );
     assert_eq!(
         (&a["gamma"], &b["gamma"]),
         (&Value::from(1.0), &Value::from(0.99))

@@ -263,6 +263,12 @@ pub(crate) fn agent_config(
                 c.explore_default_prob = p;
             }
             if action_factors.len() > 1 {
+                if c.net.dueling {
+                    bail!(
+                        "--dueling is for one decision a day: with --actions all the DQN's \
+                         branching head (N and water advantages) has its own value unit"
+                    );
+                }
                 // N and water explored apart, each as often as in its own mode, and valued
                 // by a branching head
                 c.net.branches = action_factors.clone();
