@@ -1,4 +1,5 @@
-//! Shared machinery for DSSAT's text file formats (`.WTH`, `.SOL`, `.CUL`, `.ECO`, `.SPE`, FileX).
+//! Shared machinery for DSSAT's text file formats (`.WTH`, `.SOL`, `.CUL`, `.ECO`, `.SPE`, FileX,
+//! and the `.OUT` tables that DSSAT-CSM writes).
 //!
 //! DSSAT files are line oriented: `*` starts a section, `@` starts a header line naming the
 //! columns of the lines that follow, `!` starts a comment. This crate knows that grammar and
@@ -9,8 +10,10 @@
 
 mod columns;
 mod error;
+mod output;
 mod table;
 
 pub use columns::{exact_decimals, format_exact, Column, ColumnLayout};
 pub use error::{FormatError, Location};
+pub use output::{OutputRow, OutputTable};
 pub use table::{is_missing, HeaderLine, Line, MISSING};

@@ -78,6 +78,11 @@ impl HeaderLine {
     }
 }
 
+/// A field as a finite number (`NaN`, `inf` and text are none).
+pub(crate) fn parse_number(raw: &str) -> Option<f64> {
+    raw.parse::<f64>().ok().filter(|v| v.is_finite())
+}
+
 /// Parse whitespace-separated field `index` (0-based) of a data line as f64,
 /// naming `field` in the error. `-99` is returned as is; use [`is_missing`] to test it.
 pub fn number_field(
@@ -93,14 +98,11 @@ pub fn number_field(
         found: fields.len(),
         expected: index + 1,
     })?;
-    raw.parse::<f64>()
-        .ok()
-        .filter(|v| v.is_finite())
-        .ok_or_else(|| FormatError::NotANumber {
-            at: Location::new(file, line.number),
-            field: field.to_string(),
-            value: raw.to_string(),
-        })
+    parse_number(raw).ok_or_else(|| FormatError::NotANumber {
+        at: Location::new(file, line.number),
+        field: field.to_string(),
+        value: raw.to_string(),
+    })
 }
 
 impl<'a> Line<'a> {

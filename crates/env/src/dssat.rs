@@ -33,6 +33,7 @@ use cropcrl_crop::{
     SurfaceResidue, MAX_LAYERS,
 };
 use cropcrl_weather::{wth, Date, WeatherSeries};
+use dssat_format::{OutputRow, OutputTable};
 use std::collections::HashMap;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -320,50 +321,42 @@ fn unwritten_management(m: &Management) -> Option<&'static str> {
     None
 }
 
-/// A DSSAT output table: header names (from the `@` line) and rows of numbers by name.
-struct Table {
-    rows: Vec<HashMap<String, f64>>,
+/// The table of one DSSAT output file (the last, the run's own), or an error naming the file
+/// where it has no rows.
+fn table<'a>(text: &'a str, file: &str) -> Result<OutputTable<'a>, EnvError> {
+    OutputTable::all(text)
+        .pop()
+        .filter(|t| !t.rows.is_empty())
+        .ok_or_else(|| EnvError::Simulator(format!("DSSAT's {file} has no table")))
 }
 
-fn table(text: &str, file: &str) -> Result<Table, EnvError> {
-    let mut header: Option<Vec<String>> = None;
-    let mut rows = Vec::new();
-    for line in text.lines() {
-        if let Some(h) = line.strip_prefix('@') {
-            header = Some(
-                h.split_whitespace()
-                    .map(|t| t.trim_end_matches('.').to_string())
-                    .collect(),
-            );
-            continue;
-        }
-        let Some(h) = &header else { continue };
-        let tokens: Vec<&str> = line.split_whitespace().collect();
-        if tokens.len() < 3 || tokens[0].starts_with('*') || tokens[0].starts_with('!') {
-            continue;
-        }
-        let row: HashMap<String, f64> = h
-            .iter()
-            .zip(&tokens)
-            .filter_map(|(k, v)| v.parse::<f64>().ok().map(|x| (k.clone(), x)))
-            .collect();
-        rows.push(row);
+/// One row of an output table, read by column name: 0 where the column is absent or holds no
+/// number.
+#[derive(Clone, Copy)]
+struct Row<'t> {
+    table: &'t OutputTable<'t>,
+    row: &'t OutputRow<'t>,
+}
+
+impl Row<'_> {
+    fn get(&self, name: &str) -> f64 {
+        self.value(name).unwrap_or(0.0)
     }
-    if rows.is_empty() {
-        return Err(EnvError::Simulator(format!("DSSAT's {file} has no table")));
+    fn value(&self, name: &str) -> Option<f64> {
+        self.table.value(self.row, name)
     }
-    Ok(Table { rows })
+    /// The row's day (its YEAR and DOY columns).
+    fn date(&self) -> Option<Date> {
+        Date::new(self.value("YEAR")? as i32, self.value("DOY")? as u16)
+    }
 }
 
-fn date_of(row: &HashMap<String, f64>) -> Option<Date> {
-    Date::new(*row.get("YEAR")? as i32, *row.get("DOY")? as u16)
+fn rows<'t>(table: &'t OutputTable<'t>) -> impl Iterator<Item = Row<'t>> {
+    table.rows.iter().map(move |row| Row { table, row })
 }
 
-fn by_date(t: &Table) -> HashMap<Date, &HashMap<String, f64>> {
-    t.rows
-        .iter()
-        .filter_map(|r| Some((date_of(r)?, r)))
-        .collect()
+fn by_date<'t>(table: &'t OutputTable<'t>) -> HashMap<Date, Row<'t>> {
+    rows(table).filter_map(|r| Some((r.date()?, r))).collect()
 }
 
 /// Daily states and season result of one run.
@@ -435,47 +428,46 @@ fn assemble(
     let m = &config.management;
     let mut daily = Vec::with_capacity(sw.rows.len());
     let mut prev: Option<DailyState> = None;
-    for row in &sw.rows {
-        let Some(date) = date_of(row) else { continue };
-        let get = |r: &HashMap<String, f64>, k: &str| r.get(k).copied().unwrap_or(0.0);
+    for row in rows(&sw) {
+        let Some(date) = row.date() else { continue };
         let mut s = DailyState {
             sumdtt_total: prev.map(|p| p.sumdtt_total).unwrap_or(0.0),
             nlayr: layers.n as u8,
             ds: layers.bottom_cm,
-            wtdep: get(row, "DTWT"),
-            cum_rain: get(row, "PREC"),
-            cum_runoff: get(row, "ROFC"),
-            cum_drain: get(row, "DRNC"),
-            irrigation_cum_mm: get(row, "IRRC"),
+            wtdep: row.get("DTWT"),
+            cum_rain: row.get("PREC"),
+            cum_runoff: row.get("ROFC"),
+            cum_drain: row.get("DRNC"),
+            irrigation_cum_mm: row.get("IRRC"),
             ..DailyState::no_crop(date, m.plant_date.days_until(date) as i32)
         };
         for l in 0..layers.n.min(MAX_LAYERS) {
-            s.sw[l] = get(row, &format!("SW{}D", l + 1));
+            s.sw[l] = row.get(&format!("SW{}D", l + 1));
         }
         if let Some(w) = weather.get(date) {
             (s.rain, s.srad, s.tmax, s.tmin) = (w.rain_mm, w.srad_mj_m2, w.tmax_c, w.tmin_c);
         }
         if let Some(p) = pg.get(&date) {
             if s.dap >= 0 {
-                s.istage = istage(get(p, "GSTD"), s.dap, out.stages);
+                s.istage = istage(p.get("GSTD"), s.dap, out.stages);
                 s.pltpop = m.population_pl_m2;
             }
-            s.vstage = get(p, "L#SD");
-            s.xlai = get(p, "LAID");
-            s.topwt = get(p, "CWAD");
-            s.grnwt = get(p, "GWAD");
-            s.rtdep = get(p, "RDPD") * 100.0;
-            s.swfac = 1.0 - get(p, "WSPD");
-            s.turfac = 1.0 - get(p, "WSGD");
-            s.nstres = 1.0 - get(p, "NSTD");
-            s.dtt = get(p, "DTTD");
+            s.vstage = p.get("L#SD");
+            s.xlai = p.get("LAID");
+            s.topwt = p.get("CWAD");
+            s.grnwt = p.get("GWAD");
+            s.rtdep = p.get("RDPD") * 100.0;
+            s.swfac = 1.0 - p.get("WSPD");
+            s.turfac = 1.0 - p.get("WSGD");
+            s.nstres = 1.0 - p.get("NSTD");
+            s.dtt = p.get("DTTD");
             s.sumdtt_total += s.dtt;
         }
         if let Some(n) = ni_by.get(&date) {
-            s.cumsumfert = get(n, "NAPC");
-            s.cleach = get(n, "NLCC");
-            s.wtnup = get(n, "NUCM");
-            s.cum_denit = get(n, "NDNC");
+            s.cumsumfert = n.get("NAPC");
+            s.cleach = n.get("NLCC");
+            s.wtnup = n.get("NUCM");
+            s.cum_denit = n.get("NDNC");
             for l in 0..layers.n.min(MAX_LAYERS).min(10) {
                 let k = layers.kg_ha_per_ppm(l);
                 let tag = |p: &str| {
@@ -485,8 +477,8 @@ fn assemble(
                         format!("{p}{}D", l + 1)
                     }
                 };
-                s.no3[l] = get(n, &tag("NI")) * k;
-                s.nh4[l] = get(n, &tag("NH")) * k;
+                s.no3[l] = n.get(&tag("NI")) * k;
+                s.nh4[l] = n.get(&tag("NH")) * k;
             }
         }
         if let Some(p) = prev {
@@ -501,8 +493,8 @@ fn assemble(
         daily.push(s);
     }
     let summary = table(out.summary, "Summary.OUT")?;
-    let r = summary.rows.last().expect("table is not empty");
-    let get = |k: &str| r.get(k).copied().filter(|v| *v > -99.0);
+    let r = rows(&summary).last().expect("table is not empty");
+    let get = |k: &str| r.value(k).filter(|v| *v > -99.0);
     let dap_of = |k: &str| {
         get(k).and_then(|v| {
             let d = Date::new((v / 1000.0) as i32, (v as i64 % 1000) as u16)?;

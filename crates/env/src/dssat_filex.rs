@@ -4,6 +4,7 @@
 
 use crate::dssat::DssatBackend;
 use crate::error::EnvError;
+use dssat_format::OutputTable;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -89,15 +90,32 @@ impl DssatBackend {
 
 /// The treatment numbers (TRNO) of the runs in a DSSAT Summary.OUT.
 pub fn summary_treatments(summary: &str) -> Vec<u32> {
-    let mut lines = summary.lines().skip_while(|l| !l.starts_with("@"));
-    let Some(header) = lines.next() else {
+    let Some(table) = OutputTable::all(summary).into_iter().next() else {
         return Vec::new();
     };
-    let Some(col) = header.split_whitespace().position(|h| h == "TRNO") else {
-        return Vec::new();
-    };
-    // "@   RUNNO   TRNO ..." : the header's "@" is its own field
-    lines
-        .filter_map(|l| l.split_whitespace().nth(col - 1)?.parse().ok())
+    table
+        .rows
+        .iter()
+        .filter_map(|row| table.value(row, "TRNO"))
+        .filter(|trno| trno.fract() == 0.0 && *trno >= 0.0)
+        .map(|trno| trno as u32)
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn treatments_are_read_from_the_summary_table() {
+        let summary = "\
+*SUMMARY : UFGA8201MZ N X IRRIGATION
+!IDENTIFIERS......................... EXPERIMENT AND TREATMENT..........
+@   RUNNO   TRNO R# O# P# CR MODEL... EXNAME.. TNAM..................... FNAM....
+        1      1  1  0  1 MZ MZCER048 UFGA8201 RAINFED LOW NITROGEN      UFGA0002
+        2      3  1  0  1 MZ MZCER048 UFGA8201 IRRIGATED HIGH NITROGEN   UFGA0002
+";
+        assert_eq!(summary_treatments(summary), [1, 3]);
+        assert!(summary_treatments("*SUMMARY\n").is_empty());
+    }
 }
