@@ -33,19 +33,20 @@ pub struct InfoReply<'a> {
 impl<'a> InfoReply<'a> {
     pub fn new(info: &'a Info, level: InfoLevel) -> Self {
         let full = level == InfoLevel::Full;
+        let s = &info.summary;
         InfoReply {
-            seed: info.seed,
-            steps: info.steps,
-            dap: info.dap,
-            istage: info.istage,
-            status: info.status.as_str(),
-            n_today_kg_ha: info.n_today_kg_ha,
-            n_applied_kg_ha: info.n_applied_kg_ha,
-            leached_today_kg_ha: info.leached_today_kg_ha,
-            leached_kg_ha: info.leached_kg_ha,
-            yield_kg_ha: info.yield_kg_ha,
-            irrigation_today_mm: info.irrigation_today_mm,
-            irrigation_mm: info.irrigation_mm,
+            seed: s.seed,
+            steps: s.steps,
+            dap: s.dap,
+            istage: s.istage,
+            status: s.status.as_str(),
+            n_today_kg_ha: s.n_today_kg_ha,
+            n_applied_kg_ha: s.n_applied_kg_ha,
+            leached_today_kg_ha: s.leached_today_kg_ha,
+            leached_kg_ha: s.leached_kg_ha,
+            yield_kg_ha: s.yield_kg_ha,
+            irrigation_today_mm: s.irrigation_today_mm,
+            irrigation_mm: s.irrigation_mm,
             state: full.then_some(&info.state),
             result: full.then_some(info.result.as_ref()),
         }

@@ -22,9 +22,9 @@ impl SeasonOutcome {
     /// The outcome in an episode's final info.
     pub fn of(info: &Info) -> Self {
         SeasonOutcome {
-            yield_kg_ha: info.yield_kg_ha,
-            n_applied_kg_ha: info.n_applied_kg_ha,
-            n_leached_kg_ha: info.leached_kg_ha,
+            yield_kg_ha: info.summary.yield_kg_ha,
+            n_applied_kg_ha: info.summary.n_applied_kg_ha,
+            n_leached_kg_ha: info.summary.leached_kg_ha,
         }
     }
 }

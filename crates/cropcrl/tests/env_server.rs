@@ -36,15 +36,25 @@ impl Server {
     }
 
     fn read(&mut self) -> Value {
-        let mut line = String::new();
-        self.output.read_line(&mut line).unwrap();
+        let line = self.read_text();
         serde_json::from_str(&line).unwrap_or_else(|e| panic!("{line:?}: {e}"))
     }
 
+    /// The next response line as written.
+    fn read_text(&mut self) -> String {
+        let mut line = String::new();
+        self.output.read_line(&mut line).unwrap();
+        line
+    }
+
     fn send(&mut self, line: &str) -> Value {
+        self.write(line);
+        self.read()
+    }
+
+    fn write(&mut self, line: &str) {
         writeln!(self.input, "{line}").unwrap();
         self.input.flush().unwrap();
-        self.read()
     }
 
     fn request(&mut self, request: Value) -> Value {
@@ -56,6 +66,28 @@ fn error_of(reply: &Value) -> &str {
     reply["error"]
         .as_str()
         .unwrap_or_else(|| panic!("no error in {reply}"))
+}
+
+/// The summary info as the responses write it: the fields of the Python info dicts, in their
+/// order, one number format each.
+#[test]
+fn summary_info_is_written_field_by_field_in_its_order() {
+    let (mut server, _) = Server::start(&[]);
+    let info = |line: String| {
+        line[line.find("\"info\":").unwrap()..]
+            .trim_end()
+            .to_string()
+    };
+    server.write(r#"{"cmd": "reset", "seed": 3}"#);
+    assert_eq!(
+        info(server.read_text()),
+        r#""info":{"seed":3,"steps":0,"dap":-1,"istage":7,"status":"running","n_today_kg_ha":0.0,"n_applied_kg_ha":0.0,"leached_today_kg_ha":0.0,"leached_kg_ha":0.0,"yield_kg_ha":0.0,"irrigation_today_mm":0.0,"irrigation_mm":0.0}}"#
+    );
+    server.write(r#"{"cmd": "step", "action": 15}"#);
+    assert_eq!(
+        info(server.read_text()),
+        r#""info":{"seed":3,"steps":1,"dap":0,"istage":8,"status":"running","n_today_kg_ha":150.0,"n_applied_kg_ha":150.0,"leached_today_kg_ha":0.0,"leached_kg_ha":0.0,"yield_kg_ha":0.0,"irrigation_today_mm":0.0,"irrigation_mm":0.0}}"#
+    );
 }
 
 #[test]

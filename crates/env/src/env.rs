@@ -35,8 +35,18 @@ pub const DEFAULT_MAX_DAYS_AFTER_PLANTING: u32 = 250;
 /// The information returned with every observation (like Gymnasium's `info` dict).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Info {
+    /// The summary fields, what an agent's info carries every step.
+    pub summary: InfoSummary,
     /// Full simulator state at the end of the last simulated day.
     pub state: DailyState,
+    /// The season summary, once the episode is over.
+    pub result: Option<SeasonResult>,
+}
+
+/// The summary fields of [`Info`], without the daily state and the season summary.
+/// [`Env::summary`] gives it without building the state.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct InfoSummary {
     pub status: SeasonStatus,
     /// Agent decisions taken so far in this episode.
     pub steps: u32,
@@ -60,46 +70,6 @@ pub struct Info {
     pub dap: i32,
     /// Seed of the episode.
     pub seed: u64,
-    /// The season summary, once the episode is over.
-    pub result: Option<SeasonResult>,
-}
-
-/// The summary fields of [`Info`], without the daily state and the season summary: what an
-/// agent's info carries every step. [`Env::summary`] gives it without building the state.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct InfoSummary {
-    pub status: SeasonStatus,
-    pub steps: u32,
-    pub n_today_kg_ha: f64,
-    pub n_applied_kg_ha: f64,
-    pub irrigation_today_mm: f64,
-    pub irrigation_mm: f64,
-    pub leached_today_kg_ha: f64,
-    pub leached_kg_ha: f64,
-    pub yield_kg_ha: f64,
-    pub istage: u8,
-    pub dap: i32,
-    pub seed: u64,
-}
-
-impl Info {
-    /// The summary fields of this info.
-    pub fn summary(&self) -> InfoSummary {
-        InfoSummary {
-            status: self.status,
-            steps: self.steps,
-            n_today_kg_ha: self.n_today_kg_ha,
-            n_applied_kg_ha: self.n_applied_kg_ha,
-            irrigation_today_mm: self.irrigation_today_mm,
-            irrigation_mm: self.irrigation_mm,
-            leached_today_kg_ha: self.leached_today_kg_ha,
-            leached_kg_ha: self.leached_kg_ha,
-            yield_kg_ha: self.yield_kg_ha,
-            istage: self.istage,
-            dap: self.dap,
-            seed: self.seed,
-        }
-    }
 }
 
 /// Reward and end flags of one step (the observation is written into a caller's buffer).
@@ -141,7 +111,7 @@ pub trait Env: Send {
     /// The summary fields of [`Env::info`]; an env overrides it to skip building the daily
     /// state (a vector env reads it of every env at every step).
     fn summary(&self) -> Result<InfoSummary, EnvError> {
-        self.info().map(|info| info.summary())
+        self.info().map(|info| info.summary)
     }
 
     fn reset(&mut self, seed: u64) -> Result<(Vec<f32>, Info), EnvError> {
@@ -445,22 +415,11 @@ impl<B: Backend> Env for CropEnv<B> {
     }
 
     fn info(&self) -> Result<Info, EnvError> {
-        let s = self.summary()?;
+        let summary = self.summary()?;
         let model = self.model.as_ref().ok_or(EnvError::NotReset)?;
         Ok(Info {
+            summary,
             state: model.state(),
-            status: s.status,
-            steps: s.steps,
-            n_today_kg_ha: s.n_today_kg_ha,
-            n_applied_kg_ha: s.n_applied_kg_ha,
-            irrigation_today_mm: s.irrigation_today_mm,
-            irrigation_mm: s.irrigation_mm,
-            leached_today_kg_ha: s.leached_today_kg_ha,
-            leached_kg_ha: s.leached_kg_ha,
-            yield_kg_ha: s.yield_kg_ha,
-            istage: s.istage,
-            dap: s.dap,
-            seed: s.seed,
             result: self.episode.done.then(|| model.result()),
         })
     }

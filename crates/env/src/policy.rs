@@ -728,7 +728,7 @@ pub fn run_episode<E: Env + ?Sized, P: Policy + ?Sized>(
         let core = env.step_into(action, &mut obs)?;
         reward += core.reward;
         if day.n_kg_ha > 0.0 || day.irrigation_mm > 0.0 {
-            let dap = env.info()?.dap;
+            let dap = env.info()?.summary.dap;
             if day.n_kg_ha > 0.0 {
                 applications.push((dap, day.n_kg_ha));
             }
@@ -741,14 +741,14 @@ pub fn run_episode<E: Env + ?Sized, P: Policy + ?Sized>(
             return Ok(EpisodeSummary {
                 seed,
                 reward,
-                yield_kg_ha: info.yield_kg_ha,
-                n_applied_kg_ha: info.n_applied_kg_ha,
-                n_leached_kg_ha: info.leached_kg_ha,
+                yield_kg_ha: info.summary.yield_kg_ha,
+                n_applied_kg_ha: info.summary.n_applied_kg_ha,
+                n_leached_kg_ha: info.summary.leached_kg_ha,
                 applications,
-                irrigation_mm: info.irrigation_mm,
+                irrigation_mm: info.summary.irrigation_mm,
                 irrigations,
-                steps: info.steps,
-                status: info.status,
+                steps: info.summary.steps,
+                status: info.summary.status,
                 terminated: core.terminated,
             });
         }

@@ -19,7 +19,7 @@ fn env(action: ActionSpace, max_days_after_planting: u32) -> CropEnv {
 fn checked(env: &impl Env) -> Info {
     let info = env.info().unwrap();
     let summary = env.summary().unwrap();
-    assert_eq!(summary, info.summary());
+    assert_eq!(summary, info.summary);
     assert_eq!(summary.dap, info.state.dap);
     assert_eq!(summary.istage, info.state.istage);
     match &info.result {
@@ -54,9 +54,10 @@ fn summary_is_the_full_infos_every_step_to_maturity() {
     let mut env = env(ActionSpace::default(), DEFAULT_MAX_DAYS_AFTER_PLANTING);
     let dose = |step| Action::Discrete(if step % 20 == 3 { 6 } else { 0 });
     let last = episode(&mut env, 3, dose);
-    assert_eq!(last.status, SeasonStatus::Matured);
+    assert_eq!(last.summary.status, SeasonStatus::Matured);
     assert!(
-        last.yield_kg_ha > 0.0 && last.n_applied_kg_ha == 60.0 * last.steps.div_ceil(20) as f64
+        last.summary.yield_kg_ha > 0.0
+            && last.summary.n_applied_kg_ha == 60.0 * last.summary.steps.div_ceil(20) as f64
     );
 }
 
@@ -64,7 +65,10 @@ fn summary_is_the_full_infos_every_step_to_maturity() {
 fn summary_of_a_season_cut_by_the_day_limit_says_truncated() {
     let mut env = env(ActionSpace::default(), 30);
     let last = episode(&mut env, 5, |_| Action::Discrete(1));
-    assert_eq!((last.status, last.steps), (SeasonStatus::Truncated, 30));
+    assert_eq!(
+        (last.summary.status, last.summary.steps),
+        (SeasonStatus::Truncated, 30)
+    );
     assert_eq!(env.summary().unwrap().status, SeasonStatus::Truncated);
 }
 
@@ -77,7 +81,8 @@ fn summary_with_irrigation_carries_the_water_and_the_wrappers_pass_it_on() {
         Action::Discrete(if step % 10 == 0 { 2 * 6 + 1 } else { 0 })
     });
     assert!(
-        last.irrigation_mm > 0.0 && last.irrigation_mm == 10.0 * last.steps.div_ceil(10) as f64
+        last.summary.irrigation_mm > 0.0
+            && last.summary.irrigation_mm == 10.0 * last.summary.steps.div_ceil(10) as f64
     );
     assert_eq!(wrapped.last().unwrap(), &last);
 }

@@ -30,7 +30,7 @@ fn native_reward_sums_to_eq2_and_episode_runs_planting_to_maturity() {
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
     let (obs, info0) = env.reset(0).unwrap();
     assert_eq!(obs.len(), 9 + info0.state.nlayr as usize);
-    assert_eq!(info0.dap, -1);
+    assert_eq!(info0.summary.dap, -1);
     assert_eq!(info0.state.date.doy, 146);
     let (mut total, mut n, mut leach) = (0.0, 0.0, 0.0);
     let mut first = None;
@@ -44,7 +44,7 @@ fn native_reward_sums_to_eq2_and_episode_runs_planting_to_maturity() {
         first.get_or_insert(s.info.state.date);
         total += s.reward;
         n += env.action_space().kg_ha(a).unwrap();
-        leach += s.info.leached_today_kg_ha;
+        leach += s.info.summary.leached_today_kg_ha;
         if s.terminated || s.truncated {
             assert!(s.terminated && !s.truncated, "1999 matures");
             let r = s.info.result.unwrap();
@@ -60,7 +60,7 @@ fn native_reward_sums_to_eq2_and_episode_runs_planting_to_maturity() {
                 "{} vs {n}",
                 r.n_applied_kg_ha
             );
-            assert_eq!(Some(s.info.dap), r.maturity_dap);
+            assert_eq!(Some(s.info.summary.dap), r.maturity_dap);
             assert!(r.yield_kg_ha > 1000.0, "{}", r.yield_kg_ha);
             break;
         }

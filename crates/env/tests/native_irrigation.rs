@@ -77,7 +77,7 @@ fn native_return_is_eq2_minus_the_water_cost() {
             total += s.reward;
             n += day.n_kg_ha;
             mm += day.irrigation_mm;
-            leach += s.info.leached_today_kg_ha;
+            leach += s.info.summary.leached_today_kg_ha;
             // the simulator books the day's water as the env gave it
             assert_eq!(s.info.state.irrigation_mm, day.irrigation_mm);
             if s.terminated || s.truncated {
@@ -92,7 +92,7 @@ fn native_return_is_eq2_minus_the_water_cost() {
                     r.irrigation_mm
                 );
                 assert!((s.info.state.irrigation_cum_mm - mm).abs() < 1e-9);
-                assert!((s.info.irrigation_mm - mm).abs() < 1e-9);
+                assert!((s.info.summary.irrigation_mm - mm).abs() < 1e-9);
                 assert!((leach - (s.info.state.cleach - info0.state.cleach)).abs() < 1e-9);
                 break;
             }
@@ -118,8 +118,8 @@ fn irrigation_observations_are_the_days_water() {
     assert_eq!(b.obs, [0.0, 30.0, 1.0]);
     let c = env.step(Action::Discrete(5)).unwrap();
     assert_eq!(c.obs, [50.0, 80.0, 2.0]);
-    assert_eq!(c.info.irrigation_today_mm, 50.0);
-    assert_eq!(c.info.irrigation_mm, 80.0);
+    assert_eq!(c.info.summary.irrigation_today_mm, 50.0);
+    assert_eq!(c.info.summary.irrigation_mm, 80.0);
 }
 
 /// The `auto-irrigate` baseline (the agent's actions) and the simulator's own automatic

@@ -51,7 +51,7 @@ fn sum_of_rewards_is_eq2_over_the_season() {
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
     let (_, info0) = env.reset(11).unwrap();
     assert_eq!(
-        info0.dap, -1,
+        info0.summary.dap, -1,
         "first decision is on planting day, observing the day before"
     );
     let (mut total, mut n, mut leach) = (0.0, 0.0, 0.0);
@@ -68,7 +68,7 @@ fn sum_of_rewards_is_eq2_over_the_season() {
             assert!((total - want).abs() < 1e-9, "{total} vs {want}");
             // L over the agent's days = cumulative leaching since the day before planting
             assert!((leach - (s.info.state.cleach - info0.state.cleach)).abs() < 1e-9);
-            assert!((s.info.n_applied_kg_ha - n).abs() < 1e-12);
+            assert!((s.info.summary.n_applied_kg_ha - n).abs() < 1e-12);
             assert!(n > 0.0 && leach > 0.0 && r.yield_kg_ha > 0.0);
             break;
         }
@@ -126,7 +126,7 @@ fn seasons_that_never_mature_are_truncated_at_the_limit_or_the_weather_end() {
     assert_eq!(sum.steps, 30);
     assert!(!sum.terminated);
     assert_eq!(sum.status, cropcrl_crop::SeasonStatus::Truncated);
-    assert_eq!(env.info().unwrap().dap, 29);
+    assert_eq!(env.info().unwrap().summary.dap, 29);
     // without the limit, the weather of 1999 ends on Dec 31 (DOY 365), planting DOY 147
     let mut env = CropEnv::new(task, never, &EnvConfig::default()).unwrap();
     let sum = run_episode(&mut env, &mut SchedulePolicy::new("none", vec![]), 5).unwrap();
@@ -269,7 +269,11 @@ fn vector_env_equals_single_envs_across_auto_resets() {
         let flags = (step.terminated.to_vec(), step.truncated.to_vec());
         for (i, info) in finished {
             assert_eq!(venv.env(i).last(), Some(&info));
-            assert_eq!(venv.env(i).info().unwrap().steps, 0, "env {i} started over");
+            assert_eq!(
+                venv.env(i).info().unwrap().summary.steps,
+                0,
+                "env {i} started over"
+            );
         }
         // the step's results stay readable after its borrow ends
         let last = venv.last_step();
@@ -476,7 +480,7 @@ fn baselines_apply_their_doses() {
     while first_v6_dap.is_none() {
         let s = probe.step(Action::Continuous(0.0)).unwrap();
         if s.info.state.vstage >= 6.0 {
-            first_v6_dap = Some(s.info.dap);
+            first_v6_dap = Some(s.info.summary.dap);
         }
     }
     assert_eq!(split.applications[1], (first_v6_dap.unwrap() + 1, 80.0));

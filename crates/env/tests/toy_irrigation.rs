@@ -87,13 +87,13 @@ fn return_is_eq2_minus_the_water_cost_in_every_mode() {
                 total += s.reward;
                 n += day.n_kg_ha;
                 mm += day.irrigation_mm;
-                leach += s.info.leached_today_kg_ha;
-                assert_eq!(s.info.irrigation_today_mm, day.irrigation_mm);
+                leach += s.info.summary.leached_today_kg_ha;
+                assert_eq!(s.info.summary.irrigation_today_mm, day.irrigation_mm);
                 if s.terminated || s.truncated {
                     let r = s.info.result.unwrap();
                     let want = w.season_with_water(r.yield_kg_ha, n, leach, mm);
                     assert!((total - want).abs() < 1e-9, "{mode:?}: {total} vs {want}");
-                    assert!((s.info.irrigation_mm - mm).abs() < 1e-9);
+                    assert!((s.info.summary.irrigation_mm - mm).abs() < 1e-9);
                     assert!((leach - (s.info.state.cleach - info0.state.cleach)).abs() < 1e-9);
                     match mode {
                         ActionMode::Fertilization => assert!(n > 0.0 && mm == 0.0),

@@ -55,7 +55,7 @@ pub fn info<'py>(py: Python<'py>, info: &Info, level: InfoLevel) -> PyResult<Bou
             .import(intern!(py, "json"))?
             .call_method1(intern!(py, "loads"), (text,));
     }
-    summary(py, &info.summary())
+    summary(py, &info.summary)
 }
 
 /// The keys of the summary info dict in its order (the env-server's), each with None: a copy

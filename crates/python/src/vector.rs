@@ -157,7 +157,7 @@ impl NativeVectorEnv {
             } else {
                 let summaries = ended
                     .iter()
-                    .map(|&i| Ok((i, last(i)?.summary())))
+                    .map(|&i| Ok((i, last(i)?.summary)))
                     .collect::<PyResult<Vec<_>>>()?;
                 let rows = ended.iter().map(|&i| (i, final_row(i).into_any()));
                 add_finals(py, &dict, self.num_envs, rows, &summaries)?;

@@ -684,9 +684,9 @@ fn evaluate_greedy(learner: &Learner, env: &mut LearnerEnv, episodes: u32) -> Re
             }
         }
         let info = env.info()?;
-        sums[1] += info.yield_kg_ha;
-        sums[2] += info.n_applied_kg_ha;
-        sums[3] += info.leached_kg_ha;
+        sums[1] += info.summary.yield_kg_ha;
+        sums[2] += info.summary.n_applied_kg_ha;
+        sums[3] += info.summary.leached_kg_ha;
     }
     let n = episodes as f64;
     Ok(format!(
