@@ -22,6 +22,7 @@ use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{ContinualError, Result};
+use crate::pool_store;
 use crate::store;
 use crate::strategy::{AgentMut, Strategy};
 
@@ -98,6 +99,45 @@ impl TeacherPool {
         self.teacher_q.len() / self.actions.max(1)
     }
 
+    /// The pool as the tensors of its file: `windows` `[rows, window]` and `teacher_q`
+    /// `[rows, actions]`.
+    fn tensors(&self) -> Result<HashMap<String, Tensor>> {
+        let (dev, rows) = (Device::Cpu, self.rows());
+        Ok(HashMap::from([
+            (
+                "windows".to_string(),
+                Tensor::from_slice(&self.windows, (rows, self.window), &dev)?,
+            ),
+            (
+                "teacher_q".to_string(),
+                Tensor::from_slice(&self.teacher_q, (rows, self.actions), &dev)?,
+            ),
+        ]))
+    }
+
+    /// A pool from the tensors of [`TeacherPool::tensors`], read from `path`.
+    fn from_tensors(map: &HashMap<String, Tensor>, path: &Path) -> Result<TeacherPool> {
+        let dims = |key: &str| -> Result<(usize, usize)> {
+            let t = map
+                .get(key)
+                .ok_or_else(|| ContinualError::file(path, format!("tensor {key} missing")))?;
+            Ok(t.dims2()?)
+        };
+        let ((rows, window), (q_rows, actions)) = (dims("windows")?, dims("teacher_q")?);
+        if rows != q_rows || rows == 0 {
+            return Err(ContinualError::file(
+                path,
+                format!("{rows} windows for {q_rows} rows of teacher Q-values"),
+            ));
+        }
+        Ok(TeacherPool {
+            windows: store::take_vector(map, "windows", path)?,
+            teacher_q: store::take_vector(map, "teacher_q", path)?,
+            window,
+            actions,
+        })
+    }
+
     /// `count` rows drawn uniformly with replacement, appended to `out`.
     fn sample_into(&self, count: usize, rng: &mut ChaCha8Rng, out: &mut DistillBatch) {
         let (w, a) = (self.window, self.actions);
@@ -144,11 +184,8 @@ pub struct Distillation {
     pools: Vec<TeacherPool>,
 }
 
-#[derive(Serialize, Deserialize)]
-struct DistillationState {
-    config: DistillationConfig,
-    pools: usize,
-}
+/// The strategy's settings file beside its pools.
+const SETTINGS_FILE: &str = "distillation.json";
 
 /// Q-values of `windows` (`rows` of them) under the agent's online network, in chunks.
 fn teacher_values(agent: &DqnAgent, windows: &[f32], rows: usize) -> Result<Vec<f32>> {
@@ -250,55 +287,21 @@ impl Strategy for Distillation {
     }
 
     fn save(&self, dir: &Path) -> Result<()> {
-        let dev = Device::Cpu;
-        for (k, pool) in self.pools.iter().enumerate() {
-            let rows = pool.rows();
-            let mut map = HashMap::new();
-            map.insert(
-                "windows".to_string(),
-                Tensor::from_slice(&pool.windows, (rows, pool.window), &dev)?,
-            );
-            map.insert(
-                "teacher_q".to_string(),
-                Tensor::from_slice(&pool.teacher_q, (rows, pool.actions), &dev)?,
-            );
-            store::save_tensors(&dir.join(format!("pool-{k}.safetensors")), &map)?;
-        }
-        store::write_json(
-            &dir.join("distillation.json"),
-            &DistillationState {
-                config: self.cfg.clone(),
-                pools: self.pools.len(),
-            },
+        pool_store::save_pools(
+            dir,
+            SETTINGS_FILE,
+            &self.cfg,
+            &self.pools,
+            TeacherPool::tensors,
         )
     }
 
     fn load(&mut self, dir: &Path) -> Result<()> {
-        let state: DistillationState = store::read_json(&dir.join("distillation.json"))?;
-        self.pools.clear();
-        for k in 0..state.pools {
-            let path = dir.join(format!("pool-{k}.safetensors"));
-            let map = store::load_tensors(&path)?;
-            let dims = |key: &str| -> Result<(usize, usize)> {
-                let t = map
-                    .get(key)
-                    .ok_or_else(|| ContinualError::file(&path, format!("tensor {key} missing")))?;
-                Ok(t.dims2()?)
-            };
-            let ((rows, window), (q_rows, actions)) = (dims("windows")?, dims("teacher_q")?);
-            if rows != q_rows || rows == 0 {
-                return Err(ContinualError::file(
-                    &path,
-                    format!("{rows} windows for {q_rows} rows of teacher Q-values"),
-                ));
-            }
-            self.pools.push(TeacherPool {
-                windows: store::take_vector(&map, "windows", &path)?,
-                teacher_q: store::take_vector(&map, "teacher_q", &path)?,
-                window,
-                actions,
-            });
-        }
+        self.pools = pool_store::load_pools::<DistillationConfig, _>(
+            dir,
+            SETTINGS_FILE,
+            TeacherPool::from_tensors,
+        )?;
         Ok(())
     }
 }

@@ -11,6 +11,7 @@ pub mod ewc;
 pub mod learner;
 pub mod method;
 pub mod metrics;
+mod pool_store;
 pub mod rehearsal;
 pub mod sequence;
 mod store;

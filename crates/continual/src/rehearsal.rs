@@ -8,7 +8,6 @@
 //! old transitions would need importance weights or a behaviour-cloning term that the
 //! paper does not use (its PPO variant is CRL-EP, PPO + EWC).
 
-use std::collections::HashMap;
 use std::path::Path;
 
 use cropcrl_agents::replay::{ReplayBatch, ReplayBuffer};
@@ -16,7 +15,7 @@ use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{ContinualError, Result};
-use crate::store;
+use crate::pool_store;
 use crate::strategy::{AgentMut, Strategy};
 
 fn default_pool() -> usize {
@@ -48,11 +47,8 @@ pub struct Rehearsal {
     pools: Vec<ReplayBuffer>,
 }
 
-#[derive(Serialize, Deserialize)]
-struct RehearsalState {
-    config: RehearsalConfig,
-    pools: usize,
-}
+/// The strategy's settings file beside its pools.
+const SETTINGS_FILE: &str = "rehearsal.json";
 
 impl RehearsalConfig {
     pub fn validate(&self) -> Result<()> {
@@ -176,27 +172,16 @@ impl Strategy for Rehearsal {
     }
 
     fn save(&self, dir: &Path) -> Result<()> {
-        for (k, pool) in self.pools.iter().enumerate() {
-            let map: HashMap<_, _> = pool.state_tensors()?;
-            store::save_tensors(&dir.join(format!("pool-{k}.safetensors")), &map)?;
-        }
-        store::write_json(
-            &dir.join("rehearsal.json"),
-            &RehearsalState {
-                config: self.cfg.clone(),
-                pools: self.pools.len(),
-            },
-        )
+        pool_store::save_pools(dir, SETTINGS_FILE, &self.cfg, &self.pools, |pool| {
+            Ok(pool.state_tensors()?)
+        })
     }
 
     fn load(&mut self, dir: &Path) -> Result<()> {
-        let state: RehearsalState = store::read_json(&dir.join("rehearsal.json"))?;
-        self.pools.clear();
-        for k in 0..state.pools {
-            let path = dir.join(format!("pool-{k}.safetensors"));
-            let map = store::load_tensors(&path)?;
-            self.pools.push(ReplayBuffer::from_state(&map, &path)?);
-        }
+        self.pools =
+            pool_store::load_pools::<RehearsalConfig, _>(dir, SETTINGS_FILE, |map, path| {
+                Ok(ReplayBuffer::from_state(map, path)?)
+            })?;
         Ok(())
     }
 }
