@@ -25,6 +25,7 @@ pub use method::{Method, StrategySettings};
 pub use metrics::{metrics, Metrics};
 pub use rehearsal::{Rehearsal, RehearsalConfig};
 pub use sequence::{
-    adopt_first_task, run_sequence, Observer, SequenceResult, SequenceSpec, Silent, TaskEnvs,
+    adopt_first_task, run_sequence, Observer, SequenceResult, SequenceRun, SequenceSpec, Silent,
+    TaskEnvs,
 };
 pub use strategy::{AgentMut, Plugins, Strategy};

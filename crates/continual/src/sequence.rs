@@ -56,6 +56,17 @@ pub struct SequenceSpec {
     pub optima: Option<Vec<f64>>,
 }
 
+/// What a sequence is run with: its output folder, the tasks' environments, the budgets and
+/// evaluation, the agent's algorithm and the continual strategies.
+#[derive(Clone, Copy)]
+pub struct SequenceRun<'a> {
+    pub out: &'a Path,
+    pub envs: &'a dyn TaskEnvs,
+    pub spec: &'a SequenceSpec,
+    pub kind: PolicyKind,
+    pub plugins: &'a Plugins,
+}
+
 /// Callbacks for progress and for files the caller adds to each task folder.
 pub trait Observer {
     fn task_started(&mut self, _task: usize, _name: &str, _episodes: u64) {}
@@ -105,18 +116,21 @@ pub fn finished_tasks(out: &Path) -> usize {
         .count()
 }
 
-/// Runs (or, with `resume`, continues) the sequence in `out`. `fresh` builds the untrained
+/// Runs (or, with `resume`, continues) the sequence in `run.out`. `fresh` builds the untrained
 /// agent; on resume the agent and the strategies come from the last finished task's
 /// checkpoint.
 pub fn run_sequence(
-    out: &Path,
-    envs: &dyn TaskEnvs,
-    spec: &SequenceSpec,
-    kind: PolicyKind,
+    run: &SequenceRun<'_>,
     fresh: impl FnOnce() -> cropcrl_agents::Result<Learner>,
-    plugins: &Plugins,
     observer: &mut dyn Observer,
 ) -> Result<SequenceResult> {
+    let SequenceRun {
+        out,
+        envs,
+        spec,
+        kind,
+        plugins,
+    } = *run;
     let t = envs.len();
     if t == 0 {
         return Err(ContinualError::config("tasks", "the sequence has no task"));
@@ -178,7 +192,7 @@ pub fn run_sequence(
         matrix.push(e.returns);
     }
     for (i, name) in names.iter().enumerate().skip(done) {
-        let row = train_task(out, envs, spec, i, name, &mut learner, plugins, observer)?;
+        let row = train_task(run, i, name, &mut learner, observer)?;
         matrix.push(row);
         write_matrix(&out.join(MATRIX_CSV), &names, &matrix)?;
     }
@@ -193,7 +207,7 @@ pub fn run_sequence(
     })
 }
 
-/// Starts the sequence in `out` from the first task of another sequence: `source` is that
+/// Starts the sequence in `run.out` from the first task of another sequence: `source` is that
 /// run's `task-0` folder, trained on the same first task with the same agent, seed and
 /// budget (the caller checks), by a method whose strategies leave the agent as it is after
 /// the task (fine-tuning, EWC, distillation). Its agent becomes this sequence's after task
@@ -201,17 +215,19 @@ pub fn run_sequence(
 /// evaluated on this sequence's tasks, and [`run_sequence`] then goes on from task 1. Does
 /// nothing once task 0 is finished in `out`. The result is the one training task 0 again
 /// would give.
-#[allow(clippy::too_many_arguments)]
 pub fn adopt_first_task(
-    out: &Path,
+    run: &SequenceRun<'_>,
     source: &Path,
-    envs: &dyn TaskEnvs,
-    spec: &SequenceSpec,
-    kind: PolicyKind,
     fresh: impl FnOnce() -> cropcrl_agents::Result<Learner>,
-    plugins: &Plugins,
     observer: &mut dyn Observer,
 ) -> Result<()> {
+    let SequenceRun {
+        out,
+        envs,
+        spec,
+        kind,
+        ..
+    } = *run;
     if finished_tasks(out) > 0 {
         return Ok(());
     }
@@ -238,16 +254,7 @@ pub fn adopt_first_task(
         name: &envs.name(0),
         log: &log,
     };
-    finish_task(
-        out,
-        envs,
-        spec,
-        finished,
-        env.as_mut(),
-        &mut learner,
-        plugins,
-        observer,
-    )?;
+    finish_task(run, finished, env.as_mut(), &mut learner, observer)?;
     Ok(())
 }
 
@@ -260,23 +267,19 @@ fn evaluate_all(learner: &Learner, envs: &dyn TaskEnvs, spec: &SequenceSpec) -> 
         .collect()
 }
 
-#[allow(clippy::too_many_arguments)]
 fn train_task(
-    out: &Path,
-    envs: &dyn TaskEnvs,
-    spec: &SequenceSpec,
+    run: &SequenceRun<'_>,
     task: usize,
     name: &str,
     learner: &mut Learner,
-    plugins: &Plugins,
     observer: &mut dyn Observer,
 ) -> Result<Vec<f64>> {
-    let episodes = spec.episodes[task];
+    let episodes = run.spec.episodes[task];
     observer.task_started(task, name, episodes);
-    let mut env = envs.train_env(task)?;
+    let mut env = run.envs.train_env(task)?;
     let mut log = String::from("episode,return,length,epsilon,loss,transitions,penalty\n");
     learner.begin_task(episodes)?;
-    learner.set_hook(plugins.hook());
+    learner.set_hook(run.plugins.hook());
     let trained = learner.train(env.as_mut(), episodes, |rec| {
         log.push_str(&format!(
             "{},{:.6},{},{:.5},{:.6e},{},{:.6e}\n",
@@ -297,16 +300,7 @@ fn train_task(
         name,
         log: log.as_bytes(),
     };
-    finish_task(
-        out,
-        envs,
-        spec,
-        finished,
-        env.as_mut(),
-        learner,
-        plugins,
-        observer,
-    )
+    finish_task(run, finished, env.as_mut(), learner, observer)
 }
 
 /// A task whose training is over (or was taken from another run), with its episode log.
@@ -319,17 +313,20 @@ struct FinishedTask<'a> {
 /// After a task's training: the strategies consolidate (on samples of `env`), the policy is
 /// evaluated on every task (row `task` of R), and the task folder is assembled as
 /// `task-<i>.partial/` and renamed; returns the row.
-#[allow(clippy::too_many_arguments)]
 fn finish_task(
-    out: &Path,
-    envs: &dyn TaskEnvs,
-    spec: &SequenceSpec,
+    run: &SequenceRun<'_>,
     finished: FinishedTask<'_>,
     env: &mut dyn VecEnvLike,
     learner: &mut Learner,
-    plugins: &Plugins,
     observer: &mut dyn Observer,
 ) -> Result<Vec<f64>> {
+    let SequenceRun {
+        out,
+        envs,
+        spec,
+        plugins,
+        ..
+    } = *run;
     let task = finished.task;
     let wanted = plugins.samples_wanted();
     let samples = if wanted > 0 {

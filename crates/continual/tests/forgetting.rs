@@ -4,7 +4,7 @@ mod common;
 
 use common::{dqn_config, ppo_config, FlagTasks, LENGTH};
 use cropcrl_agents::PolicyKind;
-use cropcrl_continual::sequence::run_sequence;
+use cropcrl_continual::sequence::{run_sequence, SequenceRun};
 use cropcrl_continual::{
     DistillationConfig, EwcConfig, Learner, Method, Plugins, RehearsalConfig, SequenceSpec, Silent,
     StrategySettings,
@@ -51,19 +51,18 @@ fn matrix(method: Method, seed: u64) -> Vec<Vec<f64>> {
     let dir = tempfile::tempdir().unwrap();
     let plugins = Plugins::new(method.strategies(&settings()).unwrap());
     let kind = method.algo();
-    let r = run_sequence(
-        dir.path(),
-        &FlagTasks,
-        &spec(),
+    let sequence = SequenceRun {
+        out: dir.path(),
+        envs: &FlagTasks,
+        spec: &spec(),
         kind,
-        || match kind {
-            PolicyKind::Dqn => Learner::dqn(dqn_config(seed)),
-            PolicyKind::Ppo => Learner::ppo(ppo_config(seed)),
-        },
-        &plugins,
-        &mut Silent,
-    )
-    .unwrap();
+        plugins: &plugins,
+    };
+    let fresh = || match kind {
+        PolicyKind::Dqn => Learner::dqn(dqn_config(seed)),
+        PolicyKind::Ppo => Learner::ppo(ppo_config(seed)),
+    };
+    let r = run_sequence(&sequence, fresh, &mut Silent).unwrap();
     r.matrix
 }
 

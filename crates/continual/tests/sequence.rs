@@ -6,7 +6,7 @@ mod common;
 use common::{dqn_config, ppo_config, FlagTasks};
 use cropcrl_agents::PolicyKind;
 use cropcrl_continual::sequence::{
-    adopt_first_task, finished_tasks, read_matrix, run_sequence, task_dir,
+    adopt_first_task, finished_tasks, read_matrix, run_sequence, task_dir, SequenceRun,
 };
 use cropcrl_continual::{
     DistillationConfig, EwcConfig, Learner, Method, Plugins, RehearsalConfig, SequenceSpec, Silent,
@@ -43,18 +43,18 @@ fn settings() -> StrategySettings {
 fn run(dir: &Path, method: Method) -> cropcrl_continual::Result<cropcrl_continual::SequenceResult> {
     let plugins = Plugins::new(method.strategies(&settings())?);
     let kind = method.algo();
-    run_sequence(
-        dir,
-        &FlagTasks,
-        &spec(),
+    let sequence = SequenceRun {
+        out: dir,
+        envs: &FlagTasks,
+        spec: &spec(),
         kind,
-        || match kind {
-            PolicyKind::Dqn => Learner::dqn(dqn_config(7)),
-            PolicyKind::Ppo => Learner::ppo(ppo_config(7)),
-        },
-        &plugins,
-        &mut Silent,
-    )
+        plugins: &plugins,
+    };
+    let fresh = || match kind {
+        PolicyKind::Dqn => Learner::dqn(dqn_config(7)),
+        PolicyKind::Ppo => Learner::ppo(ppo_config(7)),
+    };
+    run_sequence(&sequence, fresh, &mut Silent)
 }
 
 #[test]
@@ -108,35 +108,32 @@ fn resuming_after_a_task_gives_the_same_matrix_as_one_go() {
 fn rehearsal_refuses_ppo_and_budgets_must_match_the_tasks() {
     let dir = tempfile::tempdir().unwrap();
     let plugins = Plugins::new(Method::CrlRq.strategies(&settings()).unwrap());
-    let err = run_sequence(
-        dir.path(),
-        &FlagTasks,
-        &spec(),
-        PolicyKind::Ppo,
-        || Learner::ppo(ppo_config(1)),
-        &plugins,
-        &mut Silent,
-    )
-    .err()
-    .unwrap()
-    .to_string();
+    let ppo = SequenceRun {
+        out: dir.path(),
+        envs: &FlagTasks,
+        spec: &spec(),
+        kind: PolicyKind::Ppo,
+        plugins: &plugins,
+    };
+    let err = run_sequence(&ppo, || Learner::ppo(ppo_config(1)), &mut Silent)
+        .err()
+        .unwrap()
+        .to_string();
     assert!(err.contains("rehearsal is for DQN"), "{err}");
     let bad = SequenceSpec {
         episodes: vec![10],
         ..spec()
     };
-    let err = run_sequence(
-        dir.path(),
-        &FlagTasks,
-        &bad,
-        PolicyKind::Dqn,
-        || Learner::dqn(dqn_config(1)),
-        &Plugins::new(Vec::new()),
-        &mut Silent,
-    )
-    .err()
-    .unwrap()
-    .to_string();
+    let one_budget = SequenceRun {
+        spec: &bad,
+        kind: PolicyKind::Dqn,
+        plugins: &Plugins::new(Vec::new()),
+        ..ppo
+    };
+    let err = run_sequence(&one_budget, || Learner::dqn(dqn_config(1)), &mut Silent)
+        .err()
+        .unwrap()
+        .to_string();
     assert!(err.contains("one budget"), "{err}");
 }
 
@@ -152,14 +149,18 @@ fn a_sequence_started_from_another_runs_first_task_ends_as_if_it_had_trained_it(
             let whole = run(own.path(), method).unwrap();
             let adopted = tempfile::tempdir().unwrap();
             let plugins = Plugins::new(method.strategies(&settings()).unwrap());
+            let adopting = SequenceRun {
+                out: adopted.path(),
+                envs: &FlagTasks,
+                spec: &spec(),
+                kind: PolicyKind::Dqn,
+                plugins: &plugins,
+            };
+            let first = task_dir(source.path(), 0);
             adopt_first_task(
-                adopted.path(),
-                &task_dir(source.path(), 0),
-                &FlagTasks,
-                &spec(),
-                PolicyKind::Dqn,
+                &adopting,
+                &first,
                 || Learner::dqn(dqn_config(7)),
-                &plugins,
                 &mut Silent,
             )
             .unwrap();
@@ -171,14 +172,17 @@ fn a_sequence_started_from_another_runs_first_task_ends_as_if_it_had_trained_it(
     }
     // a folder without a finished first task is refused, naming it
     let empty = tempfile::tempdir().unwrap();
+    let run = SequenceRun {
+        out: &empty.path().join("out"),
+        envs: &FlagTasks,
+        spec: &spec(),
+        kind: PolicyKind::Dqn,
+        plugins: &Plugins::new(Vec::new()),
+    };
     let e = adopt_first_task(
-        &empty.path().join("out"),
+        &run,
         empty.path(),
-        &FlagTasks,
-        &spec(),
-        PolicyKind::Dqn,
         || Learner::dqn(dqn_config(7)),
-        &Plugins::new(Vec::new()),
         &mut Silent,
     )
     .unwrap_err()

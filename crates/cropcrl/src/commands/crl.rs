@@ -13,7 +13,9 @@ use anyhow::{bail, Context, Result};
 use clap::Args;
 use cropcrl_agents::replay::DistillLoss;
 use cropcrl_agents::{EpisodeRecord, PolicyKind, VecEnvLike};
-use cropcrl_continual::sequence::{adopt_first_task, finished_tasks, run_sequence, SequenceSpec};
+use cropcrl_continual::sequence::{
+    adopt_first_task, finished_tasks, run_sequence, SequenceRun, SequenceSpec,
+};
 use cropcrl_continual::{
     DqnFisherObjective, Learner, Method, Observer, Plugins, SequenceResult, StrategySettings,
     TaskEnvs,
@@ -377,35 +379,28 @@ pub fn run_crl(args: CrlArgs) -> Result<SequenceResult> {
         .build()?;
     let kind = config.method.algo();
     let agent = config.agent.clone();
+    // made on the pool's thread: a SequenceRun holds a `&dyn TaskEnvs`, which is not Send
+    let sequence = || SequenceRun {
+        out: &args.out,
+        envs: &envs,
+        spec: &config.sequence,
+        kind,
+        plugins: &plugins,
+    };
     // once its first task is in --out, a run no longer needs the one it came from
     let source = config.first_task_from.as_ref().filter(|_| done == 0);
     if let Some(source) = source {
         let source_task = check_first_task_source(&config, source)?;
         let agent = agent.clone();
         pool.install(|| {
-            adopt_first_task(
-                &args.out,
-                &source_task,
-                &envs,
-                &config.sequence,
-                kind,
-                || Learner::from_config(kind, agent),
-                &plugins,
-                &mut observer,
-            )
+            let fresh = || Learner::from_config(kind, agent);
+            adopt_first_task(&sequence(), &source_task, fresh, &mut observer)
         })
         .with_context(|| format!("starting {} from {}", args.out.display(), source.display()))?;
     }
     let result = pool.install(|| {
-        run_sequence(
-            &args.out,
-            &envs,
-            &config.sequence,
-            kind,
-            || Learner::from_config(kind, agent),
-            &plugins,
-            &mut observer,
-        )
+        let fresh = || Learner::from_config(kind, agent);
+        run_sequence(&sequence(), fresh, &mut observer)
     });
     observer.bar.finish_and_clear();
     let result = result.with_context(|| format!("continual run in {}", args.out.display()))?;
