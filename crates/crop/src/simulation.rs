@@ -699,16 +699,12 @@ fn initial_state(
     water: &SoilWater,
     nitrogen: &SoilNitrogen,
 ) -> DailyState {
-    let mut ds = [0.0; MAX_LAYERS];
-    ds[..layers.n].copy_from_slice(&layers.bottom_cm[..layers.n]);
     DailyState {
-        nlayr: layers.n as u8,
-        ds,
         sw: water.sw,
         no3: nitrogen.no3_kg_ha,
         nh4: nitrogen.nh4_kg_ha,
         wtdep: layers.depth_cm(),
-        ..DailyState::no_crop(start, plant_date.days_until(start) as i32)
+        ..DailyState::no_crop_on(layers, start, plant_date.days_until(start) as i32)
     }
 }
 

@@ -432,14 +432,12 @@ fn assemble(
         let Some(date) = row.date() else { continue };
         let mut s = DailyState {
             sumdtt_total: prev.map(|p| p.sumdtt_total).unwrap_or(0.0),
-            nlayr: layers.n as u8,
-            ds: layers.bottom_cm,
             wtdep: row.get("DTWT"),
             cum_rain: row.get("PREC"),
             cum_runoff: row.get("ROFC"),
             cum_drain: row.get("DRNC"),
             irrigation_cum_mm: row.get("IRRC"),
-            ..DailyState::no_crop(date, m.plant_date.days_until(date) as i32)
+            ..DailyState::no_crop_on(&layers, date, m.plant_date.days_until(date) as i32)
         };
         for l in 0..layers.n.min(MAX_LAYERS) {
             s.sw[l] = row.get(&format!("SW{}D", l + 1));

@@ -98,13 +98,12 @@ impl ToyCrop {
         }
         let water_mm = 0.7 * capacity_mm;
         let state = DailyState {
-            nlayr: layers.n as u8,
-            ds: layers.bottom_cm,
             sw: bucket_sw(&layers, water_mm / capacity_mm),
             swfac: 1.0,
             turfac: 1.0,
             wtdep: 120.0,
-            ..DailyState::no_crop(
+            ..DailyState::no_crop_on(
+                &layers,
                 start.add_days(-1),
                 -(start.days_until(config.management.plant_date) as i32) - 1,
             )

@@ -1,6 +1,7 @@
 //! The state of a season day by day: why it ended (or that it runs) and the daily record.
 
 use super::MAX_LAYERS;
+use crate::soil_layers::SoilLayers;
 use cropcrl_weather::Date;
 use serde::{Deserialize, Serialize};
 
@@ -163,6 +164,19 @@ impl DailyState {
             cum_runoff: 0.0,
             cum_drain: 0.0,
             cum_denit: 0.0,
+        }
+    }
+
+    /// [`DailyState::no_crop`] on the computational soil layers `layers`: their number and
+    /// bottoms; what the layers hold (water, nitrate, ammonium) is left at zero for the
+    /// backend to fill.
+    pub fn no_crop_on(layers: &SoilLayers, date: Date, dap: i32) -> DailyState {
+        let mut ds = [0.0; MAX_LAYERS];
+        ds[..layers.n].copy_from_slice(&layers.bottom_cm[..layers.n]);
+        DailyState {
+            nlayr: layers.n as u8,
+            ds,
+            ..DailyState::no_crop(date, dap)
         }
     }
 }
