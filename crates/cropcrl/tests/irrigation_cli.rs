@@ -103,7 +103,21 @@ fn dqn_trains_on_the_flattened_all_actions_and_evaluates_in_them() {
         "json",
     ]);
     let report: Value = serde_json::from_slice(&eval.stdout).unwrap();
-    assert!(report["tasks"][0]["reward"]["mean"].is_number(), "{report}");
+    // The policy's water is reported, and with it the return is Eq. 2 less the water cost.
+    let task = &report["tasks"][0];
+    let mean = |k: &str| {
+        task[k]["mean"]
+            .as_f64()
+            .unwrap_or_else(|| panic!("{k}: {report}"))
+    };
+    let eq2 = 0.07087 * mean("yield_kg_ha")
+        - 0.39 * mean("n_applied_kg_ha")
+        - 1.95 * mean("n_leached_kg_ha")
+        - 0.39 * mean("irrigation_mm");
+    assert!(
+        (mean("reward") - eq2).abs() < 1e-6 * (1.0 + eq2.abs()),
+        "{report}"
+    );
     let e = failure(&[
         "evaluate",
         "--policy",

@@ -7,12 +7,13 @@ use crate::trained_run::TrainedRun;
 use anyhow::{bail, Context, Result};
 use clap::{Args, ValueEnum};
 use cropcrl_env::dssat::DssatBackend;
-use cropcrl_env::{run_episode, Backend, EpisodeSummary, NativeBackend};
+use cropcrl_env::{run_episode, ActionMode, Backend, EpisodeSummary, NativeBackend};
 use serde::Serialize;
 use std::path::PathBuf;
 
 /// Evaluate a trained policy (greedy actions) for N episodes per task: mean and 95 %
-/// confidence interval (Student t) of reward, yield, N applied and N leached.
+/// confidence interval (Student t) of reward, yield, N applied and N leached (and water
+/// applied, for a policy whose actions include irrigation).
 ///
 /// Episode k uses seed S+k, as in `cropcrl simulate`, so the figures compare with the
 /// baselines of `simulate` on the same seeds.
@@ -115,6 +116,9 @@ struct TaskEvaluation {
     yield_kg_ha: Interval,
     n_applied_kg_ha: Interval,
     n_leached_kg_ha: Interval,
+    /// Irrigation the policy applied, mm: for policies whose actions include water.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    irrigation_mm: Option<Interval>,
     /// Wall time per episode (one thread; for DSSAT, its runs included).
     seconds_per_episode: f64,
 }
@@ -143,6 +147,7 @@ pub fn run(args: EvaluateArgs) -> Result<()> {
         BackendKind::Native => None,
         BackendKind::Dssat => Some(DssatBackend::locate()?),
     };
+    let waters = trained.config.task.action.mode() != ActionMode::Fertilization;
     let mut tasks = Vec::new();
     for task in build_tasks(&args.task_args)? {
         let started = std::time::Instant::now();
@@ -168,6 +173,7 @@ pub fn run(args: EvaluateArgs) -> Result<()> {
             yield_kg_ha: of(|s| s.yield_kg_ha),
             n_applied_kg_ha: of(|s| s.n_applied_kg_ha),
             n_leached_kg_ha: of(|s| s.n_leached_kg_ha),
+            irrigation_mm: waters.then(|| of(|s| s.irrigation_mm)),
             seconds_per_episode,
         });
     }
@@ -224,12 +230,14 @@ pub fn run_episodes_on<B: Backend>(
 
 fn format_evaluation(r: &Evaluation, format: EvalFormat) -> String {
     let metrics = |t: &TaskEvaluation| {
-        [
+        let mut m = vec![
             ("reward", t.reward),
             ("yield_kg_ha", t.yield_kg_ha),
             ("n_applied_kg_ha", t.n_applied_kg_ha),
             ("n_leached_kg_ha", t.n_leached_kg_ha),
-        ]
+        ];
+        m.extend(t.irrigation_mm.map(|i| ("irrigation_mm", i)));
+        m
     };
     match format {
         EvalFormat::Json => serde_json::to_string_pretty(r).expect("serialisable") + "\n",
