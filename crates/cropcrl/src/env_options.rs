@@ -13,7 +13,8 @@ use anyhow::{bail, Context, Result};
 use clap::ValueEnum;
 use cropcrl_env::dssat::DssatBackend;
 use cropcrl_env::{
-    ActionSpace, Backend, CropEnv, EnvConfig, History, NativeBackend, Normalize, Task,
+    ActionSpace, Backend, CropEnv, EnvConfig, History, NativeBackend, Normalize,
+    ObservationPrecision, Task,
 };
 use cropcrl_weather::Date;
 use serde::{Deserialize, Deserializer};
@@ -85,6 +86,8 @@ pub struct EnvOptions {
     pub irrigation_levels: String,
     /// Observation fields, comma-separated (`table1`, `all`, or daily-state names).
     pub observation: String,
+    /// exact (default) or dssat: each field rounded to the decimals DSSAT prints it with.
+    pub observation_precision: ObservationPrecision,
     pub normalize: bool,
     /// Observations stacked, oldest first.
     pub history: usize,
@@ -160,6 +163,7 @@ impl EnvOptions {
                 action_space: self.action_space,
                 irrigation_levels: self.irrigation_levels.clone(),
             },
+            observation_precision: self.observation_precision,
         }
     }
 

@@ -22,7 +22,7 @@
 use crate::action::{Action, ActionSpace};
 use crate::error::EnvError;
 use crate::model::{Backend, CropModel, NativeBackend};
-use crate::observation::{self, ObsField, ObservationSpace};
+use crate::observation::{self, ObsField, ObservationPrecision, ObservationSpace};
 use crate::reward::RewardWeights;
 use crate::task::Task;
 use cropcrl_crop::{DailyState, SeasonResult, SeasonStatus, SimConfig};
@@ -138,6 +138,8 @@ pub trait Env: Send {
 pub struct EnvConfig {
     /// Observation fields by name (see [`observation`]); default: Table 1.
     pub observation: Vec<String>,
+    /// How exactly the observation reports the state (default: as simulated).
+    pub observation_precision: ObservationPrecision,
     pub action: ActionSpace,
     pub reward: RewardWeights,
     pub max_days_after_planting: u32,
@@ -147,6 +149,7 @@ impl Default for EnvConfig {
     fn default() -> Self {
         EnvConfig {
             observation: vec!["table1".into()],
+            observation_precision: ObservationPrecision::Exact,
             action: ActionSpace::default(),
             reward: RewardWeights::default(),
             max_days_after_planting: DEFAULT_MAX_DAYS_AFTER_PLANTING,
@@ -200,6 +203,7 @@ pub struct CropEnv<B: Backend = NativeBackend> {
     reward: RewardWeights,
     max_days_after_planting: u32,
     fields: Arc<[ObsField]>,
+    precision: ObservationPrecision,
     obs_space: Arc<ObservationSpace>,
     action_space: ActionSpace,
     model: Option<B::Model>,
@@ -260,6 +264,7 @@ impl<B: Backend> CropEnv<B> {
         Ok(CropEnv {
             obs_space: Arc::new(ObservationSpace::of(&fields)),
             fields: fields.into(),
+            precision: config.observation_precision,
             task,
             backend,
             reward: config.reward,
@@ -367,7 +372,7 @@ impl<B: Backend> Env for CropEnv<B> {
             }
         };
         let state = model.state();
-        observation::observe(&self.fields, &state, obs);
+        observation::observe(&self.fields, self.precision, &state, obs);
         self.model = Some(model);
         self.episode = Episode {
             seed,
@@ -386,7 +391,7 @@ impl<B: Backend> Env for CropEnv<B> {
         }
         let state = model.step_with(day)?;
         let leached = state.tleachd;
-        observation::observe(&self.fields, &state, obs);
+        observation::observe(&self.fields, self.precision, &state, obs);
         let ep = &mut self.episode;
         ep.steps += 1;
         ep.n_today_kg_ha = day.n_kg_ha;

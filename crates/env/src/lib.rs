@@ -51,7 +51,7 @@ pub use env::{
 };
 pub use error::EnvError;
 pub use model::{Backend, CropModel, NativeBackend};
-pub use observation::{ObsField, ObservationSpace};
+pub use observation::{ObsField, ObservationPrecision, ObservationSpace};
 pub use oracle::{Oracle, OracleGrid, OraclePolicy, OracleResult};
 pub use policy::{run_episode, Baseline, EpisodeContext, EpisodeSummary, Policy};
 pub use reward::RewardWeights;

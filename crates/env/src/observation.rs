@@ -40,6 +40,7 @@
 
 use crate::error::EnvError;
 use cropcrl_crop::{DailyState, MAX_LAYERS};
+use serde::{Deserialize, Serialize};
 
 /// One observable variable of the simulator (layer variables carry a 0-based layer index).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -347,11 +348,77 @@ impl ObservationSpace {
     }
 }
 
+/// How exactly the observation reports the simulator's state.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ObservationPrecision {
+    /// The state as simulated.
+    #[default]
+    Exact,
+    /// Each field rounded to the decimals DSSAT prints it with in the output files its
+    /// backend reads (PlantGro, SoilWat, SoilNi.OUT): what a policy sees when it acts in
+    /// DSSAT, so that one trained on the native model meets the same inputs there.
+    Dssat,
+}
+
+impl std::str::FromStr for ObservationPrecision {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "exact" => Ok(ObservationPrecision::Exact),
+            "dssat" => Ok(ObservationPrecision::Dssat),
+            other => Err(format!(
+                "unknown observation precision {other:?} (exact or dssat)"
+            )),
+        }
+    }
+}
+
+impl ObsField {
+    /// Decimals of this field in DSSAT's daily output files (DSSAT-CSM 4.8 OPGROW, OPWBAL,
+    /// OPSOILNI formats), where the DSSAT backend reads it there; `None` where it comes from
+    /// the weather file or the set-up (as exact as the native model's), is not read, or is
+    /// converted from another unit (the layers' NO3 and NH4, printed in ppm).
+    pub fn dssat_decimals(self) -> Option<i32> {
+        use ObsField::*;
+        match self {
+            Cumsumfert | CumRain | CumRunoff | CumDrain | IrrigationCum | Runoff | Drain
+            | Irrigation | Topwt | Grnwt | Rtdep | Wtdep => Some(0),
+            Vstage => Some(1),
+            Xlai | Dtt | Sumdtt | Cleach | Tleachd | Wtnup | Trnu | CumDenit | Tnoxd => Some(2),
+            Sw(_) | Swfac | Turfac | Nstres => Some(3),
+            Dap | Istage | Pltpop | Rain | Tmax | Tmin | Srad | Pcngrn | Ep | Es | Eop | CumEt
+            | No3(_) | Nh4(_) => None,
+        }
+    }
+}
+
+/// `x` rounded to `decimals` (half away from zero, as Fortran's F edit descriptor).
+fn rounded(x: f64, decimals: i32) -> f64 {
+    let p = 10f64.powi(decimals);
+    (x * p).round() / p
+}
+
 /// Write the observation of `state` into `out` (same length as `fields`).
 #[inline]
-pub fn observe(fields: &[ObsField], state: &DailyState, out: &mut [f32]) {
-    for (o, f) in out.iter_mut().zip(fields) {
-        *o = f.value(state) as f32;
+pub fn observe(
+    fields: &[ObsField],
+    precision: ObservationPrecision,
+    state: &DailyState,
+    out: &mut [f32],
+) {
+    match precision {
+        ObservationPrecision::Exact => {
+            for (o, f) in out.iter_mut().zip(fields) {
+                *o = f.value(state) as f32;
+            }
+        }
+        ObservationPrecision::Dssat => {
+            for (o, f) in out.iter_mut().zip(fields) {
+                let x = f.value(state);
+                *o = f.dssat_decimals().map_or(x, |d| rounded(x, d)) as f32;
+            }
+        }
     }
 }
 
@@ -374,6 +441,31 @@ mod tests {
         assert_eq!(&names[16..], &["tmax", "tmin", "vstage", "xlai"]);
         assert_eq!(space.fields[5].unit, "cm3/cm3");
         assert_eq!(space.fields[0].unit, "kg N/ha");
+    }
+
+    #[test]
+    fn dssat_precision_rounds_fields_as_dssat_prints_them() {
+        let fields = ObsField::parse("sw1", 3)
+            .unwrap()
+            .into_iter()
+            .chain(
+                ["xlai", "vstage", "cumsumfert", "rain"].map(|n| ObsField::parse(n, 3).unwrap()[0]),
+            )
+            .collect::<Vec<_>>();
+        let mut state = DailyState::no_crop(cropcrl_weather::Date::new(1999, 150).unwrap(), 3);
+        state.sw[0] = 0.086_46;
+        (state.xlai, state.vstage, state.cumsumfert, state.rain) = (3.141_6, 7.46, 59.6, 12.34);
+        let mut out = vec![0f32; fields.len()];
+        observe(&fields, ObservationPrecision::Exact, &state, &mut out);
+        assert_eq!(out, [0.086_46, 3.141_6, 7.46, 59.6, 12.34]);
+        observe(&fields, ObservationPrecision::Dssat, &state, &mut out);
+        // SW F8.3, LAID F6.2, L#SD F6.1, NAPC I; rain comes from the weather file as it is
+        assert_eq!(out, [0.086, 3.14, 7.5, 60.0, 12.34]);
+        assert_eq!("dssat".parse(), Ok(ObservationPrecision::Dssat));
+        assert!("rounded"
+            .parse::<ObservationPrecision>()
+            .unwrap_err()
+            .contains("exact or dssat"));
     }
 
     #[test]

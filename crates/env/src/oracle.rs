@@ -231,6 +231,7 @@ impl<B: Backend> Oracle<B> {
             action: ActionSpace::Continuous { max_kg_ha: max },
             reward: weights,
             max_days_after_planting,
+            ..EnvConfig::default()
         };
         Ok(Oracle {
             env: CropEnv::new(task, backend, &config)?,
@@ -255,6 +256,7 @@ impl<B: Backend> Oracle<B> {
             action: ActionSpace::AllContinuous { max_kg_ha, max_mm },
             reward: *self.env.reward_weights(),
             max_days_after_planting: self.env.max_days_after_planting(),
+            ..EnvConfig::default()
         };
         self.env = CropEnv::new(self.env.task().clone(), self.env.backend().clone(), &config)?;
         if !search_n {

@@ -251,3 +251,58 @@ fn replayed_irrigation_is_dssats_and_the_return_pays_for_the_water() {
         "{t:?} vs {s:?}"
     );
 }
+
+/// The observations of `config` along a fertilizer schedule, one per decision day.
+fn observed<B: Backend>(backend: B, config: &EnvConfig, schedule: &[(u32, f64)]) -> Vec<Vec<f32>> {
+    let mut env = CropEnv::new(task_1999(), backend, config).unwrap();
+    let mut p = SchedulePolicy::new("schedule", schedule.to_vec());
+    let (mut obs, _) = env.reset(0).unwrap();
+    p.begin_episode(&EpisodeContext {
+        seed: 0,
+        observation_space: env.observation_space(),
+        action_space: &config.action,
+    })
+    .unwrap();
+    let mut all = vec![obs.clone()];
+    loop {
+        let s = env.step(p.act(&obs).unwrap()).unwrap();
+        obs = s.obs;
+        all.push(obs.clone());
+        if s.terminated || s.truncated {
+            return all;
+        }
+    }
+}
+
+/// Share of the values two observation sequences hold identically.
+fn identical_share(a: &[Vec<f32>], b: &[Vec<f32>]) -> f64 {
+    assert_eq!(a.len(), b.len());
+    let pairs: Vec<(f32, f32)> = a
+        .iter()
+        .zip(b)
+        .flat_map(|(x, y)| x.iter().copied().zip(y.iter().copied()))
+        .collect();
+    pairs.iter().filter(|(x, y)| x == y).count() as f64 / pairs.len() as f64
+}
+
+#[test]
+fn the_native_model_at_dssats_precision_observes_what_the_dssat_backend_does() {
+    let Some(b) = backend() else { return };
+    let schedule = [(0, 60.0), (35, 60.0)];
+    let exact = continuous();
+    let rounded = EnvConfig {
+        observation_precision: ObservationPrecision::Dssat,
+        ..continuous()
+    };
+    let in_dssat = observed(b.clone(), &exact, &schedule);
+    // DSSAT's own printed values are already at its precision
+    assert_eq!(in_dssat, observed(b, &rounded, &schedule));
+    let native_exact = observed(NativeBackend, &exact, &schedule);
+    let native_rounded = observed(NativeBackend, &rounded, &schedule);
+    let (before, after) = (
+        identical_share(&native_exact, &in_dssat),
+        identical_share(&native_rounded, &in_dssat),
+    );
+    eprintln!("identical values: exact {before:.3}, at DSSAT's precision {after:.3}");
+    assert!(after > 0.9 && after > before + 0.2, "{before} -> {after}");
+}

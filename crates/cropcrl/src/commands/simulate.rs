@@ -9,7 +9,7 @@ use cropcrl_env::oracle::{IrrigationGrid, Oracle, OracleGrid, OraclePolicy};
 use cropcrl_env::task::{self, FieldSetup, Task, TreatmentRequest};
 use cropcrl_env::{
     run_episode, ActionSpace, Backend, Baseline, CropEnv, DayManagement, EnvConfig, EpisodeSummary,
-    NativeBackend, Policy, RewardWeights,
+    NativeBackend, ObservationPrecision, Policy, RewardWeights,
 };
 use cropcrl_weather::Date;
 use indicatif::{ProgressBar, ProgressStyle};
@@ -156,6 +156,11 @@ pub struct TaskArgs {
     #[command(flatten)]
     #[serde(flatten)]
     pub action: ActionArgs,
+    /// How exactly the agent observes the state: exact, or dssat (each field rounded to the
+    /// decimals DSSAT prints it with, as a policy meets it with --backend dssat)
+    #[arg(long, default_value = "exact")]
+    #[serde(default)]
+    pub observation_precision: ObservationPrecision,
 }
 
 fn default_w4() -> f64 {
@@ -475,6 +480,7 @@ pub fn env_config(args: &TaskArgs, action: ActionSpace) -> EnvConfig {
             water_per_mm: args.w4,
         },
         max_days_after_planting: args.max_days,
+        observation_precision: args.observation_precision,
         ..EnvConfig::default()
     }
 }

@@ -121,6 +121,7 @@ impl From<&EnvServerArgs> for EnvOptions {
             action_space: t.action.action_space,
             irrigation_levels: t.action.irrigation_levels.clone(),
             observation: args.observation.clone(),
+            observation_precision: t.observation_precision,
             normalize: args.normalize,
             history: args.history,
             info: args.info,
