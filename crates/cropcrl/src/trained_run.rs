@@ -158,8 +158,9 @@ impl TrainedRun {
     }
 
     /// The environment the policy acts in, on the crop model of `backend`: the task of
-    /// `task_args` in the actions the policy was trained on (its network's outputs); an
-    /// `--actions` mode other than the run's is refused.
+    /// `task_args` in the actions the policy was trained on (its network's outputs) and with
+    /// the observation precision it was trained with (its inputs); an `--actions` mode other
+    /// than the run's is refused.
     pub fn env_on<B: Backend>(
         &self,
         backend: B,
@@ -177,6 +178,7 @@ impl TrainedRun {
         }
         let task_args = TaskArgs {
             action: trained.clone(),
+            observation_precision: self.config.task.observation_precision,
             ..task_args.clone()
         };
         learner_env_on(backend, task, &task_args, self.config.history)

@@ -454,13 +454,13 @@ mod tests {
             .collect::<Vec<_>>();
         let mut state = DailyState::no_crop(cropcrl_weather::Date::new(1999, 150).unwrap(), 3);
         state.sw[0] = 0.086_46;
-        (state.xlai, state.vstage, state.cumsumfert, state.rain) = (3.141_6, 7.46, 59.6, 12.34);
+        (state.xlai, state.vstage, state.cumsumfert, state.rain) = (2.456_4, 7.46, 59.6, 12.34);
         let mut out = vec![0f32; fields.len()];
         observe(&fields, ObservationPrecision::Exact, &state, &mut out);
-        assert_eq!(out, [0.086_46, 3.141_6, 7.46, 59.6, 12.34]);
+        assert_eq!(out, [0.086_46, 2.456_4, 7.46, 59.6, 12.34]);
         observe(&fields, ObservationPrecision::Dssat, &state, &mut out);
         // SW F8.3, LAID F6.2, L#SD F6.1, NAPC I; rain comes from the weather file as it is
-        assert_eq!(out, [0.086, 3.14, 7.5, 60.0, 12.34]);
+        assert_eq!(out, [0.086, 2.46, 7.5, 60.0, 12.34]);
         assert_eq!("dssat".parse(), Ok(ObservationPrecision::Dssat));
         assert!("rounded"
             .parse::<ObservationPrecision>()

@@ -42,6 +42,14 @@ pub struct Meta {
     /// `all`: `--actions`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub actions: Option<crate::commands::simulate::Actions>,
+    /// How exactly the agents observe the state in every unit (`exact`, the default, or
+    /// `dssat`: `--observation-precision`).
+    #[serde(default, skip_serializing_if = "is_exact")]
+    pub observation_precision: cropcrl_env::ObservationPrecision,
+}
+
+fn is_exact(p: &cropcrl_env::ObservationPrecision) -> bool {
+    *p == cropcrl_env::ObservationPrecision::Exact
 }
 
 /// A weather year: `file` inside `--data-dir`, or without a data folder a generated season.

@@ -247,6 +247,7 @@ impl Builder<'_> {
     fn task_args(&self, c: &ConditionSpec) -> Result<TaskArgs> {
         let mut t = task_args(c, self.years, self.out)?;
         t.action.actions = self.spec.experiment.actions;
+        t.observation_precision = self.spec.experiment.observation_precision;
         Ok(self.placeholders(t))
     }
 
@@ -287,6 +288,7 @@ impl Builder<'_> {
         let episodes = p.first_task_episodes + p.later_task_episodes * (conds.len() as u64 - 1);
         let mut task = self.placeholders(joint_task_args(&conds, self.years, self.out)?);
         task.action.actions = self.spec.experiment.actions;
+        task.observation_precision = self.spec.experiment.observation_precision;
         self.add_training(id, algo, episodes, seed, task)
     }
 
@@ -349,6 +351,7 @@ impl Builder<'_> {
         r.out = self.run_dir(&id);
         self.crl_tasks(&conds, &mut r)?;
         r.task_args.action.actions = self.spec.experiment.actions;
+        r.task_args.observation_precision = self.spec.experiment.observation_precision;
         r.hyper = self.hyper(match method_value.algo() {
             PolicyKind::Ppo => Algo::Ppo,
             PolicyKind::Dqn => Algo::Dqn,
