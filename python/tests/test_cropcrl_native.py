@@ -397,6 +397,22 @@ def test_vector_reset_seeds_every_env_from_one_base_seed():
         envs.close()
 
 
+def test_observation_at_dssats_precision_rounds_the_native_state():
+    exact = cropcrl.FertilizationEnv(observation="sw,xlai")
+    rounded = cropcrl.FertilizationEnv(observation="sw,xlai", observation_precision="dssat")
+    for env in (exact, rounded):
+        env.reset(seed=3)
+    for _ in range(60):
+        obs_exact = exact.step(0)[0].astype(np.float64)
+        obs_rounded = rounded.step(0)[0].astype(np.float64)
+    # soil water to 3 decimals (SoilWat.OUT), LAI to 2 (PlantGro.OUT), from the same state
+    scale = 10.0 ** np.array([3] * (len(obs_exact) - 1) + [2])
+    assert np.allclose(obs_rounded, np.floor(obs_exact * scale + 0.5) / scale, atol=1e-6)
+    assert not np.allclose(obs_rounded, obs_exact, atol=1e-6)
+    exact.close()
+    rounded.close()
+
+
 # --- refusals: Python exceptions with cropcrl's messages -------------------------------------
 
 
@@ -409,6 +425,7 @@ def test_vector_reset_seeds_every_env_from_one_base_seed():
     ({"wgen": True, "weather": "x.WTH"}, r"--weather cannot be used with --wgen"),
     ({"observation": "lai_of_mars"}, r"lai_of_mars"),
     ({"actions": "binary"}, r"unknown variant `binary`"),
+    ({"observation_precision": "rounded"}, r"unknown variant `rounded`, expected .*`dssat`"),
     ({"start_date": "1999-02-30"}, r"option start_date: \"1999-02-30\" is not a date"),
     ({"population": object()}, r"give a string, number, boolean or path"),
 ])
