@@ -195,6 +195,21 @@ fn branching_q(head: &Tensor, branches: &[usize]) -> Result<Tensor> {
     Ok(q)
 }
 
+/// Output biases under which each branch of `sizes` (one branch: a plain head) picks its
+/// part of `action` (mixed radix, first most significant) with `prob` and its other choices
+/// equally: softmax(b)_i = e^b / (e^b + f - 1) = prob. A branching head's first unit (V) is 0.
+fn prior_bias(sizes: &[usize], branching: bool, action: usize, prob: f64) -> Vec<f32> {
+    let mut bias = vec![0f32; usize::from(branching)];
+    let mut stride: usize = sizes.iter().product();
+    for &f in sizes {
+        stride /= f;
+        let mut block = vec![0f32; f];
+        block[(action / stride) % f] = (prob * (f - 1) as f64 / (1.0 - prob)).ln() as f32;
+        bias.extend(block);
+    }
+    bias
+}
+
 /// GRU over the window, last hidden state -> [Linear + ReLU]* -> Linear.
 pub struct GruMlp {
     cfg: NetConfig,
@@ -257,28 +272,36 @@ impl GruMlp {
     /// Gives a categorical head an action prior: the output layer's weights are multiplied by
     /// `weight_scale` (so the logits hardly depend on the input) and its biases set so that
     /// their softmax is `prob` for `action` and `(1 - prob) / (outputs - 1)` for each other.
+    ///
+    /// With a branching head the outputs are logits of a product of one categorical per
+    /// branch (the V unit and the centring shift every logit alike, and softmax(a_i + b_j) =
+    /// softmax(a)_i softmax(b)_j): each branch then picks its part of `action` with `prob`.
     pub fn set_softmax_prior(&self, action: usize, prob: f64, weight_scale: f64) -> Result<()> {
         let k = self.cfg.outputs;
-        if self.cfg.aggregated_head() {
+        if self.cfg.dueling {
             return Err(AgentError::config(
                 "softmax prior",
-                "a dueling or branching head gives Q-values, not logits",
+                "a dueling head gives Q-values, not logits",
             ));
         }
-        if k < 2 || action >= k || !(prob > 0.0 && prob < 1.0) {
+        let sizes = if self.cfg.branches.is_empty() {
+            vec![k]
+        } else {
+            self.cfg.branches.clone()
+        };
+        if sizes.iter().any(|&f| f < 2) || action >= k || !(prob > 0.0 && prob < 1.0) {
             return Err(AgentError::config(
                 "softmax prior",
-                format!("needs 2+ outputs, an action below {k} and a probability in (0, 1), got action {action}, p {prob}"),
+                format!("needs 2+ outputs (per branch), an action below {k} and a probability in (0, 1), got action {action}, p {prob}"),
             ));
         }
         let last = self.cfg.mlp_hidden.len();
         let weight = self.params.expect(&layer_name(last, "weight"))?;
         weight.set(&(weight.as_tensor() * weight_scale)?)?;
-        // softmax(b)_a = e^b / (e^b + k - 1) = prob
-        let mut bias = vec![0f32; k];
-        bias[action] = (prob * (k - 1) as f64 / (1.0 - prob)).ln() as f32;
+        let bias = prior_bias(&sizes, !self.cfg.branches.is_empty(), action, prob);
+        let n = bias.len();
         let b = self.params.expect(&layer_name(last, "bias"))?;
-        b.set(&Tensor::from_vec(bias, k, &self.device)?)?;
+        b.set(&Tensor::from_vec(bias, n, &self.device)?)?;
         Ok(())
     }
 
@@ -757,7 +780,23 @@ mod tests {
                 }
             }
         }
-        assert!(branched.set_softmax_prior(0, 0.5, 0.1).is_err());
+        // as logits, a branching head is a product of one categorical per branch: the prior
+        // of action 3 (i0 = 1, i1 = 1) gives each branch's part 0.6
+        branched.set_softmax_prior(3, 0.6, 0.0).unwrap();
+        let logits = branched.forward_values(&w, n).unwrap();
+        let (p0, p1) = ([0.2, 0.6, 0.2], [0.4, 0.6]);
+        for row in logits.chunks(6) {
+            let z: f32 = row.iter().map(|l| l.exp()).sum();
+            for (a, l) in row.iter().enumerate() {
+                let p = p0[a / 2] * p1[a % 2];
+                assert!(
+                    (l.exp() / z - p).abs() < 1e-5,
+                    "action {a}: {} vs {p}",
+                    l.exp() / z
+                );
+            }
+        }
+        assert!(branched.set_softmax_prior(6, 0.6, 0.0).is_err());
         // branches must multiply to the outputs, and are not dueling
         for bad in [
             NetConfig {

@@ -61,8 +61,9 @@ pub struct PpoConfig {
     /// Action prior of the initial policy (Rosman & Ramamoorthy 2012, the policy-side twin of
     /// DQN's `explore_default_prob`): the untrained actor picks `initial_default_action` with
     /// this probability and the others equally, whatever it observes (its head's weights are
-    /// scaled by 0.01 as in CleanRL/SB3, its biases set to give these probabilities).
-    /// `None` = PyTorch's default initialisation (near-uniform, input-dependent).
+    /// scaled by 0.01 as in CleanRL/SB3, its biases set to give these probabilities; with a
+    /// branching actor, a product of one categorical per branch, each branch its part of the
+    /// action). `None` = PyTorch's default initialisation (near-uniform, input-dependent).
     #[serde(default)]
     pub initial_default_prob: Option<f64>,
     #[serde(default)]

@@ -324,6 +324,11 @@ pub(crate) fn agent_config(
                 c.initial_default_action = 0;
                 c.initial_default_prob = Some(p);
             }
+            if action_factors.len() > 1 {
+                // N and water as two categoricals (SB3's MultiDiscrete): the branching head's
+                // outputs are the logits of their product
+                c.actor.branches = action_factors;
+            }
             c.validate()?;
             serde_json::to_value(c)?
         }
