@@ -572,6 +572,14 @@ fn ppo_defaults_are_undiscounted_monte_carlo_with_a_decaying_rate() {
     assert_eq!(settings(&p), (Value::from(0.99), Value::from(0.95), true));
     let c = agent("constant", &["--constant-lr", "--gamma", "0.99"]);
     assert_eq!(settings(&c), (Value::from(0.99), Value::from(1.0), true));
+    // N and water: the actor is a branching head (a categorical per decision), the critic
+    // and a one-decision actor are not; its policy acts greedily and sampled
+    let all = agent("all", &["--actions", "all", "--initial-noop-prob", "0.9"]);
+    assert_eq!(all["actor"]["branches"], Value::from(vec![21, 6]));
+    assert!(all["critic"].get("branches").is_none() && d["actor"].get("branches").is_none());
+    let policy = dir.path().join("all");
+    ok(&evaluate_1999(&policy, "1", &[]));
+    ok(&evaluate_1999(&policy, "1", &["--sample-actions"]));
     let err = failure(&[
         "train",
         "--algo",
