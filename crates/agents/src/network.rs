@@ -195,12 +195,18 @@ fn branching_q(head: &Tensor, branches: &[usize]) -> Result<Tensor> {
     Ok(q)
 }
 
-/// Output biases under which each branch of `sizes` (one branch: a plain head) picks its
-/// part of `action` (mixed radix, first most significant) with `prob` and its other choices
-/// equally: softmax(b)_i = e^b / (e^b + f - 1) = prob. A branching head's first unit (V) is 0.
-fn prior_bias(sizes: &[usize], branching: bool, action: usize, prob: f64) -> Vec<f32> {
-    let mut bias = vec![0f32; usize::from(branching)];
-    let mut stride: usize = sizes.iter().product();
+/// Output biases under which each decision of a head picks its part of `action` (mixed
+/// radix over `branches`, first most significant; no branches: one decision over `outputs`)
+/// with `prob` and its other choices equally: softmax(b)_i = e^b / (e^b + f - 1) = prob. A
+/// branching head's first unit (V) is 0.
+fn prior_bias(outputs: usize, branches: &[usize], action: usize, prob: f64) -> Vec<f32> {
+    let sizes = if branches.is_empty() {
+        &[outputs][..]
+    } else {
+        branches
+    };
+    let mut bias = vec![0f32; usize::from(!branches.is_empty())];
+    let mut stride = outputs;
     for &f in sizes {
         stride /= f;
         let mut block = vec![0f32; f];
@@ -284,12 +290,8 @@ impl GruMlp {
                 "a dueling head gives Q-values, not logits",
             ));
         }
-        let sizes = if self.cfg.branches.is_empty() {
-            vec![k]
-        } else {
-            self.cfg.branches.clone()
-        };
-        if sizes.iter().any(|&f| f < 2) || action >= k || !(prob > 0.0 && prob < 1.0) {
+        let smallest = self.cfg.branches.iter().copied().min().unwrap_or(k);
+        if smallest < 2 || action >= k || !(prob > 0.0 && prob < 1.0) {
             return Err(AgentError::config(
                 "softmax prior",
                 format!("needs 2+ outputs (per branch), an action below {k} and a probability in (0, 1), got action {action}, p {prob}"),
@@ -298,7 +300,7 @@ impl GruMlp {
         let last = self.cfg.mlp_hidden.len();
         let weight = self.params.expect(&layer_name(last, "weight"))?;
         weight.set(&(weight.as_tensor() * weight_scale)?)?;
-        let bias = prior_bias(&sizes, !self.cfg.branches.is_empty(), action, prob);
+        let bias = prior_bias(k, &self.cfg.branches, action, prob);
         let n = bias.len();
         let b = self.params.expect(&layer_name(last, "bias"))?;
         b.set(&Tensor::from_vec(bias, n, &self.device)?)?;
