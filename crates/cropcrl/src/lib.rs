@@ -8,13 +8,15 @@
 //! - `rl_bridge`, `trained_run`: training and evaluating agents on the environment.
 //! - `env_options`, `boxed_env`, `env_info`: the RL environment as its front ends (the
 //!   env-server, the Python package) build and report it.
-//! - `commands`: one module per subcommand (its options and what it does).
+//! - `commands`: one module per subcommand (its request and what it does).
+//! - `cli`: the command line (clap) of the requests, converted into them.
 //! - `output`: atomic writes and printing helpers.
 //! - `made_folder`: what `--force` may remove (only folders cropcrl made).
 //! - `request`: typed command options with the command line's defaults.
 //! - `thread_count`: the one rule of every `--threads` / `--jobs` option.
 
 pub mod boxed_env;
+pub mod cli;
 pub mod commands;
 pub mod env_info;
 pub mod env_options;

@@ -37,7 +37,7 @@ enum Command {
     Train(commands::train::TrainArgs),
     Evaluate(commands::evaluate::EvaluateArgs),
     EnvServer(commands::env_server::EnvServerArgs),
-    Crl(commands::crl::CrlArgs),
+    Crl(cropcrl::cli::CrlArgs),
     Run(commands::run::RunArgs),
     Report(commands::report::ReportArgs),
     /// Throughput benchmarks (agents, simulator), printed as `name value unit` lines.
@@ -61,7 +61,7 @@ fn main() -> ExitCode {
         Command::Train(args) => commands::train::run(args),
         Command::Evaluate(args) => commands::evaluate::run(args),
         Command::EnvServer(args) => commands::env_server::run(args),
-        Command::Crl(args) => commands::crl::run(args),
+        Command::Crl(args) => commands::crl::run(args.into()),
         Command::Run(args) => commands::run::run(args),
         Command::Report(args) => commands::report::run(args),
         Command::Bench(cmd) => commands::bench::run(cmd),

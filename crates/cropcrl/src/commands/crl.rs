@@ -10,7 +10,6 @@ use crate::rl_bridge::AgentEnv;
 use crate::setup;
 use crate::trained_run::{learner_env, Algo, RunConfig, EVAL_SEED};
 use anyhow::{bail, Context, Result};
-use clap::Args;
 use cropcrl_agents::replay::DistillLoss;
 use cropcrl_agents::{EpisodeRecord, PolicyKind, VecEnvLike};
 use cropcrl_continual::sequence::{
@@ -27,134 +26,128 @@ use std::collections::VecDeque;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-/// Train one policy on a sequence of tasks (continual RL) and measure what it forgets.
-///
-/// METHOD: dqn (DQN fine-tuned task after task), crl-eq (DQN + EWC), crl-rq (DQN +
-/// rehearsal of frozen memory pools), crl-ep (PPO + EWC on actor and critic), ppo; beyond the
-/// paper, crl-dq (DQN + distillation of the old tasks' Q-values on their states).
-///
-/// TASKS (comma-separated, in training order), each one of:
-///   a weather file (IUAF8201.WTH), a year of --data-dir (1982 -> the *8201.WTH file there),
-///   or with --base FILE.WTH a climate scenario on that year: t+0, t+2, p-20; a combined
-///   scenario joins its parts with ';' (t+2;p-35), since ',' separates tasks. With --filex
-///   (and --treatment) every task is that treatment's, and a scenario changes its own weather
-///   unless --base is given (its DSSAT data folder is --filex-data-dir here).
-///
-/// --episodes: training episodes per task; a shorter list repeats its last value
-/// (default 6000,3000: 6000 for the first task, 3000 for each later one, as the paper).
-/// After each task the greedy policy is evaluated on every task (--eval-episodes each).
-///
-/// Writes into --out: config.json (resolved settings, seed, version), task-<i>/ per finished
-/// task (a policy directory for `simulate --policy` / `evaluate --policy`: run.json +
-/// checkpoint/, with the strategies' state in checkpoint/continual/, episodes.csv,
-/// evaluation.json), matrix.csv (R: row = after training task i, column = mean greedy reward
-/// on task j), metrics.json (average performance, forgetting, BWT, FWT; *_normalised with
-/// --optima), heatmap.png (and .svg). --resume continues at the last finished task.
-///
-///   cropcrl crl --method crl-eq --tasks 1982,1983 --data-dir ../shared/data/dssat/Weather --out runs/8283EQ
-///
-///   cropcrl crl --method crl-eq --base IUAF9901.WTH --tasks t+0,t+1,t+2,t+3,t+4,t+5 --out runs/EQT
-#[derive(Args, Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[command(verbatim_doc_comment)]
-// crl's --data-dir is the folder of year tasks; the FileX data folder takes another name
-#[command(mut_arg("filex_data_dir", |a| a.long("filex-data-dir")))]
-pub struct CrlArgs {
+/// A continual-learning run: one policy trained on a sequence of tasks, measuring what it
+/// forgets (the options of `cropcrl crl`, whose help explains each: [`crate::cli::CrlArgs`]).
+/// `method` and `tasks` are required unless the run is resumed (`resume`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CrlRequest {
     /// dqn, crl-eq, crl-rq, crl-ep, ppo or crl-dq (a resumed run keeps its own).
-    #[arg(long, value_parser = parse_method, required_unless_present = "resume")]
     pub method: Option<Method>,
     /// The tasks, comma-separated (see above).
-    #[arg(long, required_unless_present = "resume")]
     pub tasks: Option<String>,
     /// Training episodes per task, comma-separated; the last value repeats [default: 6000,3000].
-    #[arg(long)]
     pub episodes: Option<String>,
     /// Base weather year of scenario tasks (t+2, p-35, t+2;p-35).
-    #[arg(long)]
     pub base: Option<PathBuf>,
     /// Folder of yearly weather files for year tasks (1982 -> IUAF8201.WTH).
-    #[arg(long)]
     pub data_dir: Option<PathBuf>,
     /// Seed of the agent and of the training episodes.
-    #[arg(long, default_value_t = 0)]
     pub seed: u64,
     /// Greedy evaluation episodes per task after each task (seeds 1000000..).
-    #[arg(long, default_value_t = 1)]
     pub eval_episodes: usize,
     /// The run directory.
-    #[arg(long)]
     pub out: PathBuf,
     /// Replace an existing run directory.
-    #[arg(long, conflicts_with = "resume")]
     pub force: bool,
     /// Continue the run in --out after its last finished task, with its config.json.
-    #[arg(long)]
     pub resume: bool,
     /// Start from the first task of another crl run (its folder) instead of training it
     /// again: the same first task, agent settings, seed, budget, history, envs and threads,
     /// and a DQN method that leaves the agent as trained (dqn, crl-eq, crl-dq). This run's
     /// strategies consolidate that agent; the result is the one training it again gives.
-    #[arg(long, conflicts_with = "resume")]
     pub first_task_from: Option<PathBuf>,
     /// Single-task optimum reward per task, comma-separated (for the normalised metrics).
-    #[arg(long)]
     pub optima: Option<String>,
     /// EWC: penalty weight lambda (100).
-    #[arg(long)]
     pub ewc_lambda: Option<f64>,
     /// EWC: samples of a finished task the Fisher information is estimated on (10000).
-    #[arg(long)]
     pub fisher_samples: Option<usize>,
     /// EWC with DQN: q-value (default: squared gradients of the replayed action's Q), td-loss,
     /// greedy-log-softmax or taken-log-softmax.
-    #[arg(long, value_parser = parse_objective)]
     pub fisher_objective: Option<DqnFisherObjective>,
     /// Online EWC: one running Fisher decayed by this factor per task (default: one penalty per task).
-    #[arg(long)]
     pub online_ewc_decay: Option<f64>,
     /// Rehearsal: transitions per memory pool (75000).
-    #[arg(long)]
     pub memory_size: Option<usize>,
     /// Rehearsal, beyond the paper: weight of a conservative term (CQL) on the old pools'
     /// rows, against the extrapolation error of their greedy targets (default 0: none).
-    #[arg(long, allow_hyphen_values = true)]
     pub rehearsal_conservative: Option<f64>,
     /// Distillation (crl-dq, beyond the paper): weight of the regression of Q-values onto the
     /// old tasks' teacher values on their states, beside the TD loss (0.3).
-    #[arg(long)]
     pub distill_weight: Option<f64>,
     /// Distillation: states kept per finished task (75000).
-    #[arg(long)]
     pub distill_memory: Option<usize>,
     /// Distillation: match the teacher's Q-values (mse) or their ranking (kl, a KL divergence
     /// of softmax(Q / --distill-temperature), blind to the values' level).
-    #[arg(long, value_parser = ["mse", "kl"])]
     pub distill_loss: Option<String>,
     /// Distillation with --distill-loss kl: the softmax temperature, in the network's
     /// (reward-scaled) Q units (0.01).
-    #[arg(long)]
     pub distill_temperature: Option<f32>,
     /// Environments stepped together.
-    #[arg(long, default_value_t = 1)]
     pub num_envs: usize,
     /// Observations in the GRU's window.
-    #[arg(long, default_value_t = 5)]
     pub history: usize,
     /// Threads for training (results are reproducible for a given value).
-    #[arg(long, default_value_t = 2)]
     pub threads: usize,
     /// Field, season and reward options shared by every task (--weather, --wgen, --task and
     /// --scenario are replaced by --tasks).
-    #[command(flatten)]
     pub task_args: TaskArgs,
-    #[command(flatten)]
     pub hyper: HyperArgs,
     /// No progress bar.
-    #[arg(long)]
     pub quiet: bool,
 }
 
+impl Default for CrlRequest {
+    /// The command line's defaults, with no method, no tasks and an empty `out`.
+    fn default() -> Self {
+        CrlRequest {
+            method: None,
+            tasks: None,
+            episodes: None,
+            base: None,
+            data_dir: None,
+            seed: 0,
+            eval_episodes: 1,
+            out: PathBuf::new(),
+            force: false,
+            resume: false,
+            first_task_from: None,
+            optima: None,
+            ewc_lambda: None,
+            fisher_samples: None,
+            fisher_objective: None,
+            online_ewc_decay: None,
+            memory_size: None,
+            rehearsal_conservative: None,
+            distill_weight: None,
+            distill_memory: None,
+            distill_loss: None,
+            distill_temperature: None,
+            num_envs: 1,
+            history: 5,
+            threads: 2,
+            task_args: crate::request::with_defaults(&[]).expect("no task option is required"),
+            hyper: HyperArgs::default(),
+            quiet: false,
+        }
+    }
+}
+
+impl CrlRequest {
+    /// `method` over `tasks` (comma-separated, as `--tasks`) into `out`, with every other
+    /// option at its default.
+    pub fn new(method: Method, tasks: &str, out: impl Into<PathBuf>) -> Self {
+        CrlRequest {
+            method: Some(method),
+            tasks: Some(tasks.into()),
+            out: out.into(),
+            ..CrlRequest::default()
+        }
+    }
+}
+
 /// The distillation loss the options ask for, on top of `default`.
-fn distill_loss(args: &CrlArgs, default: DistillLoss) -> Result<DistillLoss> {
+fn distill_loss(args: &CrlRequest, default: DistillLoss) -> Result<DistillLoss> {
     let default_temperature = match default {
         DistillLoss::Kl { temperature } => temperature,
         DistillLoss::Mse => 0.01,
@@ -265,15 +258,6 @@ fn first_difference(
     }
 }
 
-fn parse_method(s: &str) -> std::result::Result<Method, String> {
-    s.parse()
-        .map_err(|e: cropcrl_continual::ContinualError| e.to_string())
-}
-
-fn parse_objective(s: &str) -> std::result::Result<DqnFisherObjective, String> {
-    s.parse()
-}
-
 /// File of the resolved settings in a crl run directory.
 pub const CONFIG_FILE: &str = "config.json";
 pub const HEATMAP_FILE: &str = "heatmap.png";
@@ -305,7 +289,7 @@ pub struct CrlConfig {
 }
 
 /// Runs (or resumes) the sequence and writes the run folder; prints a summary.
-pub fn run(args: CrlArgs) -> Result<()> {
+pub fn run(args: CrlRequest) -> Result<()> {
     let quiet = args.quiet;
     let out = args.out.clone();
     let result = run_crl(args)?;
@@ -343,7 +327,7 @@ fn matrix_text(r: &SequenceResult) -> String {
 }
 
 /// Runs (or resumes) the sequence; returns the matrix and metrics instead of printing.
-pub fn run_crl(args: CrlArgs) -> Result<SequenceResult> {
+pub fn run_crl(args: CrlRequest) -> Result<SequenceResult> {
     crate::thread_count::check_thread_count("--threads", args.threads)?;
     cropcrl_agents::bench::configure_cpu_threads(args.threads);
     if args.num_envs == 0 || args.history == 0 {
@@ -412,7 +396,7 @@ pub fn run_crl(args: CrlArgs) -> Result<SequenceResult> {
     Ok(result)
 }
 
-fn fresh_config(args: &CrlArgs) -> Result<CrlConfig> {
+fn fresh_config(args: &CrlRequest) -> Result<CrlConfig> {
     if args.out.exists() && !args.force {
         bail!(
             "{} already exists; pass --resume to continue that run or --force to replace it",
@@ -536,7 +520,7 @@ fn fresh_config(args: &CrlArgs) -> Result<CrlConfig> {
     })
 }
 
-fn resumed_config(args: &CrlArgs) -> Result<CrlConfig> {
+fn resumed_config(args: &CrlRequest) -> Result<CrlConfig> {
     let path = args.out.join(CONFIG_FILE);
     let text = std::fs::read_to_string(&path).with_context(|| {
         format!(
@@ -828,7 +812,6 @@ impl Observer for Progress<'_> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use clap::Parser;
 
     #[test]
     fn budgets_repeat_the_last_value_and_refuse_too_many() {
@@ -842,26 +825,5 @@ mod tests {
         let e = episode_budgets("1,x", 2).unwrap_err().to_string();
         assert!(e.contains("\"x\""), "{e}");
         assert!(episode_budgets("0", 1).is_err());
-    }
-
-    #[test]
-    fn parses_like_the_contract() {
-        #[derive(Parser)]
-        struct Cli {
-            #[command(flatten)]
-            crl: CrlArgs,
-        }
-        let a = Cli::try_parse_from([
-            "crl", "--method", "crl-eq", "--tasks", "t+0,t+1", "--base", "B.WTH", "--out", "o",
-        ])
-        .unwrap()
-        .crl;
-        assert_eq!(a.method, Some(Method::CrlEq));
-        assert_eq!(a.episodes, None);
-        let e = Cli::try_parse_from(["crl", "--method", "crl-zz", "--tasks", "x", "--out", "o"])
-            .err()
-            .unwrap()
-            .to_string();
-        assert!(e.contains("crl-eq"), "{e}");
     }
 }

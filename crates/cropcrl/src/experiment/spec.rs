@@ -5,9 +5,11 @@
 //! numbers, and profiles of budgets (`smoke`, `quick`, `paper`). Every table refuses unknown
 //! keys; a bad file is reported with its path, line and field.
 
+use crate::commands::crl::CrlRequest;
 use crate::commands::simulate::SimulateArgs;
 use crate::commands::train::HyperArgs;
 use anyhow::{bail, Context, Result};
+use cropcrl_continual::DqnFisherObjective;
 use serde::{Deserialize, Serialize};
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
@@ -296,9 +298,12 @@ pub struct Profile {
     pub ppo: PpoHyper,
     #[serde(default)]
     pub oracle: OracleSettings,
-    /// Extra options of every `cropcrl crl` unit (e.g. `["--ewc-lambda", "1000"]`).
+    /// Strategy settings of every `cropcrl crl` unit (e.g. `crl = { ewc_lambda = 1000.0 }`).
     #[serde(default)]
-    pub crl_args: Vec<String>,
+    pub crl: CrlOverrides,
+    /// The former list of extra `crl` command-line options, now refused: `crl` replaces it.
+    #[serde(default, skip_serializing)]
+    pub crl_args: Option<toml::Value>,
     /// DQN sequences of one seed that start with the same condition train that first task
     /// once: the first of them (fine-tuning, EWC or distillation) lends it to the others
     /// (`crl --first-task-from`), which end as if they had trained it themselves.
@@ -342,6 +347,55 @@ pub struct PpoHyper {
     pub n_steps: Option<usize>,
     pub n_epochs: Option<usize>,
     pub gae_lambda: Option<f64>,
+}
+
+/// `cropcrl crl` strategy options (named as its long options, `_` for `-`); unset ones keep
+/// the command's defaults, and the command refuses those its method does not use.
+#[derive(Debug, Clone, Default, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct CrlOverrides {
+    pub ewc_lambda: Option<f64>,
+    pub fisher_samples: Option<usize>,
+    pub fisher_objective: Option<DqnFisherObjective>,
+    pub online_ewc_decay: Option<f64>,
+    pub memory_size: Option<usize>,
+    pub rehearsal_conservative: Option<f64>,
+    pub distill_weight: Option<f64>,
+    pub distill_memory: Option<usize>,
+    pub distill_loss: Option<DistillLossName>,
+    pub distill_temperature: Option<f32>,
+}
+
+/// `--distill-loss`: what distillation matches of the teacher's Q-values.
+#[derive(Copy, Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum DistillLossName {
+    Mse,
+    Kl,
+}
+
+impl CrlOverrides {
+    /// Set the strategy options of a crl request (unset ones keep its values).
+    pub fn apply(&self, r: &mut CrlRequest) {
+        r.ewc_lambda = self.ewc_lambda.or(r.ewc_lambda);
+        r.fisher_samples = self.fisher_samples.or(r.fisher_samples);
+        r.fisher_objective = self.fisher_objective.or(r.fisher_objective);
+        r.online_ewc_decay = self.online_ewc_decay.or(r.online_ewc_decay);
+        r.memory_size = self.memory_size.or(r.memory_size);
+        r.rehearsal_conservative = self.rehearsal_conservative.or(r.rehearsal_conservative);
+        r.distill_weight = self.distill_weight.or(r.distill_weight);
+        r.distill_memory = self.distill_memory.or(r.distill_memory);
+        if let Some(loss) = self.distill_loss {
+            r.distill_loss = Some(
+                match loss {
+                    DistillLossName::Mse => "mse",
+                    DistillLossName::Kl => "kl",
+                }
+                .into(),
+            );
+        }
+        r.distill_temperature = self.distill_temperature.or(r.distill_temperature);
+    }
 }
 
 /// The oracle's search grid (`cropcrl simulate --oracle-*`).
@@ -560,6 +614,13 @@ impl Spec {
             if p.threads == 0 || p.jobs == 0 || p.wgen_eval_episodes == 0 {
                 bail!("profiles.{name}: threads, jobs and wgen_eval_episodes must be at least 1");
             }
+            if p.crl_args.is_some() {
+                bail!(
+                    "profiles.{name}: crl_args (a list of command-line options) is replaced by \
+                     the table `crl`, its options named with `_` for `-`, e.g. \
+                     crl = {{ ewc_lambda = 1000.0 }}"
+                );
+            }
         }
         Ok(())
     }
@@ -762,6 +823,51 @@ seeds = [0]
         assert_eq!(
             plain.profile("smoke").unwrap().dqn.hyper_args(),
             HyperArgs::default()
+        );
+    }
+
+    #[test]
+    fn a_profile_crl_table_sets_the_crl_options_and_crl_args_is_refused() {
+        let spec = MINI.replace(
+            "seeds = [0]\n",
+            "seeds = [0]\ncrl = { ewc_lambda = 1000.0, distill_loss = \"kl\", fisher_objective = \"td-loss\" }\n",
+        );
+        let s = Spec::parse(&spec, "mini.toml").unwrap();
+        let mut r = CrlRequest {
+            memory_size: Some(5),
+            ..CrlRequest::default()
+        };
+        s.profile("smoke").unwrap().crl.apply(&mut r);
+        assert_eq!(
+            r,
+            CrlRequest {
+                ewc_lambda: Some(1000.0),
+                distill_loss: Some("kl".into()),
+                fisher_objective: Some(DqnFisherObjective::TdLoss),
+                memory_size: Some(5),
+                ..CrlRequest::default()
+            }
+        );
+        let typo = MINI.replace("seeds = [0]\n", "seeds = [0]\ncrl = { ewc_lamda = 1.0 }\n");
+        let e = Spec::parse(&typo, "x.toml").unwrap_err().to_string();
+        assert!(
+            e.starts_with("x.toml") && e.contains("unknown field `ewc_lamda`"),
+            "{e}"
+        );
+        let loss = MINI.replace(
+            "seeds = [0]\n",
+            "seeds = [0]\ncrl = { distill_loss = \"l1\" }\n",
+        );
+        let e = Spec::parse(&loss, "x.toml").unwrap_err().to_string();
+        assert!(e.contains("unknown variant `l1`"), "{e}");
+        let old = MINI.replace(
+            "seeds = [0]\n",
+            "seeds = [0]\ncrl_args = [\"--ewc-lambda\", \"1000\"]\n",
+        );
+        let e = Spec::parse(&old, "x.toml").unwrap_err().to_string();
+        assert!(
+            e.starts_with("x.toml: profiles.smoke: crl_args") && e.contains("crl = {"),
+            "{e}"
         );
     }
 

@@ -9,10 +9,10 @@
 
 use super::inputs::{condition_key, joint_task_args, task_args, ResolvedYear};
 use super::spec::{ConditionSpec, PolicyActions, PolicySpec, Profile, Spec};
-use crate::commands::crl::CrlArgs;
+use crate::commands::crl::CrlRequest;
 use crate::commands::simulate::{SimulateArgs, TaskArgs};
 use crate::commands::train::{HyperArgs, TrainArgs};
-use crate::request::{update_from, with_defaults};
+use crate::request::with_defaults;
 use crate::trained_run::Algo;
 use anyhow::{Context, Result};
 use clap::ValueEnum;
@@ -46,7 +46,7 @@ pub enum UnitKind {
 #[allow(clippy::large_enum_variant)]
 pub enum UnitRequest {
     Train(TrainArgs),
-    Crl(CrlArgs),
+    Crl(CrlRequest),
     Simulate(SimulateArgs),
 }
 
@@ -340,8 +340,10 @@ impl Builder<'_> {
             })
             .collect();
         let method_value: Method = method.parse().map_err(|e| anyhow::anyhow!("{e}"))?;
-        let mut r: CrlArgs = with_defaults(&["--method", method, "--tasks", "-", "--out", "."])?;
-        r.method = Some(method_value);
+        let mut r = CrlRequest {
+            method: Some(method_value),
+            ..CrlRequest::default()
+        };
         r.episodes = Some(budgets.join(","));
         r.seed = seed;
         r.threads = p.threads;
@@ -356,7 +358,7 @@ impl Builder<'_> {
             PolicyKind::Ppo => Algo::Ppo,
             PolicyKind::Dqn => Algo::Dqn,
         });
-        update_from(&mut r, &p.crl_args).context("profile crl_args")?;
+        p.crl.apply(&mut r);
         let mut episodes: u64 = budgets.iter().map(|b| b.parse::<u64>().unwrap_or(0)).sum();
         let mut group = id.clone();
         if p.share_first_task && method_value.algo() == PolicyKind::Dqn {
@@ -387,7 +389,7 @@ impl Builder<'_> {
 
     /// `cropcrl crl` task options: scenarios on one base year (`--base F --tasks t+0,t+1`),
     /// or weather files (`--tasks A.WTH,B.WTH`).
-    fn crl_tasks(&self, conds: &[&ConditionSpec], r: &mut CrlArgs) -> Result<()> {
+    fn crl_tasks(&self, conds: &[&ConditionSpec], r: &mut CrlRequest) -> Result<()> {
         if conds.iter().any(|c| c.wgen) {
             anyhow::bail!("crl.conditions: generated (wgen) conditions cannot be crl tasks");
         }

@@ -1,0 +1,15 @@
+//! The command line's side of the requests: one clap `Args` struct per request, with the
+//! flags, help texts and defaults of `cropcrl --help`, converted into its plain request
+//! (`From`). The requests (and their defaults, `Default`) know nothing of clap; the tests of
+//! each file check that the command line's defaults are the request's.
+
+pub mod crl;
+
+pub use crl::CrlArgs;
+
+/// `T` parsed from `argv` (no binary name) as a command with only `T`'s options.
+#[cfg(test)]
+pub(crate) fn parse<T: clap::Args + clap::FromArgMatches>(argv: &[&str]) -> Result<T, clap::Error> {
+    let command = T::augment_args(clap::Command::new("cropcrl").no_binary_name(true));
+    T::from_arg_matches(&command.try_get_matches_from(argv)?)
+}
