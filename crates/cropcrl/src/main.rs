@@ -34,7 +34,7 @@ enum Command {
     /// Run a fertilization policy for N episodes of the RL environment (reward, yield, N, leaching).
     Simulate(commands::simulate::SimulateArgs),
     Validate(commands::validate::ValidateArgs),
-    Train(commands::train::TrainArgs),
+    Train(cropcrl::cli::TrainArgs),
     Evaluate(commands::evaluate::EvaluateArgs),
     EnvServer(commands::env_server::EnvServerArgs),
     Crl(cropcrl::cli::CrlArgs),
@@ -58,7 +58,7 @@ fn main() -> ExitCode {
         Command::Season(args) => commands::season::run(args),
         Command::Validate(args) => commands::validate::run(args),
         Command::Simulate(args) => commands::simulate::run(args),
-        Command::Train(args) => commands::train::run(args),
+        Command::Train(args) => commands::train::run(args.into()),
         Command::Evaluate(args) => commands::evaluate::run(args),
         Command::EnvServer(args) => commands::env_server::run(args),
         Command::Crl(args) => commands::crl::run(args.into()),

@@ -19,70 +19,74 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-/// Train a GRU-DQN or GRU-PPO policy on one task (the task options of `cropcrl simulate`),
-/// or jointly on the tasks of a --task file.
-///
-/// Writes into --out: run.json (the resolved settings, seed and cropcrl version),
-/// episodes.csv (one row per episode), checkpoint/ (the agent: weights, optimiser,
-/// replay, RNG and counters), saved every --checkpoint-every episodes and at the end, and
-/// curve.png (training returns, their moving average, the greedy evaluations of eval.csv and
-/// the no-N and farmer:150 baselines on the evaluation seed; --curve-oracle adds the oracle).
-/// With --eval-episodes, best/ holds the policy of the best greedy evaluation so far
-/// (`cropcrl evaluate --policy runs/NAME/best`).
-/// --resume continues a run exactly from its last checkpoint with the settings of its
-/// run.json, for --episodes more episodes. A --task file with several [[task]] tables
-/// (real years, one soil) trains one policy on all of them at once, one year of one task
-/// drawn per episode: joint training, the bar a continual-learning sequence is measured by.
-///
-///   cropcrl train --algo dqn --weather IUAF9901.WTH --episodes 6000 --seed 1 --out runs/dqn99
-///
-///   cropcrl train --resume --out runs/dqn99 --episodes 1000
-#[derive(Args, Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[command(verbatim_doc_comment)]
-pub struct TrainArgs {
+/// A training run of one policy on one task, or jointly on the tasks of a task file (the
+/// options of `cropcrl train`, whose help explains each: [`crate::cli::TrainRequest`]). `algo`
+/// is required unless the run is resumed (`resume`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TrainRequest {
     /// The learning algorithm (a resumed run keeps its own).
-    #[arg(long, value_enum, required_unless_present = "resume")]
     pub algo: Option<Algo>,
     /// Episodes (seasons) to train in this call.
-    #[arg(long)]
     pub episodes: u64,
     /// Seed of the agent and of the environment's episodes.
-    #[arg(long, default_value_t = 0)]
     pub seed: u64,
     /// The run directory.
-    #[arg(long)]
     pub out: PathBuf,
     /// Replace an existing run directory.
-    #[arg(long, conflicts_with = "resume")]
     pub force: bool,
     /// Continue the run in --out from its last checkpoint.
-    #[arg(long)]
     pub resume: bool,
     /// Save a checkpoint every this many episodes (and at the end).
-    #[arg(long, default_value_t = 100)]
     pub checkpoint_every: u64,
     /// Greedy evaluation episodes at each checkpoint, on fixed seeds 1000000.. (eval.csv); 0 = none.
-    #[arg(long, default_value_t = 0)]
     pub eval_episodes: u32,
     /// Environments stepped together.
-    #[arg(long, default_value_t = 1)]
     pub num_envs: usize,
     /// Observations in the GRU's window.
-    #[arg(long, default_value_t = 5)]
     pub history: usize,
     /// Threads for training (results are reproducible for a given value).
-    #[arg(long, default_value_t = 2)]
     pub threads: usize,
-    #[command(flatten)]
     pub task_args: TaskArgs,
-    #[command(flatten)]
     pub hyper: HyperArgs,
     /// Also draw the oracle's best open-loop schedule in curve.png (a search of seconds).
-    #[arg(long)]
     pub curve_oracle: bool,
     /// No progress bar.
-    #[arg(long)]
     pub quiet: bool,
+}
+
+impl Default for TrainRequest {
+    /// The command line's defaults, with no algorithm, no episodes and an empty `out`.
+    fn default() -> Self {
+        TrainRequest {
+            algo: None,
+            episodes: 0,
+            seed: 0,
+            out: PathBuf::new(),
+            force: false,
+            resume: false,
+            checkpoint_every: 100,
+            eval_episodes: 0,
+            num_envs: 1,
+            history: 5,
+            threads: 2,
+            task_args: default_task_args(),
+            hyper: HyperArgs::default(),
+            curve_oracle: false,
+            quiet: false,
+        }
+    }
+}
+
+impl TrainRequest {
+    /// `episodes` of `algo` into the run folder `out`, every other option at its default.
+    pub fn new(algo: Algo, episodes: u64, out: impl Into<PathBuf>) -> Self {
+        TrainRequest {
+            algo: Some(algo),
+            episodes,
+            out: out.into(),
+            ..TrainRequest::default()
+        }
+    }
 }
 
 /// Policy directory (run.json + checkpoint/) of the best greedy evaluation of a run, kept
@@ -352,7 +356,7 @@ fn default_task_args() -> TaskArgs {
     crate::request::with_defaults(&[]).expect("the task options have no required option")
 }
 
-pub fn run(args: TrainArgs) -> Result<()> {
+pub fn run(args: TrainRequest) -> Result<()> {
     crate::thread_count::check_thread_count("--threads", args.threads)?;
     cropcrl_agents::bench::configure_cpu_threads(args.threads);
     if args.episodes == 0 {
@@ -518,7 +522,7 @@ fn write_curve(out: &Path, config: &RunConfig, references: &[curve::Reference]) 
     curve::write_png(&curve, &out.join(CURVE_PNG))
 }
 
-fn fresh_config(args: &TrainArgs) -> Result<RunConfig> {
+fn fresh_config(args: &TrainRequest) -> Result<RunConfig> {
     if args.out.exists() && !args.force {
         bail!(
             "{} already exists; pass --resume to continue that run or --force to replace it",
@@ -576,7 +580,7 @@ fn absolute_paths(task: &TaskArgs) -> TaskArgs {
 }
 
 /// The settings of the run being resumed; options that would change them are refused.
-fn resumed_config(args: &TrainArgs) -> Result<RunConfig> {
+fn resumed_config(args: &TrainRequest) -> Result<RunConfig> {
     let config = RunConfig::read(&args.out)?;
     if !args.out.join(CHECKPOINT_DIR).join("state.json").is_file() {
         bail!(

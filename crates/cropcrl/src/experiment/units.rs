@@ -11,7 +11,7 @@ use super::inputs::{condition_key, joint_task_args, task_args, ResolvedYear};
 use super::spec::{ConditionSpec, PolicyActions, PolicySpec, Profile, Spec};
 use crate::commands::crl::CrlRequest;
 use crate::commands::simulate::{SimulateArgs, TaskArgs};
-use crate::commands::train::{HyperArgs, TrainArgs};
+use crate::commands::train::{HyperArgs, TrainRequest};
 use crate::request::with_defaults;
 use crate::trained_run::Algo;
 use anyhow::{Context, Result};
@@ -45,7 +45,7 @@ pub enum UnitKind {
 // a plan holds a few hundred of these records: their size does not matter
 #[allow(clippy::large_enum_variant)]
 pub enum UnitRequest {
-    Train(TrainArgs),
+    Train(TrainRequest),
     Crl(CrlRequest),
     Simulate(SimulateArgs),
 }
@@ -302,14 +302,11 @@ impl Builder<'_> {
         task: TaskArgs,
     ) -> Result<String> {
         let algo = Algo::from_str(algo, false).map_err(|e| anyhow::anyhow!("{e}"))?;
-        let mut r: TrainArgs = with_defaults(&["--algo", "dqn", "--episodes", "0", "--out", "."])?;
-        r.algo = Some(algo);
-        r.episodes = episodes;
+        let mut r = TrainRequest::new(algo, episodes, self.run_dir(&id));
         r.seed = seed;
         r.threads = self.profile.threads;
         r.quiet = true;
         r.force = true;
-        r.out = self.run_dir(&id);
         if let Some(k) = self.profile.checkpoint_every {
             r.checkpoint_every = k;
         }
