@@ -32,7 +32,7 @@ enum Command {
     Weather(commands::weather::WeatherCommand),
     Season(commands::season::SeasonArgs),
     /// Run a fertilization policy for N episodes of the RL environment (reward, yield, N, leaching).
-    Simulate(commands::simulate::SimulateArgs),
+    Simulate(cropcrl::cli::SimulateArgs),
     Validate(commands::validate::ValidateArgs),
     Train(cropcrl::cli::TrainArgs),
     Evaluate(commands::evaluate::EvaluateArgs),
@@ -57,7 +57,7 @@ fn main() -> ExitCode {
         Command::Weather(cmd) => commands::weather::run(cmd),
         Command::Season(args) => commands::season::run(args),
         Command::Validate(args) => commands::validate::run(args),
-        Command::Simulate(args) => commands::simulate::run(args),
+        Command::Simulate(args) => commands::simulate::run(args.into()),
         Command::Train(args) => commands::train::run(args.into()),
         Command::Evaluate(args) => commands::evaluate::run(args),
         Command::EnvServer(args) => commands::env_server::run(args),

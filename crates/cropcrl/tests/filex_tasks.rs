@@ -5,7 +5,7 @@
 mod common;
 
 use common::{failure, ok};
-use cropcrl::commands::simulate::{build_tasks, episodes, SimulateArgs, TaskArgs};
+use cropcrl::commands::simulate::{build_tasks, episodes, TaskArgs};
 use cropcrl::env_options::EnvOptions;
 use cropcrl::filex::locate::DataOverrides;
 use cropcrl::filex::run::run_treatment;
@@ -113,7 +113,7 @@ fn automatic_irrigation_waters_the_sandy_gainesville_field() {
     };
     let x = x.to_str().unwrap();
     let run = |policy: &str| {
-        let args: SimulateArgs = with_defaults(&[
+        let args: cropcrl::cli::SimulateArgs = with_defaults(&[
             "--filex",
             x,
             "--treatment",
@@ -125,7 +125,7 @@ fn automatic_irrigation_waters_the_sandy_gainesville_field() {
             "--quiet",
         ])
         .unwrap();
-        let mut rows = episodes(&args).unwrap();
+        let mut rows = episodes(&args.into()).unwrap();
         assert_eq!(rows.len(), 1);
         rows.remove(0).1
     };

@@ -4,9 +4,11 @@
 //! each file check that the command line's defaults are the request's.
 
 pub mod crl;
+pub mod simulate;
 pub mod train;
 
 pub use crl::CrlArgs;
+pub use simulate::SimulateArgs;
 pub use train::TrainArgs;
 
 /// `T` parsed from `argv` (no binary name) as a command with only `T`'s options.

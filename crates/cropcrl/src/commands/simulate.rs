@@ -18,64 +18,52 @@ use serde::Serialize;
 use std::path::PathBuf;
 use std::sync::Arc;
 
-/// Run a fertilization policy for N episodes (seasons) and report reward, yield, N and leaching.
-///
-/// Each episode is one season from planting to maturity; the reward is the paper's Eq. 2
-/// (w1*yield - w2*N - w3*leaching). Episode k uses seed S+k. Weather: a fixed year (--weather),
-/// a fresh WGEN Ames year per episode (--wgen, the default), or the tasks of a TOML file (--task).
-///
-/// POLICY: none, farmer[:KG] (one application at planting, default 150), iuaf56, iuaf224
-/// (the IUAF9901 rates, at planting), split[:P:S[:V]] (P at planting + S when VSTAGE reaches V;
-/// default 40:80:6), n:DAP=KG,... (a dated schedule, days after planting), with --actions
-/// irrigation or all a water rule too, alone or after `+`: rainfed, irrigate:MM@EVERY_DAYS,
-/// auto-irrigate:THRESHOLD_PCT (DSSAT's automatic irrigation, top 30 cm; e.g.
-/// farmer:150+auto-irrigate:50), water:DAP=MM,... (e.g. n:28=40,56=20+water:49=20, which
-/// replays a schedule `simulate` printed, on either backend), oracle (the best open-loop schedule of <= 3
-/// applications, and of water in those modes, knowing the weather),
-/// or a run directory written by `cropcrl train` (its trained policy, acting greedily; a PPO
-/// policy samples its actions instead with --sample-actions).
-///
-///   cropcrl simulate --policy farmer:150 --episodes 100 --seed 1 --scenario t+2 --format json
-///
-///   cropcrl simulate --policy oracle --weather IUAF8301.WTH
-///
-///   cropcrl simulate --policy split --weather IUAF9901.WTH --backend dssat
-#[derive(Args, Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
-#[command(verbatim_doc_comment)]
-pub struct SimulateArgs {
+/// Episodes of one policy (a baseline, the oracle or a trained run folder) on the tasks of
+/// the task options (the options of `cropcrl simulate`, whose help explains each:
+/// [`crate::cli::SimulateRequest`]).
+#[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
+pub struct SimulateRequest {
     /// The policy to run (see above).
-    #[arg(long, default_value = "none")]
     pub policy: String,
     /// Number of episodes (per task).
-    #[arg(long, default_value_t = 1)]
     pub episodes: u32,
     /// Seed of the first episode (episode k uses seed + k).
-    #[arg(long, default_value_t = 0)]
     pub seed: u64,
-    #[command(flatten)]
     pub task_args: TaskArgs,
     /// The crop simulator behind the environment.
-    #[arg(long, value_enum, default_value_t = BackendKind::Native)]
     pub backend: BackendKind,
     /// Oracle: candidate application days (days after planting), comma-separated.
-    #[arg(long, default_value = "0,14,28,42,56,70")]
     pub oracle_days: String,
     /// Oracle: candidate amounts per application, kg N/ha, comma-separated.
-    #[arg(long, default_value = "20,40,60,80,100,120,140,160,180,200")]
     pub oracle_amounts: String,
     /// Oracle: most applications in a schedule.
-    #[arg(long, default_value_t = 3)]
     pub oracle_max_applications: usize,
     /// Output format.
-    #[arg(long, value_enum, default_value_t = Format::Text)]
     pub format: Format,
     /// No progress bar.
-    #[arg(long)]
     pub quiet: bool,
     /// A trained PPO policy: draw each day's action from its distribution (seeded by the
     /// episode seed) instead of taking the most probable one, as `evaluate --sample-actions`.
-    #[arg(long)]
     pub sample_actions: bool,
+}
+
+impl Default for SimulateRequest {
+    /// The command line's defaults: one episode of no fertilizer.
+    fn default() -> Self {
+        SimulateRequest {
+            policy: "none".into(),
+            episodes: 1,
+            seed: 0,
+            task_args: crate::request::with_defaults(&[]).expect("no task option is required"),
+            backend: BackendKind::Native,
+            oracle_days: "0,14,28,42,56,70".into(),
+            oracle_amounts: "20,40,60,80,100,120,140,160,180,200".into(),
+            oracle_max_applications: 3,
+            format: Format::Text,
+            quiet: false,
+            sample_actions: false,
+        }
+    }
 }
 
 /// The task options shared by `simulate`, `train` and `evaluate`: weather, field set-up,
@@ -227,7 +215,7 @@ struct Report {
     mean: Means,
 }
 
-pub fn run(args: SimulateArgs) -> Result<()> {
+pub fn run(args: SimulateRequest) -> Result<()> {
     let irrigates = args.task_args.action.mode() != cropcrl_env::ActionMode::Fertilization;
     let rows = episodes(&args)?
         .into_iter()
@@ -239,7 +227,7 @@ pub fn run(args: SimulateArgs) -> Result<()> {
 
 /// The episodes `run` prints, returned instead (for `cropcrl run` experiments): each with
 /// its task, tasks in order, episodes in seed order.
-pub fn episodes(args: &SimulateArgs) -> Result<Vec<(Arc<Task>, EpisodeSummary)>> {
+pub fn episodes(args: &SimulateRequest) -> Result<Vec<(Arc<Task>, EpisodeSummary)>> {
     if PathBuf::from(&args.policy).is_dir() {
         return run_trained(args);
     }
@@ -292,7 +280,7 @@ pub fn episodes(args: &SimulateArgs) -> Result<Vec<(Arc<Task>, EpisodeSummary)>>
 /// `--policy runs/NAME`: a policy trained by `cropcrl train`, acting greedily (or sampling, PPO
 /// with --sample-actions) in the discrete action space it was trained in (native simulator, or
 /// DSSAT with --backend dssat).
-fn run_trained(args: &SimulateArgs) -> Result<Vec<(Arc<Task>, EpisodeSummary)>> {
+fn run_trained(args: &SimulateRequest) -> Result<Vec<(Arc<Task>, EpisodeSummary)>> {
     if args.episodes == 0 {
         bail!("--episodes must be at least 1");
     }
@@ -344,7 +332,7 @@ fn row_of(task: &Task, s: EpisodeSummary, irrigates: bool) -> EpisodeRow {
     }
 }
 
-fn print_report(args: &SimulateArgs, rows: Vec<EpisodeRow>) {
+fn print_report(args: &SimulateRequest, rows: Vec<EpisodeRow>) {
     let n = rows.len() as f64;
     let mean = |f: fn(&EpisodeRow) -> f64| rows.iter().map(f).sum::<f64>() / n;
     let report = Report {
@@ -372,7 +360,7 @@ fn run_task<B: Backend + 'static>(
     config: &EnvConfig,
     baseline: &Baseline,
     grid: &OracleGrid,
-    args: &SimulateArgs,
+    args: &SimulateRequest,
     bar: &ProgressBar,
 ) -> Result<Vec<EpisodeSummary>> {
     let env = CropEnv::new(task.clone(), backend.clone(), config)?;
@@ -441,7 +429,7 @@ fn irrigation_grid(space: &ActionSpace) -> Option<IrrigationGrid> {
 }
 
 /// The oracle's grid from the options; amounts must be ones the action space can give.
-fn oracle_grid(args: &SimulateArgs) -> Result<OracleGrid> {
+fn oracle_grid(args: &SimulateRequest) -> Result<OracleGrid> {
     fn list<T: std::str::FromStr>(text: &str, what: &str) -> Result<Vec<T>> {
         text.split(',')
             .map(|t| {

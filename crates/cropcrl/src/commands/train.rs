@@ -2,7 +2,7 @@
 
 use crate::figures::curve;
 
-use crate::commands::simulate::{build_tasks, SimulateArgs, SpaceKind, TaskArgs};
+use crate::commands::simulate::{build_tasks, SimulateRequest, SpaceKind, TaskArgs};
 use crate::rl_bridge::{AgentEnv, SeasonOutcome};
 use crate::trained_run::{
     learner_env, Algo, LearnerEnv, RunConfig, CHECKPOINT_DIR, EPISODES_CSV, EVAL_CSV, EVAL_SEED,
@@ -477,12 +477,14 @@ fn curve_references(config: &RunConfig, oracle: bool) -> Result<Vec<curve::Refer
     }
     let mut out = Vec::new();
     for policy in policies {
-        let mut sim: SimulateArgs = crate::request::with_defaults(&[])?;
-        sim.policy = policy.into();
-        sim.episodes = config.eval_episodes.max(1);
-        sim.seed = EVAL_SEED;
-        sim.quiet = true;
-        sim.task_args = config.task.clone();
+        let mut sim = SimulateRequest {
+            policy: policy.into(),
+            episodes: config.eval_episodes.max(1),
+            seed: EVAL_SEED,
+            quiet: true,
+            task_args: config.task.clone(),
+            ..SimulateRequest::default()
+        };
         sim.task_args.action.action_space = Some(SpaceKind::Discrete);
         let rows = crate::commands::simulate::episodes(&sim)
             .with_context(|| format!("the {policy} baseline of the learning curve"))?;

@@ -83,7 +83,7 @@ mod tests {
         Unit {
             id: id.into(),
             kind: UnitKind::Evaluate,
-            request: UnitRequest::Simulate(crate::request::with_defaults(&[]).unwrap()),
+            request: UnitRequest::Simulate(Default::default()),
             policy: None,
             group: group.into(),
             cost,

@@ -6,7 +6,7 @@
 //! keys; a bad file is reported with its path, line and field.
 
 use crate::commands::crl::CrlRequest;
-use crate::commands::simulate::SimulateArgs;
+use crate::commands::simulate::SimulateRequest;
 use crate::commands::train::HyperArgs;
 use anyhow::{bail, Context, Result};
 use cropcrl_continual::DqnFisherObjective;
@@ -444,7 +444,7 @@ impl PpoHyper {
 
 impl OracleSettings {
     /// Set the oracle's search grid of an evaluation (unset ones keep its defaults).
-    pub fn apply(&self, r: &mut SimulateArgs) {
+    pub fn apply(&self, r: &mut SimulateRequest) {
         if let Some(d) = &self.days {
             r.oracle_days = d.clone();
         }

@@ -10,9 +10,8 @@
 use super::inputs::{condition_key, joint_task_args, task_args, ResolvedYear};
 use super::spec::{ConditionSpec, PolicyActions, PolicySpec, Profile, Spec};
 use crate::commands::crl::CrlRequest;
-use crate::commands::simulate::{SimulateArgs, TaskArgs};
+use crate::commands::simulate::{SimulateRequest, TaskArgs};
 use crate::commands::train::{HyperArgs, TrainRequest};
-use crate::request::with_defaults;
 use crate::trained_run::Algo;
 use anyhow::{Context, Result};
 use clap::ValueEnum;
@@ -47,7 +46,7 @@ pub enum UnitKind {
 pub enum UnitRequest {
     Train(TrainRequest),
     Crl(CrlRequest),
-    Simulate(SimulateArgs),
+    Simulate(SimulateRequest),
 }
 
 impl UnitRequest {
@@ -469,13 +468,15 @@ impl Builder<'_> {
         } else {
             per_episode_s
         };
-        let mut r: SimulateArgs = with_defaults(&[])?;
-        r.policy = policy_arg.into();
-        r.episodes = episodes;
-        r.seed = self.spec.evaluation.seed;
-        r.quiet = true;
-        r.task_args = self.task_args(c)?;
-        r.sample_actions = sampled;
+        let mut r = SimulateRequest {
+            policy: policy_arg.into(),
+            episodes,
+            seed: self.spec.evaluation.seed,
+            quiet: true,
+            task_args: self.task_args(c)?,
+            sample_actions: sampled,
+            ..SimulateRequest::default()
+        };
         if policy_arg == "oracle" {
             self.profile.oracle.apply(&mut r);
         }
