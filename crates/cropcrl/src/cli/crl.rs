@@ -1,8 +1,8 @@
 //! `cropcrl crl`'s command line: its options, help and defaults, as a [`CrlRequest`].
 
+use crate::cli::HyperArgs;
 use crate::commands::crl::CrlRequest;
 use crate::commands::simulate::TaskArgs;
-use crate::commands::train::HyperArgs;
 use clap::Args;
 use cropcrl_continual::{DqnFisherObjective, Method};
 use std::path::PathBuf;
@@ -162,7 +162,7 @@ impl From<CrlArgs> for CrlRequest {
             history: a.history,
             threads: a.threads,
             task_args: a.task_args,
-            hyper: a.hyper,
+            hyper: a.hyper.into(),
             quiet: a.quiet,
         }
     }
@@ -181,6 +181,7 @@ fn parse_objective(s: &str) -> std::result::Result<DqnFisherObjective, String> {
 mod tests {
     use super::*;
     use crate::cli::parse;
+    use crate::commands::train::HyperParams;
 
     #[test]
     fn the_command_line_defaults_are_the_requests() {
@@ -293,9 +294,9 @@ mod tests {
                 data_dir: Some("dssat".into()),
                 ..defaults.task_args.clone()
             },
-            hyper: HyperArgs {
+            hyper: HyperParams {
                 lr: Some(0.01),
-                ..HyperArgs::default()
+                ..HyperParams::default()
             },
             quiet: true,
         };

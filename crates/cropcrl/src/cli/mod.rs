@@ -4,10 +4,12 @@
 //! each file check that the command line's defaults are the request's.
 
 pub mod crl;
+pub mod hyper;
 pub mod simulate;
 pub mod train;
 
 pub use crl::CrlArgs;
+pub use hyper::HyperArgs;
 pub use simulate::SimulateArgs;
 pub use train::TrainArgs;
 

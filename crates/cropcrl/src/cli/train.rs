@@ -1,7 +1,8 @@
 //! `cropcrl train`'s command line: its options, help and defaults, as a [`TrainRequest`].
 
+use crate::cli::HyperArgs;
 use crate::commands::simulate::TaskArgs;
-use crate::commands::train::{HyperArgs, TrainRequest};
+use crate::commands::train::TrainRequest;
 use crate::trained_run::Algo;
 use clap::Args;
 use std::path::PathBuf;
@@ -87,7 +88,7 @@ impl From<TrainArgs> for TrainRequest {
             history: a.history,
             threads: a.threads,
             task_args: a.task_args,
-            hyper: a.hyper,
+            hyper: a.hyper.into(),
             curve_oracle: a.curve_oracle,
             quiet: a.quiet,
         }
@@ -98,6 +99,7 @@ impl From<TrainArgs> for TrainRequest {
 mod tests {
     use super::*;
     use crate::cli::parse;
+    use crate::commands::train::HyperParams;
 
     #[test]
     fn the_command_line_defaults_are_the_requests() {
@@ -164,9 +166,9 @@ mod tests {
                 scenario: "t+2".into(),
                 ..defaults.task_args.clone()
             },
-            hyper: HyperArgs {
+            hyper: HyperParams {
                 double_dqn: true,
-                ..HyperArgs::default()
+                ..HyperParams::default()
             },
             curve_oracle: true,
             quiet: true,

@@ -4,7 +4,7 @@
 //! `cropcrl-continual`; this file turns the options into tasks and writes the run folder.
 
 use crate::commands::simulate::{build_tasks, TaskArgs};
-use crate::commands::train::HyperArgs;
+use crate::commands::train::HyperParams;
 use crate::output::write_atomic;
 use crate::rl_bridge::AgentEnv;
 use crate::setup;
@@ -92,7 +92,7 @@ pub struct CrlRequest {
     /// Field, season and reward options shared by every task (--weather, --wgen, --task and
     /// --scenario are replaced by --tasks).
     pub task_args: TaskArgs,
-    pub hyper: HyperArgs,
+    pub hyper: HyperParams,
     /// No progress bar.
     pub quiet: bool,
 }
@@ -127,7 +127,7 @@ impl Default for CrlRequest {
             history: 5,
             threads: 2,
             task_args: crate::request::with_defaults(&[]).expect("no task option is required"),
-            hyper: HyperArgs::default(),
+            hyper: HyperParams::default(),
             quiet: false,
         }
     }

@@ -9,7 +9,6 @@ use crate::trained_run::{
     RUN_FILE,
 };
 use anyhow::{bail, Context, Result};
-use clap::Args;
 use cropcrl_agents::{DqnConfig, EpisodeRecord, Learner, LrAnneal, PpoConfig, VecEnvLike};
 use cropcrl_env::{Action, Env, Task};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -47,7 +46,7 @@ pub struct TrainRequest {
     /// Threads for training (results are reproducible for a given value).
     pub threads: usize,
     pub task_args: TaskArgs,
-    pub hyper: HyperArgs,
+    pub hyper: HyperParams,
     /// Also draw the oracle's best open-loop schedule in curve.png (a search of seconds).
     pub curve_oracle: bool,
     /// No progress bar.
@@ -70,7 +69,7 @@ impl Default for TrainRequest {
             history: 5,
             threads: 2,
             task_args: default_task_args(),
-            hyper: HyperArgs::default(),
+            hyper: HyperParams::default(),
             curve_oracle: false,
             quiet: false,
         }
@@ -96,87 +95,66 @@ pub const BEST_DIR: &str = "best";
 /// File of the learning curve in a run directory.
 pub const CURVE_PNG: &str = "curve.png";
 
-/// Agent settings; unset ones keep the documented defaults (`DqnConfig::paper`, `PpoConfig::paper`).
-#[derive(Args, Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
-pub struct HyperArgs {
+/// Agent settings on top of a preset; unset ones keep the documented defaults
+/// (`DqnConfig::paper`, `PpoConfig::paper`). The options of `cropcrl train` and `crl`, whose
+/// help explains each: [`crate::cli::HyperArgs`].
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct HyperParams {
     /// Starting settings: `default` (the paper's network and batch with reward scaling, and
     /// no discounting (gamma 1), for DQN lr 1e-4, no-op-biased exploration and 5-step returns,
     /// for PPO Monte Carlo advantages (lambda 1) and a decaying lr) or `paper` (exactly the
     /// paper's lr 1e-5 and batch 640, unscaled rewards, uniform exploration, one-step DQN,
     /// gamma 0.99; SB3's PPO).
-    #[arg(long, value_enum)]
     pub preset: Option<Preset>,
     /// Adam learning rate (DQN 1e-4, paper preset 1e-5; PPO 3e-4).
-    #[arg(long)]
     pub lr: Option<f64>,
     /// Discount factor (1: the undiscounted season return; paper preset 0.99).
-    #[arg(long)]
     pub gamma: Option<f64>,
     /// Mini-batch size (DQN 640, PPO 64).
-    #[arg(long)]
     pub batch_size: Option<usize>,
     /// DQN: transitions before the first update (1000).
-    #[arg(long)]
     pub learning_starts: Option<u64>,
     /// DQN: one update every this many transitions (4).
-    #[arg(long)]
     pub train_freq: Option<u64>,
     /// DQN: replay capacity in transitions (75000).
-    #[arg(long)]
     pub buffer_size: Option<usize>,
     /// DQN: transitions over which epsilon falls from 1 to 0.05 (100000).
-    #[arg(long)]
     pub eps_decay_steps: Option<u64>,
     /// DQN: target-network copy every this many transitions (1000).
-    #[arg(long)]
     pub target_update_interval: Option<u64>,
     /// DQN: Double DQN targets.
-    #[arg(long)]
     pub double_dqn: bool,
     /// DQN: dueling Q-network head, Q = V + A - mean(A) (Wang et al. 2016).
-    #[arg(long)]
     pub dueling: bool,
     /// DQN: final exploration rate (0.05).
-    #[arg(long)]
     pub eps_end: Option<f64>,
     /// Rewards are multiplied by this in the TD / value targets (0.01; paper preset 1).
-    #[arg(long)]
     pub reward_scale: Option<f64>,
     /// PPO: entropy bonus coefficient (0).
-    #[arg(long)]
     pub ent_coef: Option<f64>,
     /// DQN: a random (epsilon) action is "apply nothing" with this probability, else uniform
     /// (0.9; paper preset 0).
-    #[arg(long)]
     pub explore_noop_prob: Option<f64>,
     /// DQN: steps of the TD return (5; paper preset 1 = one-step targets).
-    #[arg(long)]
     pub n_step: Option<usize>,
     /// PPO: steps per environment per rollout (2048).
-    #[arg(long)]
     pub n_steps: Option<usize>,
     /// PPO: lambda of the generalized advantage estimate (1 = Monte Carlo returns minus the
     /// critic's value; paper preset 0.95).
-    #[arg(long)]
     pub gae_lambda: Option<f64>,
     /// PPO: passes over each rollout (10).
-    #[arg(long)]
     pub n_epochs: Option<usize>,
     /// PPO: decay the learning rate linearly to 0 over the run's --episodes (over each
     /// task's episodes in `crl`), as CleanRL's anneal_lr; a resumed run keeps its schedule.
     /// On by default; off with --constant-lr or --preset paper.
-    #[arg(long, conflicts_with = "constant_lr")]
     pub anneal_lr: bool,
     /// PPO: keep the learning rate constant (SB3's default; --preset paper does).
-    #[arg(long)]
     pub constant_lr: bool,
     /// PPO: stop an update's epochs once a mini-batch's approximate KL divergence from the
     /// rollout policy exceeds 1.5 x this (SB3's target_kl; e.g. 0.02).
-    #[arg(long)]
     pub target_kl: Option<f64>,
     /// PPO: the untrained policy applies nothing with this probability on every day (an action
     /// prior; e.g. 0.99 starts near one application a season instead of a random dose daily).
-    #[arg(long)]
     pub initial_noop_prob: Option<f64>,
 }
 
@@ -215,7 +193,7 @@ impl EnvShape {
 /// The agent's configuration from the options (also `cropcrl crl`'s): the defaults of
 /// `--preset`, then every option given.
 pub(crate) fn agent_config(
-    h: &HyperArgs,
+    h: &HyperParams,
     algo: Algo,
     seed: u64,
     threads: usize,
@@ -602,7 +580,7 @@ fn resumed_config(args: &TrainRequest) -> Result<RunConfig> {
             args.out.join(RUN_FILE).display()
         );
     }
-    if args.hyper != HyperArgs::default() {
+    if args.hyper != HyperParams::default() {
         bail!(
             "--resume continues with the agent settings of {}; leave the agent options out",
             args.out.join(RUN_FILE).display()

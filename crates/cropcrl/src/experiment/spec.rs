@@ -7,7 +7,7 @@
 
 use crate::commands::crl::CrlRequest;
 use crate::commands::simulate::SimulateRequest;
-use crate::commands::train::HyperArgs;
+use crate::commands::train::HyperParams;
 use anyhow::{bail, Context, Result};
 use cropcrl_continual::DqnFisherObjective;
 use serde::{Deserialize, Serialize};
@@ -409,8 +409,8 @@ pub struct OracleSettings {
 
 impl DqnHyper {
     /// The agent settings these give (unset ones keep the command's defaults).
-    pub fn hyper_args(&self) -> HyperArgs {
-        HyperArgs {
+    pub fn hyper_params(&self) -> HyperParams {
+        HyperParams {
             lr: self.lr,
             gamma: self.gamma,
             batch_size: self.batch_size,
@@ -422,22 +422,22 @@ impl DqnHyper {
             n_step: self.n_step,
             double_dqn: self.double_dqn,
             dueling: self.dueling,
-            ..HyperArgs::default()
+            ..HyperParams::default()
         }
     }
 }
 
 impl PpoHyper {
     /// The agent settings these give (unset ones keep the command's defaults).
-    pub fn hyper_args(&self) -> HyperArgs {
-        HyperArgs {
+    pub fn hyper_params(&self) -> HyperParams {
+        HyperParams {
             lr: self.lr,
             gamma: self.gamma,
             batch_size: self.batch_size,
             n_steps: self.n_steps,
             n_epochs: self.n_epochs,
             gae_lambda: self.gae_lambda,
-            ..HyperArgs::default()
+            ..HyperParams::default()
         }
     }
 }
@@ -806,23 +806,23 @@ seeds = [0]
             "seeds = [0]\ndqn = { batch_size = 128, n_step = 10, double_dqn = true, dueling = true }\n",
         );
         let s = Spec::parse(&spec, "mini.toml").unwrap();
-        let hyper = s.profile("smoke").unwrap().dqn.hyper_args();
+        let hyper = s.profile("smoke").unwrap().dqn.hyper_params();
         assert_eq!(hyper.batch_size, Some(128));
         assert!(hyper.double_dqn && hyper.dueling);
         assert_eq!(
             hyper,
-            HyperArgs {
+            HyperParams {
                 batch_size: Some(128),
                 n_step: Some(10),
                 double_dqn: true,
                 dueling: true,
-                ..HyperArgs::default()
+                ..HyperParams::default()
             }
         );
         let plain = Spec::parse(MINI, "mini.toml").unwrap();
         assert_eq!(
-            plain.profile("smoke").unwrap().dqn.hyper_args(),
-            HyperArgs::default()
+            plain.profile("smoke").unwrap().dqn.hyper_params(),
+            HyperParams::default()
         );
     }
 

@@ -11,7 +11,7 @@ use super::inputs::{condition_key, joint_task_args, task_args, ResolvedYear};
 use super::spec::{ConditionSpec, PolicyActions, PolicySpec, Profile, Spec};
 use crate::commands::crl::CrlRequest;
 use crate::commands::simulate::{SimulateRequest, TaskArgs};
-use crate::commands::train::{HyperArgs, TrainRequest};
+use crate::commands::train::{HyperParams, TrainRequest};
 use crate::trained_run::Algo;
 use anyhow::{Context, Result};
 use clap::ValueEnum;
@@ -266,10 +266,10 @@ impl Builder<'_> {
     }
 
     /// The profile's agent settings for `algo`.
-    fn hyper(&self, algo: Algo) -> HyperArgs {
+    fn hyper(&self, algo: Algo) -> HyperParams {
         match algo {
-            Algo::Ppo => self.profile.ppo.hyper_args(),
-            Algo::Dqn => self.profile.dqn.hyper_args(),
+            Algo::Ppo => self.profile.ppo.hyper_params(),
+            Algo::Dqn => self.profile.dqn.hyper_params(),
         }
     }
 
