@@ -6,7 +6,7 @@
 use crate::boxed_env::BoxedEnv;
 use crate::commands::env_server::EnvServerArgs;
 use crate::commands::simulate::{
-    build_tasks, env_config, ActionArgs, Actions, BackendKind, SpaceKind, TaskArgs,
+    build_tasks, env_config, ActionArgs, Actions, BackendKind, SpaceKind, TaskOptions,
 };
 use crate::setup::FieldArgs;
 use anyhow::{bail, Context, Result};
@@ -133,8 +133,8 @@ impl EnvOptions {
     }
 
     /// The task options of `cropcrl simulate` these options hold.
-    pub fn task_args(&self) -> TaskArgs {
-        TaskArgs {
+    pub fn task_args(&self) -> TaskOptions {
+        TaskOptions {
             weather: self.weather.clone(),
             wgen: self.wgen,
             task_file: self.task.clone(),

@@ -2,7 +2,7 @@
 //! (`run.json`), the learner's environment built from them, and the trained policy as a
 //! [`Policy`] for `cropcrl evaluate` and `cropcrl simulate --policy runs/NAME`.
 
-use crate::commands::simulate::{env_config, SpaceKind, TaskArgs};
+use crate::commands::simulate::{env_config, SpaceKind, TaskOptions};
 use anyhow::{bail, Context, Result};
 use candle_core::Device;
 use cropcrl_agents::{GreedyPolicy, PolicyKind};
@@ -63,7 +63,7 @@ pub struct RunConfig {
     pub eval_episodes: u32,
     /// Threads for training.
     pub threads: usize,
-    pub task: TaskArgs,
+    pub task: TaskOptions,
     /// The agent's configuration (`DqnConfig` or `PpoConfig`, as in the checkpoint).
     pub agent: serde_json::Value,
 }
@@ -86,7 +86,7 @@ impl RunConfig {
 /// of them stacked, the paper's `Discrete(21)` actions.
 pub type LearnerEnv = History<Normalize<CropEnv>>;
 
-pub fn learner_env(task: Arc<Task>, task_args: &TaskArgs, history: usize) -> Result<LearnerEnv> {
+pub fn learner_env(task: Arc<Task>, task_args: &TaskOptions, history: usize) -> Result<LearnerEnv> {
     learner_env_on(NativeBackend, task, task_args, history)
 }
 
@@ -95,7 +95,7 @@ pub fn learner_env(task: Arc<Task>, task_args: &TaskArgs, history: usize) -> Res
 pub fn learner_env_on<B: Backend>(
     backend: B,
     task: Arc<Task>,
-    task_args: &TaskArgs,
+    task_args: &TaskOptions,
     history: usize,
 ) -> Result<History<Normalize<CropEnv<B>>>> {
     let config = env_config(task_args, task_args.action.space(SpaceKind::Discrete)?);
@@ -165,7 +165,7 @@ impl TrainedRun {
         &self,
         backend: B,
         task: Arc<Task>,
-        task_args: &TaskArgs,
+        task_args: &TaskOptions,
     ) -> Result<History<Normalize<CropEnv<B>>>> {
         let trained = &self.config.task.action;
         if task_args.action.actions.is_some() && task_args.action.mode() != trained.mode() {
@@ -176,7 +176,7 @@ impl TrainedRun {
                 task_args.action.mode()
             );
         }
-        let task_args = TaskArgs {
+        let task_args = TaskOptions {
             action: trained.clone(),
             observation_precision: self.config.task.observation_precision,
             ..task_args.clone()

@@ -5,11 +5,10 @@
 mod common;
 
 use common::{failure, ok};
-use cropcrl::commands::simulate::{build_tasks, episodes, TaskArgs};
+use cropcrl::commands::simulate::{build_tasks, episodes, Actions, SimulateRequest, TaskOptions};
 use cropcrl::env_options::EnvOptions;
 use cropcrl::filex::locate::DataOverrides;
 use cropcrl::filex::run::run_treatment;
-use cropcrl::request::with_defaults;
 use cropcrl_crop::inputs::filex::{read_filex, FilexTreatment};
 use cropcrl_crop::SeasonResult;
 use cropcrl_env::{Action, CropEnv, Env, EnvConfig, NativeBackend, Task};
@@ -34,9 +33,25 @@ fn treatment(filex: &Path, n: u32) -> FilexTreatment {
         .unwrap()
 }
 
-fn task_of(args: &[&str]) -> Arc<Task> {
-    let args: TaskArgs = with_defaults(args).unwrap();
-    let mut tasks = build_tasks(&args).unwrap();
+/// The task options of treatment `n` of the FileX `filex`.
+fn treatment_options(filex: &Path, n: u32) -> TaskOptions {
+    TaskOptions {
+        filex: Some(filex.into()),
+        treatment: Some(n),
+        ..TaskOptions::default()
+    }
+}
+
+/// The task options of the task file `file`.
+fn task_file_options(file: &Path) -> TaskOptions {
+    TaskOptions {
+        task_file: Some(file.into()),
+        ..TaskOptions::default()
+    }
+}
+
+fn task_of(options: TaskOptions) -> Arc<Task> {
+    let mut tasks = build_tasks(&options).unwrap();
     assert_eq!(tasks.len(), 1);
     tasks.remove(0)
 }
@@ -61,12 +76,7 @@ fn an_episode_without_agent_inputs_is_the_treatments_season() {
     };
     let t = treatment(&x, 1);
     let season = run_treatment(&x, &t, &DataOverrides::default(), false).unwrap();
-    let episode = season_without_agent(task_of(&[
-        "--filex",
-        x.to_str().unwrap(),
-        "--treatment",
-        "1",
-    ]));
+    let episode = season_without_agent(task_of(treatment_options(&x, 1)));
     // the treatment's own fertilizer and irrigation events are applied in the episode
     let events_n: f64 = t.management.fertilizer.iter().map(|f| f.n_kg_ha).sum();
     let events_mm: f64 = t
@@ -89,15 +99,11 @@ fn replace_management_drops_the_treatments_events() {
     let Some(x) = shared(UFGA8201) else {
         return;
     };
-    let x = x.to_str().unwrap();
-    let own = season_without_agent(task_of(&["--filex", x, "--treatment", "1"]));
-    let replaced = season_without_agent(task_of(&[
-        "--filex",
-        x,
-        "--treatment",
-        "1",
-        "--replace-management",
-    ]));
+    let own = season_without_agent(task_of(treatment_options(&x, 1)));
+    let replaced = season_without_agent(task_of(TaskOptions {
+        replace_management: true,
+        ..treatment_options(&x, 1)
+    }));
     assert!(own.n_applied_kg_ha > 0.0 && own.irrigation_mm > 0.0);
     assert_eq!(replaced.n_applied_kg_ha, 0.0);
     assert_eq!(replaced.irrigation_mm, 0.0);
@@ -111,21 +117,16 @@ fn automatic_irrigation_waters_the_sandy_gainesville_field() {
     let Some(x) = shared(UFGA8201) else {
         return;
     };
-    let x = x.to_str().unwrap();
     let run = |policy: &str| {
-        let args: cropcrl::cli::SimulateArgs = with_defaults(&[
-            "--filex",
-            x,
-            "--treatment",
-            "1",
-            "--actions",
-            "all",
-            "--policy",
-            policy,
-            "--quiet",
-        ])
-        .unwrap();
-        let mut rows = episodes(&args.into()).unwrap();
+        let mut task_args = treatment_options(&x, 1);
+        task_args.action.actions = Some(Actions::All);
+        let request = SimulateRequest {
+            policy: policy.into(),
+            quiet: true,
+            task_args,
+            ..SimulateRequest::default()
+        };
+        let mut rows = episodes(&request).unwrap();
         assert_eq!(rows.len(), 1);
         rows.remove(0).1
     };
@@ -277,12 +278,11 @@ scenario = "p-40"
 replace_management = true
 "#,
     );
-    let args: TaskArgs = with_defaults(&["--task", file.to_str().unwrap()]).unwrap();
-    let tasks = build_tasks(&args).unwrap();
+    let tasks = build_tasks(&task_file_options(&file)).unwrap();
     assert_eq!(tasks[0].name, "UFGA8201-1");
     assert_eq!(tasks[1].name, "drier");
     let x = sites.join("Maize/UFGA8201.MZX");
-    let cli = task_of(&["--filex", x.to_str().unwrap(), "--treatment", "1"]);
+    let cli = task_of(treatment_options(&x, 1));
     let own = season_without_agent(cli);
     assert_eq!(season_without_agent(tasks[0].clone()), own);
     let drier = season_without_agent(tasks[1].clone());
@@ -297,8 +297,7 @@ fn task_files_refuse_what_the_treatment_sets() {
     };
     let refused = |body: &str| {
         let (_dir, file) = task_file_beside(&sites, body);
-        let args: TaskArgs = with_defaults(&["--task", file.to_str().unwrap()]).unwrap();
-        format!("{:#}", build_tasks(&args).unwrap_err())
+        format!("{:#}", build_tasks(&task_file_options(&file)).unwrap_err())
     };
     let population = refused(
         "[[task]]\nfilex = \"sites/Maize/UFGA8201.MZX\"\ntreatment = 1\npopulation = 8.0\n",

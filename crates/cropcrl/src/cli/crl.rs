@@ -1,8 +1,8 @@
 //! `cropcrl crl`'s command line: its options, help and defaults, as a [`CrlRequest`].
 
 use crate::cli::HyperArgs;
+use crate::cli::TaskArgs;
 use crate::commands::crl::CrlRequest;
-use crate::commands::simulate::TaskArgs;
 use clap::Args;
 use cropcrl_continual::{DqnFisherObjective, Method};
 use std::path::PathBuf;
@@ -161,7 +161,7 @@ impl From<CrlArgs> for CrlRequest {
             num_envs: a.num_envs,
             history: a.history,
             threads: a.threads,
-            task_args: a.task_args,
+            task_args: a.task_args.into(),
             hyper: a.hyper.into(),
             quiet: a.quiet,
         }
@@ -181,6 +181,7 @@ fn parse_objective(s: &str) -> std::result::Result<DqnFisherObjective, String> {
 mod tests {
     use super::*;
     use crate::cli::parse;
+    use crate::commands::simulate::TaskOptions;
     use crate::commands::train::HyperParams;
 
     #[test]
@@ -289,7 +290,7 @@ mod tests {
             history: 4,
             threads: 1,
             // crl's --data-dir is the folder of year tasks, --filex-data-dir the FileX's
-            task_args: TaskArgs {
+            task_args: TaskOptions {
                 filex: Some("X.MZX".into()),
                 data_dir: Some("dssat".into()),
                 ..defaults.task_args.clone()

@@ -6,11 +6,13 @@
 pub mod crl;
 pub mod hyper;
 pub mod simulate;
+pub mod task;
 pub mod train;
 
 pub use crl::CrlArgs;
 pub use hyper::HyperArgs;
 pub use simulate::SimulateArgs;
+pub use task::TaskArgs;
 pub use train::TrainArgs;
 
 /// `T` parsed from `argv` (no binary name) as a command with only `T`'s options.

@@ -1,7 +1,8 @@
 //! `cropcrl simulate`'s command line: its options, help and defaults, as a
 //! [`SimulateRequest`].
 
-use crate::commands::simulate::{BackendKind, Format, SimulateRequest, TaskArgs};
+use crate::cli::TaskArgs;
+use crate::commands::simulate::{BackendKind, Format, SimulateRequest};
 use clap::Args;
 
 /// Run a fertilization policy for N episodes (seasons) and report reward, yield, N and leaching.
@@ -70,7 +71,7 @@ impl From<SimulateArgs> for SimulateRequest {
             policy: a.policy,
             episodes: a.episodes,
             seed: a.seed,
-            task_args: a.task_args,
+            task_args: a.task_args.into(),
             backend: a.backend,
             oracle_days: a.oracle_days,
             oracle_amounts: a.oracle_amounts,
@@ -86,6 +87,7 @@ impl From<SimulateArgs> for SimulateRequest {
 mod tests {
     use super::*;
     use crate::cli::parse;
+    use crate::commands::simulate::TaskOptions;
 
     #[test]
     fn the_command_line_defaults_are_the_requests() {
@@ -122,7 +124,7 @@ mod tests {
             policy: "oracle".into(),
             episodes: 3,
             seed: 5,
-            task_args: TaskArgs {
+            task_args: TaskOptions {
                 wgen: true,
                 ..defaults.task_args.clone()
             },

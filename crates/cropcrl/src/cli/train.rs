@@ -1,7 +1,7 @@
 //! `cropcrl train`'s command line: its options, help and defaults, as a [`TrainRequest`].
 
 use crate::cli::HyperArgs;
-use crate::commands::simulate::TaskArgs;
+use crate::cli::TaskArgs;
 use crate::commands::train::TrainRequest;
 use crate::trained_run::Algo;
 use clap::Args;
@@ -87,7 +87,7 @@ impl From<TrainArgs> for TrainRequest {
             num_envs: a.num_envs,
             history: a.history,
             threads: a.threads,
-            task_args: a.task_args,
+            task_args: a.task_args.into(),
             hyper: a.hyper.into(),
             curve_oracle: a.curve_oracle,
             quiet: a.quiet,
@@ -99,6 +99,7 @@ impl From<TrainArgs> for TrainRequest {
 mod tests {
     use super::*;
     use crate::cli::parse;
+    use crate::commands::simulate::TaskOptions;
     use crate::commands::train::HyperParams;
 
     #[test]
@@ -162,7 +163,7 @@ mod tests {
             num_envs: 2,
             history: 4,
             threads: 1,
-            task_args: TaskArgs {
+            task_args: TaskOptions {
                 scenario: "t+2".into(),
                 ..defaults.task_args.clone()
             },

@@ -3,7 +3,7 @@
 //! (DQN + EWC), CRL-RQ (DQN + rehearsal), CRL-EP (PPO + EWC). The learning itself is
 //! `cropcrl-continual`; this file turns the options into tasks and writes the run folder.
 
-use crate::commands::simulate::{build_tasks, TaskArgs};
+use crate::commands::simulate::{build_tasks, TaskOptions};
 use crate::commands::train::HyperParams;
 use crate::output::write_atomic;
 use crate::rl_bridge::AgentEnv;
@@ -91,7 +91,7 @@ pub struct CrlRequest {
     pub threads: usize,
     /// Field, season and reward options shared by every task (--weather, --wgen, --task and
     /// --scenario are replaced by --tasks).
-    pub task_args: TaskArgs,
+    pub task_args: TaskOptions,
     pub hyper: HyperParams,
     /// No progress bar.
     pub quiet: bool,
@@ -126,7 +126,7 @@ impl Default for CrlRequest {
             num_envs: 1,
             history: 5,
             threads: 2,
-            task_args: crate::request::with_defaults(&[]).expect("no task option is required"),
+            task_args: TaskOptions::default(),
             hyper: HyperParams::default(),
             quiet: false,
         }
@@ -266,7 +266,7 @@ pub const HEATMAP_FILE: &str = "heatmap.png";
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct SequenceTask {
     pub name: String,
-    pub task: TaskArgs,
+    pub task: TaskOptions,
 }
 
 /// Everything a crl run is made with (`config.json`).
@@ -586,7 +586,7 @@ pub fn resolve_tasks(
     list: &str,
     base: Option<&Path>,
     data_dir: Option<&Path>,
-    template: &TaskArgs,
+    template: &TaskOptions,
 ) -> Result<Vec<SequenceTask>> {
     let mut out = Vec::new();
     for item in list.split(',').map(str::trim) {
@@ -623,7 +623,7 @@ pub fn resolve_tasks(
                 ),
             }
         };
-        let task = TaskArgs {
+        let task = TaskOptions {
             weather,
             scenario,
             field: template.field.map_paths(canonical),

@@ -2,7 +2,8 @@
 //! yield, N applied and N leached over N episodes, on the native simulator or closed-loop in
 //! the real DSSAT-CSM (`--backend dssat`).
 
-use crate::commands::simulate::{build_tasks, BackendKind, TaskArgs};
+use crate::cli::TaskArgs;
+use crate::commands::simulate::{build_tasks, BackendKind, TaskOptions};
 use crate::trained_run::TrainedRun;
 use anyhow::{bail, Context, Result};
 use clap::{Args, ValueEnum};
@@ -149,15 +150,16 @@ pub fn run(args: EvaluateArgs) -> Result<()> {
     };
     let waters = trained.config.task.action.mode() != ActionMode::Fertilization;
     let mut tasks = Vec::new();
-    for task in build_tasks(&args.task_args)? {
+    let task_options = TaskOptions::from(args.task_args.clone());
+    for task in build_tasks(&task_options)? {
         let started = std::time::Instant::now();
         let summaries = match &dssat {
-            None => run_episodes(&trained, &task, &args.task_args, args.seed, args.episodes)?,
+            None => run_episodes(&trained, &task, &task_options, args.seed, args.episodes)?,
             Some(b) => run_episodes_on(
                 b.clone(),
                 &trained,
                 &task,
-                &args.task_args,
+                &task_options,
                 args.seed,
                 args.episodes,
             )?,
@@ -200,7 +202,7 @@ pub fn run(args: EvaluateArgs) -> Result<()> {
 pub fn run_episodes(
     trained: &TrainedRun,
     task: &std::sync::Arc<cropcrl_env::Task>,
-    task_args: &TaskArgs,
+    task_args: &TaskOptions,
     seed: u64,
     episodes: u32,
 ) -> Result<Vec<EpisodeSummary>> {
@@ -213,7 +215,7 @@ pub fn run_episodes_on<B: Backend>(
     backend: B,
     trained: &TrainedRun,
     task: &std::sync::Arc<cropcrl_env::Task>,
-    task_args: &TaskArgs,
+    task_args: &TaskOptions,
     seed: u64,
     episodes: u32,
 ) -> Result<Vec<EpisodeSummary>> {

@@ -3,7 +3,7 @@
 use crate::filex::task::load_treatment;
 use crate::setup;
 use anyhow::{bail, Context, Result};
-use clap::{Args, ValueEnum};
+use clap::ValueEnum;
 use cropcrl_env::dssat::DssatBackend;
 use cropcrl_env::oracle::{IrrigationGrid, Oracle, OracleGrid, OraclePolicy};
 use cropcrl_env::task::{self, FieldSetup, Task, TreatmentRequest};
@@ -29,7 +29,7 @@ pub struct SimulateRequest {
     pub episodes: u32,
     /// Seed of the first episode (episode k uses seed + k).
     pub seed: u64,
-    pub task_args: TaskArgs,
+    pub task_args: TaskOptions,
     /// The crop simulator behind the environment.
     pub backend: BackendKind,
     /// Oracle: candidate application days (days after planting), comma-separated.
@@ -54,7 +54,7 @@ impl Default for SimulateRequest {
             policy: "none".into(),
             episodes: 1,
             seed: 0,
-            task_args: crate::request::with_defaults(&[]).expect("no task option is required"),
+            task_args: TaskOptions::default(),
             backend: BackendKind::Native,
             oracle_days: "0,14,28,42,56,70".into(),
             oracle_amounts: "20,40,60,80,100,120,140,160,180,200".into(),
@@ -66,90 +66,99 @@ impl Default for SimulateRequest {
     }
 }
 
-/// The task options shared by `simulate`, `train` and `evaluate`: weather, field set-up,
-/// season limit and reward weights.
-#[derive(Args, Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
-pub struct TaskArgs {
+/// The task of `simulate`, `train`, `evaluate`, `env-server` and `crl`: weather, field
+/// set-up, season limit, reward weights and actions (their help explains each:
+/// [`crate::cli::TaskArgs`]); stored in a run's `run.json`.
+#[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
+pub struct TaskOptions {
     /// A fixed weather year (.WTH): every episode has this weather.
-    #[arg(long, conflicts_with_all = ["wgen", "task"])]
     pub weather: Option<PathBuf>,
     /// A fresh WGEN Ames year per episode, from the episode seed (the default).
-    #[arg(long, conflicts_with = "task")]
     pub wgen: bool,
     /// Tasks from a TOML file ([[task]] tables: weather, weather_years or wgen, scenario, ...).
-    #[arg(long = "task", id = "task", value_name = "TASK")]
     pub task_file: Option<PathBuf>,
     /// A DSSAT FileX (.MZX) whose treatment (--treatment) makes the task: its field, soil,
     /// cultivar, initial conditions, residue, planting, fertilizer and irrigation events and
     /// weather, found as `season --filex` finds them (--data-dir, --weather, --soil/--profile
     /// and --genotype-dir override the search). The agent's actions come on top of the
     /// treatment's events.
-    #[arg(long, conflicts_with_all = ["wgen", "task", "start_date", "plant_date", "population", "cultivar"])]
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub filex: Option<PathBuf>,
     /// With --filex: the treatment number (needed when the FileX has several).
-    #[arg(long, requires = "filex")]
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub treatment: Option<u32>,
     /// With --filex: the DSSAT data folder holding Weather/, Soil/ and Genotype/ (default:
     /// the folder above the FileX's).
-    #[arg(
-        long = "data-dir",
-        id = "filex_data_dir",
-        value_name = "DATA_DIR",
-        requires = "filex"
-    )]
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub data_dir: Option<PathBuf>,
     /// With --filex: the agent's actions replace the treatment's fertilizer and irrigation
     /// events (and its automatic irrigation) instead of coming on top of them.
-    #[arg(long, requires = "filex")]
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     pub replace_management: bool,
     /// Repair missing or duplicated weather records instead of failing.
-    #[arg(long)]
     pub fill_missing: bool,
     /// Soil profile and cultivar.
-    #[command(flatten)]
     #[serde(flatten)]
     pub field: setup::FieldArgs,
     /// Simulation start, YYYY-MM-DD (its day of year is used for every season). Default: day 115.
-    #[arg(long, value_parser = parse_date)]
     pub start_date: Option<Date>,
     /// Planting date, YYYY-MM-DD (its day of year is used). Default: day 147.
-    #[arg(long, value_parser = parse_date)]
     pub plant_date: Option<Date>,
     /// Plant population, plants/m2.
-    #[arg(long, default_value_t = setup::DEFAULT_POPULATION)]
     pub population: f64,
     /// Climate scenario on the weather, e.g. t+2, p-35, t+2,p-35 (tasks of --task set their own).
-    #[arg(long, default_value = "none")]
     pub scenario: String,
     /// Truncate seasons that have not matured after this many days after planting.
-    #[arg(long, default_value_t = cropcrl_env::DEFAULT_MAX_DAYS_AFTER_PLANTING)]
     pub max_days: u32,
     /// Reward weights w1 (per kg grain), w2 (per kg N), w3 (per kg N leached).
-    #[arg(long, default_value_t = 0.07087)]
     pub w1: f64,
-    #[arg(long, default_value_t = 0.39)]
     pub w2: f64,
-    #[arg(long, default_value_t = 1.95)]
     pub w3: f64,
     /// Water cost w4, per mm of irrigation on a hectare (default: pumping at about US$4 per
     /// acre-inch, see docs/irrigation.md).
-    #[arg(long, default_value_t = cropcrl_env::reward::DEFAULT_WATER_PER_MM)]
     #[serde(default = "default_w4")]
     pub w4: f64,
     /// Which decisions the agent takes, in which space (docs/irrigation.md).
-    #[command(flatten)]
     #[serde(flatten)]
     pub action: ActionArgs,
     /// How exactly the agent observes the state: exact, or dssat (each field rounded to the
     /// decimals DSSAT prints it with, as a policy meets it with --backend dssat)
-    #[arg(long, default_value = "exact")]
     #[serde(default)]
     pub observation_precision: ObservationPrecision,
 }
+
+impl Default for TaskOptions {
+    /// A fresh WGEN Ames year per episode, the reference set-up and the paper's reward.
+    fn default() -> Self {
+        TaskOptions {
+            weather: None,
+            wgen: false,
+            task_file: None,
+            filex: None,
+            treatment: None,
+            data_dir: None,
+            replace_management: false,
+            fill_missing: false,
+            field: setup::FieldArgs::default(),
+            start_date: None,
+            plant_date: None,
+            population: setup::DEFAULT_POPULATION,
+            scenario: "none".into(),
+            max_days: cropcrl_env::DEFAULT_MAX_DAYS_AFTER_PLANTING,
+            w1: DEFAULT_W1,
+            w2: DEFAULT_W2,
+            w3: DEFAULT_W3,
+            w4: default_w4(),
+            action: ActionArgs::default(),
+            observation_precision: ObservationPrecision::Exact,
+        }
+    }
+}
+
+/// The paper's reward weights (Eq. 2): per kg grain, per kg N applied, per kg N leached.
+pub const DEFAULT_W1: f64 = 0.07087;
+pub const DEFAULT_W2: f64 = 0.39;
+pub const DEFAULT_W3: f64 = 1.95;
 
 fn default_w4() -> f64 {
     cropcrl_env::reward::DEFAULT_WATER_PER_MM
@@ -174,10 +183,6 @@ pub enum BackendKind {
 }
 
 pub use crate::commands::action_args::{ActionArgs, Actions, SpaceKind};
-
-fn parse_date(s: &str) -> std::result::Result<Date, String> {
-    Date::parse_iso(s).ok_or_else(|| format!("{s:?} is not a date YYYY-MM-DD"))
-}
 
 /// One episode in the output.
 #[derive(Debug, Serialize)]
@@ -458,7 +463,7 @@ fn oracle_grid(args: &SimulateRequest) -> Result<OracleGrid> {
 }
 
 /// The environment settings of the task options, acting in `action`.
-pub fn env_config(args: &TaskArgs, action: ActionSpace) -> EnvConfig {
+pub fn env_config(args: &TaskOptions, action: ActionSpace) -> EnvConfig {
     EnvConfig {
         action,
         reward: RewardWeights {
@@ -475,7 +480,7 @@ pub fn env_config(args: &TaskArgs, action: ActionSpace) -> EnvConfig {
 
 /// The tasks of the task options: one fixed-weather, WGEN or FileX-treatment task, or those
 /// of `--task`.
-pub fn build_tasks(args: &TaskArgs) -> Result<Vec<Arc<Task>>> {
+pub fn build_tasks(args: &TaskOptions) -> Result<Vec<Arc<Task>>> {
     if let Some(filex) = &args.filex {
         return Ok(vec![Arc::new(filex_task(args, filex)?)]);
     }
@@ -544,7 +549,7 @@ pub fn build_tasks(args: &TaskArgs) -> Result<Vec<Arc<Task>>> {
 /// The task of `--filex`: its treatment's season, under `--scenario`. The options the
 /// treatment sets itself are refused (as the command line's conflicts, for the front ends
 /// that build these options without it).
-fn filex_task(args: &TaskArgs, filex: &std::path::Path) -> Result<Task> {
+fn filex_task(args: &TaskOptions, filex: &std::path::Path) -> Result<Task> {
     let set_by_treatment = [
         ("--wgen", args.wgen),
         ("--task", args.task_file.is_some()),

@@ -2,7 +2,7 @@
 
 use crate::figures::curve;
 
-use crate::commands::simulate::{build_tasks, SimulateRequest, SpaceKind, TaskArgs};
+use crate::commands::simulate::{build_tasks, SimulateRequest, SpaceKind, TaskOptions};
 use crate::rl_bridge::{AgentEnv, SeasonOutcome};
 use crate::trained_run::{
     learner_env, Algo, LearnerEnv, RunConfig, CHECKPOINT_DIR, EPISODES_CSV, EVAL_CSV, EVAL_SEED,
@@ -45,7 +45,7 @@ pub struct TrainRequest {
     pub history: usize,
     /// Threads for training (results are reproducible for a given value).
     pub threads: usize,
-    pub task_args: TaskArgs,
+    pub task_args: TaskOptions,
     pub hyper: HyperParams,
     /// Also draw the oracle's best open-loop schedule in curve.png (a search of seconds).
     pub curve_oracle: bool,
@@ -68,7 +68,7 @@ impl Default for TrainRequest {
             num_envs: 1,
             history: 5,
             threads: 2,
-            task_args: default_task_args(),
+            task_args: TaskOptions::default(),
             hyper: HyperParams::default(),
             curve_oracle: false,
             quiet: false,
@@ -319,7 +319,7 @@ pub(crate) fn agent_config(
 
 /// The task of the options; a --task file with several [[task]] tables gives their joint
 /// task (one year of one task per episode: joint training, the bar of continual learning).
-fn training_task(args: &TaskArgs) -> Result<Arc<Task>> {
+fn training_task(args: &TaskOptions) -> Result<Arc<Task>> {
     let mut tasks = build_tasks(args)?;
     if tasks.len() == 1 {
         return Ok(tasks.remove(0));
@@ -327,11 +327,6 @@ fn training_task(args: &TaskArgs) -> Result<Arc<Task>> {
     let names: Vec<&str> = tasks.iter().map(|t| t.name.as_str()).collect();
     let name = format!("joint: {}", names.join(" + "));
     Ok(Arc::new(Task::joint(&name, &tasks)?))
-}
-
-/// The task options as clap's defaults give them (to tell whether any were given).
-fn default_task_args() -> TaskArgs {
-    crate::request::with_defaults(&[]).expect("the task options have no required option")
 }
 
 pub fn run(args: TrainRequest) -> Result<()> {
@@ -542,12 +537,12 @@ fn fresh_config(args: &TrainRequest) -> Result<RunConfig> {
 }
 
 /// The task options with their files as absolute paths, so a run resumes from anywhere.
-fn absolute_paths(task: &TaskArgs) -> TaskArgs {
+fn absolute_paths(task: &TaskOptions) -> TaskOptions {
     let abs = |p: &Option<PathBuf>| {
         p.as_ref()
             .map(|p| std::fs::canonicalize(p).unwrap_or_else(|_| p.clone()))
     };
-    TaskArgs {
+    TaskOptions {
         weather: abs(&task.weather),
         task_file: abs(&task.task_file),
         filex: abs(&task.filex),
@@ -570,7 +565,7 @@ fn resumed_config(args: &TrainRequest) -> Result<RunConfig> {
         );
     }
     let given = serde_json::to_value(&args.task_args)?;
-    if given != serde_json::to_value(default_task_args())?
+    if given != serde_json::to_value(TaskOptions::default())?
         && given != serde_json::to_value(&config.task)?
         && serde_json::to_value(absolute_paths(&args.task_args))?
             != serde_json::to_value(&config.task)?

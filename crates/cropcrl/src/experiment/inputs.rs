@@ -10,7 +10,7 @@
 //! spec always writes the same bytes, so shards may write them concurrently.
 
 use super::spec::{ConditionSpec, Spec};
-use crate::commands::simulate::TaskArgs;
+use crate::commands::simulate::TaskOptions;
 use crate::commands::weather::fit::FitArgs;
 use crate::commands::weather::generate::GenerateArgs;
 use anyhow::{bail, Context, Result};
@@ -200,12 +200,12 @@ pub fn task_args(
     c: &ConditionSpec,
     years: &BTreeMap<String, ResolvedYear>,
     out: &Path,
-) -> Result<TaskArgs> {
+) -> Result<TaskOptions> {
     let y = years
         .get(&c.year)
         .with_context(|| format!("condition {:?}: year {:?} not prepared", c.name, c.year))?;
     let sc = canonical_scenario(&c.scenario)?;
-    let mut task = default_task_args()?;
+    let mut task = TaskOptions::default();
     if !c.wgen {
         task.weather = Some(y.wth.clone());
         task.scenario = sc.to_string();
@@ -242,16 +242,11 @@ pub fn task_args(
 }
 
 /// The FileX treatment of year `y`, if it has one, in the task options.
-pub fn set_filex(task: &mut TaskArgs, y: &ResolvedYear) {
+pub fn set_filex(task: &mut TaskOptions, y: &ResolvedYear) {
     if let Some((filex, treatment)) = &y.filex {
         task.filex = Some(filex.clone());
         task.treatment = *treatment;
     }
-}
-
-/// The task options with every default of the command line.
-pub fn default_task_args() -> Result<TaskArgs> {
-    crate::request::with_defaults(&[])
 }
 
 /// The task options of `train` for joint training on several fixed-year conditions: a task
@@ -261,7 +256,7 @@ pub fn joint_task_args(
     conds: &[&ConditionSpec],
     years: &BTreeMap<String, ResolvedYear>,
     out: &Path,
-) -> Result<TaskArgs> {
+) -> Result<TaskOptions> {
     #[derive(serde::Serialize)]
     struct Table {
         name: String,
@@ -310,9 +305,10 @@ pub fn joint_task_args(
     if std::fs::read_to_string(&file).ok().as_deref() != Some(text.as_str()) {
         crate::output::write_atomic(&file, text.as_bytes(), true)?;
     }
-    let mut task = default_task_args()?;
-    task.task_file = Some(file);
-    Ok(task)
+    Ok(TaskOptions {
+        task_file: Some(file),
+        ..TaskOptions::default()
+    })
 }
 
 #[cfg(test)]

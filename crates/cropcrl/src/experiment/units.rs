@@ -10,7 +10,7 @@
 use super::inputs::{condition_key, joint_task_args, task_args, ResolvedYear};
 use super::spec::{ConditionSpec, PolicyActions, PolicySpec, Profile, Spec};
 use crate::commands::crl::CrlRequest;
-use crate::commands::simulate::{SimulateRequest, TaskArgs};
+use crate::commands::simulate::{SimulateRequest, TaskOptions};
 use crate::commands::train::{HyperParams, TrainRequest};
 use crate::trained_run::Algo;
 use anyhow::{Context, Result};
@@ -65,7 +65,7 @@ impl UnitRequest {
                 *p = out.join(rest);
             }
         };
-        let task = |t: &mut TaskArgs| {
+        let task = |t: &mut TaskOptions| {
             t.weather.as_mut().map(path);
             t.task_file.as_mut().map(path);
         };
@@ -243,7 +243,7 @@ impl Builder<'_> {
         Ok((conds, keys.join(".")))
     }
 
-    fn task_args(&self, c: &ConditionSpec) -> Result<TaskArgs> {
+    fn task_args(&self, c: &ConditionSpec) -> Result<TaskOptions> {
         let mut t = task_args(c, self.years, self.out)?;
         t.action.actions = self.spec.experiment.actions;
         t.observation_precision = self.spec.experiment.observation_precision;
@@ -259,7 +259,7 @@ impl Builder<'_> {
         }
     }
 
-    fn placeholders(&self, mut t: TaskArgs) -> TaskArgs {
+    fn placeholders(&self, mut t: TaskOptions) -> TaskOptions {
         t.weather = t.weather.map(|p| self.placeholder(&p));
         t.task_file = t.task_file.map(|p| self.placeholder(&p));
         t
@@ -298,7 +298,7 @@ impl Builder<'_> {
         algo: &str,
         episodes: u64,
         seed: u64,
-        task: TaskArgs,
+        task: TaskOptions,
     ) -> Result<String> {
         let algo = Algo::from_str(algo, false).map_err(|e| anyhow::anyhow!("{e}"))?;
         let mut r = TrainRequest::new(algo, episodes, self.run_dir(&id));
@@ -716,7 +716,7 @@ dqn = { eps_decay_steps = 100 }
     }
 
     /// The task options of every unit of a plan (a crl unit's template).
-    fn unit_task_args(u: &Unit) -> &TaskArgs {
+    fn unit_task_args(u: &Unit) -> &TaskOptions {
         match &u.request {
             UnitRequest::Train(r) => &r.task_args,
             UnitRequest::Crl(r) => &r.task_args,

@@ -2,7 +2,8 @@
 //! standard input and output. `python/cropcrl_gym.py` speaks this protocol to give Python
 //! (Gymnasium, Stable-Baselines3, CleanRL) the native simulator.
 
-use super::simulate::{BackendKind, TaskArgs};
+use super::simulate::BackendKind;
+use crate::cli::TaskArgs;
 use crate::env_info::{integer_action, number_action, pair_action, wrong_action, InfoReply};
 use crate::env_options::{EnvOptions, InfoLevel};
 use anyhow::{bail, Context, Result};
