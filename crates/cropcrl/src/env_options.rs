@@ -6,7 +6,7 @@
 use crate::boxed_env::BoxedEnv;
 use crate::commands::env_server::EnvServerArgs;
 use crate::commands::simulate::{
-    build_tasks, env_config, ActionArgs, Actions, BackendKind, SpaceKind, TaskOptions,
+    build_tasks, env_config, ActionOptions, Actions, BackendKind, SpaceKind, TaskOptions,
 };
 use crate::setup::FieldArgs;
 use anyhow::{bail, Context, Result};
@@ -158,7 +158,7 @@ impl EnvOptions {
             w2: self.w2,
             w3: self.w3,
             w4: self.w4,
-            action: ActionArgs {
+            action: ActionOptions {
                 actions: self.actions,
                 action_space: self.action_space,
                 irrigation_levels: self.irrigation_levels.clone(),

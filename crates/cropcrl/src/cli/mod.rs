@@ -3,12 +3,14 @@
 //! (`From`). The requests (and their defaults, `Default`) know nothing of clap; the tests of
 //! each file check that the command line's defaults are the request's.
 
+pub mod action;
 pub mod crl;
 pub mod hyper;
 pub mod simulate;
 pub mod task;
 pub mod train;
 
+pub use action::ActionArgs;
 pub use crl::CrlArgs;
 pub use hyper::HyperArgs;
 pub use simulate::SimulateArgs;

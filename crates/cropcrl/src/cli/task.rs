@@ -1,7 +1,8 @@
 //! The task options of `simulate`, `train`, `evaluate`, `env-server` and `crl`, as
 //! [`TaskOptions`].
 
-use crate::commands::simulate::{ActionArgs, TaskOptions, DEFAULT_W1, DEFAULT_W2, DEFAULT_W3};
+use crate::cli::ActionArgs;
+use crate::commands::simulate::{TaskOptions, DEFAULT_W1, DEFAULT_W2, DEFAULT_W3};
 use crate::setup;
 use clap::Args;
 use cropcrl_env::ObservationPrecision;
@@ -106,7 +107,7 @@ impl From<TaskArgs> for TaskOptions {
             w2: a.w2,
             w3: a.w3,
             w4: a.w4,
-            action: a.action,
+            action: a.action.into(),
             observation_precision: a.observation_precision,
         }
     }
@@ -120,7 +121,7 @@ fn parse_date(s: &str) -> std::result::Result<Date, String> {
 mod tests {
     use super::*;
     use crate::cli::parse;
-    use crate::commands::simulate::{Actions, SpaceKind};
+    use crate::commands::simulate::{ActionOptions, Actions, SpaceKind};
 
     #[test]
     fn the_command_line_defaults_are_the_requests() {
@@ -193,7 +194,7 @@ mod tests {
             w2: 0.2,
             w3: 0.3,
             w4: 0.4,
-            action: ActionArgs {
+            action: ActionOptions {
                 actions: Some(Actions::All),
                 action_space: Some(SpaceKind::Continuous),
                 irrigation_levels: "0:40:20".into(),

@@ -1,6 +1,6 @@
 //! One module per subcommand.
 
-pub mod action_args;
+pub mod action_options;
 pub mod bench;
 pub mod bench_vs_dssat;
 pub mod crl;

@@ -120,7 +120,7 @@ pub struct TaskOptions {
     pub w4: f64,
     /// Which decisions the agent takes, in which space (docs/irrigation.md).
     #[serde(flatten)]
-    pub action: ActionArgs,
+    pub action: ActionOptions,
     /// How exactly the agent observes the state: exact, or dssat (each field rounded to the
     /// decimals DSSAT prints it with, as a policy meets it with --backend dssat)
     #[serde(default)]
@@ -149,7 +149,7 @@ impl Default for TaskOptions {
             w2: DEFAULT_W2,
             w3: DEFAULT_W3,
             w4: default_w4(),
-            action: ActionArgs::default(),
+            action: ActionOptions::default(),
             observation_precision: ObservationPrecision::Exact,
         }
     }
@@ -182,7 +182,7 @@ pub enum BackendKind {
     Dssat,
 }
 
-pub use crate::commands::action_args::{ActionArgs, Actions, SpaceKind};
+pub use crate::commands::action_options::{ActionOptions, Actions, SpaceKind};
 
 /// One episode in the output.
 #[derive(Debug, Serialize)]

@@ -9,7 +9,7 @@
 //! `--action-space` is refused.
 
 use anyhow::{bail, Result};
-use clap::{Args, ValueEnum};
+use clap::ValueEnum;
 use cropcrl_env::{ActionMode, ActionSpace, IrrigationLevels};
 use serde::{Deserialize, Serialize};
 
@@ -37,31 +37,31 @@ pub enum SpaceKind {
     Continuous,
 }
 
+/// Irrigation levels by default, mm: 0, 10, ..., 50.
+pub const DEFAULT_IRRIGATION_LEVELS: &str = "0:50:10";
+
 fn default_levels() -> String {
-    "0:50:10".into()
+    DEFAULT_IRRIGATION_LEVELS.into()
 }
 
-/// The action options.
-#[derive(Args, Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct ActionArgs {
+/// The action options (their command line: [`crate::cli::ActionArgs`]).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ActionOptions {
     /// Which decisions the agent takes: fertilization (default), irrigation or all (N and
     /// water); discrete / continuous: fertilization in that space.
-    #[arg(long, value_enum)]
     #[serde(default)]
     pub actions: Option<Actions>,
     /// Discrete or continuous (default: simulate continuous, the other commands discrete).
-    #[arg(long, value_enum)]
     #[serde(default)]
     pub action_space: Option<SpaceKind>,
     /// Irrigation levels, mm, 0:MAX:STEP (discrete: 0, STEP, ..., MAX; continuous: 0..MAX).
-    #[arg(long, default_value = "0:50:10")]
     #[serde(default = "default_levels")]
     pub irrigation_levels: String,
 }
 
-impl Default for ActionArgs {
+impl Default for ActionOptions {
     fn default() -> Self {
-        ActionArgs {
+        ActionOptions {
             actions: None,
             action_space: None,
             irrigation_levels: default_levels(),
@@ -69,7 +69,7 @@ impl Default for ActionArgs {
     }
 }
 
-impl ActionArgs {
+impl ActionOptions {
     /// The mode these options select.
     pub fn mode(&self) -> ActionMode {
         match self.actions {
@@ -119,11 +119,11 @@ fn kebab(k: SpaceKind) -> &'static str {
 mod tests {
     use super::*;
 
-    fn args(actions: Option<Actions>, space: Option<SpaceKind>) -> ActionArgs {
-        ActionArgs {
+    fn args(actions: Option<Actions>, space: Option<SpaceKind>) -> ActionOptions {
+        ActionOptions {
             actions,
             action_space: space,
-            ..ActionArgs::default()
+            ..ActionOptions::default()
         }
     }
 
@@ -149,7 +149,7 @@ mod tests {
         assert_eq!(all.discrete_n(), Some(21 * 6));
         let all = args(Some(Actions::All), Some(c)).space(d).unwrap();
         assert_eq!(all.continuous_dim(), Some(2));
-        let irr = ActionArgs {
+        let irr = ActionOptions {
             irrigation_levels: "0:40:20".into(),
             ..args(Some(Actions::Irrigation), None)
         };
@@ -162,7 +162,7 @@ mod tests {
         );
         let e = args(Some(Actions::Discrete), Some(c)).space(d).unwrap_err();
         assert!(e.to_string().contains("disagree"), "{e}");
-        let bad = ActionArgs {
+        let bad = ActionOptions {
             irrigation_levels: "0:45:10".into(),
             ..args(Some(Actions::All), None)
         };
