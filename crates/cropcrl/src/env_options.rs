@@ -8,7 +8,7 @@ use crate::commands::env_server::EnvServerArgs;
 use crate::commands::simulate::{
     build_tasks, env_config, ActionOptions, Actions, BackendKind, SpaceKind, TaskOptions,
 };
-use crate::setup::FieldArgs;
+use crate::setup::FieldOptions;
 use anyhow::{bail, Context, Result};
 use clap::ValueEnum;
 use cropcrl_env::dssat::DssatBackend;
@@ -143,7 +143,7 @@ impl EnvOptions {
             data_dir: self.data_dir.clone(),
             replace_management: self.replace_management,
             fill_missing: self.fill_missing,
-            field: FieldArgs {
+            field: FieldOptions {
                 soil: self.soil.clone(),
                 profile: self.profile.clone(),
                 cultivar: self.cultivar.clone(),

@@ -85,25 +85,23 @@ pub fn parse_scenario(text: &str) -> Result<Option<Scenario>> {
     Ok(Some(s))
 }
 
-/// The soil and cultivar options of every command that simulates seasons (`season`,
-/// `validate`, `simulate`, `train`, `evaluate`, `crl`); stored flat in a run's `run.json`.
-#[derive(clap::Args, Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
-pub struct FieldArgs {
-    /// Soil profile file (.SOL). Default: the embedded Clarion loam ISUV950008.
-    #[arg(long)]
+/// The soil and cultivar of every command that simulates seasons (`season`, `validate`,
+/// `simulate`, `train`, `evaluate`, `crl`); stored flat in a run's `run.json`. Unset: the
+/// embedded Clarion loam ISUV950008 and cultivar IB1052 "DK 611" (their command line:
+/// [`crate::cli::FieldArgs`]).
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct FieldOptions {
+    /// Soil profile file (.SOL).
     pub soil: Option<PathBuf>,
-    /// Profile id inside --soil.
-    #[arg(long)]
+    /// Profile id inside `soil`.
     pub profile: Option<String>,
-    /// Cultivar id (with --genotype-dir). Default: the embedded IB1052 "DK 611".
-    #[arg(long)]
+    /// Cultivar id (with `genotype_dir`).
     pub cultivar: Option<String>,
     /// Folder holding MZCER048.CUL and MZCER048.ECO.
-    #[arg(long)]
     pub genotype_dir: Option<PathBuf>,
 }
 
-impl FieldArgs {
+impl FieldOptions {
     /// The soil profile these options name ([`load_soil`]).
     pub fn load_soil(&self) -> Result<SoilProfile> {
         load_soil(self.soil.as_deref(), self.profile.as_deref())
@@ -116,7 +114,7 @@ impl FieldArgs {
 
     /// The same options with their two paths passed through `f` (e.g. made absolute).
     pub fn map_paths(&self, f: impl Fn(&Path) -> PathBuf) -> Self {
-        FieldArgs {
+        FieldOptions {
             soil: self.soil.as_deref().map(&f),
             genotype_dir: self.genotype_dir.as_deref().map(&f),
             ..self.clone()

@@ -5,6 +5,7 @@
 
 pub mod action;
 pub mod crl;
+pub mod field;
 pub mod hyper;
 pub mod simulate;
 pub mod task;
@@ -12,6 +13,7 @@ pub mod train;
 
 pub use action::ActionArgs;
 pub use crl::CrlArgs;
+pub use field::FieldArgs;
 pub use hyper::HyperArgs;
 pub use simulate::SimulateArgs;
 pub use task::TaskArgs;

@@ -1,7 +1,7 @@
 //! The task options of `simulate`, `train`, `evaluate`, `env-server` and `crl`, as
 //! [`TaskOptions`].
 
-use crate::cli::ActionArgs;
+use crate::cli::{ActionArgs, FieldArgs};
 use crate::commands::simulate::{TaskOptions, DEFAULT_W1, DEFAULT_W2, DEFAULT_W3};
 use crate::setup;
 use clap::Args;
@@ -50,7 +50,7 @@ pub struct TaskArgs {
     pub fill_missing: bool,
     /// Soil profile and cultivar.
     #[command(flatten)]
-    pub field: setup::FieldArgs,
+    pub field: FieldArgs,
     /// Simulation start, YYYY-MM-DD (its day of year is used for every season). Default: day 115.
     #[arg(long, value_parser = parse_date)]
     pub start_date: Option<Date>,
@@ -97,7 +97,7 @@ impl From<TaskArgs> for TaskOptions {
             data_dir: a.data_dir,
             replace_management: a.replace_management,
             fill_missing: a.fill_missing,
-            field: a.field,
+            field: a.field.into(),
             start_date: a.start_date,
             plant_date: a.plant_date,
             population: a.population,
@@ -179,7 +179,7 @@ mod tests {
             data_dir: Some("D".into()),
             replace_management: true,
             fill_missing: true,
-            field: setup::FieldArgs {
+            field: setup::FieldOptions {
                 soil: Some("S.SOL".into()),
                 profile: Some("P".into()),
                 cultivar: None,

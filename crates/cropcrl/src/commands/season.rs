@@ -36,7 +36,7 @@ pub struct SeasonArgs {
     pub fill_missing: bool,
     /// Soil profile and cultivar.
     #[command(flatten)]
-    pub field: setup::FieldArgs,
+    pub field: crate::cli::FieldArgs,
     /// Simulation start (initial conditions), YYYY-MM-DD. Default: day 115 of the weather year.
     #[arg(long, value_parser = parse_date)]
     pub start_date: Option<Date>,
@@ -117,8 +117,9 @@ pub fn run(args: SeasonArgs) -> Result<()> {
     if let Some(filex) = &args.filex {
         return crate::commands::filex_run::run(&args, filex);
     }
-    let soil = args.field.load_soil()?;
-    let cultivar = args.field.load_cultivar()?;
+    let field = setup::FieldOptions::from(args.field.clone());
+    let soil = field.load_soil()?;
+    let cultivar = field.load_cultivar()?;
     if let Some(batch) = &args.batch {
         return run_batch(&args, batch, &soil, &cultivar);
     }

@@ -99,7 +99,7 @@ pub struct TaskOptions {
     pub fill_missing: bool,
     /// Soil profile and cultivar.
     #[serde(flatten)]
-    pub field: setup::FieldArgs,
+    pub field: setup::FieldOptions,
     /// Simulation start, YYYY-MM-DD (its day of year is used for every season). Default: day 115.
     pub start_date: Option<Date>,
     /// Planting date, YYYY-MM-DD (its day of year is used). Default: day 147.
@@ -139,7 +139,7 @@ impl Default for TaskOptions {
             data_dir: None,
             replace_management: false,
             fill_missing: false,
-            field: setup::FieldArgs::default(),
+            field: setup::FieldOptions::default(),
             start_date: None,
             plant_date: None,
             population: setup::DEFAULT_POPULATION,

@@ -39,7 +39,7 @@ pub struct ValidateArgs {
     pub weather_dir: Option<PathBuf>,
     /// Soil profile and cultivar (the reference set-up's by default).
     #[command(flatten)]
-    pub field: setup::FieldArgs,
+    pub field: crate::cli::FieldArgs,
     /// text: per-row table then summary; json: the summary (and targets) as JSON.
     #[arg(long, value_enum, default_value_t = Format::Text)]
     pub format: Format,
@@ -94,8 +94,9 @@ pub fn run(args: ValidateArgs) -> Result<()> {
             d
         }
     };
-    let soil = args.field.load_soil()?;
-    let cultivar = args.field.load_cultivar()?;
+    let field = setup::FieldOptions::from(args.field.clone());
+    let soil = field.load_soil()?;
+    let cultivar = field.load_cultivar()?;
     let threads = crate::thread_count::check_optional_thread_count("--threads", args.threads)?;
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads.unwrap_or(0))

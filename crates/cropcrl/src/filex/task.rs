@@ -15,7 +15,7 @@ use std::path::Path;
 /// genotype-folder overrides (`--soil`, `--profile`, `--genotype-dir`).
 pub fn load_treatment(
     request: &TreatmentRequest,
-    field: &crate::setup::FieldArgs,
+    field: &crate::setup::FieldOptions,
 ) -> Result<TreatmentSeason> {
     let filex = &request.filex;
     let treatments = read_filex_with(filex, UnsupportedPolicy::Ignore)?;
