@@ -4,7 +4,6 @@
 //! [`EnvOptions::build`], so they accept the same options with the same errors.
 
 use crate::boxed_env::BoxedEnv;
-use crate::commands::env_server::EnvServerArgs;
 use crate::commands::simulate::{
     build_tasks, env_config, ActionOptions, Actions, BackendKind, SpaceKind, TaskOptions,
 };
@@ -37,8 +36,8 @@ pub enum InfoLevel {
 }
 
 /// Every option of the environment, named as `cropcrl env-server`'s long options (`_` for
-/// `-`; `task` is the task file). A missing option takes the command line's default; an
-/// unknown one is refused.
+/// `-`; `task` is the task file). A missing option takes its default
+/// ([`EnvOptions::default`], the command line's too); an unknown one is refused.
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct EnvOptions {
@@ -95,12 +94,13 @@ pub struct EnvOptions {
     pub backend: BackendKind,
 }
 
+/// The observation fields served by default: the paper's Table 1.
+pub const DEFAULT_OBSERVATION: &str = "table1";
+
 impl Default for EnvOptions {
-    /// The command line's defaults (clap is the one source of them).
+    /// The default task ([`TaskOptions::default`]) served as the agents see it.
     fn default() -> Self {
-        let args = crate::request::with_defaults::<EnvServerArgs>(&[])
-            .expect("cropcrl env-server needs no option");
-        EnvOptions::from(&args)
+        EnvOptions::serving(&TaskOptions::default())
     }
 }
 
@@ -114,6 +114,44 @@ pub struct BuiltEnv {
 }
 
 impl EnvOptions {
+    /// The task `task`, served by default: its one task, the Table-1 observations, not
+    /// normalised and one day at a time, the summary info, on the native simulator.
+    pub fn serving(task: &TaskOptions) -> Self {
+        EnvOptions {
+            weather: task.weather.clone(),
+            wgen: task.wgen,
+            task: task.task_file.clone(),
+            task_name: None,
+            filex: task.filex.clone(),
+            treatment: task.treatment,
+            data_dir: task.data_dir.clone(),
+            replace_management: task.replace_management,
+            fill_missing: task.fill_missing,
+            soil: task.field.soil.clone(),
+            profile: task.field.profile.clone(),
+            cultivar: task.field.cultivar.clone(),
+            genotype_dir: task.field.genotype_dir.clone(),
+            start_date: task.start_date,
+            plant_date: task.plant_date,
+            population: task.population,
+            scenario: task.scenario.clone(),
+            max_days: task.max_days,
+            w1: task.w1,
+            w2: task.w2,
+            w3: task.w3,
+            w4: task.w4,
+            actions: task.action.actions,
+            action_space: task.action.action_space,
+            irrigation_levels: task.action.irrigation_levels.clone(),
+            observation: DEFAULT_OBSERVATION.into(),
+            observation_precision: task.observation_precision,
+            normalize: false,
+            history: 1,
+            info: InfoLevel::Summary,
+            backend: BackendKind::Native,
+        }
+    }
+
     /// The options of a JSON object (null values count as absent); the error names the option.
     pub fn from_json(text: &str) -> Result<Self> {
         let mut value: Value = serde_json::from_str(text).context("the options are not JSON")?;

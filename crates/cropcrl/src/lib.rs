@@ -12,7 +12,6 @@
 //! - `cli`: the command line (clap) of the requests, converted into them.
 //! - `output`: atomic writes and printing helpers.
 //! - `made_folder`: what `--force` may remove (only folders cropcrl made).
-//! - `request`: typed command options with the command line's defaults.
 //! - `thread_count`: the one rule of every `--threads` / `--jobs` option.
 
 pub mod boxed_env;
@@ -25,7 +24,6 @@ pub mod figures;
 pub mod filex;
 pub mod made_folder;
 pub mod output;
-pub mod request;
 pub mod rl_bridge;
 pub mod setup;
 pub mod thread_count;

@@ -2,10 +2,10 @@
 //! standard input and output. `python/cropcrl_gym.py` speaks this protocol to give Python
 //! (Gymnasium, Stable-Baselines3, CleanRL) the native simulator.
 
-use super::simulate::BackendKind;
+use super::simulate::{BackendKind, TaskOptions};
 use crate::cli::TaskArgs;
 use crate::env_info::{integer_action, number_action, pair_action, wrong_action, InfoReply};
-use crate::env_options::{EnvOptions, InfoLevel};
+use crate::env_options::{EnvOptions, InfoLevel, DEFAULT_OBSERVATION};
 use anyhow::{bail, Context, Result};
 use clap::Args;
 use cropcrl_env::{Action, ActionSpace, Env, LastEpisode, VecEnv};
@@ -56,7 +56,7 @@ pub struct EnvServerArgs {
     pub task_name: Option<String>,
     /// Observation fields, comma-separated: table1 (the paper's ten variables), all, or names
     /// of the daily state (e.g. xlai,vstage,sw).
-    #[arg(long, default_value = "table1")]
+    #[arg(long, default_value = DEFAULT_OBSERVATION)]
     pub observation: String,
     /// Divide each observed value by its field's fixed scale (typical values in 0..1).
     #[arg(long)]
@@ -94,39 +94,14 @@ enum Request {
 
 impl From<&EnvServerArgs> for EnvOptions {
     fn from(args: &EnvServerArgs) -> Self {
-        let t = &args.task_args;
         EnvOptions {
-            weather: t.weather.clone(),
-            wgen: t.wgen,
-            task: t.task_file.clone(),
             task_name: args.task_name.clone(),
-            filex: t.filex.clone(),
-            treatment: t.treatment,
-            data_dir: t.data_dir.clone(),
-            replace_management: t.replace_management,
-            fill_missing: t.fill_missing,
-            soil: t.field.soil.clone(),
-            profile: t.field.profile.clone(),
-            cultivar: t.field.cultivar.clone(),
-            genotype_dir: t.field.genotype_dir.clone(),
-            start_date: t.start_date,
-            plant_date: t.plant_date,
-            population: t.population,
-            scenario: t.scenario.clone(),
-            max_days: t.max_days,
-            w1: t.w1,
-            w2: t.w2,
-            w3: t.w3,
-            w4: t.w4,
-            actions: t.action.actions,
-            action_space: t.action.action_space,
-            irrigation_levels: t.action.irrigation_levels.clone(),
             observation: args.observation.clone(),
-            observation_precision: t.observation_precision,
             normalize: args.normalize,
             history: args.history,
             info: args.info,
             backend: args.backend,
+            ..EnvOptions::serving(&TaskOptions::from(args.task_args.clone()))
         }
     }
 }
