@@ -298,12 +298,14 @@ pub struct Profile {
     pub ppo: PpoHyper,
     #[serde(default)]
     pub oracle: OracleSettings,
-    /// Strategy settings of every `cropcrl crl` unit (e.g. `crl = { ewc_lambda = 1000.0 }`).
+    /// The former list of extra `crl` command-line options: refused unless empty (`crl`
+    /// replaces it); kept, empty, in `experiment.json` as results folders hold it.
     #[serde(default)]
+    pub crl_args: Vec<String>,
+    /// Strategy settings of every `cropcrl crl` unit (e.g. `crl = { ewc_lambda = 1000.0 }`);
+    /// left out of `experiment.json` when none is set.
+    #[serde(default, skip_serializing_if = "CrlOverrides::is_empty")]
     pub crl: CrlOverrides,
-    /// The former list of extra `crl` command-line options, now refused: `crl` replaces it.
-    #[serde(default, skip_serializing)]
-    pub crl_args: Option<toml::Value>,
     /// DQN sequences of one seed that start with the same condition train that first task
     /// once: the first of them (fine-tuning, EWC or distillation) lends it to the others
     /// (`crl --first-task-from`), which end as if they had trained it themselves.
@@ -375,6 +377,11 @@ pub enum DistillLossName {
 }
 
 impl CrlOverrides {
+    /// No option set.
+    pub fn is_empty(&self) -> bool {
+        self == &CrlOverrides::default()
+    }
+
     /// Set the strategy options of a crl request (unset ones keep its values).
     pub fn apply(&self, r: &mut CrlRequest) {
         r.ewc_lambda = self.ewc_lambda.or(r.ewc_lambda);
@@ -614,7 +621,7 @@ impl Spec {
             if p.threads == 0 || p.jobs == 0 || p.wgen_eval_episodes == 0 {
                 bail!("profiles.{name}: threads, jobs and wgen_eval_episodes must be at least 1");
             }
-            if p.crl_args.is_some() {
+            if !p.crl_args.is_empty() {
                 bail!(
                     "profiles.{name}: crl_args (a list of command-line options) is replaced by \
                      the table `crl`, its options named with `_` for `-`, e.g. \
@@ -847,6 +854,16 @@ seeds = [0]
                 memory_size: Some(5),
                 ..CrlRequest::default()
             }
+        );
+        // experiment.json holds the profile: as before without crl options, read back equal
+        let with = s.profile("smoke").unwrap();
+        let json = serde_json::to_string(with).unwrap();
+        assert_eq!(&serde_json::from_str::<Profile>(&json).unwrap(), with);
+        let plain = Spec::parse(MINI, "mini.toml").unwrap();
+        let json = serde_json::to_string(plain.profile("smoke").unwrap()).unwrap();
+        assert!(
+            json.contains(r#""crl_args":[],"share_first_task""#),
+            "{json}"
         );
         let typo = MINI.replace("seeds = [0]\n", "seeds = [0]\ncrl = { ewc_lamda = 1.0 }\n");
         let e = Spec::parse(&typo, "x.toml").unwrap_err().to_string();
