@@ -29,11 +29,22 @@ pub const EVAL_CSV: &str = "eval.csv";
 pub const EVAL_SEED: u64 = 1_000_000;
 
 /// The learning algorithm.
-#[derive(Copy, Clone, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[derive(Copy, Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Algo {
     Dqn,
     Ppo,
+}
+
+impl std::str::FromStr for Algo {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "dqn" => Ok(Algo::Dqn),
+            "ppo" => Ok(Algo::Ppo),
+            other => Err(format!("unknown algorithm {other:?} (dqn or ppo)")),
+        }
+    }
 }
 
 impl Algo {

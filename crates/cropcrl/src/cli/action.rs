@@ -1,9 +1,8 @@
 //! The action options every environment command shares, as [`ActionOptions`] (which
 //! states their contract).
 
-use crate::commands::action_options::{
-    ActionOptions, Actions, SpaceKind, DEFAULT_IRRIGATION_LEVELS,
-};
+use crate::cli::values::{ActionsArg, SpaceKindArg};
+use crate::commands::action_options::{ActionOptions, DEFAULT_IRRIGATION_LEVELS};
 use clap::Args;
 
 /// The action options (`--actions`, `--action-space`, `--irrigation-levels`).
@@ -12,10 +11,10 @@ pub struct ActionArgs {
     /// Which decisions the agent takes: fertilization (default), irrigation or all (N and
     /// water); discrete / continuous: fertilization in that space.
     #[arg(long, value_enum)]
-    pub actions: Option<Actions>,
+    pub actions: Option<ActionsArg>,
     /// Discrete or continuous (default: simulate continuous, the other commands discrete).
     #[arg(long, value_enum)]
-    pub action_space: Option<SpaceKind>,
+    pub action_space: Option<SpaceKindArg>,
     /// Irrigation levels, mm, 0:MAX:STEP (discrete: 0, STEP, ..., MAX; continuous: 0..MAX).
     #[arg(long, default_value = DEFAULT_IRRIGATION_LEVELS)]
     pub irrigation_levels: String,
@@ -24,8 +23,8 @@ pub struct ActionArgs {
 impl From<ActionArgs> for ActionOptions {
     fn from(a: ActionArgs) -> Self {
         ActionOptions {
-            actions: a.actions,
-            action_space: a.action_space,
+            actions: a.actions.map(Into::into),
+            action_space: a.action_space.map(Into::into),
             irrigation_levels: a.irrigation_levels,
         }
     }
@@ -35,6 +34,7 @@ impl From<ActionArgs> for ActionOptions {
 mod tests {
     use super::*;
     use crate::cli::parse;
+    use crate::commands::action_options::{Actions, SpaceKind};
 
     #[test]
     fn the_command_line_defaults_are_the_requests() {

@@ -1,7 +1,8 @@
 //! The agent options of `cropcrl train` and `crl` (learning rate, batch, exploration, ...),
 //! as [`HyperParams`].
 
-use crate::commands::train::{HyperParams, Preset};
+use crate::cli::values::PresetArg;
+use crate::commands::train::HyperParams;
 use clap::Args;
 
 /// Agent settings; unset ones keep the documented defaults (`DqnConfig::paper`, `PpoConfig::paper`).
@@ -13,7 +14,7 @@ pub struct HyperArgs {
     /// paper's lr 1e-5 and batch 640, unscaled rewards, uniform exploration, one-step DQN,
     /// gamma 0.99; SB3's PPO).
     #[arg(long, value_enum)]
-    pub preset: Option<Preset>,
+    pub preset: Option<PresetArg>,
     /// Adam learning rate (DQN 1e-4, paper preset 1e-5; PPO 3e-4).
     #[arg(long)]
     pub lr: Option<f64>,
@@ -91,7 +92,7 @@ pub struct HyperArgs {
 impl From<HyperArgs> for HyperParams {
     fn from(a: HyperArgs) -> Self {
         HyperParams {
-            preset: a.preset,
+            preset: a.preset.map(Into::into),
             lr: a.lr,
             gamma: a.gamma,
             batch_size: a.batch_size,
@@ -122,6 +123,7 @@ impl From<HyperArgs> for HyperParams {
 mod tests {
     use super::*;
     use crate::cli::parse;
+    use crate::commands::train::Preset;
 
     #[test]
     fn the_command_line_defaults_are_the_requests() {

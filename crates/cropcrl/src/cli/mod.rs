@@ -10,6 +10,7 @@ pub mod hyper;
 pub mod simulate;
 pub mod task;
 pub mod train;
+pub mod values;
 
 pub use action::ActionArgs;
 pub use crl::CrlArgs;

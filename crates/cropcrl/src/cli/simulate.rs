@@ -1,8 +1,9 @@
 //! `cropcrl simulate`'s command line: its options, help and defaults, as a
 //! [`SimulateRequest`].
 
+use crate::cli::values::{BackendArg, FormatArg};
 use crate::cli::TaskArgs;
-use crate::commands::simulate::{BackendKind, Format, SimulateRequest};
+use crate::commands::simulate::SimulateRequest;
 use clap::Args;
 
 /// Run a fertilization policy for N episodes (seasons) and report reward, yield, N and leaching.
@@ -42,8 +43,8 @@ pub struct SimulateArgs {
     #[command(flatten)]
     pub task_args: TaskArgs,
     /// The crop simulator behind the environment.
-    #[arg(long, value_enum, default_value_t = BackendKind::Native)]
-    pub backend: BackendKind,
+    #[arg(long, value_enum, default_value_t = BackendArg::Native)]
+    pub backend: BackendArg,
     /// Oracle: candidate application days (days after planting), comma-separated.
     #[arg(long, default_value = "0,14,28,42,56,70")]
     pub oracle_days: String,
@@ -54,8 +55,8 @@ pub struct SimulateArgs {
     #[arg(long, default_value_t = 3)]
     pub oracle_max_applications: usize,
     /// Output format.
-    #[arg(long, value_enum, default_value_t = Format::Text)]
-    pub format: Format,
+    #[arg(long, value_enum, default_value_t = FormatArg::Text)]
+    pub format: FormatArg,
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
@@ -72,11 +73,11 @@ impl From<SimulateArgs> for SimulateRequest {
             episodes: a.episodes,
             seed: a.seed,
             task_args: a.task_args.into(),
-            backend: a.backend,
+            backend: a.backend.into(),
             oracle_days: a.oracle_days,
             oracle_amounts: a.oracle_amounts,
             oracle_max_applications: a.oracle_max_applications,
-            format: a.format,
+            format: a.format.into(),
             quiet: a.quiet,
             sample_actions: a.sample_actions,
         }
@@ -87,7 +88,7 @@ impl From<SimulateArgs> for SimulateRequest {
 mod tests {
     use super::*;
     use crate::cli::parse;
-    use crate::commands::simulate::TaskOptions;
+    use crate::commands::simulate::{BackendKind, Format, TaskOptions};
 
     #[test]
     fn the_command_line_defaults_are_the_requests() {

@@ -1,9 +1,9 @@
 //! `cropcrl train`'s command line: its options, help and defaults, as a [`TrainRequest`].
 
+use crate::cli::values::AlgoArg;
 use crate::cli::HyperArgs;
 use crate::cli::TaskArgs;
 use crate::commands::train::TrainRequest;
-use crate::trained_run::Algo;
 use clap::Args;
 use std::path::PathBuf;
 
@@ -30,7 +30,7 @@ use std::path::PathBuf;
 pub struct TrainArgs {
     /// The learning algorithm (a resumed run keeps its own).
     #[arg(long, value_enum, required_unless_present = "resume")]
-    pub algo: Option<Algo>,
+    pub algo: Option<AlgoArg>,
     /// Episodes (seasons) to train in this call.
     #[arg(long)]
     pub episodes: u64,
@@ -76,7 +76,7 @@ pub struct TrainArgs {
 impl From<TrainArgs> for TrainRequest {
     fn from(a: TrainArgs) -> Self {
         TrainRequest {
-            algo: a.algo,
+            algo: a.algo.map(Into::into),
             episodes: a.episodes,
             seed: a.seed,
             out: a.out,
@@ -101,6 +101,7 @@ mod tests {
     use crate::cli::parse;
     use crate::commands::simulate::TaskOptions;
     use crate::commands::train::HyperParams;
+    use crate::trained_run::Algo;
 
     #[test]
     fn the_command_line_defaults_are_the_requests() {

@@ -9,12 +9,11 @@
 //! `--action-space` is refused.
 
 use anyhow::{bail, Result};
-use clap::ValueEnum;
 use cropcrl_env::{ActionMode, ActionSpace, IrrigationLevels};
 use serde::{Deserialize, Serialize};
 
 /// `--actions`: a mode, or (as before) the fertilization mode in a space.
-#[derive(Copy, Clone, Debug, PartialEq, Eq, ValueEnum, Serialize, Deserialize)]
+#[derive(Copy, Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Actions {
     /// Fertilization, discrete: the paper's Discrete(21), 10 kg N/ha steps.
@@ -30,7 +29,7 @@ pub enum Actions {
 }
 
 /// `--action-space`.
-#[derive(Copy, Clone, Debug, PartialEq, Eq, ValueEnum, Serialize, Deserialize)]
+#[derive(Copy, Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum SpaceKind {
     Discrete,

@@ -2,6 +2,7 @@
 //! yield, N applied and N leached over N episodes, on the native simulator or closed-loop in
 //! the real DSSAT-CSM (`--backend dssat`).
 
+use crate::cli::values::BackendArg;
 use crate::cli::TaskArgs;
 use crate::commands::simulate::{build_tasks, BackendKind, TaskOptions};
 use crate::trained_run::TrainedRun;
@@ -42,8 +43,8 @@ pub struct EvaluateArgs {
     #[command(flatten)]
     pub task_args: TaskArgs,
     /// The crop model the policy acts in.
-    #[arg(long, value_enum, default_value_t = BackendKind::Native)]
-    pub backend: BackendKind,
+    #[arg(long, value_enum, default_value_t = BackendArg::Native)]
+    pub backend: BackendArg,
     /// Output format.
     #[arg(long, value_enum, default_value_t = EvalFormat::Text)]
     pub format: EvalFormat,
@@ -144,7 +145,7 @@ pub fn run(args: EvaluateArgs) -> Result<()> {
     if args.sample_actions {
         trained = trained.with_sampled_actions()?;
     }
-    let dssat = match args.backend {
+    let dssat = match BackendKind::from(args.backend) {
         BackendKind::Native => None,
         BackendKind::Dssat => Some(DssatBackend::locate()?),
     };
@@ -187,7 +188,7 @@ pub fn run(args: EvaluateArgs) -> Result<()> {
             "greedy"
         },
         algo: trained.config.algo,
-        backend: match args.backend {
+        backend: match BackendKind::from(args.backend) {
             BackendKind::Native => "native",
             BackendKind::Dssat => "dssat",
         },

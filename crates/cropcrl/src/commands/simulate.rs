@@ -3,7 +3,6 @@
 use crate::filex::task::load_treatment;
 use crate::setup;
 use anyhow::{bail, Context, Result};
-use clap::ValueEnum;
 use cropcrl_env::dssat::DssatBackend;
 use cropcrl_env::oracle::{IrrigationGrid, Oracle, OracleGrid, OraclePolicy};
 use cropcrl_env::task::{self, FieldSetup, Task, TreatmentRequest};
@@ -164,7 +163,7 @@ fn default_w4() -> f64 {
     cropcrl_env::reward::DEFAULT_WATER_PER_MM
 }
 
-#[derive(Copy, Clone, Debug, PartialEq, Eq, ValueEnum, Serialize, serde::Deserialize)]
+#[derive(Copy, Clone, Debug, PartialEq, Eq, Serialize, serde::Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Format {
     Text,
@@ -172,7 +171,7 @@ pub enum Format {
     Csv,
 }
 
-#[derive(Copy, Clone, Debug, PartialEq, Eq, ValueEnum, Serialize, serde::Deserialize)]
+#[derive(Copy, Clone, Debug, PartialEq, Eq, Serialize, serde::Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum BackendKind {
     /// cropcrl's own CERES-Maize simulator.

@@ -159,7 +159,7 @@ pub struct HyperParams {
 }
 
 /// Starting agent settings of `cropcrl train` (options given on top override them).
-#[derive(Copy, Clone, Debug, PartialEq, Eq, clap::ValueEnum, Serialize, Deserialize)]
+#[derive(Copy, Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Preset {
     /// `DqnConfig::paper` / `PpoConfig::paper`: settings that learn the task in budget.

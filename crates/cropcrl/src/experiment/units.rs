@@ -14,7 +14,6 @@ use crate::commands::simulate::{SimulateRequest, TaskOptions};
 use crate::commands::train::{HyperParams, TrainRequest};
 use crate::trained_run::Algo;
 use anyhow::{Context, Result};
-use clap::ValueEnum;
 use cropcrl_agents::PolicyKind;
 use cropcrl_continual::Method;
 use serde::{Deserialize, Serialize};
@@ -300,7 +299,7 @@ impl Builder<'_> {
         seed: u64,
         task: TaskOptions,
     ) -> Result<String> {
-        let algo = Algo::from_str(algo, false).map_err(|e| anyhow::anyhow!("{e}"))?;
+        let algo: Algo = algo.parse().map_err(|e: String| anyhow::anyhow!("{e}"))?;
         let mut r = TrainRequest::new(algo, episodes, self.run_dir(&id));
         r.seed = seed;
         r.threads = self.profile.threads;

@@ -2,7 +2,8 @@
 //! standard input and output. `python/cropcrl_gym.py` speaks this protocol to give Python
 //! (Gymnasium, Stable-Baselines3, CleanRL) the native simulator.
 
-use super::simulate::{BackendKind, TaskOptions};
+use super::simulate::TaskOptions;
+use crate::cli::values::BackendArg;
 use crate::cli::TaskArgs;
 use crate::env_info::{integer_action, number_action, pair_action, wrong_action, InfoReply};
 use crate::env_options::{EnvOptions, InfoLevel, DEFAULT_OBSERVATION};
@@ -69,8 +70,8 @@ pub struct EnvServerArgs {
     #[arg(long, value_enum, default_value_t = InfoLevel::Summary)]
     pub info: InfoLevel,
     /// The crop simulator behind the environment.
-    #[arg(long, value_enum, default_value_t = BackendKind::Native)]
-    pub backend: BackendKind,
+    #[arg(long, value_enum, default_value_t = BackendArg::Native)]
+    pub backend: BackendArg,
     /// Serve N envs stepped together, with list-valued requests and replies (see above).
     #[arg(long)]
     pub num_envs: Option<usize>,
@@ -100,7 +101,7 @@ impl From<&EnvServerArgs> for EnvOptions {
             normalize: args.normalize,
             history: args.history,
             info: args.info,
-            backend: args.backend,
+            backend: args.backend.into(),
             ..EnvOptions::serving(&TaskOptions::from(args.task_args.clone()))
         }
     }
