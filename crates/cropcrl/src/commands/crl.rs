@@ -33,7 +33,7 @@ use std::sync::Arc;
 pub struct CrlRequest {
     /// dqn, crl-eq, crl-rq, crl-ep, ppo or crl-dq (a resumed run keeps its own).
     pub method: Option<Method>,
-    /// The tasks, comma-separated (see above).
+    /// The tasks, comma-separated: weather files, years of `data_dir`, or scenarios on `base`.
     pub tasks: Option<String>,
     /// Training episodes per task, comma-separated; the last value repeats [default: 6000,3000].
     pub episodes: Option<String>,

@@ -19,10 +19,10 @@ use std::sync::Arc;
 
 /// Episodes of one policy (a baseline, the oracle or a trained run folder) on the tasks of
 /// the task options (the options of `cropcrl simulate`, whose help explains each:
-/// [`crate::cli::SimulateRequest`]).
+/// [`crate::cli::SimulateArgs`]).
 #[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
 pub struct SimulateRequest {
-    /// The policy to run (see above).
+    /// The policy to run: a baseline (`none`, `farmer:150`, ...), `oracle`, or a run folder.
     pub policy: String,
     /// Number of episodes (per task).
     pub episodes: u32,

@@ -19,7 +19,7 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 /// A training run of one policy on one task, or jointly on the tasks of a task file (the
-/// options of `cropcrl train`, whose help explains each: [`crate::cli::TrainRequest`]). `algo`
+/// options of `cropcrl train`, whose help explains each: [`crate::cli::TrainArgs`]). `algo`
 /// is required unless the run is resumed (`resume`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct TrainRequest {
