@@ -2,7 +2,7 @@
 //! states their contract).
 
 use crate::cli::values::{ActionsArg, SpaceKindArg};
-use crate::commands::action_options::{ActionOptions, DEFAULT_IRRIGATION_LEVELS};
+use crate::commands::action_options::ActionOptions;
 use clap::Args;
 
 /// The action options (`--actions`, `--action-space`, `--irrigation-levels`).
@@ -16,7 +16,7 @@ pub struct ActionArgs {
     #[arg(long, value_enum)]
     pub action_space: Option<SpaceKindArg>,
     /// Irrigation levels, mm, 0:MAX:STEP (discrete: 0, STEP, ..., MAX; continuous: 0..MAX).
-    #[arg(long, default_value = DEFAULT_IRRIGATION_LEVELS)]
+    #[arg(long, default_value_t = ActionOptions::default().irrigation_levels)]
     pub irrigation_levels: String,
 }
 

@@ -55,10 +55,10 @@ pub struct CrlArgs {
     #[arg(long)]
     pub data_dir: Option<PathBuf>,
     /// Seed of the agent and of the training episodes.
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = CrlRequest::default().seed)]
     pub seed: u64,
     /// Greedy evaluation episodes per task after each task (seeds 1000000..).
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = CrlRequest::default().eval_episodes)]
     pub eval_episodes: usize,
     /// The run directory.
     #[arg(long)]
@@ -114,13 +114,13 @@ pub struct CrlArgs {
     #[arg(long)]
     pub distill_temperature: Option<f32>,
     /// Environments stepped together.
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = CrlRequest::default().num_envs)]
     pub num_envs: usize,
     /// Observations in the GRU's window.
-    #[arg(long, default_value_t = 5)]
+    #[arg(long, default_value_t = CrlRequest::default().history)]
     pub history: usize,
     /// Threads for training (results are reproducible for a given value).
-    #[arg(long, default_value_t = 2)]
+    #[arg(long, default_value_t = CrlRequest::default().threads)]
     pub threads: usize,
     /// Field, season and reward options shared by every task (--weather, --wgen, --task and
     /// --scenario are replaced by --tasks).

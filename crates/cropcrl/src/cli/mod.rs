@@ -1,7 +1,8 @@
 //! The command line's side of the requests: one clap `Args` struct per request, with the
-//! flags, help texts and defaults of `cropcrl --help`, converted into its plain request
-//! (`From`). The requests (and their defaults, `Default`) know nothing of clap; the tests of
-//! each file check that the command line's defaults are the request's.
+//! flags and help texts of `cropcrl --help`, converted into its plain request (`From`). The
+//! requests know nothing of clap; their `Default` is the one source of the defaults the
+//! options show, and the tests of each file check that a command line without options gives
+//! the request's `Default`, and that every option reaches its field.
 
 pub mod action;
 pub mod crl;

@@ -32,30 +32,30 @@ use clap::Args;
 #[command(verbatim_doc_comment)]
 pub struct SimulateArgs {
     /// The policy to run (see above).
-    #[arg(long, default_value = "none")]
+    #[arg(long, default_value_t = SimulateRequest::default().policy)]
     pub policy: String,
     /// Number of episodes (per task).
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = SimulateRequest::default().episodes)]
     pub episodes: u32,
     /// Seed of the first episode (episode k uses seed + k).
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = SimulateRequest::default().seed)]
     pub seed: u64,
     #[command(flatten)]
     pub task_args: TaskArgs,
     /// The crop simulator behind the environment.
-    #[arg(long, value_enum, default_value_t = BackendArg::Native)]
+    #[arg(long, value_enum, default_value_t = BackendArg::from(SimulateRequest::default().backend))]
     pub backend: BackendArg,
     /// Oracle: candidate application days (days after planting), comma-separated.
-    #[arg(long, default_value = "0,14,28,42,56,70")]
+    #[arg(long, default_value_t = SimulateRequest::default().oracle_days)]
     pub oracle_days: String,
     /// Oracle: candidate amounts per application, kg N/ha, comma-separated.
-    #[arg(long, default_value = "20,40,60,80,100,120,140,160,180,200")]
+    #[arg(long, default_value_t = SimulateRequest::default().oracle_amounts)]
     pub oracle_amounts: String,
     /// Oracle: most applications in a schedule.
-    #[arg(long, default_value_t = 3)]
+    #[arg(long, default_value_t = SimulateRequest::default().oracle_max_applications)]
     pub oracle_max_applications: usize,
     /// Output format.
-    #[arg(long, value_enum, default_value_t = FormatArg::Text)]
+    #[arg(long, value_enum, default_value_t = FormatArg::from(SimulateRequest::default().format))]
     pub format: FormatArg,
     /// No progress bar.
     #[arg(long)]

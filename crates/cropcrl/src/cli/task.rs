@@ -2,8 +2,7 @@
 //! [`TaskOptions`].
 
 use crate::cli::{ActionArgs, FieldArgs};
-use crate::commands::simulate::{TaskOptions, DEFAULT_W1, DEFAULT_W2, DEFAULT_W3};
-use crate::setup;
+use crate::commands::simulate::TaskOptions;
 use clap::Args;
 use cropcrl_env::ObservationPrecision;
 use cropcrl_weather::Date;
@@ -58,24 +57,24 @@ pub struct TaskArgs {
     #[arg(long, value_parser = parse_date)]
     pub plant_date: Option<Date>,
     /// Plant population, plants/m2.
-    #[arg(long, default_value_t = setup::DEFAULT_POPULATION)]
+    #[arg(long, default_value_t = TaskOptions::default().population)]
     pub population: f64,
     /// Climate scenario on the weather, e.g. t+2, p-35, t+2,p-35 (tasks of --task set their own).
-    #[arg(long, default_value = "none")]
+    #[arg(long, default_value_t = TaskOptions::default().scenario)]
     pub scenario: String,
     /// Truncate seasons that have not matured after this many days after planting.
-    #[arg(long, default_value_t = cropcrl_env::DEFAULT_MAX_DAYS_AFTER_PLANTING)]
+    #[arg(long, default_value_t = TaskOptions::default().max_days)]
     pub max_days: u32,
     /// Reward weights w1 (per kg grain), w2 (per kg N), w3 (per kg N leached).
-    #[arg(long, default_value_t = DEFAULT_W1)]
+    #[arg(long, default_value_t = TaskOptions::default().w1)]
     pub w1: f64,
-    #[arg(long, default_value_t = DEFAULT_W2)]
+    #[arg(long, default_value_t = TaskOptions::default().w2)]
     pub w2: f64,
-    #[arg(long, default_value_t = DEFAULT_W3)]
+    #[arg(long, default_value_t = TaskOptions::default().w3)]
     pub w3: f64,
     /// Water cost w4, per mm of irrigation on a hectare (default: pumping at about US$4 per
     /// acre-inch, see docs/irrigation.md).
-    #[arg(long, default_value_t = cropcrl_env::reward::DEFAULT_WATER_PER_MM)]
+    #[arg(long, default_value_t = TaskOptions::default().w4)]
     pub w4: f64,
     /// Which decisions the agent takes, in which space (docs/irrigation.md).
     #[command(flatten)]
@@ -122,6 +121,7 @@ mod tests {
     use super::*;
     use crate::cli::parse;
     use crate::commands::simulate::{ActionOptions, Actions, SpaceKind};
+    use crate::setup;
 
     #[test]
     fn the_command_line_defaults_are_the_requests() {

@@ -35,7 +35,7 @@ pub struct TrainArgs {
     #[arg(long)]
     pub episodes: u64,
     /// Seed of the agent and of the environment's episodes.
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = TrainRequest::default().seed)]
     pub seed: u64,
     /// The run directory.
     #[arg(long)]
@@ -47,19 +47,19 @@ pub struct TrainArgs {
     #[arg(long)]
     pub resume: bool,
     /// Save a checkpoint every this many episodes (and at the end).
-    #[arg(long, default_value_t = 100)]
+    #[arg(long, default_value_t = TrainRequest::default().checkpoint_every)]
     pub checkpoint_every: u64,
     /// Greedy evaluation episodes at each checkpoint, on fixed seeds 1000000.. (eval.csv); 0 = none.
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = TrainRequest::default().eval_episodes)]
     pub eval_episodes: u32,
     /// Environments stepped together.
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = TrainRequest::default().num_envs)]
     pub num_envs: usize,
     /// Observations in the GRU's window.
-    #[arg(long, default_value_t = 5)]
+    #[arg(long, default_value_t = TrainRequest::default().history)]
     pub history: usize,
     /// Threads for training (results are reproducible for a given value).
-    #[arg(long, default_value_t = 2)]
+    #[arg(long, default_value_t = TrainRequest::default().threads)]
     pub threads: usize,
     #[command(flatten)]
     pub task_args: TaskArgs,
