@@ -98,7 +98,7 @@ pub struct CrlRequest {
 }
 
 impl Default for CrlRequest {
-    /// The command line's defaults, with no method, no tasks and an empty `out`.
+    /// The defaults (those `cropcrl crl` shows), with no method, no tasks and an empty `out`.
     fn default() -> Self {
         CrlRequest {
             method: None,

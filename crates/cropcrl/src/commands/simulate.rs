@@ -47,7 +47,7 @@ pub struct SimulateRequest {
 }
 
 impl Default for SimulateRequest {
-    /// The command line's defaults: one episode of no fertilizer.
+    /// The defaults (those `cropcrl simulate` shows): one episode of no fertilizer.
     fn default() -> Self {
         SimulateRequest {
             policy: "none".into(),

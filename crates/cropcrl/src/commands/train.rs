@@ -54,7 +54,8 @@ pub struct TrainRequest {
 }
 
 impl Default for TrainRequest {
-    /// The command line's defaults, with no algorithm, no episodes and an empty `out`.
+    /// The defaults (those `cropcrl train` shows), with no algorithm, no episodes and an
+    /// empty `out`.
     fn default() -> Self {
         TrainRequest {
             algo: None,
