@@ -349,6 +349,9 @@ pub struct PpoHyper {
     pub n_steps: Option<usize>,
     pub n_epochs: Option<usize>,
     pub gae_lambda: Option<f64>,
+    /// The untrained policy applies nothing with this probability each day
+    /// (`--initial-noop-prob`, an action prior on the actor's last layer).
+    pub initial_noop_prob: Option<f64>,
 }
 
 /// `cropcrl crl` strategy options (named as its long options, `_` for `-`); unset ones keep
@@ -444,6 +447,7 @@ impl PpoHyper {
             n_steps: self.n_steps,
             n_epochs: self.n_epochs,
             gae_lambda: self.gae_lambda,
+            initial_noop_prob: self.initial_noop_prob,
             ..HyperParams::default()
         }
     }

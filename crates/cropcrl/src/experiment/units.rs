@@ -897,4 +897,36 @@ train = { algo = "dqn", condition = "t+0" }"#,
         assert!(!samples(greedy), "{greedy:?}");
         assert!(!samples(unit("EQT")));
     }
+
+    #[test]
+    fn a_profiles_ppo_prior_reaches_ppo_trainings_only() {
+        let text = SPEC
+            .replace(
+                "[evaluation]",
+                "[[policy]]\nname = \"fixed-PPO\"\ntrain = { algo = \"ppo\", condition = \"t+0\" }\n[evaluation]",
+            )
+            .replace(
+                "dqn = { eps_decay_steps = 100 }",
+                "dqn = { eps_decay_steps = 100 }\nppo = { initial_noop_prob = 0.9 }",
+            );
+        let spec = Spec::parse(&text, "t.toml").unwrap();
+        let dir = tempfile::tempdir().unwrap();
+        let years = prepare_years(&spec, None, dir.path()).unwrap();
+        let plan = plan_of(&spec, &years, dir.path());
+        let priors: Vec<(Algo, Option<f64>)> = plan
+            .units
+            .iter()
+            .filter_map(|u| match &u.request {
+                UnitRequest::Train(r) => r.algo.map(|a| (a, r.hyper.initial_noop_prob)),
+                _ => None,
+            })
+            .collect();
+        assert!(priors.contains(&(Algo::Ppo, Some(0.9))), "{priors:?}");
+        assert!(
+            priors
+                .iter()
+                .all(|&(algo, p)| (algo == Algo::Ppo) == p.is_some()),
+            "{priors:?}"
+        );
+    }
 }
