@@ -342,6 +342,19 @@ fn two_training_seeds_give_intervals_per_seed_points_and_claims_over_seeds() {
         }
         assert_eq!(r["seeds"], "2", "{r:?}");
         assert_eq!(mine.len(), 2, "{p} {c}");
+        // the most N of any season: the larger of the seeds' own, never below a seed's mean
+        let most = num(r, "n_applied_max_kg_ha");
+        for m in &mine {
+            assert!(num(m, "n_applied_max_kg_ha") <= most, "{m:?} {r:?}");
+            assert!(
+                num(m, "n_applied_max_kg_ha") >= num(m, "n_applied_kg_ha"),
+                "{m:?}"
+            );
+        }
+        assert!(
+            mine.iter().any(|m| num(m, "n_applied_max_kg_ha") == most),
+            "{r:?}"
+        );
         let (a, b) = (num(mine[0], "reward"), num(mine[1], "reward"));
         // by hand: mean (a + b) / 2; sd |a - b| / sqrt 2; t(0.975, 1 df) = 12.706, so the
         // half width is 12.706 * |a - b| / 2
@@ -696,6 +709,15 @@ fn water_is_reported(out: &Path) {
         row["irrigation_mm"].parse().unwrap()
     };
     assert_eq!(water("farmer:150"), 0.0);
+    let most_n = |policy: &str| -> f64 {
+        let row = rows
+            .iter()
+            .find(|r| r["policy"] == policy && r["condition"] == "p-0")
+            .unwrap();
+        row["n_applied_max_kg_ha"].parse().unwrap()
+    };
+    assert_eq!(most_n("farmer:150"), 150.0);
+    assert_eq!(most_n("none"), 0.0);
     assert!(water("farmer:150+auto-irrigate:50") > 50.0, "{rows:?}");
     let md = std::fs::read_to_string(out.join("report/report.md")).unwrap();
     assert!(md.contains("| water mm |"), "{md}");

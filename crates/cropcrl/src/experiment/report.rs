@@ -1,9 +1,9 @@
 //! `cropcrl report`: merges the finished units of an experiment (of every shard) into CSV and
 //! Markdown tables, SVG figures and `report.md`, which puts our numbers beside the paper's.
 //!
-//! - per policy and condition: mean reward, yield, N applied and N leached (`policies.csv`),
-//!   each seed's means (`policies_seeds.csv`) and the reward's 95 % interval over training
-//!   seeds and, on generated conditions, over seeds x seasons;
+//! - per policy and condition: mean reward, yield, N applied (and the most in any season) and
+//!   N leached (`policies.csv`), each seed's means (`policies_seeds.csv`) and the reward's
+//!   95 % interval over training seeds and, on generated conditions, over seeds x seasons;
 //! - per figure: each policy's reward divided by the reference policy's reward in the same
 //!   condition (ratio of means over training seeds and episodes), as the paper's Fig. 2-5,
 //!   and beside it divided by the oracle's ([`super::normalise`]); every seed a point over
@@ -63,6 +63,10 @@ impl Cell {
     pub fn mean(&self, f: fn(&Episode) -> f64) -> Option<f64> {
         let all: Vec<f64> = self.by_seed.values().flatten().map(f).collect();
         (!all.is_empty()).then(|| all.iter().sum::<f64>() / all.len() as f64)
+    }
+    /// The largest value of `f` in any episode of any seed (e.g. the most N of a season).
+    pub fn max(&self, f: fn(&Episode) -> f64) -> Option<f64> {
+        self.by_seed.values().flatten().map(f).reduce(f64::max)
     }
     fn episodes(&self) -> usize {
         self.by_seed.values().map(|v| v.len()).sum()
@@ -451,20 +455,21 @@ fn policies_table(res: &Results) -> (String, String, String) {
     let mut csv = String::from(
         "policy,condition,episodes,reward,yield_kg_ha,n_applied_kg_ha,n_leached_kg_ha,\
          seeds,reward_ci95_seeds_low,reward_ci95_seeds_high,\
-         reward_ci95_seeds_seasons_low,reward_ci95_seeds_seasons_high,irrigation_mm\n",
+         reward_ci95_seeds_seasons_low,reward_ci95_seeds_seasons_high,irrigation_mm,\
+         n_applied_max_kg_ha\n",
     );
     let mut by_seed = String::from(
         "policy,condition,seed,episodes,reward,yield_kg_ha,n_applied_kg_ha,n_leached_kg_ha,\
-         irrigation_mm\n",
+         irrigation_mm,n_applied_max_kg_ha\n",
     );
     let water = irrigates(res);
     let mut md = String::from(
-        "| policy | condition | episodes | reward | reward 95 % CI over seeds | reward per seed | reward 95 % CI over seeds x seasons | yield kg/ha | N kg/ha | leached kg/ha |",
+        "| policy | condition | episodes | reward | reward 95 % CI over seeds | reward per seed | reward 95 % CI over seeds x seasons | yield kg/ha | N kg/ha | most N kg/ha in a season | leached kg/ha |",
     );
     md.push_str(if water {
-        " water mm |\n|---|---|---:|---:|---|---|---|---:|---:|---:|---:|\n"
+        " water mm |\n|---|---|---:|---:|---|---|---|---:|---:|---:|---:|---:|\n"
     } else {
-        "\n|---|---|---:|---:|---|---|---|---:|---:|---:|\n"
+        "\n|---|---|---:|---:|---|---|---|---:|---:|---:|---:|\n"
     });
     for p in all_policies(res) {
         let trained = res.is_trained(&p);
@@ -481,7 +486,7 @@ fn policies_table(res: &Results) -> (String, String, String) {
                 .unwrap_or_default();
             let _ = writeln!(
                 csv,
-                "{p},{c},{},{},{},{},{},{},{seed_lo},{seed_hi},{pool_lo},{pool_hi},{}",
+                "{p},{c},{},{},{},{},{},{},{seed_lo},{seed_hi},{pool_lo},{pool_hi},{},{}",
                 cell.episodes(),
                 fmt(m[0], 4),
                 fmt(m[1], 1),
@@ -489,6 +494,7 @@ fn policies_table(res: &Results) -> (String, String, String) {
                 fmt(m[3], 3),
                 seeds.as_ref().map_or(0, |s| s.seeds()),
                 fmt(cell.mean(|e| e.irrigation_mm), 1),
+                fmt(cell.max(|e| e.n_applied_kg_ha), 1),
             );
             let (seed_ci, per_seed) = match &seeds {
                 Some(s) => (s.interval_text(2), s.per_seed_text(2)),
@@ -501,11 +507,12 @@ fn policies_table(res: &Results) -> (String, String, String) {
             };
             let _ = write!(
                 md,
-                "| {p} | {c} | {} | {} | {seed_ci} | {per_seed} | {pooled_text} | {} | {} | {} |",
+                "| {p} | {c} | {} | {} | {seed_ci} | {per_seed} | {pooled_text} | {} | {} | {} | {} |",
                 cell.episodes(),
                 fmt(m[0], 2),
                 fmt(m[1], 0),
                 fmt(m[2], 1),
+                fmt(cell.max(|e| e.n_applied_kg_ha), 0),
                 fmt(m[3], 2)
             );
             if water {
@@ -517,13 +524,16 @@ fn policies_table(res: &Results) -> (String, String, String) {
                     let mean = |f: Metric| eps.iter().map(f).sum::<f64>() / eps.len() as f64;
                     let _ = writeln!(
                         by_seed,
-                        "{p},{c},{seed},{},{:.4},{:.1},{:.1},{:.3},{:.1}",
+                        "{p},{c},{seed},{},{:.4},{:.1},{:.1},{:.3},{:.1},{:.1}",
                         eps.len(),
                         mean(METRICS[0].1),
                         mean(METRICS[1].1),
                         mean(METRICS[2].1),
                         mean(METRICS[3].1),
-                        mean(|e| e.irrigation_mm)
+                        mean(|e| e.irrigation_mm),
+                        eps.iter()
+                            .map(|e| e.n_applied_kg_ha)
+                            .fold(f64::MIN, f64::max)
                     );
                 }
             }
