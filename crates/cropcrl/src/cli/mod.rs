@@ -6,6 +6,7 @@
 
 pub mod action;
 pub mod crl;
+pub mod evaluate;
 pub mod field;
 pub mod hyper;
 pub mod simulate;
@@ -15,6 +16,7 @@ pub mod values;
 
 pub use action::ActionArgs;
 pub use crl::CrlArgs;
+pub use evaluate::EvaluateArgs;
 pub use field::FieldArgs;
 pub use hyper::HyperArgs;
 pub use simulate::SimulateArgs;

@@ -59,7 +59,7 @@ values_of! {
 }
 
 values_of! {
-    /// `--format` of `simulate`.
+    /// `--format` of `simulate`, `evaluate` and `season`.
     FormatArg => Format {
         Text,
         Json,

@@ -2,63 +2,48 @@
 //! yield, N applied and N leached over N episodes, on the native simulator or closed-loop in
 //! the real DSSAT-CSM (`--backend dssat`).
 
-use crate::cli::values::BackendArg;
-use crate::cli::TaskArgs;
-use crate::commands::simulate::{build_tasks, BackendKind, TaskOptions};
+use crate::commands::simulate::{build_tasks, BackendKind, Format, TaskOptions};
 use crate::trained_run::TrainedRun;
 use anyhow::{bail, Context, Result};
-use clap::{Args, ValueEnum};
 use cropcrl_env::dssat::DssatBackend;
 use cropcrl_env::{run_episode, ActionMode, Backend, EpisodeSummary, NativeBackend};
 use serde::Serialize;
 use std::path::PathBuf;
 
-/// Evaluate a trained policy (greedy actions) for N episodes per task: mean and 95 %
-/// confidence interval (Student t) of reward, yield, N applied and N leached (and water
-/// applied, for a policy whose actions include irrigation).
-///
-/// Episode k uses seed S+k, as in `cropcrl simulate`, so the figures compare with the
-/// baselines of `simulate` on the same seeds.
-///
-/// With --backend dssat the policy acts closed-loop in the real DSSAT-CSM 4.8 (found from
-/// DSSAT_CSM, DSSAT_HOME or `pip install dssattools`): one DSSAT run per application + 1.
-///
-///   cropcrl evaluate --policy runs/dqn99 --weather IUAF9901.WTH --episodes 1 --format json
-///
-///   cropcrl evaluate --policy runs/dqn99 --weather IUAF9901.WTH --episodes 1 --backend dssat
-///
-///   cropcrl evaluate --policy runs/dqn99 --wgen --episodes 200 --seed 1000
-#[derive(Args, Debug)]
-#[command(verbatim_doc_comment)]
-pub struct EvaluateArgs {
-    /// A run directory written by `cropcrl train` (or its checkpoint folder).
-    #[arg(long)]
+/// A trained policy's episodes on the tasks of the task options, summarised per task (the
+/// options of `cropcrl evaluate`, whose help explains each: [`crate::cli::EvaluateArgs`]).
+#[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
+pub struct EvaluateRequest {
+    /// The run folder written by `cropcrl train` (or its checkpoint folder) whose policy acts.
     pub policy: PathBuf,
     /// Episodes per task.
-    #[arg(long, default_value_t = 100)]
     pub episodes: u32,
-    /// Seed of the first episode.
-    #[arg(long, default_value_t = 0)]
+    /// Seed of the first episode (episode k uses seed + k).
     pub seed: u64,
-    #[command(flatten)]
-    pub task_args: TaskArgs,
+    pub task_args: TaskOptions,
     /// The crop model the policy acts in.
-    #[arg(long, value_enum, default_value_t = BackendArg::Native)]
-    pub backend: BackendArg,
+    pub backend: BackendKind,
     /// Output format.
-    #[arg(long, value_enum, default_value_t = EvalFormat::Text)]
-    pub format: EvalFormat,
+    pub format: Format,
     /// PPO policies: draw each day's action from the policy's distribution (seeded by the
     /// episode seed) instead of taking the most probable one, i.e. the policy PPO trains.
-    #[arg(long)]
     pub sample_actions: bool,
 }
 
-#[derive(Copy, Clone, Debug, PartialEq, Eq, ValueEnum)]
-pub enum EvalFormat {
-    Text,
-    Json,
-    Csv,
+impl Default for EvaluateRequest {
+    /// The defaults (those `cropcrl evaluate` shows): 100 greedy episodes from seed 0 on the
+    /// native simulator, with an empty `policy`.
+    fn default() -> Self {
+        EvaluateRequest {
+            policy: PathBuf::new(),
+            episodes: 100,
+            seed: 0,
+            task_args: TaskOptions::default(),
+            backend: BackendKind::Native,
+            format: Format::Text,
+            sample_actions: false,
+        }
+    }
 }
 
 /// Mean and 95 % confidence interval of one quantity.
@@ -136,7 +121,7 @@ struct Evaluation {
     tasks: Vec<TaskEvaluation>,
 }
 
-pub fn run(args: EvaluateArgs) -> Result<()> {
+pub fn run(args: EvaluateRequest) -> Result<()> {
     cropcrl_agents::bench::configure_cpu_threads(1);
     if args.episodes == 0 {
         bail!("--episodes must be at least 1");
@@ -145,22 +130,22 @@ pub fn run(args: EvaluateArgs) -> Result<()> {
     if args.sample_actions {
         trained = trained.with_sampled_actions()?;
     }
-    let dssat = match BackendKind::from(args.backend) {
+    let dssat = match args.backend {
         BackendKind::Native => None,
         BackendKind::Dssat => Some(DssatBackend::locate()?),
     };
     let waters = trained.config.task.action.mode() != ActionMode::Fertilization;
     let mut tasks = Vec::new();
-    let task_options = TaskOptions::from(args.task_args.clone());
-    for task in build_tasks(&task_options)? {
+    let task_options = &args.task_args;
+    for task in build_tasks(task_options)? {
         let started = std::time::Instant::now();
         let summaries = match &dssat {
-            None => run_episodes(&trained, &task, &task_options, args.seed, args.episodes)?,
+            None => run_episodes(&trained, &task, task_options, args.seed, args.episodes)?,
             Some(b) => run_episodes_on(
                 b.clone(),
                 &trained,
                 &task,
-                &task_options,
+                task_options,
                 args.seed,
                 args.episodes,
             )?,
@@ -188,7 +173,7 @@ pub fn run(args: EvaluateArgs) -> Result<()> {
             "greedy"
         },
         algo: trained.config.algo,
-        backend: match BackendKind::from(args.backend) {
+        backend: match args.backend {
             BackendKind::Native => "native",
             BackendKind::Dssat => "dssat",
         },
@@ -231,7 +216,7 @@ pub fn run_episodes_on<B: Backend>(
         .collect()
 }
 
-fn format_evaluation(r: &Evaluation, format: EvalFormat) -> String {
+fn format_evaluation(r: &Evaluation, format: Format) -> String {
     let metrics = |t: &TaskEvaluation| {
         let mut m = vec![
             ("reward", t.reward),
@@ -243,8 +228,8 @@ fn format_evaluation(r: &Evaluation, format: EvalFormat) -> String {
         m
     };
     match format {
-        EvalFormat::Json => serde_json::to_string_pretty(r).expect("serialisable") + "\n",
-        EvalFormat::Csv => {
+        Format::Json => serde_json::to_string_pretty(r).expect("serialisable") + "\n",
+        Format::Csv => {
             let mut out = String::from("task,episodes,metric,mean,ci95_low,ci95_high,std\n");
             for t in &r.tasks {
                 for (name, i) in metrics(t) {
@@ -256,7 +241,7 @@ fn format_evaluation(r: &Evaluation, format: EvalFormat) -> String {
             }
             out
         }
-        EvalFormat::Text => {
+        Format::Text => {
             let mut out = format!(
                 "policy {} ({:?}, {} actions, {} backend)\n",
                 r.policy, r.algo, r.actions, r.backend
