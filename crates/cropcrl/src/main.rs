@@ -30,7 +30,7 @@ enum Command {
     /// Daily weather: summarise, fit WGEN, generate seasons, apply climate scenarios.
     #[command(subcommand)]
     Weather(commands::weather::WeatherCommand),
-    Season(commands::season::SeasonArgs),
+    Season(cropcrl::cli::SeasonArgs),
     /// Run a fertilization policy for N episodes of the RL environment (reward, yield, N, leaching).
     Simulate(cropcrl::cli::SimulateArgs),
     Validate(commands::validate::ValidateArgs),
@@ -55,7 +55,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Demo(args) => commands::demo::run(args),
         Command::Weather(cmd) => commands::weather::run(cmd),
-        Command::Season(args) => commands::season::run(args),
+        Command::Season(args) => commands::season::run(args.into()),
         Command::Validate(args) => commands::validate::run(args),
         Command::Simulate(args) => commands::simulate::run(args.into()),
         Command::Train(args) => commands::train::run(args.into()),

@@ -112,7 +112,8 @@ impl From<TaskArgs> for TaskOptions {
     }
 }
 
-fn parse_date(s: &str) -> std::result::Result<Date, String> {
+/// A date option, YYYY-MM-DD.
+pub(crate) fn parse_date(s: &str) -> std::result::Result<Date, String> {
     Date::parse_iso(s).ok_or_else(|| format!("{s:?} is not a date YYYY-MM-DD"))
 }
 

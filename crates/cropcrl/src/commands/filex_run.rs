@@ -2,7 +2,7 @@
 //! with its inputs found as DSSAT finds them, and print one CSV row per treatment (our yields
 //! beside the observed ones of its FileA (.MZA), when there is one).
 
-use super::season::{SeasonArgs, RESULT_COLUMNS};
+use super::season::{SeasonRequest, RESULT_COLUMNS};
 use crate::filex::locate::DataOverrides;
 use crate::filex::run::{run_treatment_with, TreatmentRun};
 use crate::output::write_atomic;
@@ -20,7 +20,7 @@ pub fn filex_columns() -> Vec<&'static str> {
     c
 }
 
-pub fn run(args: &SeasonArgs, filex: &Path) -> Result<()> {
+pub fn run(args: &SeasonRequest, filex: &Path) -> Result<()> {
     if args.field.cultivar.is_some() {
         bail!("--cultivar does not apply with --filex: the FileX names each treatment's cultivar (use --genotype-dir for other cultivar files)");
     }

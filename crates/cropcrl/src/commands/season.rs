@@ -1,123 +1,104 @@
 //! `cropcrl season`: simulate one maize season, or a batch of them in parallel.
 
+pub use crate::commands::simulate::Format;
 use crate::output::write_atomic;
 use crate::setup::{self, SeasonSpec, WeatherSource};
 use anyhow::{bail, Context, Result};
-use clap::{Args, ValueEnum};
 use cropcrl_crop::inputs::management::{DEFAULT_FERT_DEPTH_CM, DEFAULT_FERT_MATERIAL};
 use cropcrl_crop::{Cultivar, DailyState, Ecotype, SeasonResult, Simulation, SoilProfile};
 use cropcrl_weather::Date;
 use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-/// Simulate one maize season (planting to maturity) and print its summary.
-///
-/// Defaults reproduce the DSSAT reference set-up at Ames, Iowa: start on day 115 of the weather
-/// year with the initial soil water and N of IUAF9901.MZX, plant on day 147 at 7.5 plants/m2,
-/// soil ISUV950008, cultivar IB1052. Examples:
-///
-///   cropcrl season --weather IUAF9901.WTH --fert 0:150
-///
-///   cropcrl season --wgen-seed 7 --scenario t+2,p-35 --format json
-///
-///   cropcrl season --batch runs.csv --threads 2 > results.csv
-#[derive(Args, Debug)]
-#[command(verbatim_doc_comment)]
-pub struct SeasonArgs {
-    /// Daily weather file (.WTH). Without it (and without --wgen-seed), one WGEN Ames year with seed 0.
-    #[arg(long, conflicts_with = "wgen_seed")]
+/// One season, a batch of seasons or the treatments of a FileX (the options of `cropcrl
+/// season`, whose help explains each: [`crate::cli::SeasonRequest`]).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SeasonRequest {
+    /// Daily weather file (.WTH). Without it (and without `wgen_seed`), one WGEN Ames year with seed 0.
     pub weather: Option<PathBuf>,
-    /// Generate the season's weather from the embedded Ames WGEN parameters with this seed.
-    #[arg(long)]
+    /// The seed of a season's weather generated from the embedded Ames WGEN parameters.
     pub wgen_seed: Option<u64>,
     /// Repair missing or duplicated weather records (each repair is reported) instead of failing.
-    #[arg(long)]
     pub fill_missing: bool,
     /// Soil profile and cultivar.
-    #[command(flatten)]
-    pub field: crate::cli::FieldArgs,
-    /// Simulation start (initial conditions), YYYY-MM-DD. Default: day 115 of the weather year.
-    #[arg(long, value_parser = parse_date)]
+    pub field: setup::FieldOptions,
+    /// Simulation start (initial conditions). Default: day 115 of the weather year.
     pub start_date: Option<Date>,
-    /// Planting date, YYYY-MM-DD. Default: day 147 of the start year.
-    #[arg(long, value_parser = parse_date)]
+    /// Planting date. Default: day 147 of the start year.
     pub plant_date: Option<Date>,
     /// Plant population, plants/m2.
-    #[arg(long, default_value_t = setup::DEFAULT_POPULATION, allow_negative_numbers = true)]
     pub population: f64,
     /// Fertilizer as DAP:KG[,DAP:KG...] (days after planting : kg N/ha), or `none`.
-    #[arg(long, default_value = "none")]
     pub fert: String,
     /// DSSAT fertilizer material code (FE004 anhydrous ammonia, FE005 urea, FE001 ammonium nitrate...).
-    #[arg(long, default_value = DEFAULT_FERT_MATERIAL)]
     pub fert_material: String,
     /// Fertilizer placement depth, cm.
-    #[arg(long, default_value_t = DEFAULT_FERT_DEPTH_CM, allow_negative_numbers = true)]
     pub fert_depth: f64,
     /// Climate scenario applied to the weather, e.g. t+2 (°C on Tmax/Tmin), p-35 (% rain), t+2,p-35.
-    #[arg(long, default_value = "none")]
     pub scenario: String,
     /// Output format of the summary.
-    #[arg(long, value_enum, default_value_t = Format::Text)]
     pub format: Format,
-    /// Also write the daily state to this CSV file.
-    #[arg(long)]
+    /// The CSV file the daily state is also written to.
     pub daily: Option<PathBuf>,
-    /// Overwrite an existing --daily file.
-    #[arg(long)]
+    /// Overwrite an existing `daily` file.
     pub force: bool,
-    /// Run every row of this CSV (columns named like the long options, `-` as `_`; must have `id`)
-    /// and print one CSV row per input row to standard output.
-    #[arg(long)]
+    /// A CSV of seasons to run instead, one row each (columns named like the options; must
+    /// have `id`), printed as one CSV row per input row.
     pub batch: Option<PathBuf>,
-    /// Run the treatments of a DSSAT FileX (.MZX) instead, one CSV row each: management,
-    /// initial conditions, cultivar (INGENO, DSSAT 4.8's cultivars embedded) and soil (ID_SOIL)
-    /// come from it; weather <WSTA><YY>01.WTH or <WSTA>.WTH and soil <XX>.SOL or SOIL.SOL are
-    /// found in <filex dir>/../Weather and ../Soil as DSSAT finds them (--data-dir, --weather,
-    /// --soil/--profile, --genotype-dir override). When a FileA (.MZA) sits next to it,
-    /// observed yields are printed beside ours. --scenario applies on top of the FileX's own
-    /// environment modifications; --daily needs a single treatment.
-    #[arg(
-        long,
-        conflicts_with_all = [
-            "batch", "wgen_seed", "start_date", "plant_date", "population", "fert",
-            "fert_material", "fert_depth", "threads",
-        ]
-    )]
+    /// A DSSAT FileX (.MZX) whose treatments to run instead, one CSV row each.
     pub filex: Option<PathBuf>,
-    /// With --filex: the DSSAT data folder holding Weather/, Soil/ and Genotype/.
-    #[arg(long, requires = "filex")]
+    /// With `filex`: the DSSAT data folder holding Weather/, Soil/ and Genotype/.
     pub data_dir: Option<PathBuf>,
-    /// With --filex: run treatments that ask for what cropcrl does not simulate (pests, P, K,
-    /// tillage...) without it, printing each ignored item to stderr, instead of refusing them.
-    #[arg(long, requires = "filex")]
+    /// With `filex`: run treatments that ask for what cropcrl does not simulate without it
+    /// (each ignored item printed to stderr) instead of refusing them.
     pub ignore_unsupported: bool,
-    /// With --filex: run only this treatment number (default: all).
-    #[arg(long, requires = "filex")]
+    /// With `filex`: the one treatment number to run (default: all).
     pub treatment: Option<u32>,
-    /// Maximum number of threads for --batch (default: all cores).
-    #[arg(long)]
+    /// Maximum number of threads for a batch (default: all cores).
     pub threads: Option<usize>,
 }
 
-#[derive(Copy, Clone, Debug, PartialEq, Eq, ValueEnum)]
-pub enum Format {
-    Text,
-    Json,
-    Csv,
+impl Default for SeasonRequest {
+    /// The defaults (those `cropcrl season` shows): the reference set-up at Ames without
+    /// fertilizer, one WGEN year with seed 0.
+    fn default() -> Self {
+        SeasonRequest {
+            weather: None,
+            wgen_seed: None,
+            fill_missing: false,
+            field: setup::FieldOptions::default(),
+            start_date: None,
+            plant_date: None,
+            population: setup::DEFAULT_POPULATION,
+            fert: "none".into(),
+            fert_material: DEFAULT_FERT_MATERIAL.into(),
+            fert_depth: DEFAULT_FERT_DEPTH_CM,
+            scenario: "none".into(),
+            format: Format::Text,
+            daily: None,
+            force: false,
+            batch: None,
+            filex: None,
+            data_dir: None,
+            ignore_unsupported: false,
+            treatment: None,
+            threads: None,
+        }
+    }
 }
 
 fn parse_date(s: &str) -> std::result::Result<Date, String> {
     Date::parse_iso(s).ok_or_else(|| format!("{s:?} is not a date YYYY-MM-DD"))
 }
 
-pub fn run(args: SeasonArgs) -> Result<()> {
+pub fn run(args: SeasonRequest) -> Result<()> {
     crate::thread_count::check_optional_thread_count("--threads", args.threads)?;
     if let Some(filex) = &args.filex {
         return crate::commands::filex_run::run(&args, filex);
     }
-    let field = setup::FieldOptions::from(args.field.clone());
+    let field = &args.field;
     let soil = field.load_soil()?;
     let cultivar = field.load_cultivar()?;
     if let Some(batch) = &args.batch {
@@ -322,7 +303,7 @@ struct BatchRow {
 }
 
 fn run_batch(
-    args: &SeasonArgs,
+    args: &SeasonRequest,
     path: &Path,
     soil: &SoilProfile,
     cultivar: &(Cultivar, Ecotype),
@@ -387,7 +368,7 @@ const BATCH_COLUMNS: [&str; 10] = [
     "scenario",
 ];
 
-fn read_batch(path: &Path, args: &SeasonArgs) -> Result<Vec<BatchRow>> {
+fn read_batch(path: &Path, args: &SeasonRequest) -> Result<Vec<BatchRow>> {
     let mut reader = csv::ReaderBuilder::new()
         .trim(csv::Trim::All)
         .flexible(true)
@@ -447,7 +428,7 @@ fn read_batch(path: &Path, args: &SeasonArgs) -> Result<Vec<BatchRow>> {
 
 fn batch_spec<'a>(
     get: &dyn Fn(&str) -> Option<&'a str>,
-    args: &SeasonArgs,
+    args: &SeasonRequest,
     base_dir: &Path,
 ) -> Result<SeasonSpec> {
     let date = |name: &str| -> Result<Option<Date>> {
