@@ -38,8 +38,8 @@ enum Command {
     Evaluate(cropcrl::cli::EvaluateArgs),
     EnvServer(commands::env_server::EnvServerArgs),
     Crl(cropcrl::cli::CrlArgs),
-    Run(commands::run::RunArgs),
-    Report(commands::report::ReportArgs),
+    Run(cropcrl::cli::RunArgs),
+    Report(cropcrl::cli::ReportArgs),
     /// Throughput benchmarks (agents, simulator), printed as `name value unit` lines.
     #[command(subcommand)]
     Bench(commands::bench::BenchCommand),
@@ -62,8 +62,8 @@ fn main() -> ExitCode {
         Command::Evaluate(args) => commands::evaluate::run(args.into()),
         Command::EnvServer(args) => commands::env_server::run(args),
         Command::Crl(args) => commands::crl::run(args.into()),
-        Command::Run(args) => commands::run::run(args),
-        Command::Report(args) => commands::report::run(args),
+        Command::Run(args) => commands::run::run(args.into()),
+        Command::Report(args) => commands::report::run(args.into()),
         Command::Bench(cmd) => commands::bench::run(cmd),
     };
     match result {

@@ -1,23 +1,18 @@
 //! `cropcrl report`: tables, figures and the paper comparison of an experiment's results.
 
 use anyhow::Result;
-use clap::Args;
+use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
 
-/// Write the report of an experiment results folder (merging the units of every shard):
-/// CSV and Markdown tables, SVG figures mirroring the paper's, and report.md, which puts
-/// our numbers beside the paper's published ones. Written into <results>/report/ (rewritten
-/// on every call: it is derived from the units).
-///
-///   cropcrl report results/sec31
-#[derive(Args, Debug)]
-#[command(verbatim_doc_comment)]
-pub struct ReportArgs {
+/// The report of one experiment results folder (the options of `cropcrl report`, whose help
+/// explains each: [`crate::cli::ReportArgs`]).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct ReportRequest {
     /// A folder written by `cropcrl run`.
     pub results: PathBuf,
 }
 
-pub fn run(args: ReportArgs) -> Result<()> {
+pub fn run(args: ReportRequest) -> Result<()> {
     let written = crate::experiment::report::write(&args.results)?;
     if written.missing_units > 0 {
         eprintln!(

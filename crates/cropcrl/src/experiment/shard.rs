@@ -7,7 +7,7 @@ use super::units::Unit;
 use anyhow::{bail, Result};
 use std::collections::BTreeMap;
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub struct Shard {
     /// 1-based, as `--shard 1/4` .. `--shard 4/4` (and `$SLURM_ARRAY_TASK_ID` from 1).
     pub index: usize,
