@@ -26,7 +26,7 @@ struct Cli {
 enum Command {
     // Subcommands with an Args struct take their help (short and long) from its doc comment;
     // a doc comment on the variant would replace the long help with one line.
-    Demo(commands::demo::DemoArgs),
+    Demo(cropcrl::cli::DemoArgs),
     /// Daily weather: summarise, fit WGEN, generate seasons, apply climate scenarios.
     #[command(subcommand)]
     Weather(commands::weather::WeatherCommand),
@@ -53,7 +53,7 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     on_interrupt(interrupt_hint(&cli.command));
     let result = match cli.command {
-        Command::Demo(args) => commands::demo::run(args),
+        Command::Demo(args) => commands::demo::run(args.into()),
         Command::Weather(cmd) => commands::weather::run(cmd),
         Command::Season(args) => commands::season::run(args.into()),
         Command::Validate(args) => commands::validate::run(args),

@@ -6,6 +6,7 @@
 
 pub mod action;
 pub mod crl;
+pub mod demo;
 pub mod evaluate;
 pub mod field;
 pub mod hyper;
@@ -19,6 +20,7 @@ pub mod values;
 
 pub use action::ActionArgs;
 pub use crl::CrlArgs;
+pub use demo::DemoArgs;
 pub use evaluate::EvaluateArgs;
 pub use field::FieldArgs;
 pub use hyper::HyperArgs;

@@ -10,65 +10,56 @@ use crate::experiment::shard::Shard;
 use crate::experiment::spec::Spec;
 use crate::experiment::stats::{holds_text, Holds};
 use anyhow::{bail, Result};
-use clap::Args;
+use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
 
 /// The demo experiment, built into the binary (a fresh clone needs no file).
 pub const DEMO_SPEC: &str = include_str!("../../../../experiments/demo.toml");
 
-/// Run the demo: fixed vs continually learned nitrogen policy on generated Ames seasons.
-///
-/// A generated Ames season under today's climate ("normal") and the same season under
-/// +3 °C and -50 % rain ("hot-dry"). A GRU-DQN policy learns the normal season (the fixed
-/// policy), then keeps learning on the hot-dry one with EWC (CRL-EQ), with distillation of the
-/// normal season's policy (CRL-DQ, beyond the paper) and, for contrast, with neither
-/// (fine-tuning); once per training seed (0, 1, 2). Every policy and the baselines (no N,
-/// farmer 150 kg at planting, the oracle schedule) are scored on both seasons; the means over
-/// the seeds, the claims and a headline of what holds are printed, and the report (report.md,
-/// CSV, SVG) is written into --out/report/. About 10 minutes on 2 cores (--training-seeds 0:
-/// a third of that; --profile smoke: seconds).
-///
-///   cropcrl demo                                  # results in cropcrl-demo/
-///
-///   cropcrl demo --out demo2 --force
-///
-///   cropcrl demo --training-seeds 0,1,2 --out demo3     # means over three trainings
-///
-///   cropcrl demo --n-response --seasons 100 --scenario t+3,p-50 --out demo-n
-#[derive(Args, Debug)]
-#[command(verbatim_doc_comment)]
-pub struct DemoArgs {
+/// The demo experiment, or the N-response demo (the options of `cropcrl demo`, whose help
+/// explains each: [`crate::cli::DemoArgs`]).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct DemoRequest {
     /// Output folder.
-    #[arg(long, default_value = "cropcrl-demo")]
     pub out: PathBuf,
-    /// Replace the results in --out.
-    #[arg(long)]
+    /// Replace the results in `out`.
     pub force: bool,
-    /// Budget: demo (the default, minutes), smoke (seconds), quick, paper.
-    #[arg(long, default_value = "demo")]
+    /// Budget: demo (minutes), smoke (seconds), quick, paper.
     pub profile: String,
     /// Units run at the same time (default: the profile's).
-    #[arg(long)]
     pub jobs: Option<usize>,
-    /// Training seeds, comma-separated (default: the profile's, 0). Every learned policy is
-    /// trained once per seed and the shares are means over the seeds (one seed is a sample).
-    #[arg(long, value_delimiter = ',')]
+    /// Training seeds (default: the profile's, 0). Every learned policy is trained once per
+    /// seed and the shares are means over the seeds (one seed is a sample).
     pub training_seeds: Option<Vec<u64>>,
     /// The N-response demo instead: yield and profit vs N at planting under two climates.
-    #[arg(long)]
     pub n_response: bool,
-    /// --n-response: generated seasons per climate (the same seeds in both).
-    #[arg(long, default_value_t = 30, value_parser = clap::value_parser!(u32).range(1..=2000))]
+    /// N-response demo: generated seasons per climate (the same seeds in both), 1..=2000.
     pub seasons: u32,
-    /// --n-response: the changed climate, applied to the generator's monthly statistics.
-    #[arg(long, default_value = "t+2,p-35")]
+    /// N-response demo: the changed climate, applied to the generator's monthly statistics.
     pub scenario: String,
-    /// --n-response: first seed; season k uses seed + k.
-    #[arg(long, default_value_t = 1)]
+    /// N-response demo: first seed; season k uses seed + k.
     pub seed: u64,
 }
 
-pub fn run(args: DemoArgs) -> Result<()> {
+impl Default for DemoRequest {
+    /// The defaults (those `cropcrl demo` shows): the demo experiment at its own profile into
+    /// cropcrl-demo/.
+    fn default() -> Self {
+        DemoRequest {
+            out: PathBuf::from("cropcrl-demo"),
+            force: false,
+            profile: "demo".into(),
+            jobs: None,
+            training_seeds: None,
+            n_response: false,
+            seasons: 30,
+            scenario: "t+2,p-35".into(),
+            seed: 1,
+        }
+    }
+}
+
+pub fn run(args: DemoRequest) -> Result<()> {
     if args.n_response {
         return super::demo_n_response::run(super::demo_n_response::NResponseArgs {
             seasons: args.seasons,
