@@ -33,7 +33,7 @@ enum Command {
     Season(cropcrl::cli::SeasonArgs),
     /// Run a fertilization policy for N episodes of the RL environment (reward, yield, N, leaching).
     Simulate(cropcrl::cli::SimulateArgs),
-    Validate(commands::validate::ValidateArgs),
+    Validate(cropcrl::cli::ValidateArgs),
     Train(cropcrl::cli::TrainArgs),
     Evaluate(cropcrl::cli::EvaluateArgs),
     EnvServer(commands::env_server::EnvServerArgs),
@@ -56,7 +56,7 @@ fn main() -> ExitCode {
         Command::Demo(args) => commands::demo::run(args.into()),
         Command::Weather(cmd) => commands::weather::run(cmd),
         Command::Season(args) => commands::season::run(args.into()),
-        Command::Validate(args) => commands::validate::run(args),
+        Command::Validate(args) => commands::validate::run(args.into()),
         Command::Simulate(args) => commands::simulate::run(args.into()),
         Command::Train(args) => commands::train::run(args.into()),
         Command::Evaluate(args) => commands::evaluate::run(args.into()),

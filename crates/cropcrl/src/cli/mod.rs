@@ -16,6 +16,7 @@ pub mod season;
 pub mod simulate;
 pub mod task;
 pub mod train;
+pub mod validate;
 pub mod values;
 
 pub use action::ActionArgs;
@@ -30,6 +31,7 @@ pub use season::SeasonArgs;
 pub use simulate::SimulateArgs;
 pub use task::TaskArgs;
 pub use train::TrainArgs;
+pub use validate::ValidateArgs;
 
 /// `T` parsed from `argv` (no binary name) as a command with only `T`'s options.
 #[cfg(test)]

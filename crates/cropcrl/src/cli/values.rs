@@ -5,6 +5,7 @@
 use crate::commands::action_options::{Actions, SpaceKind};
 use crate::commands::simulate::{BackendKind, Format};
 use crate::commands::train::Preset;
+use crate::commands::validate::Format as ValidateFormat;
 use crate::trained_run::Algo;
 
 /// A clap value enum `$arg` mirroring the request enum `$domain` variant for variant.
@@ -68,6 +69,14 @@ values_of! {
 }
 
 values_of! {
+    /// `--format` of `validate`.
+    ValidateFormatArg => ValidateFormat {
+        Text,
+        Json,
+    }
+}
+
+values_of! {
     /// `--backend`: the crop simulator behind the environment.
     BackendArg => BackendKind {
         /// cropcrl's own CERES-Maize simulator.
@@ -116,6 +125,7 @@ mod tests {
         spelled_alike::<ActionsArg, Actions>();
         spelled_alike::<SpaceKindArg, SpaceKind>();
         spelled_alike::<FormatArg, Format>();
+        spelled_alike::<ValidateFormatArg, ValidateFormat>();
         spelled_alike::<BackendArg, BackendKind>();
         spelled_alike::<PresetArg, Preset>();
         spelled_alike::<AlgoArg, Algo>();

@@ -7,64 +7,54 @@ use crate::validation::reference::{read_reference, ReferenceRow};
 use crate::validation::targets::{summarize, Summary};
 use crate::validation::{run_rows, RowOutcome};
 use anyhow::{bail, Context, Result};
-use clap::{Args, ValueEnum};
+use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
-/// Run every row of a DSSAT reference grid (the format of
-/// shared/reference/dssat/dssat_grid_odd_years.csv, described in its README) through our
-/// simulator, then print per-row errors and a summary against the fidelity targets.
-///
-///   cropcrl validate --reference ../shared/reference/dssat/dssat_grid_odd_years.csv
-///
-///   cropcrl validate --reference grid.csv --weather-dir DIR --format json > summary.json
-#[derive(Args, Debug)]
-#[command(verbatim_doc_comment)]
-pub struct ValidateArgs {
-    /// The reference grid CSV.
-    #[arg(long, required_unless_present = "sites", conflicts_with = "sites")]
+/// Our simulator against a grid of real DSSAT runs, or against DSSAT's runs of its own
+/// experiments (the options of `cropcrl validate`, whose help explains each:
+/// [`crate::cli::ValidateRequest`]).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct ValidateRequest {
+    /// The reference grid CSV (this or `sites` is needed).
     pub reference: Option<PathBuf>,
     /// Instead: a folder of DSSAT runs of DSSAT's own experiments (the layout of
     /// shared/reference/dssat-sites: one folder per experiment with its summary.csv, and
     /// ufga_grid/); each treatment runs through the FileX path.
-    #[arg(long)]
     pub sites: Option<PathBuf>,
-    /// With --sites: the DSSAT data folder of the FileX files (Maize/, Weather/, Soil/).
+    /// With `sites`: the DSSAT data folder of the FileX files (Maize/, Weather/, Soil/).
     /// Default: ../../data/dssat-sites next to the sites folder.
-    #[arg(long, requires = "sites")]
     pub data_dir: Option<PathBuf>,
     /// Folder of the weather files named in the grid. Default: ../../data/dssat/Weather
     /// next to the reference file (the layout of the shared folder).
-    #[arg(long)]
     pub weather_dir: Option<PathBuf>,
     /// Soil profile and cultivar (the reference set-up's by default).
-    #[command(flatten)]
-    pub field: crate::cli::FieldArgs,
+    pub field: setup::FieldOptions,
     /// text: per-row table then summary; json: the summary (and targets) as JSON.
-    #[arg(long, value_enum, default_value_t = Format::Text)]
     pub format: Format,
-    /// Also write one CSV row per reference row (DSSAT and ours side by side) to this file.
-    #[arg(long)]
+    /// The CSV file that also gets one row per reference row (DSSAT and ours side by side).
     pub rows: Option<PathBuf>,
-    /// Overwrite an existing --rows file.
-    #[arg(long)]
+    /// Overwrite an existing `rows` file.
     pub force: bool,
     /// Folder of DSSAT daily trajectories to compare as well. Default: `daily/` next to the
     /// reference file, when it exists.
-    #[arg(long)]
     pub daily_dir: Option<PathBuf>,
     /// Threads (default: all cores).
-    #[arg(long)]
     pub threads: Option<usize>,
 }
 
-#[derive(Copy, Clone, Debug, PartialEq, Eq, ValueEnum)]
+/// The output of `validate`.
+#[derive(Copy, Clone, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
 pub enum Format {
+    /// Per-row table, then the summary.
+    #[default]
     Text,
+    /// The summary (and targets) as JSON.
     Json,
 }
 
-pub fn run(args: ValidateArgs) -> Result<()> {
+pub fn run(args: ValidateRequest) -> Result<()> {
     if let Some(sites) = &args.sites {
         return super::validate_sites::run(
             sites,
@@ -94,7 +84,7 @@ pub fn run(args: ValidateArgs) -> Result<()> {
             d
         }
     };
-    let field = setup::FieldOptions::from(args.field.clone());
+    let field = &args.field;
     let soil = field.load_soil()?;
     let cultivar = field.load_cultivar()?;
     let threads = crate::thread_count::check_optional_thread_count("--threads", args.threads)?;
@@ -135,7 +125,7 @@ pub fn run(args: ValidateArgs) -> Result<()> {
 
 /// Compare every `daily_*.csv` of the daily folder (if any).
 fn compare_daily_dir(
-    args: &ValidateArgs,
+    args: &ValidateRequest,
     weather_dir: &std::path::Path,
     soil: &cropcrl_crop::SoilProfile,
     cultivar: &(cropcrl_crop::Cultivar, cropcrl_crop::Ecotype),
