@@ -9,14 +9,13 @@ use crate::commands::simulate::{
 };
 use crate::setup::FieldOptions;
 use anyhow::{bail, Context, Result};
-use clap::ValueEnum;
 use cropcrl_env::dssat::DssatBackend;
 use cropcrl_env::{
     ActionSpace, Backend, CropEnv, EnvConfig, History, NativeBackend, Normalize,
     ObservationPrecision, Task,
 };
 use cropcrl_weather::Date;
-use serde::{Deserialize, Deserializer};
+use serde::{Deserialize, Deserializer, Serialize};
 use serde_json::{json, Value};
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -25,7 +24,7 @@ use std::sync::Arc;
 pub const PROTOCOL: &str = "cropcrl-env/1";
 
 /// What the info of each step holds.
-#[derive(Copy, Clone, Debug, PartialEq, Eq, ValueEnum, Deserialize)]
+#[derive(Copy, Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum InfoLevel {
     /// Day, stage, N and leaching (today and in total), yield, status, seed, steps.

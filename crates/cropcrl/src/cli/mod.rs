@@ -7,6 +7,7 @@
 pub mod action;
 pub mod crl;
 pub mod demo;
+pub mod env_server;
 pub mod evaluate;
 pub mod field;
 pub mod hyper;
@@ -22,6 +23,7 @@ pub mod values;
 pub use action::ActionArgs;
 pub use crl::CrlArgs;
 pub use demo::DemoArgs;
+pub use env_server::EnvServerArgs;
 pub use evaluate::EvaluateArgs;
 pub use field::FieldArgs;
 pub use hyper::HyperArgs;

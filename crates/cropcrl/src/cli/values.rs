@@ -6,6 +6,7 @@ use crate::commands::action_options::{Actions, SpaceKind};
 use crate::commands::simulate::{BackendKind, Format};
 use crate::commands::train::Preset;
 use crate::commands::validate::Format as ValidateFormat;
+use crate::env_options::InfoLevel;
 use crate::trained_run::Algo;
 
 /// A clap value enum `$arg` mirroring the request enum `$domain` variant for variant.
@@ -88,6 +89,17 @@ values_of! {
 }
 
 values_of! {
+    /// `--info` of `env-server`: what the info of each step holds.
+    InfoLevelArg => InfoLevel {
+        /// Day, stage, N and leaching (today and in total), yield, status, seed, steps.
+        Summary,
+        /// The summary plus the simulator's whole daily state, and the season summary once the
+        /// episode is over.
+        Full,
+    }
+}
+
+values_of! {
     /// `--preset`: starting agent settings (options given on top override them).
     PresetArg => Preset {
         /// `DqnConfig::paper` / `PpoConfig::paper`: settings that learn the task in budget.
@@ -126,6 +138,7 @@ mod tests {
         spelled_alike::<SpaceKindArg, SpaceKind>();
         spelled_alike::<FormatArg, Format>();
         spelled_alike::<ValidateFormatArg, ValidateFormat>();
+        spelled_alike::<InfoLevelArg, InfoLevel>();
         spelled_alike::<BackendArg, BackendKind>();
         spelled_alike::<PresetArg, Preset>();
         spelled_alike::<AlgoArg, Algo>();

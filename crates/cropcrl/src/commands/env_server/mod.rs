@@ -3,12 +3,10 @@
 //! (Gymnasium, Stable-Baselines3, CleanRL) the native simulator.
 
 use super::simulate::TaskOptions;
-use crate::cli::values::BackendArg;
-use crate::cli::TaskArgs;
+use crate::commands::simulate::BackendKind;
 use crate::env_info::{integer_action, number_action, pair_action, wrong_action, InfoReply};
-use crate::env_options::{EnvOptions, InfoLevel, DEFAULT_OBSERVATION};
+use crate::env_options::{EnvOptions, InfoLevel};
 use anyhow::{bail, Context, Result};
-use clap::Args;
 use cropcrl_env::{Action, ActionSpace, Env, LastEpisode, VecEnv};
 use serde::{Deserialize, Serialize};
 use serde_json::{json, Value};
@@ -19,62 +17,47 @@ mod vector;
 
 pub use crate::env_options::PROTOCOL;
 
-/// Serve the fertilization environment as JSON lines on standard input and output, for
-/// Gymnasium in Python (python/cropcrl_gym.py) or any other language.
-///
-/// The first line written is the hello: the protocol ("cropcrl-env/1"), the task, the
-/// observation (names, units, bounds; an infinite bound is null), the action space and the
-/// reward weights. Then every request line gets one response line:
-///
-///   {"cmd": "reset", "seed": 3}    -> {"obs": [...], "info": {...}}
-///   {"cmd": "step", "action": 15}  -> {"obs": [...], "reward": -5.85, "terminated": false,
-///                                      "truncated": false, "info": {...}}
-///   {"cmd": "spaces"}              -> the hello again
-///   {"cmd": "close"}               -> {"closed": true}, and the server exits
-///
-/// With --num-envs N the server steps N envs together (in parallel) and every field is a list
-/// of N, as Gymnasium's vector envs: {"cmd": "step", "actions": [15, 0, ...]} gets "obs",
-/// "rewards", "terminated", "truncated", "infos" and "final" (null, or the finished episode's
-/// last "obs" and "info" where an env ended: it has already started its next episode, the
-/// same-step autoreset). A reset with seed S starts env i on the seed
-/// `episode_seed(S, i, 0)` that its info shows.
-///
-/// A reset without a seed takes the last seed + 1 (0 first). Episodes are those of
-/// `cropcrl simulate` with the same options and seed: a season from planting to maturity,
-/// the paper's reward (Eq. 2). A request that cannot be served gets {"error": "..."} and
-/// changes nothing; the end of the input closes the server. Messages go to standard error.
-///
-///   cropcrl env-server --weather IUAF8301.WTH --scenario t+2 --history 5
-///
-///   python3 -c 'import cropcrl_gym; env = cropcrl_gym.CropcrlEnv(scenario="t+2")'
-#[derive(Args, Debug)]
-#[command(verbatim_doc_comment)]
-pub struct EnvServerArgs {
-    #[command(flatten)]
-    pub task_args: TaskArgs,
-    /// With --task: the name of the task to serve (needed when the file has several).
-    #[arg(long)]
+/// The fertilization environment served as JSON lines on standard input and output (the
+/// options of `cropcrl env-server`, whose help explains each: [`crate::cli::EnvServerArgs`]).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct EnvServerRequest {
+    pub task_args: TaskOptions,
+    /// With a task file: the name of the task to serve (needed when the file has several).
     pub task_name: Option<String>,
     /// Observation fields, comma-separated: table1 (the paper's ten variables), all, or names
     /// of the daily state (e.g. xlai,vstage,sw).
-    #[arg(long, default_value = DEFAULT_OBSERVATION)]
     pub observation: String,
     /// Divide each observed value by its field's fixed scale (typical values in 0..1).
-    #[arg(long)]
     pub normalize: bool,
     /// Stack the last K observations, oldest first (zeros before the episode's first day).
-    #[arg(long, default_value_t = 1)]
     pub history: usize,
     /// The info of each response: summary, or full (adds the simulator's whole daily state,
     /// and the season summary once the episode is over).
-    #[arg(long, value_enum, default_value_t = InfoLevel::Summary)]
     pub info: InfoLevel,
     /// The crop simulator behind the environment.
-    #[arg(long, value_enum, default_value_t = BackendArg::Native)]
-    pub backend: BackendArg,
-    /// Serve N envs stepped together, with list-valued requests and replies (see above).
-    #[arg(long)]
+    pub backend: BackendKind,
+    /// The number of envs served stepped together, with list-valued requests and replies
+    /// (one env, with single-valued ones, when none).
     pub num_envs: Option<usize>,
+}
+
+impl Default for EnvServerRequest {
+    /// The defaults (those `cropcrl env-server` shows): the default task served one env at a
+    /// time as [`EnvOptions::serving`] serves it.
+    fn default() -> Self {
+        let task_args = TaskOptions::default();
+        let served = EnvOptions::serving(&task_args);
+        EnvServerRequest {
+            task_args,
+            task_name: served.task_name,
+            observation: served.observation,
+            normalize: served.normalize,
+            history: served.history,
+            info: served.info,
+            backend: served.backend,
+            num_envs: None,
+        }
+    }
 }
 
 /// One request line.
@@ -93,21 +76,21 @@ enum Request {
     Close,
 }
 
-impl From<&EnvServerArgs> for EnvOptions {
-    fn from(args: &EnvServerArgs) -> Self {
+impl From<&EnvServerRequest> for EnvOptions {
+    fn from(args: &EnvServerRequest) -> Self {
         EnvOptions {
             task_name: args.task_name.clone(),
             observation: args.observation.clone(),
             normalize: args.normalize,
             history: args.history,
             info: args.info,
-            backend: args.backend.into(),
-            ..EnvOptions::serving(&TaskOptions::from(args.task_args.clone()))
+            backend: args.backend,
+            ..EnvOptions::serving(&args.task_args)
         }
     }
 }
 
-pub fn run(args: EnvServerArgs) -> Result<()> {
+pub fn run(args: EnvServerRequest) -> Result<()> {
     let built = EnvOptions::from(&args).build()?;
     let mut hello = built.description;
     match args.num_envs {
@@ -320,6 +303,7 @@ fn parse_action(space: &ActionSpace, value: &Value) -> Result<Action> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::cli::EnvServerArgs;
     use clap::Parser;
     use cropcrl_env::{ActionMode, IrrigationLevels};
 
@@ -332,7 +316,7 @@ mod tests {
     fn options_of(argv: &[&str]) -> EnvOptions {
         let cli =
             Cli::try_parse_from(std::iter::once("env-server").chain(argv.iter().copied())).unwrap();
-        EnvOptions::from(&cli.args)
+        EnvOptions::from(&EnvServerRequest::from(cli.args))
     }
 
     #[test]
