@@ -42,7 +42,7 @@ enum Command {
     Report(cropcrl::cli::ReportArgs),
     /// Throughput benchmarks (agents, simulator), printed as `name value unit` lines.
     #[command(subcommand)]
-    Bench(commands::bench::BenchCommand),
+    Bench(cropcrl::cli::BenchCommand),
 }
 
 fn main() -> ExitCode {
@@ -64,7 +64,7 @@ fn main() -> ExitCode {
         Command::Crl(args) => commands::crl::run(args.into()),
         Command::Run(args) => commands::run::run(args.into()),
         Command::Report(args) => commands::report::run(args.into()),
-        Command::Bench(cmd) => commands::bench::run(cmd),
+        Command::Bench(cmd) => commands::bench::run(cmd.into()),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -5,6 +5,7 @@
 //! the request's `Default`, and that every option reaches its field.
 
 pub mod action;
+pub mod bench;
 pub mod crl;
 pub mod demo;
 pub mod env_server;
@@ -21,6 +22,7 @@ pub mod validate;
 pub mod values;
 
 pub use action::ActionArgs;
+pub use bench::BenchCommand;
 pub use crl::CrlArgs;
 pub use demo::DemoArgs;
 pub use env_server::EnvServerArgs;

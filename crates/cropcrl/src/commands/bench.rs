@@ -1,69 +1,89 @@
 //! `cropcrl bench`: throughput figures printed as `name value unit` lines.
 
 use anyhow::Result;
-use clap::{Args, Subcommand};
 use cropcrl_agents::bench::{self, BenchOptions};
 use cropcrl_crop::Simulation;
 use cropcrl_env::Task;
+use serde::{Deserialize, Serialize};
 use std::time::Instant;
 
-/// Throughput benchmarks, printed as `name value unit` lines.
-#[derive(Subcommand, Debug)]
-pub enum BenchCommand {
+/// One throughput benchmark (the subcommands of `cropcrl bench`, whose help explains each
+/// option: [`crate::cli::BenchCommand`]).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum BenchRequest {
     /// The agents' paper network: DQN updates/s (batch 640), acting latency, Fisher time.
-    Agents(AgentsArgs),
+    Agents(AgentsBenchRequest),
     /// The native simulator: seasons/s and microseconds per simulated day (one thread).
-    Season(SeasonBenchArgs),
+    Season(SeasonBenchRequest),
 }
 
-#[derive(Args, Debug)]
-pub struct AgentsArgs {
+/// `bench agents`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct AgentsBenchRequest {
     /// Threads for training figures.
-    #[arg(long, default_value_t = 2)]
     pub threads: usize,
     /// Timed DQN updates.
-    #[arg(long, default_value_t = 300)]
     pub updates: usize,
     /// Also time candle's own GRU (the reference path; slow).
-    #[arg(long)]
     pub reference: bool,
 }
 
-#[derive(Args, Debug)]
-pub struct SeasonBenchArgs {
+impl Default for AgentsBenchRequest {
+    /// The defaults (those `cropcrl bench agents` shows).
+    fn default() -> Self {
+        AgentsBenchRequest {
+            threads: 2,
+            updates: 300,
+            reference: false,
+        }
+    }
+}
+
+/// `bench season`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SeasonBenchRequest {
     /// Seasons to time (WGEN Ames years, seeds 0..N).
-    #[arg(long, default_value_t = 200)]
     pub seasons: u32,
     /// Time the scalar code instead of the AVX2 layer kernels (same results; also
     /// `CROPCRL_SIMD=off`).
-    #[arg(long)]
     pub scalar: bool,
-    /// Instead: time the real DSSAT-CSM (found as `--backend dssat` finds it) and the native
-    /// simulator on every treatment of --filex in the same sitting, and print the ratio.
-    #[arg(long, requires = "filex")]
+    /// Instead: time the real DSSAT-CSM and the native simulator on every treatment of
+    /// `filex` in the same sitting, and print the ratio.
     pub vs_dssat: bool,
-    /// With --vs-dssat: the DSSAT experiment file (its Weather/ and Soil/ in <filex dir>/..
-    /// or --data-dir).
-    #[arg(long, requires = "vs_dssat")]
+    /// With `vs_dssat`: the DSSAT experiment file (its Weather/ and Soil/ in <filex dir>/..
+    /// or `data_dir`).
     pub filex: Option<std::path::PathBuf>,
-    /// With --vs-dssat: the DSSAT data folder holding Weather/ and Soil/.
-    #[arg(long, requires = "vs_dssat")]
+    /// With `vs_dssat`: the DSSAT data folder holding Weather/ and Soil/.
     pub data_dir: Option<std::path::PathBuf>,
-    /// With --vs-dssat: a soil file holding the FileX's ID_SOIL (given to DSSAT as SOIL.SOL).
-    #[arg(long, requires = "vs_dssat")]
+    /// With `vs_dssat`: a soil file holding the FileX's ID_SOIL (given to DSSAT as SOIL.SOL).
     pub soil: Option<std::path::PathBuf>,
-    /// With --vs-dssat: repair weather defects on our side (DSSAT reads them its own way).
-    #[arg(long, requires = "vs_dssat")]
+    /// With `vs_dssat`: repair weather defects on our side (DSSAT reads them its own way).
     pub fill_missing: bool,
-    /// With --vs-dssat: passes of the whole experiment through each simulator (medians
+    /// With `vs_dssat`: passes of the whole experiment through each simulator (medians
     /// reported).
-    #[arg(long, default_value_t = 5)]
     pub repeats: u32,
 }
 
-pub fn run(cmd: BenchCommand) -> Result<()> {
+impl Default for SeasonBenchRequest {
+    /// The defaults (those `cropcrl bench season` shows).
+    fn default() -> Self {
+        SeasonBenchRequest {
+            seasons: 200,
+            scalar: false,
+            vs_dssat: false,
+            filex: None,
+            data_dir: None,
+            soil: None,
+            fill_missing: false,
+            repeats: 5,
+        }
+    }
+}
+
+pub fn run(cmd: BenchRequest) -> Result<()> {
     match cmd {
-        BenchCommand::Agents(args) => {
+        BenchRequest::Agents(args) => {
             crate::thread_count::check_thread_count("--threads", args.threads)?;
             bench::configure_cpu_threads(args.threads);
             let opts = BenchOptions {
@@ -76,7 +96,7 @@ pub fn run(cmd: BenchCommand) -> Result<()> {
                 println!("{line}");
             }
         }
-        BenchCommand::Season(args) => {
+        BenchRequest::Season(args) => {
             bench::configure_cpu_threads(1);
             if let Some(filex) = &args.filex {
                 return super::bench_vs_dssat::run(&super::bench_vs_dssat::VsDssat {
