@@ -49,7 +49,7 @@ pub struct CrlRequest {
     pub out: PathBuf,
     /// Replace an existing run directory.
     pub force: bool,
-    /// Continue the run in --out after its last finished task, with its config.json.
+    /// Continue the run in `out` after its last finished task, with its config.json.
     pub resume: bool,
     /// Start from the first task of another crl run (its folder) instead of training it
     /// again: the same first task, agent settings, seed, budget, history, envs and threads,
@@ -78,9 +78,9 @@ pub struct CrlRequest {
     /// Distillation: states kept per finished task (75000).
     pub distill_memory: Option<usize>,
     /// Distillation: match the teacher's Q-values (mse) or their ranking (kl, a KL divergence
-    /// of softmax(Q / --distill-temperature), blind to the values' level).
+    /// of softmax(Q / `distill_temperature`), blind to the values' level).
     pub distill_loss: Option<String>,
-    /// Distillation with --distill-loss kl: the softmax temperature, in the network's
+    /// Distillation with `distill_loss` kl: the softmax temperature, in the network's
     /// (reward-scaled) Q units (0.01).
     pub distill_temperature: Option<f32>,
     /// Environments stepped together.
@@ -89,8 +89,8 @@ pub struct CrlRequest {
     pub history: usize,
     /// Threads for training (results are reproducible for a given value).
     pub threads: usize,
-    /// Field, season and reward options shared by every task (--weather, --wgen, --task and
-    /// --scenario are replaced by --tasks).
+    /// Field, season and reward options shared by every task (their weather, WGEN, task file
+    /// and scenario are replaced by `tasks`).
     pub task_args: TaskOptions,
     pub hyper: HyperParams,
     /// No progress bar.

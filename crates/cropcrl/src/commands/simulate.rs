@@ -76,21 +76,21 @@ pub struct TaskOptions {
     pub wgen: bool,
     /// Tasks from a TOML file ([[task]] tables: weather, weather_years or wgen, scenario, ...).
     pub task_file: Option<PathBuf>,
-    /// A DSSAT FileX (.MZX) whose treatment (--treatment) makes the task: its field, soil,
+    /// A DSSAT FileX (.MZX) whose treatment (`treatment`) makes the task: its field, soil,
     /// cultivar, initial conditions, residue, planting, fertilizer and irrigation events and
-    /// weather, found as `season --filex` finds them (--data-dir, --weather, --soil/--profile
-    /// and --genotype-dir override the search). The agent's actions come on top of the
+    /// weather, found as `season --filex` finds them (`data_dir`, `weather` and the field's
+    /// soil, profile and genotype folder override the search). The agent's actions come on top of the
     /// treatment's events.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub filex: Option<PathBuf>,
-    /// With --filex: the treatment number (needed when the FileX has several).
+    /// With `filex`: the treatment number (needed when the FileX has several).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub treatment: Option<u32>,
-    /// With --filex: the DSSAT data folder holding Weather/, Soil/ and Genotype/ (default:
+    /// With `filex`: the DSSAT data folder holding Weather/, Soil/ and Genotype/ (default:
     /// the folder above the FileX's).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub data_dir: Option<PathBuf>,
-    /// With --filex: the agent's actions replace the treatment's fertilizer and irrigation
+    /// With `filex`: the agent's actions replace the treatment's fertilizer and irrigation
     /// events (and its automatic irrigation) instead of coming on top of them.
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     pub replace_management: bool,
@@ -105,7 +105,7 @@ pub struct TaskOptions {
     pub plant_date: Option<Date>,
     /// Plant population, plants/m2.
     pub population: f64,
-    /// Climate scenario on the weather, e.g. t+2, p-35, t+2,p-35 (tasks of --task set their own).
+    /// Climate scenario on the weather, e.g. t+2, p-35, t+2,p-35 (the tasks of a task file set their own).
     pub scenario: String,
     /// Truncate seasons that have not matured after this many days after planting.
     pub max_days: u32,
@@ -121,7 +121,7 @@ pub struct TaskOptions {
     #[serde(flatten)]
     pub action: ActionOptions,
     /// How exactly the agent observes the state: exact, or dssat (each field rounded to the
-    /// decimals DSSAT prints it with, as a policy meets it with --backend dssat)
+    /// decimals DSSAT prints it with, as a policy meets it on the DSSAT backend)
     #[serde(default)]
     pub observation_precision: ObservationPrecision,
 }

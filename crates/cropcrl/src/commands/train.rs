@@ -33,7 +33,7 @@ pub struct TrainRequest {
     pub out: PathBuf,
     /// Replace an existing run directory.
     pub force: bool,
-    /// Continue the run in --out from its last checkpoint.
+    /// Continue the run in `out` from its last checkpoint.
     pub resume: bool,
     /// Save a checkpoint every this many episodes (and at the end).
     pub checkpoint_every: u64,
@@ -145,11 +145,11 @@ pub struct HyperParams {
     pub gae_lambda: Option<f64>,
     /// PPO: passes over each rollout (10).
     pub n_epochs: Option<usize>,
-    /// PPO: decay the learning rate linearly to 0 over the run's --episodes (over each
+    /// PPO: decay the learning rate linearly to 0 over the run's episodes (over each
     /// task's episodes in `crl`), as CleanRL's anneal_lr; a resumed run keeps its schedule.
-    /// On by default; off with --constant-lr or --preset paper.
+    /// On by default; off with `constant_lr` or the paper preset.
     pub anneal_lr: bool,
-    /// PPO: keep the learning rate constant (SB3's default; --preset paper does).
+    /// PPO: keep the learning rate constant (SB3's default; the paper preset does).
     pub constant_lr: bool,
     /// PPO: stop an update's epochs once a mini-batch's approximate KL divergence from the
     /// rollout policy exceeds 1.5 x this (SB3's target_kl; e.g. 0.02).
