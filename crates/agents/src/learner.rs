@@ -8,9 +8,15 @@ use candle_core::Device;
 use crate::episode::{evaluate, EpisodeRecord};
 use crate::error::Result;
 use crate::hooks::UpdateHook;
+use crate::network::WindowNet;
+use crate::params::ParamSet;
 use crate::policy::PolicyKind;
 use crate::vec_env::VecEnvLike;
 use crate::{DqnAgent, DqnConfig, PpoAgent, PpoConfig};
+
+/// The weights that make an agent's policy, copied out of it (DQN: online and target
+/// networks; PPO: actor and critic), to be put back with [`Learner::restore`].
+pub struct PolicySnapshot(Vec<ParamSet>);
 
 /// A DQN or a PPO agent (boxed: both are large).
 pub enum Learner {
@@ -97,5 +103,28 @@ impl Learner {
     pub fn evaluate(&self, env: &mut dyn VecEnvLike, episodes: usize, seed: u64) -> Result<f64> {
         let totals = evaluate(env, episodes, seed, |w, n| self.greedy(w, n))?;
         Ok(totals.iter().sum::<f64>() / totals.len().max(1) as f64)
+    }
+
+    fn networks(&self) -> [&ParamSet; 2] {
+        match self {
+            Learner::Dqn(a) => [a.online().params(), a.target().params()],
+            Learner::Ppo(a) => [a.actor().params(), a.critic().params()],
+        }
+    }
+
+    /// A copy of the policy's weights as they are now (the optimiser, replay and counters
+    /// are not part of it).
+    pub fn snapshot(&self) -> Result<PolicySnapshot> {
+        let sets = self.networks().into_iter().map(ParamSet::deep_clone);
+        Ok(PolicySnapshot(sets.collect::<Result<_>>()?))
+    }
+
+    /// Puts the weights of `snapshot` (taken from this agent) back; training goes on from
+    /// them with the optimiser, replay and counters as they are.
+    pub fn restore(&mut self, snapshot: &PolicySnapshot) -> Result<()> {
+        for (p, s) in self.networks().into_iter().zip(&snapshot.0) {
+            p.copy_from(s)?;
+        }
+        Ok(())
     }
 }

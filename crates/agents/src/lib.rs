@@ -30,7 +30,7 @@ pub use dqn::{DqnAgent, DqnConfig, TdLoss};
 pub use episode::{evaluate, EpisodeRecord};
 pub use error::{AgentError, Result};
 pub use hooks::UpdateHook;
-pub use learner::Learner;
+pub use learner::{Learner, PolicySnapshot};
 pub use network::{GruBackend, GruMlp, NetConfig, WindowNet};
 pub use optim::AdamConfig;
 pub use params::ParamSet;

@@ -13,6 +13,7 @@ pub mod method;
 pub mod metrics;
 mod pool_store;
 pub mod rehearsal;
+pub mod selection;
 pub mod sequence;
 mod store;
 pub mod strategy;
@@ -24,6 +25,7 @@ pub use learner::{Learner, TaskLearner};
 pub use method::{Method, StrategySettings};
 pub use metrics::{metrics, Metrics};
 pub use rehearsal::{Rehearsal, RehearsalConfig};
+pub use selection::SelectionConfig;
 pub use sequence::{
     adopt_first_task, run_sequence, Observer, SequenceResult, SequenceRun, SequenceSpec, Silent,
     TaskEnvs,

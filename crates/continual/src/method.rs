@@ -1,6 +1,7 @@
 //! The paper's methods by name (Table 2): an algorithm plus the strategies around it.
 //! `dqn` and `ppo` are plain fine-tuning across tasks (the forgetting baselines); `crl-dq` is
-//! beyond the paper (policy distillation, [`crate::distillation`]).
+//! beyond the paper (policy distillation, [`crate::distillation`]), and so is `crl-dqs`
+//! (CRL-DQ whose later tasks keep their validated best weights, [`crate::selection`]).
 
 use serde::{Deserialize, Serialize};
 
@@ -10,6 +11,7 @@ use crate::distillation::{Distillation, DistillationConfig};
 use crate::error::{ContinualError, Result};
 use crate::ewc::{Ewc, EwcConfig};
 use crate::rehearsal::{Rehearsal, RehearsalConfig};
+use crate::selection::SelectionConfig;
 use crate::strategy::Strategy;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -27,6 +29,9 @@ pub enum Method {
     Ppo,
     /// CRL-DQ (beyond the paper): DQN + policy distillation on the old tasks' states.
     CrlDq,
+    /// CRL-DQS (beyond the paper): CRL-DQ + validated selection of each later task's
+    /// weights on the tasks seen so far.
+    CrlDqs,
 }
 
 /// Settings of every strategy (those a method does not use are ignored).
@@ -38,16 +43,20 @@ pub struct StrategySettings {
     pub rehearsal: RehearsalConfig,
     #[serde(default)]
     pub distillation: DistillationConfig,
+    /// Used by the methods that select ([`Method::selects`]).
+    #[serde(default)]
+    pub selection: SelectionConfig,
 }
 
 impl Method {
-    pub const ALL: [Method; 6] = [
+    pub const ALL: [Method; 7] = [
         Method::Dqn,
         Method::CrlEq,
         Method::CrlRq,
         Method::CrlEp,
         Method::Ppo,
         Method::CrlDq,
+        Method::CrlDqs,
     ];
 
     pub fn name(self) -> &'static str {
@@ -58,12 +67,15 @@ impl Method {
             Method::CrlEp => "crl-ep",
             Method::Ppo => "ppo",
             Method::CrlDq => "crl-dq",
+            Method::CrlDqs => "crl-dqs",
         }
     }
 
     pub fn algo(self) -> PolicyKind {
         match self {
-            Method::Dqn | Method::CrlEq | Method::CrlRq | Method::CrlDq => PolicyKind::Dqn,
+            Method::Dqn | Method::CrlEq | Method::CrlRq | Method::CrlDq | Method::CrlDqs => {
+                PolicyKind::Dqn
+            }
             Method::CrlEp | Method::Ppo => PolicyKind::Ppo,
         }
     }
@@ -74,8 +86,30 @@ impl Method {
             Method::Dqn | Method::Ppo => Vec::new(),
             Method::CrlEq | Method::CrlEp => vec![Box::new(Ewc::new(s.ewc.clone())?)],
             Method::CrlRq => vec![Box::new(Rehearsal::new(s.rehearsal.clone())?)],
-            Method::CrlDq => vec![Box::new(Distillation::new(s.distillation.clone())?)],
+            Method::CrlDq | Method::CrlDqs => {
+                vec![Box::new(Distillation::new(s.distillation.clone())?)]
+            }
         })
+    }
+
+    /// Whether the method keeps each later task's validated best weights.
+    pub fn selects(self) -> bool {
+        self == Method::CrlDqs
+    }
+
+    /// Whether the method uses policy distillation (its `--distill-*` options).
+    pub fn distills(self) -> bool {
+        matches!(self, Method::CrlDq | Method::CrlDqs)
+    }
+
+    /// Whether the agent after the first task is the one plain DQN training leaves (so that
+    /// a sequence of another such method can start from it): no strategy changes the agent
+    /// or its replay during a first task, and selection starts at the second.
+    pub fn keeps_first_task_agent(self) -> bool {
+        matches!(
+            self,
+            Method::Dqn | Method::CrlEq | Method::CrlDq | Method::CrlDqs
+        )
     }
 }
 
@@ -94,7 +128,9 @@ impl std::str::FromStr for Method {
             .ok_or_else(|| {
                 ContinualError::config(
                     "method",
-                    format!("{s:?} is not a method (dqn, crl-eq, crl-rq, crl-ep, ppo, crl-dq)"),
+                    format!(
+                        "{s:?} is not a method (dqn, crl-eq, crl-rq, crl-ep, ppo, crl-dq, crl-dqs)"
+                    ),
                 )
             })
     }
@@ -117,6 +153,8 @@ mod tests {
         assert_eq!(names(Method::CrlEp), vec!["ewc"]);
         assert_eq!(names(Method::CrlRq), vec!["rehearsal"]);
         assert_eq!(names(Method::CrlDq), vec!["distillation"]);
+        assert_eq!(names(Method::CrlDqs), vec!["distillation"]);
+        assert!(Method::CrlDqs.selects() && !Method::CrlDq.selects());
         assert_eq!(Method::CrlDq.algo(), PolicyKind::Dqn);
         assert!(names(Method::Dqn).is_empty());
         assert_eq!(Method::CrlEp.algo(), PolicyKind::Ppo);

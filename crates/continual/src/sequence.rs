@@ -7,6 +7,8 @@
 //! `task-<i>/` per finished task (`checkpoint/` = the agent, with `continual/<strategy>/`
 //! inside; `episodes.csv`; `evaluation.json` = row i of R, written last), `matrix.csv`
 //! (header `after_task,<task names>`), and `metrics.json` once the sequence is complete.
+//! With validated selection ([`crate::selection`]) a later task's folder also holds
+//! `selection.csv` (its candidates' returns on the tasks seen so far, the kept one marked).
 //! A task folder is assembled as `task-<i>.partial/` and renamed when complete, so an
 //! interrupted run resumes at the last task boundary.
 
@@ -18,6 +20,7 @@ use serde::{Deserialize, Serialize};
 use crate::error::{ContinualError, Result};
 use crate::learner::{Learner, TaskLearner};
 use crate::metrics::{metrics, Metrics};
+use crate::selection::{train_selected, SelectionConfig};
 use crate::store;
 use crate::strategy::Plugins;
 
@@ -28,6 +31,7 @@ pub const CHECKPOINT_DIR: &str = "checkpoint";
 pub const STRATEGY_DIR: &str = "continual";
 pub const EVALUATION_FILE: &str = "evaluation.json";
 pub const EPISODES_CSV: &str = "episodes.csv";
+pub const SELECTION_CSV: &str = "selection.csv";
 
 /// The environments of the tasks of a sequence (built on demand).
 pub trait TaskEnvs {
@@ -54,6 +58,10 @@ pub struct SequenceSpec {
     /// Single-task optimum per task (normalised metrics), if known.
     #[serde(default)]
     pub optima: Option<Vec<f64>>,
+    /// Validated selection of each later task's weights ([`crate::selection`]); none: a
+    /// task ends with the weights its last episode left.
+    #[serde(default)]
+    pub selection: Option<SelectionConfig>,
 }
 
 /// What a sequence is run with: its output folder, the tasks' environments, the budgets and
@@ -253,6 +261,7 @@ pub fn adopt_first_task(
         task: 0,
         name: &envs.name(0),
         log: &log,
+        selection: None,
     };
     finish_task(run, finished, env.as_mut(), &mut learner, observer)?;
     Ok(())
@@ -280,7 +289,7 @@ fn train_task(
     let mut log = String::from("episode,return,length,epsilon,loss,transitions,penalty\n");
     learner.begin_task(episodes)?;
     learner.set_hook(run.plugins.hook());
-    let trained = learner.train(env.as_mut(), episodes, |rec| {
+    let on_episode = |rec: &EpisodeRecord| {
         log.push_str(&format!(
             "{},{:.6},{},{:.5},{:.6e},{},{:.6e}\n",
             rec.episode,
@@ -292,22 +301,53 @@ fn train_task(
             rec.last_penalty
         ));
         observer.episode(task, rec);
-    });
+    };
+    let trained = match &run.spec.selection {
+        Some(config) if task > 0 => {
+            train_with_selection(run, task, learner, env.as_mut(), config, on_episode)
+        }
+        _ => learner
+            .train(env.as_mut(), episodes, on_episode)
+            .map(|()| None)
+            .map_err(ContinualError::from),
+    };
     learner.set_hook(None);
-    trained?;
+    let selection = trained?;
     let finished = FinishedTask {
         task,
         name,
         log: log.as_bytes(),
+        selection: selection.as_deref(),
     };
     finish_task(run, finished, env.as_mut(), learner, observer)
 }
 
-/// A task whose training is over (or was taken from another run), with its episode log.
+/// Trains task `task` with validated selection on the tasks seen so far; returns the
+/// selection's log as CSV.
+fn train_with_selection(
+    run: &SequenceRun<'_>,
+    task: usize,
+    learner: &mut Learner,
+    env: &mut dyn VecEnvLike,
+    config: &SelectionConfig,
+    on_episode: impl FnMut(&EpisodeRecord),
+) -> Result<Option<String>> {
+    let mut seen = (0..=task)
+        .map(|j| run.envs.train_env(j))
+        .collect::<Result<Vec<_>>>()?;
+    let episodes = run.spec.episodes[task];
+    let log = train_selected(learner, env, &mut seen, episodes, config, on_episode)?;
+    let names: Vec<String> = (0..=task).map(|j| run.envs.name(j)).collect();
+    Ok(Some(log.to_csv(&names)))
+}
+
+/// A task whose training is over (or was taken from another run), with its episode log and,
+/// with validated selection, the selection's log.
 struct FinishedTask<'a> {
     task: usize,
     name: &'a str,
     log: &'a [u8],
+    selection: Option<&'a str>,
 }
 
 /// After a task's training: the strategies consolidate (on samples of `env`), the policy is
@@ -349,6 +389,9 @@ fn finish_task(
     learner.save(&ckpt)?;
     plugins.save(&ckpt.join(STRATEGY_DIR))?;
     store::write_atomic(&partial.join(EPISODES_CSV), finished.log)?;
+    if let Some(selection) = finished.selection {
+        store::write_atomic(&partial.join(SELECTION_CSV), selection.as_bytes())?;
+    }
     observer.task_finished(task, &partial, &returns)?;
     store::write_json(
         &partial.join(EVALUATION_FILE),

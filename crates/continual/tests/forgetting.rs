@@ -18,6 +18,7 @@ fn spec() -> SequenceSpec {
         eval_episodes: 10,
         eval_seed: 99,
         optima: Some(vec![LENGTH as f64, LENGTH as f64]),
+        selection: None,
     }
 }
 
@@ -43,6 +44,7 @@ fn settings() -> StrategySettings {
             pool_size: 400,
             ..Default::default()
         },
+        selection: Default::default(),
     }
 }
 

@@ -5,12 +5,13 @@ mod common;
 
 use common::{dqn_config, ppo_config, FlagTasks};
 use cropcrl_agents::PolicyKind;
+use cropcrl_continual::selection::SELECTION_SEED;
 use cropcrl_continual::sequence::{
     adopt_first_task, finished_tasks, read_matrix, run_sequence, task_dir, SequenceRun,
 };
 use cropcrl_continual::{
-    DistillationConfig, EwcConfig, Learner, Method, Plugins, RehearsalConfig, SequenceSpec, Silent,
-    StrategySettings,
+    DistillationConfig, EwcConfig, Learner, Method, Plugins, RehearsalConfig, SelectionConfig,
+    SequenceSpec, Silent, StrategySettings, TaskEnvs,
 };
 use std::path::Path;
 
@@ -20,6 +21,7 @@ fn spec() -> SequenceSpec {
         eval_episodes: 3,
         eval_seed: 5,
         optima: None,
+        selection: None,
     }
 }
 
@@ -37,6 +39,18 @@ fn settings() -> StrategySettings {
             pool_size: 150,
             ..Default::default()
         },
+        selection: Default::default(),
+    }
+}
+
+/// The selection of the methods that select: a candidate every 10 episodes, 3 episodes each.
+fn spec_of(method: Method) -> SequenceSpec {
+    SequenceSpec {
+        selection: method.selects().then_some(SelectionConfig {
+            every_episodes: 10,
+            episodes: 3,
+        }),
+        ..spec()
     }
 }
 
@@ -46,7 +60,7 @@ fn run(dir: &Path, method: Method) -> cropcrl_continual::Result<cropcrl_continua
     let sequence = SequenceRun {
         out: dir,
         envs: &FlagTasks,
-        spec: &spec(),
+        spec: &spec_of(method),
         kind,
         plugins: &plugins,
     };
@@ -65,6 +79,7 @@ fn resuming_after_a_task_gives_the_same_matrix_as_one_go() {
         Method::CrlEp,
         Method::Dqn,
         Method::CrlDq,
+        Method::CrlDqs,
     ] {
         let whole = tempfile::tempdir().unwrap();
         let once = run(whole.path(), method).unwrap();
@@ -85,7 +100,7 @@ fn resuming_after_a_task_gives_the_same_matrix_as_one_go() {
             Method::CrlRq => assert!(ckpt
                 .join("continual/rehearsal/pool-0.safetensors")
                 .is_file()),
-            Method::CrlDq => assert!(ckpt
+            Method::CrlDq | Method::CrlDqs => assert!(ckpt
                 .join("continual/distillation/pool-0.safetensors")
                 .is_file()),
             _ => {}
@@ -144,7 +159,7 @@ fn a_sequence_started_from_another_runs_first_task_ends_as_if_it_had_trained_it(
     for source_method in [Method::Dqn, Method::CrlEq] {
         let source = tempfile::tempdir().unwrap();
         run(source.path(), source_method).unwrap();
-        for method in [Method::CrlEq, Method::CrlDq, Method::Dqn] {
+        for method in [Method::CrlEq, Method::CrlDq, Method::Dqn, Method::CrlDqs] {
             let own = tempfile::tempdir().unwrap();
             let whole = run(own.path(), method).unwrap();
             let adopted = tempfile::tempdir().unwrap();
@@ -152,7 +167,7 @@ fn a_sequence_started_from_another_runs_first_task_ends_as_if_it_had_trained_it(
             let adopting = SequenceRun {
                 out: adopted.path(),
                 envs: &FlagTasks,
-                spec: &spec(),
+                spec: &spec_of(method),
                 kind: PolicyKind::Dqn,
                 plugins: &plugins,
             };
@@ -188,4 +203,41 @@ fn a_sequence_started_from_another_runs_first_task_ends_as_if_it_had_trained_it(
     .unwrap_err()
     .to_string();
     assert!(e.contains("is not a finished first task"), "{e}");
+}
+
+#[test]
+fn a_selected_task_keeps_its_best_scored_weights_and_logs_every_candidate() {
+    let dir = tempfile::tempdir().unwrap();
+    let r = run(dir.path(), Method::CrlDqs).unwrap();
+    assert_eq!(r.matrix.len(), 2);
+    // no selection on the first task; on the second a candidate before training and one
+    // after every 10 of its 30 episodes
+    assert!(!task_dir(dir.path(), 0).join("selection.csv").exists());
+    let text = std::fs::read_to_string(task_dir(dir.path(), 1).join("selection.csv")).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(lines.next(), Some("episodes,selected,flag0,flag1"));
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+        .collect();
+    let episodes: Vec<f64> = rows.iter().map(|r| r[0]).collect();
+    assert_eq!(episodes, vec![0.0, 10.0, 20.0, 30.0]);
+    let chosen: Vec<&Vec<f64>> = rows.iter().filter(|r| r[1] == 1.0).collect();
+    assert_eq!(chosen.len(), 1, "{text}");
+    let score = |r: &Vec<f64>| (r[2] + r[3]) / 2.0;
+    let best = rows.iter().map(score).fold(f64::MIN, f64::max);
+    let first_best = rows.iter().position(|r| score(r) == best).unwrap();
+    assert_eq!(
+        rows[first_best][1], 1.0,
+        "the first of the best is kept: {text}"
+    );
+    // the task's checkpoint holds the kept weights: scored again, it gives their returns
+    let kept = Learner::load(PolicyKind::Dqn, &task_dir(dir.path(), 1).join("checkpoint")).unwrap();
+    for (j, expected) in chosen[0][2..].iter().enumerate() {
+        let mut env = FlagTasks.train_env(j).unwrap();
+        let again = kept.evaluate(env.as_mut(), 3, SELECTION_SEED).unwrap();
+        assert!(
+            (again - expected).abs() < 1e-5,
+            "task {j}: {again} vs {expected}"
+        );
+    }
 }

@@ -71,7 +71,7 @@ pub struct CrlArgs {
     pub resume: bool,
     /// Start from the first task of another crl run (its folder) instead of training it
     /// again: the same first task, agent settings, seed, budget, history, envs and threads,
-    /// and a DQN method that leaves the agent as trained (dqn, crl-eq, crl-dq). This run's
+    /// and a DQN method that leaves the agent as trained (dqn, crl-eq, crl-dq, crl-dqs). This run's
     /// strategies consolidate that agent; the result is the one training it again gives.
     #[arg(long, conflicts_with = "resume")]
     pub first_task_from: Option<PathBuf>,
@@ -113,6 +113,11 @@ pub struct CrlArgs {
     /// (reward-scaled) Q units (0.01).
     #[arg(long)]
     pub distill_temperature: Option<f32>,
+    /// Validated selection (beyond the paper): train each later task in stretches of this
+    /// many episodes and keep the weights with the best mean greedy return over the tasks
+    /// seen so far, the incoming policy included (crl-dqs: 50; 0: off; any method may use it).
+    #[arg(long)]
+    pub select_every: Option<u64>,
     /// Environments stepped together.
     #[arg(long, default_value_t = CrlRequest::default().num_envs)]
     pub num_envs: usize,
@@ -158,6 +163,7 @@ impl From<CrlArgs> for CrlRequest {
             distill_memory: a.distill_memory,
             distill_loss: a.distill_loss,
             distill_temperature: a.distill_temperature,
+            select_every: a.select_every,
             num_envs: a.num_envs,
             history: a.history,
             threads: a.threads,
@@ -247,6 +253,8 @@ mod tests {
             "kl",
             "--distill-temperature",
             "0.02",
+            "--select-every",
+            "25",
             "--num-envs",
             "3",
             "--history",
@@ -286,6 +294,7 @@ mod tests {
             distill_memory: Some(40),
             distill_loss: Some("kl".into()),
             distill_temperature: Some(0.02),
+            select_every: Some(25),
             num_envs: 3,
             history: 4,
             threads: 1,

@@ -50,9 +50,24 @@ pub struct RunArgs {
     /// commit, are used, not redone.
     #[arg(long)]
     pub reuse: Vec<PathBuf>,
+    /// With --reuse: a cropcrl commit (hash or a prefix of 7+ digits) whose trainings count
+    /// as this one's. Only for a commit known to train alike (the same unit trained by both
+    /// gives identical files); repeatable.
+    #[arg(long, value_parser = parse_commit)]
+    pub reuse_commit: Vec<String>,
     /// No progress bar or unit lines.
     #[arg(long)]
     pub quiet: bool,
+}
+
+fn parse_commit(s: &str) -> std::result::Result<String, String> {
+    if s.len() >= 7 && s.len() <= 40 && s.chars().all(|c| c.is_ascii_hexdigit()) {
+        Ok(s.to_ascii_lowercase())
+    } else {
+        Err(format!(
+            "{s:?} is not a git commit (7 to 40 hexadecimal digits)"
+        ))
+    }
 }
 
 impl From<RunArgs> for RunRequest {
@@ -66,6 +81,7 @@ impl From<RunArgs> for RunRequest {
             force: a.force,
             jobs: a.jobs,
             reuse: a.reuse,
+            reuse_commits: a.reuse_commit,
             quiet: a.quiet,
         }
     }
@@ -106,6 +122,8 @@ mod tests {
             "r1",
             "--reuse",
             "r2",
+            "--reuse-commit",
+            "9B2C25F",
             "--quiet",
         ];
         let parsed: RunArgs = parse(&argv).unwrap();
@@ -118,8 +136,11 @@ mod tests {
             force: true,
             jobs: Some(2),
             reuse: vec!["r1".into(), "r2".into()],
+            reuse_commits: vec!["9b2c25f".into()],
             quiet: true,
         };
         assert_eq!(RunRequest::from(parsed), expected);
+        let bad = parse::<RunArgs>(&["s.toml", "--out", "o", "--reuse-commit", "main"]);
+        assert!(bad.unwrap_err().to_string().contains("not a git commit"));
     }
 }

@@ -16,8 +16,8 @@ use cropcrl_continual::sequence::{
     adopt_first_task, finished_tasks, run_sequence, SequenceRun, SequenceSpec,
 };
 use cropcrl_continual::{
-    DqnFisherObjective, Learner, Method, Observer, Plugins, SequenceResult, StrategySettings,
-    TaskEnvs,
+    DqnFisherObjective, Learner, Method, Observer, Plugins, SelectionConfig, SequenceResult,
+    StrategySettings, TaskEnvs,
 };
 use cropcrl_env::Task;
 use indicatif::{ProgressBar, ProgressStyle};
@@ -31,7 +31,7 @@ use std::sync::Arc;
 /// `method` and `tasks` are required unless the run is resumed (`resume`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct CrlRequest {
-    /// dqn, crl-eq, crl-rq, crl-ep, ppo or crl-dq (a resumed run keeps its own).
+    /// dqn, crl-eq, crl-rq, crl-ep, ppo, crl-dq or crl-dqs (a resumed run keeps its own).
     pub method: Option<Method>,
     /// The tasks, comma-separated: weather files, years of `data_dir`, or scenarios on `base`.
     pub tasks: Option<String>,
@@ -53,7 +53,7 @@ pub struct CrlRequest {
     pub resume: bool,
     /// Start from the first task of another crl run (its folder) instead of training it
     /// again: the same first task, agent settings, seed, budget, history, envs and threads,
-    /// and a DQN method that leaves the agent as trained (dqn, crl-eq, crl-dq). This run's
+    /// and a DQN method that leaves the agent as trained (dqn, crl-eq, crl-dq, crl-dqs). This run's
     /// strategies consolidate that agent; the result is the one training it again gives.
     pub first_task_from: Option<PathBuf>,
     /// Single-task optimum reward per task, comma-separated (for the normalised metrics).
@@ -83,6 +83,9 @@ pub struct CrlRequest {
     /// Distillation with `distill_loss` kl: the softmax temperature, in the network's
     /// (reward-scaled) Q units (0.01).
     pub distill_temperature: Option<f32>,
+    /// Validated selection: training episodes between two candidates of a later task
+    /// (crl-dqs: 50; 0: off).
+    pub select_every: Option<u64>,
     /// Environments stepped together.
     pub num_envs: usize,
     /// Observations in the GRU's window.
@@ -123,6 +126,7 @@ impl Default for CrlRequest {
             distill_memory: None,
             distill_loss: None,
             distill_temperature: None,
+            select_every: None,
             num_envs: 1,
             history: 5,
             threads: 2,
@@ -180,11 +184,11 @@ fn check_first_task_source(config: &CrlConfig, source: &Path) -> Result<PathBuf>
     })?;
     let other: CrlConfig =
         serde_json::from_str(&text).with_context(|| path.display().to_string())?;
-    let lends = matches!(other.method, Method::Dqn | Method::CrlEq | Method::CrlDq);
+    let lends = other.method.keeps_first_task_agent();
     if !lends || config.method.algo() != PolicyKind::Dqn {
         bail!(
             "--first-task-from {}: its method {} and this run's {} must both be DQN methods that \
-             leave the agent as trained (dqn, crl-eq, crl-dq; rehearsal replaces the replay)",
+             leave the agent as trained (dqn, crl-eq, crl-dq, crl-dqs; rehearsal replaces the replay)",
             source.display(),
             other.method,
             config.method
@@ -469,14 +473,22 @@ fn fresh_config(args: &CrlRequest) -> Result<CrlConfig> {
     if method != Method::CrlRq && args.rehearsal_conservative.is_some() {
         bail!("--rehearsal-conservative applies to crl-rq, not {method}");
     }
-    if method != Method::CrlDq
+    if !method.distills()
         && (args.distill_weight.is_some()
             || args.distill_memory.is_some()
             || args.distill_loss.is_some()
             || args.distill_temperature.is_some())
     {
-        bail!("the --distill-* options apply to crl-dq, not {method}");
+        bail!("the --distill-* options apply to crl-dq and crl-dqs, not {method}");
     }
+    let selection = match args.select_every {
+        Some(0) => None,
+        Some(every) => Some(SelectionConfig {
+            every_episodes: every,
+            ..strategies.selection.clone()
+        }),
+        None => method.selects().then(|| strategies.selection.clone()),
+    };
     // the first task's environment gives the network's input and output sizes
     let first = &tasks[0];
     let task = build_tasks(&first.task)?
@@ -510,6 +522,7 @@ fn fresh_config(args: &CrlRequest) -> Result<CrlConfig> {
             eval_episodes: args.eval_episodes,
             eval_seed: EVAL_SEED,
             optima,
+            selection,
         },
         num_envs: args.num_envs,
         history: args.history,

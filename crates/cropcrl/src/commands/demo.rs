@@ -95,6 +95,7 @@ pub fn run(args: DemoRequest) -> Result<()> {
         force: args.force,
         jobs: args.jobs,
         reuse: Vec::new(),
+        reuse_commits: Vec::new(),
         quiet: false,
     };
     let summary = runner::run(&opts)?;

@@ -29,6 +29,10 @@ pub struct RunRequest {
     /// Results folders whose finished trainings with the same settings, by the same cropcrl
     /// commit, are used, not redone.
     pub reuse: Vec<PathBuf>,
+    /// Other cropcrl commits (full hashes or prefixes of 7+ digits) whose `reuse` trainings
+    /// count as this commit's: only for commits known to train alike.
+    #[serde(default)]
+    pub reuse_commits: Vec<String>,
     /// No progress bar or unit lines.
     pub quiet: bool,
 }
@@ -46,6 +50,7 @@ impl Default for RunRequest {
             force: false,
             jobs: None,
             reuse: Vec::new(),
+            reuse_commits: Vec::new(),
             quiet: false,
         }
     }
@@ -63,6 +68,7 @@ pub fn run(args: RunRequest) -> Result<()> {
         force: args.force,
         jobs: args.jobs,
         reuse: args.reuse.clone(),
+        reuse_commits: args.reuse_commits.clone(),
         quiet: args.quiet,
     };
     let summary = runner::run(&opts)?;

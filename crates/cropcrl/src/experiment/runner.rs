@@ -41,6 +41,8 @@ pub struct RunOptions {
     pub force: bool,
     pub jobs: Option<usize>,
     pub reuse: Vec<PathBuf>,
+    /// Commits (or prefixes) whose `reuse` trainings count as this commit's.
+    pub reuse_commits: Vec<String>,
     pub quiet: bool,
 }
 
@@ -135,6 +137,7 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
     let reuse_from = Reuse {
         folders: &opts.reuse,
         commit: Provenance::now().git_commit,
+        trusted: &opts.reuse_commits,
     };
     let mut notes = Vec::new();
     for u in &mine {
@@ -304,10 +307,22 @@ fn episode_rows(path: &Path) -> usize {
         .unwrap_or(0)
 }
 
-/// The `--reuse` folders, and the commit of this cropcrl (the only one whose trainings reuse).
+/// The `--reuse` folders, the commit of this cropcrl, and the others trusted to train alike
+/// (`--reuse-commit`): the only ones whose trainings reuse.
 struct Reuse<'a> {
     folders: &'a [PathBuf],
     commit: String,
+    trusted: &'a [String],
+}
+
+impl Reuse<'_> {
+    fn accepts(&self, commit: &str) -> bool {
+        commit == self.commit
+            || self
+                .trusted
+                .iter()
+                .any(|t| !commit.ends_with("-dirty") && commit.starts_with(t.as_str()))
+    }
 }
 
 /// Takes a finished training with the same settings from a `--reuse` folder, if the same code
@@ -323,9 +338,10 @@ fn reuse(out: &Path, unit: &Unit, from: &Reuse<'_>, notes: &mut Vec<String>) -> 
         let same = read_unit(&dir).is_some_and(|u| u.request == unit.request);
         if let (true, Some(done)) = (same, read_done(&dir)) {
             let theirs = &done.provenance.git_commit;
-            if theirs != ours {
+            if !from.accepts(theirs) {
                 notes.push(format!(
-                    "not reusing {}: trained by commit {theirs}, this cropcrl is {ours}",
+                    "not reusing {}: trained by commit {theirs}, this cropcrl is {ours} \
+                     (--reuse-commit trusts another)",
                     dir.display()
                 ));
                 continue;

@@ -369,6 +369,7 @@ pub struct CrlOverrides {
     pub distill_memory: Option<usize>,
     pub distill_loss: Option<DistillLossName>,
     pub distill_temperature: Option<f32>,
+    pub select_every: Option<u64>,
 }
 
 /// `--distill-loss`: what distillation matches of the teacher's Q-values.
@@ -405,6 +406,7 @@ impl CrlOverrides {
             );
         }
         r.distill_temperature = self.distill_temperature.or(r.distill_temperature);
+        r.select_every = self.select_every.or(r.select_every);
     }
 }
 

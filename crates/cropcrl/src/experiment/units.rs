@@ -366,7 +366,7 @@ impl Builder<'_> {
                     group = self.units[source].group.clone();
                     episodes -= p.first_task_episodes;
                 }
-                None if matches!(method_value, Method::Dqn | Method::CrlEq | Method::CrlDq) => {
+                None if method_value.keeps_first_task_agent() => {
                     self.first_tasks.insert(key, id.clone());
                 }
                 None => {}
