@@ -470,9 +470,8 @@ impl OracleSettings {
     }
 }
 
-/// The algorithms and continual methods units can name.
+/// The algorithms units can name (continual methods: `cropcrl_continual::Method`).
 pub const ALGOS: [&str; 2] = ["dqn", "ppo"];
-pub const CRL_METHODS: [&str; 6] = ["dqn", "crl-eq", "crl-rq", "crl-ep", "ppo", "crl-dq"];
 
 impl Spec {
     /// Read and check a spec file.
@@ -685,11 +684,15 @@ impl Spec {
             }
         }
         if let Some(c) = &p.crl {
-            if !CRL_METHODS.contains(&c.method.as_str()) {
+            if c.method.parse::<cropcrl_continual::Method>().is_err() {
+                let names: Vec<&str> = cropcrl_continual::Method::ALL
+                    .iter()
+                    .map(|m| m.name())
+                    .collect();
                 bail!(
                     "{what}: crl.method: {:?} is not one of {}",
                     c.method,
-                    CRL_METHODS.join(", ")
+                    names.join(", ")
                 );
             }
             if c.conditions.len() < 2 {
