@@ -102,7 +102,7 @@ fn crl_demo_trains_fixed_and_continual_policies_and_reports_shares_of_the_oracle
         row[column].parse().unwrap()
     };
     for condition in ["normal", "hot-dry"] {
-        for policy in ["fixed", "CRL", "CRL-DQ", "fine-tuned"] {
+        for policy in ["fixed", "CRL", "CRL-DQ", "CRL-DQS", "fine-tuned"] {
             let v = share(policy, condition);
             // a smoke-trained policy may well lose money: only finite shares are required
             assert!(v.is_finite(), "{policy} {condition} {v}");
@@ -128,6 +128,8 @@ fn crl_demo_trains_fixed_and_continual_policies_and_reports_shares_of_the_oracle
         ("CRL", "fine-tuned", "normal"),
         ("CRL-DQ", "fixed", "hot-dry"),
         ("CRL-DQ", "CRL", "normal"),
+        ("CRL-DQS", "fixed", "hot-dry"),
+        ("CRL-DQS", "CRL", "normal"),
     ] {
         let holds = share(better, on) > share(than, on);
         let line = stdout
@@ -200,13 +202,13 @@ fn crl_demo_trains_once_per_given_seed_and_refuses_repeated_seeds() {
         serde_json::from_str(&std::fs::read_to_string(out_dir.join("experiment.json")).unwrap())
             .unwrap();
     assert_eq!(exp["profile"]["seeds"], serde_json::json!([4, 5]));
-    // the three sequences (CRL, CRL-DQ and fine-tuning) are trained once per seed
+    // the four sequences (CRL, CRL-DQ, CRL-DQS and fine-tuning) are trained once per seed
     let units = std::fs::read_dir(out_dir.join("units")).unwrap();
     let trainings: Vec<String> = units
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
         .filter(|n| n.starts_with("crl-"))
         .collect();
-    assert_eq!(trainings.len(), 6, "{trainings:?}");
+    assert_eq!(trainings.len(), 8, "{trainings:?}");
     assert!(trainings
         .iter()
         .all(|n| n.ends_with("-s4") || n.ends_with("-s5")));
