@@ -241,6 +241,10 @@ impl DqnConfig {
     }
 }
 
+fn is_zero(n: &u64) -> bool {
+    *n == 0
+}
+
 /// Counters of a DQN run (checkpointed).
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct DqnCounters {
@@ -257,6 +261,10 @@ pub struct DqnCounters {
     /// The update hook's penalty at the last update (0 without one; absent in old checkpoints).
     #[serde(default)]
     pub last_penalty: f64,
+    /// Transitions when exploration last (re)started: epsilon decays from there (0, not
+    /// written, for a run that never restarts it).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub explore_from: u64,
 }
 
 /// A DQN agent: networks, optimiser, replay, RNG and counters.
@@ -514,7 +522,8 @@ impl DqnAgent {
         if c.eps_decay_steps == 0 {
             return c.eps_end;
         }
-        let frac = (self.counters.transitions as f64 / c.eps_decay_steps as f64).min(1.0);
+        let since = self.counters.transitions - self.counters.explore_from;
+        let frac = (since as f64 / c.eps_decay_steps as f64).min(1.0);
         c.eps_start + frac * (c.eps_end - c.eps_start)
     }
 
@@ -529,6 +538,11 @@ impl DqnAgent {
             &self.q_values(windows, n)?,
             self.cfg.net.outputs,
         ))
+    }
+
+    /// Starts the exploration schedule again from `eps_start` (a new task).
+    pub fn restart_exploration(&mut self) {
+        self.counters.explore_from = self.counters.transitions;
     }
 
     /// Epsilon-greedy actions (uses and advances the agent's RNG).

@@ -105,6 +105,21 @@ impl Learner {
         Ok(totals.iter().sum::<f64>() / totals.len().max(1) as f64)
     }
 
+    /// DQN: starts epsilon's schedule again (a new task); PPO explores by its policy's
+    /// entropy and has nothing to restart (an error).
+    pub fn restart_exploration(&mut self) -> Result<()> {
+        match self {
+            Learner::Dqn(a) => {
+                a.restart_exploration();
+                Ok(())
+            }
+            Learner::Ppo(_) => Err(crate::AgentError::config(
+                "explore each task",
+                "applies to DQN (epsilon-greedy), not PPO",
+            )),
+        }
+    }
+
     fn networks(&self) -> [&ParamSet; 2] {
         match self {
             Learner::Dqn(a) => [a.online().params(), a.target().params()],

@@ -62,6 +62,10 @@ pub struct SequenceSpec {
     /// task ends with the weights its last episode left.
     #[serde(default)]
     pub selection: Option<SelectionConfig>,
+    /// DQN: epsilon's schedule starts again at each later task (exploration of the new
+    /// condition as of a fresh agent, from the weights of the last one).
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub explore_each_task: bool,
 }
 
 /// What a sequence is run with: its output folder, the tasks' environments, the budgets and
@@ -288,6 +292,9 @@ fn train_task(
     let mut env = run.envs.train_env(task)?;
     let mut log = String::from("episode,return,length,epsilon,loss,transitions,penalty\n");
     learner.begin_task(episodes)?;
+    if run.spec.explore_each_task && task > 0 {
+        learner.restart_exploration()?;
+    }
     learner.set_hook(run.plugins.hook());
     let on_episode = |rec: &EpisodeRecord| {
         log.push_str(&format!(

@@ -19,6 +19,7 @@ fn spec() -> SequenceSpec {
         eval_seed: 99,
         optima: Some(vec![LENGTH as f64, LENGTH as f64]),
         selection: None,
+        explore_each_task: false,
     }
 }
 

@@ -22,6 +22,7 @@ fn spec() -> SequenceSpec {
         eval_seed: 5,
         optima: None,
         selection: None,
+        explore_each_task: false,
     }
 }
 

@@ -634,3 +634,24 @@ fn kl_distillation_matches_the_ranking_not_the_level_of_the_teacher_values() {
         .to_string();
     assert!(e.contains("temperature"), "{e}");
 }
+
+#[test]
+fn restarted_exploration_decays_again_from_eps_start_and_survives_a_checkpoint() {
+    let cfg = small_cfg(3, 3, 1);
+    let (start, end, decay) = (cfg.eps_start, cfg.eps_end, cfg.eps_decay_steps);
+    let mut agent = DqnAgent::new(cfg, &Device::Cpu).unwrap();
+    let mut env = VecOf::new(Identity::new(3, 10), 1, 1);
+    agent.train_episodes(&mut env, 300, |_| {}).unwrap();
+    assert!(agent.counters().transitions >= decay);
+    assert!((agent.epsilon() - end).abs() < 1e-9);
+    agent.restart_exploration();
+    assert_eq!(agent.epsilon(), start);
+    // half the decay later epsilon is half-way down
+    agent.train_episodes(&mut env, decay / 20, |_| {}).unwrap();
+    let half = start + 0.5 * (end - start);
+    assert!((agent.epsilon() - half).abs() < 1e-9, "{}", agent.epsilon());
+    let dir = tempfile::tempdir().unwrap();
+    agent.save(dir.path()).unwrap();
+    let back = DqnAgent::load(dir.path(), &Device::Cpu).unwrap();
+    assert_eq!(back.epsilon(), agent.epsilon());
+}

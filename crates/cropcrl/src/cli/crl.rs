@@ -118,6 +118,10 @@ pub struct CrlArgs {
     /// seen so far, the incoming policy included (crl-dqs: 50; 0: off; any method may use it).
     #[arg(long)]
     pub select_every: Option<u64>,
+    /// DQN: start epsilon's schedule again (from 1) at each later task, exploring
+    /// the new condition as a fresh agent would, from the last task's weights.
+    #[arg(long)]
+    pub explore_each_task: bool,
     /// Environments stepped together.
     #[arg(long, default_value_t = CrlRequest::default().num_envs)]
     pub num_envs: usize,
@@ -164,6 +168,7 @@ impl From<CrlArgs> for CrlRequest {
             distill_loss: a.distill_loss,
             distill_temperature: a.distill_temperature,
             select_every: a.select_every,
+            explore_each_task: a.explore_each_task,
             num_envs: a.num_envs,
             history: a.history,
             threads: a.threads,
@@ -255,6 +260,7 @@ mod tests {
             "0.02",
             "--select-every",
             "25",
+            "--explore-each-task",
             "--num-envs",
             "3",
             "--history",
@@ -295,6 +301,7 @@ mod tests {
             distill_loss: Some("kl".into()),
             distill_temperature: Some(0.02),
             select_every: Some(25),
+            explore_each_task: true,
             num_envs: 3,
             history: 4,
             threads: 1,

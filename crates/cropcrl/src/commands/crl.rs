@@ -86,6 +86,9 @@ pub struct CrlRequest {
     /// Validated selection: training episodes between two candidates of a later task
     /// (crl-dqs: 50; 0: off).
     pub select_every: Option<u64>,
+    /// DQN: start epsilon's schedule again at each later task.
+    #[serde(default)]
+    pub explore_each_task: bool,
     /// Environments stepped together.
     pub num_envs: usize,
     /// Observations in the GRU's window.
@@ -127,6 +130,7 @@ impl Default for CrlRequest {
             distill_loss: None,
             distill_temperature: None,
             select_every: None,
+            explore_each_task: false,
             num_envs: 1,
             history: 5,
             threads: 2,
@@ -481,6 +485,9 @@ fn fresh_config(args: &CrlRequest) -> Result<CrlConfig> {
     {
         bail!("the --distill-* options apply to crl-dq and crl-dqs, not {method}");
     }
+    if args.explore_each_task && method.algo() != PolicyKind::Dqn {
+        bail!("--explore-each-task applies to DQN methods (epsilon-greedy), not {method}");
+    }
     let selection = match args.select_every {
         Some(0) => None,
         Some(every) => Some(SelectionConfig {
@@ -523,6 +530,7 @@ fn fresh_config(args: &CrlRequest) -> Result<CrlConfig> {
             eval_seed: EVAL_SEED,
             optima,
             selection,
+            explore_each_task: args.explore_each_task,
         },
         num_envs: args.num_envs,
         history: args.history,
