@@ -46,6 +46,7 @@ enum Command {
 }
 
 fn main() -> ExitCode {
+    quiet_broken_pipe();
     if let Err(message) = check_cpu() {
         eprintln!("error: {message}");
         return ExitCode::FAILURE;
@@ -111,6 +112,16 @@ fn interrupt_hint(command: &Command) -> &'static str {
 
 /// Ctrl-C (SIGINT) says what was kept and how to go on, then exits with 130 as a shell
 /// reports SIGINT.
+/// A closed stdout (`cropcrl bench season | head -1`) ends the process as it ends other
+/// command-line tools, by SIGPIPE, instead of a panic in `println!` (Rust ignores SIGPIPE).
+fn quiet_broken_pipe() {
+    #[cfg(unix)]
+    // SAFETY: restoring a signal's default action at the start of main, before any thread.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
+}
+
 fn on_interrupt(hint: &'static str) {
     // Without a handler (e.g. one already set by an embedding program) SIGINT stays fatal.
     let _ = ctrlc::set_handler(move || {

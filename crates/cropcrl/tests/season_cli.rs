@@ -212,3 +212,37 @@ fn validate_meets_the_phenology_and_yield_correlation_targets() {
     assert!(v["status_agreement"].as_u64().unwrap() >= 2200);
     assert_eq!(v["daily"].as_array().unwrap().len(), 4);
 }
+
+/// Output piped into a reader that stops early (`cropcrl simulate ... | head -1`) ends the
+/// program as SIGPIPE ends other tools: no panic message on stderr. (The output, ~240 kB,
+/// is more than a pipe holds, so the program is still writing when the reader stops.)
+#[cfg(unix)]
+#[test]
+fn a_closed_stdout_ends_the_program_without_a_panic() {
+    use std::io::{BufRead, BufReader};
+    use std::os::unix::process::ExitStatusExt;
+    use std::process::{Command as Std, Stdio};
+    let mut child = Std::new(assert_cmd::cargo::cargo_bin("cropcrl"))
+        .args([
+            "simulate",
+            "--wgen",
+            "--episodes",
+            "5000",
+            "--format",
+            "csv",
+        ])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut first = String::new();
+    BufReader::new(child.stdout.take().unwrap())
+        .read_line(&mut first)
+        .unwrap();
+    assert!(!first.is_empty());
+    let out = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    // SIGPIPE is 13 on Linux and the BSDs
+    assert_eq!(out.status.signal(), Some(13), "{:?}", out.status);
+}
