@@ -1,5 +1,6 @@
 //! `cropcrl crl`'s command line: its options, help and defaults, as a [`CrlRequest`].
 
+use crate::cli::values::DistillLossArg;
 use crate::cli::HyperArgs;
 use crate::cli::TaskArgs;
 use crate::commands::crl::CrlRequest;
@@ -107,8 +108,8 @@ pub struct CrlArgs {
     pub distill_memory: Option<usize>,
     /// Distillation: match the teacher's Q-values (mse) or their ranking (kl, a KL divergence
     /// of softmax(Q / --distill-temperature), blind to the values' level).
-    #[arg(long, value_parser = ["mse", "kl"])]
-    pub distill_loss: Option<String>,
+    #[arg(long, value_enum)]
+    pub distill_loss: Option<DistillLossArg>,
     /// Distillation with --distill-loss kl: the softmax temperature, in the network's
     /// (reward-scaled) Q units (0.01).
     #[arg(long)]
@@ -165,7 +166,7 @@ impl From<CrlArgs> for CrlRequest {
             rehearsal_conservative: a.rehearsal_conservative,
             distill_weight: a.distill_weight,
             distill_memory: a.distill_memory,
-            distill_loss: a.distill_loss,
+            distill_loss: a.distill_loss.map(Into::into),
             distill_temperature: a.distill_temperature,
             select_every: a.select_every,
             explore_each_task: a.explore_each_task,
@@ -298,7 +299,7 @@ mod tests {
             rehearsal_conservative: Some(-0.5),
             distill_weight: Some(0.4),
             distill_memory: Some(40),
-            distill_loss: Some("kl".into()),
+            distill_loss: Some(crate::commands::crl::DistillLossName::Kl),
             distill_temperature: Some(0.02),
             select_every: Some(25),
             explore_each_task: true,

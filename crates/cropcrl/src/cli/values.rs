@@ -3,6 +3,7 @@
 //! a value on one side without its match on the other does not compile.
 
 use crate::commands::action_options::{Actions, SpaceKind};
+use crate::commands::crl::DistillLossName;
 use crate::commands::simulate::{BackendKind, Format};
 use crate::commands::train::Preset;
 use crate::commands::validate::Format as ValidateFormat;
@@ -117,6 +118,16 @@ values_of! {
     }
 }
 
+values_of! {
+    /// `--distill-loss`: what distillation matches of the teacher's Q-values.
+    DistillLossArg => DistillLossName {
+        /// The Q-values themselves (mean squared gap).
+        Mse,
+        /// Their ranking: a KL divergence of softmax(Q / --distill-temperature).
+        Kl,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -138,6 +149,7 @@ mod tests {
         spelled_alike::<SpaceKindArg, SpaceKind>();
         spelled_alike::<FormatArg, Format>();
         spelled_alike::<ValidateFormatArg, ValidateFormat>();
+        spelled_alike::<DistillLossArg, DistillLossName>();
         spelled_alike::<InfoLevelArg, InfoLevel>();
         spelled_alike::<BackendArg, BackendKind>();
         spelled_alike::<PresetArg, Preset>();

@@ -79,7 +79,7 @@ pub struct CrlRequest {
     pub distill_memory: Option<usize>,
     /// Distillation: match the teacher's Q-values (mse) or their ranking (kl, a KL divergence
     /// of softmax(Q / `distill_temperature`), blind to the values' level).
-    pub distill_loss: Option<String>,
+    pub distill_loss: Option<DistillLossName>,
     /// Distillation with `distill_loss` kl: the softmax temperature, in the network's
     /// (reward-scaled) Q units (0.01).
     pub distill_temperature: Option<f32>,
@@ -154,24 +154,34 @@ impl CrlRequest {
     }
 }
 
+/// What distillation matches of the teacher's Q-values (`--distill-loss`).
+#[derive(Copy, Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum DistillLossName {
+    /// The Q-values themselves (mean squared gap).
+    Mse,
+    /// Their ranking: a KL divergence of softmax(Q / temperature), blind to the values' level.
+    Kl,
+}
+
 /// The distillation loss the options ask for, on top of `default`.
 fn distill_loss(args: &CrlRequest, default: DistillLoss) -> Result<DistillLoss> {
     let default_temperature = match default {
         DistillLoss::Kl { temperature } => temperature,
         DistillLoss::Mse => 0.01,
     };
-    let kind = args.distill_loss.as_deref().unwrap_or(match default {
-        DistillLoss::Kl { .. } => "kl",
-        DistillLoss::Mse => "mse",
+    let kind = args.distill_loss.unwrap_or(match default {
+        DistillLoss::Kl { .. } => DistillLossName::Kl,
+        DistillLoss::Mse => DistillLossName::Mse,
     });
     Ok(match kind {
-        "kl" => DistillLoss::Kl {
+        DistillLossName::Kl => DistillLoss::Kl {
             temperature: args.distill_temperature.unwrap_or(default_temperature),
         },
         _ if args.distill_temperature.is_some() => {
             bail!("--distill-temperature applies to --distill-loss kl")
         }
-        _ => DistillLoss::Mse,
+        DistillLossName::Mse => DistillLoss::Mse,
     })
 }
 

@@ -372,13 +372,7 @@ pub struct CrlOverrides {
     pub select_every: Option<u64>,
 }
 
-/// `--distill-loss`: what distillation matches of the teacher's Q-values.
-#[derive(Copy, Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum DistillLossName {
-    Mse,
-    Kl,
-}
+pub use crate::commands::crl::DistillLossName;
 
 impl CrlOverrides {
     /// No option set.
@@ -396,15 +390,7 @@ impl CrlOverrides {
         r.rehearsal_conservative = self.rehearsal_conservative.or(r.rehearsal_conservative);
         r.distill_weight = self.distill_weight.or(r.distill_weight);
         r.distill_memory = self.distill_memory.or(r.distill_memory);
-        if let Some(loss) = self.distill_loss {
-            r.distill_loss = Some(
-                match loss {
-                    DistillLossName::Mse => "mse",
-                    DistillLossName::Kl => "kl",
-                }
-                .into(),
-            );
-        }
+        r.distill_loss = self.distill_loss.or(r.distill_loss);
         r.distill_temperature = self.distill_temperature.or(r.distill_temperature);
         r.select_every = self.select_every.or(r.select_every);
     }
@@ -858,7 +844,7 @@ seeds = [0]
             r,
             CrlRequest {
                 ewc_lambda: Some(1000.0),
-                distill_loss: Some("kl".into()),
+                distill_loss: Some(DistillLossName::Kl),
                 fisher_objective: Some(DqnFisherObjective::TdLoss),
                 memory_size: Some(5),
                 ..CrlRequest::default()
