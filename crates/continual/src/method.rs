@@ -11,7 +11,6 @@ use crate::distillation::{Distillation, DistillationConfig};
 use crate::error::{ContinualError, Result};
 use crate::ewc::{Ewc, EwcConfig};
 use crate::rehearsal::{Rehearsal, RehearsalConfig};
-use crate::selection::SelectionConfig;
 use crate::strategy::Strategy;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -43,9 +42,6 @@ pub struct StrategySettings {
     pub rehearsal: RehearsalConfig,
     #[serde(default)]
     pub distillation: DistillationConfig,
-    /// Used by the methods that select ([`Method::selects`]).
-    #[serde(default)]
-    pub selection: SelectionConfig,
 }
 
 impl Method {

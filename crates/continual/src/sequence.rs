@@ -311,7 +311,7 @@ fn train_task(
     };
     let trained = match &run.spec.selection {
         Some(config) if task > 0 => {
-            train_with_selection(run, task, learner, env.as_mut(), config, on_episode)
+            train_with_selection(run, task, learner, env.as_mut(), config, on_episode).map(Some)
         }
         _ => learner
             .train(env.as_mut(), episodes, on_episode)
@@ -338,14 +338,14 @@ fn train_with_selection(
     env: &mut dyn VecEnvLike,
     config: &SelectionConfig,
     on_episode: impl FnMut(&EpisodeRecord),
-) -> Result<Option<String>> {
+) -> Result<String> {
     let mut seen = (0..=task)
         .map(|j| run.envs.train_env(j))
         .collect::<Result<Vec<_>>>()?;
     let episodes = run.spec.episodes[task];
     let log = train_selected(learner, env, &mut seen, episodes, config, on_episode)?;
     let names: Vec<String> = (0..=task).map(|j| run.envs.name(j)).collect();
-    Ok(Some(log.to_csv(&names)))
+    Ok(log.to_csv(&names))
 }
 
 /// A task whose training is over (or was taken from another run), with its episode log and,

@@ -45,7 +45,6 @@ fn settings() -> StrategySettings {
             pool_size: 400,
             ..Default::default()
         },
-        selection: Default::default(),
     }
 }
 

@@ -40,7 +40,6 @@ fn settings() -> StrategySettings {
             pool_size: 150,
             ..Default::default()
         },
-        selection: Default::default(),
     }
 }
 

@@ -502,9 +502,9 @@ fn fresh_config(args: &CrlRequest) -> Result<CrlConfig> {
         Some(0) => None,
         Some(every) => Some(SelectionConfig {
             every_episodes: every,
-            ..strategies.selection.clone()
+            ..SelectionConfig::default()
         }),
-        None => method.selects().then(|| strategies.selection.clone()),
+        None => method.selects().then(SelectionConfig::default),
     };
     // the first task's environment gives the network's input and output sizes
     let first = &tasks[0];

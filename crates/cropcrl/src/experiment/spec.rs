@@ -5,7 +5,7 @@
 //! numbers, and profiles of budgets (`smoke`, `quick`, `paper`). Every table refuses unknown
 //! keys; a bad file is reported with its path, line and field.
 
-use crate::commands::crl::CrlRequest;
+use crate::commands::crl::{CrlRequest, DistillLossName};
 use crate::commands::simulate::SimulateRequest;
 use crate::commands::train::HyperParams;
 use anyhow::{bail, Context, Result};
@@ -371,8 +371,6 @@ pub struct CrlOverrides {
     pub distill_temperature: Option<f32>,
     pub select_every: Option<u64>,
 }
-
-pub use crate::commands::crl::DistillLossName;
 
 impl CrlOverrides {
     /// No option set.
