@@ -29,7 +29,7 @@ enum Command {
     Demo(cropcrl::cli::DemoArgs),
     /// Daily weather: summarise, fit WGEN, generate seasons, apply climate scenarios.
     #[command(subcommand)]
-    Weather(commands::weather::WeatherCommand),
+    Weather(cropcrl::cli::WeatherCommand),
     Season(cropcrl::cli::SeasonArgs),
     /// Run a fertilization policy for N episodes of the RL environment (reward, yield, N, leaching).
     Simulate(cropcrl::cli::SimulateArgs),
@@ -55,7 +55,7 @@ fn main() -> ExitCode {
     on_interrupt(interrupt_hint(&cli.command));
     let result = match cli.command {
         Command::Demo(args) => commands::demo::run(args.into()),
-        Command::Weather(cmd) => commands::weather::run(cmd),
+        Command::Weather(cmd) => commands::weather::run(cmd.into()),
         Command::Season(args) => commands::season::run(args.into()),
         Command::Validate(args) => commands::validate::run(args.into()),
         Command::Simulate(args) => commands::simulate::run(args.into()),

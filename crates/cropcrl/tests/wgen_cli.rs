@@ -238,6 +238,17 @@ fn fit_skips_defective_files_loudly_and_its_table_generates() {
     let text = std::fs::read_to_string(&toml).unwrap();
     assert!(text.starts_with("# WGEN parameters"));
     assert!(text.contains("# Skipped:") && text.contains("IUAF9101.WTH: covers"));
+    // the command that made the table, to rerun it
+    let command = format!(
+        "# Command: cropcrl weather fit {} --out {}\n",
+        files
+            .iter()
+            .map(|f| f.display().to_string())
+            .collect::<Vec<_>>()
+            .join(" "),
+        toml.display()
+    );
+    assert!(text.contains(&command), "{text}");
     let p = cropcrl_weather::wgen::WgenParams::from_toml(&text).unwrap();
     assert_eq!(p.years_fitted, vec![1980, 1981, 1982]);
     let out = dir.path().join("g.WTH");

@@ -20,6 +20,7 @@ pub mod task;
 pub mod train;
 pub mod validate;
 pub mod values;
+pub mod weather;
 
 pub use action::ActionArgs;
 pub use bench::BenchCommand;
@@ -36,6 +37,7 @@ pub use simulate::SimulateArgs;
 pub use task::TaskArgs;
 pub use train::TrainArgs;
 pub use validate::ValidateArgs;
+pub use weather::WeatherCommand;
 
 /// `T` parsed from `argv` (no binary name) as a command with only `T`'s options.
 #[cfg(test)]

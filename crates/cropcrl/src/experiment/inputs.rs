@@ -11,8 +11,7 @@
 
 use super::spec::{ConditionSpec, Spec};
 use crate::commands::simulate::TaskOptions;
-use crate::commands::weather::fit::FitArgs;
-use crate::commands::weather::generate::GenerateArgs;
+use crate::commands::weather::{FitRequest, GenerateRequest};
 use anyhow::{bail, Context, Result};
 use cropcrl_weather::scenario::Scenario;
 use std::collections::BTreeMap;
@@ -97,7 +96,7 @@ pub fn prepare_years(
                 let wgen_params = if needs_wgen {
                     let p = dir.join(format!("{key}.wgen.toml"));
                     if !p.is_file() {
-                        let fit = FitArgs {
+                        let fit = FitRequest {
                             files: vec![wth.clone()],
                             out: p.clone(),
                             force: true,
@@ -138,7 +137,7 @@ pub fn prepare_years(
             None => {
                 let wth = dir.join(format!("{key}.WTH"));
                 if !wth.is_file() {
-                    let generate = GenerateArgs {
+                    let generate = GenerateRequest {
                         params: None,
                         years: 1,
                         seed: y.standin.wgen_seed,

@@ -2,52 +2,45 @@
 
 use crate::output::write_atomic;
 use anyhow::{bail, Result};
-use clap::Args;
 use cropcrl_weather::wgen::{check_series, fit};
 use cropcrl_weather::wth::{self, ReadOptions};
 use cropcrl_weather::WeatherSeries;
+use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
-/// Fit WGEN stochastic weather generator parameters to daily weather files
-///
-/// WGEN (Richardson 1981; Richardson & Wright 1984): monthly two-state Markov chain of wet
-/// days, monthly gamma distribution of wet-day rain, and Tmax/Tmin/Srad as seasonal Fourier
-/// means and standard deviations (different on wet and dry days) with lag-1 correlated
-/// residuals (Matalas 1967). The result is a TOML file for `weather generate --params`.
-///
-/// Every file must hold whole calendar years of one station. A file that cannot be used is
-/// SKIPPED with its reason printed (the fit goes on with the others):
-///   - it cannot be read (a -99 or blank value, a duplicate or missing day ...) and
-///     --fill-missing is not given;
-///   - it does not cover 1 January to 31 December, or has implausible values;
-///   - it repeats a year of an earlier file (the first file given wins);
-///   - its station is more than 0.1 degree from that of the first usable file (unless
-///     --any-station).
-///
-/// The TOML file starts with a comment naming the command, the files used and those skipped.
-///
-/// Examples:
-///   cropcrl weather fit IUAF8*.WTH IUAF9901.WTH --fill-missing --out ames.toml
-///   cropcrl weather fit station/*.WTH --out params.toml --force
-#[derive(Args)]
-#[command(verbatim_doc_comment)]
-pub struct FitArgs {
+/// `cropcrl weather fit`: WGEN parameters fitted to weather files (the command's help
+/// explains each field and which files are skipped: [`crate::cli::weather::FitArgs`]).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FitRequest {
     /// Daily weather files (.WTH), one or more years each.
-    #[arg(required = true)]
     pub files: Vec<PathBuf>,
     /// Where to write the parameters (TOML).
-    #[arg(long)]
     pub out: PathBuf,
-    /// Replace --out if it exists.
-    #[arg(long)]
+    /// Replace `out` if it exists.
     pub force: bool,
-    /// Repair defects while reading (duplicate day: first kept; absent day inserted; missing
-    /// SRAD/TMAX/TMIN interpolated; missing RAIN = 0) and print each repair.
-    #[arg(long)]
+    /// Repair defects while reading, printing each repair.
     pub fill_missing: bool,
     /// Accept files from stations more than 0.1 degree apart.
-    #[arg(long)]
     pub any_station: bool,
+}
+
+impl FitRequest {
+    /// The command line that makes this request, recorded in the parameter file.
+    pub fn command_line(&self) -> String {
+        let mut words = vec!["cropcrl".to_string(), "weather".into(), "fit".into()];
+        words.extend(self.files.iter().map(|f| f.display().to_string()));
+        words.extend(["--out".into(), self.out.display().to_string()]);
+        for (flag, on) in [
+            ("--force", self.force),
+            ("--fill-missing", self.fill_missing),
+            ("--any-station", self.any_station),
+        ] {
+            if on {
+                words.push(flag.into());
+            }
+        }
+        words.join(" ").replace('\n', " ")
+    }
 }
 
 /// A file that was used, with its years.
@@ -56,7 +49,7 @@ struct Used {
     series: WeatherSeries,
 }
 
-pub fn run(args: FitArgs) -> Result<()> {
+pub fn run(args: FitRequest) -> Result<()> {
     let opts = if args.fill_missing {
         ReadOptions::fill()
     } else {
@@ -94,7 +87,11 @@ pub fn run(args: FitArgs) -> Result<()> {
     let mut params = fit(&series)?;
     let names: Vec<String> = used.iter().map(|u| file_name(&u.file)).collect();
     params.description = format!("{}; fitted to {}", params.description, names.join(" "));
-    let text = format!("{}{}", header(&used, &skipped, &repairs), params.to_toml());
+    let text = format!(
+        "{}{}",
+        header(&args, &used, &skipped, &repairs),
+        params.to_toml()
+    );
     write_atomic(&args.out, text.as_bytes(), args.force)?;
     eprintln!(
         "fitted WGEN to {} year(s) from {} file(s) ({} skipped): {}",
@@ -160,14 +157,10 @@ fn file_name(p: &std::path::Path) -> String {
 }
 
 /// The comment block that says how the file was made.
-fn header(used: &[Used], skipped: &[String], repairs: &[String]) -> String {
-    let command: Vec<String> = std::env::args()
-        .skip(1)
-        .map(|a| a.replace('\n', " "))
-        .collect();
+fn header(request: &FitRequest, used: &[Used], skipped: &[String], repairs: &[String]) -> String {
     let mut h = String::new();
     h.push_str("# WGEN parameters (Richardson 1981; Richardson & Wright 1984), written by `cropcrl weather fit`.\n");
-    h.push_str(&format!("# Command: cropcrl {}\n", command.join(" ")));
+    h.push_str(&format!("# Command: {}\n", request.command_line()));
     h.push_str("# Used:\n");
     for u in used {
         h.push_str(&format!(

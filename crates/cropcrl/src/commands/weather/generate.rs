@@ -2,59 +2,42 @@
 
 use crate::output::write_atomic;
 use anyhow::{bail, Context, Result};
-use clap::Args;
 use cropcrl_weather::scenario::Scenario;
 use cropcrl_weather::wgen::{try_generate, WgenParams};
 use cropcrl_weather::{wth, Site, WeatherSeries};
+use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-/// Generate years of daily weather with the WGEN stochastic weather generator
-///
-/// Without --params the embedded Ames, Iowa parameters are used (fitted by `weather fit` to
-/// the whole years of the Ames DSSAT files 1980-1999). The same --seed always gives the same
-/// weather, bit for bit.
-///
-/// --scenario changes the generator, not the days (paper Section 3.3): Tmax and Tmin means
-/// move by dT and wet-day rain amounts are scaled, so monthly means and totals follow the
-/// scenario while days stay random. The wet days and the random residuals are the same for one
-/// seed under every scenario, so policies can be compared on paired seasons.
-/// Scenario syntax: t+2 (°C), p-35 (% rain), t+2,p-35, none.
-///
-/// The output format follows the extension of --out: .WTH (DSSAT, values rounded to 0.1 as
-/// DSSAT files are) or .csv (date,year,doy,srad_mj_m2,tmax_c,tmin_c,rain_mm, full precision).
-/// The file is written atomically and an existing file is kept unless --force.
-///
-/// Examples:
-///   cropcrl weather generate --years 3 --seed 42 --scenario t+2,p-35 --out ames_t+2_p-35.WTH
-///   cropcrl weather generate --params my.toml --years 100 --seed 7 --first-year 2030 --out w.csv
-#[derive(Args)]
-#[command(verbatim_doc_comment)]
-pub struct GenerateArgs {
-    /// WGEN parameters (TOML, as written by `weather fit`); default: embedded Ames.
-    #[arg(long)]
+/// First calendar year of generated weather when none is asked for.
+pub const DEFAULT_FIRST_YEAR: i32 = 2001;
+/// The most years one request generates.
+pub const MAX_YEARS: u32 = 2000;
+
+/// `cropcrl weather generate`: years of WGEN weather (the command's help explains each
+/// field: [`crate::cli::weather::GenerateArgs`]).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct GenerateRequest {
+    /// WGEN parameters (TOML, as `weather fit` writes them); none: the embedded Ames ones.
     pub params: Option<PathBuf>,
-    /// Number of whole calendar years to generate (1-2000).
-    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=2000))]
+    /// Whole calendar years to generate (1 to [`MAX_YEARS`]).
     pub years: u32,
     /// Random seed; the same seed gives the same weather.
-    #[arg(long)]
     pub seed: u64,
-    /// First calendar year of the output.
-    #[arg(long, default_value_t = 2001)]
+    /// First calendar year of the output (default [`DEFAULT_FIRST_YEAR`]).
     pub first_year: i32,
-    /// Climate scenario: t+2, p-35, t+2,p-35 or none.
-    #[arg(long, default_value = "none")]
+    /// Climate scenario applied to the generator.
     pub scenario: Scenario,
     /// Output file: .WTH or .csv.
-    #[arg(long)]
     pub out: PathBuf,
-    /// Replace --out if it exists.
-    #[arg(long)]
+    /// Replace `out` if it exists.
     pub force: bool,
 }
 
-pub fn run(args: GenerateArgs) -> Result<()> {
+pub fn run(args: GenerateRequest) -> Result<()> {
+    if !(1..=MAX_YEARS).contains(&args.years) {
+        bail!("years: {} is not in 1..={MAX_YEARS}", args.years);
+    }
     let format = OutputFormat::of(&args.out)?;
     // the embedded Ames parameters go with the embedded Ames site; a fitted file carries its
     // station (the site of its first file), or Ames when it has none

@@ -1,4 +1,4 @@
-//! `cropcrl weather ...`: one file per subcommand.
+//! `cropcrl weather ...`: one file per subcommand, each a plain request and its `run`.
 
 pub mod fit;
 pub mod generate;
@@ -6,23 +6,28 @@ pub mod perturb;
 pub mod summary;
 
 use anyhow::Result;
-use clap::Subcommand;
+use serde::{Deserialize, Serialize};
 
-#[derive(Subcommand)]
-pub enum WeatherCommand {
-    // fit/generate/perturb take their help (short and long) from the doc of their Args struct;
-    // a doc comment here would replace the long help with its one line.
-    Summary(summary::SummaryArgs),
-    Fit(fit::FitArgs),
-    Generate(generate::GenerateArgs),
-    Perturb(perturb::PerturbArgs),
+pub use fit::FitRequest;
+pub use generate::GenerateRequest;
+pub use perturb::PerturbRequest;
+pub use summary::{SummaryFormat, SummaryRequest};
+
+/// One of the weather commands.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum WeatherRequest {
+    Summary(SummaryRequest),
+    Fit(FitRequest),
+    Generate(GenerateRequest),
+    Perturb(PerturbRequest),
 }
 
-pub fn run(cmd: WeatherCommand) -> Result<()> {
-    match cmd {
-        WeatherCommand::Summary(a) => summary::run(a),
-        WeatherCommand::Fit(a) => fit::run(a),
-        WeatherCommand::Generate(a) => generate::run(a),
-        WeatherCommand::Perturb(a) => perturb::run(a),
+pub fn run(request: WeatherRequest) -> Result<()> {
+    match request {
+        WeatherRequest::Summary(r) => summary::run(r),
+        WeatherRequest::Fit(r) => fit::run(r),
+        WeatherRequest::Generate(r) => generate::run(r),
+        WeatherRequest::Perturb(r) => perturb::run(r),
     }
 }

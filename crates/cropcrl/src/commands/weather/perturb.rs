@@ -2,44 +2,28 @@
 
 use super::generate::{write_series, OutputFormat};
 use anyhow::Result;
-use clap::Args;
 use cropcrl_weather::scenario::Scenario;
 use cropcrl_weather::wth::{self, ReadOptions};
+use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
 
-/// Apply a climate scenario to each day of a DSSAT weather file (paper Section 3.2)
-///
-/// t+dT adds dT (°C) to every TMAX and TMIN (as DSSAT's EMAX A dT, EMIN A dT); p-35 multiplies
-/// every day's RAIN by 0.65 (ERAIN M 0.65). SRAD and the optional columns are unchanged; the
-/// header's TAV moves by dT. Scenario syntax: t+2, p-35, t+2,p-35, none.
-///
-/// The output format follows the extension of --out: .WTH (values rounded to 0.01) or .csv
-/// (full precision). The file is written atomically and an existing file is kept unless --force.
-///
-/// Examples:
-///   cropcrl weather perturb IUAF9901.WTH --scenario t+2,p-35 --out IUAF9901_t+2_p-35.WTH
-///   cropcrl weather perturb IUAF9701.WTH --fill-missing --scenario p-50 --out dry97.WTH
-#[derive(Args)]
-#[command(verbatim_doc_comment)]
-pub struct PerturbArgs {
+/// `cropcrl weather perturb`: a climate scenario applied to every day of a weather file (the
+/// command's help explains each field: [`crate::cli::weather::PerturbArgs`]).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PerturbRequest {
     /// The DSSAT weather file (.WTH) to change.
     pub file: PathBuf,
-    /// Climate scenario: t+2, p-35, t+2,p-35 or none.
-    #[arg(long)]
+    /// Climate scenario.
     pub scenario: Scenario,
     /// Output file: .WTH or .csv.
-    #[arg(long)]
     pub out: PathBuf,
-    /// Replace --out if it exists.
-    #[arg(long)]
+    /// Replace `out` if it exists.
     pub force: bool,
-    /// Repair defects while reading (duplicate day: first kept; absent day inserted; missing
-    /// SRAD/TMAX/TMIN interpolated; missing RAIN = 0) and print each repair.
-    #[arg(long)]
+    /// Repair defects while reading, printing each repair.
     pub fill_missing: bool,
 }
 
-pub fn run(args: PerturbArgs) -> Result<()> {
+pub fn run(args: PerturbRequest) -> Result<()> {
     let format = OutputFormat::of(&args.out)?;
     let opts = if args.fill_missing {
         ReadOptions::fill()

@@ -1,63 +1,31 @@
 //! `cropcrl weather summary`: monthly table of a `.WTH` file, with its defects.
 
 use anyhow::{Context, Result};
-use clap::{Args, ValueEnum};
 use cropcrl_weather::defects::{self, describe_day, Defect};
 use cropcrl_weather::monthly::{monthly_stats, monthly_stats_of_file, MonthStats, WET_DAY_MM};
 use cropcrl_weather::repair::{self, Repair};
 use cropcrl_weather::wth::{self, RawWeatherFile};
+use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
-/// The long help of `cropcrl weather summary` (shown after the options).
-const HELP: &str = "\
-For each calendar month: mean TMAX, TMIN and SRAD over the days that have them; the mean
-monthly rain total and the mean number of wet days (rain >= 0.1 mm), both over the
-month-years that are complete; and the count of missing values (-99 or blank).
-
-Defects are listed with their line: blank or -99 values, duplicate days, days out of order,
-gaps, commented-out records, notes after the last column, impossible values (outside the
-physical bounds: SRAD 0-45 MJ/m2, TMAX/TMIN -90-70 °C, RAIN 0-2000 mm and at most 10000 mm
-in 31 days, DEWP as temperatures, WIND 0-4320 km, PAR 0-103.5 mol/m2, RHUM 0-100 %; refused
-even with --fill-missing), implausible values (TMIN above TMAX, which a simulation refuses on
-the days it uses, more than 35 °C between them, beyond ±50 °C), runs
-of identical records (filler), TAV/AMP of -99, and a series that starts after January 1 or
-ends before December 31. Lines marked `!` stop reading without --fill-missing; lines marked
-`-` are reported only: the values are used as written, as DSSAT uses them.
-
-Without --fill-missing the file is summarised as written (missing values left out of the
-means). With --fill-missing it is first repaired, as --fill-missing does everywhere in
-cropcrl, and each repair is listed: duplicate day -> the first record is kept
-(as DSSAT does); day out of order -> moved to its place; absent day -> inserted; missing
-SRAD/TMAX/TMIN -> linear interpolation between the nearest days that have a value (the
-nearest value at the ends of the file); missing RAIN -> 0 mm.
-
-Exit status: 0 when the file can be used as it is (it has no defect, or only ones that do
-not stop a simulation, such as a short year) or --fill-missing was given; 1 when it has
-defects that stop reading it without --fill-missing, or an impossible value (the table and
-the defects are still printed first), or when it cannot be read at all.
-
-Examples:
-  cropcrl weather summary IUAF9701.WTH
-  cropcrl weather summary IUAF9701.WTH --fill-missing --format json";
-
-/// Monthly table of a DSSAT weather file and every defect in it.
-#[derive(Args)]
-#[command(after_help = HELP)]
-pub struct SummaryArgs {
+/// `cropcrl weather summary`: the monthly table of one weather file and its defects (the
+/// command's help explains each: [`crate::cli::weather::SummaryArgs`]).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SummaryRequest {
     /// The DSSAT weather file (.WTH) to summarise.
     pub file: PathBuf,
-    /// Repair the defects that stop reading (see below) and list each repair.
-    #[arg(long)]
+    /// Repair the defects that stop reading and list each repair.
     pub fill_missing: bool,
-    /// Output: an aligned table, CSV of the monthly rows (defects go to stderr), or JSON with
-    /// months, defects and repairs.
-    #[arg(long, value_enum, default_value_t = Format::Table)]
-    pub format: Format,
+    /// The table, CSV of the monthly rows (defects on stderr), or JSON.
+    pub format: SummaryFormat,
 }
 
-#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum Format {
+/// How the summary is printed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum SummaryFormat {
+    #[default]
     Table,
     Csv,
     Json,
@@ -81,7 +49,7 @@ impl Summary {
     }
 }
 
-pub fn run(args: SummaryArgs) -> Result<()> {
+pub fn run(args: SummaryRequest) -> Result<()> {
     let text = dssat_format::FormatError::read_file(&args.file)?;
     let raw = wth::scan_str(&text, &args.file)?;
     let defects = defects::find(&raw);
@@ -99,8 +67,8 @@ pub fn run(args: SummaryArgs) -> Result<()> {
         fill: args.fill_missing,
     };
     match args.format {
-        Format::Table => print!("{}", table(&s)),
-        Format::Csv => {
+        SummaryFormat::Table => print!("{}", table(&s)),
+        SummaryFormat::Csv => {
             print!("{}", csv_months(&s)?);
             for d in &s.defects {
                 eprintln!("defect: {d}");
@@ -109,7 +77,7 @@ pub fn run(args: SummaryArgs) -> Result<()> {
                 eprintln!("repair: {r}");
             }
         }
-        Format::Json => println!("{}", serde_json::to_string_pretty(&json(&s))?),
+        SummaryFormat::Json => println!("{}", serde_json::to_string_pretty(&json(&s))?),
     }
     let impossible = s.defects.iter().filter(|d| d.kind.is_impossible()).count();
     if impossible > 0 {
