@@ -540,6 +540,24 @@ impl DqnAgent {
         ))
     }
 
+    /// Adam's learning rate from now on (a later task's); the checkpoint keeps the
+    /// configured rate, so whoever sets another sets it again after a resume.
+    pub fn set_lr(&mut self, lr: f64) -> Result<()> {
+        if !(lr > 0.0 && lr.is_finite()) {
+            return Err(AgentError::config(
+                "learning rate",
+                format!("must be a finite number > 0, got {lr}"),
+            ));
+        }
+        self.adam.set_lr(lr);
+        Ok(())
+    }
+
+    /// The learning rate Adam steps with now.
+    pub fn lr(&self) -> f64 {
+        self.adam.config().lr
+    }
+
     /// Starts the exploration schedule again from `eps_start` (a new task).
     pub fn restart_exploration(&mut self) {
         self.counters.explore_from = self.counters.transitions;

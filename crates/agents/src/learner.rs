@@ -105,6 +105,18 @@ impl Learner {
         Ok(totals.iter().sum::<f64>() / totals.len().max(1) as f64)
     }
 
+    /// DQN: Adam's learning rate from now on (a later task's); PPO's rate follows its decay
+    /// over each task and is not set this way (an error).
+    pub fn set_lr(&mut self, lr: f64) -> Result<()> {
+        match self {
+            Learner::Dqn(a) => a.set_lr(lr),
+            Learner::Ppo(_) => Err(crate::AgentError::config(
+                "later task learning rate",
+                "applies to DQN, not PPO (whose rate decays over each task)",
+            )),
+        }
+    }
+
     /// DQN: starts epsilon's schedule again (a new task); PPO explores by its policy's
     /// entropy and has nothing to restart (an error).
     pub fn restart_exploration(&mut self) -> Result<()> {

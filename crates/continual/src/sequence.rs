@@ -66,6 +66,9 @@ pub struct SequenceSpec {
     /// condition as of a fresh agent, from the weights of the last one).
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     pub explore_each_task: bool,
+    /// DQN: Adam's learning rate from the second task on (none: the first task's).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub later_task_lr: Option<f64>,
 }
 
 /// What a sequence is run with: its output folder, the tasks' environments, the budgets and
@@ -294,6 +297,9 @@ fn train_task(
     learner.begin_task(episodes)?;
     if run.spec.explore_each_task && task > 0 {
         learner.restart_exploration()?;
+    }
+    if let (Some(lr), true) = (run.spec.later_task_lr, task > 0) {
+        learner.set_lr(lr)?;
     }
     learner.set_hook(run.plugins.hook());
     let on_episode = |rec: &EpisodeRecord| {

@@ -20,6 +20,7 @@ fn spec() -> SequenceSpec {
         optima: Some(vec![LENGTH as f64, LENGTH as f64]),
         selection: None,
         explore_each_task: false,
+        later_task_lr: None,
     }
 }
 

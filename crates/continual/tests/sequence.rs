@@ -23,6 +23,7 @@ fn spec() -> SequenceSpec {
         optima: None,
         selection: None,
         explore_each_task: false,
+        later_task_lr: None,
     }
 }
 
@@ -240,4 +241,64 @@ fn a_selected_task_keeps_its_best_scored_weights_and_logs_every_candidate() {
             "task {j}: {again} vs {expected}"
         );
     }
+}
+
+#[test]
+fn a_later_task_learning_rate_changes_the_later_tasks_only() {
+    let sequence = |dir: &Path, kind: PolicyKind, lr: Option<f64>| {
+        let spec = SequenceSpec {
+            later_task_lr: lr,
+            ..spec()
+        };
+        let run = SequenceRun {
+            out: dir,
+            envs: &FlagTasks,
+            spec: &spec,
+            kind,
+            plugins: &Plugins::new(Vec::new()),
+        };
+        let fresh = || match kind {
+            PolicyKind::Dqn => Learner::dqn(dqn_config(3)),
+            PolicyKind::Ppo => Learner::ppo(ppo_config(3)),
+        };
+        run_sequence(&run, fresh, &mut Silent)
+    };
+    let (plain, gentle) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
+    sequence(plain.path(), PolicyKind::Dqn, None).unwrap();
+    sequence(gentle.path(), PolicyKind::Dqn, Some(1e-7)).unwrap();
+    let weights = |dir: &Path, task: usize| {
+        std::fs::read(task_dir(dir, task).join("checkpoint/online.safetensors")).unwrap()
+    };
+    assert_eq!(weights(plain.path(), 0), weights(gentle.path(), 0));
+    assert_ne!(weights(plain.path(), 1), weights(gentle.path(), 1));
+    // at 1e-7 the second task barely moves the weights the first one left; at the first
+    // task's rate it moves them
+    let windows = FlagTasks.train_env(0).unwrap().reset(11).unwrap();
+    let params = |dir: &Path, task: usize| match Learner::load(
+        PolicyKind::Dqn,
+        &task_dir(dir, task).join("checkpoint"),
+    )
+    .unwrap()
+    {
+        Learner::Dqn(a) => a.q_values(&windows, 1).unwrap(),
+        Learner::Ppo(_) => unreachable!("a DQN checkpoint"),
+    };
+    let moved = |dir: &Path| {
+        let (a, b) = (params(dir, 0), params(dir, 1));
+        a.iter()
+            .zip(&b)
+            .map(|(x, y)| (x - y).abs())
+            .fold(0.0, f32::max)
+    };
+    let (plain_moved, gentle_moved) = (moved(plain.path()), moved(gentle.path()));
+    assert!(
+        gentle_moved < 1e-3 && plain_moved > 100.0 * gentle_moved,
+        "largest Q-value change in task 1: {plain_moved} at the first task's rate, {gentle_moved} at 1e-7"
+    );
+    let ppo = tempfile::tempdir().unwrap();
+    let err = sequence(ppo.path(), PolicyKind::Ppo, Some(1e-4))
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(err.contains("applies to DQN"), "{err}");
 }

@@ -123,6 +123,10 @@ pub struct CrlArgs {
     /// the new condition as a fresh agent would, from the last task's weights.
     #[arg(long)]
     pub explore_each_task: bool,
+    /// DQN: Adam's learning rate from the second task on (default: the first task's, --lr),
+    /// for fine-tuning a converged network more gently than it was trained.
+    #[arg(long)]
+    pub later_lr: Option<f64>,
     /// Environments stepped together.
     #[arg(long, default_value_t = CrlRequest::default().num_envs)]
     pub num_envs: usize,
@@ -170,6 +174,7 @@ impl From<CrlArgs> for CrlRequest {
             distill_temperature: a.distill_temperature,
             select_every: a.select_every,
             explore_each_task: a.explore_each_task,
+            later_lr: a.later_lr,
             num_envs: a.num_envs,
             history: a.history,
             threads: a.threads,
@@ -275,6 +280,8 @@ mod tests {
             "dssat",
             "--lr",
             "0.01",
+            "--later-lr",
+            "0.00002",
         ];
         let parsed: CrlArgs = parse(&argv).unwrap();
         let defaults = CrlRequest::default();
@@ -303,6 +310,7 @@ mod tests {
             distill_temperature: Some(0.02),
             select_every: Some(25),
             explore_each_task: true,
+            later_lr: Some(2e-5),
             num_envs: 3,
             history: 4,
             threads: 1,

@@ -89,6 +89,9 @@ pub struct CrlRequest {
     /// DQN: start epsilon's schedule again at each later task.
     #[serde(default)]
     pub explore_each_task: bool,
+    /// DQN: Adam's learning rate from the second task on (none: the first task's).
+    #[serde(default)]
+    pub later_lr: Option<f64>,
     /// Environments stepped together.
     pub num_envs: usize,
     /// Observations in the GRU's window.
@@ -131,6 +134,7 @@ impl Default for CrlRequest {
             distill_temperature: None,
             select_every: None,
             explore_each_task: false,
+            later_lr: None,
             num_envs: 1,
             history: 5,
             threads: 2,
@@ -498,6 +502,14 @@ fn fresh_config(args: &CrlRequest) -> Result<CrlConfig> {
     if args.explore_each_task && method.algo() != PolicyKind::Dqn {
         bail!("--explore-each-task applies to DQN methods (epsilon-greedy), not {method}");
     }
+    if let Some(lr) = args.later_lr {
+        if method.algo() != PolicyKind::Dqn {
+            bail!("--later-lr applies to DQN methods, not {method} (PPO's rate decays over each task)");
+        }
+        if !(lr > 0.0 && lr.is_finite()) {
+            bail!("--later-lr must be a finite number > 0, got {lr}");
+        }
+    }
     let selection = match args.select_every {
         Some(0) => None,
         Some(every) => Some(SelectionConfig {
@@ -541,6 +553,7 @@ fn fresh_config(args: &CrlRequest) -> Result<CrlConfig> {
             optima,
             selection,
             explore_each_task: args.explore_each_task,
+            later_task_lr: args.later_lr,
         },
         num_envs: args.num_envs,
         history: args.history,
