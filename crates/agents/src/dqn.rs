@@ -265,6 +265,10 @@ pub struct DqnCounters {
     /// written, for a run that never restarts it).
     #[serde(default, skip_serializing_if = "is_zero")]
     pub explore_from: u64,
+    /// Transitions when the replay was last emptied: updates wait for `learning_starts` new
+    /// transitions from there (0, not written, for a run that never empties it).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub learn_from: u64,
 }
 
 /// A DQN agent: networks, optimiser, replay, RNG and counters.
@@ -558,6 +562,13 @@ impl DqnAgent {
         self.adam.config().lr
     }
 
+    /// Empties the replay (a new task learns from its own transitions only); updates start
+    /// again after `learning_starts` new transitions. The weights and the optimiser stay.
+    pub fn clear_replay(&mut self) {
+        self.replay.clear();
+        self.counters.learn_from = self.counters.transitions;
+    }
+
     /// Starts the exploration schedule again from `eps_start` (a new task).
     pub fn restart_exploration(&mut self) {
         self.counters.explore_from = self.counters.transitions;
@@ -635,7 +646,7 @@ impl DqnAgent {
 
     fn maybe_train(&mut self) -> Result<()> {
         let c = &self.counters;
-        if c.transitions >= self.cfg.learning_starts
+        if c.transitions >= c.learn_from + self.cfg.learning_starts
             && c.transitions.is_multiple_of(self.cfg.train_freq)
             && !self.replay.is_empty()
         {

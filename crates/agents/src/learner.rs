@@ -117,6 +117,21 @@ impl Learner {
         }
     }
 
+    /// DQN: empties the replay (a new task learns from its own transitions); PPO keeps no
+    /// replay (an error).
+    pub fn clear_replay(&mut self) -> Result<()> {
+        match self {
+            Learner::Dqn(a) => {
+                a.clear_replay();
+                Ok(())
+            }
+            Learner::Ppo(_) => Err(crate::AgentError::config(
+                "fresh replay each task",
+                "applies to DQN (a replay buffer), not PPO",
+            )),
+        }
+    }
+
     /// DQN: starts epsilon's schedule again (a new task); PPO explores by its policy's
     /// entropy and has nothing to restart (an error).
     pub fn restart_exploration(&mut self) -> Result<()> {

@@ -101,6 +101,21 @@ impl ReplayBuffer {
         self.len == 0
     }
 
+    /// Forgets every transition (the capacity stays).
+    pub fn clear(&mut self) {
+        for v in [
+            &mut self.windows,
+            &mut self.next_windows,
+            &mut self.rewards,
+            &mut self.terminated,
+        ] {
+            v.clear();
+        }
+        self.actions.clear();
+        self.head = 0;
+        self.len = 0;
+    }
+
     pub fn capacity(&self) -> usize {
         self.capacity
     }

@@ -69,6 +69,10 @@ pub struct SequenceSpec {
     /// DQN: Adam's learning rate from the second task on (none: the first task's).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub later_task_lr: Option<f64>,
+    /// DQN: each later task starts with an empty replay, so that its updates never mix the
+    /// old condition's transitions (other dynamics, the same observations) with its own.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub fresh_replay_each_task: bool,
 }
 
 /// What a sequence is run with: its output folder, the tasks' environments, the budgets and
@@ -300,6 +304,9 @@ fn train_task(
     }
     if let (Some(lr), true) = (run.spec.later_task_lr, task > 0) {
         learner.set_lr(lr)?;
+    }
+    if run.spec.fresh_replay_each_task && task > 0 {
+        learner.clear_replay()?;
     }
     learner.set_hook(run.plugins.hook());
     let on_episode = |rec: &EpisodeRecord| {

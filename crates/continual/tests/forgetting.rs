@@ -21,6 +21,7 @@ fn spec() -> SequenceSpec {
         selection: None,
         explore_each_task: false,
         later_task_lr: None,
+        fresh_replay_each_task: false,
     }
 }
 

@@ -24,6 +24,7 @@ fn spec() -> SequenceSpec {
         selection: None,
         explore_each_task: false,
         later_task_lr: None,
+        fresh_replay_each_task: false,
     }
 }
 
@@ -301,4 +302,75 @@ fn a_later_task_learning_rate_changes_the_later_tasks_only() {
         .unwrap()
         .to_string();
     assert!(err.contains("applies to DQN"), "{err}");
+}
+
+#[test]
+fn a_fresh_replay_each_task_learns_the_later_task_from_its_own_transitions() {
+    let sequence = |dir: &Path, kind: PolicyKind, fresh_replay: bool| {
+        let spec = SequenceSpec {
+            fresh_replay_each_task: fresh_replay,
+            ..spec()
+        };
+        let run = SequenceRun {
+            out: dir,
+            envs: &FlagTasks,
+            spec: &spec,
+            kind,
+            plugins: &Plugins::new(Vec::new()),
+        };
+        let fresh = || match kind {
+            PolicyKind::Dqn => Learner::dqn(cropcrl_agents::DqnConfig {
+                buffer_size: 1000,
+                ..dqn_config(4)
+            }),
+            PolicyKind::Ppo => Learner::ppo(ppo_config(4)),
+        };
+        run_sequence(&run, fresh, &mut Silent)
+    };
+    let agent = |dir: &Path, task: usize| match Learner::load(
+        PolicyKind::Dqn,
+        &task_dir(dir, task).join("checkpoint"),
+    )
+    .unwrap()
+    {
+        Learner::Dqn(a) => a,
+        Learner::Ppo(_) => unreachable!("a DQN checkpoint"),
+    };
+    // the replay's tasks, read off the flag each observation carries
+    let flags = |a: &cropcrl_agents::DqnAgent| {
+        let rows = a.replay().latest(a.replay().len());
+        let width = rows.windows.len() / rows.actions.len();
+        let mut seen: Vec<u32> = rows
+            .windows
+            .chunks(width)
+            .map(|w| (w[width - 1] / common::FLAG).round() as u32)
+            .collect();
+        seen.sort_unstable();
+        seen.dedup();
+        seen
+    };
+    let (mixed, own) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
+    sequence(mixed.path(), PolicyKind::Dqn, false).unwrap();
+    sequence(own.path(), PolicyKind::Dqn, true).unwrap();
+    let first_task_transitions = agent(own.path(), 0).counters().transitions;
+    assert_eq!(
+        agent(mixed.path(), 0).counters(),
+        agent(own.path(), 0).counters()
+    );
+    let (m, o) = (agent(mixed.path(), 1), agent(own.path(), 1));
+    assert_eq!(flags(&m), vec![0, 1]);
+    assert_eq!(flags(&o), vec![1]);
+    assert_eq!(o.counters().learn_from, first_task_transitions);
+    assert_eq!(
+        o.replay().len() as u64,
+        o.counters().transitions - first_task_transitions
+    );
+    // updates wait for learning_starts new transitions
+    assert!(o.counters().updates < m.counters().updates);
+    let ppo = tempfile::tempdir().unwrap();
+    let err = sequence(ppo.path(), PolicyKind::Ppo, true)
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(err.contains("not PPO"), "{err}");
 }

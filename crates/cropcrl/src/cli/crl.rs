@@ -127,6 +127,10 @@ pub struct CrlArgs {
     /// for fine-tuning a converged network more gently than it was trained.
     #[arg(long)]
     pub later_lr: Option<f64>,
+    /// DQN: start each later task with an empty replay, so that its updates learn from the
+    /// new condition's transitions only (updates wait for --learning-starts of them).
+    #[arg(long)]
+    pub fresh_replay: bool,
     /// Environments stepped together.
     #[arg(long, default_value_t = CrlRequest::default().num_envs)]
     pub num_envs: usize,
@@ -175,6 +179,7 @@ impl From<CrlArgs> for CrlRequest {
             select_every: a.select_every,
             explore_each_task: a.explore_each_task,
             later_lr: a.later_lr,
+            fresh_replay: a.fresh_replay,
             num_envs: a.num_envs,
             history: a.history,
             threads: a.threads,
@@ -282,6 +287,7 @@ mod tests {
             "0.01",
             "--later-lr",
             "0.00002",
+            "--fresh-replay",
         ];
         let parsed: CrlArgs = parse(&argv).unwrap();
         let defaults = CrlRequest::default();
@@ -311,6 +317,7 @@ mod tests {
             select_every: Some(25),
             explore_each_task: true,
             later_lr: Some(2e-5),
+            fresh_replay: true,
             num_envs: 3,
             history: 4,
             threads: 1,

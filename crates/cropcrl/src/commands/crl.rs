@@ -92,6 +92,9 @@ pub struct CrlRequest {
     /// DQN: Adam's learning rate from the second task on (none: the first task's).
     #[serde(default)]
     pub later_lr: Option<f64>,
+    /// DQN: each later task starts with an empty replay.
+    #[serde(default)]
+    pub fresh_replay: bool,
     /// Environments stepped together.
     pub num_envs: usize,
     /// Observations in the GRU's window.
@@ -135,6 +138,7 @@ impl Default for CrlRequest {
             select_every: None,
             explore_each_task: false,
             later_lr: None,
+            fresh_replay: false,
             num_envs: 1,
             history: 5,
             threads: 2,
@@ -502,6 +506,9 @@ fn fresh_config(args: &CrlRequest) -> Result<CrlConfig> {
     if args.explore_each_task && method.algo() != PolicyKind::Dqn {
         bail!("--explore-each-task applies to DQN methods (epsilon-greedy), not {method}");
     }
+    if args.fresh_replay && method.algo() != PolicyKind::Dqn {
+        bail!("--fresh-replay applies to DQN methods (a replay buffer), not {method}");
+    }
     if let Some(lr) = args.later_lr {
         if method.algo() != PolicyKind::Dqn {
             bail!("--later-lr applies to DQN methods, not {method} (PPO's rate decays over each task)");
@@ -554,6 +561,7 @@ fn fresh_config(args: &CrlRequest) -> Result<CrlConfig> {
             selection,
             explore_each_task: args.explore_each_task,
             later_task_lr: args.later_lr,
+            fresh_replay_each_task: args.fresh_replay,
         },
         num_envs: args.num_envs,
         history: args.history,
