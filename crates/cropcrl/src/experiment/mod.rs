@@ -8,6 +8,7 @@ pub mod inputs;
 pub mod normalise;
 pub mod plots;
 pub mod provenance;
+pub mod queue;
 pub mod report;
 pub mod runner;
 pub mod shard;

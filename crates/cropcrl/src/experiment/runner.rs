@@ -10,6 +10,7 @@
 
 use super::inputs::{prepare_years, ResolvedYear};
 use super::provenance::{unix_now, Provenance};
+use super::queue::{self, UnitQueue};
 use super::shard::{self, Shard};
 use super::spec::{Profile, Spec};
 use super::units::{plan, Plan, Unit, UnitKind, UnitRequest};
@@ -18,7 +19,7 @@ use crate::thread_count::check_thread_count;
 use anyhow::{bail, Context, Result};
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::{Deserialize, Serialize};
-use std::collections::{BTreeMap, VecDeque};
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 use std::time::Instant;
@@ -391,50 +392,49 @@ fn execute_all(out: &Path, pending: Vec<Unit>, jobs: usize, quiet: bool) -> Outc
     let (train, eval): (Vec<Unit>, Vec<Unit>) = pending
         .into_iter()
         .partition(|u| u.kind != UnitKind::Evaluate);
-    // sequences that start from another's first task run after their lenders
-    let (borrow, train): (Vec<Unit>, Vec<Unit>) = train
-        .into_iter()
-        .partition(|u| matches!(&u.request, UnitRequest::Crl(a) if a.first_task_from.is_some()));
-    for phase in [train, borrow, eval] {
-        let queue = Mutex::new(VecDeque::from(phase));
+    // sequences that start from another's first task wait for their lender (the queue)
+    let (borrow, mut train): (Vec<Unit>, Vec<Unit>) =
+        train.into_iter().partition(|u| queue::lender(u).is_some());
+    train.extend(borrow);
+    for phase in [train, eval] {
+        let queue = UnitQueue::new(phase);
         std::thread::scope(|s| {
             for _ in 0..jobs {
-                s.spawn(|| loop {
-                    let Some(unit) = queue.lock().unwrap_or_else(|e| e.into_inner()).pop_front()
-                    else {
-                        break;
-                    };
-                    let result = execute(out, &unit);
-                    let mut st = state.lock().unwrap_or_else(|e| e.into_inner());
-                    let line = match result {
-                        Ok(secs) => {
-                            st.ran.push((unit.id.clone(), secs));
-                            format!("done   {} ({secs:.1} s)", unit.id)
-                        }
-                        Err(e) => {
-                            st.failed.push((unit.id.clone(), format!("{e:#}")));
-                            format!("FAILED {}: {e:#}", unit.id)
-                        }
-                    };
-                    let finished = st.ran.len() + st.failed.len();
-                    drop(st);
-                    bar.inc((unit.cost * 10.0).round() as u64);
-                    let done_cost = bar.position() as f64 / 10.0;
-                    let elapsed = started.elapsed().as_secs_f64();
-                    let eta = if done_cost > 0.0 {
-                        elapsed * (total_cost - done_cost).max(0.0) / done_cost
-                    } else {
-                        f64::NAN
-                    };
-                    let line = format!(
+                s.spawn(|| {
+                    while let Some(unit) = queue.next() {
+                        let result = execute(out, &unit);
+                        queue.finished(&unit.id);
+                        let mut st = state.lock().unwrap_or_else(|e| e.into_inner());
+                        let line = match result {
+                            Ok(secs) => {
+                                st.ran.push((unit.id.clone(), secs));
+                                format!("done   {} ({secs:.1} s)", unit.id)
+                            }
+                            Err(e) => {
+                                st.failed.push((unit.id.clone(), format!("{e:#}")));
+                                format!("FAILED {}: {e:#}", unit.id)
+                            }
+                        };
+                        let finished = st.ran.len() + st.failed.len();
+                        drop(st);
+                        bar.inc((unit.cost * 10.0).round() as u64);
+                        let done_cost = bar.position() as f64 / 10.0;
+                        let elapsed = started.elapsed().as_secs_f64();
+                        let eta = if done_cost > 0.0 {
+                            elapsed * (total_cost - done_cost).max(0.0) / done_cost
+                        } else {
+                            f64::NAN
+                        };
+                        let line = format!(
                         "[{finished}/{units_total}] {line} | {elapsed:.0} s elapsed, eta {eta:.0} s"
                     );
-                    if !quiet && bar.is_hidden() {
-                        eprintln!("{line}");
-                    } else if !quiet {
-                        bar.println(line);
+                        if !quiet && bar.is_hidden() {
+                            eprintln!("{line}");
+                        } else if !quiet {
+                            bar.println(line);
+                        }
+                        bar.set_message(format!("{finished}/{units_total} units"));
                     }
-                    bar.set_message(format!("{finished}/{units_total} units"));
                 });
             }
         });
