@@ -557,11 +557,6 @@ impl DqnAgent {
         Ok(())
     }
 
-    /// The learning rate Adam steps with now.
-    pub fn lr(&self) -> f64 {
-        self.adam.config().lr
-    }
-
     /// Empties the replay (a new task learns from its own transitions only); updates start
     /// again after `learning_starts` new transitions. The weights and the optimiser stay.
     pub fn clear_replay(&mut self) {

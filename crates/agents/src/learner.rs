@@ -108,42 +108,40 @@ impl Learner {
     /// DQN: Adam's learning rate from now on (a later task's); PPO's rate follows its decay
     /// over each task and is not set this way (an error).
     pub fn set_lr(&mut self, lr: f64) -> Result<()> {
-        match self {
-            Learner::Dqn(a) => a.set_lr(lr),
-            Learner::Ppo(_) => Err(crate::AgentError::config(
-                "later task learning rate",
-                "applies to DQN, not PPO (whose rate decays over each task)",
-            )),
-        }
+        self.dqn_for(
+            "later task learning rate",
+            "applies to DQN, not PPO (whose rate decays over each task)",
+        )?
+        .set_lr(lr)
     }
 
     /// DQN: empties the replay (a new task learns from its own transitions); PPO keeps no
     /// replay (an error).
     pub fn clear_replay(&mut self) -> Result<()> {
-        match self {
-            Learner::Dqn(a) => {
-                a.clear_replay();
-                Ok(())
-            }
-            Learner::Ppo(_) => Err(crate::AgentError::config(
-                "fresh replay each task",
-                "applies to DQN (a replay buffer), not PPO",
-            )),
-        }
+        self.dqn_for(
+            "fresh replay each task",
+            "applies to DQN (a replay buffer), not PPO",
+        )?
+        .clear_replay();
+        Ok(())
     }
 
     /// DQN: starts epsilon's schedule again (a new task); PPO explores by its policy's
     /// entropy and has nothing to restart (an error).
     pub fn restart_exploration(&mut self) -> Result<()> {
+        self.dqn_for(
+            "explore each task",
+            "applies to DQN (epsilon-greedy), not PPO",
+        )?
+        .restart_exploration();
+        Ok(())
+    }
+
+    /// The DQN agent, for a setting only DQN has (`option`; `why` says so for PPO).
+    fn dqn_for(&mut self, option: &'static str, why: &str) -> Result<&mut DqnAgent> {
         match self {
-            Learner::Dqn(a) => {
-                a.restart_exploration();
-                Ok(())
-            }
-            Learner::Ppo(_) => Err(crate::AgentError::config(
-                "explore each task",
-                "applies to DQN (epsilon-greedy), not PPO",
-            )),
+            Learner::Dqn(a) => Ok(a),
+            Learner::Ppo(_) => Err(crate::AgentError::config(option, why)),
         }
     }
 

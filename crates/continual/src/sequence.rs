@@ -299,14 +299,8 @@ fn train_task(
     let mut env = run.envs.train_env(task)?;
     let mut log = String::from("episode,return,length,epsilon,loss,transitions,penalty\n");
     learner.begin_task(episodes)?;
-    if run.spec.explore_each_task && task > 0 {
-        learner.restart_exploration()?;
-    }
-    if let (Some(lr), true) = (run.spec.later_task_lr, task > 0) {
-        learner.set_lr(lr)?;
-    }
-    if run.spec.fresh_replay_each_task && task > 0 {
-        learner.clear_replay()?;
+    if task > 0 {
+        begin_later_task(run.spec, learner)?;
     }
     learner.set_hook(run.plugins.hook());
     let on_episode = |rec: &EpisodeRecord| {
@@ -340,6 +334,20 @@ fn train_task(
         selection: selection.as_deref(),
     };
     finish_task(run, finished, env.as_mut(), learner, observer)
+}
+
+/// What the spec changes in the agent when a later task begins (DQN settings).
+fn begin_later_task(spec: &SequenceSpec, learner: &mut Learner) -> Result<()> {
+    if spec.explore_each_task {
+        learner.restart_exploration()?;
+    }
+    if let Some(lr) = spec.later_task_lr {
+        learner.set_lr(lr)?;
+    }
+    if spec.fresh_replay_each_task {
+        learner.clear_replay()?;
+    }
+    Ok(())
 }
 
 /// Trains task `task` with validated selection on the tasks seen so far; returns the

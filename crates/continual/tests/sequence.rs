@@ -244,6 +244,35 @@ fn a_selected_task_keeps_its_best_scored_weights_and_logs_every_candidate() {
     }
 }
 
+/// A sequence of `spec` without strategies, from a fresh agent (DQN: `dqn`; PPO of its seed).
+fn plain_sequence(
+    dir: &Path,
+    kind: PolicyKind,
+    spec: &SequenceSpec,
+    dqn: cropcrl_agents::DqnConfig,
+) -> cropcrl_continual::Result<cropcrl_continual::SequenceResult> {
+    let run = SequenceRun {
+        out: dir,
+        envs: &FlagTasks,
+        spec,
+        kind,
+        plugins: &Plugins::new(Vec::new()),
+    };
+    let fresh = || match kind {
+        PolicyKind::Dqn => Learner::dqn(dqn.clone()),
+        PolicyKind::Ppo => Learner::ppo(ppo_config(dqn.seed)),
+    };
+    run_sequence(&run, fresh, &mut Silent)
+}
+
+/// The DQN agent a sequence in `dir` checkpointed after `task`.
+fn dqn_after(dir: &Path, task: usize) -> cropcrl_agents::DqnAgent {
+    match Learner::load(PolicyKind::Dqn, &task_dir(dir, task).join("checkpoint")).unwrap() {
+        Learner::Dqn(a) => *a,
+        Learner::Ppo(_) => unreachable!("a DQN checkpoint"),
+    }
+}
+
 #[test]
 fn a_later_task_learning_rate_changes_the_later_tasks_only() {
     let sequence = |dir: &Path, kind: PolicyKind, lr: Option<f64>| {
@@ -251,18 +280,7 @@ fn a_later_task_learning_rate_changes_the_later_tasks_only() {
             later_task_lr: lr,
             ..spec()
         };
-        let run = SequenceRun {
-            out: dir,
-            envs: &FlagTasks,
-            spec: &spec,
-            kind,
-            plugins: &Plugins::new(Vec::new()),
-        };
-        let fresh = || match kind {
-            PolicyKind::Dqn => Learner::dqn(dqn_config(3)),
-            PolicyKind::Ppo => Learner::ppo(ppo_config(3)),
-        };
-        run_sequence(&run, fresh, &mut Silent)
+        plain_sequence(dir, kind, &spec, dqn_config(3))
     };
     let (plain, gentle) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
     sequence(plain.path(), PolicyKind::Dqn, None).unwrap();
@@ -275,15 +293,7 @@ fn a_later_task_learning_rate_changes_the_later_tasks_only() {
     // at 1e-7 the second task barely moves the weights the first one left; at the first
     // task's rate it moves them
     let windows = FlagTasks.train_env(0).unwrap().reset(11).unwrap();
-    let params = |dir: &Path, task: usize| match Learner::load(
-        PolicyKind::Dqn,
-        &task_dir(dir, task).join("checkpoint"),
-    )
-    .unwrap()
-    {
-        Learner::Dqn(a) => a.q_values(&windows, 1).unwrap(),
-        Learner::Ppo(_) => unreachable!("a DQN checkpoint"),
-    };
+    let params = |dir: &Path, task: usize| dqn_after(dir, task).q_values(&windows, 1).unwrap();
     let moved = |dir: &Path| {
         let (a, b) = (params(dir, 0), params(dir, 1));
         a.iter()
@@ -311,30 +321,11 @@ fn a_fresh_replay_each_task_learns_the_later_task_from_its_own_transitions() {
             fresh_replay_each_task: fresh_replay,
             ..spec()
         };
-        let run = SequenceRun {
-            out: dir,
-            envs: &FlagTasks,
-            spec: &spec,
-            kind,
-            plugins: &Plugins::new(Vec::new()),
+        let dqn = cropcrl_agents::DqnConfig {
+            buffer_size: 1000,
+            ..dqn_config(4)
         };
-        let fresh = || match kind {
-            PolicyKind::Dqn => Learner::dqn(cropcrl_agents::DqnConfig {
-                buffer_size: 1000,
-                ..dqn_config(4)
-            }),
-            PolicyKind::Ppo => Learner::ppo(ppo_config(4)),
-        };
-        run_sequence(&run, fresh, &mut Silent)
-    };
-    let agent = |dir: &Path, task: usize| match Learner::load(
-        PolicyKind::Dqn,
-        &task_dir(dir, task).join("checkpoint"),
-    )
-    .unwrap()
-    {
-        Learner::Dqn(a) => a,
-        Learner::Ppo(_) => unreachable!("a DQN checkpoint"),
+        plain_sequence(dir, kind, &spec, dqn)
     };
     // the replay's tasks, read off the flag each observation carries
     let flags = |a: &cropcrl_agents::DqnAgent| {
@@ -352,12 +343,12 @@ fn a_fresh_replay_each_task_learns_the_later_task_from_its_own_transitions() {
     let (mixed, own) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
     sequence(mixed.path(), PolicyKind::Dqn, false).unwrap();
     sequence(own.path(), PolicyKind::Dqn, true).unwrap();
-    let first_task_transitions = agent(own.path(), 0).counters().transitions;
+    let first_task_transitions = dqn_after(own.path(), 0).counters().transitions;
     assert_eq!(
-        agent(mixed.path(), 0).counters(),
-        agent(own.path(), 0).counters()
+        dqn_after(mixed.path(), 0).counters(),
+        dqn_after(own.path(), 0).counters()
     );
-    let (m, o) = (agent(mixed.path(), 1), agent(own.path(), 1));
+    let (m, o) = (dqn_after(mixed.path(), 1), dqn_after(own.path(), 1));
     assert_eq!(flags(&m), vec![0, 1]);
     assert_eq!(flags(&o), vec![1]);
     assert_eq!(o.counters().learn_from, first_task_transitions);
